@@ -1,0 +1,83 @@
+cmake_minimum_required(VERSION 3.25)
+project(shaketraj VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Compatible trajectories for servo-hydraulic shaketables")
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+option(SHAKETRAJ_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SHAKETRAJ_BUILD_APPS "Build the shaketraj command-line tool" ON)
+option(SHAKETRAJ_BUILD_BENCH "Build the benchmarks" ON)
+option(SHAKETRAJ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# ---- dependencies (all Debian packages; see scripts/setup.sh) ----
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6.4 REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(Ipopt REQUIRED)
+find_package(CSDP REQUIRED)
+
+set(SHAKETRAJ_WARNINGS -Wall -Wextra -Wpedantic)
+if(SHAKETRAJ_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---- the library ----
+# Sources are listed by folder (src/<area>/*.cpp); a new unit is a new file there.
+file(GLOB_RECURSE SHAKETRAJ_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+add_library(shaketraj ${SHAKETRAJ_SOURCES})
+add_library(shaketraj::shaketraj ALIAS shaketraj)
+target_compile_features(shaketraj PUBLIC cxx_std_20)
+target_compile_options(shaketraj PRIVATE ${SHAKETRAJ_WARNINGS})
+target_include_directories(shaketraj PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(shaketraj PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(shaketraj
+  PUBLIC Eigen3::Eigen
+  PRIVATE SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
+          SUNDIALS::sunmatrixdense_shared
+          NLopt::nlopt yaml-cpp Ipopt::Ipopt CSDP::CSDP)
+set_target_properties(shaketraj PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0
+                                           EXPORT_NAME shaketraj POSITION_INDEPENDENT_CODE ON)
+
+install(TARGETS shaketraj EXPORT shaketrajTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/shaketraj DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT shaketrajTargets NAMESPACE shaketraj::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shaketraj)
+configure_package_config_file(cmake/shaketrajConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/shaketrajConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shaketraj)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/shaketrajConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/shaketrajConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/shaketrajConfigVersion.cmake
+              cmake/FindIpopt.cmake cmake/FindCSDP.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shaketraj)
+install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/shaketraj)
+
+if(SHAKETRAJ_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(SHAKETRAJ_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SHAKETRAJ_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

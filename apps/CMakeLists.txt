@@ -1,0 +1,7 @@
+find_package(CLI11 REQUIRED)
+file(GLOB SHAKETRAJ_APP_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/shaketraj/*.cpp")
+add_executable(shaketraj_cli ${SHAKETRAJ_APP_SOURCES})
+set_target_properties(shaketraj_cli PROPERTIES OUTPUT_NAME shaketraj RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+target_compile_options(shaketraj_cli PRIVATE ${SHAKETRAJ_WARNINGS})
+target_link_libraries(shaketraj_cli PRIVATE shaketraj::shaketraj CLI11::CLI11)
+install(TARGETS shaketraj_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

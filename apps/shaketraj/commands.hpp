@@ -1,0 +1,13 @@
+#pragma once
+// The subcommands of the shaketraj CLI. Each registers itself on the app and returns
+// the exit code through the callback; the CLI holds no numerics.
+#include <CLI/CLI.hpp>
+
+namespace shaketraj::cli {
+
+/// Exit codes of the CLI.
+enum ExitCode : int { kOk = 0, kFailure = 1, kBadInput = 2, kNumericalFailure = 3 };
+
+void registerDescribe(CLI::App& app, int& exit_code);
+
+}  // namespace shaketraj::cli

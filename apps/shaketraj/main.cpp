@@ -1,0 +1,32 @@
+// shaketraj: compatible trajectories for servo-hydraulic shaketables.
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "shaketraj/io/errors.hpp"
+#include "shaketraj/solvers/integrator.hpp"
+
+int main(int argc, char** argv) {
+  using namespace shaketraj;
+  CLI::App app{"shaketraj: compatible trajectories for servo-hydraulic shaketables"};
+  app.require_subcommand(1);
+  int exit_code = cli::kOk;
+  cli::registerDescribe(app, exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : cli::kBadInput;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "shaketraj: error: %s\n", e.what());
+    return cli::kBadInput;
+  } catch (const IntegrationError& e) {
+    std::fprintf(stderr, "shaketraj: numerical failure: %s\n", e.what());
+    return cli::kNumericalFailure;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "shaketraj: error: %s\n", e.what());
+    return cli::kFailure;
+  }
+  return exit_code;
+}

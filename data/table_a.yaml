@@ -1,0 +1,18 @@
+# Reference table A (SPEC §4): a representative medium uniaxial shaketable. SI units.
+name: "table A (reference medium uniaxial table)"
+Mt: 1500          # moving mass, platen + specimen [kg]
+Ap: 0.01          # piston area [m^2]
+x0: 0.25          # half stroke [m]
+kappa: 1.0e9      # effective bulk modulus [Pa]
+Kl: 1.5e-11       # cross-piston leakage [m^3/(s Pa)]
+Ps: 21.0e6        # supply pressure [Pa]
+Pr: 0.0           # return pressure [Pa]
+Cd: 0.61          # discharge coefficient [-]
+rho: 870          # oil density [kg/m^3]
+nu: 4.0e-5        # kinematic viscosity [m^2/s]
+Rtr: 12           # laminar-turbulent transition Reynolds number (sharp-edged orifice) [-]
+w: 0.05           # port width, area gradient [m]
+A_leak: 1.0e-7    # clearance area with the port closed [m^2]
+delta: 1.0e-5     # half width of the smooth area transition [m]
+alpha: 1.0e-4     # tanh sharpness [1/Pa]
+u_max: 1.5e-3     # spool stroke [m]

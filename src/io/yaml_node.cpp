@@ -1,0 +1,113 @@
+#include "io/yaml_node.hpp"
+
+#include <fstream>
+#include <sstream>
+
+namespace shaketraj::detail {
+
+namespace {
+std::string joinKeys(std::initializer_list<const char*> keys) {
+  std::string s;
+  for (const char* k : keys) {
+    if (!s.empty()) s += ", ";
+    s += k;
+  }
+  return s;
+}
+}  // namespace
+
+ConfigNode ConfigNode::loadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, "", "cannot open the file (does it exist and is it readable?)");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return loadText(ss.str(), path);
+}
+
+ConfigNode ConfigNode::loadText(const std::string& text, const std::string& origin) {
+  try {
+    YAML::Node n = YAML::Load(text);
+    if (!n.IsDefined() || n.IsNull()) throw InputError(origin, 0, "", "the file is empty; expected a YAML mapping");
+    return ConfigNode(n, origin);
+  } catch (const YAML::Exception& e) {
+    throw InputError(origin, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", "malformed YAML: " + e.msg);
+  }
+}
+
+int ConfigNode::line() const {
+  const YAML::Mark m = node_.Mark();
+  return m.line >= 0 ? m.line + 1 : 0;
+}
+
+void ConfigNode::fail(const std::string& problem) const { throw InputError(file_, line(), path_, problem); }
+
+ConfigNode ConfigNode::child(const std::string& key) const {
+  if (!node_.IsMap()) fail("expected a mapping with the key '" + key + "'");
+  YAML::Node c = node_[key];
+  if (!c.IsDefined() || c.IsNull()) throw InputError(file_, line(), childPath(key), "missing required key");
+  return ConfigNode(c, file_, childPath(key));
+}
+
+ConfigNode ConfigNode::at(std::size_t i) const {
+  if (!node_.IsSequence()) fail("expected a sequence");
+  if (i >= node_.size()) fail("expected at least " + std::to_string(i + 1) + " elements");
+  return ConfigNode(node_[i], file_, path_ + "[" + std::to_string(i) + "]");
+}
+
+void ConfigNode::requireMapWithKeys(std::initializer_list<const char*> allowed) const {
+  if (!node_.IsMap()) fail("expected a mapping with keys among: " + joinKeys(allowed));
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    const std::string k = it->first.as<std::string>();
+    bool ok = false;
+    for (const char* a : allowed) ok = ok || k == a;
+    if (!ok) {
+      const YAML::Mark m = it->first.Mark();
+      throw InputError(file_, m.line >= 0 ? m.line + 1 : 0, childPath(k),
+                       "unknown key; expected one of: " + joinKeys(allowed));
+    }
+  }
+}
+
+double ConfigNode::asNumber() const {
+  if (!node_.IsScalar()) fail("expected a number");
+  const std::string s = node_.Scalar();
+  double v = 0.0;
+  try {
+    std::size_t pos = 0;
+    v = std::stod(s, &pos);
+    if (pos != s.size()) fail("expected a number, got '" + s + "'");
+  } catch (const std::logic_error&) {
+    fail("expected a number, got '" + s + "'");
+  }
+  if (!std::isfinite(v)) fail("expected a finite number, got '" + s + "'");
+  return v;
+}
+
+std::string ConfigNode::asString() const {
+  if (!node_.IsScalar()) fail("expected a text value");
+  return node_.Scalar();
+}
+
+bool ConfigNode::asBool() const {
+  if (!node_.IsScalar()) fail("expected true or false");
+  const std::string s = node_.Scalar();
+  if (s == "true" || s == "yes" || s == "on") return true;
+  if (s == "false" || s == "no" || s == "off") return false;
+  fail("expected true or false, got '" + s + "'");
+}
+
+int ConfigNode::asInt() const {
+  const double v = asNumber();
+  if (v != std::floor(v) || std::abs(v) > 2.0e9) fail("expected a whole number, got " + node_.Scalar());
+  return static_cast<int>(v);
+}
+
+std::vector<double> ConfigNode::asNumbers() const {
+  if (node_.IsScalar()) return {asNumber()};
+  if (!node_.IsSequence()) fail("expected a number or a sequence of numbers");
+  std::vector<double> out;
+  for (std::size_t i = 0; i < node_.size(); ++i) out.push_back(at(i).asNumber());
+  return out;
+}
+
+}  // namespace shaketraj::detail

@@ -1,0 +1,38 @@
+#include "shaketraj/models/linearization.hpp"
+
+#include <cmath>
+
+#include <Eigen/Dense>
+
+#include "shaketraj/models/orifice_flow.hpp"
+
+namespace shaketraj {
+
+TableLinearization linearizeAtMidStroke(const TableParams& p) {
+  TableLinearization L;
+  const OrificeFlow q(p.orifice);
+  // Each port sees half the supply-return drop at the mid-stroke equilibrium.
+  const FlowJet<double> j = q.eval<1>(0.5 * (p.Ps + p.Pr) - p.Pr, 0.0);
+  const double g = p.kappa / (p.Ap * p.x0);
+  L.a = p.Ap / p.Mt;
+  L.b = p.kappa / p.x0;
+  L.d = g * p.Kl;
+  L.c = g * 2.0 * j.Q_P;
+  L.e = g * 2.0 * j.Q_x;
+  L.A_chamber << 0, 1, 0, 0,  //
+      0, 0, L.a, -L.a,        //
+      0, -L.b, -(L.c + L.d), L.d, 0, L.b, L.d, -(L.c + L.d);
+  L.B_chamber << 0, 0, L.e, -L.e;
+  L.T << 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, -1, 0, 0, 1, 1;
+  L.A = L.T * L.A_chamber * L.T.inverse();
+  L.B = L.T * L.B_chamber;
+  L.omega = std::sqrt(2.0 * p.kappa * p.Ap / (p.x0 * p.Mt));
+  const double a1 = L.c + 2.0 * L.d;
+  L.xi = a1 / (2.0 * L.omega);
+  const std::complex<double> root = std::sqrt(std::complex<double>(8.0 * L.a * L.b - a1 * a1, 0.0));
+  L.eigenvalues = {std::complex<double>(0.0, 0.0), 0.5 * (-a1 + std::complex<double>(0, 1) * root),
+                   0.5 * (-a1 - std::complex<double>(0, 1) * root), std::complex<double>(-L.c, 0.0)};
+  return L;
+}
+
+}  // namespace shaketraj

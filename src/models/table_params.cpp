@@ -1,0 +1,41 @@
+#include "shaketraj/models/table_params.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace shaketraj {
+
+namespace {
+void need(std::vector<std::string>& out, bool ok, const char* key, const std::string& what, double v) {
+  if (ok) return;
+  std::ostringstream s;
+  s << key << ": expected " << what << ", got " << v;
+  out.push_back(s.str());
+}
+}  // namespace
+
+std::vector<std::string> TableParams::validate() const {
+  std::vector<std::string> e;
+  const OrificeParams& o = orifice;
+  auto fin = [](double v) { return std::isfinite(v); };
+  need(e, fin(Mt) && Mt > 0, "Mt", "a positive moving mass [kg]", Mt);
+  need(e, fin(Ap) && Ap > 0, "Ap", "a positive piston area [m^2]", Ap);
+  need(e, fin(x0) && x0 > 0, "x0", "a positive half stroke [m]", x0);
+  need(e, fin(kappa) && kappa > 0, "kappa", "a positive bulk modulus [Pa]", kappa);
+  need(e, fin(Kl) && Kl >= 0, "Kl", "a non-negative leakage coefficient [m^3/(s Pa)]", Kl);
+  need(e, fin(Pr) && Pr >= 0, "Pr", "a non-negative return pressure [Pa]", Pr);
+  need(e, fin(Ps) && Ps > Pr, "Ps", "a supply pressure above the return pressure Pr [Pa]", Ps);
+  need(e, fin(o.Cd) && o.Cd > 0 && o.Cd <= 1, "Cd", "a discharge coefficient in (0, 1]", o.Cd);
+  need(e, fin(o.rho) && o.rho > 0, "rho", "a positive oil density [kg/m^3]", o.rho);
+  need(e, fin(o.nu) && o.nu > 0, "nu", "a positive kinematic viscosity [m^2/s]", o.nu);
+  need(e, fin(o.Rtr) && o.Rtr > 0, "Rtr", "a positive transition Reynolds number", o.Rtr);
+  need(e, fin(o.w) && o.w > 0, "w", "a positive port width [m]", o.w);
+  need(e, fin(o.A_leak) && o.A_leak > 0, "A_leak", "a positive clearance area [m^2]", o.A_leak);
+  need(e, fin(o.delta) && o.delta > 0, "delta", "a positive transition half width [m]", o.delta);
+  need(e, fin(o.alpha) && o.alpha > 0, "alpha", "a positive tanh sharpness [1/Pa]", o.alpha);
+  need(e, fin(u_max) && u_max > o.delta, "u_max", "a spool stroke larger than delta [m]", u_max);
+  need(e, o.blend_order >= 1 && o.blend_order <= 6, "blend_order", "an integer in [1, 6]", o.blend_order);
+  return e;
+}
+
+}  // namespace shaketraj

@@ -1,0 +1,216 @@
+#include "shaketraj/solvers/integrator.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+namespace shaketraj {
+
+namespace {
+
+// One RAII owner per SUNDIALS object kind.
+struct ContextDeleter {
+  void operator()(SUNContext c) const { SUNContext_Free(&c); }
+};
+struct VectorDeleter {
+  void operator()(N_Vector v) const { N_VDestroy(v); }
+};
+struct MatrixDeleter {
+  void operator()(SUNMatrix m) const { SUNMatDestroy(m); }
+};
+struct LinSolDeleter {
+  void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); }
+};
+struct CvodeDeleter {
+  void operator()(void* mem) const { CVodeFree(&mem); }
+};
+
+using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
+using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
+using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
+using LinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSolDeleter>;
+using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
+
+Eigen::Map<Eigen::VectorXd> view(N_Vector v) { return {N_VGetArrayPointer(v), N_VGetLength(v)}; }
+
+}  // namespace
+
+struct Integrator::Impl {
+  int n = 0;
+  IntegratorOptions opt;
+  Eigen::VectorXd scale;
+  ContextPtr ctx;
+  VectorPtr y, atol, tmp;
+  MatrixPtr A;
+  LinSolPtr LS;
+  CvodePtr mem;
+  OdeRhs* f = nullptr;
+  double t = 0.0;
+  bool initialised = false;
+  std::string callback_error;  // message of an exception caught in a callback
+  Eigen::MatrixXd jac_tmp;
+
+  void check(int flag, const char* call) const {
+    if (flag >= 0) return;
+    std::ostringstream s;
+    s << "CVODES " << call << " failed at t = " << t << " s: " << CVodeGetReturnFlagName(flag);
+    if (!callback_error.empty()) s << " (" << callback_error << ")";
+    throw IntegrationError(s.str(), t, flag);
+  }
+
+  static int rhsCb(realtype tt, N_Vector yy, N_Vector yd, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    try {
+      Eigen::Map<Eigen::VectorXd> yv = view(yy), ydv = view(yd);
+      if (!self->f->rhs(tt, yv, ydv)) return 1;  // recoverable: CVODES cuts the step
+      return ydv.allFinite() ? 0 : 1;
+    } catch (const std::exception& e) {
+      self->callback_error = e.what();
+      return -1;
+    }
+  }
+
+  static int jacCb(realtype tt, N_Vector yy, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
+    auto* self = static_cast<Impl*>(user);
+    try {
+      Eigen::Map<Eigen::MatrixXd> Jm(SUNDenseMatrix_Data(J), self->n, self->n);  // column-major, as Eigen
+      if (!self->f->jacobian(tt, view(yy), self->jac_tmp)) return -1;
+      Jm = self->jac_tmp;
+      return Jm.allFinite() ? 0 : 1;
+    } catch (const std::exception& e) {
+      self->callback_error = e.what();
+      return -1;
+    }
+  }
+};
+
+Integrator::Integrator(const Eigen::VectorXd& scale, const IntegratorOptions& options) : impl_(std::make_unique<Impl>()) {
+  Impl& I = *impl_;
+  I.n = static_cast<int>(scale.size());
+  I.opt = options;
+  I.scale = scale;
+  I.jac_tmp.resize(I.n, I.n);
+  SUNContext c = nullptr;
+  if (SUNContext_Create(nullptr, &c) != 0) throw IntegrationError("SUNContext_Create failed", 0.0, -1);
+  I.ctx.reset(c);
+  I.y.reset(N_VNew_Serial(I.n, I.ctx.get()));
+  I.atol.reset(N_VNew_Serial(I.n, I.ctx.get()));
+  I.tmp.reset(N_VNew_Serial(I.n, I.ctx.get()));
+  I.A.reset(SUNDenseMatrix(I.n, I.n, I.ctx.get()));
+  if (!I.y || !I.atol || !I.tmp || !I.A) throw IntegrationError("SUNDIALS could not allocate vectors", 0.0, -1);
+  I.LS.reset(SUNLinSol_Dense(I.y.get(), I.A.get(), I.ctx.get()));
+  I.mem.reset(CVodeCreate(options.method == IntegratorOptions::Method::BDF ? CV_BDF : CV_ADAMS, I.ctx.get()));
+  if (!I.LS || !I.mem) throw IntegrationError("SUNDIALS could not create the CVODES solver", 0.0, -1);
+  view(I.atol.get()) = options.atol * scale.cwiseAbs();
+}
+
+Integrator::~Integrator() {
+  // CVODES memory refers to the context: free it before the context.
+  if (impl_) {
+    impl_->mem.reset();
+    impl_->LS.reset();
+    impl_->A.reset();
+    impl_->y.reset();
+    impl_->atol.reset();
+    impl_->tmp.reset();
+    impl_->ctx.reset();
+  }
+}
+Integrator::Integrator(Integrator&&) noexcept = default;
+Integrator& Integrator::operator=(Integrator&&) noexcept = default;
+
+void Integrator::reset(OdeRhs& f, double t0, const Eigen::Ref<const Eigen::VectorXd>& x0) {
+  Impl& I = *impl_;
+  if (x0.size() != I.n) throw std::invalid_argument("Integrator::reset: wrong state dimension");
+  I.f = &f;
+  I.t = t0;
+  I.callback_error.clear();
+  view(I.y.get()) = x0;
+  void* mem = I.mem.get();
+  if (!I.initialised) {
+    I.check(CVodeInit(mem, &Impl::rhsCb, t0, I.y.get()), "CVodeInit");
+    I.check(CVodeSetUserData(mem, &I), "CVodeSetUserData");
+    I.check(CVodeSVtolerances(mem, I.opt.rtol, I.atol.get()), "CVodeSVtolerances");
+    I.check(CVodeSetLinearSolver(mem, I.LS.get(), I.A.get()), "CVodeSetLinearSolver");
+    I.check(CVodeSetJacFn(mem, &Impl::jacCb), "CVodeSetJacFn");
+    I.check(CVodeSetMaxNumSteps(mem, I.opt.max_steps), "CVodeSetMaxNumSteps");
+    if (I.opt.max_step > 0) I.check(CVodeSetMaxStep(mem, I.opt.max_step), "CVodeSetMaxStep");
+    I.initialised = true;
+  } else {
+    I.check(CVodeReInit(mem, t0, I.y.get()), "CVodeReInit");
+  }
+}
+
+void Integrator::advance(double tout, Eigen::Ref<Eigen::VectorXd> x) {
+  Impl& I = *impl_;
+  if (!I.initialised || I.f == nullptr) throw std::logic_error("Integrator::advance before reset");
+  if (tout == I.t) {
+    x = view(I.y.get());
+    return;
+  }
+  void* mem = I.mem.get();
+  I.check(CVodeSetStopTime(mem, tout), "CVodeSetStopTime");
+  realtype tret = I.t;
+  const int flag = CVode(mem, tout, I.y.get(), &tret, CV_NORMAL);
+  I.t = tret;
+  I.check(flag, "CVode");
+  x = view(I.y.get());
+}
+
+double Integrator::step(double tout, Eigen::Ref<Eigen::VectorXd> x) {
+  Impl& I = *impl_;
+  if (!I.initialised || I.f == nullptr) throw std::logic_error("Integrator::step before reset");
+  void* mem = I.mem.get();
+  I.check(CVodeSetStopTime(mem, tout), "CVodeSetStopTime");
+  realtype tret = I.t;
+  const int flag = CVode(mem, tout, I.y.get(), &tret, CV_ONE_STEP);
+  I.t = tret;
+  I.check(flag, "CVode");
+  x = view(I.y.get());
+  return tret;
+}
+
+void Integrator::dky(double t, int k, Eigen::Ref<Eigen::VectorXd> out) const {
+  const Impl& I = *impl_;
+  I.check(CVodeGetDky(I.mem.get(), t, k, I.tmp.get()), "CVodeGetDky");
+  out = view(I.tmp.get());
+}
+
+IntegratorStats Integrator::stats() const {
+  IntegratorStats s;
+  const Impl& I = *impl_;
+  if (!I.initialised) return s;
+  void* mem = I.mem.get();
+  long v = 0;
+  if (CVodeGetNumSteps(mem, &v) == CV_SUCCESS) s.steps = v;
+  if (CVodeGetNumRhsEvals(mem, &v) == CV_SUCCESS) s.rhs_evals = v;
+  if (CVodeGetNumJacEvals(mem, &v) == CV_SUCCESS) s.jac_evals = v;
+  if (CVodeGetNumErrTestFails(mem, &v) == CV_SUCCESS) s.error_test_failures = v;
+  if (CVodeGetNumNonlinSolvConvFails(mem, &v) == CV_SUCCESS) s.nonlinear_failures = v;
+  return s;
+}
+
+int Integrator::dimension() const { return impl_->n; }
+
+Eigen::MatrixXd integrateOnGrid(OdeRhs& f, const Eigen::Ref<const Eigen::VectorXd>& x0, const std::vector<double>& times,
+                                const Eigen::VectorXd& scale, const IntegratorOptions& options, IntegratorStats* stats) {
+  if (times.empty()) return {};
+  Integrator integ(scale, options);
+  integ.reset(f, times.front(), x0);
+  Eigen::MatrixXd out(x0.size(), static_cast<Eigen::Index>(times.size()));
+  out.col(0) = x0;
+  Eigen::VectorXd x(x0.size());
+  for (std::size_t k = 1; k < times.size(); ++k) {
+    integ.advance(times[k], x);
+    out.col(static_cast<Eigen::Index>(k)) = x;
+  }
+  if (stats) *stats = integ.stats();
+  return out;
+}
+
+}  // namespace shaketraj
