@@ -75,6 +75,14 @@ struct Integrator::Impl {
     }
   }
 
+  // CVODES reports through this instead of printing to stderr; the text joins the
+  // IntegrationError that the failing call raises.
+  static void errCb(int, const char* module, const char* function, char* msg, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    if (!self->callback_error.empty()) self->callback_error += "; ";
+    self->callback_error += std::string(module) + " " + function + ": " + msg;
+  }
+
   static int jacCb(realtype tt, N_Vector yy, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
     auto* self = static_cast<Impl*>(user);
     try {
@@ -137,13 +145,15 @@ void Integrator::reset(OdeRhs& f, double t0, const Eigen::Ref<const Eigen::Vecto
     I.check(CVodeSetUserData(mem, &I), "CVodeSetUserData");
     I.check(CVodeSVtolerances(mem, I.opt.rtol, I.atol.get()), "CVodeSVtolerances");
     I.check(CVodeSetLinearSolver(mem, I.LS.get(), I.A.get()), "CVodeSetLinearSolver");
-    I.check(CVodeSetJacFn(mem, &Impl::jacCb), "CVodeSetJacFn");
+    I.check(CVodeSetErrHandlerFn(mem, &Impl::errCb, &I), "CVodeSetErrHandlerFn");
     I.check(CVodeSetMaxNumSteps(mem, I.opt.max_steps), "CVodeSetMaxNumSteps");
     if (I.opt.max_step > 0) I.check(CVodeSetMaxStep(mem, I.opt.max_step), "CVodeSetMaxStep");
     I.initialised = true;
   } else {
     I.check(CVodeReInit(mem, t0, I.y.get()), "CVodeReInit");
   }
+  // The Jacobian routine follows the right-hand side: analytic when it has one.
+  I.check(CVodeSetJacFn(mem, f.hasJacobian() ? &Impl::jacCb : nullptr), "CVodeSetJacFn");
 }
 
 void Integrator::advance(double tout, Eigen::Ref<Eigen::VectorXd> x) {

@@ -53,7 +53,9 @@ class OdeRhs {
   /// Writes f(t, x) into xdot. Return false to signal a recoverable failure (e.g. the
   /// state left the model's domain): CVODES then retries with a smaller step.
   virtual bool rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) = 0;
-  /// Writes df/dx into J. Return false to let CVODES use difference quotients.
+  /// True when jacobian() is implemented; otherwise CVODES uses difference quotients.
+  virtual bool hasJacobian() const { return false; }
+  /// Writes df/dx into J (called only when hasJacobian()). Return false on failure.
   virtual bool jacobian(double /*t*/, const Eigen::Ref<const Eigen::VectorXd>& /*x*/, Eigen::Ref<Eigen::MatrixXd> /*J*/) {
     return false;
   }
@@ -105,6 +107,7 @@ class OpenLoopRhs final : public OdeRhs {
     xdot = d_.f;
     return d_.f.allFinite();
   }
+  bool hasJacobian() const override { return true; }
   bool jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> J) override {
     m_.calcDiff(d_, x, u_(t), t);
     J = d_.Fx;

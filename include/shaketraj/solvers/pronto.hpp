@@ -1,0 +1,710 @@
+#pragma once
+/// \file pronto.hpp
+/// PRONTO, the projection operator Newton method (Hauser 2002), on SUNDIALS CVODES, for
+/// the tracking problems of tracking_problem.hpp.
+///
+/// Every iterate is an exact trajectory of the model: the projection P(eta) maps a curve
+/// eta = (alpha, mu) to the trajectory of x' = f(x, u, t), u = mu(t) + K_r(t)(alpha(t) - x),
+/// with K_r a time-varying LQR gain along the current trajectory. Per iteration:
+///  1. one backward CVODES sweep integrates together the regulator Riccati equation (K_r),
+///     the co-state lambda of h o P along the closed loop, the Riccati equation of the LQ
+///     problem on the tangent space (gain K_o; with the second-order terms
+///     l_xx + sum lambda_k f^k_xx etc. for a Newton step, or without them) and its
+///     feed-forward r (RESEARCH §1.3);
+///  2. forward CVODES runs of the projection of xi + gamma zeta, each integrating the
+///     direction z (z' = A z + B v, v = v_o - K_o z), the cost and Dh(xi) zeta as
+///     quadratures; Armijo backtracking on gamma.
+/// The Newton direction falls back to first order when the input Hessian of the LQ
+/// problem is not positive definite or its Riccati solution escapes; the log says so.
+/// Constraints a'(x,u) <= b enter as the approximate barrier of Hauser & Saccon (2006),
+/// with continuation on its weight epsilon.
+///
+/// Internally everything is scaled by the model's nominal state and input magnitudes
+/// (pressures ~1e7 Pa, positions ~0.1 m); the interface is SI. Trajectories, gains and
+/// the feed-forward are stored on a uniform grid (ProntoOptions::grid_dt) as C1 cubic
+/// Hermite interpolants (states with their exact slopes f(x, u)).
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "shaketraj/ocp/tracking_problem.hpp"
+#include "shaketraj/solvers/grid_series.hpp"
+#include "shaketraj/solvers/integrator.hpp"
+#include "shaketraj/solvers/pronto_types.hpp"
+
+namespace shaketraj {
+
+/// The approximate log barrier beta_delta(s) (Hauser & Saccon 2006, k = 2): -log s for
+/// s >= delta, a quadratic below, C2 at delta and finite for infeasible s.
+struct ApproximateBarrier {
+  double delta = 0.1;
+  double value(double s) const {
+    if (s >= delta) return -std::log(s);
+    const double q = (s - 2 * delta) / delta;
+    return 0.5 * (q * q - 1.0) - std::log(delta);
+  }
+  double d1(double s) const { return s >= delta ? -1.0 / s : (s - 2 * delta) / (delta * delta); }
+  double d2(double s) const { return s >= delta ? 1.0 / (s * s) : 1.0 / (delta * delta); }
+};
+
+/// Raised inside a backward sweep when the Newton LQ problem is not well posed.
+class NewtonBreakdownError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+template <class Model>
+class Pronto {
+ public:
+  static constexpr int NX = Model::nx;
+  static constexpr int NU = Model::nu;
+  static constexpr int NY = NX + NU;
+  using State = Eigen::Matrix<double, NX, 1>;
+  using Input = Eigen::Matrix<double, NU, 1>;
+  using MatX = Eigen::Matrix<double, NX, NX>;
+  using MatU = Eigen::Matrix<double, NU, NU>;
+  using MatUX = Eigen::Matrix<double, NU, NX>;
+  using MatXU = Eigen::Matrix<double, NX, NU>;
+  using VecY = Eigen::Matrix<double, NY, 1>;
+  using MatY = Eigen::Matrix<double, NY, NY>;
+
+  /// An optimal (or last) trajectory on the storage grid, SI units.
+  struct Solution {
+    std::vector<double> t;
+    std::vector<State> x;
+    std::vector<Input> u;
+    std::vector<State> x_desired;
+    std::vector<Input> u_desired;
+    std::vector<ActiveConstraint> active;
+    ProntoSummary summary;
+  };
+
+  explicit Pronto(ProntoOptions options = {}) : opt_(std::move(options)) {}
+
+  /// Solves `problem`; `warm_start` (a previous solution on any grid) seeds the first
+  /// projection instead of the desired curve.
+  Solution solve(const TrackingProblem<Model>& problem, const Solution* warm_start = nullptr);
+
+ private:
+  // ---- the problem in scaled coordinates ----
+  struct Scaled {
+    const TrackingProblem<Model>* p = nullptr;
+    State sx;  // x = sx .* xs
+    Input su;
+    VecY sy;
+    MatX Q, P1, Qr;
+    MatU R, Rr;
+    std::vector<VecY> ca;  // constraint normals (scaled, normalised)
+    std::vector<double> cb;
+    double epsilon = 0.0;
+    ApproximateBarrier barrier;
+
+    void reference(double t, State& xd, Input& ud) const {
+      p->reference(t, xd, ud);
+      xd = xd.cwiseQuotient(sx);
+      ud = ud.cwiseQuotient(su);
+    }
+    // scaled model evaluation; order 0, 1, 2
+    template <int Order>
+    void model(typename Model::Data& d, const State& xs, const Input& us, double t, State& f, MatX& A, MatXU& B,
+               std::array<MatY, NX>* H) const {
+      const State x = xs.cwiseProduct(sx);
+      const Input u = us.cwiseProduct(su);
+      if constexpr (Order == 0) p->model->calc(d, x, u, t);
+      if constexpr (Order == 1) p->model->calcDiff(d, x, u, t);
+      if constexpr (Order == 2) p->model->calcHess(d, x, u, t);
+      f = d.f.cwiseQuotient(sx);
+      if constexpr (Order >= 1) {
+        A = sx.cwiseInverse().asDiagonal() * d.Fx * sx.asDiagonal();
+        B = sx.cwiseInverse().asDiagonal() * d.Fu * su.asDiagonal();
+      }
+      if constexpr (Order >= 2) {
+        for (int i = 0; i < NX; ++i)
+          (*H)[static_cast<std::size_t>(i)] =
+              (sy.asDiagonal() * d.H[static_cast<std::size_t>(i)] * sy.asDiagonal()) / sx(i);
+      }
+    }
+    double slack(std::size_t j, const State& x, const Input& u) const {
+      return cb[j] - ca[j].template head<NX>().dot(x) - ca[j].template tail<NU>().dot(u);
+    }
+    // running cost with and without the barrier
+    double cost(const State& x, const Input& u, const State& xd, const Input& ud, double* tracking = nullptr) const {
+      const State e = x - xd;
+      const Input w = u - ud;
+      const double track = 0.5 * e.dot(Q * e) + 0.5 * w.dot(R * w);
+      if (tracking) *tracking = track;
+      double bar = 0.0;
+      for (std::size_t j = 0; j < cb.size(); ++j) bar += barrier.value(slack(j, x, u));
+      return track + epsilon * bar;
+    }
+    // derivatives of the running cost
+    void costDiff(const State& x, const Input& u, const State& xd, const Input& ud, State& lx, Input& lu, MatX& lxx,
+                  MatXU& lxu, MatU& luu) const {
+      lx = Q * (x - xd);
+      lu = R * (u - ud);
+      lxx = Q;
+      lxu.setZero();
+      luu = R;
+      for (std::size_t j = 0; j < cb.size(); ++j) {
+        const double s = slack(j, x, u);
+        const double g1 = epsilon * barrier.d1(s), g2 = epsilon * barrier.d2(s);
+        const auto ax = ca[j].template head<NX>();
+        const auto au = ca[j].template tail<NU>();
+        lx -= g1 * ax;
+        lu -= g1 * au;
+        lxx += g2 * ax * ax.transpose();
+        lxu += g2 * ax * au.transpose();
+        luu += g2 * au * au.transpose();
+      }
+    }
+  };
+
+  // ---- stored objects on the grid (scaled) ----
+  struct Iterate {
+    GridSeries<State> x;
+    GridSeries<Input> u;
+    double cost = 0.0;      // h(xi) with the barrier
+    double tracking = 0.0;  // without
+  };
+  struct Direction {
+    GridSeries<MatUX> Kr, Ko;
+    GridSeries<Input> vo;
+    State mx;  // terminal cost gradient at the current x(T)
+  };
+
+  struct NewtonBreakdown {
+    bool happened = false;
+    std::string why;
+  };
+
+  class BackwardSweep;
+  class ForwardTrial;
+
+  struct TrialResult {
+    Iterate next;
+    double decrement_dh = 0.0;  // Dh(xi) zeta (negative for descent)
+  };
+
+  void backward(const Scaled& S, const Iterate& xi, bool regulator_only, bool newton, Direction& dir,
+                NewtonBreakdown& nb, ProntoSummary& sum) const;
+  TrialResult forward(const Scaled& S, const Iterate& xi, const Direction& dir, double gamma, bool with_direction,
+                      ProntoSummary& sum) const;
+  std::vector<ActiveConstraint> activeConstraints(const Scaled& S, const Iterate& xi) const;
+
+  ProntoOptions opt_;
+};
+
+// ======================= implementation =======================
+
+template <class Model>
+class Pronto<Model>::BackwardSweep final : public OdeRhs {
+ public:
+  // w = [Pr (NX*NX) | lambda (NX) | P (NX*NX) | r (NX)]
+  static constexpr int kDim = 2 * NX * NX + 2 * NX;
+  BackwardSweep(const Scaled& S, const Iterate& xi, bool regulator_only, bool newton, double min_curv,
+                NewtonBreakdown& nb)
+      : S_(S), xi_(xi), reg_only_(regulator_only), newton_(newton), min_curv_(min_curv), nb_(nb) {}
+
+  // Gains and feed-forward at time t for the sweep state w.
+  void gains(double t, const Eigen::Ref<const Eigen::VectorXd>& w, MatUX& Kr, MatUX& Ko, Input& vo) {
+    evaluate(t, w, nullptr);
+    Kr = Kr_;
+    Ko = Ko_;
+    vo = vo_;
+  }
+
+  bool rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> wdot) override {
+    return evaluate(t, w, &wdot);
+  }
+  /// Right-hand-side evaluations that used the first-order blocks.
+  long firstOrderEvaluations() const { return first_order_evals_; }
+
+ private:
+  bool evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd>* wdot) {
+    const State x = xi_.x(t);
+    const Input u = xi_.u(t);
+    State f, xd;
+    Input ud;
+    MatX A;
+    MatXU B;
+    S_.reference(t, xd, ud);
+    const bool second = newton_ && !reg_only_;
+    if (second)
+      S_.template model<2>(d_, x, u, t, f, A, B, &H_);
+    else
+      S_.template model<1>(d_, x, u, t, f, A, B, nullptr);
+    const MatX Pr = Eigen::Map<const MatX>(w.data());
+    Kr_ = S_.Rr.ldlt().solve(B.transpose() * Pr);
+    if (wdot) {
+      Eigen::Map<MatX>(wdot->data()) = -(A.transpose() * Pr + Pr * A - Pr * B * Kr_ + S_.Qr);
+    }
+    if (reg_only_) {
+      Ko_.setZero();
+      vo_.setZero();
+      if (wdot) wdot->tail(kDim - NX * NX).setZero();
+      return Kr_.allFinite();
+    }
+    State a;
+    Input b;
+    MatX lxx;
+    MatXU lxu;
+    MatU luu;
+    S_.costDiff(x, u, xd, ud, a, b, lxx, lxu, luu);
+    const State lam = w.template segment<NX>(NX * NX);
+    const MatX P = Eigen::Map<const MatX>(w.data() + NX * NX + NX);
+    const State r = w.template segment<NX>(2 * NX * NX + NX);
+    MatX Q2 = lxx;
+    MatXU S2 = lxu;
+    MatU R2 = luu;
+    if (second) {
+      for (int k = 0; k < NX; ++k) {
+        const MatY& Hk = H_[static_cast<std::size_t>(k)];
+        Q2 += lam(k) * Hk.template topLeftCorner<NX, NX>();
+        S2 += lam(k) * Hk.template topRightCorner<NX, NU>();
+        R2 += lam(k) * Hk.template bottomRightCorner<NU, NU>();
+      }
+      // Newton needs a positive definite input Hessian. Where it is not (the spool
+      // crossing the area blend near u = 0, where f_uu is large), this time takes the
+      // first-order blocks; the sweep counts such times.
+      Eigen::SelfAdjointEigenSolver<MatU> es(0.5 * (R2 + R2.transpose()));
+      const double rmin = S_.R.diagonal().minCoeff();
+      if (es.eigenvalues().minCoeff() <= min_curv_ * rmin) {
+        Q2 = lxx;
+        S2 = lxu;
+        R2 = luu;
+        ++first_order_evals_;
+      }
+    }
+    Eigen::LDLT<MatU> R2f(R2);
+    Ko_ = R2f.solve(S2.transpose() + B.transpose() * P);
+    vo_ = -R2f.solve(B.transpose() * r + b);
+    if (!Ko_.allFinite() || P.norm() > kEscape * (1.0 + S_.P1.norm() + S_.Q.norm())) {
+      flagBreakdown(t, "Riccati solution of the LQ problem escapes");
+    }
+    if (wdot) {
+      const MatUX Kr = Kr_;
+      wdot->template segment<NX>(NX * NX) = -((A - B * Kr).transpose() * lam + a - Kr.transpose() * b);
+      Eigen::Map<MatX>(wdot->data() + NX * NX + NX) = -(A.transpose() * P + P * A - Ko_.transpose() * R2 * Ko_ + Q2);
+      wdot->template segment<NX>(2 * NX * NX + NX) = -((A - B * Ko_).transpose() * r + a - Ko_.transpose() * b);
+    }
+    return true;
+  }
+
+  // Aborts the sweep at once (CVODES sees an unrecoverable right-hand-side failure).
+  [[noreturn]] void flagBreakdown(double t, const char* why) {
+    if (!nb_.happened) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "%s at t = %.4f s", why, t);
+      nb_.why = buf;
+    }
+    nb_.happened = true;
+    throw NewtonBreakdownError(nb_.why);
+  }
+
+  static constexpr double kEscape = 1e12;  // |P| beyond this multiple of the weights is an escape
+  const Scaled& S_;
+  const Iterate& xi_;
+  bool reg_only_, newton_;
+  double min_curv_;
+  NewtonBreakdown& nb_;
+  typename Model::Data d_;
+  std::array<MatY, NX> H_;
+  MatUX Kr_, Ko_;
+  Input vo_;
+  long first_order_evals_ = 0;
+};
+
+template <class Model>
+class Pronto<Model>::ForwardTrial final : public OdeRhs {
+ public:
+  // y = [x (NX) | z (NX) | J | J_tracking | D]
+  static constexpr int kDim = 2 * NX + 3;
+  ForwardTrial(const Scaled& S, const Iterate& xi, const Direction& dir, double gamma, bool with_direction)
+      : S_(S), xi_(xi), dir_(dir), gamma_(gamma), dirn_(with_direction) {}
+
+  Input law(double t, const State& x, const State& z) const {
+    const MatUX Kr = dir_.Kr(t);
+    const State xi = xi_.x(t);
+    const Input ui = xi_.u(t);
+    if (!dirn_) return ui - Kr * (x - xi);
+    const Input v = dir_.vo(t) - dir_.Ko(t) * z;
+    return ui + gamma_ * v - Kr * (x - xi - gamma_ * z);
+  }
+
+  bool rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> yd) override {
+    const State x = y.template head<NX>();
+    const State z = y.template segment<NX>(NX);
+    const Input u = law(t, x, z);
+    State f, xd;
+    Input ud;
+    MatX A;
+    MatXU B;
+    S_.reference(t, xd, ud);
+    S_.template model<0>(d_, x, u, t, f, A, B, nullptr);
+    yd.template head<NX>() = f;
+    double track = 0.0;
+    yd(2 * NX) = S_.cost(x, u, xd, ud, &track);
+    yd(2 * NX + 1) = track;
+    if (dirn_) {
+      const State xi = xi_.x(t);
+      const Input ui = xi_.u(t);
+      State fi, a, unusedf;
+      S_.template model<1>(d_, xi, ui, t, fi, A, B, nullptr);
+      const Input v = dir_.vo(t) - dir_.Ko(t) * z;
+      yd.template segment<NX>(NX) = A * z + B * v;
+      Input b;
+      MatX lxx;
+      MatXU lxu;
+      MatU luu;
+      S_.costDiff(xi, ui, xd, ud, a, b, lxx, lxu, luu);
+      yd(2 * NX + 2) = a.dot(z) + b.dot(v);
+    } else {
+      yd.template segment<NX>(NX).setZero();
+      yd(2 * NX + 2) = 0.0;
+    }
+    return yd.allFinite();
+  }
+
+ private:
+  const Scaled& S_;
+  const Iterate& xi_;
+  const Direction& dir_;
+  double gamma_;
+  bool dirn_;
+  typename Model::Data d_;
+};
+
+template <class Model>
+void Pronto<Model>::backward(const Scaled& S, const Iterate& xi, bool regulator_only, bool newton, Direction& dir,
+                             NewtonBreakdown& nb, ProntoSummary& sum) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t N = xi.x.size();
+  const double T = xi.x.time(N - 1);
+  BackwardSweep sweep(S, xi, regulator_only, newton, opt_.newton_min_curvature, nb);
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(BackwardSweep::kDim);
+  // terminal conditions: Pr(T) = P1 (regulator), lambda(T) = r(T) = m_x, P(T) = m_xx = P1
+  State xd;
+  Input ud;
+  S.reference(T, xd, ud);
+  const State mx = S.P1 * (xi.x[N - 1] - xd);
+  MatX PrT = S.P1;
+  if (PrT.norm() == 0.0) PrT = S.Qr * 1e-3;  // a regulator needs some terminal weight to start from
+  Eigen::Map<MatX>(w.data()) = PrT;
+  w.template segment<NX>(NX * NX) = mx;
+  Eigen::Map<MatX>(w.data() + NX * NX + NX) = S.P1;
+  w.template segment<NX>(2 * NX * NX + NX) = mx;
+  dir.mx = mx;
+  dir.Kr = GridSeries<MatUX>(xi.x.t0(), xi.x.step(), N);
+  dir.Ko = GridSeries<MatUX>(xi.x.t0(), xi.x.step(), N);
+  dir.vo = GridSeries<Input>(xi.x.t0(), xi.x.step(), N);
+  Eigen::VectorXd scale = Eigen::VectorXd::Ones(BackwardSweep::kDim);
+  Integrator integ(scale, opt_.backward_integrator);
+  integ.reset(sweep, T, w);
+  std::size_t k = N - 1;
+  sweep.gains(T, w, dir.Kr[k], dir.Ko[k], dir.vo[k]);
+  double t = T;
+  Eigen::VectorXd wk(BackwardSweep::kDim);
+  while (k > 0) {
+    t = integ.step(xi.x.time(0), w);
+    while (k > 0 && xi.x.time(k - 1) >= t - 1e-12 * std::max(1.0, T)) {
+      --k;
+      integ.dky(std::max(xi.x.time(k), t), 0, wk);
+      sweep.gains(xi.x.time(k), wk, dir.Kr[k], dir.Ko[k], dir.vo[k]);
+    }
+  }
+  sum.backward_sweeps += 1;
+  if (std::getenv("SHAKETRAJ_DEBUG")) {
+    const IntegratorStats st = integ.stats();
+    std::fprintf(stderr, "backward: steps %ld rhs %ld jac %ld fo %ld\n", st.steps, st.rhs_evals, st.jac_evals,
+                 sweep.firstOrderEvaluations());
+  }
+  sum.time_backward_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+template <class Model>
+typename Pronto<Model>::TrialResult Pronto<Model>::forward(const Scaled& S, const Iterate& xi, const Direction& dir,
+                                                            double gamma, bool with_direction,
+                                                            ProntoSummary& sum) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t N = xi.x.size();
+  const double T = xi.x.time(N - 1);
+  ForwardTrial trial(S, xi, dir, gamma, with_direction);
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(ForwardTrial::kDim);
+  y.template head<NX>() = S.p->x0.cwiseQuotient(S.sx);
+  // The quadratures (costs, Dh) need absolute accuracy far below the cost differences
+  // that Armijo and the stopping test compare.
+  Eigen::VectorXd scale = Eigen::VectorXd::Ones(ForwardTrial::kDim);
+  scale.template tail<3>().setConstant(opt_.quadrature_scale);
+  Integrator integ(scale, opt_.integrator);
+  integ.reset(trial, 0.0, y);
+  TrialResult res;
+  res.next.x = GridSeries<State>(xi.x.t0(), xi.x.step(), N);
+  res.next.u = GridSeries<Input>(xi.x.t0(), xi.x.step(), N);
+  std::vector<State> slopes(N);
+  typename Model::Data d;
+  auto record = [&](std::size_t k, const Eigen::VectorXd& yk) {
+    const double tk = xi.x.time(k);
+    const State x = yk.template head<NX>();
+    const State z = yk.template segment<NX>(NX);
+    const Input u = trial.law(tk, x, z);
+    State f;
+    MatX A;
+    MatXU B;
+    S.template model<0>(d, x, u, tk, f, A, B, nullptr);
+    res.next.x[k] = x;
+    res.next.u[k] = u;
+    slopes[k] = f;
+  };
+  record(0, y);
+  std::size_t k = 0;
+  double t = 0.0;
+  Eigen::VectorXd yk(ForwardTrial::kDim);
+  while (k + 1 < N) {
+    t = integ.step(T, y);
+    while (k + 1 < N && xi.x.time(k + 1) <= t + 1e-12 * std::max(1.0, T)) {
+      ++k;
+      integ.dky(std::min(xi.x.time(k), t), 0, yk);
+      record(k, yk);
+    }
+  }
+  res.next.x.setSlopes(std::move(slopes));
+  State xd;
+  Input ud;
+  S.reference(T, xd, ud);
+  const State eT = y.template head<NX>() - xd;
+  const double mT = 0.5 * eT.dot(S.P1 * eT);
+  res.next.cost = y(2 * NX) + mT;
+  res.next.tracking = y(2 * NX + 1) + mT;
+  res.decrement_dh = with_direction ? y(2 * NX + 2) + dir.mx.dot(y.template segment<NX>(NX)) : 0.0;
+  sum.simulations += 1;
+  if (std::getenv("SHAKETRAJ_DEBUG")) {
+    const IntegratorStats st = integ.stats();
+    std::fprintf(stderr, "forward: steps %ld rhs %ld jac %ld\n", st.steps, st.rhs_evals, st.jac_evals);
+  }
+  sum.time_forward_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+template <class Model>
+std::vector<ActiveConstraint> Pronto<Model>::activeConstraints(const Scaled& S, const Iterate& xi) const {
+  std::vector<ActiveConstraint> out;
+  const double thr = opt_.barrier.active_threshold;
+  for (std::size_t j = 0; j < S.cb.size(); ++j) {
+    bool in = false;
+    ActiveConstraint cur;
+    for (std::size_t k = 0; k < xi.x.size(); ++k) {
+      const double s = S.slack(j, xi.x[k], xi.u[k]);
+      const double tk = xi.x.time(k);
+      if (s < thr) {
+        if (!in) {
+          cur = ActiveConstraint{S.p->constraints[j].name, tk, tk, s};
+          in = true;
+        }
+        cur.t_end = tk;
+        cur.min_slack = std::min(cur.min_slack, s);
+      } else if (in) {
+        out.push_back(cur);
+        in = false;
+      }
+    }
+    if (in) out.push_back(cur);
+  }
+  return out;
+}
+
+template <class Model>
+typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Model>& problem,
+                                                       const Solution* warm_start) {
+  const auto t_start = std::chrono::steady_clock::now();
+  Solution sol;
+  ProntoSummary& sum = sol.summary;
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
+  if (!problem.model || !problem.reference || !(problem.T > 0) || !(opt_.grid_dt > 0)) {
+    sum.status = ProntoStatus::InvalidProblem;
+    sum.message = "the problem needs a model, a reference, T > 0 and grid_dt > 0";
+    return sol;
+  }
+  // ---- scaling ----
+  Scaled S;
+  S.p = &problem;
+  S.sx = problem.model->stateScale();
+  S.su = problem.model->inputScale();
+  S.sy << S.sx, S.su;
+  S.Q = S.sx.asDiagonal() * problem.Q * S.sx.asDiagonal();
+  S.R = S.su.asDiagonal() * problem.R * S.su.asDiagonal();
+  S.P1 = S.sx.asDiagonal() * problem.P1 * S.sx.asDiagonal();
+  S.Qr = opt_.regulator_weight_scale * S.Q;
+  S.Rr = opt_.regulator_weight_scale * S.R;
+  for (const auto& c : problem.constraints) {
+    S.ca.push_back(c.a.cwiseProduct(S.sy) / c.scale);
+    S.cb.push_back(c.b / c.scale);
+  }
+  const bool constrained = !S.cb.empty();
+  S.epsilon = constrained ? opt_.barrier.epsilon0 : 0.0;
+  S.barrier.delta = opt_.barrier.delta0;
+
+  const std::size_t N = static_cast<std::size_t>(std::ceil(problem.T / opt_.grid_dt - 1e-9)) + 1;
+  const double h = problem.T / static_cast<double>(N - 1);
+  // ---- the first curve: the desired one, or a warm start ----
+  Iterate xi;
+  xi.x = GridSeries<State>(0.0, h, N);
+  xi.u = GridSeries<Input>(0.0, h, N);
+  sol.t.resize(N);
+  sol.x_desired.resize(N);
+  sol.u_desired.resize(N);
+  for (std::size_t k = 0; k < N; ++k) {
+    const double t = xi.x.time(k);
+    sol.t[k] = t;
+    problem.reference(t, sol.x_desired[k], sol.u_desired[k]);
+    if (warm_start && !warm_start->t.empty()) {
+      // nearest earlier sample of the warm start (its grid may differ)
+      const auto it = std::upper_bound(warm_start->t.begin(), warm_start->t.end(), t);
+      const std::size_t j = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (it - warm_start->t.begin()) - 1));
+      xi.x[k] = warm_start->x[j].cwiseQuotient(S.sx);
+      xi.u[k] = warm_start->u[j].cwiseQuotient(S.su);
+    } else {
+      xi.x[k] = sol.x_desired[k].cwiseQuotient(S.sx);
+      xi.u[k] = sol.u_desired[k].cwiseQuotient(S.su);
+    }
+  }
+  Direction dir;
+  int index = 0, stage = 0;
+  try {
+    NewtonBreakdown nb;
+    backward(S, xi, /*regulator_only=*/true, false, dir, nb, sum);
+    xi = forward(S, xi, dir, 0.0, false, sum).next;
+    sum.initial_cost = xi.cost;
+    if (opt_.progress) {
+      char b[200];
+      std::snprintf(b, sizeof b, "pronto: initial projection, cost %.10g", xi.cost);
+      opt_.progress(b);
+    }
+    sum.status = ProntoStatus::MaxIterations;
+    for (;;) {  // barrier continuation stages
+      bool stage_converged = false;
+      for (int it = 0; it < opt_.max_iterations; ++it) {
+        const auto t_it = std::chrono::steady_clock::now();
+        ProntoIteration log;
+        log.index = ++index;
+        log.stage = stage;
+        log.epsilon = S.epsilon;
+        bool use_newton = opt_.newton;
+        nb = NewtonBreakdown{};
+        if (use_newton) {
+          try {
+            backward(S, xi, false, true, dir, nb, sum);
+          } catch (const IntegrationError&) {
+            if (!nb.happened) throw;
+          } catch (const NewtonBreakdownError&) {
+          }
+          if (nb.happened) {
+            use_newton = false;
+            log.fallback = nb.why;
+          }
+        }
+        if (!use_newton) backward(S, xi, false, false, dir, nb, sum);
+        double gamma = 1.0;
+        TrialResult tr = forward(S, xi, dir, gamma, true, sum);
+        log.projections = 1;
+        if (tr.decrement_dh >= 0.0 && use_newton) {
+          // not a descent direction: the Hessian is indefinite somewhere; take first order
+          log.fallback = "Newton direction is not a descent direction";
+          use_newton = false;
+          backward(S, xi, false, false, dir, nb, sum);
+          tr = forward(S, xi, dir, gamma, true, sum);
+          log.projections += 1;
+        }
+        log.newton = use_newton;
+        const double dh = tr.decrement_dh;
+        log.decrement = -dh;
+        sum.decrement = -dh;
+        if (dh >= 0.0 && -dh > opt_.tolerance) {
+          sum.status = ProntoStatus::NoDescent;
+          sum.message = "the first-order direction is not a descent direction (Dh = " + std::to_string(dh) + ")";
+          log.cost = xi.cost;
+          sum.iterations.push_back(log);
+          throw std::runtime_error("no descent");
+        }
+        const bool small = -dh < opt_.tolerance || -dh < opt_.relative_tolerance * std::abs(xi.cost);
+        // Armijo on the projected curve
+        int ls = 0;
+        while (!(tr.next.cost <= xi.cost + opt_.armijo_alpha * gamma * dh) && !small) {
+          if (++ls > opt_.armijo_max) break;
+          gamma *= opt_.armijo_beta;
+          tr = forward(S, xi, dir, gamma, true, sum);
+          log.projections += 1;
+        }
+        if (ls > opt_.armijo_max) {
+          log.cost = xi.cost;
+          log.step = 0.0;
+          sum.iterations.push_back(log);
+          sum.status = ProntoStatus::LineSearchFailed;
+          sum.message = "no sufficient decrease after " + std::to_string(opt_.armijo_max) + " step reductions";
+          throw std::runtime_error("line search");
+        }
+        if (tr.next.cost <= xi.cost) xi = std::move(tr.next);
+        log.step = gamma;
+        log.cost = xi.cost;
+        log.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_it).count();
+        sum.iterations.push_back(log);
+        if (opt_.progress) {
+          char b[300];
+          std::snprintf(b, sizeof b, "pronto: iter %3d  cost %.12g  decrement %.3e  step %.4f  %s  sims %d  %.2fs%s%s",
+                        log.index, log.cost, log.decrement, log.step, log.newton ? "newton" : "first-order",
+                        log.projections, log.time_s, log.fallback.empty() ? "" : "  (", 
+                        log.fallback.empty() ? "" : (log.fallback + ")").c_str());
+          opt_.progress(b);
+        }
+        if (small) {
+          stage_converged = true;
+          break;
+        }
+      }
+      if (!stage_converged) {
+        sum.status = ProntoStatus::MaxIterations;
+        sum.message = "no convergence within " + std::to_string(opt_.max_iterations) + " iterations";
+        break;
+      }
+      if (!constrained || S.epsilon <= opt_.barrier.epsilon_min * (1 + 1e-12)) {
+        sum.status = ProntoStatus::Converged;
+        break;
+      }
+      // next barrier stage: re-evaluate the cost of the current trajectory
+      S.epsilon = std::max(opt_.barrier.epsilon_min, S.epsilon * opt_.barrier.epsilon_factor);
+      S.barrier.delta = std::max(opt_.barrier.delta_min, S.barrier.delta * opt_.barrier.delta_factor);
+      ++stage;
+      NewtonBreakdown nb2;
+      backward(S, xi, true, false, dir, nb2, sum);
+      xi = forward(S, xi, dir, 0.0, false, sum).next;
+    }
+  } catch (const IntegrationError& e) {
+    sum.status = ProntoStatus::IntegratorFailed;
+    sum.message = e.what();
+  } catch (const std::runtime_error&) {
+    // status and message already set
+  }
+  // ---- results in SI ----
+  sol.x.resize(N);
+  sol.u.resize(N);
+  for (std::size_t k = 0; k < N; ++k) {
+    sol.x[k] = xi.x[k].cwiseProduct(S.sx);
+    sol.u[k] = xi.u[k].cwiseProduct(S.su);
+  }
+  sum.cost = xi.cost;
+  sum.objective = xi.tracking;
+  sol.active = activeConstraints(S, xi);
+  sum.time_s = elapsed();
+  return sol;
+}
+
+}  // namespace shaketraj

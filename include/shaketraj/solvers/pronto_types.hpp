@@ -1,0 +1,94 @@
+#pragma once
+/// \file pronto_types.hpp
+/// Options, iteration log and summary of the PRONTO solver (the Options/Summary pair of
+/// STYLE.md, after Ceres).
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "shaketraj/solvers/integrator.hpp"
+
+namespace shaketraj {
+
+/// Approximate log barrier of Hauser & Saccon (2006) with continuation.
+struct BarrierOptions {
+  double epsilon0 = 1e-3;        ///< first barrier weight [cost units per second]
+  double epsilon_factor = 0.1;   ///< epsilon <- factor * epsilon between continuation stages
+  double epsilon_min = 1e-6;     ///< last barrier weight
+  double delta0 = 0.1;           ///< first quadratic-extension threshold of the normalised slack
+  double delta_factor = 0.1;     ///< delta <- factor * delta between stages
+  double delta_min = 1e-4;       ///< smallest delta
+  double active_threshold = 1e-2;///< a constraint is reported active where its normalised slack is below this
+};
+
+/// PRONTO settings. Defaults suit the table problems of the SPEC.
+struct ProntoOptions {
+  double grid_dt = 1e-3;             ///< storage grid of trajectories, gains and references [s]
+  int max_iterations = 100;          ///< Newton iterations per barrier stage
+  double tolerance = 1e-8;           ///< stop when the decrement -Dh(xi) zeta is below this [cost units]
+  double relative_tolerance = 1e-12; ///< ... or below this times the cost
+  bool newton = true;                ///< second-order terms (cost + co-state x dynamics Hessians)
+  double armijo_alpha = 0.4;         ///< sufficient-decrease fraction
+  double armijo_beta = 0.7;          ///< step reduction factor
+  int armijo_max = 25;               ///< backtracking steps at most
+  double regulator_weight_scale = 1.0; ///< projection regulator weights = scale x (Q, R) of the problem
+  double newton_min_curvature = 1e-8;///< Newton's input Hessian must exceed this times R, else first order
+  double quadrature_scale = 1e-6;     ///< nominal magnitude of the cost quadratures for their absolute tolerance
+  /// Projections (the nonlinear simulations): their accuracy sets the noise floor of the
+  /// cost and of the decrement, so it must be well below the stopping tolerance.
+  IntegratorOptions integrator{IntegratorOptions::Method::BDF, 1e-10, 1e-10, 1000000, 0.0};
+  /// Backward sweeps (Riccati, co-state): they only shape the direction, whose decrement
+  /// the next projection measures exactly, so they can be looser.
+  IntegratorOptions backward_integrator{IntegratorOptions::Method::BDF, 1e-6, 1e-6, 1000000, 0.0};
+  BarrierOptions barrier;
+  /// Called after every iteration with a one-line progress report (e.g. print to stderr).
+  std::function<void(const std::string&)> progress;
+};
+
+/// One PRONTO iteration.
+struct ProntoIteration {
+  int index = 0;            ///< iteration number within the whole solve
+  int stage = 0;            ///< barrier continuation stage
+  double epsilon = 0.0;     ///< barrier weight of the stage
+  double cost = 0.0;        ///< cost after the iteration (including the barrier)
+  double decrement = 0.0;   ///< -Dh(xi) zeta of the direction taken
+  double step = 0.0;        ///< accepted step length gamma
+  bool newton = false;      ///< second-order (Newton) or first-order direction
+  std::string fallback;     ///< why the first-order direction was used, if it was
+  int projections = 0;      ///< closed-loop simulations used (line search trials)
+  double time_s = 0.0;      ///< wall time of the iteration
+};
+
+enum class ProntoStatus { Converged, MaxIterations, LineSearchFailed, NoDescent, IntegratorFailed, InvalidProblem };
+
+const char* toString(ProntoStatus s);
+
+/// Why the solver stopped, and how it got there.
+struct ProntoSummary {
+  ProntoStatus status = ProntoStatus::InvalidProblem;
+  std::string message;
+  std::vector<ProntoIteration> iterations;
+  double initial_cost = 0.0;
+  double cost = 0.0;              ///< final cost including the barrier
+  double objective = 0.0;         ///< final tracking cost (eq. 14) without the barrier
+  double decrement = 0.0;         ///< last decrement
+  int simulations = 0;            ///< nonlinear closed-loop simulations in all
+  int backward_sweeps = 0;        ///< Riccati/co-state sweeps in all
+  double time_s = 0.0;
+  double time_forward_s = 0.0;    ///< time in the projections
+  double time_backward_s = 0.0;   ///< time in the backward sweeps
+
+  bool converged() const { return status == ProntoStatus::Converged; }
+  std::string briefReport() const;
+  std::string fullReport() const;
+};
+
+/// A stretch of time where a constraint is (nearly) active.
+struct ActiveConstraint {
+  std::string name;
+  double t_begin = 0.0, t_end = 0.0;
+  double min_slack = 0.0;  ///< smallest normalised slack in the stretch
+};
+
+}  // namespace shaketraj
