@@ -1,0 +1,71 @@
+#pragma once
+// Internal: the `weights:` block of a solve config (paper eq. 14, SPEC §2.2), SI units,
+// states (x, v, dP, sP) in that order.
+//
+//   weights:
+//     Q: [q_x, q_v, q_dP, q_sP]     # the diagonal, each >= 0; or a 4x4 matrix (rows),
+//                                   # symmetric and positive semidefinite
+//     R: 1.0e6                      # > 0 [1/m^2]
+//     P1: are                       # default; or a 4x4 symmetric PSD matrix
+// or, designed as in the paper (pole placement, then inverse optimal control):
+//   weights:
+//     design:
+//       poles: [-18.85, [-161.66, 164.93]]   # a number is a real pole [1/s]; [re, im] is
+//                                            # the conjugate pair re +- i im; 3 poles in all
+//     P1: are
+// `design: {}` (or design with the keys position_bandwidth_hz, oil_column_damping,
+// oil_column_frequency_ratio of TablePoleOptions instead of poles) uses the default poles.
+// Every error is an InputError naming the file, the line and the key.
+
+#include <complex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "io/yaml_node.hpp"
+#include "shaketraj/models/table_params.hpp"
+#include "shaketraj/ocp/weights_design.hpp"
+
+namespace shaketraj::detail {
+
+/// Where a config value came from, for errors found after parsing.
+struct ConfigLocation {
+  std::string file;
+  int line = 0;
+  std::string key;
+};
+
+/// The parsed `weights:` block, not yet tied to a table.
+struct WeightSpec {
+  bool designed = false;                   ///< design: {...} instead of Q and R
+  Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();  ///< explicit Q (SI)
+  double R = 0;                            ///< explicit R [1/m^2]
+  std::vector<std::complex<double>> poles; ///< design poles [1/s]; empty = the defaults
+  TablePoleOptions pole_options;           ///< for the default poles
+  bool P1_are = true;                      ///< P1: are (the default)
+  Eigen::Matrix4d P1 = Eigen::Matrix4d::Zero();  ///< explicit P1 (SI)
+  ConfigLocation at;                       ///< the weights block (or its Q) for resolve errors
+  ConfigLocation design_at;                ///< weights.design(.poles)
+};
+
+/// The weights of eq. 14 for one table, SI.
+struct ResolvedWeights {
+  Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();
+  double R = 0;
+  Eigen::Matrix4d P1 = Eigen::Matrix4d::Zero();
+  std::optional<TableWeightDesign> design;  ///< the placement and inverse-optimal reports, when designed
+};
+
+/// Parses and validates the `weights:` node (sizes, symmetry, Q >= 0, R > 0, poles in the
+/// open left half plane and 3 of them).
+WeightSpec parseWeights(const ConfigNode& weights);
+
+/// Q, R (explicit or designed) and P1 (given or `are`) for the table `p`. A design that
+/// fails (an infeasible inverse problem) or an ARE without a stabilising solution is an
+/// InputError at the key that asked for it.
+ResolvedWeights resolveWeights(const WeightSpec& spec, const TableParams& p,
+                               const TableWeightDesignOptions& options = {});
+
+}  // namespace shaketraj::detail
