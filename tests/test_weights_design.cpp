@@ -221,3 +221,26 @@ TEST(WeightsDesign, CsdpIsSilent) {
   EXPECT_TRUE(io.ok());
   EXPECT_EQ(out, "");
 }
+
+TEST(WeightsDesign, CoupledUncontrollableModeIsExtendedConsistently) {
+  // x3 is uncontrollable (x3' = -x3) but drives the controllable double integrator
+  // (A_cu != 0), unlike the table's decoupled sP. Any K_u is then LQR-optimal for a Q with
+  // cross terms; the ARE of the recovered (Q, R) must return the whole gain, K_u included.
+  const Eigen::MatrixXd A{{0.0, 1.0, 0.5}, {0.0, 0.0, 0.3}, {0.0, 0.0, -1.0}};
+  const Eigen::VectorXd B{{0.0, 1.0, 0.0}};
+  const PolePlacementResult pp = placePoles(A, B, {-2.0, -3.0});
+  ASSERT_EQ(pp.controllable_dimension, 2);
+  ASSERT_EQ(pp.uncontrollable_poles.size(), 1);
+  EXPECT_NEAR(pp.uncontrollable_poles(0).real(), -1.0, 1e-12);
+  for (const double ku : {0.0, 0.7}) {
+    Eigen::RowVectorXd K = pp.K;
+    K(2) = ku;
+    const InverseOptimalResult io = solveInverseOptimalControl(A, B, K);
+    ASSERT_EQ(io.status, InverseOptimalStatus::kOptimal) << "K_u = " << ku << ": " << io.BriefReport();
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(io.Q).eigenvalues().minCoeff(), 0.0);
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(io.P).eigenvalues().minCoeff(), 0.0);
+    const Eigen::MatrixXd Pare = solveContinuousAre(A, B, io.Q, Eigen::MatrixXd::Constant(1, 1, io.R));
+    const Eigen::RowVectorXd Klqr = (B.transpose() * Pare) / io.R;
+    EXPECT_LT((Klqr - K).norm() / K.norm(), 1e-6) << "K_u = " << ku << ": K_lqr = " << Klqr;
+  }
+}
