@@ -3,42 +3,16 @@
 #include <cmath>
 #include <sstream>
 
-#include <cvodes/cvodes.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
+#include "solvers/cvodes_support.hpp"
 
 namespace shaketraj {
 
-namespace {
-
-// One RAII owner per SUNDIALS object kind.
-struct ContextDeleter {
-  void operator()(SUNContext c) const { SUNContext_Free(&c); }
-};
-struct VectorDeleter {
-  void operator()(N_Vector v) const { N_VDestroy(v); }
-};
-struct MatrixDeleter {
-  void operator()(SUNMatrix m) const { SUNMatDestroy(m); }
-};
-struct LinSolDeleter {
-  void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); }
-};
-struct CvodeDeleter {
-  void operator()(void* mem) const { CVodeFree(&mem); }
-};
-
-using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
-using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
-using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
-using LinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSolDeleter>;
-using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
-
-Eigen::Map<Eigen::VectorXd> view(N_Vector v) { return {N_VGetArrayPointer(v), N_VGetLength(v)}; }
-
-}  // namespace
+using detail::ContextPtr;
+using detail::CvodePtr;
+using detail::LinSolPtr;
+using detail::MatrixPtr;
+using detail::VectorPtr;
+using detail::view;
 
 struct Integrator::Impl {
   int n = 0;
@@ -53,14 +27,21 @@ struct Integrator::Impl {
   double t = 0.0;
   bool initialised = false;
   std::string callback_error;  // message of an exception caught in a callback
+  std::string cvodes_message;  // CVODES's own text of its last error, kept for the diagnosis
   Eigen::MatrixXd jac_tmp;
 
   void check(int flag, const char* call) const {
     if (flag >= 0) return;
     std::ostringstream s;
-    s << "CVODES " << call << " failed at t = " << t << " s: " << CVodeGetReturnFlagName(flag);
+    s << "CVODES " << call << " failed at t = " << t << " s: " << detail::flagName(flag);
+    if (!cvodes_message.empty()) s << " [" << cvodes_message << "]";
     if (!callback_error.empty()) s << " (" << callback_error << ")";
     throw IntegrationError(s.str(), t, flag);
+  }
+
+  static void errorHandler(int, const char* module, const char* function, char* msg, void* data) {
+    static_cast<Impl*>(data)->cvodes_message =
+        std::string(module ? module : "") + "/" + (function ? function : "") + ": " + (msg ? msg : "");
   }
 
   static int rhsCb(realtype tt, N_Vector yy, N_Vector yd, void* user) {
@@ -106,6 +87,7 @@ Integrator::Integrator(const Eigen::VectorXd& scale, const IntegratorOptions& op
   I.LS.reset(SUNLinSol_Dense(I.y.get(), I.A.get(), I.ctx.get()));
   I.mem.reset(CVodeCreate(options.method == IntegratorOptions::Method::BDF ? CV_BDF : CV_ADAMS, I.ctx.get()));
   if (!I.LS || !I.mem) throw IntegrationError("SUNDIALS could not create the CVODES solver", 0.0, -1);
+  I.check(CVodeSetErrHandlerFn(I.mem.get(), &Impl::errorHandler, &I), "CVodeSetErrHandlerFn");
   view(I.atol.get()) = options.atol * scale.cwiseAbs();
 }
 
@@ -130,6 +112,7 @@ void Integrator::reset(OdeRhs& f, double t0, const Eigen::Ref<const Eigen::Vecto
   I.f = &f;
   I.t = t0;
   I.callback_error.clear();
+  I.cvodes_message.clear();
   view(I.y.get()) = x0;
   void* mem = I.mem.get();
   if (!I.initialised) {
@@ -182,17 +165,9 @@ void Integrator::dky(double t, int k, Eigen::Ref<Eigen::VectorXd> out) const {
 }
 
 IntegratorStats Integrator::stats() const {
-  IntegratorStats s;
   const Impl& I = *impl_;
-  if (!I.initialised) return s;
-  void* mem = I.mem.get();
-  long v = 0;
-  if (CVodeGetNumSteps(mem, &v) == CV_SUCCESS) s.steps = v;
-  if (CVodeGetNumRhsEvals(mem, &v) == CV_SUCCESS) s.rhs_evals = v;
-  if (CVodeGetNumJacEvals(mem, &v) == CV_SUCCESS) s.jac_evals = v;
-  if (CVodeGetNumErrTestFails(mem, &v) == CV_SUCCESS) s.error_test_failures = v;
-  if (CVodeGetNumNonlinSolvConvFails(mem, &v) == CV_SUCCESS) s.nonlinear_failures = v;
-  return s;
+  if (!I.initialised) return {};
+  return detail::readStats(I.mem.get());
 }
 
 int Integrator::dimension() const { return impl_->n; }

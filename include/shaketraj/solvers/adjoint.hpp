@@ -1,0 +1,134 @@
+#pragma once
+/// \file adjoint.hpp
+/// Cost functionals and their gradients by CVODES adjoint sensitivity analysis.
+///
+/// For J = integral_{t0}^{T} l(t, x, u) dt + m(T, x(T)), x' = f(t, x, u), x(t0) = x0, and a
+/// piecewise-linear input u(t) = sum_k u_k phi_k(t) on a grid t0 = t_0 < ... < t_N = T
+/// (PiecewiseLinearInput), the co-state lambda solves, backward from lambda(T) = m_x',
+///   lambda' = -f_x' lambda - l_x',
+/// and the gradients are
+///   dJ/dx0 = lambda(t0),   dJ/du_k = integral phi_k(t) (l_u' + f_u' lambda) dt.
+///
+/// How it is computed (CVODES 6.4 ASA): the forward pass (CVodeF, checkpoints every
+/// AdjointOptions::checkpoint_steps steps, CV_HERMITE interpolation of the forward
+/// solution) stops exactly at every grid time (CVodeSetStopTime per interval: 6.4 has no
+/// CVodeClearStopTime), so no forward step straddles a kink of u; J's integral is a
+/// forward quadrature (CVodeQuadInit). The backward problem (CVodeCreateB/CVodeInitB)
+/// carries lambda and two quadratures (CVodeQuadInitB): Q_e(t) = integral_t^T sum over even
+/// k of phi_k (l_u' + f_u' lambda), and Q_o the same over odd k. Hats of equal parity have
+/// disjoint supports, so dJ/du_k = Q(t_{k-1}) - Q(t_{k+1}) of its parity, read at every grid
+/// time; the backward work is independent of the number of nodes.
+/// Sign convention (the trap of RESEARCH §5.3): CVODES integrates qB' = rhs from T down
+/// to t, so qB(t) = -integral_t^T rhs; the quadrature rhs here is -(phi g), giving
+/// qB(t) = +integral_t^T phi g.
+///
+/// States are scaled by the model's state scale D internally (lambda_s = D lambda) and
+/// inputs by the input scale; everything returned is SI.
+
+#include <functional>
+
+#include <Eigen/Core>
+
+#include "shaketraj/solvers/dynamics.hpp"
+#include "shaketraj/solvers/integrator.hpp"
+
+namespace shaketraj {
+
+/// A cost J = integral l(t, x, u) dt + m(T, x(T)) with its first derivatives.
+/// Implementations may keep workspaces (one object per solve at a time).
+class CostFunction {
+ public:
+  virtual ~CostFunction() = default;
+  /// Running cost l(t, x, u).
+  virtual double running(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
+                         const Eigen::Ref<const Eigen::VectorXd>& u) = 0;
+  /// Its gradients l_x' (nx) and l_u' (nu).
+  virtual void runningGradient(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
+                               const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> lx,
+                               Eigen::Ref<Eigen::VectorXd> lu) = 0;
+  /// Terminal cost m(T, x(T)).
+  virtual double terminal(double t, const Eigen::Ref<const Eigen::VectorXd>& x) = 0;
+  /// Its gradient m_x' (nx).
+  virtual void terminalGradient(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> mx) = 0;
+};
+
+/// The tracking cost of paper eq. 14:
+///   l = 1/2 (x - x_d)' Q (x - x_d) + 1/2 (u - u_d)' R (u - u_d),
+///   m = 1/2 (x(T) - x_d(T))' P1 (x(T) - x_d(T)).
+/// The desired curves are functions of t (evaluated exactly where the integrator asks,
+/// SPEC §2.1); an empty function means zero.
+class QuadraticTrackingCost final : public CostFunction {
+ public:
+  using Curve = std::function<void(double, Eigen::Ref<Eigen::VectorXd>)>;
+  QuadraticTrackingCost(Eigen::MatrixXd Q, Eigen::MatrixXd R, Eigen::MatrixXd P1, Curve desired_state = {},
+                        Curve desired_input = {});
+  double running(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) override;
+  void runningGradient(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
+                       Eigen::Ref<Eigen::VectorXd> lx, Eigen::Ref<Eigen::VectorXd> lu) override;
+  double terminal(double t, const Eigen::Ref<const Eigen::VectorXd>& x) override;
+  void terminalGradient(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> mx) override;
+
+ private:
+  void errors(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>* u);
+  Eigen::MatrixXd Q_, R_, P1_;
+  Curve xd_, ud_;
+  Eigen::VectorXd ex_, eu_;
+};
+
+/// Settings of the cost and gradient computation.
+struct AdjointOptions {
+  IntegratorOptions::Method method = IntegratorOptions::Method::BDF;  ///< forward and backward method
+  double rtol = 1e-8;  ///< relative tolerance, forward and backward
+  /// Absolute tolerance: forward per unit of state scale; backward (co-state and gradient
+  /// quadratures) per unit of the cost scale max(|J|, |D m_x|), because the scaled co-state
+  /// is a cost per unit of scaled state and the library knows no other unit of J.
+  double atol = 1e-10;
+  long max_steps = 1000000;       ///< steps allowed per interval, forward and backward
+  long checkpoint_steps = 500;    ///< forward steps between checkpoints (CVodeAdjInit Nd)
+  /// Include the forward cost quadrature in the error test. Off by default: l is a smooth
+  /// function of the error-controlled state, and J has no absolute scale known in advance.
+  bool cost_error_control = false;
+  double cost_atol = 0.0;         ///< absolute tolerance of J [cost units] when cost_error_control
+};
+
+/// Counters of one cost/gradient computation.
+struct AdjointStats {
+  IntegratorStats forward;   ///< forward pass
+  IntegratorStats backward;  ///< backward pass (zeros when only the cost was evaluated)
+  int checkpoints = 0;       ///< checkpoints stored by CVodeF
+};
+
+/// J and its gradients.
+struct CostGradient {
+  double cost = 0.0;                        ///< J
+  Eigen::VectorXd final_state;              ///< x(T) [SI]
+  Eigen::MatrixXd input_gradient;           ///< dJ/du_k, one column per grid node (nu x (N+1))
+  Eigen::VectorXd initial_state_gradient;   ///< dJ/dx0 = lambda(t0) (nx)
+  AdjointStats stats;
+};
+
+/// J, dJ/du_k and dJ/dx0 on the horizon [grid front, grid back] of `input`.
+/// Throws IntegrationError (time, CVODES call, flag name) when CVODES fails.
+CostGradient computeCostGradient(DynamicsFunction& f, CostFunction& cost, PiecewiseLinearInput& input,
+                                 const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& options = {});
+
+/// J alone, by the same forward pass (same stops and tolerances) as computeCostGradient,
+/// so that finite differences of it are consistent with the adjoint gradient.
+CostGradient evaluateCost(DynamicsFunction& f, CostFunction& cost, PiecewiseLinearInput& input,
+                          const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& options = {});
+
+/// The same for a DynamicsModel (builds the adapter; safe to call concurrently on one model).
+template <DynamicsModel M>
+CostGradient computeCostGradient(const M& model, CostFunction& cost, PiecewiseLinearInput& input,
+                                 const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& options = {}) {
+  ModelDynamics<M> f(model);
+  return computeCostGradient(f, cost, input, x0, options);
+}
+template <DynamicsModel M>
+CostGradient evaluateCost(const M& model, CostFunction& cost, PiecewiseLinearInput& input,
+                          const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& options = {}) {
+  ModelDynamics<M> f(model);
+  return evaluateCost(f, cost, input, x0, options);
+}
+
+}  // namespace shaketraj
