@@ -241,9 +241,9 @@ CostGradient run(DynamicsFunction& f, CostFunction& cost, PiecewiseLinearInput& 
     // so the stop time is simply moved on).
     d.check(CVodeSetStopTime(mem, grid[k + 1]), "CVodeSetStopTime", t);
     if (gradient)
-      d.check(CVodeF(mem, grid[k + 1], P.y.get(), &t, CV_NORMAL, &ncheck), "CVodeF", t);
+      d.checkSolve(CVodeF(mem, grid[k + 1], P.y.get(), &t, CV_NORMAL, &ncheck), "CVodeF", mem, t);
     else
-      d.check(CVode(mem, grid[k + 1], P.y.get(), &t, CV_NORMAL), "CVode", t);
+      d.checkSolve(CVode(mem, grid[k + 1], P.y.get(), &t, CV_NORMAL), "CVode", mem, t);
   }
   d.check(CVodeGetQuad(mem, &t, P.q.get()), "CVodeGetQuad", t);
 
@@ -288,7 +288,7 @@ CostGradient run(DynamicsFunction& f, CostFunction& cost, PiecewiseLinearInput& 
   Eigen::MatrixXd Qe = Eigen::MatrixXd::Zero(nu, static_cast<Eigen::Index>(N + 1));
   Eigen::MatrixXd Qo = Qe;
   for (std::size_t k = N; k-- > 0;) {
-    d.check(CVodeB(mem, grid[k], CV_NORMAL), "CVodeB", grid[k]);
+    d.checkSolve(CVodeB(mem, grid[k], CV_NORMAL), "CVodeB", memB, grid[k]);
     realtype tb = 0;
     d.check(CVodeGetQuadB(mem, which, &tb, P.qB.get()), "CVodeGetQuadB", grid[k]);
     // CVODES issues with backward output times are known (RESEARCH §5.4): check them.

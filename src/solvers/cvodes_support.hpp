@@ -86,6 +86,14 @@ struct Diagnostics {
     if (!callback_error.empty()) s << " (callback: " << callback_error << ")";
     throw IntegrationError(s.str(), t, flag);
   }
+  /// The same for a solve call (CVode, CVodeF, CVodeB): on failure the time is the one the
+  /// integrator reached (CVodeGetCurrentTime), not the time it was asked for.
+  void checkSolve(int flag, const char* call, void* mem, double t) const {
+    if (flag >= 0) return;
+    realtype reached = t;
+    if (mem != nullptr && CVodeGetCurrentTime(mem, &reached) != CV_SUCCESS) reached = t;
+    check(flag, call, reached);
+  }
   /// Throws IntegrationError if a constructor returned null.
   template <class P>
   void require(const P& p, const char* call) const {

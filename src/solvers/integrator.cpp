@@ -141,6 +141,8 @@ void Integrator::advance(double tout, Eigen::Ref<Eigen::VectorXd> x) {
   realtype tret = I.t;
   const int flag = CVode(mem, tout, I.y.get(), &tret, CV_NORMAL);
   I.t = tret;
+  // On failure tret is not updated: report the time the integrator reached.
+  if (flag < 0 && CVodeGetCurrentTime(mem, &tret) == CV_SUCCESS) I.t = tret;
   I.check(flag, "CVode");
   x = view(I.y.get());
 }
@@ -153,6 +155,7 @@ double Integrator::step(double tout, Eigen::Ref<Eigen::VectorXd> x) {
   realtype tret = I.t;
   const int flag = CVode(mem, tout, I.y.get(), &tret, CV_ONE_STEP);
   I.t = tret;
+  if (flag < 0 && CVodeGetCurrentTime(mem, &tret) == CV_SUCCESS) I.t = tret;
   I.check(flag, "CVode");
   x = view(I.y.get());
   return tret;

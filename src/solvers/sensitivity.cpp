@@ -150,7 +150,7 @@ StateTransition computeStateTransition(DynamicsFunction& f, InputLaw& input, con
   }
   d.check(CVodeSetStopTime(mem, tf), "CVodeSetStopTime", t0);
   realtype t = t0;
-  d.check(CVode(mem, tf, S.y.get(), &t, CV_NORMAL), "CVode", t);
+  d.checkSolve(CVode(mem, tf, S.y.get(), &t, CV_NORMAL), "CVode", mem, t);
 
   StateTransition out;
   out.final_state = S.D.cwiseProduct(view(S.y.get()));
