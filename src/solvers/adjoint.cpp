@@ -228,23 +228,20 @@ CostGradient run(DynamicsFunction& f, CostFunction& cost, PiecewiseLinearInput& 
   d.check(CVodeSetJacFn(mem, &AdjointProblem::jac), "CVodeSetJacFn", t0);
   d.check(CVodeSetMaxNumSteps(mem, opt.max_steps), "CVodeSetMaxNumSteps", t0);
   d.check(CVodeQuadInit(mem, &AdjointProblem::quad, P.q.get()), "CVodeQuadInit", t0);
-  if (opt.cost_error_control) {
-    d.check(CVodeQuadSStolerances(mem, opt.rtol, opt.cost_atol), "CVodeQuadSStolerances", t0);
-    d.check(CVodeSetQuadErrCon(mem, SUNTRUE), "CVodeSetQuadErrCon", t0);
-  }
-  if (gradient) d.check(CVodeAdjInit(mem, opt.checkpoint_steps, CV_HERMITE), "CVodeAdjInit", t0);
+  d.check(CVodeQuadSStolerances(mem, opt.rtol, opt.atol * opt.cost_scale), "CVodeQuadSStolerances", t0);
+  d.check(CVodeSetQuadErrCon(mem, SUNTRUE), "CVodeSetQuadErrCon", t0);
+  // Checkpointing also when only J is wanted, so that J is bit for bit the J of the
+  // gradient computation (CVodeF steps as CVode does, but keeps its own bookkeeping).
+  d.check(CVodeAdjInit(mem, opt.checkpoint_steps, CV_HERMITE), "CVodeAdjInit", t0);
 
   realtype t = t0;
   int ncheck = 0;
-  for (std::size_t k = 0; k < N; ++k) {
-    // Land exactly on every grid time: u has a kink there (6.4 has no CVodeClearStopTime,
-    // so the stop time is simply moved on).
-    d.check(CVodeSetStopTime(mem, grid[k + 1]), "CVodeSetStopTime", t);
-    if (gradient)
-      d.checkSolve(CVodeF(mem, grid[k + 1], P.y.get(), &t, CV_NORMAL, &ncheck), "CVodeF", mem, t);
-    else
-      d.checkSolve(CVode(mem, grid[k + 1], P.y.get(), &t, CV_NORMAL), "CVode", mem, t);
-  }
+  // One stop time, at T. Not one per grid time: when CVodeB replays the forward pass from
+  // a checkpoint it re-applies only the last stop time given to CVodeF, so per-interval
+  // stops make the replay take other steps than the recorded pass (in 6.4.1 that overruns
+  // the checkpoint's data array and crashes). The error test resolves the kinks of u.
+  d.check(CVodeSetStopTime(mem, T), "CVodeSetStopTime", t);
+  d.checkSolve(CVodeF(mem, T, P.y.get(), &t, CV_NORMAL, &ncheck), "CVodeF", mem, t);
   d.check(CVodeGetQuad(mem, &t, P.q.get()), "CVodeGetQuad", t);
 
   CostGradient out;

@@ -11,9 +11,11 @@
 ///
 /// How it is computed (CVODES 6.4 ASA): the forward pass (CVodeF, checkpoints every
 /// AdjointOptions::checkpoint_steps steps, CV_HERMITE interpolation of the forward
-/// solution) stops exactly at every grid time (CVodeSetStopTime per interval: 6.4 has no
-/// CVodeClearStopTime), so no forward step straddles a kink of u; J's integral is a
-/// forward quadrature (CVodeQuadInit). The backward problem (CVodeCreateB/CVodeInitB)
+/// solution) runs with a single stop time at T; J's integral is a forward quadrature
+/// (CVodeQuadInit). It does not stop at every grid time: CVodeB replays the forward pass
+/// from each checkpoint re-applying only the last stop time given to CVodeF, so stops per
+/// interval would make the replay differ from the recorded pass (with 6.4.1 it overruns the
+/// checkpoint's storage and crashes). The error test resolves the kinks of u instead. The backward problem (CVodeCreateB/CVodeInitB)
 /// carries lambda and two quadratures (CVodeQuadInitB): Q_e(t) = integral_t^T sum over even
 /// k of phi_k (l_u' + f_u' lambda), and Q_o the same over odd k. Hats of equal parity have
 /// disjoint supports, so dJ/du_k = Q(t_{k-1}) - Q(t_{k+1}) of its parity, read at every grid
@@ -85,10 +87,11 @@ struct AdjointOptions {
   double atol = 1e-10;
   long max_steps = 1000000;       ///< steps allowed per interval, forward and backward
   long checkpoint_steps = 500;    ///< forward steps between checkpoints (CVodeAdjInit Nd)
-  /// Include the forward cost quadrature in the error test. Off by default: l is a smooth
-  /// function of the error-controlled state, and J has no absolute scale known in advance.
-  bool cost_error_control = false;
-  double cost_atol = 0.0;         ///< absolute tolerance of J [cost units] when cost_error_control
+  /// Nominal magnitude of J [cost units]: the absolute tolerance of the cost quadrature is
+  /// atol * cost_scale. The cost quadrature is always in the error test, because l depends
+  /// on t through the desired curves, which the state's error test knows nothing about.
+  /// Set it to the expected order of J (e.g. the previous iterate's cost).
+  double cost_scale = 1.0;
 };
 
 /// Counters of one cost/gradient computation.
@@ -112,8 +115,9 @@ struct CostGradient {
 CostGradient computeCostGradient(DynamicsFunction& f, CostFunction& cost, PiecewiseLinearInput& input,
                                  const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& options = {});
 
-/// J alone, by the same forward pass (same stops and tolerances) as computeCostGradient,
-/// so that finite differences of it are consistent with the adjoint gradient.
+/// J alone, by the same forward pass (same CVODES calls, checkpointing included, and
+/// tolerances) as computeCostGradient, so that finite differences of it are consistent
+/// with the adjoint gradient.
 CostGradient evaluateCost(DynamicsFunction& f, CostFunction& cost, PiecewiseLinearInput& input,
                           const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& options = {});
 

@@ -1,0 +1,183 @@
+// Adjoint gradients of a tracking cost (CVODES ASA) against central differences.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <thread>
+
+#include <Eigen/Dense>
+
+#include "shaketraj/models/linearization.hpp"
+#include "shaketraj/models/shaketable.hpp"
+#include "shaketraj/ocp/riccati.hpp"
+#include "shaketraj/solvers/adjoint.hpp"
+#include "support_models.hpp"
+
+using namespace shaketraj;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::vector<double> uniformGrid(double T, int intervals) {
+  std::vector<double> g(static_cast<std::size_t>(intervals) + 1);
+  for (int k = 0; k <= intervals; ++k) g[static_cast<std::size_t>(k)] = T * k / intervals;
+  return g;
+}
+
+// The gradients are computed at a practical tolerance...
+AdjointOptions gradientOptions() {
+  AdjointOptions o;
+  o.rtol = 1e-10;
+  o.atol = 1e-12;
+  return o;
+}
+
+// ...the finite differences of J at a much tighter one: the global error of J is the sum of
+// the local errors of thousands of steps and is not smooth in the parameters (the step
+// sequence changes), and the difference quotient divides it by eps. At rtol 1e-10 that
+// noise alone is ~1e-6 relative; at 1e-12 it is ~1e-8.
+AdjointOptions referenceOptions() {
+  AdjointOptions o;
+  o.rtol = 1e-12;
+  o.atol = 1e-14;
+  return o;
+}
+
+// The table problem: 0.3 s, spool nodes every 5 ms on a sine of a third of u_max, start
+// at the equilibrium, track a small sine of position and velocity (eq. 14 weights).
+struct TableProblem {
+  TableParams p = referenceTableA();
+  ShaketableModel<double> model{p};
+  std::vector<double> grid = uniformGrid(0.3, 60);
+  Eigen::MatrixXd nodes;
+  Eigen::MatrixXd Q = Eigen::Vector4d(1e4, 1e2, 1e-12, 1e-12).asDiagonal();
+  Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, 1e6);
+  Eigen::MatrixXd P1;
+  TableProblem() {
+    nodes.resize(1, static_cast<Eigen::Index>(grid.size()));
+    for (std::size_t k = 0; k < grid.size(); ++k)
+      nodes(0, static_cast<Eigen::Index>(k)) = p.u_max / 3 * std::sin(2 * kPi * 5.0 * grid[k]);
+    const TableLinearization L = linearizeAtMidStroke(p);
+    P1 = solveContinuousAre(L.A, L.B, Q, R);
+  }
+  QuadraticTrackingCost cost() const {
+    return QuadraticTrackingCost(Q, R, P1, [](double t, Eigen::Ref<Eigen::VectorXd> xd) {
+      const double a = 2e-3, w = 2 * kPi * 3.0;
+      xd << a * std::sin(w * t), a * w * std::cos(w * t), 0.0, 0.0;
+    });
+  }
+};
+
+// Checks dJ/du and dJ/dx0 against central differences in 20 random directions each.
+template <class M>
+void checkGradient(const M& model, const std::vector<double>& grid, const Eigen::MatrixXd& nodes,
+                   const std::function<QuadraticTrackingCost()>& makeCost, const Eigen::VectorXd& x0,
+                   const Eigen::VectorXd& input_scale, double eps) {
+  QuadraticTrackingCost cost = makeCost();
+  PiecewiseLinearInput u(grid, nodes);
+  const CostGradient g = computeCostGradient(model, cost, u, x0, gradientOptions());
+  const CostGradient J0 = evaluateCost(model, cost, u, x0, gradientOptions());
+  EXPECT_EQ(g.cost, J0.cost);  // the same forward pass
+  const AdjointOptions opt = referenceOptions();
+  EXPECT_GT(g.stats.backward.steps, 0);
+  const Eigen::VectorXd D = model.stateScale();
+  std::mt19937 rng(99);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  for (int i = 0; i < 20; ++i) {
+    Eigen::MatrixXd dU(nodes.rows(), nodes.cols());
+    for (Eigen::Index r = 0; r < dU.rows(); ++r)
+      for (Eigen::Index c = 0; c < dU.cols(); ++c) dU(r, c) = input_scale(r) * uni(rng);
+    PiecewiseLinearInput up(grid, nodes + eps * dU), um(grid, nodes - eps * dU);
+    const double fd = (evaluateCost(model, cost, up, x0, opt).cost - evaluateCost(model, cost, um, x0, opt).cost) / (2 * eps);
+    const double ad = (g.input_gradient.array() * dU.array()).sum();
+    EXPECT_LT(std::abs(fd - ad), 1e-5 * std::abs(ad)) << "input direction " << i << ": fd " << fd << " adjoint " << ad;
+  }
+  for (int i = 0; i < 20; ++i) {
+    Eigen::VectorXd d(x0.size());
+    for (Eigen::Index j = 0; j < d.size(); ++j) d(j) = D(j) * uni(rng);
+    PiecewiseLinearInput un(grid, nodes);
+    const double fd =
+        (evaluateCost(model, cost, un, x0 + eps * d, opt).cost - evaluateCost(model, cost, un, x0 - eps * d, opt).cost) /
+        (2 * eps);
+    const double ad = g.initial_state_gradient.dot(d);
+    EXPECT_LT(std::abs(fd - ad), 1e-5 * std::abs(ad)) << "state direction " << i << ": fd " << fd << " adjoint " << ad;
+  }
+}
+
+}  // namespace
+
+TEST(AdjointGradient, DoubleIntegratorMatchesCentralDifferences) {
+  const test_models::DoubleIntegrator model;
+  const std::vector<double> grid = uniformGrid(2.0, 40);
+  Eigen::MatrixXd nodes(1, 41);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  for (Eigen::Index k = 0; k < 41; ++k) nodes(0, k) = uni(rng);
+  auto makeCost = [] {
+    return QuadraticTrackingCost(Eigen::Matrix2d::Identity(), Eigen::MatrixXd::Constant(1, 1, 0.1),
+                                 Eigen::Vector2d(2.0, 1.0).asDiagonal().toDenseMatrix(),
+                                 [](double t, Eigen::Ref<Eigen::VectorXd> xd) { xd << std::sin(t), std::cos(t); });
+  };
+  // Linear-quadratic: central differences have no truncation error, any eps will do.
+  checkGradient(model, grid, nodes, makeCost, Eigen::Vector2d(0.1, -0.2), Eigen::VectorXd::Ones(1), 1e-3);
+}
+
+TEST(AdjointGradient, DoubleIntegratorGradientIsExactForLinearQuadratic) {
+  // With x(0) = 0, u = 0 and x_d = 0 the cost and its gradient vanish; with the terminal
+  // weight only, dJ/dx0 = Phi' P1 Phi x0 with Phi = expm(A T) = [1 T; 0 1].
+  const test_models::DoubleIntegrator model;
+  const double T = 1.5;
+  PiecewiseLinearInput u(uniformGrid(T, 10), Eigen::MatrixXd::Zero(1, 11));
+  const Eigen::Matrix2d P1 = (Eigen::Matrix2d() << 3, 1, 1, 2).finished();
+  QuadraticTrackingCost cost(Eigen::Matrix2d::Zero(), Eigen::MatrixXd::Constant(1, 1, 1.0), P1);
+  const Eigen::Vector2d x0(0.4, -1.1);
+  const CostGradient g = computeCostGradient(model, cost, u, x0, referenceOptions());
+  const Eigen::Matrix2d Phi = (Eigen::Matrix2d() << 1, T, 0, 1).finished();
+  const Eigen::Vector2d xT = Phi * x0;
+  EXPECT_NEAR(g.cost, 0.5 * xT.dot(P1 * xT), 1e-10);
+  EXPECT_LT((g.initial_state_gradient - Phi.transpose() * P1 * xT).norm(), 1e-9);
+  // dJ/du_k = int phi_k(t) B' Phi(T - t)' P1 x(T) dt = int phi_k(t) [(T - t) 1] P1 x(T) dt.
+  const Eigen::Vector2d w = P1 * xT;
+  const double h = T / 10;
+  for (int k = 0; k <= 10; ++k) {
+    const double tk = k * h;
+    // int over the hat of (T - t) w0 + w1: the hat's area times the value at its centroid.
+    const double area = (k == 0 || k == 10) ? h / 2 : h;
+    const double centroid = k == 0 ? h / 3 : (k == 10 ? T - h / 3 : tk);
+    EXPECT_NEAR(g.input_gradient(0, k), area * ((T - centroid) * w(0) + w(1)), 1e-9) << k;
+  }
+}
+
+TEST(AdjointGradient, TableMatchesCentralDifferences) {
+  const TableProblem tp;
+  // eps = 1e-4 of a third of u_max (5e-8 m of spool): the orifice area blends its pieces
+  // over |u| < delta = 1e-5 m, so J's third derivative in u is large near the zero
+  // crossings of the drive, and the truncation error (~eps^2) needs eps << delta/u_max.
+  checkGradient(tp.model, tp.grid, tp.nodes, [&] { return tp.cost(); }, Eigen::Vector4d::Zero(),
+                tp.model.inputScale() / 3.0, 1e-4);
+}
+
+TEST(AdjointGradient, TwoThreadsReproduceSerialResults) {
+  const TableProblem tp;
+  auto solve = [&](double phase) {
+    Eigen::MatrixXd nodes = tp.nodes;
+    nodes.array() *= std::cos(phase);
+    PiecewiseLinearInput u(tp.grid, nodes);
+    QuadraticTrackingCost cost = tp.cost();
+    return computeCostGradient(tp.model, cost, u, Eigen::Vector4d::Zero(), gradientOptions());
+  };
+  const CostGradient s1 = solve(0.0), s2 = solve(0.5);
+  CostGradient c1, c2;
+  std::thread a([&] { c1 = solve(0.0); });
+  std::thread b([&] { c2 = solve(0.5); });
+  a.join();
+  b.join();
+  EXPECT_EQ(c1.cost, s1.cost);
+  EXPECT_EQ(c2.cost, s2.cost);
+  EXPECT_TRUE(c1.input_gradient == s1.input_gradient);
+  EXPECT_TRUE(c2.input_gradient == s2.input_gradient);
+  EXPECT_TRUE(c1.initial_state_gradient == s1.initial_state_gradient);
+  EXPECT_TRUE(c2.initial_state_gradient == s2.initial_state_gradient);
+  EXPECT_NE(s1.cost, s2.cost);
+}
