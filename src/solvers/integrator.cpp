@@ -1,6 +1,8 @@
 #include "shaketraj/solvers/integrator.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "solvers/cvodes_support.hpp"
@@ -29,6 +31,7 @@ struct Integrator::Impl {
   std::string callback_error;  // message of an exception caught in a callback
   std::string cvodes_message;  // CVODES's own text of its last error, kept for the diagnosis
   Eigen::MatrixXd jac_tmp;
+  Eigen::VectorXd dq_y, dq_f;  // difference-quotient workspace
 
   void check(int flag, const char* call) const {
     if (flag >= 0) return;
@@ -56,11 +59,25 @@ struct Integrator::Impl {
     }
   }
 
-  static int jacCb(realtype tt, N_Vector yy, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
+  static int jacCb(realtype tt, N_Vector yy, N_Vector fy, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
     auto* self = static_cast<Impl*>(user);
     try {
       Eigen::Map<Eigen::MatrixXd> Jm(SUNDenseMatrix_Data(J), self->n, self->n);  // column-major, as Eigen
-      if (!self->f->jacobian(tt, view(yy), self->jac_tmp)) return -1;
+      if (!self->f->jacobian(tt, view(yy), self->jac_tmp)) {
+        // No analytic Jacobian: forward difference quotients, as OdeRhs promises. The
+        // increment sqrt(eps) max(|y_j|, scale_j) balances truncation and cancellation.
+        const double root_eps = std::sqrt(std::numeric_limits<double>::epsilon());
+        self->dq_y = view(yy);
+        const Eigen::Map<Eigen::VectorXd> f0 = view(fy);
+        for (int j = 0; j < self->n; ++j) {
+          const double yj = self->dq_y(j);
+          const double h = root_eps * std::max(std::abs(yj), std::abs(self->scale(j)));
+          self->dq_y(j) = yj + h;
+          if (!self->f->rhs(tt, self->dq_y, self->dq_f)) return 1;
+          self->jac_tmp.col(j) = (self->dq_f - f0) / h;
+          self->dq_y(j) = yj;
+        }
+      }
       Jm = self->jac_tmp;
       return Jm.allFinite() ? 0 : 1;
     } catch (const std::exception& e) {
@@ -76,6 +93,8 @@ Integrator::Integrator(const Eigen::VectorXd& scale, const IntegratorOptions& op
   I.opt = options;
   I.scale = scale;
   I.jac_tmp.resize(I.n, I.n);
+  I.dq_y.resize(I.n);
+  I.dq_f.resize(I.n);
   SUNContext c = nullptr;
   if (SUNContext_Create(nullptr, &c) != 0) throw IntegrationError("SUNContext_Create failed", 0.0, -1);
   I.ctx.reset(c);
