@@ -39,6 +39,8 @@ void BM_TableForwardSimulation10s(benchmark::State& state) {
 }
 BENCHMARK(BM_TableForwardSimulation10s)->Unit(benchmark::kMillisecond);
 
+// Spool nodes every 5 ms, piecewise-linear or C1 cubic between them.
+template <class Input>
 void BM_TableAdjointGradient10s(benchmark::State& state) {
   const TableParams p = referenceTableA();
   const ShaketableModel<double> table(p);
@@ -57,7 +59,7 @@ void BM_TableAdjointGradient10s(benchmark::State& state) {
     const double a = 2e-3, w = 2 * kPi * 1.0;
     xd << a * std::sin(w * t), a * w * std::cos(w * t), 0.0, 0.0;
   });
-  PiecewiseLinearInput u(grid, nodes);
+  Input u(grid, nodes);
   CostGradient g;
   for (auto _ : state) {
     g = computeCostGradient(table, cost, u, Eigen::Vector4d::Zero());
@@ -68,7 +70,8 @@ void BM_TableAdjointGradient10s(benchmark::State& state) {
   state.counters["bwd_steps"] = static_cast<double>(g.stats.backward.steps);
   state.counters["checkpoints"] = g.stats.checkpoints;
 }
-BENCHMARK(BM_TableAdjointGradient10s)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TableAdjointGradient10s<PiecewiseLinearInput>)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TableAdjointGradient10s<CubicHermiteInput>)->Unit(benchmark::kMillisecond);
 
 void BM_TableRiccati10s(benchmark::State& state) {
   // The regulator sweep of PRONTO on the mid-stroke linearisation (LTI stand-in).
@@ -84,10 +87,12 @@ void BM_TableRiccati10s(benchmark::State& state) {
         b = B;
       },
       Q, R);
-  const Eigen::MatrixXd P1 = solveContinuousAre(A, B, Q, R);
+  // From P(T) = 0, so that the sweep has a transient to resolve (from the ARE it would
+  // stay put and take a handful of steps).
+  const Eigen::MatrixXd PT = Eigen::MatrixXd::Zero(4, 4);
   RiccatiSolution s;
   for (auto _ : state) {
-    s = solveRiccati(coeffs, P1, 0.0, kHorizon, table.stateScale(), table.inputScale());
+    s = solveRiccati(coeffs, PT, 0.0, kHorizon, table.stateScale(), table.inputScale());
     benchmark::DoNotOptimize(s.stats().steps);
   }
   state.counters["steps"] = static_cast<double>(s.stats().steps);

@@ -70,12 +70,12 @@ struct TableProblem {
 };
 
 // Checks dJ/du and dJ/dx0 against central differences in 20 random directions each.
-template <class M>
+template <class Input = PiecewiseLinearInput, class M>
 void checkGradient(const M& model, const std::vector<double>& grid, const Eigen::MatrixXd& nodes,
                    const std::function<QuadraticTrackingCost()>& makeCost, const Eigen::VectorXd& x0,
                    const Eigen::VectorXd& input_scale, double eps) {
   QuadraticTrackingCost cost = makeCost();
-  PiecewiseLinearInput u(grid, nodes);
+  Input u(grid, nodes);
   const CostGradient g = computeCostGradient(model, cost, u, x0, gradientOptions());
   const CostGradient J0 = evaluateCost(model, cost, u, x0, gradientOptions());
   EXPECT_EQ(g.cost, J0.cost);  // the same forward pass
@@ -88,7 +88,7 @@ void checkGradient(const M& model, const std::vector<double>& grid, const Eigen:
     Eigen::MatrixXd dU(nodes.rows(), nodes.cols());
     for (Eigen::Index r = 0; r < dU.rows(); ++r)
       for (Eigen::Index c = 0; c < dU.cols(); ++c) dU(r, c) = input_scale(r) * uni(rng);
-    PiecewiseLinearInput up(grid, nodes + eps * dU), um(grid, nodes - eps * dU);
+    Input up(grid, nodes + eps * dU), um(grid, nodes - eps * dU);
     const double fd = (evaluateCost(model, cost, up, x0, opt).cost - evaluateCost(model, cost, um, x0, opt).cost) / (2 * eps);
     const double ad = (g.input_gradient.array() * dU.array()).sum();
     EXPECT_LT(std::abs(fd - ad), 1e-5 * std::abs(ad)) << "input direction " << i << ": fd " << fd << " adjoint " << ad;
@@ -96,7 +96,7 @@ void checkGradient(const M& model, const std::vector<double>& grid, const Eigen:
   for (int i = 0; i < 20; ++i) {
     Eigen::VectorXd d(x0.size());
     for (Eigen::Index j = 0; j < d.size(); ++j) d(j) = D(j) * uni(rng);
-    PiecewiseLinearInput un(grid, nodes);
+    Input un(grid, nodes);
     const double fd =
         (evaluateCost(model, cost, un, x0 + eps * d, opt).cost - evaluateCost(model, cost, un, x0 - eps * d, opt).cost) /
         (2 * eps);
@@ -156,6 +156,43 @@ TEST(AdjointGradient, TableMatchesCentralDifferences) {
   // crossings of the drive, and the truncation error (~eps^2) needs eps << delta/u_max.
   checkGradient(tp.model, tp.grid, tp.nodes, [&] { return tp.cost(); }, Eigen::Vector4d::Zero(),
                 tp.model.inputScale() / 3.0, 1e-4);
+}
+
+TEST(AdjointGradient, TableWithC1CubicInputMatchesCentralDifferences) {
+  const TableProblem tp;
+  checkGradient<CubicHermiteInput>(tp.model, tp.grid, tp.nodes, [&] { return tp.cost(); }, Eigen::Vector4d::Zero(),
+                                   tp.model.inputScale() / 3.0, 1e-4);
+}
+
+TEST(NodalInput, CubicHermiteBasisEqualsBesselInterpolant) {
+  // The basis form of CubicHermiteInput is the interpolant of HermiteTrajectory::fromSamples.
+  std::vector<double> grid{0.0, 0.1, 0.15, 0.4, 0.45, 0.9, 1.0};
+  Eigen::MatrixXd nodes(2, 7);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  for (Eigen::Index i = 0; i < nodes.size(); ++i) nodes.data()[i] = uni(rng);
+  CubicHermiteInput u(grid, nodes);
+  const HermiteTrajectory ref = HermiteTrajectory::fromSamples(grid, nodes);
+  Eigen::VectorXd a(2), x(0);
+  for (int i = 0; i <= 500; ++i) {
+    const double t = i / 500.0;
+    u.evaluate(t, x, a);
+    EXPECT_LT((a - ref(t)).norm(), 1e-14) << t;
+    std::size_t idx[NodalInput::max_active];
+    double w[NodalInput::max_active];
+    const int n = u.basis(t, idx, w);
+    double sum = 0;
+    for (int j = 0; j < n; ++j) {
+      sum += w[j];
+      // Support radius 2: psi_k vanishes outside [t_{k-2}, t_{k+2}].
+      const std::size_t k = idx[j];
+      if (w[j] != 0.0) {
+        EXPECT_GE(t, grid[k >= 2 ? k - 2 : 0]);
+        EXPECT_LE(t, grid[std::min<std::size_t>(k + 2, 6)]);
+      }
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-14);  // constants are reproduced
+  }
 }
 
 TEST(AdjointGradient, TwoThreadsReproduceSerialResults) {

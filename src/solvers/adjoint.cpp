@@ -73,7 +73,8 @@ using detail::view;
 struct AdjointProblem {
   DynamicsFunction& f;
   CostFunction& cost;
-  PiecewiseLinearInput& input;
+  NodalInput& input;
+  int families;  // basis functions k = f mod families have disjoint supports
   int nx, nu;
   Eigen::VectorXd D, Du;
   // Callback workspaces.
@@ -87,10 +88,11 @@ struct AdjointProblem {
   detail::LinSolPtr LS, LSB;
   detail::CvodePtr mem;  // last: freed first (it owns the backward memories too)
 
-  AdjointProblem(DynamicsFunction& fn, CostFunction& c, PiecewiseLinearInput& in)
+  AdjointProblem(DynamicsFunction& fn, CostFunction& c, NodalInput& in)
       : f(fn),
         cost(c),
         input(in),
+        families(2 * in.supportRadius()),
         nx(fn.stateDimension()),
         nu(fn.inputDimension()),
         D(fn.stateScale()),
@@ -171,7 +173,7 @@ struct AdjointProblem {
     });
   }
 
-  // Gradient quadratures: -(phi_k g_s) into the even and odd parity blocks (see adjoint.hpp).
+  // Gradient quadratures: -(psi_k g_s) summed into the block of k's family (see adjoint.hpp).
   static int quadB(realtype t, N_Vector yy, N_Vector yb, N_Vector qbd, void* data) {
     auto* self = static_cast<AdjointProblem*>(data);
     return detail::guarded(self->diag, [&] {
@@ -180,18 +182,21 @@ struct AdjointProblem {
       self->cost.runningGradient(t, self->x, self->u, self->lx, self->lu);
       self->lambda = view(yb).cwiseQuotient(self->D);
       self->g = self->Du.cwiseProduct(self->lu + self->fu.transpose() * self->lambda);
-      double w_left = 0, w_right = 0;
-      const std::size_t k = self->input.interval(t, w_left, w_right);
-      const bool left_even = k % 2 == 0;
+      std::size_t index[NodalInput::max_active];
+      double weight[NodalInput::max_active];
+      const int active = self->input.basis(t, index, weight);
       auto out = view(qbd);
-      out.head(self->nu) = -(left_even ? w_left : w_right) * self->g;
-      out.tail(self->nu) = -(left_even ? w_right : w_left) * self->g;
+      out.setZero();
+      for (int i = 0; i < active; ++i) {
+        const auto family = static_cast<Eigen::Index>(index[i] % static_cast<std::size_t>(self->families));
+        out.segment(family * self->nu, self->nu) -= weight[i] * self->g;
+      }
       return out.allFinite() ? 0 : 1;
     });
   }
 };
 
-CostGradient run(DynamicsFunction& f, CostFunction& cost, PiecewiseLinearInput& input,
+CostGradient run(DynamicsFunction& f, CostFunction& cost, NodalInput& input,
                  const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& opt, bool gradient) {
   const int nx = f.stateDimension(), nu = f.inputDimension();
   if (x0.size() != nx) throw std::invalid_argument("computeCostGradient: x0 has the wrong dimension");
@@ -254,7 +259,9 @@ CostGradient run(DynamicsFunction& f, CostFunction& cost, PiecewiseLinearInput& 
   // ---- backward pass ----
   d.what = "adjoint gradient (backward pass)";
   P.yB = detail::makeVector(d, nx, ctx);
-  P.qB = detail::makeVector(d, 2 * nu, ctx);
+  const int F = P.families;
+  if (input.supportRadius() < 1) throw std::invalid_argument("computeCostGradient: support radius must be >= 1");
+  P.qB = detail::makeVector(d, static_cast<Eigen::Index>(F) * nu, ctx);
   Eigen::VectorXd mx(nx);
   cost.terminalGradient(T, out.final_state, mx);
   view(P.yB.get()) = P.D.cwiseProduct(mx);  // lambda_s(T) = D m_x'
@@ -281,9 +288,8 @@ CostGradient run(DynamicsFunction& f, CostFunction& cost, PiecewiseLinearInput& 
   d.check(CVodeQuadSStolerancesB(mem, which, opt.rtol, opt.atol * cost_scale), "CVodeQuadSStolerancesB", T);
   d.check(CVodeSetQuadErrConB(mem, which, SUNTRUE), "CVodeSetQuadErrConB", T);
 
-  // Q_even, Q_odd at every grid time (zero at T).
-  Eigen::MatrixXd Qe = Eigen::MatrixXd::Zero(nu, static_cast<Eigen::Index>(N + 1));
-  Eigen::MatrixXd Qo = Qe;
+  // The family quadratures at every grid time (zero at T), one block of rows per family.
+  Eigen::MatrixXd Qf = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(F) * nu, static_cast<Eigen::Index>(N + 1));
   for (std::size_t k = N; k-- > 0;) {
     d.checkSolve(CVodeB(mem, grid[k], CV_NORMAL), "CVodeB", memB, grid[k]);
     realtype tb = 0;
@@ -296,20 +302,21 @@ CostGradient run(DynamicsFunction& f, CostFunction& cost, PiecewiseLinearInput& 
       s << d.what << ": CVodeGetQuadB returned t = " << tb << " instead of the grid time " << grid[k];
       throw IntegrationError(s.str(), tb, 0);
     }
-    const auto c = static_cast<Eigen::Index>(k);
-    Qe.col(c) = view(P.qB.get()).head(nu);
-    Qo.col(c) = view(P.qB.get()).tail(nu);
+    Qf.col(static_cast<Eigen::Index>(k)) = view(P.qB.get());
   }
   realtype tb = 0;
   d.check(CVodeGetB(mem, which, &tb, P.yB.get()), "CVodeGetB", t0);
   out.initial_state_gradient = view(P.yB.get()).cwiseQuotient(P.D);
 
+  // dJ/du_k = Q_f(t_{k-r}) - Q_f(t_{k+r}), f = k mod F: only psi_k of its family lives there.
+  const std::size_t r = static_cast<std::size_t>(input.supportRadius());
   out.input_gradient.resize(nu, static_cast<Eigen::Index>(N + 1));
   for (std::size_t k = 0; k <= N; ++k) {
-    const auto lo = static_cast<Eigen::Index>(k == 0 ? 0 : k - 1);
-    const auto hi = static_cast<Eigen::Index>(std::min(k + 1, N));
-    const Eigen::MatrixXd& Qp = k % 2 == 0 ? Qe : Qo;
-    out.input_gradient.col(static_cast<Eigen::Index>(k)) = (Qp.col(lo) - Qp.col(hi)).cwiseQuotient(P.Du);
+    const auto lo = static_cast<Eigen::Index>(k >= r ? k - r : 0);
+    const auto hi = static_cast<Eigen::Index>(std::min(k + r, N));
+    const auto row = static_cast<Eigen::Index>(k % static_cast<std::size_t>(F)) * nu;
+    out.input_gradient.col(static_cast<Eigen::Index>(k)) =
+        (Qf.block(row, lo, nu, 1) - Qf.block(row, hi, nu, 1)).cwiseQuotient(P.Du);
   }
   out.stats.backward = detail::readStats(memB);
   return out;
@@ -317,12 +324,12 @@ CostGradient run(DynamicsFunction& f, CostFunction& cost, PiecewiseLinearInput& 
 
 }  // namespace
 
-CostGradient computeCostGradient(DynamicsFunction& f, CostFunction& cost, PiecewiseLinearInput& input,
+CostGradient computeCostGradient(DynamicsFunction& f, CostFunction& cost, NodalInput& input,
                                  const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& options) {
   return run(f, cost, input, x0, options, true);
 }
 
-CostGradient evaluateCost(DynamicsFunction& f, CostFunction& cost, PiecewiseLinearInput& input,
+CostGradient evaluateCost(DynamicsFunction& f, CostFunction& cost, NodalInput& input,
                           const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& options) {
   return run(f, cost, input, x0, options, false);
 }

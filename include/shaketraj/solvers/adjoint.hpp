@@ -2,12 +2,13 @@
 /// \file adjoint.hpp
 /// Cost functionals and their gradients by CVODES adjoint sensitivity analysis.
 ///
-/// For J = integral_{t0}^{T} l(t, x, u) dt + m(T, x(T)), x' = f(t, x, u), x(t0) = x0, and a
-/// piecewise-linear input u(t) = sum_k u_k phi_k(t) on a grid t0 = t_0 < ... < t_N = T
-/// (PiecewiseLinearInput), the co-state lambda solves, backward from lambda(T) = m_x',
+/// For J = integral_{t0}^{T} l(t, x, u) dt + m(T, x(T)), x' = f(t, x, u), x(t0) = x0, and an
+/// input linear in node values, u(t) = sum_k u_k psi_k(t) on a grid t0 = t_0 < ... < t_N = T
+/// (NodalInput: PiecewiseLinearInput or CubicHermiteInput), the co-state lambda solves,
+/// backward from lambda(T) = m_x',
 ///   lambda' = -f_x' lambda - l_x',
 /// and the gradients are
-///   dJ/dx0 = lambda(t0),   dJ/du_k = integral phi_k(t) (l_u' + f_u' lambda) dt.
+///   dJ/dx0 = lambda(t0),   dJ/du_k = integral psi_k(t) (l_u' + f_u' lambda) dt.
 ///
 /// How it is computed (CVODES 6.4 ASA): the forward pass (CVodeF, checkpoints every
 /// AdjointOptions::checkpoint_steps steps, CV_HERMITE interpolation of the forward
@@ -15,14 +16,15 @@
 /// (CVodeQuadInit). It does not stop at every grid time: CVodeB replays the forward pass
 /// from each checkpoint re-applying only the last stop time given to CVodeF, so stops per
 /// interval would make the replay differ from the recorded pass (with 6.4.1 it overruns the
-/// checkpoint's storage and crashes). The error test resolves the kinks of u instead. The backward problem (CVodeCreateB/CVodeInitB)
-/// carries lambda and two quadratures (CVodeQuadInitB): Q_e(t) = integral_t^T sum over even
-/// k of phi_k (l_u' + f_u' lambda), and Q_o the same over odd k. Hats of equal parity have
-/// disjoint supports, so dJ/du_k = Q(t_{k-1}) - Q(t_{k+1}) of its parity, read at every grid
-/// time; the backward work is independent of the number of nodes.
+/// checkpoint's storage and crashes). The error test resolves the kinks of u instead.
+/// The backward problem (CVodeCreateB/CVodeInitB) carries lambda and F = 2 r quadrature
+/// blocks (CVodeQuadInitB), r the basis support radius: Q_f(t) = integral_t^T of the sum
+/// over k = f mod F of psi_k (l_u' + f_u' lambda). Basis functions of one family have
+/// disjoint supports [t_{k-r}, t_{k+r}], so dJ/du_k = Q_f(t_{k-r}) - Q_f(t_{k+r}), read at
+/// every grid time; the backward work is independent of the number of nodes.
 /// Sign convention (the trap of RESEARCH §5.3): CVODES integrates qB' = rhs from T down
-/// to t, so qB(t) = -integral_t^T rhs; the quadrature rhs here is -(phi g), giving
-/// qB(t) = +integral_t^T phi g.
+/// to t, so qB(t) = -integral_t^T rhs; the quadrature rhs here is -(psi g), giving
+/// qB(t) = +integral_t^T psi g.
 ///
 /// States are scaled by the model's state scale D internally (lambda_s = D lambda) and
 /// inputs by the input scale; everything returned is SI.
@@ -111,25 +113,26 @@ struct CostGradient {
 };
 
 /// J, dJ/du_k and dJ/dx0 on the horizon [grid front, grid back] of `input`.
+/// The input's interval cursor is used, so `input` serves one computation at a time.
 /// Throws IntegrationError (time, CVODES call, flag name) when CVODES fails.
-CostGradient computeCostGradient(DynamicsFunction& f, CostFunction& cost, PiecewiseLinearInput& input,
+CostGradient computeCostGradient(DynamicsFunction& f, CostFunction& cost, NodalInput& input,
                                  const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& options = {});
 
 /// J alone, by the same forward pass (same CVODES calls, checkpointing included, and
 /// tolerances) as computeCostGradient, so that finite differences of it are consistent
 /// with the adjoint gradient.
-CostGradient evaluateCost(DynamicsFunction& f, CostFunction& cost, PiecewiseLinearInput& input,
+CostGradient evaluateCost(DynamicsFunction& f, CostFunction& cost, NodalInput& input,
                           const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& options = {});
 
 /// The same for a DynamicsModel (builds the adapter; safe to call concurrently on one model).
 template <DynamicsModel M>
-CostGradient computeCostGradient(const M& model, CostFunction& cost, PiecewiseLinearInput& input,
+CostGradient computeCostGradient(const M& model, CostFunction& cost, NodalInput& input,
                                  const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& options = {}) {
   ModelDynamics<M> f(model);
   return computeCostGradient(f, cost, input, x0, options);
 }
 template <DynamicsModel M>
-CostGradient evaluateCost(const M& model, CostFunction& cost, PiecewiseLinearInput& input,
+CostGradient evaluateCost(const M& model, CostFunction& cost, NodalInput& input,
                           const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& options = {}) {
   ModelDynamics<M> f(model);
   return evaluateCost(f, cost, input, x0, options);

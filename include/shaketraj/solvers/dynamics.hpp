@@ -15,6 +15,7 @@
 /// adapter per thread from a shared model (the template overloads of the solvers do that).
 
 #include <algorithm>
+#include <array>
 #include <functional>
 #include <stdexcept>
 #include <utility>
@@ -141,27 +142,44 @@ class FeedbackInput final : public InputLaw {
   Eigen::MatrixXd Kt_;
 };
 
-/// A piecewise-linear input on a grid t_0 < ... < t_N with node values u_k (one column per
-/// node): u(t) = sum_k u_k phi_k(t), phi_k the hat functions of the grid. The nodes are the
-/// parameters of the adjoint gradient (adjoint.hpp). Held constant outside [t_0, t_N].
-class PiecewiseLinearInput final : public InputLaw {
+/// An input that is linear in node values u_k on a grid t_0 < ... < t_N:
+/// u(t) = sum_k u_k psi_k(t), with basis functions psi_k that vanish outside
+/// [t_{k-r}, t_{k+r}] (r = supportRadius()). The nodes are the parameters of the adjoint
+/// gradient (adjoint.hpp); local support is what keeps that gradient's cost independent
+/// of the number of nodes. Held constant outside [t_0, t_N].
+class NodalInput : public InputLaw {
  public:
-  PiecewiseLinearInput(std::vector<double> grid, Eigen::MatrixXd nodes) : t_(std::move(grid)), U_(std::move(nodes)) {
+  /// Most basis functions nonzero at one time (2 r for the inputs of this library).
+  static constexpr int max_active = 4;
+
+  NodalInput(std::vector<double> grid, Eigen::MatrixXd nodes) : t_(std::move(grid)), U_(std::move(nodes)) {
     if (t_.size() < 2 || static_cast<Eigen::Index>(t_.size()) != U_.cols())
-      throw std::invalid_argument("PiecewiseLinearInput: need >= 2 grid times and one node column per time");
+      throw std::invalid_argument("NodalInput: need >= 2 grid times and one node column per time");
     for (std::size_t k = 1; k < t_.size(); ++k)
-      if (!(t_[k] > t_[k - 1])) throw std::invalid_argument("PiecewiseLinearInput: grid times must increase strictly");
+      if (!(t_[k] > t_[k - 1])) throw std::invalid_argument("NodalInput: grid times must increase strictly");
   }
   int inputDimension() const override { return static_cast<int>(U_.rows()); }
   void evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Eigen::VectorXd> u) override {
-    double w0 = 0, w1 = 0;
-    const std::size_t k = interval(t, w0, w1);
-    u = w0 * U_.col(static_cast<Eigen::Index>(k)) + w1 * U_.col(static_cast<Eigen::Index>(k + 1));
+    std::size_t idx[max_active];
+    double w[max_active];
+    const int n = basis(t, idx, w);
+    u.setZero();
+    for (int i = 0; i < n; ++i) u += w[i] * U_.col(static_cast<Eigen::Index>(idx[i]));
   }
-  /// The piece [t_k, t_k+1] that holds t, and the weights of u_k and u_k+1 there
-  /// (phi_k(t), phi_k+1(t); clamped to the ends outside the grid). Amortised O(1) for
-  /// monotone t.
-  std::size_t interval(double t, double& w_left, double& w_right) {
+  /// psi_k vanishes outside [t_{k-r}, t_{k+r}].
+  virtual int supportRadius() const = 0;
+  /// The basis functions that may be nonzero at t: their node indices and values psi_k(t);
+  /// returns how many (at most max_active).
+  virtual int basis(double t, std::size_t* index, double* weight) = 0;
+
+  const std::vector<double>& grid() const { return t_; }
+  const Eigen::MatrixXd& nodes() const { return U_; }
+  Eigen::MatrixXd& nodes() { return U_; }
+
+ protected:
+  /// The piece [t_k, t_k+1] holding t (clamped to the grid) and the local coordinate
+  /// s = (t - t_k)/h in [0, 1]. Amortised O(1) for monotone t.
+  std::size_t piece(double t, double& s) {
     const std::size_t last = t_.size() - 2;
     std::size_t k = hint_ <= last ? hint_ : 0;
     if (t < t_[k] || t > t_[k + 1]) {
@@ -170,19 +188,90 @@ class PiecewiseLinearInput final : public InputLaw {
       k = idx == 0 ? 0 : std::min(idx - 1, last);
       hint_ = k;
     }
-    const double s = std::clamp((t - t_[k]) / (t_[k + 1] - t_[k]), 0.0, 1.0);
-    w_left = 1.0 - s;
-    w_right = s;
+    s = std::clamp((t - t_[k]) / (t_[k + 1] - t_[k]), 0.0, 1.0);
     return k;
   }
-  const std::vector<double>& grid() const { return t_; }
-  const Eigen::MatrixXd& nodes() const { return U_; }
-  Eigen::MatrixXd& nodes() { return U_; }
-
- private:
   std::vector<double> t_;
   Eigen::MatrixXd U_;
+
+ private:
   std::size_t hint_ = 0;
+};
+
+/// Piecewise-linear input: psi_k the hat functions of the grid (support radius 1).
+/// Its kinks at every node cost the integrators steps (RESEARCH §9); prefer
+/// CubicHermiteInput when the input need not be piecewise linear.
+class PiecewiseLinearInput final : public NodalInput {
+ public:
+  using NodalInput::NodalInput;
+  int supportRadius() const override { return 1; }
+  int basis(double t, std::size_t* index, double* weight) override {
+    double s = 0;
+    const std::size_t k = piece(t, s);
+    index[0] = k;
+    index[1] = k + 1;
+    weight[0] = 1.0 - s;
+    weight[1] = s;
+    return 2;
+  }
+};
+
+/// C1 piecewise-cubic input through the nodes: cubic Hermite pieces with the Bessel
+/// slopes of HermiteTrajectory::fromSamples (the derivative at t_k of the parabola through
+/// nodes k-1, k, k+1; one-sided parabolas at the ends), so u is C1 and its kinks are only
+/// in u''. Slopes are linear in the nodes, so u is too, with support radius 2. Needs at
+/// least three nodes.
+class CubicHermiteInput final : public NodalInput {
+ public:
+  CubicHermiteInput(std::vector<double> grid, Eigen::MatrixXd nodes) : NodalInput(std::move(grid), std::move(nodes)) {
+    if (t_.size() < 3) throw std::invalid_argument("CubicHermiteInput: needs at least three nodes");
+    const std::size_t N = t_.size() - 1;
+    slope_.resize(N + 1);
+    auto h = [&](std::size_t k) { return t_[k + 1] - t_[k]; };
+    for (std::size_t j = 1; j < N; ++j) {  // interior: (hr delta_{j-1} + hl delta_j)/(hl + hr)
+      const double hl = h(j - 1), hr = h(j), sum = hl + hr;
+      slope_[j] = {j - 1, {-hr / (hl * sum), (hr / hl - hl / hr) / sum, hl / (hr * sum)}};
+    }
+    {  // start: delta_0 + (delta_0 - delta_1) h0/(h0 + h1)
+      const double h0 = h(0), h1 = h(1), a = 1.0 + h0 / (h0 + h1), b = h0 / (h0 + h1);
+      slope_[0] = {0, {-a / h0, a / h0 + b / h1, -b / h1}};
+    }
+    {  // end: delta_{N-1} + (delta_{N-1} - delta_{N-2}) hr/(hl + hr)
+      const double hl = h(N - 2), hr = h(N - 1), a = 1.0 + hr / (hl + hr), b = hr / (hl + hr);
+      slope_[N] = {N - 2, {b / hl, -b / hl - a / hr, a / hr}};
+    }
+  }
+  int supportRadius() const override { return 2; }
+  int basis(double t, std::size_t* index, double* weight) override {
+    double s = 0;
+    const std::size_t k = piece(t, s);
+    const double h = t_[k + 1] - t_[k];
+    const double s2 = s * s, s3 = s2 * s;
+    const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
+    // Nodes that can enter: those of the two slopes, a contiguous range of at most four.
+    const std::size_t lo = std::min(slope_[k].first, slope_[k + 1].first);
+    const std::size_t hi = std::max(slope_[k].first, slope_[k + 1].first) + 2;
+    const int n = static_cast<int>(hi - lo + 1);
+    for (int i = 0; i < n; ++i) {
+      index[i] = lo + static_cast<std::size_t>(i);
+      weight[i] = 0.0;
+    }
+    weight[k - lo] += h00;
+    weight[k + 1 - lo] += h01;
+    for (int i = 0; i < 3; ++i) {
+      weight[slope_[k].first + static_cast<std::size_t>(i) - lo] += h * h10 * slope_[k].c[static_cast<std::size_t>(i)];
+      weight[slope_[k + 1].first + static_cast<std::size_t>(i) - lo] +=
+          h * h11 * slope_[k + 1].c[static_cast<std::size_t>(i)];
+    }
+    return n;
+  }
+
+ private:
+  struct SlopeStencil {
+    std::size_t first;          // index of the first of three nodes
+    std::array<double, 3> c;    // slope = sum_i c_i u_{first + i}
+  };
+  std::vector<SlopeStencil> slope_;
 };
 
 }  // namespace shaketraj
