@@ -1,44 +1,20 @@
 #include "shaketraj/solvers/integrator.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
-#include <cvodes/cvodes.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
+#include "solvers/cvodes_support.hpp"
 
 namespace shaketraj {
 
-namespace {
-
-// One RAII owner per SUNDIALS object kind.
-struct ContextDeleter {
-  void operator()(SUNContext c) const { SUNContext_Free(&c); }
-};
-struct VectorDeleter {
-  void operator()(N_Vector v) const { N_VDestroy(v); }
-};
-struct MatrixDeleter {
-  void operator()(SUNMatrix m) const { SUNMatDestroy(m); }
-};
-struct LinSolDeleter {
-  void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); }
-};
-struct CvodeDeleter {
-  void operator()(void* mem) const { CVodeFree(&mem); }
-};
-
-using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
-using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
-using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
-using LinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSolDeleter>;
-using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
-
-Eigen::Map<Eigen::VectorXd> view(N_Vector v) { return {N_VGetArrayPointer(v), N_VGetLength(v)}; }
-
-}  // namespace
+using detail::ContextPtr;
+using detail::CvodePtr;
+using detail::LinSolPtr;
+using detail::MatrixPtr;
+using detail::VectorPtr;
+using detail::view;
 
 struct Integrator::Impl {
   int n = 0;
@@ -53,14 +29,22 @@ struct Integrator::Impl {
   double t = 0.0;
   bool initialised = false;
   std::string callback_error;  // message of an exception caught in a callback
+  std::string cvodes_message;  // CVODES's own text of its last error, kept for the diagnosis
   Eigen::MatrixXd jac_tmp;
+  Eigen::VectorXd dq_y, dq_f;  // difference-quotient workspace
 
   void check(int flag, const char* call) const {
     if (flag >= 0) return;
     std::ostringstream s;
-    s << "CVODES " << call << " failed at t = " << t << " s: " << CVodeGetReturnFlagName(flag);
+    s << "CVODES " << call << " failed at t = " << t << " s: " << detail::flagName(flag);
+    if (!cvodes_message.empty()) s << " [" << cvodes_message << "]";
     if (!callback_error.empty()) s << " (" << callback_error << ")";
     throw IntegrationError(s.str(), t, flag);
+  }
+
+  static void errorHandler(int, const char* module, const char* function, char* msg, void* data) {
+    static_cast<Impl*>(data)->cvodes_message =
+        std::string(module ? module : "") + "/" + (function ? function : "") + ": " + (msg ? msg : "");
   }
 
   static int rhsCb(realtype tt, N_Vector yy, N_Vector yd, void* user) {
@@ -75,19 +59,25 @@ struct Integrator::Impl {
     }
   }
 
-  // CVODES reports through this instead of printing to stderr; the text joins the
-  // IntegrationError that the failing call raises.
-  static void errCb(int, const char* module, const char* function, char* msg, void* user) {
-    auto* self = static_cast<Impl*>(user);
-    if (!self->callback_error.empty()) self->callback_error += "; ";
-    self->callback_error += std::string(module) + " " + function + ": " + msg;
-  }
-
-  static int jacCb(realtype tt, N_Vector yy, N_Vector, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
+  static int jacCb(realtype tt, N_Vector yy, N_Vector fy, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
     auto* self = static_cast<Impl*>(user);
     try {
       Eigen::Map<Eigen::MatrixXd> Jm(SUNDenseMatrix_Data(J), self->n, self->n);  // column-major, as Eigen
-      if (!self->f->jacobian(tt, view(yy), self->jac_tmp)) return -1;
+      if (!self->f->jacobian(tt, view(yy), self->jac_tmp)) {
+        // No analytic Jacobian: forward difference quotients, as OdeRhs promises. The
+        // increment sqrt(eps) max(|y_j|, scale_j) balances truncation and cancellation.
+        const double root_eps = std::sqrt(std::numeric_limits<double>::epsilon());
+        self->dq_y = view(yy);
+        const Eigen::Map<Eigen::VectorXd> f0 = view(fy);
+        for (int j = 0; j < self->n; ++j) {
+          const double yj = self->dq_y(j);
+          const double h = root_eps * std::max(std::abs(yj), std::abs(self->scale(j)));
+          self->dq_y(j) = yj + h;
+          if (!self->f->rhs(tt, self->dq_y, self->dq_f)) return 1;
+          self->jac_tmp.col(j) = (self->dq_f - f0) / h;
+          self->dq_y(j) = yj;
+        }
+      }
       Jm = self->jac_tmp;
       return Jm.allFinite() ? 0 : 1;
     } catch (const std::exception& e) {
@@ -103,6 +93,8 @@ Integrator::Integrator(const Eigen::VectorXd& scale, const IntegratorOptions& op
   I.opt = options;
   I.scale = scale;
   I.jac_tmp.resize(I.n, I.n);
+  I.dq_y.resize(I.n);
+  I.dq_f.resize(I.n);
   SUNContext c = nullptr;
   if (SUNContext_Create(nullptr, &c) != 0) throw IntegrationError("SUNContext_Create failed", 0.0, -1);
   I.ctx.reset(c);
@@ -114,6 +106,7 @@ Integrator::Integrator(const Eigen::VectorXd& scale, const IntegratorOptions& op
   I.LS.reset(SUNLinSol_Dense(I.y.get(), I.A.get(), I.ctx.get()));
   I.mem.reset(CVodeCreate(options.method == IntegratorOptions::Method::BDF ? CV_BDF : CV_ADAMS, I.ctx.get()));
   if (!I.LS || !I.mem) throw IntegrationError("SUNDIALS could not create the CVODES solver", 0.0, -1);
+  I.check(CVodeSetErrHandlerFn(I.mem.get(), &Impl::errorHandler, &I), "CVodeSetErrHandlerFn");
   view(I.atol.get()) = options.atol * scale.cwiseAbs();
 }
 
@@ -138,6 +131,7 @@ void Integrator::reset(OdeRhs& f, double t0, const Eigen::Ref<const Eigen::Vecto
   I.f = &f;
   I.t = t0;
   I.callback_error.clear();
+  I.cvodes_message.clear();
   view(I.y.get()) = x0;
   void* mem = I.mem.get();
   if (!I.initialised) {
@@ -145,15 +139,13 @@ void Integrator::reset(OdeRhs& f, double t0, const Eigen::Ref<const Eigen::Vecto
     I.check(CVodeSetUserData(mem, &I), "CVodeSetUserData");
     I.check(CVodeSVtolerances(mem, I.opt.rtol, I.atol.get()), "CVodeSVtolerances");
     I.check(CVodeSetLinearSolver(mem, I.LS.get(), I.A.get()), "CVodeSetLinearSolver");
-    I.check(CVodeSetErrHandlerFn(mem, &Impl::errCb, &I), "CVodeSetErrHandlerFn");
+    I.check(CVodeSetJacFn(mem, &Impl::jacCb), "CVodeSetJacFn");
     I.check(CVodeSetMaxNumSteps(mem, I.opt.max_steps), "CVodeSetMaxNumSteps");
     if (I.opt.max_step > 0) I.check(CVodeSetMaxStep(mem, I.opt.max_step), "CVodeSetMaxStep");
     I.initialised = true;
   } else {
     I.check(CVodeReInit(mem, t0, I.y.get()), "CVodeReInit");
   }
-  // The Jacobian routine follows the right-hand side: analytic when it has one.
-  I.check(CVodeSetJacFn(mem, f.hasJacobian() ? &Impl::jacCb : nullptr), "CVodeSetJacFn");
 }
 
 void Integrator::advance(double tout, Eigen::Ref<Eigen::VectorXd> x) {
@@ -168,6 +160,8 @@ void Integrator::advance(double tout, Eigen::Ref<Eigen::VectorXd> x) {
   realtype tret = I.t;
   const int flag = CVode(mem, tout, I.y.get(), &tret, CV_NORMAL);
   I.t = tret;
+  // On failure tret is not updated: report the time the integrator reached.
+  if (flag < 0 && CVodeGetCurrentTime(mem, &tret) == CV_SUCCESS) I.t = tret;
   I.check(flag, "CVode");
   x = view(I.y.get());
 }
@@ -180,6 +174,7 @@ double Integrator::step(double tout, Eigen::Ref<Eigen::VectorXd> x) {
   realtype tret = I.t;
   const int flag = CVode(mem, tout, I.y.get(), &tret, CV_ONE_STEP);
   I.t = tret;
+  if (flag < 0 && CVodeGetCurrentTime(mem, &tret) == CV_SUCCESS) I.t = tret;
   I.check(flag, "CVode");
   x = view(I.y.get());
   return tret;
@@ -192,17 +187,9 @@ void Integrator::dky(double t, int k, Eigen::Ref<Eigen::VectorXd> out) const {
 }
 
 IntegratorStats Integrator::stats() const {
-  IntegratorStats s;
   const Impl& I = *impl_;
-  if (!I.initialised) return s;
-  void* mem = I.mem.get();
-  long v = 0;
-  if (CVodeGetNumSteps(mem, &v) == CV_SUCCESS) s.steps = v;
-  if (CVodeGetNumRhsEvals(mem, &v) == CV_SUCCESS) s.rhs_evals = v;
-  if (CVodeGetNumJacEvals(mem, &v) == CV_SUCCESS) s.jac_evals = v;
-  if (CVodeGetNumErrTestFails(mem, &v) == CV_SUCCESS) s.error_test_failures = v;
-  if (CVodeGetNumNonlinSolvConvFails(mem, &v) == CV_SUCCESS) s.nonlinear_failures = v;
-  return s;
+  if (!I.initialised) return {};
+  return detail::readStats(I.mem.get());
 }
 
 int Integrator::dimension() const { return impl_->n; }
