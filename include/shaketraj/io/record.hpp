@@ -1,0 +1,85 @@
+#pragma once
+/// \file record.hpp
+/// Ground-motion records (accelerograms) read from the formats laboratories use:
+/// PEER NGA `.AT2`, CSV with a header, and plain whitespace-separated text.
+/// Everything returned is in SI units (m/s^2, s); every malformed input raises an
+/// InputError that names the file and the line.
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "shaketraj/io/errors.hpp"
+
+namespace shaketraj {
+
+/// Standard gravity [m/s^2], the factor of records given in g.
+inline constexpr double kStandardGravity = 9.80665;
+
+/// A uniformly sampled ground acceleration, SI units.
+struct Accelerogram {
+  std::vector<double> a;    ///< ground acceleration samples [m/s^2], a[i] at t0 + i*dt
+  double dt = 0.0;          ///< sampling step [s]
+  double t0 = 0.0;          ///< time of the first sample [s] (the window start when windowed)
+  std::string source;       ///< file it was read from (or the origin of generated data)
+  std::string description;  ///< free text: event, station, component (AT2 line 2), or column name
+
+  std::size_t size() const { return a.size(); }
+  /// Time of the last sample [s].
+  double endTime() const { return a.empty() ? t0 : t0 + dt * static_cast<double>(a.size() - 1); }
+};
+
+/// File layouts understood by the readers.
+enum class RecordFormat {
+  Auto,    ///< from the file name: `.at2` -> At2, `.csv` -> Csv, anything else -> Column
+  Csv,     ///< comma-separated with a header row: a time column and an acceleration column
+  At2,     ///< PEER NGA `.AT2`: 4 header lines (NGA-West2 `NPTS=, DT=` or older `n dt NPTS, DT`)
+  Column,  ///< whitespace-separated text: one column (acceleration, `dt` required) or two (time, acceleration)
+};
+
+/// Units of the acceleration values in a file.
+enum class AccelUnits {
+  G,         ///< standard gravity, 9.80665 m/s^2
+  MPerS2,    ///< m/s^2
+  CmPerS2,   ///< cm/s^2 (gal)
+};
+
+/// Factor from the given units to m/s^2.
+double toMetersPerSecondSquared(AccelUnits units);
+
+/// Parses a units name: `g`; `m/s^2`, `m/s2`, `m/s/s`, `mps2`; `cm/s^2`, `cm/s2`, `cm/s/s`, `gal`, `cmps2`
+/// (case-insensitive). Returns nullopt for anything else.
+std::optional<AccelUnits> parseAccelUnits(const std::string& name);
+
+/// Parses a format name: `auto`, `csv`, `at2`, `column`. Returns nullopt for anything else.
+std::optional<RecordFormat> parseRecordFormat(const std::string& name);
+
+/// What to read and how: the `record:` block of a configuration.
+struct RecordSpec {
+  std::string path;                            ///< the file (relative paths are the caller's business)
+  RecordFormat format = RecordFormat::Auto;    ///< layout; Auto decides by the file extension
+  std::optional<AccelUnits> units;             ///< units of the values; when absent, from the file header
+  double scale = 1.0;                          ///< factor applied after the unit conversion [-]
+  std::optional<std::array<double, 2>> window; ///< keep only samples with t0 <= t <= t1 [s] (record time)
+  std::optional<double> dt;                    ///< sampling step [s]; required for one-column text
+};
+
+/// Tolerances of the readers.
+struct RecordReadOptions {
+  /// Largest accepted deviation of a time step from the mean step, relative to the mean step.
+  /// Times printed with a few decimals deviate by ~1e-12; a dropped or repeated sample by 1.
+  double time_step_tolerance = 1e-6;
+};
+
+/// Reads the record described by `spec` from its file.
+Accelerogram readRecord(const RecordSpec& spec, const RecordReadOptions& options = {});
+
+/// Parses record text; `spec.path` names it in messages and decides the format when Auto.
+Accelerogram parseRecordText(const std::string& text, const RecordSpec& spec, const RecordReadOptions& options = {});
+
+/// Applies the window [t0, t1] of record time (samples t0 - eps <= t <= t1 + eps are kept).
+/// A window outside the record, or with t1 <= t0, is an InputError naming `origin`.
+Accelerogram applyWindow(const Accelerogram& record, double t_begin, double t_end, const std::string& origin);
+
+}  // namespace shaketraj

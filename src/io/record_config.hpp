@@ -1,0 +1,19 @@
+#pragma once
+// Internal: the `record:` block of a configuration, read strictly with ConfigNode.
+//   record: {path: elcentro.csv, format: csv, units: g, scale: 1.0, window: [0, 10], dt: 0.02}
+// Only `path` is required. A relative path is resolved against the directory of the
+// configuration file, so a config and its record can move together.
+
+#include "io/yaml_node.hpp"
+#include "shaketraj/io/record.hpp"
+
+namespace shaketraj::detail {
+
+/// Parses a `record:` mapping (keys exactly path, format, units, scale, window, dt).
+RecordSpec parseRecordSpec(const ConfigNode& node);
+
+/// `path` relative to the directory of `config_file` (unchanged when absolute or when
+/// the config has no directory part).
+std::string resolveAgainstConfig(const std::string& path, const std::string& config_file);
+
+}  // namespace shaketraj::detail

@@ -1,0 +1,240 @@
+// Record readers: PEER AT2, CSV, plain text; units, scale, window; every error names file and line.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "io/record_config.hpp"
+#include "shaketraj/io/record.hpp"
+
+using namespace shaketraj;
+
+namespace {
+
+std::string sharedData(const std::string& rel) { return std::string(SHAKETRAJ_SHARED_DATA_DIR) + "/" + rel; }
+
+RecordSpec specFor(const std::string& origin, RecordFormat f) {
+  RecordSpec s;
+  s.path = origin;
+  s.format = f;
+  return s;
+}
+
+// Runs `parse` and returns the InputError it must raise.
+template <class F>
+InputError expectInputError(F&& parse) {
+  try {
+    parse();
+  } catch (const InputError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no InputError raised";
+  return InputError("", 0, "", "none");
+}
+
+const char* kAt2West2 =
+    "PEER NGA STRONG MOTION DATABASE RECORD\n"
+    "Test event, 1/1/2000, Station, 090\n"
+    "ACCELERATION TIME SERIES IN UNITS OF G\n"
+    "NPTS=      7, DT=   .0100 SEC,\n"
+    "  .1000000E-01  .2000000E-01 -.3000000E-01  .4000000E-01 -.5000000E-01\n"
+    "  .6000000E-01 -.7000000E-01\n";
+
+}  // namespace
+
+TEST(RecordAt2, ParsesNgaWest2HeaderAndShortLastLine) {
+  const Accelerogram r = parseRecordText(kAt2West2, specFor("w2.AT2", RecordFormat::Auto));
+  ASSERT_EQ(r.size(), 7u);
+  EXPECT_DOUBLE_EQ(r.dt, 0.01);
+  EXPECT_DOUBLE_EQ(r.a[2], -0.03 * kStandardGravity);
+  EXPECT_DOUBLE_EQ(r.a[6], -0.07 * kStandardGravity);
+  EXPECT_EQ(r.description, "Test event, 1/1/2000, Station, 090");
+}
+
+TEST(RecordAt2, ParsesOlderHeaderFormCrlfAndCmUnits) {
+  const std::string text =
+      "PACIFIC ENGINEERING AND ANALYSIS STRONG-MOTION DATA\r\n"
+      "Old event, station\r\n"
+      "ACCELERATION TIME HISTORY IN UNITS OF CM/SEC/SEC\r\n"
+      "4    0.0200    NPTS, DT\r\n"
+      "  1.0 -2.0  3.0\r\n"
+      "  4.0\r\n";
+  const Accelerogram r = parseRecordText(text, specFor("old.at2", RecordFormat::At2));
+  ASSERT_EQ(r.size(), 4u);
+  EXPECT_DOUBLE_EQ(r.dt, 0.02);
+  EXPECT_DOUBLE_EQ(r.a[1], -0.02);
+  EXPECT_DOUBLE_EQ(r.a[3], 0.04);
+}
+
+TEST(RecordAt2, NptsMismatchIsAnErrorAtTheLastLine) {
+  std::string text = kAt2West2;
+  text.replace(text.find("NPTS=      7"), 12, "NPTS=      8");
+  const InputError e = expectInputError([&] { parseRecordText(text, specFor("bad.AT2", RecordFormat::At2)); });
+  EXPECT_EQ(e.file(), "bad.AT2");
+  EXPECT_EQ(e.line(), 6);
+  EXPECT_EQ(e.key(), "NPTS");
+}
+
+TEST(RecordAt2, UnitsContradictingHeaderAndUnknownUnitsAreErrors) {
+  RecordSpec s = specFor("w2.at2", RecordFormat::At2);
+  s.units = AccelUnits::MPerS2;
+  EXPECT_EQ(expectInputError([&] { parseRecordText(kAt2West2, s); }).line(), 3);
+  std::string text = kAt2West2;
+  text.replace(text.find("UNITS OF G"), 10, "UNITS OF FURLONG");
+  const InputError e = expectInputError([&] { parseRecordText(text, specFor("u.at2", RecordFormat::At2)); });
+  EXPECT_EQ(e.line(), 3);
+  EXPECT_EQ(e.key(), "units");
+}
+
+TEST(RecordAt2, BadTokenNamesItsLine) {
+  std::string text = kAt2West2;
+  text.replace(text.find("-.7000000E-01"), 13, "-.70000x0E-01");
+  EXPECT_EQ(expectInputError([&] { parseRecordText(text, specFor("t.at2", RecordFormat::At2)); }).line(), 6);
+}
+
+TEST(RecordAt2, ReadsPeerSampleMatchingItsReadme) {
+  const std::string path = sharedData("peer_at2_sample/RSN6_IMPVALL.I_I-ELC180-hor1.AT2");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data absent: " << path;
+  RecordSpec s;
+  s.path = path;
+  const Accelerogram r = readRecord(s);
+  ASSERT_EQ(r.size(), 5372u);
+  EXPECT_DOUBLE_EQ(r.dt, 0.01);
+  EXPECT_NEAR(r.endTime(), 53.71, 1e-9);
+  std::size_t imax = 0;
+  for (std::size_t i = 0; i < r.size(); ++i)
+    if (std::abs(r.a[i]) > std::abs(r.a[imax])) imax = i;
+  EXPECT_EQ(imax, 218u);
+  EXPECT_DOUBLE_EQ(r.a[imax], -0.2807955 * kStandardGravity);
+  EXPECT_DOUBLE_EQ(r.a.front(), 0.9984852e-3 * kStandardGravity);
+  EXPECT_DOUBLE_EQ(r.a.back(), -0.1790158e-3 * kStandardGravity);
+
+  // The derived CSV of the same folder holds the same values.
+  RecordSpec c;
+  c.path = sharedData("peer_at2_sample/rsn6_impvall_elc180.csv");
+  const Accelerogram rc = readRecord(c);
+  ASSERT_EQ(rc.size(), r.size());
+  for (std::size_t i = 0; i < r.size(); ++i) ASSERT_NEAR(rc.a[i], r.a[i], 1e-15 * kStandardGravity) << i;
+}
+
+TEST(RecordCsv, ReadsElCentroMatchingItsReadme) {
+  const std::string path = sharedData("elcentro_1940_ns/elcentro_1940_ns.csv");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data absent: " << path;
+  RecordSpec s;
+  s.path = path;  // units from the header name accel_g
+  const Accelerogram r = readRecord(s);
+  ASSERT_EQ(r.size(), 2688u);
+  EXPECT_DOUBLE_EQ(r.dt, 0.02);
+  EXPECT_NEAR(r.endTime(), 53.74, 1e-9);
+  std::size_t imax = 0;
+  for (std::size_t i = 0; i < r.size(); ++i)
+    if (std::abs(r.a[i]) > std::abs(r.a[imax])) imax = i;
+  EXPECT_EQ(imax, 106u);
+  EXPECT_NEAR(r.t0 + r.dt * static_cast<double>(imax), 2.12, 1e-12);
+  EXPECT_DOUBLE_EQ(r.a[imax], 0.34873739 * kStandardGravity);
+
+  // The original two-column text gives the same record.
+  RecordSpec t;
+  t.path = sharedData("elcentro_1940_ns/elcentro_NS_full.dat");
+  t.units = AccelUnits::G;
+  const Accelerogram rt = readRecord(t);
+  ASSERT_EQ(rt.size(), r.size());
+  EXPECT_NEAR(rt.dt, r.dt, 1e-15);
+  for (std::size_t i = 0; i < r.size(); ++i) ASSERT_NEAR(rt.a[i], r.a[i], 1e-15 * kStandardGravity) << i;
+}
+
+TEST(RecordCsv, UnitsFromHeaderOrSpec) {
+  const Accelerogram cm = parseRecordText("t,acc [cm/s^2]\n0,100\n0.5,-200\n1.0,50\n", specFor("c.csv", RecordFormat::Csv));
+  EXPECT_DOUBLE_EQ(cm.dt, 0.5);
+  EXPECT_DOUBLE_EQ(cm.a[1], -2.0);
+  RecordSpec s = specFor("m.csv", RecordFormat::Csv);
+  s.units = AccelUnits::MPerS2;
+  const Accelerogram m = parseRecordText("time,accel\n1.0,1\n1.1,2\n1.2,3\n", s);
+  EXPECT_DOUBLE_EQ(m.a[2], 3.0);
+  EXPECT_DOUBLE_EQ(m.t0, 1.0);
+  EXPECT_NEAR(m.dt, 0.1, 1e-15);
+}
+
+TEST(RecordCsv, EachBadInputIsAnErrorWithFileAndLine) {
+  const RecordSpec s = specFor("bad.csv", RecordFormat::Csv);
+  struct Case {
+    const char* text;
+    int line;
+    const char* what;
+  };
+  const Case cases[] = {
+      {"time_s,accel_g\n0,0.1\n0.02,0.2\n0.01,0.3\n", 4, "non-monotonic time"},
+      {"time_s,accel_g\n0,0.1\n0.02,0.2\n0.06,0.3\n0.08,0.1\n", 4, "non-uniform time"},
+      {"time_s,accel_g\n0,0.1\n0.02,nan\n0.04,0.3\n", 3, "NaN"},
+      {"time_s,accel_g\n0,0.1\n0.02,inf\n0.04,0.3\n", 3, "inf"},
+      {"time_s,accel_g\n0,0.1\n0.02,0.2,7\n0.04,0.3\n", 3, "wrong column count"},
+      {"time_s,accel\n0,0.1\n0.02,0.2\n", 1, "unknown units"},
+      {"time_s,accel_furlong\n0,0.1\n0.02,0.2\n", 1, "unknown units in header"},
+      {"0,0.1\n0.02,0.2\n", 1, "no header"},
+      {"time_s,accel_g\n", 1, "no samples"},
+      {"time_s,accel_g\n0,0.1x\n0.02,0.2\n", 2, "bad number"},
+  };
+  for (const Case& c : cases) {
+    const InputError e = expectInputError([&] { parseRecordText(c.text, s); });
+    EXPECT_EQ(e.file(), "bad.csv") << c.what;
+    EXPECT_EQ(e.line(), c.line) << c.what << ": " << e.what();
+  }
+  const InputError empty = expectInputError([&] { parseRecordText("", s); });
+  EXPECT_NE(std::string(empty.what()).find("empty"), std::string::npos);
+}
+
+TEST(RecordColumn, OneColumnNeedsDtAndUnits) {
+  RecordSpec s = specFor("a.txt", RecordFormat::Column);
+  EXPECT_EQ(expectInputError([&] { parseRecordText("0.1\n0.2\n", s); }).key(), "units");
+  s.units = AccelUnits::G;
+  EXPECT_EQ(expectInputError([&] { parseRecordText("0.1\n0.2\n", s); }).key(), "dt");
+  s.dt = 0.005;
+  const Accelerogram r = parseRecordText("# comment\n0.1\n\n0.2\n-0.3\n", s);
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_DOUBLE_EQ(r.dt, 0.005);
+  EXPECT_DOUBLE_EQ(r.a[2], -0.3 * kStandardGravity);
+  EXPECT_EQ(expectInputError([&] { parseRecordText("0.1\n0.2 0.3\n", s); }).line(), 2);
+  EXPECT_EQ(expectInputError([&] { parseRecordText("0.1\n-inf\n", s); }).line(), 2);
+}
+
+TEST(RecordWindowAndScale, KeepsTheWindowAndScales) {
+  RecordSpec s = specFor("w.csv", RecordFormat::Csv);
+  s.scale = 2.0;
+  s.window = std::array<double, 2>{0.1, 0.3};
+  const Accelerogram r = parseRecordText("t,a_m/s^2\n0,1\n0.1,2\n0.2,3\n0.3,4\n0.4,5\n", s);
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_NEAR(r.t0, 0.1, 1e-15);
+  EXPECT_DOUBLE_EQ(r.a[0], 4.0);
+  EXPECT_DOUBLE_EQ(r.a[2], 8.0);
+  s.window = std::array<double, 2>{0.2, 0.9};
+  EXPECT_EQ(expectInputError([&] { parseRecordText("t,a_g\n0,1\n0.1,2\n0.2,3\n", s); }).key(), "window");
+}
+
+TEST(RecordConfig, ParsesTheRecordBlockStrictly) {
+  const detail::ConfigNode root = detail::ConfigNode::loadText(
+      "record: {path: rec/el.csv, format: csv, units: g, scale: 3.0, window: [0, 10], dt: 0.02}\n",
+      "/cfg/dir/solve.yaml");
+  const RecordSpec s = detail::parseRecordSpec(root.child("record"));
+  EXPECT_EQ(s.path, "/cfg/dir/rec/el.csv");
+  EXPECT_EQ(s.format, RecordFormat::Csv);
+  EXPECT_EQ(s.units, AccelUnits::G);
+  EXPECT_DOUBLE_EQ(s.scale, 3.0);
+  ASSERT_TRUE(s.window.has_value());
+  EXPECT_DOUBLE_EQ((*s.window)[1], 10.0);
+  EXPECT_DOUBLE_EQ(*s.dt, 0.02);
+
+  const auto bad = [](const std::string& yaml) {
+    return expectInputError([&] {
+      detail::parseRecordSpec(detail::ConfigNode::loadText(yaml, "c.yaml").child("record"));
+    });
+  };
+  const InputError unknown_key = bad("record:\n  path: a.csv\n  unit: g\n");
+  EXPECT_EQ(unknown_key.key(), "record.unit");
+  EXPECT_EQ(unknown_key.line(), 3);
+  EXPECT_EQ(bad("record:\n  path: a.csv\n  units: furlong\n").key(), "record.units");
+  EXPECT_EQ(bad("record:\n  path: a.csv\n  format: wav\n").key(), "record.format");
+  EXPECT_EQ(bad("record:\n  path: a.csv\n  window: [5, 1]\n").key(), "record.window");
+  EXPECT_EQ(bad("record:\n  format: csv\n").key(), "record.path");
+}
