@@ -9,5 +9,8 @@ namespace shaketraj::cli {
 enum ExitCode : int { kOk = 0, kFailure = 1, kBadInput = 2, kNumericalFailure = 3 };
 
 void registerDescribe(CLI::App& app, int& exit_code);
+void registerPrepare(CLI::App& app, int& exit_code);
+void registerSpectrum(CLI::App& app, int& exit_code);
+void registerSynth(CLI::App& app, int& exit_code);
 
 }  // namespace shaketraj::cli

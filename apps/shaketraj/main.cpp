@@ -14,6 +14,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = cli::kOk;
   cli::registerDescribe(app, exit_code);
+  cli::registerPrepare(app, exit_code);
+  cli::registerSpectrum(app, exit_code);
+  cli::registerSynth(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <regex>
@@ -416,6 +417,20 @@ Accelerogram parseRecordText(const std::string& text, const RecordSpec& spec, co
   for (double& v : r.a) v *= spec.scale;
   if (spec.window) r = applyWindow(r, (*spec.window)[0], (*spec.window)[1], spec.path);
   return r;
+}
+
+std::string recordToCsv(const Accelerogram& record, const std::string& comment) {
+  std::string out;
+  std::istringstream lines(comment);
+  for (std::string l; std::getline(lines, l);) out += "# " + l + "\n";
+  out += "time_s,accel_g\n";
+  char buf[64];
+  for (std::size_t k = 0; k < record.size(); ++k) {
+    std::snprintf(buf, sizeof buf, "%.10g,%.10g\n", record.t0 + record.dt * static_cast<double>(k),
+                  record.a[k] / kStandardGravity + 0.0);  // + 0.0: no "-0" in the file
+    out += buf;
+  }
+  return out;
 }
 
 Accelerogram readRecord(const RecordSpec& spec, const RecordReadOptions& options) {

@@ -82,4 +82,8 @@ Accelerogram parseRecordText(const std::string& text, const RecordSpec& spec, co
 /// A window outside the record, or with t1 <= t0, is an InputError naming `origin`.
 Accelerogram applyWindow(const Accelerogram& record, double t_begin, double t_end, const std::string& origin);
 
+/// The record as CSV text with header `time_s,accel_g` (readable back by the CSV reader),
+/// values with 10 significant digits; `comment` lines, if any, are written first after `# `.
+std::string recordToCsv(const Accelerogram& record, const std::string& comment = {});
+
 }  // namespace shaketraj

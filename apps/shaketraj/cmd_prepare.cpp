@@ -1,0 +1,41 @@
+// shaketraj prepare <record>: consistent table motion (paper eq. 13) and its summary.
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "commands.hpp"
+#include "record_args.hpp"
+#include "shaketraj/io/atomic_file.hpp"
+#include "shaketraj/io/prepare_config.hpp"
+#include "shaketraj/signal/prepare.hpp"
+
+namespace shaketraj::cli {
+
+void registerPrepare(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("prepare", "Consistent position/velocity of a record (paper eq. 13), with limits");
+  struct Args {
+    RecordArgs record;
+    std::string output;
+  };
+  auto args = std::make_shared<Args>();
+  args->record.add(cmd);
+  cmd->add_option("-o,--output", args->output, "CSV of t, a, a_c, v_d, x_d (SI units); written atomically");
+  cmd->callback([args, &exit_code]() {
+    const PrepareConfig config = args->record.config.empty() ? PrepareConfig{} : loadPrepareConfig(args->record.config);
+    const Accelerogram rec = readRecord(args->record.spec(config.record));
+    if (rec.size() < 2) throw InputError(rec.source, 0, "", "the record needs at least two samples");
+    PreparedMotion p;
+    try {
+      p = prepareMotion(rec, config);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(args->record.config, 0, "", e.what());
+    }
+    if (!args->output.empty()) writeFileAtomically(args->output, preparedMotionCsv(p));
+    std::fputs(formatPrepareSummary(p).c_str(), stdout);
+    if (!args->output.empty()) std::printf("wrote      %s\n", args->output.c_str());
+    exit_code = kOk;
+  });
+}
+
+}  // namespace shaketraj::cli

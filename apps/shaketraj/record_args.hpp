@@ -1,0 +1,24 @@
+#pragma once
+// Record options shared by `prepare` and `spectrum`: a positional file and overrides of the
+// config's record block.
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "shaketraj/io/record.hpp"
+
+namespace shaketraj::cli {
+
+struct RecordArgs {
+  std::string path, format, units, config;
+  std::optional<double> dt, scale;
+  std::vector<double> window;
+  /// Adds `record` (positional), --config, --format, --units, --dt, --scale, --window.
+  void add(CLI::App* cmd);
+  /// The spec from the config's record block (if any) overridden by the command line.
+  RecordSpec spec(const std::optional<RecordSpec>& from_config) const;
+};
+
+}  // namespace shaketraj::cli

@@ -1,0 +1,32 @@
+#pragma once
+/// \file plot.hpp
+/// PNG plots through gnuplot, when it is installed. Plots are a convenience: every function
+/// here returns false (and writes nothing) when gnuplot is missing or fails, never throws
+/// for that, so a missing plot never fails a computation.
+
+#include <string>
+#include <vector>
+
+namespace shaketraj {
+
+/// One curve: y over x, with its legend.
+struct PlotSeries {
+  std::string title;
+  std::vector<double> x, y;
+};
+
+/// Axes and labels of a plot.
+struct PlotOptions {
+  std::string title;
+  std::string xlabel, ylabel;
+  bool log_x = false;
+  int width = 900, height = 600;  ///< pixels
+};
+
+/// True when a `gnuplot` executable is on the PATH.
+bool gnuplotAvailable();
+
+/// Writes a PNG at `png_path` (atomically). Returns false when gnuplot is not available or fails.
+bool plotLinesPng(const std::string& png_path, const std::vector<PlotSeries>& series, const PlotOptions& options);
+
+}  // namespace shaketraj

@@ -1,0 +1,39 @@
+#pragma once
+/// \file prepare_config.hpp
+/// Configuration of `shaketraj prepare` / prepareMotion() from YAML. Every block is
+/// optional; unknown keys are errors naming file, line and key:
+///
+///     record:   {path: elcentro.csv, format: csv, units: g, scale: 1.0, window: [0, 10], dt: 0.02}
+///     motion:   {corner_frequency: 0.1, damping: 0.7071, r: 1.0, rest_tail: 0}   # or {q_p:, q_v:, r:}
+///     limits:   {stroke: 0.245, velocity: 0.7, acceleration: 10.0}               # SI, symmetric
+///     spectrum: {damping: 0.05, period_min: 0.02, period_max: 10, count: 200}
+///     baseline: {corner_frequency: 0.1, order: 2}                                 # Butterworth comparison
+///
+/// Relative record paths are resolved against the directory of the config file.
+
+#include <optional>
+#include <string>
+
+#include "shaketraj/io/record.hpp"
+#include "shaketraj/signal/butterworth.hpp"
+#include "shaketraj/signal/constrained_motion.hpp"
+#include "shaketraj/signal/consistent_motion.hpp"
+#include "shaketraj/signal/response_spectrum.hpp"
+
+namespace shaketraj {
+
+/// Everything `prepare` needs besides the record itself.
+struct PrepareConfig {
+  std::optional<RecordSpec> record;   ///< the record, when the config names one
+  ConsistentMotionOptions motion;     ///< weights of eq. 13 (defaults: 0.1 Hz Butterworth-shaped corner)
+  MotionLimits limits;                ///< hard limits; none by default (then the exact filter is used)
+  ResponseSpectrumOptions spectrum;   ///< spectra of a and a_c
+  ButterworthOptions baseline;        ///< the conventional baseline correction shown for comparison
+};
+
+/// Reads a prepare configuration file.
+PrepareConfig loadPrepareConfig(const std::string& path);
+/// Parses configuration text; `origin` names it in messages and anchors relative paths.
+PrepareConfig parsePrepareConfig(const std::string& yaml_text, const std::string& origin);
+
+}  // namespace shaketraj

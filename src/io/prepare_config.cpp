@@ -1,0 +1,92 @@
+#include "shaketraj/io/prepare_config.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "io/record_config.hpp"
+#include "io/yaml_node.hpp"
+
+namespace shaketraj {
+
+namespace {
+
+double positive(const detail::ConfigNode& n, const std::string& key) {
+  const detail::ConfigNode c = n.child(key);
+  const double v = c.asNumber();
+  if (!(v > 0.0)) c.fail("must be positive");
+  return v;
+}
+
+PrepareConfig fromNode(const detail::ConfigNode& root) {
+  root.requireMapWithKeys({"record", "motion", "limits", "spectrum", "baseline"});
+  PrepareConfig c;
+  if (root.has("record")) c.record = detail::parseRecordSpec(root.child("record"));
+  if (root.has("motion")) {
+    const detail::ConfigNode m = root.child("motion");
+    m.requireMapWithKeys({"corner_frequency", "damping", "r", "q_p", "q_v", "rest_tail"});
+    const bool corner = m.has("corner_frequency") || m.has("damping");
+    if (corner && (m.has("q_p") || m.has("q_v")))
+      m.fail("give either corner_frequency/damping or q_p/q_v, not both");
+    const double r = m.has("r") ? positive(m, "r") : ConsistentMotionOptions{}.r;
+    if (corner) {
+      const double fc = m.has("corner_frequency") ? positive(m, "corner_frequency")
+                                                  : ConsistentMotionOptions::kDefaultCornerHz;
+      const double zeta = m.has("damping") ? m.number("damping") : 1.0 / std::sqrt(2.0);
+      if (zeta < 1.0 / std::sqrt(2.0) - 1e-12) m.child("damping").fail("must be at least 1/sqrt(2) = 0.7071");
+      c.motion = ConsistentMotionOptions::fromCorner(fc, zeta, r);
+    } else {
+      c.motion.r = r;
+      if (m.has("q_p")) c.motion.q_p = positive(m, "q_p");
+      if (m.has("q_v")) {
+        c.motion.q_v = m.number("q_v");
+        if (c.motion.q_v < 0.0) m.child("q_v").fail("must be >= 0");
+      }
+    }
+    if (m.has("rest_tail")) {
+      c.motion.rest_tail = m.number("rest_tail");
+      if (c.motion.rest_tail < 0.0) m.child("rest_tail").fail("must be >= 0 [s]");
+    }
+  }
+  if (root.has("limits")) {
+    const detail::ConfigNode l = root.child("limits");
+    l.requireMapWithKeys({"stroke", "velocity", "acceleration"});
+    if (l.has("stroke")) c.limits.stroke = positive(l, "stroke");
+    if (l.has("velocity")) c.limits.velocity = positive(l, "velocity");
+    if (l.has("acceleration")) c.limits.acceleration = positive(l, "acceleration");
+  }
+  if (root.has("spectrum")) {
+    const detail::ConfigNode s = root.child("spectrum");
+    s.requireMapWithKeys({"damping", "period_min", "period_max", "count"});
+    if (s.has("damping")) {
+      c.spectrum.damping = s.number("damping");
+      if (!(c.spectrum.damping >= 0.0 && c.spectrum.damping < 1.0)) s.child("damping").fail("must be in [0, 1)");
+    }
+    if (s.has("period_min")) c.spectrum.period_min = positive(s, "period_min");
+    if (s.has("period_max")) c.spectrum.period_max = positive(s, "period_max");
+    if (c.spectrum.period_max < c.spectrum.period_min) s.fail("period_max must be >= period_min");
+    if (s.has("count")) {
+      c.spectrum.count = s.child("count").asInt();
+      if (c.spectrum.count < 1) s.child("count").fail("must be at least 1");
+    }
+  }
+  if (root.has("baseline")) {
+    const detail::ConfigNode b = root.child("baseline");
+    b.requireMapWithKeys({"corner_frequency", "order"});
+    if (b.has("corner_frequency")) c.baseline.corner_hz = positive(b, "corner_frequency");
+    if (b.has("order")) {
+      c.baseline.order = b.child("order").asInt();
+      if (c.baseline.order < 1 || c.baseline.order > 16) b.child("order").fail("must be between 1 and 16");
+    }
+  }
+  return c;
+}
+
+}  // namespace
+
+PrepareConfig loadPrepareConfig(const std::string& path) { return fromNode(detail::ConfigNode::loadFile(path)); }
+
+PrepareConfig parsePrepareConfig(const std::string& yaml_text, const std::string& origin) {
+  return fromNode(detail::ConfigNode::loadText(yaml_text, origin));
+}
+
+}  // namespace shaketraj
