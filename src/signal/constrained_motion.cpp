@@ -296,6 +296,12 @@ ConstrainedMotion solveConstrainedMotion(const Accelerogram& record, const Const
   app->Options()->SetIntegerValue("print_level", options.print_level);
   app->Options()->SetStringValue("sb", "yes");
   app->Options()->SetNumericValue("tol", options.tolerance);
+  app->Options()->SetNumericValue("constr_viol_tol", options.dynamics_tolerance);
+  app->Options()->SetNumericValue("compl_inf_tol", options.tolerance);
+  // Ipopt relaxes the bounds by 1e-8 and, at the end, projects the solution back inside the
+  // original ones; that projection breaks the dynamics by ~1e-8 where a limit is active.
+  // Without the relaxation the solution satisfies both exactly.
+  app->Options()->SetNumericValue("bound_relax_factor", 0.0);
   app->Options()->SetIntegerValue("max_iter", options.max_iterations);
   // A convex QP: the Hessian and the constraint Jacobian are constant, evaluated once.
   app->Options()->SetStringValue("hessian_constant", "yes");

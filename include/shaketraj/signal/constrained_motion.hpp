@@ -29,7 +29,10 @@ struct MotionLimits {
 struct ConstrainedMotionOptions {
   ConsistentMotionOptions weights;  ///< the weights of eq. 13 (same meaning as for the filter)
   MotionLimits limits;              ///< the hard limits
-  double tolerance = 1e-10;         ///< Ipopt's convergence tolerance (scaled KKT error)
+  double tolerance = 1e-10;         ///< Ipopt's convergence tolerance (scaled KKT error, and complementarity)
+  /// Largest violation of the discretised dynamics accepted [m, m/s]: so small that x_d, v_d
+  /// are the integrals of a_c to rounding (Ipopt's default, 1e-4, would allow 0.1 mm).
+  double dynamics_tolerance = 1e-12;
   int max_iterations = 300;         ///< Ipopt iterations at most
   /// A limit counts as active at a sample when within this fraction of it (the interior
   /// point solution reaches a bound only up to its tolerance).
