@@ -1,0 +1,127 @@
+// The signal commands of the CLI: synth, prepare, spectrum; exit codes and atomic outputs.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class CliSignal : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("shaketraj_cli_signal_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Runs the CLI with `args`; returns the exit code, keeps stdout/stderr.
+  int run(const std::string& args) {
+    const std::string cmd = std::string(SHAKETRAJ_CLI) + " " + args + " >" + (dir_ / "out.txt").string() + " 2>" +
+                            (dir_ / "err.txt").string();
+    const int status = std::system(cmd.c_str());
+    out_ = slurp(dir_ / "out.txt");
+    err_ = slurp(dir_ / "err.txt");
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  // Files in the test directory other than the captured streams (no temporaries left behind).
+  std::vector<std::string> files() const {
+    std::vector<std::string> f;
+    for (const auto& e : fs::directory_iterator(dir_)) {
+      const std::string n = e.path().filename().string();
+      if (n != "out.txt" && n != "err.txt") f.push_back(n);
+    }
+    std::sort(f.begin(), f.end());
+    return f;
+  }
+  fs::path dir_;
+  std::string out_, err_;
+};
+
+const std::string kShipped = std::string(SHAKETRAJ_SOURCE_DIR) + "/data/synthetic_default.csv";
+
+}  // namespace
+
+TEST_F(CliSignal, SynthReproducesTheShippedRecordByteForByte) {
+  const fs::path out = dir_ / "synth.csv";
+  ASSERT_EQ(run("synth --output " + out.string()), 0) << err_;
+  EXPECT_NE(out_.find("PGA 0.3000 g"), std::string::npos) << out_;
+  const std::string fresh = slurp(out), shipped = slurp(kShipped);
+  // The first comment line is the command; the data must be the same bytes.
+  EXPECT_EQ(fresh, shipped);
+  EXPECT_EQ(files(), std::vector<std::string>{"synth.csv"});
+}
+
+TEST_F(CliSignal, PrepareWritesTheMotionCsvAndSummary) {
+  const fs::path out = dir_ / "motion.csv";
+  ASSERT_EQ(run("prepare " + kShipped + " --output " + out.string()), 0) << err_;
+  for (const char* s : {"max|x_d|", "PSA(a_c)/PSA(a)", "Butterworth", "none imposed"})
+    EXPECT_NE(out_.find(s), std::string::npos) << s << "\n" << out_;
+  const std::string csv = slurp(out);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,a,a_c,v_d,x_d");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 2002);  // header + 2001 samples
+  EXPECT_EQ(files(), std::vector<std::string>{"motion.csv"});
+}
+
+TEST_F(CliSignal, PrepareWithLimitsReportsActiveSpans) {
+  const fs::path cfg = dir_ / "c.yaml";
+  std::ofstream(cfg) << "record: {path: " << kShipped << "}\nlimits: {stroke: 0.08}\n";
+  ASSERT_EQ(run("prepare --config " + cfg.string()), 0) << err_;
+  EXPECT_NE(out_.find("active   stroke"), std::string::npos) << out_;
+  EXPECT_NE(out_.find("max|x_d| 0.0800 m"), std::string::npos) << out_;
+}
+
+TEST_F(CliSignal, BadInputExitsWithTwoAndLeavesNoFile) {
+  const fs::path bad = dir_ / "bad.csv";
+  std::ofstream(bad) << "time_s,accel_g\n0,0.1\n0.02,0.2\n0.03,0.1\n";
+  const fs::path out = dir_ / "motion.csv";
+  EXPECT_EQ(run("prepare " + bad.string() + " --output " + out.string()), 2);
+  EXPECT_NE(err_.find("bad.csv:4"), std::string::npos) << err_;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(run("prepare " + (dir_ / "missing.csv").string()), 2);
+  EXPECT_EQ(run("prepare " + kShipped + " --units furlong"), 2);
+  const fs::path cfg = dir_ / "c.yaml";
+  std::ofstream(cfg) << "limits: {strok: 0.2}\n";
+  EXPECT_EQ(run("prepare " + kShipped + " --config " + cfg.string()), 2);
+  EXPECT_NE(err_.find("limits.strok"), std::string::npos) << err_;
+  EXPECT_EQ(files(), (std::vector<std::string>{"bad.csv", "c.yaml"}));
+}
+
+TEST_F(CliSignal, UnwritableOutputFailsWithoutLeftovers) {
+  EXPECT_EQ(run("prepare " + kShipped + " --output " + (dir_ / "no_such_dir" / "m.csv").string()), 1);
+  EXPECT_NE(err_.find("cannot write"), std::string::npos) << err_;
+  EXPECT_TRUE(files().empty());
+}
+
+TEST_F(CliSignal, SpectrumWritesCsvAndPlotWhenPossible) {
+  const fs::path out = dir_ / "spec.csv";
+  ASSERT_EQ(run("spectrum " + kShipped + " --count 50 --output " + out.string()), 0) << err_;
+  const std::string csv = slurp(out);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "period_s,psa_m_s2,psv_m_s,sd_m");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 51);
+  const bool have_gnuplot = std::system("command -v gnuplot >/dev/null 2>&1") == 0;
+  EXPECT_EQ(fs::exists(dir_ / "spec.png"), have_gnuplot) << err_;
+  if (have_gnuplot) {
+    EXPECT_EQ(slurp(dir_ / "spec.png").substr(1, 3), "PNG");
+  }
+  // To standard output when no file is named.
+  ASSERT_EQ(run("spectrum " + kShipped + " --count 3"), 0) << err_;
+  EXPECT_EQ(std::count(out_.begin(), out_.end(), '\n'), 4);
+  EXPECT_EQ(run("spectrum " + kShipped + " --damping 1.5"), 2);
+}

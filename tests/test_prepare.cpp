@@ -1,0 +1,76 @@
+// prepare configuration and pipeline: strict config parsing, figures that judge the motion.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "shaketraj/io/prepare_config.hpp"
+#include "shaketraj/signal/prepare.hpp"
+#include "shaketraj/signal/synthetic.hpp"
+
+using namespace shaketraj;
+
+TEST(PrepareConfig, ParsesAllBlocks) {
+  const PrepareConfig c = parsePrepareConfig(
+      "record: {path: r.at2, units: g}\n"
+      "motion: {corner_frequency: 0.2, damping: 0.8, r: 2.0, rest_tail: 5}\n"
+      "limits: {stroke: 0.245, velocity: 0.7, acceleration: 12}\n"
+      "spectrum: {damping: 0.02, period_min: 0.05, period_max: 4, count: 30}\n"
+      "baseline: {corner_frequency: 0.05, order: 4}\n",
+      "/lab/tests/prep.yaml");
+  ASSERT_TRUE(c.record.has_value());
+  EXPECT_EQ(c.record->path, "/lab/tests/r.at2");
+  const ConsistentMotionOptions expect = ConsistentMotionOptions::fromCorner(0.2, 0.8, 2.0);
+  EXPECT_DOUBLE_EQ(c.motion.q_p, expect.q_p);
+  EXPECT_DOUBLE_EQ(c.motion.q_v, expect.q_v);
+  EXPECT_DOUBLE_EQ(c.motion.r, 2.0);
+  EXPECT_DOUBLE_EQ(c.motion.rest_tail, 5.0);
+  EXPECT_DOUBLE_EQ(*c.limits.stroke, 0.245);
+  EXPECT_DOUBLE_EQ(*c.limits.velocity, 0.7);
+  EXPECT_DOUBLE_EQ(*c.limits.acceleration, 12.0);
+  EXPECT_DOUBLE_EQ(c.spectrum.damping, 0.02);
+  EXPECT_EQ(c.spectrum.count, 30);
+  EXPECT_EQ(c.baseline.order, 4);
+  EXPECT_DOUBLE_EQ(c.baseline.corner_hz, 0.05);
+}
+
+TEST(PrepareConfig, RejectsBadKeysAndValuesWithTheirLine) {
+  auto err = [](const std::string& yaml) {
+    try {
+      parsePrepareConfig(yaml, "p.yaml");
+    } catch (const InputError& e) {
+      return e;
+    }
+    ADD_FAILURE() << "accepted: " << yaml;
+    return InputError("", 0, "", "");
+  };
+  EXPECT_EQ(err("motion: {q_p: 1, damping: 0.8}\n").key(), "motion");
+  EXPECT_EQ(err("motion:\n  damping: 0.5\n").key(), "motion.damping");
+  EXPECT_EQ(err("motion:\n  damping: 0.5\n").line(), 2);
+  EXPECT_EQ(err("limits: {stroke: -0.1}\n").key(), "limits.stroke");
+  EXPECT_EQ(err("spectrum: {damping: 1.2}\n").key(), "spectrum.damping");
+  EXPECT_EQ(err("baseline: {order: 0}\n").key(), "baseline.order");
+  EXPECT_EQ(err("plot: yes\n").key(), "plot");
+}
+
+TEST(Prepare, FiguresOfTheSyntheticRecord) {
+  const Accelerogram rec = synthesizeRecord();
+  PrepareConfig c;
+  c.spectrum.count = 40;
+  const PreparedMotion p = prepareMotion(rec, c);
+  ASSERT_EQ(p.x_d.size(), rec.size());
+  EXPECT_FALSE(p.constrained.has_value());
+  // The LQ correction is a high-pass at 0.1 Hz: spectra equal at short periods, lower at 10 s,
+  // and it keeps the motion bounded where the raw double integral drifts.
+  EXPECT_NEAR(p.spectrum_ac.psa.front() / p.spectrum_a.psa.front(), 1.0, 1e-2);
+  EXPECT_LT(p.min_ratio, 0.9);
+  EXPECT_NEAR(p.min_ratio_period, 10.0, 2.0);
+  EXPECT_GE(p.max_ratio, p.min_ratio);
+  EXPECT_LT(p.peak_x, 0.5 * p.record_measures.pgd);
+  // The conventional filter at the same corner lands in the same place (RESEARCH §7.2: the
+  // LQ filter is a zero-phase high-pass); its PGD within 20 % of ours.
+  EXPECT_NEAR(p.baseline_measures.pgd, p.peak_x, 0.2 * p.peak_x);
+  const std::string summary = formatPrepareSummary(p);
+  EXPECT_NE(summary.find("max|x_d|"), std::string::npos);
+  const std::string csv = preparedMotionCsv(p);
+  EXPECT_EQ(csv.substr(0, 16), "t,a,a_c,v_d,x_d\n");
+}
