@@ -5,6 +5,7 @@
 #include <complex>
 #include <limits>
 #include <numbers>
+#include <thread>
 
 #include <Eigen/Dense>
 
@@ -243,4 +244,27 @@ TEST(WeightsDesign, CoupledUncontrollableModeIsExtendedConsistently) {
     const Eigen::RowVectorXd Klqr = (B.transpose() * Pare) / io.R;
     EXPECT_LT((Klqr - K).norm() / K.norm(), 1e-6) << "K_u = " << ku << ": K_lqr = " << Klqr;
   }
+}
+
+TEST(WeightsDesign, ConcurrentSolvesGiveTheSerialResults) {
+  // Solves from two threads (the wrapper serialises CSDP, which has static state) give the
+  // serial results bit for bit.
+  const TableParams p = referenceTableA();
+  const TableWeightDesign serial = designTableWeights(p);
+  const DoubleIntegrator s;
+  const InverseOptimalResult serial2 = solveInverseOptimalControl(s.A, s.B, Eigen::RowVectorXd{{6.0, 5.0}});
+  TableWeightDesign a;
+  InverseOptimalResult b;
+  std::thread t1([&] {
+    for (int i = 0; i < 20; ++i) a = designTableWeights(p);
+  });
+  std::thread t2([&] {
+    for (int i = 0; i < 20; ++i) b = solveInverseOptimalControl(s.A, s.B, Eigen::RowVectorXd{{6.0, 5.0}});
+  });
+  t1.join();
+  t2.join();
+  EXPECT_EQ(a.Q, serial.Q);
+  EXPECT_EQ(a.P1, serial.P1);
+  EXPECT_EQ(b.Q, serial2.Q);
+  EXPECT_EQ(b.P, serial2.P);
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 
 extern "C" {
@@ -83,6 +84,14 @@ class CsdpRun {
 // constraint blocks and all of C, so C is symmetrised below.
 bool isSymmetric(const Eigen::MatrixXd& M) {
   return (M - M.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, M.cwiseAbs().maxCoeff());
+}
+
+// libsdp 6.2 has a function-local static in op_o() (`nm` shows `work.0` in op_o.o; its
+// use is not documented), and CSDP makes no reentrancy promise: every call into CSDP
+// below holds this lock, conservatively. The problems here are tiny (microseconds).
+std::mutex& csdpMutex() {
+  static std::mutex m;
+  return m;
 }
 
 }  // namespace
@@ -241,6 +250,7 @@ LmiSolution solveLmi(const LmiProblem& problem, const LmiSolverOptions& options)
   const int ldam = (k % 2 == 0) ? k + 1 : k;
   run.O.assign(static_cast<std::size_t>(ldam) * ldam, 0.0);
 
+  const std::lock_guard<std::mutex> lock(csdpMutex());
   int print_level = options.print_level;
   makefill(k, run.C, run.constraints.data(), &run.fill, run.work1, print_level);
   sort_entries(k, run.C, run.constraints.data());

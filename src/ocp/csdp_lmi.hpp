@@ -53,7 +53,8 @@ struct LmiSolution {
 /// CSDP's meaning of an sdp() return code.
 std::string csdpReturnCodeText(int code);
 
-/// Solves the LMI with CSDP. Throws std::invalid_argument on an inconsistent problem
+/// Solves the LMI with CSDP. Safe to call from several threads: the calls into CSDP are
+/// serialised (libsdp 6.2 keeps static state in op_o()). Throws std::invalid_argument on an inconsistent problem
 /// (sizes, asymmetric blocks, a variable that appears nowhere) rather than letting CSDP
 /// exit() the process.
 LmiSolution solveLmi(const LmiProblem& problem, const LmiSolverOptions& options = {});
