@@ -115,14 +115,14 @@ TEST(WeightsDesign, TablePlacesTheControllablePolesAndLeavesSp) {
   const std::vector<Cplx> poles = defaultTablePoles(p);
   ASSERT_EQ(poles.size(), 3u);
   EXPECT_NEAR(poles[0].real(), -2 * std::numbers::pi * 3.0, 1e-12);
-  EXPECT_NEAR(std::abs(poles[1]), L.omega, 1e-9 * L.omega);           // at the oil-column frequency
-  EXPECT_NEAR(-poles[1].real() / std::abs(poles[1]), 0.7, 1e-12);     // damping 0.7
+  EXPECT_NEAR(std::abs(poles[1]), L.omega, 1e-9 * L.omega);        // at the oil-column frequency
+  EXPECT_NEAR(-poles[1].real() / std::abs(poles[1]), 0.7, 1e-12);  // damping 0.7
 
   const PolePlacementResult pp = placePoles(L.A, L.B, poles, sc);
   ASSERT_EQ(pp.controllable_dimension, 3);
   ASSERT_EQ(pp.uncontrollable_poles.size(), 1);
-  EXPECT_NEAR(pp.uncontrollable_poles(0).real(), -L.c, 1e-10 * L.c);   // the sP mode, paper §IV.C
-  EXPECT_EQ(pp.K(3), 0.0);                                              // no sP feedback
+  EXPECT_NEAR(pp.uncontrollable_poles(0).real(), -L.c, 1e-10 * L.c);  // the sP mode, paper §IV.C
+  EXPECT_EQ(pp.K(3), 0.0);                                            // no sP feedback
   // Closed-loop eigenvalues of A - BK, computed after a diagonal similarity (the SI matrix
   // spans 1e-6..1e13): the requested poles and the untouched sP mode.
   const Eigen::MatrixXd Acl = L.A - L.B * pp.K;
@@ -144,8 +144,8 @@ TEST(WeightsDesign, TableRecoveredWeightsReproduceThePlacedGain) {
   EXPECT_GT(d.R, 0.0);
   EXPECT_NEAR(d.R, 1.0 / (p.u_max * p.u_max), 1e-9 * d.R);
   EXPECT_LT((d.Q - d.Q.transpose()).norm(), 1e-14 * d.Q.norm());
-  EXPECT_GT(scaledEigenvalues(d.Q, sc.state).minCoeff(), 0.0);           // Q > 0
-  EXPECT_GT(scaledEigenvalues(d.inverse.P, sc.state).minCoeff(), 0.0);   // P > 0
+  EXPECT_GT(scaledEigenvalues(d.Q, sc.state).minCoeff(), 0.0);          // Q > 0
+  EXPECT_GT(scaledEigenvalues(d.inverse.P, sc.state).minCoeff(), 0.0);  // P > 0
   EXPECT_GT(scaledEigenvalues(d.P1, sc.state).minCoeff(), 0.0);
 
   // The LQR gain of the recovered weights, from the SI ARE, is the placed gain.

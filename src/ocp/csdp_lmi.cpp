@@ -98,17 +98,28 @@ std::mutex& csdpMutex() {
 
 std::string csdpReturnCodeText(int code) {
   switch (code) {
-    case 0: return "solved";
-    case 1: return "primal infeasible (the LMI is unbounded)";
-    case 2: return "dual infeasible (the LMI has no feasible point)";
-    case 3: return "solved to reduced accuracy";
-    case 4: return "maximum number of iterations reached";
-    case 5: return "stuck at the edge of primal feasibility";
-    case 6: return "stuck at the edge of dual feasibility";
-    case 7: return "lack of progress";
-    case 8: return "X, Z or O was singular";
-    case 9: return "NaN or Inf detected";
-    default: return "unknown CSDP return code " + std::to_string(code);
+    case 0:
+      return "solved";
+    case 1:
+      return "primal infeasible (the LMI is unbounded)";
+    case 2:
+      return "dual infeasible (the LMI has no feasible point)";
+    case 3:
+      return "solved to reduced accuracy";
+    case 4:
+      return "maximum number of iterations reached";
+    case 5:
+      return "stuck at the edge of primal feasibility";
+    case 6:
+      return "stuck at the edge of dual feasibility";
+    case 7:
+      return "lack of progress";
+    case 8:
+      return "X, Z or O was singular";
+    case 9:
+      return "NaN or Inf detected";
+    default:
+      return "unknown CSDP return code " + std::to_string(code);
   }
 }
 

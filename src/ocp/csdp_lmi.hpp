@@ -42,11 +42,11 @@ struct LmiSolverOptions {
 
 /// What CSDP returned.
 struct LmiSolution {
-  Eigen::VectorXd y;              ///< the variables (CSDP's dual vector)
-  int return_code = -1;           ///< sdp() return code (0 = solved, see csdpReturnCodeText)
-  double primal_objective = 0;    ///< CSDP pobj (max tr(C X)) = -(our objective) at optimum
-  double dual_objective = 0;      ///< CSDP dobj (min a'y) = our objective c'y
-  double relative_gap = 0;        ///< |dobj - pobj| / (1 + |dobj| + |pobj|)
+  Eigen::VectorXd y;            ///< the variables (CSDP's dual vector)
+  int return_code = -1;         ///< sdp() return code (0 = solved, see csdpReturnCodeText)
+  double primal_objective = 0;  ///< CSDP pobj (max tr(C X)) = -(our objective) at optimum
+  double dual_objective = 0;    ///< CSDP dobj (min a'y) = our objective c'y
+  double relative_gap = 0;      ///< |dobj - pobj| / (1 + |dobj| + |pobj|)
   bool solved() const { return return_code == 0 || return_code == 3; }
 };
 

@@ -34,9 +34,10 @@ Eigen::Matrix4d readMatrix(const ConfigNode& n) {
   for (std::size_t i = 0; i < kStates; ++i) {
     const ConfigNode row = n.at(i);
     if (!row.isSequence() || row.size() != kStates)
-      row.fail("expected a row of 4 numbers, got " + (row.isSequence() ? std::to_string(row.size()) + " values"
-                                                                        : std::string("a single value")));
-    for (std::size_t j = 0; j < kStates; ++j) M(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = row.at(j).asNumber();
+      row.fail("expected a row of 4 numbers, got " +
+               (row.isSequence() ? std::to_string(row.size()) + " values" : std::string("a single value")));
+    for (std::size_t j = 0; j < kStates; ++j)
+      M(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = row.at(j).asNumber();
   }
   return M;
 }
@@ -51,8 +52,9 @@ void requireSymmetricPsd(const Eigen::Matrix4d& M, const ConfigNode& n) {
         n.fail("must be symmetric: [" + std::to_string(i) + "][" + std::to_string(j) + "] = " + num(M(i, j)) +
                " but [" + std::to_string(j) + "][" + std::to_string(i) + "] = " + num(M(j, i)));
   for (int i = 0; i < kStates; ++i)
-    if (M(i, i) < 0) n.fail("must be positive semidefinite: diagonal entry [" + std::to_string(i) + "][" +
-                            std::to_string(i) + "] = " + num(M(i, i)) + " is negative");
+    if (M(i, i) < 0)
+      n.fail("must be positive semidefinite: diagonal entry [" + std::to_string(i) + "][" + std::to_string(i) +
+             "] = " + num(M(i, i)) + " is negative");
   Eigen::Vector4d d;
   for (int i = 0; i < kStates; ++i) {
     if (M(i, i) == 0) {
@@ -66,14 +68,15 @@ void requireSymmetricPsd(const Eigen::Matrix4d& M, const ConfigNode& n) {
     }
   }
   const Eigen::Matrix4d C = d.cwiseInverse().asDiagonal() * (0.5 * (M + M.transpose())) * d.cwiseInverse().asDiagonal();
-  const double lmin = Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(C, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
-  if (lmin < -1e-12) n.fail("must be positive semidefinite (a negative eigenvalue: " + num(lmin) +
-                            " after scaling the diagonal to 1)");
+  const double lmin =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(C, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
+  if (lmin < -1e-12)
+    n.fail("must be positive semidefinite (a negative eigenvalue: " + num(lmin) + " after scaling the diagonal to 1)");
 }
 
 Eigen::Matrix4d readQ(const ConfigNode& n) {
-  const std::string expected = "expected 4 values (the diagonal of Q for " + std::string(kStateNames) +
-                               ") or a 4x4 matrix";
+  const std::string expected =
+      "expected 4 values (the diagonal of Q for " + std::string(kStateNames) + ") or a 4x4 matrix";
   if (!n.isSequence()) n.fail(expected + ", got a single value");
   if (n.size() != kStates) n.fail(expected + ", got " + std::to_string(n.size()) + " values");
   bool rows = true, scalars = true;
@@ -107,7 +110,8 @@ std::vector<std::complex<double>> readPoles(const ConfigNode& n) {
       if (!(re < 0)) e.fail("a pole must be in the open left half plane (negative real part), got " + num(re));
       poles.emplace_back(re, 0.0);
     } else if (e.isSequence()) {
-      if (e.size() != 2) e.fail("expected [re, im] for a conjugate pair re +- i im, got " + std::to_string(e.size()) + " values");
+      if (e.size() != 2)
+        e.fail("expected [re, im] for a conjugate pair re +- i im, got " + std::to_string(e.size()) + " values");
       const double re = e.at(0).asNumber(), im = e.at(1).asNumber();
       if (!(re < 0)) e.fail("a pole must be in the open left half plane (negative real part), got " + num(re));
       if (im == 0) e.fail("[re, im] is a complex pair; write a real pole as a number");
@@ -119,9 +123,10 @@ std::vector<std::complex<double>> readPoles(const ConfigNode& n) {
   }
   // The table's linearisation has 3 controllable modes (x, v, dP); sP is uncontrollable.
   if (poles.size() != 3)
-    n.fail("expected 3 poles (the controllable modes x, v, dP: e.g. a real position pole and the "
-           "oil-column pair [re, im]; the pressure-sum mode sP is uncontrollable), got " +
-           std::to_string(poles.size()));
+    n.fail(
+        "expected 3 poles (the controllable modes x, v, dP: e.g. a real position pole and the "
+        "oil-column pair [re, im]; the pressure-sum mode sP is uncontrollable), got " +
+        std::to_string(poles.size()));
   return poles;
 }
 
@@ -132,16 +137,16 @@ WeightSpec parseWeights(const ConfigNode& w) {
   WeightSpec spec;
   spec.at = locationOf(w);
   if (w.has("design")) {
-    if (w.has("Q") || w.has("R"))
-      w.fail("give either Q and R, or design (which computes them), not both");
+    if (w.has("Q") || w.has("R")) w.fail("give either Q and R, or design (which computes them), not both");
     spec.designed = true;
     const ConfigNode d = w.child("design");
     d.requireMapWithKeys({"poles", "position_bandwidth_hz", "oil_column_damping", "oil_column_frequency_ratio"});
     spec.design_at = locationOf(d);
     if (d.has("poles")) {
       if (d.has("position_bandwidth_hz") || d.has("oil_column_damping") || d.has("oil_column_frequency_ratio"))
-        d.fail("give either poles, or the default-pole options (position_bandwidth_hz, oil_column_damping, "
-               "oil_column_frequency_ratio), not both");
+        d.fail(
+            "give either poles, or the default-pole options (position_bandwidth_hz, oil_column_damping, "
+            "oil_column_frequency_ratio), not both");
       spec.poles = readPoles(d.child("poles"));
       spec.design_at = locationOf(d.child("poles"));
     }
@@ -156,7 +161,8 @@ WeightSpec parseWeights(const ConfigNode& w) {
     }
     if (d.has("oil_column_frequency_ratio")) {
       spec.pole_options.oil_column_frequency_ratio = d.number("oil_column_frequency_ratio");
-      if (!(spec.pole_options.oil_column_frequency_ratio > 0)) d.child("oil_column_frequency_ratio").fail("must be > 0");
+      if (!(spec.pole_options.oil_column_frequency_ratio > 0))
+        d.child("oil_column_frequency_ratio").fail("must be > 0");
     }
   } else {
     if (!w.has("Q") && !w.has("R")) w.fail("expected Q and R, or design: {poles: [...]}");

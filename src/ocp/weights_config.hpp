@@ -39,15 +39,15 @@ struct ConfigLocation {
 
 /// The parsed `weights:` block, not yet tied to a table.
 struct WeightSpec {
-  bool designed = false;                   ///< design: {...} instead of Q and R
-  Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();  ///< explicit Q (SI)
-  double R = 0;                            ///< explicit R [1/m^2]
-  std::vector<std::complex<double>> poles; ///< design poles [1/s]; empty = the defaults
-  TablePoleOptions pole_options;           ///< for the default poles
-  bool P1_are = true;                      ///< P1: are (the default)
+  bool designed = false;                         ///< design: {...} instead of Q and R
+  Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();   ///< explicit Q (SI)
+  double R = 0;                                  ///< explicit R [1/m^2]
+  std::vector<std::complex<double>> poles;       ///< design poles [1/s]; empty = the defaults
+  TablePoleOptions pole_options;                 ///< for the default poles
+  bool P1_are = true;                            ///< P1: are (the default)
   Eigen::Matrix4d P1 = Eigen::Matrix4d::Zero();  ///< explicit P1 (SI)
-  ConfigLocation at;                       ///< the weights block (or its Q) for resolve errors
-  ConfigLocation design_at;                ///< weights.design(.poles)
+  ConfigLocation at;                             ///< the weights block (or its Q) for resolve errors
+  ConfigLocation design_at;                      ///< weights.design(.poles)
 };
 
 /// The weights of eq. 14 for one table, SI.

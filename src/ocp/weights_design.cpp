@@ -27,14 +27,14 @@ struct ScaledSystem {
   Eigen::VectorXd b;  // D^-1 B s_u
 };
 
-ScaledSystem scaleSystem(const Eigen::MatrixXd& A, const Eigen::VectorXd& B, const SystemScaling& s,
-                         const char* who) {
+ScaledSystem scaleSystem(const Eigen::MatrixXd& A, const Eigen::VectorXd& B, const SystemScaling& s, const char* who) {
   const Eigen::Index n = A.rows();
   if (n == 0 || A.cols() != n) throw std::invalid_argument(std::string(who) + ": A must be square and not empty");
   if (B.size() != n) throw std::invalid_argument(std::string(who) + ": B must have as many rows as A");
   ScaledSystem S;
   S.d = s.state.size() == 0 ? Eigen::VectorXd::Ones(n) : s.state;
-  if (S.d.size() != n) throw std::invalid_argument(std::string(who) + ": the state scaling must have one entry per state");
+  if (S.d.size() != n)
+    throw std::invalid_argument(std::string(who) + ": the state scaling must have one entry per state");
   if (!(S.d.array() > 0).all() || !S.d.allFinite() || !(s.input > 0) || !std::isfinite(s.input))
     throw std::invalid_argument(std::string(who) + ": scaling magnitudes must be positive and finite");
   S.su = s.input;
@@ -97,7 +97,6 @@ Eigen::MatrixXd symmetricFromCoefficients(const Eigen::VectorXd& w, Eigen::Index
     }
   return P;
 }
-
 
 // Kalman controllable decomposition of the scaled system by Arnoldi with
 // re-orthogonalisation: T = [Tc Tu] orthogonal, Tc an orthonormal basis of the Krylov
@@ -258,8 +257,8 @@ std::vector<std::complex<double>> defaultTablePoles(const TableParams& p, const 
   return {std::complex<double>(-2.0 * std::numbers::pi * o.position_bandwidth_hz, 0.0), pair, std::conj(pair)};
 }
 
-double returnDifference(const Eigen::MatrixXd& A, const Eigen::VectorXd& B, const Eigen::RowVectorXd& K,
-                        double omega, const SystemScaling& scaling) {
+double returnDifference(const Eigen::MatrixXd& A, const Eigen::VectorXd& B, const Eigen::RowVectorXd& K, double omega,
+                        const SystemScaling& scaling) {
   const ScaledSystem S = scaleSystem(A, B, scaling, "returnDifference");
   if (K.size() != S.A.rows()) throw std::invalid_argument("returnDifference: K must have one entry per state");
   const Eigen::RowVectorXd Ks = K * S.d.asDiagonal() / S.su;
@@ -274,19 +273,23 @@ double returnDifference(const Eigen::MatrixXd& A, const Eigen::VectorXd& B, cons
 
 const char* toString(InverseOptimalStatus s) {
   switch (s) {
-    case InverseOptimalStatus::kOptimal: return "optimal";
-    case InverseOptimalStatus::kSingularQ: return "singular_Q";
-    case InverseOptimalStatus::kInfeasible: return "infeasible";
-    case InverseOptimalStatus::kSolverFailure: return "solver_failure";
+    case InverseOptimalStatus::kOptimal:
+      return "optimal";
+    case InverseOptimalStatus::kSingularQ:
+      return "singular_Q";
+    case InverseOptimalStatus::kInfeasible:
+      return "infeasible";
+    case InverseOptimalStatus::kSolverFailure:
+      return "solver_failure";
   }
   return "unknown";
 }
 
 std::string InverseOptimalResult::BriefReport() const {
   std::ostringstream s;
-  s << "inverse optimal control: " << toString(status) << " (margin " << margin << ", min eig Q_s "
-    << min_eigenvalue_Q << ", min eig P_s " << min_eigenvalue_P << ", gain mismatch " << gain_mismatch
-    << ", CSDP code " << csdp_return_code << "): " << message;
+  s << "inverse optimal control: " << toString(status) << " (margin " << margin << ", min eig Q_s " << min_eigenvalue_Q
+    << ", min eig P_s " << min_eigenvalue_P << ", gain mismatch " << gain_mismatch << ", CSDP code " << csdp_return_code
+    << "): " << message;
   return s.str();
 }
 
@@ -311,14 +314,13 @@ namespace {
 // The equalities are eliminated: w = (svec P, r) = w0 + N theta, N an orthonormal
 // null-space basis, so b'P = rK holds to rounding whatever CSDP returns.
 struct ControllableLmiResult {
-  Eigen::MatrixXd P;        // with trace P + r = 1
+  Eigen::MatrixXd P;  // with trace P + r = 1
   double r = 0;
   double t_normalised = 0;  // lambda_min(Q(P, r)), the LMI's margin
   detail::LmiSolution sol;
 };
 
-Eigen::MatrixXd lyapunovQ(const Eigen::MatrixXd& Acl, const Eigen::MatrixXd& P, const Eigen::RowVectorXd& K,
-                          double r) {
+Eigen::MatrixXd lyapunovQ(const Eigen::MatrixXd& Acl, const Eigen::MatrixXd& P, const Eigen::RowVectorXd& K, double r) {
   const Eigen::MatrixXd X = Acl.transpose() * P;
   // Symmetrised: the outer-product update rounds (i,j) and (j,i) differently.
   return symmetrize(-(X + X.transpose()) - r * (K.transpose() * K));
@@ -469,7 +471,8 @@ InverseOptimalResult solveInverseOptimalControl(const Eigen::MatrixXd& A, const 
     Eigen::MatrixXd L(nx, nx), C(nu, nx);
     const Eigen::MatrixXd Iu = Eigen::MatrixXd::Identity(nu, nu), Ic = Eigen::MatrixXd::Identity(nc, nc);
     for (Eigen::Index i = 0; i < nu; ++i)
-      for (Eigen::Index j = 0; j < nu; ++j) L.block(i * nc, j * nc, nc, nc) = Iu(i, j) * Acc.transpose() + Auu(j, i) * Ic;
+      for (Eigen::Index j = 0; j < nu; ++j)
+        L.block(i * nc, j * nc, nc, nc) = Iu(i, j) * Acc.transpose() + Auu(j, i) * Ic;
     C.setZero();
     for (Eigen::Index i = 0; i < nu; ++i) C.block(i, i * nc, 1, nc) = bc.transpose();
     const Eigen::MatrixXd rhsM = -(Pcc * Acu + Kc.transpose() * Ku);  // Q_cu = 0 target
@@ -530,8 +533,8 @@ TableWeightDesign designTableWeights(const TableParams& p, const std::vector<std
   const TableLinearization L = linearizeAtMidStroke(p);
   const SystemScaling sc = tableScaling(p);
   TableWeightDesign d;
-  d.placement = placePoles(L.A, L.B, poles.empty() ? defaultTablePoles(p, options.poles) : poles, sc,
-                           options.placement);
+  d.placement =
+      placePoles(L.A, L.B, poles.empty() ? defaultTablePoles(p, options.poles) : poles, sc, options.placement);
   d.inverse = solveInverseOptimalControl(L.A, L.B, d.placement.K, sc, options.inverse);
   if (d.inverse.ok()) {
     d.Q = d.inverse.Q;

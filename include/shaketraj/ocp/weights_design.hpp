@@ -85,8 +85,8 @@ std::vector<std::complex<double>> defaultTablePoles(const TableParams& p, const 
 /// |1 + K (i omega I - A)^-1 B|, the return difference of the loop broken at the input.
 /// Kalman (1964): a stabilising single-input gain is LQR-optimal for some Q >= 0 only if
 /// this is >= 1 at every frequency. Computed on the scaled system. `omega` [rad/s].
-double returnDifference(const Eigen::MatrixXd& A, const Eigen::VectorXd& B, const Eigen::RowVectorXd& K,
-                        double omega, const SystemScaling& scaling = {});
+double returnDifference(const Eigen::MatrixXd& A, const Eigen::VectorXd& B, const Eigen::RowVectorXd& K, double omega,
+                        const SystemScaling& scaling = {});
 
 // ---------------------------------------------------------------------------------------
 // Inverse optimal control
@@ -105,10 +105,10 @@ const char* toString(InverseOptimalStatus s);
 
 /// Options of solveInverseOptimalControl().
 struct InverseOptimalOptions {
-  int max_iterations = 100;         ///< CSDP interior-point iterations at most
-  double tolerance = 1e-8;          ///< CSDP relative feasibility and duality-gap tolerance
-  double margin_tolerance = 1e-7;   ///< |margin| below this times ||Q_s||_F counts as 0 (singular Q) [-]
-  bool verbose = false;             ///< let CSDP print its iteration log (printlevel 1, to stdout)
+  int max_iterations = 100;                  ///< CSDP interior-point iterations at most
+  double tolerance = 1e-8;                   ///< CSDP relative feasibility and duality-gap tolerance
+  double margin_tolerance = 1e-7;            ///< |margin| below this times ||Q_s||_F counts as 0 (singular Q) [-]
+  bool verbose = false;                      ///< let CSDP print its iteration log (printlevel 1, to stdout)
   double controllability_tolerance = 1e-10;  ///< as in PolePlacementOptions [-]
 };
 
@@ -124,16 +124,14 @@ struct InverseOptimalResult {
   /// The optimal t of the LMI: lambda_min(Q_cc) / (trace P_cc + R_s) on the controllable
   /// part of the scaled system; > 0 for Q > 0, < 0 when no Q >= 0 exists (how far from it) [-].
   double margin = 0;
-  double min_eigenvalue_Q = 0;     ///< smallest eigenvalue of Q_s / R_s (scaled system) [-]
-  double min_eigenvalue_P = 0;     ///< smallest eigenvalue of P_s / R_s (scaled system) [-]
-  int csdp_return_code = -1;       ///< sdp() return code; -1 when CSDP was not called
-  double primal_objective = 0;     ///< CSDP primal objective
-  double dual_objective = 0;       ///< CSDP dual objective (= -margin at the solution)
-  double relative_gap = 0;         ///< CSDP relative duality gap
+  double min_eigenvalue_Q = 0;  ///< smallest eigenvalue of Q_s / R_s (scaled system) [-]
+  double min_eigenvalue_P = 0;  ///< smallest eigenvalue of P_s / R_s (scaled system) [-]
+  int csdp_return_code = -1;    ///< sdp() return code; -1 when CSDP was not called
+  double primal_objective = 0;  ///< CSDP primal objective
+  double dual_objective = 0;    ///< CSDP dual objective (= -margin at the solution)
+  double relative_gap = 0;      ///< CSDP relative duality gap
   /// True for kOptimal and kSingularQ: K is the LQR gain of (Q, R).
-  bool ok() const {
-    return status == InverseOptimalStatus::kOptimal || status == InverseOptimalStatus::kSingularQ;
-  }
+  bool ok() const { return status == InverseOptimalStatus::kOptimal || status == InverseOptimalStatus::kSingularQ; }
   /// One line: status, margin, eigenvalue bounds, CSDP's return code.
   std::string BriefReport() const;
   /// Several lines: the above plus Q, R, P and the CSDP figures.
@@ -173,15 +171,15 @@ Eigen::Matrix4d areTerminalWeight(const TableParams& p, const Eigen::Matrix4d& Q
 
 /// Options of designTableWeights().
 struct TableWeightDesignOptions {
-  TablePoleOptions poles;           ///< default poles, used when none are given
-  PolePlacementOptions placement;   ///< pole placement
-  InverseOptimalOptions inverse;    ///< inverse optimal control (CSDP)
+  TablePoleOptions poles;          ///< default poles, used when none are given
+  PolePlacementOptions placement;  ///< pole placement
+  InverseOptimalOptions inverse;   ///< inverse optimal control (CSDP)
 };
 
 /// Pole placement, inverse optimal control and the ARE terminal weight for a table.
 struct TableWeightDesign {
-  PolePlacementResult placement;  ///< the placed gain
-  InverseOptimalResult inverse;   ///< the weights that explain it
+  PolePlacementResult placement;                 ///< the placed gain
+  InverseOptimalResult inverse;                  ///< the weights that explain it
   Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();   ///< state weight, SI (valid when inverse.ok())
   double R = 0;                                  ///< input weight [1/m^2] (valid when inverse.ok())
   Eigen::Matrix4d P1 = Eigen::Matrix4d::Zero();  ///< areTerminalWeight(Q, R) (valid when inverse.ok())
