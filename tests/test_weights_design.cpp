@@ -147,6 +147,7 @@ TEST(WeightsDesign, TableRecoveredWeightsReproduceThePlacedGain) {
   EXPECT_GT(scaledEigenvalues(d.Q, sc.state).minCoeff(), 0.0);          // Q > 0
   EXPECT_GT(scaledEigenvalues(d.inverse.P, sc.state).minCoeff(), 0.0);  // P > 0
   EXPECT_GT(scaledEigenvalues(d.P1, sc.state).minCoeff(), 0.0);
+  EXPECT_EQ(d.P1, d.P1.transpose());
 
   // The LQR gain of the recovered weights, from the SI ARE, is the placed gain.
   const Eigen::MatrixXd Pare = solveContinuousAre(L.A, L.B, d.Q, Eigen::MatrixXd::Constant(1, 1, d.R));

@@ -525,7 +525,8 @@ Eigen::Matrix4d areTerminalWeight(const TableParams& p, const Eigen::Matrix4d& Q
   const Eigen::MatrixXd Rs = Eigen::MatrixXd::Constant(1, 1, R * S.su * S.su);
   const Eigen::MatrixXd Ps = solveContinuousAre(S.A, S.b, Qs, Rs);
   const Eigen::MatrixXd Dinv = S.d.cwiseInverse().asDiagonal();
-  return Dinv * Ps * Dinv;
+  // Exactly symmetric: a cost weight (rounding noise of the zero x-sP couplings is not).
+  return symmetrize(Dinv * Ps * Dinv);
 }
 
 TableWeightDesign designTableWeights(const TableParams& p, const std::vector<std::complex<double>>& poles,
