@@ -126,7 +126,9 @@ struct InverseOptimalResult {
   double margin = 0;
   double min_eigenvalue_Q = 0;  ///< smallest eigenvalue of Q_s / R_s (scaled system) [-]
   double min_eigenvalue_P = 0;  ///< smallest eigenvalue of P_s / R_s (scaled system) [-]
-  int csdp_return_code = -1;    ///< sdp() return code; -1 when CSDP was not called
+  /// sdp() return code; -1 when CSDP was not called. (CSDP's sdp() does not return its
+  /// iteration count; `verbose` shows the iteration log.)
+  int csdp_return_code = -1;
   double primal_objective = 0;  ///< CSDP primal objective
   double dual_objective = 0;    ///< CSDP dual objective (= -margin at the solution)
   double relative_gap = 0;      ///< CSDP relative duality gap
