@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 
 extern "C" {
@@ -85,21 +86,40 @@ bool isSymmetric(const Eigen::MatrixXd& M) {
   return (M - M.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, M.cwiseAbs().maxCoeff());
 }
 
+// libsdp 6.2 has a function-local static in op_o() (`nm` shows `work.0` in op_o.o; its
+// use is not documented), and CSDP makes no reentrancy promise: every call into CSDP
+// below holds this lock, conservatively. The problems here are tiny (microseconds).
+std::mutex& csdpMutex() {
+  static std::mutex m;
+  return m;
+}
+
 }  // namespace
 
 std::string csdpReturnCodeText(int code) {
   switch (code) {
-    case 0: return "solved";
-    case 1: return "primal infeasible (the LMI is unbounded)";
-    case 2: return "dual infeasible (the LMI has no feasible point)";
-    case 3: return "solved to reduced accuracy";
-    case 4: return "maximum number of iterations reached";
-    case 5: return "stuck at the edge of primal feasibility";
-    case 6: return "stuck at the edge of dual feasibility";
-    case 7: return "lack of progress";
-    case 8: return "X, Z or O was singular";
-    case 9: return "NaN or Inf detected";
-    default: return "unknown CSDP return code " + std::to_string(code);
+    case 0:
+      return "solved";
+    case 1:
+      return "primal infeasible (the LMI is unbounded)";
+    case 2:
+      return "dual infeasible (the LMI has no feasible point)";
+    case 3:
+      return "solved to reduced accuracy";
+    case 4:
+      return "maximum number of iterations reached";
+    case 5:
+      return "stuck at the edge of primal feasibility";
+    case 6:
+      return "stuck at the edge of dual feasibility";
+    case 7:
+      return "lack of progress";
+    case 8:
+      return "X, Z or O was singular";
+    case 9:
+      return "NaN or Inf detected";
+    default:
+      return "unknown CSDP return code " + std::to_string(code);
   }
 }
 
@@ -241,6 +261,7 @@ LmiSolution solveLmi(const LmiProblem& problem, const LmiSolverOptions& options)
   const int ldam = (k % 2 == 0) ? k + 1 : k;
   run.O.assign(static_cast<std::size_t>(ldam) * ldam, 0.0);
 
+  const std::lock_guard<std::mutex> lock(csdpMutex());
   int print_level = options.print_level;
   makefill(k, run.C, run.constraints.data(), &run.fill, run.work1, print_level);
   sort_entries(k, run.C, run.constraints.data());

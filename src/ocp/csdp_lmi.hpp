@@ -42,18 +42,19 @@ struct LmiSolverOptions {
 
 /// What CSDP returned.
 struct LmiSolution {
-  Eigen::VectorXd y;              ///< the variables (CSDP's dual vector)
-  int return_code = -1;           ///< sdp() return code (0 = solved, see csdpReturnCodeText)
-  double primal_objective = 0;    ///< CSDP pobj (max tr(C X)) = -(our objective) at optimum
-  double dual_objective = 0;      ///< CSDP dobj (min a'y) = our objective c'y
-  double relative_gap = 0;        ///< |dobj - pobj| / (1 + |dobj| + |pobj|)
+  Eigen::VectorXd y;            ///< the variables (CSDP's dual vector)
+  int return_code = -1;         ///< sdp() return code (0 = solved, see csdpReturnCodeText)
+  double primal_objective = 0;  ///< CSDP pobj (max tr(C X)) = -(our objective) at optimum
+  double dual_objective = 0;    ///< CSDP dobj (min a'y) = our objective c'y
+  double relative_gap = 0;      ///< |dobj - pobj| / (1 + |dobj| + |pobj|)
   bool solved() const { return return_code == 0 || return_code == 3; }
 };
 
 /// CSDP's meaning of an sdp() return code.
 std::string csdpReturnCodeText(int code);
 
-/// Solves the LMI with CSDP. Throws std::invalid_argument on an inconsistent problem
+/// Solves the LMI with CSDP. Safe to call from several threads: the calls into CSDP are
+/// serialised (libsdp 6.2 keeps static state in op_o()). Throws std::invalid_argument on an inconsistent problem
 /// (sizes, asymmetric blocks, a variable that appears nowhere) rather than letting CSDP
 /// exit() the process.
 LmiSolution solveLmi(const LmiProblem& problem, const LmiSolverOptions& options = {});
