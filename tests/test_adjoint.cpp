@@ -218,3 +218,47 @@ TEST(AdjointGradient, TwoThreadsReproduceSerialResults) {
   EXPECT_TRUE(c2.initial_state_gradient == s2.initial_state_gradient);
   EXPECT_NE(s1.cost, s2.cost);
 }
+
+TEST(AdjointGradient, FailuresAreDiagnosed) {
+  const TableProblem tp;
+  QuadraticTrackingCost cost = tp.cost();
+  PiecewiseLinearInput u(tp.grid, tp.nodes);
+  AdjointOptions opt;
+  opt.max_steps = 20;  // far too few for 0.3 s of the table
+  try {
+    computeCostGradient(tp.model, cost, u, Eigen::Vector4d::Zero(), opt);
+    FAIL() << "expected an IntegrationError";
+  } catch (const IntegrationError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("forward pass"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("CVodeF"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("CV_TOO_MUCH_WORK"), std::string::npos) << msg;
+    EXPECT_GT(e.time(), 0.0);
+    EXPECT_LT(e.time(), 0.3);
+  }
+  // An exception inside a callback stops CVODES and is named in the diagnosis.
+  class Throwing final : public CostFunction {
+   public:
+    double running(double t, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&) override {
+      if (t > 0.1) throw std::runtime_error("desired curve undefined after 0.1 s");
+      return 0.0;
+    }
+    void runningGradient(double, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
+                         Eigen::Ref<Eigen::VectorXd> lx, Eigen::Ref<Eigen::VectorXd> lu) override {
+      lx.setZero();
+      lu.setZero();
+    }
+    double terminal(double, const Eigen::Ref<const Eigen::VectorXd>&) override { return 0.0; }
+    void terminalGradient(double, const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Eigen::VectorXd> mx) override {
+      mx.setZero();
+    }
+  } throwing;
+  try {
+    evaluateCost(tp.model, throwing, u, Eigen::Vector4d::Zero());
+    FAIL() << "expected an IntegrationError";
+  } catch (const IntegrationError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("desired curve undefined after 0.1 s"), std::string::npos) << msg;
+    EXPECT_GT(e.time(), 0.09);
+  }
+}

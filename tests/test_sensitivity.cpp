@@ -94,6 +94,27 @@ TEST(StateTransition, LtiEqualsMatrixExponential) {
   }
 }
 
+TEST(StateTransition, ClosedLoopFeedbackEqualsMatrixExponential) {
+  // u = mu + K (alpha - x): the sensitivity RHS must carry f_u du/dx = -B K.
+  const BuildingModel<double> building(BuildingParams{});
+  Trajectory ref;
+  ref.state = HermiteTrajectory(4);
+  ref.input = HermiteTrajectory(1);
+  for (double t : {0.0, 2.0}) {
+    ref.state.append(t, Eigen::Vector4d(0.01, 0, 0.02, 0), Eigen::Vector4d::Zero());
+    ref.input.append(t, Eigen::VectorXd::Constant(1, 100.0), Eigen::VectorXd::Zero(1));
+  }
+  const Eigen::RowVector4d K(2e4, 3e3, -1e4, 5e2);
+  FeedbackInput law(ref, [&](double, Eigen::Ref<Eigen::MatrixXd> k) { k = K; });
+  SensitivityOptions opt;
+  opt.integrator.rtol = 1e-11;
+  opt.integrator.atol = 1e-13;
+  const double T = 1.1;
+  const StateTransition st = computeStateTransition(building, law, Eigen::Vector4d::Zero(), 0.0, T, opt);
+  const Eigen::Matrix4d Phi = ((building.A() - building.B() * K) * T).exp();
+  EXPECT_LT((st.sensitivity - Phi).norm() / Phi.norm(), 1e-8);
+}
+
 TEST(StateTransition, DirectionalSeedsEqualPhiTimesSeed) {
   const BuildingModel<double> building(BuildingParams{});
   OpenLoopInput w = sineDrive(2000.0, 2.0);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include <Eigen/Cholesky>
 
@@ -210,9 +211,14 @@ RiccatiSolution solveRiccati(const LqrCoefficientFn& coefficients, const Eigen::
   };
   record(tf);
   double t = tf;
-  while (t > t0) {
-    t = integ.step(t0, p);
-    record(t);
+  try {
+    while (t > t0) {
+      t = integ.step(t0, p);
+      record(t);
+    }
+  } catch (const IntegrationError& e) {
+    throw IntegrationError(std::string("Riccati equation (backward from t = ") + std::to_string(tf) + " s): " + e.what(),
+                           e.time(), e.flag());
   }
   HermiteTrajectory stored(static_cast<int>(packedSize(n)));
   stored.reserve(times.size());

@@ -2,6 +2,7 @@
 
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace shaketraj {
 
@@ -69,9 +70,13 @@ SimulationResult simulate(DynamicsFunction& f, InputLaw& input, const Eigen::Ref
   };
   record(t0);
   double t = t0;
-  while (t < tf) {
-    t = integ.step(tf, x);
-    record(t);
+  try {
+    while (t < tf) {
+      t = integ.step(tf, x);
+      record(t);
+    }
+  } catch (const IntegrationError& e) {
+    throw IntegrationError(std::string("simulate: ") + e.what(), e.time(), e.flag());
   }
   Eigen::MatrixXd U(nu, static_cast<Eigen::Index>(inputs.size()));
   for (std::size_t k = 0; k < inputs.size(); ++k) U.col(static_cast<Eigen::Index>(k)) = inputs[k];
