@@ -71,7 +71,8 @@ TEST(RiccatiOde, DoubleIntegratorConvergesToAre) {
 }
 
 TEST(RiccatiOde, TableLinearisationConvergesToAreInScaledCoordinates) {
-  // SPEC §1.5 linearisation with the eq. 14 weights: P spans ~1e-14 (Pa^-2 s) to ~1e4.
+  // SPEC §1.5 linearisation with the eq. 14 weights: the entries of P span ~3e-16 (dP, dP)
+  // to ~1e3 (x, x) in SI, nineteen decades.
   const TableParams p = referenceTableA();
   const TableLinearization L = linearizeAtMidStroke(p);
   const Eigen::MatrixXd Q = Eigen::Vector4d(1e4, 1e2, 1e-12, 1e-12).asDiagonal();

@@ -71,7 +71,8 @@ struct Diagnostics {
   std::string cvodes_message;
   std::string callback_error;
 
-  static void handler(int /*code*/, const char* module, const char* function, char* msg, void* data) {
+  static void handler(int code, const char* module, const char* function, char* msg, void* data) {
+    if (code >= 0) return;  // warnings: the failure that follows, if any, carries the story
     auto* self = static_cast<Diagnostics*>(data);
     self->cvodes_message = std::string(module ? module : "") + "/" + (function ? function : "") + ": " + (msg ? msg : "");
   }

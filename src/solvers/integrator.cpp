@@ -42,7 +42,8 @@ struct Integrator::Impl {
     throw IntegrationError(s.str(), t, flag);
   }
 
-  static void errorHandler(int, const char* module, const char* function, char* msg, void* data) {
+  static void errorHandler(int code, const char* module, const char* function, char* msg, void* data) {
+    if (code >= 0) return;  // warnings
     static_cast<Impl*>(data)->cvodes_message =
         std::string(module ? module : "") + "/" + (function ? function : "") + ": " + (msg ? msg : "");
   }

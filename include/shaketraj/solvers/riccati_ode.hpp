@@ -50,7 +50,8 @@ struct RiccatiOptions {
   IntegratorOptions integrator{IntegratorOptions::Method::BDF, 1e-10, 1e-10};
 };
 
-/// A stored solution P(t) on [t0, tf].
+/// A stored solution P(t) on [t0, tf]. Const evaluation is safe from several threads, each
+/// with its own Workspace, provided the coefficient callback is (it is called by gain()).
 class RiccatiSolution {
  public:
   /// Per-thread workspace of the evaluations (interval cursor, coefficient buffers).
