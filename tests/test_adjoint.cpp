@@ -11,6 +11,7 @@
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/ocp/riccati.hpp"
 #include "shaketraj/solvers/adjoint.hpp"
+#include "shaketraj/solvers/simulation.hpp"
 #include "support_models.hpp"
 
 using namespace shaketraj;
@@ -137,6 +138,13 @@ TEST(AdjointGradient, DoubleIntegratorGradientIsExactForLinearQuadratic) {
   const Eigen::Vector2d xT = Phi * x0;
   EXPECT_NEAR(g.cost, 0.5 * xT.dot(P1 * xT), 1e-10);
   EXPECT_LT((g.initial_state_gradient - Phi.transpose() * P1 * xT).norm(), 1e-9);
+  // The co-state lambda(t) = Phi(T - t)' P1 x(T), at and between the nodes (it is linear
+  // in t here, so the cubic Hermite curve is exact).
+  for (double t = 0; t <= T; t += 0.0371) {
+    const Eigen::Matrix2d PhiT = (Eigen::Matrix2d() << 1, T - t, 0, 1).finished();
+    EXPECT_LT((g.costate(t) - PhiT.transpose() * P1 * xT).norm(), 1e-9) << t;
+  }
+  EXPECT_EQ(g.costate(0.0), g.initial_state_gradient);
   // dJ/du_k = int phi_k(t) B' Phi(T - t)' P1 x(T) dt = int phi_k(t) [(T - t) 1] P1 x(T) dt.
   const Eigen::Vector2d w = P1 * xT;
   const double h = T / 10;
@@ -193,6 +201,34 @@ TEST(NodalInput, CubicHermiteBasisEqualsBesselInterpolant) {
     }
     EXPECT_NEAR(sum, 1.0, 1e-14);  // constants are reproduced
   }
+}
+
+TEST(AdjointGradient, TableCostateIsTheGradientOfTheCostToGo) {
+  // lambda(t_k) = dJ/dx(t_k): the initial-state gradient of the same problem restarted at
+  // t_k from x(t_k) on the remaining grid.
+  const TableProblem tp;
+  QuadraticTrackingCost cost = tp.cost();
+  PiecewiseLinearInput u(tp.grid, tp.nodes);
+  const AdjointOptions opt = referenceOptions();
+  const CostGradient full = computeCostGradient(tp.model, cost, u, Eigen::Vector4d::Zero(), opt);
+  const std::size_t k = tp.grid.size() / 2;
+  SimulationOptions sopt;
+  sopt.integrator.rtol = opt.rtol;
+  sopt.integrator.atol = opt.atol;
+  PiecewiseLinearInput u_head(tp.grid, tp.nodes);
+  const Eigen::VectorXd xk =
+      simulate(tp.model, u_head, Eigen::Vector4d::Zero(), 0.0, tp.grid[k], sopt).trajectory.state.knotValues().rightCols(1);
+  const std::vector<double> tail_grid(tp.grid.begin() + static_cast<std::ptrdiff_t>(k), tp.grid.end());
+  PiecewiseLinearInput u_tail(tail_grid, tp.nodes.rightCols(static_cast<Eigen::Index>(tail_grid.size())));
+  const CostGradient tail = computeCostGradient(tp.model, cost, u_tail, xk, opt);
+  const Eigen::VectorXd D = tp.model.stateScale();
+  const Eigen::VectorXd lk = full.costate(tp.grid[k]);
+  EXPECT_LT((lk - tail.initial_state_gradient).cwiseProduct(D).norm(), 1e-6 * lk.cwiseProduct(D).norm());
+  // The tail's node gradients are the full problem's, except at its first node, whose hat
+  // the full problem also integrates over [t_{k-1}, t_k].
+  const Eigen::MatrixXd full_tail = full.input_gradient.rightCols(tail.input_gradient.cols());
+  EXPECT_LT((full_tail.rightCols(full_tail.cols() - 1) - tail.input_gradient.rightCols(full_tail.cols() - 1)).norm(),
+            1e-6 * full_tail.norm());
 }
 
 TEST(AdjointGradient, TwoThreadsReproduceSerialResults) {

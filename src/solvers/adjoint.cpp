@@ -83,7 +83,7 @@ struct AdjointProblem {
 
   detail::Diagnostics diag;
   detail::ContextPtr ctx;  // first: outlives every SUNDIALS object below
-  detail::VectorPtr y, atol, q, yB, qB;
+  detail::VectorPtr y, atol, q, yB, qB, ybdot;
   detail::MatrixPtr A, AB;
   detail::LinSolPtr LS, LSB;
   detail::CvodePtr mem;  // last: freed first (it owns the backward memories too)
@@ -288,6 +288,24 @@ CostGradient run(DynamicsFunction& f, CostFunction& cost, NodalInput& input,
   d.check(CVodeQuadSStolerancesB(mem, which, opt.rtol, opt.atol * cost_scale), "CVodeQuadSStolerancesB", T);
   d.check(CVodeSetQuadErrConB(mem, which, SUNTRUE), "CVodeSetQuadErrConB", T);
 
+  // The co-state and its slope at grid time k, SI (lambda = D^-1 lambda_s), for `costate`.
+  std::vector<Eigen::VectorXd> lambda_at(N + 1), slope_at(N + 1);
+  Eigen::VectorXd ydot_s(nx);
+  auto recordCostate = [&](std::size_t k) {
+    const double tk = grid[k];
+    if (k == N) {
+      view(P.y.get()) = out.final_state.cwiseQuotient(P.D);
+    } else {
+      d.check(CVodeGetAdjY(mem, tk, P.y.get()), "CVodeGetAdjY", tk);
+    }
+    if (AdjointProblem::rhsB(tk, P.y.get(), P.yB.get(), P.ybdot.get(), &P) != 0)
+      throw IntegrationError(d.what + ": co-state slope not finite at a grid time", tk, 0);
+    lambda_at[k] = view(P.yB.get()).cwiseQuotient(P.D);
+    slope_at[k] = view(P.ybdot.get()).cwiseQuotient(P.D);
+  };
+  P.ybdot = detail::makeVector(d, nx, ctx);
+  recordCostate(N);
+
   // The family quadratures at every grid time (zero at T), one block of rows per family.
   Eigen::MatrixXd Qf = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(F) * nu, static_cast<Eigen::Index>(N + 1));
   for (std::size_t k = N; k-- > 0;) {
@@ -303,10 +321,15 @@ CostGradient run(DynamicsFunction& f, CostFunction& cost, NodalInput& input,
       throw IntegrationError(s.str(), tb, 0);
     }
     Qf.col(static_cast<Eigen::Index>(k)) = view(P.qB.get());
+    d.check(CVodeGetB(mem, which, &tb, P.yB.get()), "CVodeGetB", grid[k]);
+    recordCostate(k);
   }
   realtype tb = 0;
   d.check(CVodeGetB(mem, which, &tb, P.yB.get()), "CVodeGetB", t0);
   out.initial_state_gradient = view(P.yB.get()).cwiseQuotient(P.D);
+  out.costate = HermiteTrajectory(nx);
+  out.costate.reserve(N + 1);
+  for (std::size_t k = 0; k <= N; ++k) out.costate.append(grid[k], lambda_at[k], slope_at[k]);
 
   // dJ/du_k = Q_f(t_{k-r}) - Q_f(t_{k+r}), f = k mod F: only psi_k of its family lives there.
   const std::size_t r = static_cast<std::size_t>(input.supportRadius());

@@ -35,6 +35,7 @@
 
 #include "shaketraj/solvers/dynamics.hpp"
 #include "shaketraj/solvers/integrator.hpp"
+#include "shaketraj/solvers/trajectory.hpp"
 
 namespace shaketraj {
 
@@ -109,6 +110,10 @@ struct CostGradient {
   Eigen::VectorXd final_state;              ///< x(T) [SI]
   Eigen::MatrixXd input_gradient;           ///< dJ/du_k, one column per grid node (nu x (N+1))
   Eigen::VectorXd initial_state_gradient;   ///< dJ/dx0 = lambda(t0) (nx)
+  /// The co-state lambda(t) = dJ/dx(t) [SI] at the grid times with its exact slopes
+  /// -(f_x' lambda + l_x'), as a cubic Hermite curve (trajectory.hpp) that is accurate to
+  /// O(h^4) between nodes; empty when only the cost was evaluated.
+  HermiteTrajectory costate;
   AdjointStats stats;
 };
 
