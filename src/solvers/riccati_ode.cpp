@@ -142,8 +142,14 @@ RiccatiSolution::RiccatiSolution(HermiteTrajectory packed, Eigen::VectorXd state
 RiccatiSolution::Workspace RiccatiSolution::workspace() const {
   Workspace w;
   w.c = sized(D_.size(), Du_.size());
-  w.packed.resize(packedSize(D_.size()));
-  w.Ps.resize(D_.size(), D_.size());
+  const Eigen::Index n = D_.size(), m = Du_.size();
+  w.packed.resize(packedSize(n));
+  w.Ps.resize(n, n);
+  w.Bs.resize(n, m);
+  w.Rs.resize(m, m);
+  w.Ss.resize(n, m);
+  w.Ks.resize(m, n);
+  w.llt = Eigen::LLT<Eigen::MatrixXd>(m);
   return w;
 }
 
@@ -168,11 +174,22 @@ void RiccatiSolution::gain(double t, Eigen::Ref<Eigen::MatrixXd> K, Workspace& w
   packed_.evaluate(t, w.packed, &w.cursor);
   unpack(w.packed, w.Ps);
   coeffs_(t, w.c);
-  ScaledLqr s;
-  s.from(w.c, D_, Du_);
-  Eigen::MatrixXd Ks;
-  scaledGain(s, w.Ps, Ks, t);
-  K = Du_.asDiagonal() * Ks * D_.cwiseInverse().asDiagonal();
+  // K_s = R_s^-1 (B_s' P_s + S_s'), K = Du K_s D^-1 (see ScaledLqr), in the workspace.
+  w.Bs.noalias() = D_.cwiseInverse().asDiagonal() * w.c.B * Du_.asDiagonal();
+  w.Rs.noalias() = Du_.asDiagonal() * w.c.R * Du_.asDiagonal();
+  w.Ks.noalias() = w.Bs.transpose() * w.Ps;
+  if (w.c.S.size() != 0) {
+    w.Ss.noalias() = D_.asDiagonal() * w.c.S * Du_.asDiagonal();
+    w.Ks += w.Ss.transpose();
+  }
+  w.llt.compute(w.Rs);
+  if (w.llt.info() != Eigen::Success) {
+    std::ostringstream m;
+    m << "RiccatiSolution::gain: R(t) is not positive definite at t = " << t << " s";
+    throw std::invalid_argument(m.str());
+  }
+  w.llt.solveInPlace(w.Ks);
+  K.noalias() = Du_.asDiagonal() * w.Ks * D_.cwiseInverse().asDiagonal();
 }
 
 Eigen::MatrixXd RiccatiSolution::gain(double t) const {

@@ -21,6 +21,7 @@
 
 #include <functional>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "shaketraj/solvers/integrator.hpp"
@@ -55,11 +56,14 @@ struct RiccatiOptions {
 class RiccatiSolution {
  public:
   /// Per-thread workspace of the evaluations (interval cursor, coefficient buffers).
+  /// Buffers sized once by workspace(), so gain() allocates nothing after the first call
+  /// (it runs in every right-hand side evaluation of a closed-loop simulation).
   struct Workspace {
     HermiteTrajectory::Cursor cursor;
     LqrCoefficients c;
     Eigen::VectorXd packed;
-    Eigen::MatrixXd Ps;
+    Eigen::MatrixXd Ps, Bs, Rs, Ss, Ks;
+    Eigen::LLT<Eigen::MatrixXd> llt;
   };
 
   RiccatiSolution() = default;
