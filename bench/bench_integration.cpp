@@ -16,7 +16,7 @@ using namespace shaketraj;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kHorizon = 10.0;  // [s]
+constexpr double kHorizon = 10.0;   // [s]
 constexpr double kNodeStep = 5e-3;  // spool node spacing of the adjoint benchmark [s]
 
 // A smooth drive: two sines, a third of the spool stroke in total.

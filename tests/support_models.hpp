@@ -1,9 +1,8 @@
 #pragma once
 // Small models shared by the integration tests.
 
-#include <array>
-
 #include <Eigen/Core>
+#include <array>
 
 #include "shaketraj/models/model.hpp"
 

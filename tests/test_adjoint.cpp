@@ -1,11 +1,10 @@
 // Adjoint gradients of a tracking cost (CVODES ASA) against central differences.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <random>
 #include <thread>
-
-#include <Eigen/Dense>
 
 #include "shaketraj/models/linearization.hpp"
 #include "shaketraj/models/shaketable.hpp"
@@ -90,7 +89,8 @@ void checkGradient(const M& model, const std::vector<double>& grid, const Eigen:
     for (Eigen::Index r = 0; r < dU.rows(); ++r)
       for (Eigen::Index c = 0; c < dU.cols(); ++c) dU(r, c) = input_scale(r) * uni(rng);
     Input up(grid, nodes + eps * dU), um(grid, nodes - eps * dU);
-    const double fd = (evaluateCost(model, cost, up, x0, opt).cost - evaluateCost(model, cost, um, x0, opt).cost) / (2 * eps);
+    const double fd =
+        (evaluateCost(model, cost, up, x0, opt).cost - evaluateCost(model, cost, um, x0, opt).cost) / (2 * eps);
     const double ad = (g.input_gradient.array() * dU.array()).sum();
     EXPECT_LT(std::abs(fd - ad), 1e-5 * std::abs(ad)) << "input direction " << i << ": fd " << fd << " adjoint " << ad;
   }
@@ -98,9 +98,9 @@ void checkGradient(const M& model, const std::vector<double>& grid, const Eigen:
     Eigen::VectorXd d(x0.size());
     for (Eigen::Index j = 0; j < d.size(); ++j) d(j) = D(j) * uni(rng);
     Input un(grid, nodes);
-    const double fd =
-        (evaluateCost(model, cost, un, x0 + eps * d, opt).cost - evaluateCost(model, cost, un, x0 - eps * d, opt).cost) /
-        (2 * eps);
+    const double fd = (evaluateCost(model, cost, un, x0 + eps * d, opt).cost -
+                       evaluateCost(model, cost, un, x0 - eps * d, opt).cost) /
+                      (2 * eps);
     const double ad = g.initial_state_gradient.dot(d);
     EXPECT_LT(std::abs(fd - ad), 1e-5 * std::abs(ad)) << "state direction " << i << ": fd " << fd << " adjoint " << ad;
   }
@@ -162,14 +162,16 @@ TEST(AdjointGradient, TableMatchesCentralDifferences) {
   // eps = 1e-4 of a third of u_max (5e-8 m of spool): the orifice area blends its pieces
   // over |u| < delta = 1e-5 m, so J's third derivative in u is large near the zero
   // crossings of the drive, and the truncation error (~eps^2) needs eps << delta/u_max.
-  checkGradient(tp.model, tp.grid, tp.nodes, [&] { return tp.cost(); }, Eigen::Vector4d::Zero(),
-                tp.model.inputScale() / 3.0, 1e-4);
+  checkGradient(
+      tp.model, tp.grid, tp.nodes, [&] { return tp.cost(); }, Eigen::Vector4d::Zero(), tp.model.inputScale() / 3.0,
+      1e-4);
 }
 
 TEST(AdjointGradient, TableWithC1CubicInputMatchesCentralDifferences) {
   const TableProblem tp;
-  checkGradient<CubicHermiteInput>(tp.model, tp.grid, tp.nodes, [&] { return tp.cost(); }, Eigen::Vector4d::Zero(),
-                                   tp.model.inputScale() / 3.0, 1e-4);
+  checkGradient<CubicHermiteInput>(
+      tp.model, tp.grid, tp.nodes, [&] { return tp.cost(); }, Eigen::Vector4d::Zero(), tp.model.inputScale() / 3.0,
+      1e-4);
 }
 
 TEST(NodalInput, CubicHermiteBasisEqualsBesselInterpolant) {
@@ -216,8 +218,9 @@ TEST(AdjointGradient, TableCostateIsTheGradientOfTheCostToGo) {
   sopt.integrator.rtol = opt.rtol;
   sopt.integrator.atol = opt.atol;
   PiecewiseLinearInput u_head(tp.grid, tp.nodes);
-  const Eigen::VectorXd xk =
-      simulate(tp.model, u_head, Eigen::Vector4d::Zero(), 0.0, tp.grid[k], sopt).trajectory.state.knotValues().rightCols(1);
+  const Eigen::VectorXd xk = simulate(tp.model, u_head, Eigen::Vector4d::Zero(), 0.0, tp.grid[k], sopt)
+                                 .trajectory.state.knotValues()
+                                 .rightCols(1);
   const std::vector<double> tail_grid(tp.grid.begin() + static_cast<std::ptrdiff_t>(k), tp.grid.end());
   PiecewiseLinearInput u_tail(tail_grid, tp.nodes.rightCols(static_cast<Eigen::Index>(tail_grid.size())));
   const CostGradient tail = computeCostGradient(tp.model, cost, u_tail, xk, opt);
@@ -275,7 +278,8 @@ TEST(AdjointGradient, FailuresAreDiagnosed) {
   // An exception inside a callback stops CVODES and is named in the diagnosis.
   class Throwing final : public CostFunction {
    public:
-    double running(double t, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&) override {
+    double running(double t, const Eigen::Ref<const Eigen::VectorXd>&,
+                   const Eigen::Ref<const Eigen::VectorXd>&) override {
       if (t > 0.1) throw std::runtime_error("desired curve undefined after 0.1 s");
       return 0.0;
     }

@@ -1,9 +1,8 @@
 // The time-varying Riccati differential equation (backward CVODES, scaled, stored).
 #include <gtest/gtest.h>
 
-#include <cmath>
-
 #include <Eigen/Dense>
+#include <cmath>
 
 #include "shaketraj/models/linearization.hpp"
 #include "shaketraj/models/shaketable.hpp"

@@ -1,11 +1,10 @@
 // Forward sensitivities: the state-transition matrix d x(T)/d x0.
+#include <cvodes/cvodes.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <random>
-
-#include <Eigen/Dense>
-#include <cvodes/cvodes.h>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "shaketraj/models/building.hpp"
@@ -21,7 +20,8 @@ constexpr double kPi = 3.14159265358979323846;
 
 // Spool drive: a smooth sine of a third of the spool stroke.
 OpenLoopInput sineDrive(double amplitude, double hz) {
-  return OpenLoopInput(1, [=](double t, Eigen::Ref<Eigen::VectorXd> u) { u(0) = amplitude * std::sin(2 * kPi * hz * t); });
+  return OpenLoopInput(1,
+                       [=](double t, Eigen::Ref<Eigen::VectorXd> u) { u(0) = amplitude * std::sin(2 * kPi * hz * t); });
 }
 
 // Central differences of x(T) along SI direction d (step eps in units of the state scale).

@@ -1,10 +1,9 @@
 // Stored trajectories (cubic Hermite) and recorded simulations.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <random>
-
-#include <Eigen/Dense>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "shaketraj/solvers/simulation.hpp"
@@ -39,7 +38,8 @@ TEST(HermiteTrajectory, CursorAndBisectionAgree) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> step(1e-3, 1e-1);
   double t = 0;
-  for (int k = 0; k < 500; ++k, t += step(rng)) h.append(t, Eigen::VectorXd::Constant(1, std::sin(t)), Eigen::VectorXd::Constant(1, std::cos(t)));
+  for (int k = 0; k < 500; ++k, t += step(rng))
+    h.append(t, Eigen::VectorXd::Constant(1, std::sin(t)), Eigen::VectorXd::Constant(1, std::cos(t)));
   const double tf = h.finalTime();
   HermiteTrajectory::Cursor fwd, bwd;
   for (int i = 0; i <= 2000; ++i) {
@@ -55,7 +55,8 @@ TEST(HermiteTrajectory, CursorAndBisectionAgree) {
 TEST(HermiteTrajectory, BesselSlopesAreExactForParabolas) {
   std::vector<double> t{0.0, 0.1, 0.35, 0.4, 1.0};
   Eigen::MatrixXd X(1, 5);
-  for (int k = 0; k < 5; ++k) X(0, k) = 2 - t[static_cast<std::size_t>(k)] + 3 * t[static_cast<std::size_t>(k)] * t[static_cast<std::size_t>(k)];
+  for (int k = 0; k < 5; ++k)
+    X(0, k) = 2 - t[static_cast<std::size_t>(k)] + 3 * t[static_cast<std::size_t>(k)] * t[static_cast<std::size_t>(k)];
   const HermiteTrajectory h = HermiteTrajectory::fromSamples(t, X);
   for (double s = 0; s <= 1.0; s += 0.01) EXPECT_NEAR(h(s)(0), 2 - s + 3 * s * s, 1e-13) << s;
 }

@@ -12,9 +12,13 @@ namespace shaketraj {
 
 // ---- the quadratic tracking cost ----
 
-QuadraticTrackingCost::QuadraticTrackingCost(Eigen::MatrixXd Q, Eigen::MatrixXd R, Eigen::MatrixXd P1, Curve desired_state,
-                                             Curve desired_input)
-    : Q_(std::move(Q)), R_(std::move(R)), P1_(std::move(P1)), xd_(std::move(desired_state)), ud_(std::move(desired_input)) {
+QuadraticTrackingCost::QuadraticTrackingCost(Eigen::MatrixXd Q, Eigen::MatrixXd R, Eigen::MatrixXd P1,
+                                             Curve desired_state, Curve desired_input)
+    : Q_(std::move(Q)),
+      R_(std::move(R)),
+      P1_(std::move(P1)),
+      xd_(std::move(desired_state)),
+      ud_(std::move(desired_input)) {
   if (Q_.rows() != Q_.cols() || P1_.rows() != Q_.rows() || P1_.cols() != Q_.rows() || R_.rows() != R_.cols())
     throw std::invalid_argument("QuadraticTrackingCost: Q, P1 must be nx x nx and R nu x nu");
   ex_.resize(Q_.rows());

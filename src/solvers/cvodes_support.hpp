@@ -4,18 +4,18 @@
 // own message for the diagnosis instead of printing it to stderr. Every wrapper
 // object owns its SUNContext, so nothing here is global.
 
-#include <cstdlib>
-#include <memory>
-#include <sstream>
-#include <string>
-#include <type_traits>
-
-#include <Eigen/Core>
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
+
+#include <Eigen/Core>
+#include <cstdlib>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <type_traits>
 
 #include "shaketraj/solvers/integrator.hpp"
 
@@ -67,14 +67,15 @@ inline std::string flagName(int flag) {
 /// reported through its error handler and the text of an exception caught in a callback
 /// (callbacks must not let exceptions cross the C code).
 struct Diagnostics {
-  std::string what;          // who is integrating, e.g. "adjoint gradient (backward)"
+  std::string what;  // who is integrating, e.g. "adjoint gradient (backward)"
   std::string cvodes_message;
   std::string callback_error;
 
   static void handler(int code, const char* module, const char* function, char* msg, void* data) {
     if (code >= 0) return;  // warnings: the failure that follows, if any, carries the story
     auto* self = static_cast<Diagnostics*>(data);
-    self->cvodes_message = std::string(module ? module : "") + "/" + (function ? function : "") + ": " + (msg ? msg : "");
+    self->cvodes_message =
+        std::string(module ? module : "") + "/" + (function ? function : "") + ": " + (msg ? msg : "");
   }
 
   /// Throws IntegrationError if `flag` is a CVODES failure.

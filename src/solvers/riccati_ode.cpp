@@ -1,12 +1,11 @@
 #include "shaketraj/solvers/riccati_ode.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
-
-#include <Eigen/Cholesky>
 
 namespace shaketraj {
 
@@ -121,8 +120,9 @@ class RiccatiRhs final : public OdeRhs {
 
 }  // namespace
 
-LqrCoefficientFn constantWeights(std::function<void(double, Eigen::Ref<Eigen::MatrixXd>, Eigen::Ref<Eigen::MatrixXd>)> AB,
-                                 Eigen::MatrixXd Q, Eigen::MatrixXd R) {
+LqrCoefficientFn constantWeights(
+    std::function<void(double, Eigen::Ref<Eigen::MatrixXd>, Eigen::Ref<Eigen::MatrixXd>)> AB, Eigen::MatrixXd Q,
+    Eigen::MatrixXd R) {
   return [AB = std::move(AB), Q = std::move(Q), R = std::move(R)](double t, LqrCoefficients& c) {
     AB(t, c.A, c.B);
     c.Q = Q;
@@ -234,8 +234,9 @@ RiccatiSolution solveRiccati(const LqrCoefficientFn& coefficients, const Eigen::
       record(t);
     }
   } catch (const IntegrationError& e) {
-    throw IntegrationError(std::string("Riccati equation (backward from t = ") + std::to_string(tf) + " s): " + e.what(),
-                           e.time(), e.flag());
+    throw IntegrationError(
+        std::string("Riccati equation (backward from t = ") + std::to_string(tf) + " s): " + e.what(), e.time(),
+        e.flag());
   }
   HermiteTrajectory stored(static_cast<int>(packedSize(n)));
   stored.reserve(times.size());

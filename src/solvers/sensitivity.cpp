@@ -88,14 +88,16 @@ struct ForwardSensitivity {
 
 }  // namespace
 
-StateTransition computeStateTransition(DynamicsFunction& f, InputLaw& input, const Eigen::Ref<const Eigen::VectorXd>& x0,
-                                       double t0, double tf, const SensitivityOptions& options) {
+StateTransition computeStateTransition(DynamicsFunction& f, InputLaw& input,
+                                       const Eigen::Ref<const Eigen::VectorXd>& x0, double t0, double tf,
+                                       const SensitivityOptions& options) {
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(f.stateDimension(), f.stateDimension());
   return computeStateTransition(f, input, x0, t0, tf, I, options);
 }
 
-StateTransition computeStateTransition(DynamicsFunction& f, InputLaw& input, const Eigen::Ref<const Eigen::VectorXd>& x0,
-                                       double t0, double tf, const Eigen::Ref<const Eigen::MatrixXd>& seed,
+StateTransition computeStateTransition(DynamicsFunction& f, InputLaw& input,
+                                       const Eigen::Ref<const Eigen::VectorXd>& x0, double t0, double tf,
+                                       const Eigen::Ref<const Eigen::MatrixXd>& seed,
                                        const SensitivityOptions& options) {
   const int nx = f.stateDimension();
   if (x0.size() != nx || seed.rows() != nx) throw std::invalid_argument("computeStateTransition: wrong dimensions");
@@ -145,8 +147,7 @@ StateTransition computeStateTransition(DynamicsFunction& f, InputLaw& input, con
             "CVodeSensInit", t0);
     // The seeds are O(1) in scaled units, so they share the state's tolerances.
     d.check(CVodeSensEEtolerances(mem), "CVodeSensEEtolerances", t0);
-    d.check(CVodeSetSensErrCon(mem, options.sensitivity_error_control ? SUNTRUE : SUNFALSE), "CVodeSetSensErrCon",
-            t0);
+    d.check(CVodeSetSensErrCon(mem, options.sensitivity_error_control ? SUNTRUE : SUNFALSE), "CVodeSetSensErrCon", t0);
   }
   d.check(CVodeSetStopTime(mem, tf), "CVodeSetStopTime", t0);
   realtype t = t0;

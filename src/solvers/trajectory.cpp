@@ -78,8 +78,8 @@ std::size_t HermiteTrajectory::locate(double t, Cursor* cursor) const {
   if (t_.size() < 2) throw std::out_of_range("HermiteTrajectory: fewer than two knots");
   const std::size_t last = t_.size() - 2;  // index of the last piece
   // Knot times are sums of integrator steps: allow their rounding at the ends.
-  const double slack =
-      8.0 * std::numeric_limits<double>::epsilon() * std::max({std::abs(t_.front()), std::abs(t_.back()), t_.back() - t_.front()});
+  const double slack = 8.0 * std::numeric_limits<double>::epsilon() *
+                       std::max({std::abs(t_.front()), std::abs(t_.back()), t_.back() - t_.front()});
   if (t < t_.front() - slack || t > t_.back() + slack) {
     std::ostringstream s;
     s.precision(17);

@@ -29,9 +29,8 @@
 /// States are scaled by the model's state scale D internally (lambda_s = D lambda) and
 /// inputs by the input scale; everything returned is SI.
 
-#include <functional>
-
 #include <Eigen/Core>
+#include <functional>
 
 #include "shaketraj/solvers/dynamics.hpp"
 #include "shaketraj/solvers/integrator.hpp"
@@ -54,7 +53,8 @@ class CostFunction {
   /// Terminal cost m(T, x(T)).
   virtual double terminal(double t, const Eigen::Ref<const Eigen::VectorXd>& x) = 0;
   /// Its gradient m_x' (nx).
-  virtual void terminalGradient(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> mx) = 0;
+  virtual void terminalGradient(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                Eigen::Ref<Eigen::VectorXd> mx) = 0;
 };
 
 /// The tracking cost of paper eq. 14:
@@ -67,7 +67,8 @@ class QuadraticTrackingCost final : public CostFunction {
   using Curve = std::function<void(double, Eigen::Ref<Eigen::VectorXd>)>;
   QuadraticTrackingCost(Eigen::MatrixXd Q, Eigen::MatrixXd R, Eigen::MatrixXd P1, Curve desired_state = {},
                         Curve desired_input = {});
-  double running(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u) override;
+  double running(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
+                 const Eigen::Ref<const Eigen::VectorXd>& u) override;
   void runningGradient(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
                        Eigen::Ref<Eigen::VectorXd> lx, Eigen::Ref<Eigen::VectorXd> lu) override;
   double terminal(double t, const Eigen::Ref<const Eigen::VectorXd>& x) override;
@@ -83,13 +84,13 @@ class QuadraticTrackingCost final : public CostFunction {
 /// Settings of the cost and gradient computation.
 struct AdjointOptions {
   IntegratorOptions::Method method = IntegratorOptions::Method::BDF;  ///< forward and backward method
-  double rtol = 1e-8;  ///< relative tolerance, forward and backward
+  double rtol = 1e-8;                                                 ///< relative tolerance, forward and backward
   /// Absolute tolerance: forward per unit of state scale; backward (co-state and gradient
   /// quadratures) per unit of the cost scale max(|J|, |D m_x|), because the scaled co-state
   /// is a cost per unit of scaled state and the library knows no other unit of J.
   double atol = 1e-10;
-  long max_steps = 1000000;       ///< steps allowed per interval, forward and backward
-  long checkpoint_steps = 500;    ///< forward steps between checkpoints (CVodeAdjInit Nd)
+  long max_steps = 1000000;     ///< steps allowed per interval, forward and backward
+  long checkpoint_steps = 500;  ///< forward steps between checkpoints (CVodeAdjInit Nd)
   /// Nominal magnitude of J [cost units]: the absolute tolerance of the cost quadrature is
   /// atol * cost_scale. The cost quadrature is always in the error test, because l depends
   /// on t through the desired curves, which the state's error test knows nothing about.
@@ -106,10 +107,10 @@ struct AdjointStats {
 
 /// J and its gradients.
 struct CostGradient {
-  double cost = 0.0;                        ///< J
-  Eigen::VectorXd final_state;              ///< x(T) [SI]
-  Eigen::MatrixXd input_gradient;           ///< dJ/du_k, one column per grid node (nu x (N+1))
-  Eigen::VectorXd initial_state_gradient;   ///< dJ/dx0 = lambda(t0) (nx)
+  double cost = 0.0;                       ///< J
+  Eigen::VectorXd final_state;             ///< x(T) [SI]
+  Eigen::MatrixXd input_gradient;          ///< dJ/du_k, one column per grid node (nu x (N+1))
+  Eigen::VectorXd initial_state_gradient;  ///< dJ/dx0 = lambda(t0) (nx)
   /// The co-state lambda(t) = dJ/dx(t) [SI] at the grid times with its exact slopes
   /// -(f_x' lambda + l_x'), as a cubic Hermite curve (trajectory.hpp) that is accurate to
   /// O(h^4) between nodes; empty when only the cost was evaluated.

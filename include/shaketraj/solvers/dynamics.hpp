@@ -14,14 +14,13 @@
 /// so one object serves one solve at a time. Models themselves are immutable: build one
 /// adapter per thread from a shared model (the template overloads of the solvers do that).
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <array>
 #include <functional>
 #include <stdexcept>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "shaketraj/models/model.hpp"
 #include "shaketraj/solvers/trajectory.hpp"
@@ -39,12 +38,12 @@ class DynamicsFunction {
   /// Nominal magnitude of each input [SI].
   virtual Eigen::VectorXd inputScale() const = 0;
   /// xdot = f(t, x, u).
-  virtual void evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
-                        Eigen::Ref<Eigen::VectorXd> xdot) = 0;
+  virtual void evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
+                        const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> xdot) = 0;
   /// xdot = f, fx = df/dx, fu = df/du at (t, x, u).
-  virtual void linearize(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
-                         Eigen::Ref<Eigen::VectorXd> xdot, Eigen::Ref<Eigen::MatrixXd> fx,
-                         Eigen::Ref<Eigen::MatrixXd> fu) = 0;
+  virtual void linearize(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
+                         const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> xdot,
+                         Eigen::Ref<Eigen::MatrixXd> fx, Eigen::Ref<Eigen::MatrixXd> fu) = 0;
 };
 
 /// DynamicsFunction of a DynamicsModel (analytic Jacobians from its calcDiff).
@@ -65,7 +64,8 @@ class ModelDynamics final : public DynamicsFunction {
     xdot = d_.f;
   }
   void linearize(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
-                 Eigen::Ref<Eigen::VectorXd> xdot, Eigen::Ref<Eigen::MatrixXd> fx, Eigen::Ref<Eigen::MatrixXd> fu) override {
+                 Eigen::Ref<Eigen::VectorXd> xdot, Eigen::Ref<Eigen::MatrixXd> fx,
+                 Eigen::Ref<Eigen::MatrixXd> fu) override {
     x_ = x;
     u_ = u;
     m_.calcDiff(d_, x_, u_, t);
@@ -103,7 +103,9 @@ class OpenLoopInput final : public InputLaw {
   using Signal = std::function<void(double, Eigen::Ref<Eigen::VectorXd>)>;
   OpenLoopInput(int input_dimension, Signal signal) : nu_(input_dimension), u_(std::move(signal)) {}
   int inputDimension() const override { return nu_; }
-  void evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Eigen::VectorXd> u) override { u_(t, u); }
+  void evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Eigen::VectorXd> u) override {
+    u_(t, u);
+  }
 
  private:
   int nu_;
@@ -268,8 +270,8 @@ class CubicHermiteInput final : public NodalInput {
 
  private:
   struct SlopeStencil {
-    std::size_t first;          // index of the first of three nodes
-    std::array<double, 3> c;    // slope = sum_i c_i u_{first + i}
+    std::size_t first;        // index of the first of three nodes
+    std::array<double, 3> c;  // slope = sum_i c_i u_{first + i}
   };
   std::vector<SlopeStencil> slope_;
 };

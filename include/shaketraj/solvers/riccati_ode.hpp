@@ -19,10 +19,9 @@
 /// each step's P_s and its exact slope are stored, so P(t) is the cubic Hermite
 /// interpolant of trajectory.hpp on the integrator's steps.
 
-#include <functional>
-
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <functional>
 
 #include "shaketraj/solvers/integrator.hpp"
 #include "shaketraj/solvers/trajectory.hpp"
@@ -40,8 +39,9 @@ struct LqrCoefficients {
 using LqrCoefficientFn = std::function<void(double t, LqrCoefficients& c)>;
 
 /// Coefficients with constant weights Q, R around a time-varying linearisation A(t), B(t).
-LqrCoefficientFn constantWeights(std::function<void(double, Eigen::Ref<Eigen::MatrixXd>, Eigen::Ref<Eigen::MatrixXd>)> AB,
-                                 Eigen::MatrixXd Q, Eigen::MatrixXd R);
+LqrCoefficientFn constantWeights(
+    std::function<void(double, Eigen::Ref<Eigen::MatrixXd>, Eigen::Ref<Eigen::MatrixXd>)> AB, Eigen::MatrixXd Q,
+    Eigen::MatrixXd R);
 
 /// Settings of the backward Riccati integration.
 struct RiccatiOptions {

@@ -19,25 +19,27 @@ namespace shaketraj {
 
 /// Settings of the forward sensitivity integration.
 struct SensitivityOptions {
-  IntegratorOptions integrator;        ///< method, rtol, atol (per unit of state scale), step limits
-  bool staggered_corrector = true;     ///< CV_STAGGERED (default) or CV_SIMULTANEOUS Newton corrector
+  IntegratorOptions integrator;           ///< method, rtol, atol (per unit of state scale), step limits
+  bool staggered_corrector = true;        ///< CV_STAGGERED (default) or CV_SIMULTANEOUS Newton corrector
   bool sensitivity_error_control = true;  ///< include the sensitivities in the local error test
 };
 
 /// Final state and its sensitivities.
 struct StateTransition {
-  Eigen::VectorXd final_state;   ///< x(tf) [SI]
-  Eigen::MatrixXd sensitivity;   ///< d x(tf)/d x(t0) times the seed (Phi itself for the identity seed) [SI]
-  IntegratorStats stats;         ///< CVODES counters of the combined state + sensitivity integration
+  Eigen::VectorXd final_state;  ///< x(tf) [SI]
+  Eigen::MatrixXd sensitivity;  ///< d x(tf)/d x(t0) times the seed (Phi itself for the identity seed) [SI]
+  IntegratorStats stats;        ///< CVODES counters of the combined state + sensitivity integration
 };
 
 /// Phi = d x(tf) / d x0 (nx x nx).
-StateTransition computeStateTransition(DynamicsFunction& f, InputLaw& input, const Eigen::Ref<const Eigen::VectorXd>& x0,
-                                       double t0, double tf, const SensitivityOptions& options = {});
+StateTransition computeStateTransition(DynamicsFunction& f, InputLaw& input,
+                                       const Eigen::Ref<const Eigen::VectorXd>& x0, double t0, double tf,
+                                       const SensitivityOptions& options = {});
 
 /// Phi * seed (nx x ns): the directional sensitivities along the columns of `seed` [SI].
-StateTransition computeStateTransition(DynamicsFunction& f, InputLaw& input, const Eigen::Ref<const Eigen::VectorXd>& x0,
-                                       double t0, double tf, const Eigen::Ref<const Eigen::MatrixXd>& seed,
+StateTransition computeStateTransition(DynamicsFunction& f, InputLaw& input,
+                                       const Eigen::Ref<const Eigen::VectorXd>& x0, double t0, double tf,
+                                       const Eigen::Ref<const Eigen::MatrixXd>& seed,
                                        const SensitivityOptions& options = {});
 
 /// The same for a DynamicsModel (builds the adapter; safe to call concurrently on one model).

@@ -22,8 +22,8 @@ struct SimulationOptions {
 
 /// A recorded simulation.
 struct SimulationResult {
-  Trajectory trajectory;   ///< states and inputs at the integrator's steps (t0 and tf included)
-  IntegratorStats stats;   ///< CVODES counters
+  Trajectory trajectory;  ///< states and inputs at the integrator's steps (t0 and tf included)
+  IntegratorStats stats;  ///< CVODES counters
 };
 
 /// Integrates x' = f(t, x, u(t, x)) from x(t0) = x0 to tf > t0 and records the trajectory.

@@ -18,10 +18,9 @@
 /// interval so that monotone sweeps (forward or backward) cost amortised O(1). A const
 /// HermiteTrajectory is safe to read from several threads, each with its own Cursor.
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace shaketraj {
 
@@ -39,7 +38,8 @@ class HermiteTrajectory {
 
   /// Builds the curve through samples `values` (one column per time) with Bessel slopes.
   /// Needs at least two strictly increasing times.
-  static HermiteTrajectory fromSamples(const std::vector<double>& times, const Eigen::Ref<const Eigen::MatrixXd>& values);
+  static HermiteTrajectory fromSamples(const std::vector<double>& times,
+                                       const Eigen::Ref<const Eigen::MatrixXd>& values);
 
   /// Appends a knot with its value and slope; `t` must exceed the last knot's time.
   void append(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& xdot);
