@@ -89,8 +89,11 @@ struct AdjointOptions {
   /// quadratures) per unit of the cost scale max(|J|, |D m_x|), because the scaled co-state
   /// is a cost per unit of scaled state and the library knows no other unit of J.
   double atol = 1e-10;
-  long max_steps = 1000000;     ///< steps allowed per interval, forward and backward
-  long checkpoint_steps = 500;  ///< forward steps between checkpoints (CVodeAdjInit Nd)
+  long max_steps = 1000000;     ///< steps allowed: forward over the whole horizon, backward per grid interval
+  /// Forward steps between checkpoints (CVodeAdjInit Nd). The backward pass replays the
+  /// forward pass once per checkpoint interval and holds y, y' of one interval's steps:
+  /// 500 keeps that storage small (n = 4..6) while checkpoints stay a small overhead.
+  long checkpoint_steps = 500;
   /// Nominal magnitude of J [cost units]: the absolute tolerance of the cost quadrature is
   /// atol * cost_scale. The cost quadrature is always in the error test, because l depends
   /// on t through the desired curves, which the state's error test knows nothing about.
