@@ -149,7 +149,9 @@ RiccatiSolution::Workspace RiccatiSolution::workspace() const {
   w.Rs.resize(m, m);
   w.Ss.resize(n, m);
   w.Ks.resize(m, n);
-  w.llt = Eigen::LLT<Eigen::MatrixXd>(m);
+  // Factorise something so that the LLT is fully initialised (its sized constructor leaves
+  // the status unset, and the Workspace is copied).
+  w.llt.compute(Eigen::MatrixXd::Identity(m, m));
   return w;
 }
 
