@@ -1,16 +1,16 @@
 // Adjoint gradients of a tracking cost (CVODES ASA) against central differences.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <random>
 #include <thread>
-
-#include <Eigen/Dense>
 
 #include "shaketraj/models/linearization.hpp"
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/ocp/riccati.hpp"
 #include "shaketraj/solvers/adjoint.hpp"
+#include "shaketraj/solvers/simulation.hpp"
 #include "support_models.hpp"
 
 using namespace shaketraj;
@@ -89,7 +89,8 @@ void checkGradient(const M& model, const std::vector<double>& grid, const Eigen:
     for (Eigen::Index r = 0; r < dU.rows(); ++r)
       for (Eigen::Index c = 0; c < dU.cols(); ++c) dU(r, c) = input_scale(r) * uni(rng);
     Input up(grid, nodes + eps * dU), um(grid, nodes - eps * dU);
-    const double fd = (evaluateCost(model, cost, up, x0, opt).cost - evaluateCost(model, cost, um, x0, opt).cost) / (2 * eps);
+    const double fd =
+        (evaluateCost(model, cost, up, x0, opt).cost - evaluateCost(model, cost, um, x0, opt).cost) / (2 * eps);
     const double ad = (g.input_gradient.array() * dU.array()).sum();
     EXPECT_LT(std::abs(fd - ad), 1e-5 * std::abs(ad)) << "input direction " << i << ": fd " << fd << " adjoint " << ad;
   }
@@ -97,9 +98,9 @@ void checkGradient(const M& model, const std::vector<double>& grid, const Eigen:
     Eigen::VectorXd d(x0.size());
     for (Eigen::Index j = 0; j < d.size(); ++j) d(j) = D(j) * uni(rng);
     Input un(grid, nodes);
-    const double fd =
-        (evaluateCost(model, cost, un, x0 + eps * d, opt).cost - evaluateCost(model, cost, un, x0 - eps * d, opt).cost) /
-        (2 * eps);
+    const double fd = (evaluateCost(model, cost, un, x0 + eps * d, opt).cost -
+                       evaluateCost(model, cost, un, x0 - eps * d, opt).cost) /
+                      (2 * eps);
     const double ad = g.initial_state_gradient.dot(d);
     EXPECT_LT(std::abs(fd - ad), 1e-5 * std::abs(ad)) << "state direction " << i << ": fd " << fd << " adjoint " << ad;
   }
@@ -137,6 +138,13 @@ TEST(AdjointGradient, DoubleIntegratorGradientIsExactForLinearQuadratic) {
   const Eigen::Vector2d xT = Phi * x0;
   EXPECT_NEAR(g.cost, 0.5 * xT.dot(P1 * xT), 1e-10);
   EXPECT_LT((g.initial_state_gradient - Phi.transpose() * P1 * xT).norm(), 1e-9);
+  // The co-state lambda(t) = Phi(T - t)' P1 x(T), at and between the nodes (it is linear
+  // in t here, so the cubic Hermite curve is exact).
+  for (double t = 0; t <= T; t += 0.0371) {
+    const Eigen::Matrix2d PhiT = (Eigen::Matrix2d() << 1, T - t, 0, 1).finished();
+    EXPECT_LT((g.costate(t) - PhiT.transpose() * P1 * xT).norm(), 1e-9) << t;
+  }
+  EXPECT_EQ(g.costate(0.0), g.initial_state_gradient);
   // dJ/du_k = int phi_k(t) B' Phi(T - t)' P1 x(T) dt = int phi_k(t) [(T - t) 1] P1 x(T) dt.
   const Eigen::Vector2d w = P1 * xT;
   const double h = T / 10;
@@ -154,14 +162,16 @@ TEST(AdjointGradient, TableMatchesCentralDifferences) {
   // eps = 1e-4 of a third of u_max (5e-8 m of spool): the orifice area blends its pieces
   // over |u| < delta = 1e-5 m, so J's third derivative in u is large near the zero
   // crossings of the drive, and the truncation error (~eps^2) needs eps << delta/u_max.
-  checkGradient(tp.model, tp.grid, tp.nodes, [&] { return tp.cost(); }, Eigen::Vector4d::Zero(),
-                tp.model.inputScale() / 3.0, 1e-4);
+  checkGradient(
+      tp.model, tp.grid, tp.nodes, [&] { return tp.cost(); }, Eigen::Vector4d::Zero(), tp.model.inputScale() / 3.0,
+      1e-4);
 }
 
 TEST(AdjointGradient, TableWithC1CubicInputMatchesCentralDifferences) {
   const TableProblem tp;
-  checkGradient<CubicHermiteInput>(tp.model, tp.grid, tp.nodes, [&] { return tp.cost(); }, Eigen::Vector4d::Zero(),
-                                   tp.model.inputScale() / 3.0, 1e-4);
+  checkGradient<CubicHermiteInput>(
+      tp.model, tp.grid, tp.nodes, [&] { return tp.cost(); }, Eigen::Vector4d::Zero(), tp.model.inputScale() / 3.0,
+      1e-4);
 }
 
 TEST(NodalInput, CubicHermiteBasisEqualsBesselInterpolant) {
@@ -195,6 +205,35 @@ TEST(NodalInput, CubicHermiteBasisEqualsBesselInterpolant) {
   }
 }
 
+TEST(AdjointGradient, TableCostateIsTheGradientOfTheCostToGo) {
+  // lambda(t_k) = dJ/dx(t_k): the initial-state gradient of the same problem restarted at
+  // t_k from x(t_k) on the remaining grid.
+  const TableProblem tp;
+  QuadraticTrackingCost cost = tp.cost();
+  PiecewiseLinearInput u(tp.grid, tp.nodes);
+  const AdjointOptions opt = referenceOptions();
+  const CostGradient full = computeCostGradient(tp.model, cost, u, Eigen::Vector4d::Zero(), opt);
+  const std::size_t k = tp.grid.size() / 2;
+  SimulationOptions sopt;
+  sopt.integrator.rtol = opt.rtol;
+  sopt.integrator.atol = opt.atol;
+  PiecewiseLinearInput u_head(tp.grid, tp.nodes);
+  const Eigen::VectorXd xk = simulate(tp.model, u_head, Eigen::Vector4d::Zero(), 0.0, tp.grid[k], sopt)
+                                 .trajectory.state.knotValues()
+                                 .rightCols(1);
+  const std::vector<double> tail_grid(tp.grid.begin() + static_cast<std::ptrdiff_t>(k), tp.grid.end());
+  PiecewiseLinearInput u_tail(tail_grid, tp.nodes.rightCols(static_cast<Eigen::Index>(tail_grid.size())));
+  const CostGradient tail = computeCostGradient(tp.model, cost, u_tail, xk, opt);
+  const Eigen::VectorXd D = tp.model.stateScale();
+  const Eigen::VectorXd lk = full.costate(tp.grid[k]);
+  EXPECT_LT((lk - tail.initial_state_gradient).cwiseProduct(D).norm(), 1e-6 * lk.cwiseProduct(D).norm());
+  // The tail's node gradients are the full problem's, except at its first node, whose hat
+  // the full problem also integrates over [t_{k-1}, t_k].
+  const Eigen::MatrixXd full_tail = full.input_gradient.rightCols(tail.input_gradient.cols());
+  EXPECT_LT((full_tail.rightCols(full_tail.cols() - 1) - tail.input_gradient.rightCols(full_tail.cols() - 1)).norm(),
+            1e-6 * full_tail.norm());
+}
+
 TEST(AdjointGradient, TwoThreadsReproduceSerialResults) {
   const TableProblem tp;
   auto solve = [&](double phase) {
@@ -217,4 +256,49 @@ TEST(AdjointGradient, TwoThreadsReproduceSerialResults) {
   EXPECT_TRUE(c1.initial_state_gradient == s1.initial_state_gradient);
   EXPECT_TRUE(c2.initial_state_gradient == s2.initial_state_gradient);
   EXPECT_NE(s1.cost, s2.cost);
+}
+
+TEST(AdjointGradient, FailuresAreDiagnosed) {
+  const TableProblem tp;
+  QuadraticTrackingCost cost = tp.cost();
+  PiecewiseLinearInput u(tp.grid, tp.nodes);
+  AdjointOptions opt;
+  opt.max_steps = 20;  // far too few for 0.3 s of the table
+  try {
+    computeCostGradient(tp.model, cost, u, Eigen::Vector4d::Zero(), opt);
+    FAIL() << "expected an IntegrationError";
+  } catch (const IntegrationError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("forward pass"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("CVodeF"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("CV_TOO_MUCH_WORK"), std::string::npos) << msg;
+    EXPECT_GT(e.time(), 0.0);
+    EXPECT_LT(e.time(), 0.3);
+  }
+  // An exception inside a callback stops CVODES and is named in the diagnosis.
+  class Throwing final : public CostFunction {
+   public:
+    double running(double t, const Eigen::Ref<const Eigen::VectorXd>&,
+                   const Eigen::Ref<const Eigen::VectorXd>&) override {
+      if (t > 0.1) throw std::runtime_error("desired curve undefined after 0.1 s");
+      return 0.0;
+    }
+    void runningGradient(double, const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
+                         Eigen::Ref<Eigen::VectorXd> lx, Eigen::Ref<Eigen::VectorXd> lu) override {
+      lx.setZero();
+      lu.setZero();
+    }
+    double terminal(double, const Eigen::Ref<const Eigen::VectorXd>&) override { return 0.0; }
+    void terminalGradient(double, const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Eigen::VectorXd> mx) override {
+      mx.setZero();
+    }
+  } throwing;
+  try {
+    evaluateCost(tp.model, throwing, u, Eigen::Vector4d::Zero());
+    FAIL() << "expected an IntegrationError";
+  } catch (const IntegrationError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("desired curve undefined after 0.1 s"), std::string::npos) << msg;
+    EXPECT_GT(e.time(), 0.09);
+  }
 }

@@ -19,9 +19,9 @@
 /// each step's P_s and its exact slope are stored, so P(t) is the cubic Hermite
 /// interpolant of trajectory.hpp on the integrator's steps.
 
-#include <functional>
-
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <functional>
 
 #include "shaketraj/solvers/integrator.hpp"
 #include "shaketraj/solvers/trajectory.hpp"
@@ -39,8 +39,9 @@ struct LqrCoefficients {
 using LqrCoefficientFn = std::function<void(double t, LqrCoefficients& c)>;
 
 /// Coefficients with constant weights Q, R around a time-varying linearisation A(t), B(t).
-LqrCoefficientFn constantWeights(std::function<void(double, Eigen::Ref<Eigen::MatrixXd>, Eigen::Ref<Eigen::MatrixXd>)> AB,
-                                 Eigen::MatrixXd Q, Eigen::MatrixXd R);
+LqrCoefficientFn constantWeights(
+    std::function<void(double, Eigen::Ref<Eigen::MatrixXd>, Eigen::Ref<Eigen::MatrixXd>)> AB, Eigen::MatrixXd Q,
+    Eigen::MatrixXd R);
 
 /// Settings of the backward Riccati integration.
 struct RiccatiOptions {
@@ -50,15 +51,19 @@ struct RiccatiOptions {
   IntegratorOptions integrator{IntegratorOptions::Method::BDF, 1e-10, 1e-10};
 };
 
-/// A stored solution P(t) on [t0, tf].
+/// A stored solution P(t) on [t0, tf]. Const evaluation is safe from several threads, each
+/// with its own Workspace, provided the coefficient callback is (it is called by gain()).
 class RiccatiSolution {
  public:
   /// Per-thread workspace of the evaluations (interval cursor, coefficient buffers).
+  /// Buffers sized once by workspace(), so gain() allocates nothing after the first call
+  /// (it runs in every right-hand side evaluation of a closed-loop simulation).
   struct Workspace {
     HermiteTrajectory::Cursor cursor;
     LqrCoefficients c;
     Eigen::VectorXd packed;
-    Eigen::MatrixXd Ps;
+    Eigen::MatrixXd Ps, Bs, Rs, Ss, Ks;
+    Eigen::LLT<Eigen::MatrixXd> llt;
   };
 
   RiccatiSolution() = default;
