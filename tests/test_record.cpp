@@ -146,7 +146,8 @@ TEST(RecordCsv, ReadsElCentroMatchingItsReadme) {
 }
 
 TEST(RecordCsv, UnitsFromHeaderOrSpec) {
-  const Accelerogram cm = parseRecordText("t,acc [cm/s^2]\n0,100\n0.5,-200\n1.0,50\n", specFor("c.csv", RecordFormat::Csv));
+  const Accelerogram cm =
+      parseRecordText("\"t\",\"acc [cm/s^2]\"\r\n0,100\r\n0.5,-200\r\n1.0,50\r\n", specFor("c.csv", RecordFormat::Csv));
   EXPECT_DOUBLE_EQ(cm.dt, 0.5);
   EXPECT_DOUBLE_EQ(cm.a[1], -2.0);
   RecordSpec s = specFor("m.csv", RecordFormat::Csv);

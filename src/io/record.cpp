@@ -149,7 +149,9 @@ Accelerogram parseCsv(const std::vector<Line>& lines, const RecordSpec& spec, co
     std::size_t pos = 0;
     while (true) {
       const std::size_t c = s.find(',', pos);
-      cells.push_back(trim(s.substr(pos, c == std::string::npos ? std::string::npos : c - pos)));
+      std::string cell = trim(s.substr(pos, c == std::string::npos ? std::string::npos : c - pos));
+      if (cell.size() >= 2 && cell.front() == '"' && cell.back() == '"') cell = cell.substr(1, cell.size() - 2);
+      cells.push_back(std::move(cell));
       if (c == std::string::npos) break;
       pos = c + 1;
     }
