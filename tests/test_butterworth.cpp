@@ -1,10 +1,9 @@
 // Zero-phase Butterworth high-pass: gain 1/2 at the corner, no phase, order of the roll-off.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <numbers>
-
-#include <Eigen/Dense>
 
 #include "shaketraj/signal/butterworth.hpp"
 

@@ -1,6 +1,5 @@
 // The signal commands of the CLI: synth, prepare, spectrum; exit codes and atomic outputs.
 #include <gtest/gtest.h>
-
 #include <sys/wait.h>
 #include <unistd.h>
 

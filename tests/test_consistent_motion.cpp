@@ -3,12 +3,11 @@
 // integrals, the end values and the high-pass character.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <numbers>
-
-#include <Eigen/Dense>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "shaketraj/io/record.hpp"
@@ -26,8 +25,8 @@ Accelerogram testSignal(std::size_t n, double dt) {
   r.a.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     const double t = dt * static_cast<double>(k);
-    r.a[k] = 0.3 + 2.0 * std::sin(7.0 * t) + std::cos(23.0 * t + 0.4) * std::exp(-0.5 * t) +
-             0.5 * std::sin(61.0 * t * t);
+    r.a[k] =
+        0.3 + 2.0 * std::sin(7.0 * t) + std::cos(23.0 * t + 0.4) * std::exp(-0.5 * t) + 0.5 * std::sin(61.0 * t * t);
   }
   return r;
 }
@@ -47,7 +46,8 @@ double maxAbs(const std::vector<double>& v) {
 struct BruteForce {
   std::vector<double> x, v, ac;
 };
-BruteForce bruteForceLeastSquares(const Accelerogram& rec, const ConsistentMotionOptions& o, const Eigen::Matrix2d& P1) {
+BruteForce bruteForceLeastSquares(const Accelerogram& rec, const ConsistentMotionOptions& o,
+                                  const Eigen::Matrix2d& P1) {
   const std::size_t N = rec.size() - 1;  // intervals
   const double h = rec.dt;
   Eigen::Matrix<double, 6, 6> F = Eigen::Matrix<double, 6, 6>::Zero();  // (p, p', p'', p''', a, a')
@@ -71,8 +71,7 @@ BruteForce bruteForceLeastSquares(const Accelerogram& rec, const ConsistentMotio
   G = 0.5 * (G + G.transpose()).eval();
   // G = L L' (G is positive semidefinite).
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eg(G);
-  const Eigen::Matrix<double, 6, 6> L =
-      eg.eigenvectors() * eg.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  const Eigen::Matrix<double, 6, 6> L = eg.eigenvectors() * eg.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
   Eigen::LLT<Eigen::Matrix2d> lp(P1);
   const Eigen::Matrix2d LP = lp.matrixL();
 
@@ -219,8 +218,8 @@ TEST(ConsistentMotion, SteadyStateIsZeroPhaseHighPassWithTheCorner) {
     yc += phi * m.correctedAcceleration()[k];
   }
   const Eigen::Vector2d ca = N.ldlt().solve(ya), cc = N.ldlt().solve(yc);
-  EXPECT_NEAR(cc(0) / ca(0), 0.5, 1e-4);   // gain 1/2
-  EXPECT_NEAR(cc(1) / ca(0), 0.0, 1e-4);   // no phase shift
+  EXPECT_NEAR(cc(0) / ca(0), 0.5, 1e-4);  // gain 1/2
+  EXPECT_NEAR(cc(1) / ca(0), 0.0, 1e-4);  // no phase shift
 }
 
 TEST(ConsistentMotion, ElCentroFiguresAndEndValues) {

@@ -6,8 +6,8 @@
 #include <filesystem>
 
 #include "shaketraj/io/record.hpp"
-#include "shaketraj/signal/constrained_motion.hpp"
 #include "shaketraj/signal/consistent_motion.hpp"
+#include "shaketraj/signal/constrained_motion.hpp"
 #include "shaketraj/signal/ground_motion.hpp"
 #include "shaketraj/signal/synthetic.hpp"
 
@@ -35,7 +35,8 @@ double dynamicsResidual(const ConstrainedMotion& m) {
 }
 
 // The cost of the feasible trajectory whose corrected acceleration is `ac`.
-double costOf(const Accelerogram& rec, const std::vector<double>& ac, const ConsistentMotionOptions& w, double* peak_x) {
+double costOf(const Accelerogram& rec, const std::vector<double>& ac, const ConsistentMotionOptions& w,
+              double* peak_x) {
   std::vector<double> v, x;
   integrateAcceleration(ac, rec.dt, v, x);
   if (peak_x) *peak_x = maxAbs(x);
@@ -138,13 +139,14 @@ TEST(ConstrainedMotion, ElCentroTimesThreeStaysInsideTheStrokeOptimally) {
     (pk > stroke_limit ? lo : hi) = mid;
   }
   double peak_corner = 0.0;
-  const double cost_corner =
-      costOf(rec, ConsistentMotion(rec, ConsistentMotionOptions::fromCorner(hi)).correctedAcceleration(), w, &peak_corner);
+  const double cost_corner = costOf(
+      rec, ConsistentMotion(rec, ConsistentMotionOptions::fromCorner(hi)).correctedAcceleration(), w, &peak_corner);
   EXPECT_LE(peak_corner, stroke_limit);
   EXPECT_LT(cost, cost_corner);
-  std::printf("El Centro x3: unconstrained peak %.4f m; constrained cost %.6g (unconstrained %.6g), scaled %.6g, "
-              "corner %.4f Hz %.6g\n",
-              peak_unconstrained, cost, mf.summary().cost, cost_scaled, hi, cost_corner);
+  std::printf(
+      "El Centro x3: unconstrained peak %.4f m; constrained cost %.6g (unconstrained %.6g), scaled %.6g, "
+      "corner %.4f Hz %.6g\n",
+      peak_unconstrained, cost, mf.summary().cost, cost_scaled, hi, cost_corner);
 }
 
 TEST(ConstrainedMotion, VelocityAndAccelerationLimitsAreReportedWhereActive) {

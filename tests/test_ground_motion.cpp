@@ -31,5 +31,6 @@ TEST(GroundMotion, IntegralsAreExactForPiecewiseLinearAcceleration) {
   EXPECT_NEAR(v.back(), 0.5, 1e-15);
   EXPECT_NEAR(d.back(), 1.0 / 6.0, 1e-15);
   // Arias of a = t: pi/(2g) * 1/3.
-  EXPECT_NEAR(groundMotionParameters(a, 0.25).arias_intensity, std::numbers::pi / (2.0 * kStandardGravity) / 3.0, 1e-15);
+  EXPECT_NEAR(groundMotionParameters(a, 0.25).arias_intensity, std::numbers::pi / (2.0 * kStandardGravity) / 3.0,
+              1e-15);
 }

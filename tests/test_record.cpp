@@ -227,9 +227,8 @@ TEST(RecordConfig, ParsesTheRecordBlockStrictly) {
   EXPECT_DOUBLE_EQ(*s.dt, 0.02);
 
   const auto bad = [](const std::string& yaml) {
-    return expectInputError([&] {
-      detail::parseRecordSpec(detail::ConfigNode::loadText(yaml, "c.yaml").child("record"));
-    });
+    return expectInputError(
+        [&] { detail::parseRecordSpec(detail::ConfigNode::loadText(yaml, "c.yaml").child("record")); });
   };
   const InputError unknown_key = bad("record:\n  path: a.csv\n  unit: g\n");
   EXPECT_EQ(unknown_key.key(), "record.unit");

@@ -17,7 +17,8 @@ double sineResponse(double t, double A, double W, double w, double z) {
   const double C = -A * k / det, D = A * c / det;  // u_p = C sin + D cos
   const double wd = w * std::sqrt(1.0 - z * z);
   const double E = -D, F = (z * w * E - W * C) / wd;
-  return C * std::sin(W * t) + D * std::cos(W * t) + std::exp(-z * w * t) * (E * std::cos(wd * t) + F * std::sin(wd * t));
+  return C * std::sin(W * t) + D * std::cos(W * t) +
+         std::exp(-z * w * t) * (E * std::cos(wd * t) + F * std::sin(wd * t));
 }
 
 double sdError(double dt, double T, double W, double zeta) {
@@ -63,9 +64,10 @@ TEST(ResponseSpectrum, IsExactForPiecewiseLinearInput) {
   for (int k = 0; k <= 100; ++k) {
     const double t = dt * k;
     a.push_back(c * t);
-    const double E = -2.0 * zeta * c / (w * w * w);  // u(0) = 0
+    const double E = -2.0 * zeta * c / (w * w * w);      // u(0) = 0
     const double F = (zeta * w * E + c / (w * w)) / wd;  // u'(0) = 0
-    const double u = -c * (t - 2.0 * zeta / w) / (w * w) + std::exp(-zeta * w * t) * (E * std::cos(wd * t) + F * std::sin(wd * t));
+    const double u =
+        -c * (t - 2.0 * zeta / w) / (w * w) + std::exp(-zeta * w * t) * (E * std::cos(wd * t) + F * std::sin(wd * t));
     exact = std::max(exact, std::abs(u));
   }
   ResponseSpectrumOptions o;

@@ -54,7 +54,7 @@ void registerSpectrum(CLI::App& app, int& exit_code) {
       const std::size_t dot = args->output.find_last_of('.');
       const std::size_t slash = args->output.find_last_of('/');
       png = (dot != std::string::npos && (slash == std::string::npos || dot > slash) ? args->output.substr(0, dot)
-                                                                                       : args->output) +
+                                                                                     : args->output) +
             ".png";
     }
     if (!png.empty()) {

@@ -1,11 +1,10 @@
 #pragma once
 // Record options shared by `prepare` and `spectrum`: a positional file and overrides of the
 // config's record block.
+#include <CLI/CLI.hpp>
 #include <memory>
 #include <optional>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "shaketraj/io/record.hpp"
 

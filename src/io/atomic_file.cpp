@@ -1,14 +1,14 @@
 #include "shaketraj/io/atomic_file.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
 #include <vector>
-
-#include <fcntl.h>
-#include <unistd.h>
 
 namespace shaketraj {
 

@@ -12,8 +12,10 @@ namespace {
 std::string quoted(const std::string& s) {
   std::string q = "'";
   for (char c : s) {
-    if (c == '\'') q += "''";  // gnuplot single-quoted strings double the quote
-    else q += c;
+    if (c == '\'')
+      q += "''";  // gnuplot single-quoted strings double the quote
+    else
+      q += c;
   }
   return q + "'";
 }

@@ -25,12 +25,11 @@ PrepareConfig fromNode(const detail::ConfigNode& root) {
     const detail::ConfigNode m = root.child("motion");
     m.requireMapWithKeys({"corner_frequency", "damping", "r", "q_p", "q_v", "rest_tail"});
     const bool corner = m.has("corner_frequency") || m.has("damping");
-    if (corner && (m.has("q_p") || m.has("q_v")))
-      m.fail("give either corner_frequency/damping or q_p/q_v, not both");
+    if (corner && (m.has("q_p") || m.has("q_v"))) m.fail("give either corner_frequency/damping or q_p/q_v, not both");
     const double r = m.has("r") ? positive(m, "r") : ConsistentMotionOptions{}.r;
     if (corner) {
-      const double fc = m.has("corner_frequency") ? positive(m, "corner_frequency")
-                                                  : ConsistentMotionOptions::kDefaultCornerHz;
+      const double fc =
+          m.has("corner_frequency") ? positive(m, "corner_frequency") : ConsistentMotionOptions::kDefaultCornerHz;
       const double zeta = m.has("damping") ? m.number("damping") : 1.0 / std::sqrt(2.0);
       if (zeta < 1.0 / std::sqrt(2.0) - 1e-12) m.child("damping").fail("must be at least 1/sqrt(2) = 0.7071");
       c.motion = ConsistentMotionOptions::fromCorner(fc, zeta, r);

@@ -87,7 +87,8 @@ std::optional<AccelUnits> unitsFromColumnName(const std::string& name) {
   std::vector<std::string> candidates;
   for (auto [open, close] : {std::pair{'[', ']'}, std::pair{'(', ')'}}) {
     const std::size_t b = n.find(open), e = n.rfind(close);
-    if (b != std::string::npos && e != std::string::npos && e > b) candidates.push_back(trim(n.substr(b + 1, e - b - 1)));
+    if (b != std::string::npos && e != std::string::npos && e > b)
+      candidates.push_back(trim(n.substr(b + 1, e - b - 1)));
   }
   const std::size_t us = n.find('_');
   if (us != std::string::npos) candidates.push_back(n.substr(us + 1));
@@ -124,9 +125,9 @@ double uniformStep(const TimedSamples& s, const std::string& file, double tolera
   for (std::size_t i = 1; i < n; ++i) {
     const double step = s.t[i] - s.t[i - 1];
     if (!(step > 0.0))
-      throw InputError(file, s.lines[i], "time",
-                       "time does not increase (t = " + formatNumber(s.t[i]) + " after " + formatNumber(s.t[i - 1]) +
-                           ")");
+      throw InputError(
+          file, s.lines[i], "time",
+          "time does not increase (t = " + formatNumber(s.t[i]) + " after " + formatNumber(s.t[i - 1]) + ")");
     if (std::abs(step - first_step) > tolerance * first_step)
       throw InputError(file, s.lines[i], "time",
                        "non-uniform time step: " + formatNumber(step) + " s here, " + formatNumber(first_step) +
@@ -137,9 +138,9 @@ double uniformStep(const TimedSamples& s, const std::string& file, double tolera
 
 void checkGivenDt(const std::optional<double>& given, double found, const std::string& file, double tolerance) {
   if (given && std::abs(*given - found) > tolerance * found)
-    throw InputError(file, 0, "dt",
-                     "the configured dt " + formatNumber(*given) + " s contradicts the file's " + formatNumber(found) +
-                         " s");
+    throw InputError(
+        file, 0, "dt",
+        "the configured dt " + formatNumber(*given) + " s contradicts the file's " + formatNumber(found) + " s");
 }
 
 Accelerogram parseCsv(const std::vector<Line>& lines, const RecordSpec& spec, const RecordReadOptions& opt) {
@@ -176,7 +177,8 @@ Accelerogram parseCsv(const std::vector<Line>& lines, const RecordSpec& spec, co
     throw InputError(file, header_line.number, "header",
                      numeric ? std::string("expected a header row (e.g. 'time_s,accel_g'), found numbers")
                              : "the header needs a time column (name starting with 't') and an acceleration column "
-                               "(name starting with 'a'), got '" + header_line.text + "'");
+                               "(name starting with 'a'), got '" +
+                                   header_line.text + "'");
   }
   const std::optional<AccelUnits> header_units = unitsFromColumnName(header[static_cast<std::size_t>(acc_col)]);
   const AccelUnits units =
@@ -356,9 +358,12 @@ RecordFormat resolveFormat(const RecordSpec& spec) {
 
 double toMetersPerSecondSquared(AccelUnits units) {
   switch (units) {
-    case AccelUnits::G: return kStandardGravity;
-    case AccelUnits::MPerS2: return 1.0;
-    case AccelUnits::CmPerS2: return 0.01;
+    case AccelUnits::G:
+      return kStandardGravity;
+    case AccelUnits::MPerS2:
+      return 1.0;
+    case AccelUnits::CmPerS2:
+      return 0.01;
   }
   return 1.0;
 }
@@ -384,8 +389,9 @@ std::optional<RecordFormat> parseRecordFormat(const std::string& name) {
 
 Accelerogram applyWindow(const Accelerogram& record, double t_begin, double t_end, const std::string& origin) {
   if (!(t_end > t_begin))
-    throw InputError(origin, 0, "window", "the window end must be after its start, got [" + formatNumber(t_begin) +
-                                              ", " + formatNumber(t_end) + "]");
+    throw InputError(
+        origin, 0, "window",
+        "the window end must be after its start, got [" + formatNumber(t_begin) + ", " + formatNumber(t_end) + "]");
   // Window ends that fall on a sample up to rounding keep that sample.
   const double eps = 1e-9 * record.dt;
   if (t_begin < record.t0 - eps || t_end > record.endTime() + eps)
@@ -410,10 +416,16 @@ Accelerogram parseRecordText(const std::string& text, const RecordSpec& spec, co
   const std::vector<Line> lines = splitLines(text);
   Accelerogram r;
   switch (resolveFormat(spec)) {
-    case RecordFormat::Csv: r = parseCsv(lines, spec, options); break;
-    case RecordFormat::At2: r = parseAt2(lines, spec, options); break;
+    case RecordFormat::Csv:
+      r = parseCsv(lines, spec, options);
+      break;
+    case RecordFormat::At2:
+      r = parseAt2(lines, spec, options);
+      break;
     case RecordFormat::Column:
-    case RecordFormat::Auto: r = parseColumn(lines, spec, options); break;
+    case RecordFormat::Auto:
+      r = parseColumn(lines, spec, options);
+      break;
   }
   r.source = spec.path;
   for (double& v : r.a) v *= spec.scale;

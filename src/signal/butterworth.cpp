@@ -54,12 +54,13 @@ Accelerogram zeroPhaseHighPass(const Accelerogram& record, const ButterworthOpti
   runSections(sections, x, true);
   Accelerogram out = record;
   out.description = record.description.empty() ? "zero-phase Butterworth high-pass"
-                                                : record.description + " (zero-phase Butterworth high-pass)";
+                                               : record.description + " (zero-phase Butterworth high-pass)";
   if (options.keep_padding) {
     out.a = std::move(x);
     out.t0 = record.t0 - record.dt * static_cast<double>(pad);
   } else {
-    out.a.assign(x.begin() + static_cast<std::ptrdiff_t>(pad), x.begin() + static_cast<std::ptrdiff_t>(pad + record.size()));
+    out.a.assign(x.begin() + static_cast<std::ptrdiff_t>(pad),
+                 x.begin() + static_cast<std::ptrdiff_t>(pad + record.size()));
   }
   return out;
 }

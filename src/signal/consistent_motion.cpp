@@ -1,12 +1,11 @@
 #include "shaketraj/signal/consistent_motion.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 #include <string>
-
-#include <Eigen/Dense>
 
 #include "shaketraj/ocp/riccati.hpp"
 #include "signal/matrix_exponential.hpp"
@@ -25,17 +24,19 @@ ConsistentMotionOptions ConsistentMotionOptions::fromCorner(double corner_hz, do
 }
 
 void ConsistentMotionOptions::validate() const {
-  if (!(q_p > 0.0) || !(q_v >= 0.0) || !(r > 0.0) || !(rest_tail >= 0.0) || !std::isfinite(rest_tail) || !std::isfinite(q_p) || !std::isfinite(q_v) || !std::isfinite(r))
-    throw std::invalid_argument("ConsistentMotionOptions: need q_p > 0, q_v >= 0, r > 0 (got q_p = " +
-                                std::to_string(q_p) + ", q_v = " + std::to_string(q_v) + ", r = " + std::to_string(r) +
-                                ")");
+  if (!(q_p > 0.0) || !(q_v >= 0.0) || !(r > 0.0) || !(rest_tail >= 0.0) || !std::isfinite(rest_tail) ||
+      !std::isfinite(q_p) || !std::isfinite(q_v) || !std::isfinite(r))
+    throw std::invalid_argument(
+        "ConsistentMotionOptions: need q_p > 0, q_v >= 0, r > 0 (got q_p = " + std::to_string(q_p) +
+        ", q_v = " + std::to_string(q_v) + ", r = " + std::to_string(r) + ")");
 }
 
 ConsistentMotion::ConsistentMotion(const Accelerogram& record, const ConsistentMotionOptions& options)
     : options_(options), t0_(record.t0), dt_(record.dt), a_(record.a) {
   options_.validate();
   if (a_.size() < 2 || !(dt_ > 0.0)) throw std::invalid_argument("ConsistentMotion: need two samples and dt > 0");
-  if (options_.rest_tail > 0.0) a_.resize(a_.size() + static_cast<std::size_t>(std::ceil(options_.rest_tail / dt_)), 0.0);
+  if (options_.rest_tail > 0.0)
+    a_.resize(a_.size() + static_cast<std::size_t>(std::ceil(options_.rest_tail / dt_)), 0.0);
   const double r = options_.r;
   Eigen::MatrixXd A(2, 2), B(2, 1), Q(2, 2), R(1, 1);
   A << 0, 1, 0, 0;
@@ -49,11 +50,11 @@ ConsistentMotion::ConsistentMotion(const Accelerogram& record, const ConsistentM
   // Generator of w = (x, v, s1, s2, a, a') on one interval, where a(t) is linear.
   M_.setZero();
   M_.block<2, 2>(0, 0) = Acl;
-  M_(1, 3) = -1.0 / r;         // -B B's / r
-  M_(1, 4) = 1.0;              // + B a
+  M_(1, 3) = -1.0 / r;  // -B B's / r
+  M_(1, 4) = 1.0;       // + B a
   M_.block<2, 2>(2, 2) = -Acl.transpose();
   M_.block<2, 1>(2, 4) = -P1_.col(1);  // -P1 B a
-  M_(4, 5) = 1.0;              // a' = slope, slope' = 0
+  M_(4, 5) = 1.0;                      // a' = slope, slope' = 0
 
   // The co-state runs backward: exp(-M h) is the stable direction for s (the eigenvalues of
   // -(A-BK)' have positive real part), exp(M h) the stable one for x.

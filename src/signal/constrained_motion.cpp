@@ -1,17 +1,15 @@
 #include "shaketraj/signal/constrained_motion.hpp"
 
+#include <Eigen/Dense>
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <sstream>
 #include <stdexcept>
-
-#include <Eigen/Dense>
 
 #include "shaketraj/ocp/riccati.hpp"
 #include "signal/matrix_exponential.hpp"
@@ -206,8 +204,7 @@ class MotionQp : public Ipopt::TNLP {
   double objective(const double* x, Ipopt::Index n) const {
     double f = const0_;
     for (Ipopt::Index i = 0; i < n; ++i) f += grad0_[static_cast<std::size_t>(i)] * x[i];
-    for (std::size_t e = 0; e < hv_.size(); ++e)
-      f += (hr_[e] == hc_[e] ? 0.5 : 1.0) * hv_[e] * x[hr_[e]] * x[hc_[e]];
+    for (std::size_t e = 0; e < hv_.size(); ++e) f += (hr_[e] == hc_[e] ? 0.5 : 1.0) * hv_[e] * x[hr_[e]] * x[hc_[e]];
     return f;
   }
   void gradient(const double* x, Ipopt::Index n, double* g) const {
@@ -252,15 +249,24 @@ class MotionQp : public Ipopt::TNLP {
 
 std::string statusText(Ipopt::ApplicationReturnStatus s) {
   switch (s) {
-    case Ipopt::Solve_Succeeded: return "optimal solution found";
-    case Ipopt::Solved_To_Acceptable_Level: return "solved to acceptable level";
-    case Ipopt::Infeasible_Problem_Detected: return "infeasible: the limits cannot all be met";
-    case Ipopt::Maximum_Iterations_Exceeded: return "maximum number of iterations exceeded";
-    case Ipopt::Restoration_Failed: return "restoration phase failed";
-    case Ipopt::Error_In_Step_Computation: return "error in step computation";
-    case Ipopt::Not_Enough_Degrees_Of_Freedom: return "not enough degrees of freedom";
-    case Ipopt::Invalid_Option: return "invalid Ipopt option";
-    default: return "Ipopt failure (status " + std::to_string(static_cast<int>(s)) + ")";
+    case Ipopt::Solve_Succeeded:
+      return "optimal solution found";
+    case Ipopt::Solved_To_Acceptable_Level:
+      return "solved to acceptable level";
+    case Ipopt::Infeasible_Problem_Detected:
+      return "infeasible: the limits cannot all be met";
+    case Ipopt::Maximum_Iterations_Exceeded:
+      return "maximum number of iterations exceeded";
+    case Ipopt::Restoration_Failed:
+      return "restoration phase failed";
+    case Ipopt::Error_In_Step_Computation:
+      return "error in step computation";
+    case Ipopt::Not_Enough_Degrees_Of_Freedom:
+      return "not enough degrees of freedom";
+    case Ipopt::Invalid_Option:
+      return "invalid Ipopt option";
+    default:
+      return "Ipopt failure (status " + std::to_string(static_cast<int>(s)) + ")";
   }
 }
 
@@ -373,8 +379,8 @@ ConstrainedMotion::Point ConstrainedMotion::eval(double t) const {
 
 std::string ConstrainedMotionSummary::BriefReport() const {
   std::ostringstream s;
-  s << "constrained motion: " << status << ", " << iterations << " iterations, cost " << cost << ", "
-    << active.size() << " active span" << (active.size() == 1 ? "" : "s");
+  s << "constrained motion: " << status << ", " << iterations << " iterations, cost " << cost << ", " << active.size()
+    << " active span" << (active.size() == 1 ? "" : "s");
   return s.str();
 }
 

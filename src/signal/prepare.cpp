@@ -80,8 +80,8 @@ std::string preparedMotionCsv(const PreparedMotion& p) {
   std::string out = "t,a,a_c,v_d,x_d\n";
   char buf[160];
   for (std::size_t k = 0; k < p.record.size(); ++k) {
-    std::snprintf(buf, sizeof buf, "%.10g,%.12g,%.12g,%.12g,%.12g\n", p.record.t0 + p.record.dt * static_cast<double>(k),
-                  p.record.a[k], p.a_c[k], p.v_d[k], p.x_d[k]);
+    std::snprintf(buf, sizeof buf, "%.10g,%.12g,%.12g,%.12g,%.12g\n",
+                  p.record.t0 + p.record.dt * static_cast<double>(k), p.record.a[k], p.a_c[k], p.v_d[k], p.x_d[k]);
     out += buf;
   }
   return out;

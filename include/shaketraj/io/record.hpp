@@ -40,9 +40,9 @@ enum class RecordFormat {
 
 /// Units of the acceleration values in a file.
 enum class AccelUnits {
-  G,         ///< standard gravity, 9.80665 m/s^2
-  MPerS2,    ///< m/s^2
-  CmPerS2,   ///< cm/s^2 (gal)
+  G,        ///< standard gravity, 9.80665 m/s^2
+  MPerS2,   ///< m/s^2
+  CmPerS2,  ///< cm/s^2 (gal)
 };
 
 /// Factor from the given units to m/s^2.
@@ -57,12 +57,12 @@ std::optional<RecordFormat> parseRecordFormat(const std::string& name);
 
 /// What to read and how: the `record:` block of a configuration.
 struct RecordSpec {
-  std::string path;                            ///< the file (relative paths are the caller's business)
-  RecordFormat format = RecordFormat::Auto;    ///< layout; Auto decides by the file extension
-  std::optional<AccelUnits> units;             ///< units of the values; when absent, from the file header
-  double scale = 1.0;                          ///< factor applied after the unit conversion [-]
-  std::optional<std::array<double, 2>> window; ///< keep only samples with t0 <= t <= t1 [s] (record time)
-  std::optional<double> dt;                    ///< sampling step [s]; required for one-column text
+  std::string path;                             ///< the file (relative paths are the caller's business)
+  RecordFormat format = RecordFormat::Auto;     ///< layout; Auto decides by the file extension
+  std::optional<AccelUnits> units;              ///< units of the values; when absent, from the file header
+  double scale = 1.0;                           ///< factor applied after the unit conversion [-]
+  std::optional<std::array<double, 2>> window;  ///< keep only samples with t0 <= t <= t1 [s] (record time)
+  std::optional<double> dt;                     ///< sampling step [s]; required for one-column text
 };
 
 /// Tolerances of the readers.

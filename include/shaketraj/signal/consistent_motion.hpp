@@ -23,9 +23,8 @@
 /// acceleration a_c = a + u* is zero-phase with |H|^2 = w^4 / (w^4 + (q_v/r) w^2 + q_p/r),
 /// i.e. corner w_c = (q_p/r)^(1/4); q_v = 0 is a forward-backward 2nd-order Butterworth.
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "shaketraj/io/record.hpp"
 
@@ -76,8 +75,8 @@ class ConsistentMotion {
     double a_c;  ///< corrected acceleration a_c = a + u* [m/s^2]; v_d' = a_c exactly
   };
 
-  /// Solves eq. 13 for `record` (at least two samples), extended by the rest tail if any. Throws std::invalid_argument for
-  /// bad weights or a record too short.
+  /// Solves eq. 13 for `record` (at least two samples), extended by the rest tail if any. Throws std::invalid_argument
+  /// for bad weights or a record too short.
   explicit ConsistentMotion(const Accelerogram& record, const ConsistentMotionOptions& options = {});
 
   /// The continuous-time solution at time t in [t0, t_end] (record time): propagated from

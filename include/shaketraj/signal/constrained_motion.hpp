@@ -33,11 +33,11 @@ struct ConstrainedMotionOptions {
   /// Largest violation of the discretised dynamics accepted [m, m/s]: so small that x_d, v_d
   /// are the integrals of a_c to rounding (Ipopt's default, 1e-4, would allow 0.1 mm).
   double dynamics_tolerance = 1e-12;
-  int max_iterations = 300;         ///< Ipopt iterations at most
+  int max_iterations = 300;  ///< Ipopt iterations at most
   /// A limit counts as active at a sample when within this fraction of it (the interior
   /// point solution reaches a bound only up to its tolerance).
   double active_tolerance = 1e-6;
-  int print_level = 0;              ///< Ipopt's print_level (0 silent, 5 the full log)
+  int print_level = 0;  ///< Ipopt's print_level (0 silent, 5 the full log)
 };
 
 /// A time span during which one limit is active (contiguous samples at the bound).
@@ -50,14 +50,14 @@ struct ActiveLimit {
 
 /// Why the solver stopped and what it found.
 struct ConstrainedMotionSummary {
-  bool converged = false;        ///< Ipopt reported an optimal solution
-  std::string status;            ///< Ipopt's return status in words
+  bool converged = false;  ///< Ipopt reported an optimal solution
+  std::string status;      ///< Ipopt's return status in words
   int iterations = 0;
-  double cost = 0.0;             ///< discretised cost of eq. 13 at the solution
-  std::vector<ActiveLimit> active;  ///< where the limits bind, in time order per limit
+  double cost = 0.0;                  ///< discretised cost of eq. 13 at the solution
+  std::vector<ActiveLimit> active;    ///< where the limits bind, in time order per limit
   double max_kkt_stationarity = 0.0;  ///< max |grad f + J'lambda - z_L + z_U| recomputed here
-  std::string BriefReport() const;   ///< one line
-  std::string FullReport() const;    ///< the line plus every active span
+  std::string BriefReport() const;    ///< one line
+  std::string FullReport() const;     ///< the line plus every active span
 };
 
 /// Solution of the constrained problem on the record grid, evaluable at any t.

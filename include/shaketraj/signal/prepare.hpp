@@ -18,20 +18,20 @@ namespace shaketraj {
 
 /// The desired motion of one record and the figures that judge it.
 struct PreparedMotion {
-  Accelerogram record;            ///< the input (extended by the rest tail, if any)
-  std::vector<double> a_c;        ///< corrected acceleration [m/s^2]
-  std::vector<double> v_d;        ///< desired velocity [m/s]
-  std::vector<double> x_d;        ///< desired position [m]
+  Accelerogram record;      ///< the input (extended by the rest tail, if any)
+  std::vector<double> a_c;  ///< corrected acceleration [m/s^2]
+  std::vector<double> v_d;  ///< desired velocity [m/s]
+  std::vector<double> x_d;  ///< desired position [m]
   ConsistentMotionOptions weights;
   MotionLimits limits;
   std::optional<ConstrainedMotionSummary> constrained;  ///< present when limits were imposed
 
-  GroundMotionParameters record_measures;     ///< of a (PGV/PGD of the raw double integral)
-  GroundMotionParameters corrected_measures;  ///< of a_c
+  GroundMotionParameters record_measures;            ///< of a (PGV/PGD of the raw double integral)
+  GroundMotionParameters corrected_measures;         ///< of a_c
   double peak_x = 0.0, peak_v = 0.0, peak_ac = 0.0;  ///< max |x_d|, |v_d|, |a_c|
   double end_x = 0.0, end_v = 0.0;                   ///< x_d, v_d at the last sample
 
-  ResponseSpectrum spectrum_a, spectrum_ac;  ///< PSA of a and of a_c
+  ResponseSpectrum spectrum_a, spectrum_ac;        ///< PSA of a and of a_c
   double max_ratio = 0.0, max_ratio_period = 0.0;  ///< largest PSA(a_c)/PSA(a) and its period
   double min_ratio = 0.0, min_ratio_period = 0.0;  ///< smallest ratio (long periods, where drift is removed)
 

@@ -15,10 +15,10 @@ namespace shaketraj {
 
 /// Periods and damping of a response spectrum.
 struct ResponseSpectrumOptions {
-  double damping = 0.05;    ///< damping ratio zeta of every oscillator [-] (5 %, the design-code convention)
-  double period_min = 0.02; ///< shortest period [s] (PSA there is close to the PGA)
-  double period_max = 10.0; ///< longest period [s]
-  int count = 200;          ///< number of periods, logarithmically spaced
+  double damping = 0.05;     ///< damping ratio zeta of every oscillator [-] (5 %, the design-code convention)
+  double period_min = 0.02;  ///< shortest period [s] (PSA there is close to the PGA)
+  double period_max = 10.0;  ///< longest period [s]
+  int count = 200;           ///< number of periods, logarithmically spaced
   /// Explicit periods [s]; when non-empty they replace period_min/period_max/count.
   std::vector<double> periods;
 };
