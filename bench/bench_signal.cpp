@@ -56,6 +56,19 @@ void BM_ResponseSpectrumElCentro200(benchmark::State& state) {
 }
 BENCHMARK(BM_ResponseSpectrumElCentro200)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
+// Cost of one exact evaluation between samples (what an optimiser sampling at its own steps pays).
+void BM_ConsistentMotionEval(benchmark::State& state) {
+  const Accelerogram r = elCentro();
+  const ConsistentMotion m(r);
+  double t = m.t0() + 0.37 * m.dt();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(m.eval(t).v);
+    t += 0.013;
+    if (t > m.endTime()) t -= m.endTime() - m.t0();
+  }
+}
+BENCHMARK(BM_ConsistentMotionEval)->Unit(benchmark::kMicrosecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();

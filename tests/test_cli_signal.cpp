@@ -69,13 +69,17 @@ TEST_F(CliSignal, SynthReproducesTheShippedRecordByteForByte) {
 
 TEST_F(CliSignal, PrepareWritesTheMotionCsvAndSummary) {
   const fs::path out = dir_ / "motion.csv";
-  ASSERT_EQ(run("prepare " + kShipped + " --output " + out.string()), 0) << err_;
+  const fs::path spectra = dir_ / "spectra.csv";
+  ASSERT_EQ(run("prepare " + kShipped + " --output " + out.string() + " --spectra " + spectra.string()), 0) << err_;
+  const std::string sp = slurp(spectra);
+  EXPECT_EQ(sp.substr(0, sp.find('\n')), "period_s,psa_a_m_s2,psa_ac_m_s2");
+  EXPECT_EQ(std::count(sp.begin(), sp.end(), '\n'), 201);
   for (const char* s : {"max|x_d|", "PSA(a_c)/PSA(a)", "Butterworth", "none imposed"})
     EXPECT_NE(out_.find(s), std::string::npos) << s << "\n" << out_;
   const std::string csv = slurp(out);
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,a,a_c,v_d,x_d");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 2002);  // header + 2001 samples
-  EXPECT_EQ(files(), std::vector<std::string>{"motion.csv"});
+  EXPECT_EQ(files(), (std::vector<std::string>{"motion.csv", "spectra.csv"}));
 }
 
 TEST_F(CliSignal, PrepareWithLimitsReportsActiveSpans) {

@@ -16,11 +16,12 @@ void registerPrepare(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("prepare", "Consistent position/velocity of a record (paper eq. 13), with limits");
   struct Args {
     RecordArgs record;
-    std::string output;
+    std::string output, spectra;
   };
   auto args = std::make_shared<Args>();
   args->record.add(cmd);
   cmd->add_option("-o,--output", args->output, "CSV of t, a, a_c, v_d, x_d (SI units); written atomically");
+  cmd->add_option("--spectra", args->spectra, "CSV of period_s, psa_a, psa_ac (m/s^2); written atomically");
   cmd->callback([args, &exit_code]() {
     const PrepareConfig config = args->record.config.empty() ? PrepareConfig{} : loadPrepareConfig(args->record.config);
     const Accelerogram rec = readRecord(args->record.spec(config.record));
@@ -32,8 +33,10 @@ void registerPrepare(CLI::App& app, int& exit_code) {
       throw InputError(args->record.config, 0, "", e.what());
     }
     if (!args->output.empty()) writeFileAtomically(args->output, preparedMotionCsv(p));
+    if (!args->spectra.empty()) writeFileAtomically(args->spectra, spectrumCsv(p.spectrum_a, &p.spectrum_ac));
     std::fputs(formatPrepareSummary(p).c_str(), stdout);
-    if (!args->output.empty()) std::printf("wrote      %s\n", args->output.c_str());
+    for (const std::string* f : {&args->output, &args->spectra})
+      if (!f->empty()) std::printf("wrote      %s\n", f->c_str());
     exit_code = kOk;
   });
 }

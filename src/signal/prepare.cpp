@@ -1,5 +1,6 @@
 #include "shaketraj/signal/prepare.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -122,6 +123,17 @@ std::string formatPrepareSummary(const PreparedMotion& p) {
                 "spectra    %.0f%% damped PSA(a_c)/PSA(a): largest %.4f at T = %.3g s, smallest %.4f at T = %.3g s\n",
                 100.0 * p.spectrum_a.damping, p.max_ratio, p.max_ratio_period, p.min_ratio, p.min_ratio_period);
   s << buf;
+  // A few rows of both spectra, spread over the period range.
+  const std::size_t np = p.spectrum_a.period.size();
+  constexpr std::size_t kRows = 8;
+  s << "           T [s]     PSA(a) [g]  PSA(a_c) [g]  ratio\n";
+  for (std::size_t i = 0; i < std::min(kRows, np); ++i) {
+    const std::size_t j = np == 1 ? 0 : i * (np - 1) / (std::min(kRows, np) - 1);
+    const double pa = p.spectrum_a.psa[j], pc = p.spectrum_ac.psa[j];
+    std::snprintf(buf, sizeof buf, "           %8.3f  %11.4f  %12.4f  %6.4f\n", p.spectrum_a.period[j],
+                  pa / kStandardGravity, pc / kStandardGravity, pa > 0.0 ? pc / pa : 0.0);
+    s << buf;
+  }
   std::snprintf(buf, sizeof buf,
                 "compare    zero-phase Butterworth HP (order %d, %.3g Hz): PGD %.4f m, PGV %.4f m/s, smallest PSA "
                 "ratio %.4f\n",
