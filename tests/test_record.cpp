@@ -68,6 +68,23 @@ TEST(RecordAt2, ParsesOlderHeaderFormCrlfAndCmUnits) {
   EXPECT_DOUBLE_EQ(r.a[3], 0.04);
 }
 
+TEST(RecordAt2, ParsesOldestPeerHeaderAndRejectsVelocityFiles) {
+  const std::string text =
+      "PACIFIC ENGINEERING AND ANALYSIS STRONG-MOTION DATA\n"
+      " IMPERIAL VALLEY 05/19/40 0439, EL CENTRO ARRAY #9, 180\n"
+      " ACCELERATION TIME HISTORY IN UNITS OF G\n"
+      " NPTS=  3, DT= .00500 SEC\n"
+      " .1E-01 -.2E-01 .3E-01\n";
+  const Accelerogram r = parseRecordText(text, specFor("old.at2", RecordFormat::At2));
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_DOUBLE_EQ(r.dt, 0.005);
+  EXPECT_DOUBLE_EQ(r.a[1], -0.02 * kStandardGravity);
+  std::string vt2 = kAt2West2;
+  vt2.replace(vt2.find("ACCELERATION TIME SERIES IN UNITS OF G"), 38, "VELOCITY TIME SERIES IN UNITS OF CM/S");
+  const InputError e = expectInputError([&] { parseRecordText(vt2, specFor("v.VT2", RecordFormat::At2)); });
+  EXPECT_EQ(e.line(), 3);
+}
+
 TEST(RecordAt2, NptsMismatchIsAnErrorAtTheLastLine) {
   std::string text = kAt2West2;
   text.replace(text.find("NPTS=      7"), 12, "NPTS=      8");

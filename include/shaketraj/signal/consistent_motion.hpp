@@ -24,6 +24,7 @@
 /// i.e. corner w_c = (q_p/r)^(1/4); q_v = 0 is a forward-backward 2nd-order Butterworth.
 
 #include <Eigen/Core>
+#include <numbers>
 #include <vector>
 
 #include "shaketraj/io/record.hpp"
@@ -33,7 +34,7 @@ namespace shaketraj {
 namespace detail {
 /// (2 pi f)^4, the position weight per unit r of a corner at f [Hz].
 constexpr double fourthPowerOfAngularFrequency(double f_hz) {
-  const double w = 2.0 * 3.14159265358979323846 * f_hz;
+  const double w = 2.0 * std::numbers::pi * f_hz;
   return w * w * w * w;
 }
 }  // namespace detail

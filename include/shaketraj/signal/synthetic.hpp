@@ -8,6 +8,7 @@
 /// specified bit for bit, so it would differ between standard libraries).
 
 #include <cstdint>
+#include <numbers>
 
 #include "shaketraj/io/record.hpp"
 
@@ -15,15 +16,15 @@ namespace shaketraj {
 
 /// Parameters of the generator (SI units; frequencies in rad/s).
 struct SyntheticRecordOptions {
-  double duration = 20.0;                                  ///< record length [s]
-  double dt = 0.01;                                        ///< sampling step [s]
-  std::uint64_t seed = 19400519;                           ///< seed of std::mt19937_64
-  double target_pga = 0.3 * kStandardGravity;              ///< PGA the record is scaled to [m/s^2]
-  double ground_frequency = 5.0 * 3.14159265358979323846;  ///< Kanai-Tajimi w_g [rad/s] (2.5 Hz, firm soil)
-  double ground_damping = 0.6;                             ///< Kanai-Tajimi zeta_g [-]
+  double duration = 20.0;                            ///< record length [s]
+  double dt = 0.01;                                  ///< sampling step [s]
+  std::uint64_t seed = 19400519;                     ///< seed of std::mt19937_64
+  double target_pga = 0.3 * kStandardGravity;        ///< PGA the record is scaled to [m/s^2]
+  double ground_frequency = 5.0 * std::numbers::pi;  ///< Kanai-Tajimi w_g [rad/s] (2.5 Hz, firm soil)
+  double ground_damping = 0.6;                       ///< Kanai-Tajimi zeta_g [-]
   /// Clough-Penzien high-pass w_f [rad/s] (0.25 Hz, a tenth of w_g: keeps the peak table
   /// displacement of a 0.3 g record near 0.1 m, inside a medium table's stroke).
-  double filter_frequency = 0.5 * 3.14159265358979323846;
+  double filter_frequency = 0.5 * std::numbers::pi;
   double filter_damping = 0.6;  ///< Clough-Penzien zeta_f [-]; filter_frequency 0 gives pure Kanai-Tajimi
   double rise_time = 2.0;       ///< envelope (t/t1)^2 up to t1 [s]
   double strong_end = 8.0;      ///< envelope 1 from t1 to t2 [s]
