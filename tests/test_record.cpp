@@ -68,6 +68,23 @@ TEST(RecordAt2, ParsesOlderHeaderFormCrlfAndCmUnits) {
   EXPECT_DOUBLE_EQ(r.a[3], 0.04);
 }
 
+TEST(RecordAt2, ParsesOldestPeerHeaderAndRejectsVelocityFiles) {
+  const std::string text =
+      "PACIFIC ENGINEERING AND ANALYSIS STRONG-MOTION DATA\n"
+      " IMPERIAL VALLEY 05/19/40 0439, EL CENTRO ARRAY #9, 180\n"
+      " ACCELERATION TIME HISTORY IN UNITS OF G\n"
+      " NPTS=  3, DT= .00500 SEC\n"
+      " .1E-01 -.2E-01 .3E-01\n";
+  const Accelerogram r = parseRecordText(text, specFor("old.at2", RecordFormat::At2));
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_DOUBLE_EQ(r.dt, 0.005);
+  EXPECT_DOUBLE_EQ(r.a[1], -0.02 * kStandardGravity);
+  std::string vt2 = kAt2West2;
+  vt2.replace(vt2.find("ACCELERATION TIME SERIES IN UNITS OF G"), 38, "VELOCITY TIME SERIES IN UNITS OF CM/S");
+  const InputError e = expectInputError([&] { parseRecordText(vt2, specFor("v.VT2", RecordFormat::At2)); });
+  EXPECT_EQ(e.line(), 3);
+}
+
 TEST(RecordAt2, NptsMismatchIsAnErrorAtTheLastLine) {
   std::string text = kAt2West2;
   text.replace(text.find("NPTS=      7"), 12, "NPTS=      8");
@@ -146,7 +163,8 @@ TEST(RecordCsv, ReadsElCentroMatchingItsReadme) {
 }
 
 TEST(RecordCsv, UnitsFromHeaderOrSpec) {
-  const Accelerogram cm = parseRecordText("t,acc [cm/s^2]\n0,100\n0.5,-200\n1.0,50\n", specFor("c.csv", RecordFormat::Csv));
+  const Accelerogram cm =
+      parseRecordText("\"t\",\"acc [cm/s^2]\"\r\n0,100\r\n0.5,-200\r\n1.0,50\r\n", specFor("c.csv", RecordFormat::Csv));
   EXPECT_DOUBLE_EQ(cm.dt, 0.5);
   EXPECT_DOUBLE_EQ(cm.a[1], -2.0);
   RecordSpec s = specFor("m.csv", RecordFormat::Csv);
@@ -226,9 +244,8 @@ TEST(RecordConfig, ParsesTheRecordBlockStrictly) {
   EXPECT_DOUBLE_EQ(*s.dt, 0.02);
 
   const auto bad = [](const std::string& yaml) {
-    return expectInputError([&] {
-      detail::parseRecordSpec(detail::ConfigNode::loadText(yaml, "c.yaml").child("record"));
-    });
+    return expectInputError(
+        [&] { detail::parseRecordSpec(detail::ConfigNode::loadText(yaml, "c.yaml").child("record")); });
   };
   const InputError unknown_key = bad("record:\n  path: a.csv\n  unit: g\n");
   EXPECT_EQ(unknown_key.key(), "record.unit");

@@ -23,9 +23,9 @@
 /// acceleration a_c = a + u* is zero-phase with |H|^2 = w^4 / (w^4 + (q_v/r) w^2 + q_p/r),
 /// i.e. corner w_c = (q_p/r)^(1/4); q_v = 0 is a forward-backward 2nd-order Butterworth.
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <numbers>
+#include <vector>
 
 #include "shaketraj/io/record.hpp"
 
@@ -34,7 +34,7 @@ namespace shaketraj {
 namespace detail {
 /// (2 pi f)^4, the position weight per unit r of a corner at f [Hz].
 constexpr double fourthPowerOfAngularFrequency(double f_hz) {
-  const double w = 2.0 * 3.14159265358979323846 * f_hz;
+  const double w = 2.0 * std::numbers::pi * f_hz;
   return w * w * w * w;
 }
 }  // namespace detail
@@ -76,8 +76,8 @@ class ConsistentMotion {
     double a_c;  ///< corrected acceleration a_c = a + u* [m/s^2]; v_d' = a_c exactly
   };
 
-  /// Solves eq. 13 for `record` (at least two samples), extended by the rest tail if any. Throws std::invalid_argument for
-  /// bad weights or a record too short.
+  /// Solves eq. 13 for `record` (at least two samples), extended by the rest tail if any. Throws std::invalid_argument
+  /// for bad weights or a record too short.
   explicit ConsistentMotion(const Accelerogram& record, const ConsistentMotionOptions& options = {});
 
   /// The continuous-time solution at time t in [t0, t_end] (record time): propagated from
