@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "shaketraj/models/building.hpp"
 #include "shaketraj/models/linearization.hpp"
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/ocp/riccati.hpp"
@@ -47,7 +48,7 @@ TrackingProblem<Model> makeProblem(const Model& m, double T) {
 
 }  // namespace
 
-TEST(Pronto, ConvergesWithNewtonStepsOnASmoothMotion) {
+TEST(Pronto, ConvergesQuadraticallyOnASmoothMotion) {
   const Model m(referenceTableA());
   const TrackingProblem<Model> pr = makeProblem(m, 1.0);
   ProntoOptions o;
@@ -61,13 +62,16 @@ TEST(Pronto, ConvergesWithNewtonStepsOnASmoothMotion) {
   EXPECT_LT(s.cost, s.initial_cost);
   // cost decreases monotonically
   for (std::size_t i = 1; i < s.iterations.size(); ++i) EXPECT_LE(s.iterations[i].cost, s.iterations[i - 1].cost);
-  // Newton steps: the first two decrements fall by more than four orders of magnitude
-  // (a first-order method gains about one order per step here). Near 1e-8 of the cost
-  // the grid representation limits the rate (see the PRONTO issue notes).
+  // Quadratic convergence: near the optimum every Newton step takes at least two orders
+  // of magnitude off the decrement (over the last three iterations, as the issue asks).
   const auto& it = s.iterations;
   ASSERT_GE(it.size(), 3u);
-  EXPECT_TRUE(it[0].newton && it[1].newton);
-  EXPECT_LT(it[1].decrement, 1e-4 * it[0].decrement);
+  const std::size_t n = it.size();
+  for (std::size_t i = n - 2; i < n; ++i) {
+    if (it[i].step == 0.0) continue;  // a stop at the accuracy floor takes no step
+    EXPECT_TRUE(it[i].newton);
+    EXPECT_LT(it[i].decrement, 1e-2 * it[i - 1].decrement) << "iteration " << it[i].index;
+  }
   EXPECT_LT(s.decrement, 1e-8 * s.cost);
 }
 
@@ -90,4 +94,31 @@ TEST(Pronto, FirstOrderReachesTheSameOptimum) {
     u2 += std::pow(sn.u[k](0), 2);
   }
   EXPECT_LT(std::sqrt(du2 / u2), 1e-2);
+}
+
+// On a linear model with a quadratic cost the LQ step is exact: after one full Newton step
+// the decrement is at the level of the integration accuracy.
+TEST(Pronto, LinearQuadraticProblemSolvedInOneStep) {
+  using BModel = BuildingModel<double>;
+  const BModel m(BuildingParams{});
+  TrackingProblem<BModel> pr;
+  pr.model = &m;
+  pr.T = 2.0;
+  pr.reference = [](double t, BModel::State& xd, BModel::Input& ud) {
+    const double w = 2 * M_PI * 1.5;
+    xd << 0.01 * std::sin(w * t), 0.01 * w * std::cos(w * t), 0.0, 0.0;
+    ud.setZero();
+  };
+  pr.Q = Eigen::Vector4d(1e4, 1e2, 1e2, 1.0).asDiagonal();
+  pr.R(0, 0) = 1e-4;
+  pr.P1 = pr.Q;
+  ProntoOptions o;
+  o.tolerance = 1e-10;
+  o.max_iterations = 3;
+  const auto sol = Pronto<BModel>(o).solve(pr);
+  const auto& it = sol.summary.iterations;
+  ASSERT_GE(it.size(), 2u) << sol.summary.fullReport();
+  RecordProperty("report", sol.summary.fullReport());
+  EXPECT_TRUE(sol.summary.converged()) << sol.summary.fullReport();
+  EXPECT_LT(it[1].decrement, 1e-8 * it[0].decrement);
 }

@@ -37,8 +37,9 @@
 
 #include <Eigen/Dense>
 
+#include "shaketraj/ocp/riccati.hpp"
 #include "shaketraj/ocp/tracking_problem.hpp"
-#include "shaketraj/solvers/grid_series.hpp"
+#include "shaketraj/solvers/knot_series.hpp"
 #include "shaketraj/solvers/integrator.hpp"
 #include "shaketraj/solvers/pronto_types.hpp"
 
@@ -171,14 +172,14 @@ class Pronto {
 
   // ---- stored objects on the grid (scaled) ----
   struct Iterate {
-    GridSeries<State> x;
-    GridSeries<Input> u;
+    KnotSeries<State> x;  // with exact slopes f(x, u)
+    KnotSeries<Input> u;
     double cost = 0.0;      // h(xi) with the barrier
     double tracking = 0.0;  // without
   };
   struct Direction {
-    GridSeries<MatUX> Kr, Ko;
-    GridSeries<Input> vo;
+    KnotSeries<MatUX> Kr, Ko;
+    KnotSeries<Input> vo;
     State mx;  // terminal cost gradient at the current x(T)
   };
 
@@ -211,9 +212,9 @@ class Pronto<Model>::BackwardSweep final : public OdeRhs {
  public:
   // w = [Pr (NX*NX) | lambda (NX) | P (NX*NX) | r (NX)]
   static constexpr int kDim = 2 * NX * NX + 2 * NX;
-  BackwardSweep(const Scaled& S, const Iterate& xi, bool regulator_only, bool newton, double min_curv,
-                NewtonBreakdown& nb)
-      : S_(S), xi_(xi), reg_only_(regulator_only), newton_(newton), min_curv_(min_curv), nb_(nb) {}
+  BackwardSweep(const Scaled& S, const Iterate& xi, bool regulator_only, bool newton, double blend_lo,
+                double blend_hi, NewtonBreakdown& nb)
+      : S_(S), xi_(xi), reg_only_(regulator_only), newton_(newton), blend_lo_(blend_lo), blend_hi_(blend_hi), nb_(nb) {}
 
   // Gains and feed-forward at time t for the sweep state w.
   void gains(double t, const Eigen::Ref<const Eigen::VectorXd>& w, MatUX& Kr, MatUX& Ko, Input& vo) {
@@ -267,23 +268,28 @@ class Pronto<Model>::BackwardSweep final : public OdeRhs {
     MatXU S2 = lxu;
     MatU R2 = luu;
     if (second) {
+      MatX Qh = MatX::Zero();
+      MatXU Sh = MatXU::Zero();
+      MatU Rh = MatU::Zero();
       for (int k = 0; k < NX; ++k) {
         const MatY& Hk = H_[static_cast<std::size_t>(k)];
-        Q2 += lam(k) * Hk.template topLeftCorner<NX, NX>();
-        S2 += lam(k) * Hk.template topRightCorner<NX, NU>();
-        R2 += lam(k) * Hk.template bottomRightCorner<NU, NU>();
+        Qh += lam(k) * Hk.template topLeftCorner<NX, NX>();
+        Sh += lam(k) * Hk.template topRightCorner<NX, NU>();
+        Rh += lam(k) * Hk.template bottomRightCorner<NU, NU>();
       }
-      // Newton needs a positive definite input Hessian. Where it is not (the spool
-      // crossing the area blend near u = 0, where f_uu is large), this time takes the
-      // first-order blocks; the sweep counts such times.
-      Eigen::SelfAdjointEigenSolver<MatU> es(0.5 * (R2 + R2.transpose()));
+      // Newton needs a positive definite input Hessian. Where lambda f_uu eats into R
+      // (the spool crossing the area blend near u = 0, where f_uu is large) the
+      // second-order terms are faded out continuously in time: a hard switch would make
+      // the gains jump and the projections step on every jump.
       const double rmin = S_.R.diagonal().minCoeff();
-      if (es.eigenvalues().minCoeff() <= min_curv_ * rmin) {
-        Q2 = lxx;
-        S2 = lxu;
-        R2 = luu;
-        ++first_order_evals_;
-      }
+      const double curv = Eigen::SelfAdjointEigenSolver<MatU>(0.5 * (luu + Rh + (luu + Rh).transpose()))
+                              .eigenvalues()
+                              .minCoeff() / rmin;
+      const double theta = std::clamp((curv - blend_lo_) / (blend_hi_ - blend_lo_), 0.0, 1.0);
+      if (theta < 1.0) ++first_order_evals_;
+      Q2 += theta * Qh;
+      S2 += theta * Sh;
+      R2 += theta * Rh;
     }
     Eigen::LDLT<MatU> R2f(R2);
     Ko_ = R2f.solve(S2.transpose() + B.transpose() * P);
@@ -315,7 +321,7 @@ class Pronto<Model>::BackwardSweep final : public OdeRhs {
   const Scaled& S_;
   const Iterate& xi_;
   bool reg_only_, newton_;
-  double min_curv_;
+  double blend_lo_, blend_hi_;
   NewtonBreakdown& nb_;
   typename Model::Data d_;
   std::array<MatY, NX> H_;
@@ -387,57 +393,71 @@ class Pronto<Model>::ForwardTrial final : public OdeRhs {
 template <class Model>
 void Pronto<Model>::backward(const Scaled& S, const Iterate& xi, bool regulator_only, bool newton, Direction& dir,
                              NewtonBreakdown& nb, ProntoSummary& sum) const {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto clock0 = std::chrono::steady_clock::now();
   const std::size_t N = xi.x.size();
-  const double T = xi.x.time(N - 1);
-  BackwardSweep sweep(S, xi, regulator_only, newton, opt_.newton_min_curvature, nb);
+  const double T = xi.x.time(N - 1), t0 = xi.x.time(0);
+  BackwardSweep sweep(S, xi, regulator_only, newton, opt_.newton_blend_low, opt_.newton_blend_high, nb);
   Eigen::VectorXd w = Eigen::VectorXd::Zero(BackwardSweep::kDim);
-  // terminal conditions: Pr(T) = P1 (regulator), lambda(T) = r(T) = m_x, P(T) = m_xx = P1
+  // terminal conditions: lambda(T) = r(T) = m_x, P(T) = m_xx = P1
   State xd;
   Input ud;
   S.reference(T, xd, ud);
   const State mx = S.P1 * (xi.x[N - 1] - xd);
+  // The regulator starts from the ARE of the linearisation at the final point (as
+  // PRONTO.jl does): any other P_r(T) makes K_r change on the oil-column time scale just
+  // before T, a boundary layer the projection would turn into a spike of the drive.
   MatX PrT = S.P1;
-  if (PrT.norm() == 0.0) PrT = S.Qr * 1e-3;  // a regulator needs some terminal weight to start from
+  {
+    typename Model::Data d;
+    State f;
+    MatX A;
+    MatXU B;
+    S.template model<1>(d, xi.x[N - 1], xi.u[N - 1], T, f, A, B, nullptr);
+    try {
+      PrT = solveContinuousAre(A, B, S.Qr, S.Rr);
+    } catch (const std::runtime_error&) {
+      if (PrT.norm() == 0.0) PrT = S.Qr;  // not stabilisable there: fall back on the weights
+    }
+  }
   Eigen::Map<MatX>(w.data()) = PrT;
   w.template segment<NX>(NX * NX) = mx;
   Eigen::Map<MatX>(w.data() + NX * NX + NX) = S.P1;
   w.template segment<NX>(2 * NX * NX + NX) = mx;
   dir.mx = mx;
-  dir.Kr = GridSeries<MatUX>(xi.x.t0(), xi.x.step(), N);
-  dir.Ko = GridSeries<MatUX>(xi.x.t0(), xi.x.step(), N);
-  dir.vo = GridSeries<Input>(xi.x.t0(), xi.x.step(), N);
+  dir.Kr = KnotSeries<MatUX>();
+  dir.Ko = KnotSeries<MatUX>();
+  dir.vo = KnotSeries<Input>();
   Eigen::VectorXd scale = Eigen::VectorXd::Ones(BackwardSweep::kDim);
   Integrator integ(scale, opt_.backward_integrator);
   integ.reset(sweep, T, w);
-  std::size_t k = N - 1;
-  sweep.gains(T, w, dir.Kr[k], dir.Ko[k], dir.vo[k]);
+  MatUX Kr, Ko;
+  Input vo;
+  // Gains on the integrator's own steps (and at T).
+  auto record = [&](double t, const Eigen::VectorXd& wt) {
+    sweep.gains(t, wt, Kr, Ko, vo);
+    dir.Kr.push(t, Kr);
+    dir.Ko.push(t, Ko);
+    dir.vo.push(t, vo);
+  };
+  record(T, w);
   double t = T;
-  Eigen::VectorXd wk(BackwardSweep::kDim);
-  while (k > 0) {
-    t = integ.step(xi.x.time(0), w);
-    while (k > 0 && xi.x.time(k - 1) >= t - 1e-12 * std::max(1.0, T)) {
-      --k;
-      integ.dky(std::max(xi.x.time(k), t), 0, wk);
-      sweep.gains(xi.x.time(k), wk, dir.Kr[k], dir.Ko[k], dir.vo[k]);
-    }
+  while (t > t0) {
+    t = integ.step(t0, w);
+    record(t, w);
   }
+  dir.Kr.finalize();
+  dir.Ko.finalize();
+  dir.vo.finalize();
   sum.backward_sweeps += 1;
-  if (std::getenv("SHAKETRAJ_DEBUG")) {
-    const IntegratorStats st = integ.stats();
-    std::fprintf(stderr, "backward: steps %ld rhs %ld jac %ld fo %ld\n", st.steps, st.rhs_evals, st.jac_evals,
-                 sweep.firstOrderEvaluations());
-  }
-  sum.time_backward_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  sum.time_backward_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
 }
 
 template <class Model>
 typename Pronto<Model>::TrialResult Pronto<Model>::forward(const Scaled& S, const Iterate& xi, const Direction& dir,
                                                             double gamma, bool with_direction,
                                                             ProntoSummary& sum) const {
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::size_t N = xi.x.size();
-  const double T = xi.x.time(N - 1);
+  const auto clock0 = std::chrono::steady_clock::now();
+  const double T = xi.x.time(xi.x.size() - 1), t0 = xi.x.time(0);
   ForwardTrial trial(S, xi, dir, gamma, with_direction);
   Eigen::VectorXd y = Eigen::VectorXd::Zero(ForwardTrial::kDim);
   y.template head<NX>() = S.p->x0.cwiseQuotient(S.sx);
@@ -446,14 +466,13 @@ typename Pronto<Model>::TrialResult Pronto<Model>::forward(const Scaled& S, cons
   Eigen::VectorXd scale = Eigen::VectorXd::Ones(ForwardTrial::kDim);
   scale.template tail<3>().setConstant(opt_.quadrature_scale);
   Integrator integ(scale, opt_.integrator);
-  integ.reset(trial, 0.0, y);
+  integ.reset(trial, t0, y);
   TrialResult res;
-  res.next.x = GridSeries<State>(xi.x.t0(), xi.x.step(), N);
-  res.next.u = GridSeries<Input>(xi.x.t0(), xi.x.step(), N);
-  std::vector<State> slopes(N);
+  res.next.x.reserve(xi.x.size());
+  res.next.u.reserve(xi.x.size());
   typename Model::Data d;
-  auto record = [&](std::size_t k, const Eigen::VectorXd& yk) {
-    const double tk = xi.x.time(k);
+  // The new trajectory on the integrator's own steps, states with their exact slopes.
+  auto record = [&](double tk, const Eigen::VectorXd& yk) {
     const State x = yk.template head<NX>();
     const State z = yk.template segment<NX>(NX);
     const Input u = trial.law(tk, x, z);
@@ -461,23 +480,17 @@ typename Pronto<Model>::TrialResult Pronto<Model>::forward(const Scaled& S, cons
     MatX A;
     MatXU B;
     S.template model<0>(d, x, u, tk, f, A, B, nullptr);
-    res.next.x[k] = x;
-    res.next.u[k] = u;
-    slopes[k] = f;
+    res.next.x.push(tk, x, f);
+    res.next.u.push(tk, u);
   };
-  record(0, y);
-  std::size_t k = 0;
-  double t = 0.0;
-  Eigen::VectorXd yk(ForwardTrial::kDim);
-  while (k + 1 < N) {
+  record(t0, y);
+  double t = t0;
+  while (t < T) {
     t = integ.step(T, y);
-    while (k + 1 < N && xi.x.time(k + 1) <= t + 1e-12 * std::max(1.0, T)) {
-      ++k;
-      integ.dky(std::min(xi.x.time(k), t), 0, yk);
-      record(k, yk);
-    }
+    record(t, y);
   }
-  res.next.x.setSlopes(std::move(slopes));
+  res.next.x.finalize();
+  res.next.u.finalize();
   State xd;
   Input ud;
   S.reference(T, xd, ud);
@@ -487,11 +500,7 @@ typename Pronto<Model>::TrialResult Pronto<Model>::forward(const Scaled& S, cons
   res.next.tracking = y(2 * NX + 1) + mT;
   res.decrement_dh = with_direction ? y(2 * NX + 2) + dir.mx.dot(y.template segment<NX>(NX)) : 0.0;
   sum.simulations += 1;
-  if (std::getenv("SHAKETRAJ_DEBUG")) {
-    const IntegratorStats st = integ.stats();
-    std::fprintf(stderr, "forward: steps %ld rhs %ld jac %ld\n", st.steps, st.rhs_evals, st.jac_evals);
-  }
-  sum.time_forward_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  sum.time_forward_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
   return res;
 }
 
@@ -555,28 +564,28 @@ typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Mode
 
   const std::size_t N = static_cast<std::size_t>(std::ceil(problem.T / opt_.grid_dt - 1e-9)) + 1;
   const double h = problem.T / static_cast<double>(N - 1);
-  // ---- the first curve: the desired one, or a warm start ----
+  // ---- the first curve: the desired one, or a warm start, on the output grid ----
   Iterate xi;
-  xi.x = GridSeries<State>(0.0, h, N);
-  xi.u = GridSeries<Input>(0.0, h, N);
   sol.t.resize(N);
   sol.x_desired.resize(N);
   sol.u_desired.resize(N);
   for (std::size_t k = 0; k < N; ++k) {
-    const double t = xi.x.time(k);
+    const double t = (k + 1 == N) ? problem.T : h * static_cast<double>(k);
     sol.t[k] = t;
     problem.reference(t, sol.x_desired[k], sol.u_desired[k]);
     if (warm_start && !warm_start->t.empty()) {
       // nearest earlier sample of the warm start (its grid may differ)
       const auto it = std::upper_bound(warm_start->t.begin(), warm_start->t.end(), t);
       const std::size_t j = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (it - warm_start->t.begin()) - 1));
-      xi.x[k] = warm_start->x[j].cwiseQuotient(S.sx);
-      xi.u[k] = warm_start->u[j].cwiseQuotient(S.su);
+      xi.x.push(t, warm_start->x[j].cwiseQuotient(S.sx));
+      xi.u.push(t, warm_start->u[j].cwiseQuotient(S.su));
     } else {
-      xi.x[k] = sol.x_desired[k].cwiseQuotient(S.sx);
-      xi.u[k] = sol.u_desired[k].cwiseQuotient(S.su);
+      xi.x.push(t, sol.x_desired[k].cwiseQuotient(S.sx));
+      xi.u.push(t, sol.u_desired[k].cwiseQuotient(S.su));
     }
   }
+  xi.x.finalize();
+  xi.u.finalize();
   Direction dir;
   int index = 0, stage = 0;
   try {
@@ -644,6 +653,17 @@ typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Mode
           tr = forward(S, xi, dir, gamma, true, sum);
           log.projections += 1;
         }
+        if (ls > opt_.armijo_max && -dh <= opt_.accuracy_floor * std::abs(xi.cost)) {
+          // The decrement is below what the projections resolve: the cost differences that
+          // Armijo compares are integration noise. Stop here, converged to that accuracy.
+          log.cost = xi.cost;
+          log.step = 0.0;
+          log.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_it).count();
+          sum.iterations.push_back(log);
+          sum.message = "decrement " + std::to_string(-dh) + " at the integration accuracy";
+          stage_converged = true;
+          break;
+        }
         if (ls > opt_.armijo_max) {
           log.cost = xi.cost;
           log.step = 0.0;
@@ -696,9 +716,9 @@ typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Mode
   // ---- results in SI ----
   sol.x.resize(N);
   sol.u.resize(N);
-  for (std::size_t k = 0; k < N; ++k) {
-    sol.x[k] = xi.x[k].cwiseProduct(S.sx);
-    sol.u[k] = xi.u[k].cwiseProduct(S.su);
+  for (std::size_t k = 0; k < N; ++k) {  // resampled on the output grid
+    sol.x[k] = xi.x(sol.t[k]).cwiseProduct(S.sx);
+    sol.u[k] = xi.u(sol.t[k]).cwiseProduct(S.su);
   }
   sum.cost = xi.cost;
   sum.objective = xi.tracking;

@@ -24,16 +24,22 @@ struct BarrierOptions {
 
 /// PRONTO settings. Defaults suit the table problems of the SPEC.
 struct ProntoOptions {
-  double grid_dt = 1e-3;             ///< storage grid of trajectories, gains and references [s]
+  double grid_dt = 1e-3;             ///< output grid of the solution, and first-curve sampling [s]
   int max_iterations = 100;          ///< Newton iterations per barrier stage
   double tolerance = 1e-8;           ///< stop when the decrement -Dh(xi) zeta is below this [cost units]
   double relative_tolerance = 1e-12; ///< ... or below this times the cost
+  /// A decrement below this fraction of the cost that no step can realise is taken as
+  /// converged to the accuracy of the projections (about 10 x their rtol).
+  double accuracy_floor = 1e-9;
   bool newton = true;                ///< second-order terms (cost + co-state x dynamics Hessians)
   double armijo_alpha = 0.4;         ///< sufficient-decrease fraction
   double armijo_beta = 0.7;          ///< step reduction factor
   int armijo_max = 25;               ///< backtracking steps at most
   double regulator_weight_scale = 1.0; ///< projection regulator weights = scale x (Q, R) of the problem
-  double newton_min_curvature = 1e-8;///< Newton's input Hessian must exceed this times R, else first order
+  /// Where the input Hessian R + lambda f_uu falls below newton_blend_high x R, the
+  /// second-order terms are faded out, entirely below newton_blend_low x R.
+  double newton_blend_low = 0.1;
+  double newton_blend_high = 0.5;
   double quadrature_scale = 1e-6;     ///< nominal magnitude of the cost quadratures for their absolute tolerance
   /// Projections (the nonlinear simulations): their accuracy sets the noise floor of the
   /// cost and of the decrement, so it must be well below the stopping tolerance.
