@@ -24,6 +24,7 @@
 /// the feed-forward are stored on a uniform grid (ProntoOptions::grid_dt) as C1 cubic
 /// Hermite interpolants (states with their exact slopes f(x, u)).
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -35,12 +36,10 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Dense>
-
 #include "shaketraj/ocp/riccati.hpp"
 #include "shaketraj/ocp/tracking_problem.hpp"
-#include "shaketraj/solvers/knot_series.hpp"
 #include "shaketraj/solvers/integrator.hpp"
+#include "shaketraj/solvers/knot_series.hpp"
 #include "shaketraj/solvers/pronto_types.hpp"
 
 namespace shaketraj {
@@ -212,8 +211,8 @@ class Pronto<Model>::BackwardSweep final : public OdeRhs {
  public:
   // w = [Pr (NX*NX) | lambda (NX) | P (NX*NX) | r (NX)]
   static constexpr int kDim = 2 * NX * NX + 2 * NX;
-  BackwardSweep(const Scaled& S, const Iterate& xi, bool regulator_only, bool newton, double blend_lo,
-                double blend_hi, NewtonBreakdown& nb)
+  BackwardSweep(const Scaled& S, const Iterate& xi, bool regulator_only, bool newton, double blend_lo, double blend_hi,
+                NewtonBreakdown& nb)
       : S_(S), xi_(xi), reg_only_(regulator_only), newton_(newton), blend_lo_(blend_lo), blend_hi_(blend_hi), nb_(nb) {}
 
   // Gains and feed-forward at time t for the sweep state w.
@@ -282,9 +281,9 @@ class Pronto<Model>::BackwardSweep final : public OdeRhs {
       // second-order terms are faded out continuously in time: a hard switch would make
       // the gains jump and the projections step on every jump.
       const double rmin = S_.R.diagonal().minCoeff();
-      const double curv = Eigen::SelfAdjointEigenSolver<MatU>(0.5 * (luu + Rh + (luu + Rh).transpose()))
-                              .eigenvalues()
-                              .minCoeff() / rmin;
+      const double curv =
+          Eigen::SelfAdjointEigenSolver<MatU>(0.5 * (luu + Rh + (luu + Rh).transpose())).eigenvalues().minCoeff() /
+          rmin;
       const double theta = std::clamp((curv - blend_lo_) / (blend_hi_ - blend_lo_), 0.0, 1.0);
       if (theta < 1.0) ++first_order_evals_;
       Q2 += theta * Qh;
@@ -454,8 +453,8 @@ void Pronto<Model>::backward(const Scaled& S, const Iterate& xi, bool regulator_
 
 template <class Model>
 typename Pronto<Model>::TrialResult Pronto<Model>::forward(const Scaled& S, const Iterate& xi, const Direction& dir,
-                                                            double gamma, bool with_direction,
-                                                            ProntoSummary& sum) const {
+                                                           double gamma, bool with_direction,
+                                                           ProntoSummary& sum) const {
   const auto clock0 = std::chrono::steady_clock::now();
   const double T = xi.x.time(xi.x.size() - 1), t0 = xi.x.time(0);
   ForwardTrial trial(S, xi, dir, gamma, with_direction);
@@ -533,7 +532,7 @@ std::vector<ActiveConstraint> Pronto<Model>::activeConstraints(const Scaled& S, 
 
 template <class Model>
 typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Model>& problem,
-                                                       const Solution* warm_start) {
+                                                      const Solution* warm_start) {
   const auto t_start = std::chrono::steady_clock::now();
   Solution sol;
   ProntoSummary& sum = sol.summary;
@@ -681,7 +680,7 @@ typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Mode
           char b[300];
           std::snprintf(b, sizeof b, "pronto: iter %3d  cost %.12g  decrement %.3e  step %.4f  %s  sims %d  %.2fs%s%s",
                         log.index, log.cost, log.decrement, log.step, log.newton ? "newton" : "first-order",
-                        log.projections, log.time_s, log.fallback.empty() ? "" : "  (", 
+                        log.projections, log.time_s, log.fallback.empty() ? "" : "  (",
                         log.fallback.empty() ? "" : (log.fallback + ")").c_str());
           opt_.progress(b);
         }

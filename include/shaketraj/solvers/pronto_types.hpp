@@ -13,34 +13,34 @@ namespace shaketraj {
 
 /// Approximate log barrier of Hauser & Saccon (2006) with continuation.
 struct BarrierOptions {
-  double epsilon0 = 1e-3;        ///< first barrier weight [cost units per second]
-  double epsilon_factor = 0.1;   ///< epsilon <- factor * epsilon between continuation stages
-  double epsilon_min = 1e-6;     ///< last barrier weight
-  double delta0 = 0.1;           ///< first quadratic-extension threshold of the normalised slack
-  double delta_factor = 0.1;     ///< delta <- factor * delta between stages
-  double delta_min = 1e-4;       ///< smallest delta
-  double active_threshold = 1e-2;///< a constraint is reported active where its normalised slack is below this
+  double epsilon0 = 1e-3;          ///< first barrier weight [cost units per second]
+  double epsilon_factor = 0.1;     ///< epsilon <- factor * epsilon between continuation stages
+  double epsilon_min = 1e-6;       ///< last barrier weight
+  double delta0 = 0.1;             ///< first quadratic-extension threshold of the normalised slack
+  double delta_factor = 0.1;       ///< delta <- factor * delta between stages
+  double delta_min = 1e-4;         ///< smallest delta
+  double active_threshold = 1e-2;  ///< a constraint is reported active where its normalised slack is below this
 };
 
 /// PRONTO settings. Defaults suit the table problems of the SPEC.
 struct ProntoOptions {
-  double grid_dt = 1e-3;             ///< output grid of the solution, and first-curve sampling [s]
-  int max_iterations = 100;          ///< Newton iterations per barrier stage
-  double tolerance = 1e-8;           ///< stop when the decrement -Dh(xi) zeta is below this [cost units]
-  double relative_tolerance = 1e-12; ///< ... or below this times the cost
+  double grid_dt = 1e-3;              ///< output grid of the solution, and first-curve sampling [s]
+  int max_iterations = 100;           ///< Newton iterations per barrier stage
+  double tolerance = 1e-8;            ///< stop when the decrement -Dh(xi) zeta is below this [cost units]
+  double relative_tolerance = 1e-12;  ///< ... or below this times the cost
   /// A decrement below this fraction of the cost that no step can realise is taken as
   /// converged to the accuracy of the projections (about 10 x their rtol).
   double accuracy_floor = 1e-9;
-  bool newton = true;                ///< second-order terms (cost + co-state x dynamics Hessians)
-  double armijo_alpha = 0.4;         ///< sufficient-decrease fraction
-  double armijo_beta = 0.7;          ///< step reduction factor
-  int armijo_max = 25;               ///< backtracking steps at most
-  double regulator_weight_scale = 1.0; ///< projection regulator weights = scale x (Q, R) of the problem
+  bool newton = true;                   ///< second-order terms (cost + co-state x dynamics Hessians)
+  double armijo_alpha = 0.4;            ///< sufficient-decrease fraction
+  double armijo_beta = 0.7;             ///< step reduction factor
+  int armijo_max = 25;                  ///< backtracking steps at most
+  double regulator_weight_scale = 1.0;  ///< projection regulator weights = scale x (Q, R) of the problem
   /// Where the input Hessian R + lambda f_uu falls below newton_blend_high x R, the
   /// second-order terms are faded out, entirely below newton_blend_low x R.
   double newton_blend_low = 0.1;
   double newton_blend_high = 0.5;
-  double quadrature_scale = 1e-6;     ///< nominal magnitude of the cost quadratures for their absolute tolerance
+  double quadrature_scale = 1e-6;  ///< nominal magnitude of the cost quadratures for their absolute tolerance
   /// Projections (the nonlinear simulations): their accuracy sets the noise floor of the
   /// cost and of the decrement, so it must be well below the stopping tolerance.
   IntegratorOptions integrator{IntegratorOptions::Method::BDF, 1e-10, 1e-10, 1000000, 0.0};
@@ -54,16 +54,16 @@ struct ProntoOptions {
 
 /// One PRONTO iteration.
 struct ProntoIteration {
-  int index = 0;            ///< iteration number within the whole solve
-  int stage = 0;            ///< barrier continuation stage
-  double epsilon = 0.0;     ///< barrier weight of the stage
-  double cost = 0.0;        ///< cost after the iteration (including the barrier)
-  double decrement = 0.0;   ///< -Dh(xi) zeta of the direction taken
-  double step = 0.0;        ///< accepted step length gamma
-  bool newton = false;      ///< second-order (Newton) or first-order direction
-  std::string fallback;     ///< why the first-order direction was used, if it was
-  int projections = 0;      ///< closed-loop simulations used (line search trials)
-  double time_s = 0.0;      ///< wall time of the iteration
+  int index = 0;           ///< iteration number within the whole solve
+  int stage = 0;           ///< barrier continuation stage
+  double epsilon = 0.0;    ///< barrier weight of the stage
+  double cost = 0.0;       ///< cost after the iteration (including the barrier)
+  double decrement = 0.0;  ///< -Dh(xi) zeta of the direction taken
+  double step = 0.0;       ///< accepted step length gamma
+  bool newton = false;     ///< second-order (Newton) or first-order direction
+  std::string fallback;    ///< why the first-order direction was used, if it was
+  int projections = 0;     ///< closed-loop simulations used (line search trials)
+  double time_s = 0.0;     ///< wall time of the iteration
 };
 
 enum class ProntoStatus { Converged, MaxIterations, LineSearchFailed, NoDescent, IntegratorFailed, InvalidProblem };
@@ -76,14 +76,14 @@ struct ProntoSummary {
   std::string message;
   std::vector<ProntoIteration> iterations;
   double initial_cost = 0.0;
-  double cost = 0.0;              ///< final cost including the barrier
-  double objective = 0.0;         ///< final tracking cost (eq. 14) without the barrier
-  double decrement = 0.0;         ///< last decrement
-  int simulations = 0;            ///< nonlinear closed-loop simulations in all
-  int backward_sweeps = 0;        ///< Riccati/co-state sweeps in all
+  double cost = 0.0;        ///< final cost including the barrier
+  double objective = 0.0;   ///< final tracking cost (eq. 14) without the barrier
+  double decrement = 0.0;   ///< last decrement
+  int simulations = 0;      ///< nonlinear closed-loop simulations in all
+  int backward_sweeps = 0;  ///< Riccati/co-state sweeps in all
   double time_s = 0.0;
-  double time_forward_s = 0.0;    ///< time in the projections
-  double time_backward_s = 0.0;   ///< time in the backward sweeps
+  double time_forward_s = 0.0;   ///< time in the projections
+  double time_backward_s = 0.0;  ///< time in the backward sweeps
 
   bool converged() const { return status == ProntoStatus::Converged; }
   std::string briefReport() const;
