@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 scripts/setup.sh build
 ctest --test-dir build --output-on-failure -j"$(nproc)"
 
-# -O1 without debug info: the sanitizers need no more, and it halves the compile time.
+# -O1 without debug info: enough for the sanitizers, and quicker to compile than -O2 -g.
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O1 -DCMAKE_C_FLAGS_DEBUG=-O1 \
       -DSHAKETRAJ_SANITIZE=ON -DSHAKETRAJ_BUILD_BENCH=OFF
 cmake --build build-asan -j"$(nproc)" --target shaketraj_tests shaketraj_cli
