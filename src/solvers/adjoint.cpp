@@ -152,14 +152,20 @@ struct AdjointProblem {
     });
   }
 
+  // The forward point, its linearisation, the cost gradient and the unscaled co-state at
+  // time t: what the backward right-hand side and the gradient quadratures both need.
+  void backwardPoint(realtype t, N_Vector yy, N_Vector yb) {
+    setPoint(t, yy);
+    f.linearize(t, x, u, xdot, fx, fu);
+    cost.runningGradient(t, x, u, lx, lu);
+    lambda = view(yb).cwiseQuotient(D);
+  }
+
   // lambda_s = D lambda: lambda_s' = -D (f_x' lambda + l_x').
   static int rhsB(realtype t, N_Vector yy, N_Vector yb, N_Vector ybd, void* data) {
     auto* self = static_cast<AdjointProblem*>(data);
     return detail::guarded(self->diag, [&] {
-      self->setPoint(t, yy);
-      self->f.linearize(t, self->x, self->u, self->xdot, self->fx, self->fu);
-      self->cost.runningGradient(t, self->x, self->u, self->lx, self->lu);
-      self->lambda = view(yb).cwiseQuotient(self->D);
+      self->backwardPoint(t, yy, yb);
       auto out = view(ybd);
       out = -self->D.cwiseProduct(self->fx.transpose() * self->lambda + self->lx);
       return out.allFinite() ? 0 : 1;
@@ -181,10 +187,7 @@ struct AdjointProblem {
   static int quadB(realtype t, N_Vector yy, N_Vector yb, N_Vector qbd, void* data) {
     auto* self = static_cast<AdjointProblem*>(data);
     return detail::guarded(self->diag, [&] {
-      self->setPoint(t, yy);
-      self->f.linearize(t, self->x, self->u, self->xdot, self->fx, self->fu);
-      self->cost.runningGradient(t, self->x, self->u, self->lx, self->lu);
-      self->lambda = view(yb).cwiseQuotient(self->D);
+      self->backwardPoint(t, yy, yb);
       self->g = self->Du.cwiseProduct(self->lu + self->fu.transpose() * self->lambda);
       std::size_t index[NodalInput::max_active];
       double weight[NodalInput::max_active];
