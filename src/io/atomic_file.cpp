@@ -1,6 +1,7 @@
 #include "shaketraj/io/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -26,6 +27,10 @@ std::string makeTemporary(const std::string& path, int& fd) {
   if (fd < 0)
     throw std::runtime_error("cannot write '" + path + "': cannot create a file in '" + dir.string() +
                              "': " + std::strerror(errno));
+  // mkstemp makes the file private (0600); a result file gets the usual 0666 & ~umask.
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  ::fchmod(fd, static_cast<mode_t>(0666) & ~mask);
   return std::string(buf.data());
 }
 }  // namespace

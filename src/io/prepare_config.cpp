@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "io/config_blocks.hpp"
 #include "io/record_config.hpp"
 #include "io/yaml_node.hpp"
 
@@ -21,31 +22,7 @@ PrepareConfig fromNode(const detail::ConfigNode& root) {
   root.requireMapWithKeys({"record", "motion", "limits", "spectrum", "baseline"});
   PrepareConfig c;
   if (root.has("record")) c.record = detail::parseRecordSpec(root.child("record"));
-  if (root.has("motion")) {
-    const detail::ConfigNode m = root.child("motion");
-    m.requireMapWithKeys({"corner_frequency", "damping", "r", "q_p", "q_v", "rest_tail"});
-    const bool corner = m.has("corner_frequency") || m.has("damping");
-    if (corner && (m.has("q_p") || m.has("q_v"))) m.fail("give either corner_frequency/damping or q_p/q_v, not both");
-    const double r = m.has("r") ? positive(m, "r") : ConsistentMotionOptions{}.r;
-    if (corner) {
-      const double fc =
-          m.has("corner_frequency") ? positive(m, "corner_frequency") : ConsistentMotionOptions::kDefaultCornerHz;
-      const double zeta = m.has("damping") ? m.number("damping") : 1.0 / std::sqrt(2.0);
-      if (zeta < 1.0 / std::sqrt(2.0) - 1e-12) m.child("damping").fail("must be at least 1/sqrt(2) = 0.7071");
-      c.motion = ConsistentMotionOptions::fromCorner(fc, zeta, r);
-    } else {
-      c.motion.r = r;
-      if (m.has("q_p")) c.motion.q_p = positive(m, "q_p");
-      if (m.has("q_v")) {
-        c.motion.q_v = m.number("q_v");
-        if (c.motion.q_v < 0.0) m.child("q_v").fail("must be >= 0");
-      }
-    }
-    if (m.has("rest_tail")) {
-      c.motion.rest_tail = m.number("rest_tail");
-      if (c.motion.rest_tail < 0.0) m.child("rest_tail").fail("must be >= 0 [s]");
-    }
-  }
+  if (root.has("motion")) c.motion = detail::parseMotionWeights(root.child("motion"));
   if (root.has("limits")) {
     const detail::ConfigNode l = root.child("limits");
     l.requireMapWithKeys({"stroke", "velocity", "acceleration"});

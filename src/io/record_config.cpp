@@ -8,7 +8,13 @@ std::string resolveAgainstConfig(const std::string& path, const std::string& con
   const std::filesystem::path p(path);
   if (p.is_absolute() || config_file.empty()) return path;
   const std::filesystem::path dir = std::filesystem::path(config_file).parent_path();
-  return dir.empty() ? path : (dir / p).lexically_normal().string();
+  if (dir.empty()) return path;
+  const std::string beside = (dir / p).lexically_normal().string();
+  // A config written for the working directory (paths from the project root, as in the
+  // issue examples) keeps working from wherever it is stored.
+  std::error_code ec;
+  if (!std::filesystem::exists(beside, ec) && std::filesystem::exists(p, ec)) return path;
+  return beside;
 }
 
 RecordSpec parseRecordSpec(const ConfigNode& node) {

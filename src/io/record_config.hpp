@@ -2,7 +2,8 @@
 // Internal: the `record:` block of a configuration, read strictly with ConfigNode.
 //   record: {path: elcentro.csv, format: csv, units: g, scale: 1.0, window: [0, 10], dt: 0.02}
 // Only `path` is required. A relative path is resolved against the directory of the
-// configuration file, so a config and its record can move together.
+// configuration file, so a config and its record can move together (or, when nothing is
+// there, against the working directory).
 
 #include "io/yaml_node.hpp"
 #include "shaketraj/io/record.hpp"
@@ -13,7 +14,8 @@ namespace shaketraj::detail {
 RecordSpec parseRecordSpec(const ConfigNode& node);
 
 /// `path` relative to the directory of `config_file` (unchanged when absolute or when
-/// the config has no directory part).
+/// the config has no directory part). When nothing is there but `path` exists relative
+/// to the working directory, that one is taken (configs written from the project root).
 std::string resolveAgainstConfig(const std::string& path, const std::string& config_file);
 
 }  // namespace shaketraj::detail

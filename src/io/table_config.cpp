@@ -3,13 +3,13 @@
 #include <iomanip>
 #include <sstream>
 
-#include "io/yaml_node.hpp"
+#include "io/config_blocks.hpp"
 
 namespace shaketraj {
 
-namespace {
+namespace detail {
 
-TableConfig fromNode(const detail::ConfigNode& n) {
+TableConfig tableFromNode(const ConfigNode& n) {
   n.requireMapWithKeys({"name", "Mt", "Ap", "x0", "kappa", "Kl", "Ps", "Pr", "Cd", "rho", "nu", "Rtr", "w", "A_leak",
                         "delta", "alpha", "u_max", "blend_order"});
   TableConfig t;
@@ -45,12 +45,14 @@ TableConfig fromNode(const detail::ConfigNode& n) {
   return t;
 }
 
-}  // namespace
+}  // namespace detail
 
-TableConfig loadTableConfig(const std::string& path) { return fromNode(detail::ConfigNode::loadFile(path)); }
+TableConfig loadTableConfig(const std::string& path) {
+  return detail::tableFromNode(detail::ConfigNode::loadFile(path));
+}
 
 TableConfig parseTableConfig(const std::string& yaml_text, const std::string& origin) {
-  return fromNode(detail::ConfigNode::loadText(yaml_text, origin));
+  return detail::tableFromNode(detail::ConfigNode::loadText(yaml_text, origin));
 }
 
 std::string tableConfigToYaml(const TableConfig& t) {

@@ -2,17 +2,26 @@
 // Internal: strict reading of YAML config nodes with messages that name the file, the
 // line and the dotted key path. Not part of the public API (yaml-cpp stays private).
 
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
 #include <initializer_list>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <yaml-cpp/yaml.h>
-
 #include "shaketraj/io/errors.hpp"
 
 namespace shaketraj::detail {
+
+/// Where a config value came from, for errors found after parsing.
+struct ConfigLocation {
+  std::string file;
+  int line = 0;
+  std::string key;
+  /// Raises an InputError at this place.
+  [[noreturn]] void fail(const std::string& problem) const { throw InputError(file, line, key, problem); }
+};
 
 /// A YAML node, the file it came from and its key path ("weights.Q").
 class ConfigNode {
@@ -39,11 +48,11 @@ class ConfigNode {
   /// This node must be a mapping whose keys are all in `allowed`.
   void requireMapWithKeys(std::initializer_list<const char*> allowed) const;
 
-  double asNumber() const;                 ///< a finite number
-  std::string asString() const;            ///< a scalar as text
+  double asNumber() const;       ///< a finite number
+  std::string asString() const;  ///< a scalar as text
   bool asBool() const;
   int asInt() const;
-  std::vector<double> asNumbers() const;   ///< a sequence of finite numbers (or a single number)
+  std::vector<double> asNumbers() const;  ///< a sequence of finite numbers (or a single number)
 
   double number(const std::string& key) const { return child(key).asNumber(); }
   std::optional<double> optNumber(const std::string& key) const {
@@ -60,6 +69,7 @@ class ConfigNode {
   const std::string& file() const { return file_; }
   const std::string& path() const { return path_; }
   int line() const;
+  ConfigLocation location() const { return {file_, line(), path_}; }
   const YAML::Node& raw() const { return node_; }
 
  private:

@@ -1,10 +1,9 @@
 #include "ocp/weights_config.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
-
-#include <Eigen/Eigenvalues>
 
 namespace shaketraj::detail {
 
@@ -12,12 +11,6 @@ namespace {
 
 constexpr int kStates = 4;
 constexpr const char* kStateNames = "x, v, dP, sP";
-
-ConfigLocation locationOf(const ConfigNode& n) { return {n.file(), n.line(), n.path()}; }
-
-[[noreturn]] void failAt(const ConfigLocation& at, const std::string& problem) {
-  throw InputError(at.file, at.line, at.key, problem);
-}
 
 std::string num(double v) {
   std::ostringstream s;
@@ -135,20 +128,20 @@ std::vector<std::complex<double>> readPoles(const ConfigNode& n) {
 WeightSpec parseWeights(const ConfigNode& w) {
   w.requireMapWithKeys({"Q", "R", "P1", "design"});
   WeightSpec spec;
-  spec.at = locationOf(w);
+  spec.at = w.location();
   if (w.has("design")) {
     if (w.has("Q") || w.has("R")) w.fail("give either Q and R, or design (which computes them), not both");
     spec.designed = true;
     const ConfigNode d = w.child("design");
     d.requireMapWithKeys({"poles", "position_bandwidth_hz", "oil_column_damping", "oil_column_frequency_ratio"});
-    spec.design_at = locationOf(d);
+    spec.design_at = d.location();
     if (d.has("poles")) {
       if (d.has("position_bandwidth_hz") || d.has("oil_column_damping") || d.has("oil_column_frequency_ratio"))
         d.fail(
             "give either poles, or the default-pole options (position_bandwidth_hz, oil_column_damping, "
             "oil_column_frequency_ratio), not both");
       spec.poles = readPoles(d.child("poles"));
-      spec.design_at = locationOf(d.child("poles"));
+      spec.design_at = d.child("poles").location();
     }
     if (d.has("position_bandwidth_hz")) {
       spec.pole_options.position_bandwidth_hz = d.number("position_bandwidth_hz");
@@ -168,7 +161,7 @@ WeightSpec parseWeights(const ConfigNode& w) {
     if (!w.has("Q") && !w.has("R")) w.fail("expected Q and R, or design: {poles: [...]}");
     const ConfigNode q = w.child("Q");
     spec.Q = readQ(q);
-    spec.at = locationOf(q);
+    spec.at = q.location();
     const ConfigNode r = w.child("R");
     spec.R = r.asNumber();
     if (!(spec.R > 0)) r.fail("must be > 0 (the input weight), got " + num(spec.R));
@@ -195,11 +188,11 @@ ResolvedWeights resolveWeights(const WeightSpec& spec, const TableParams& p, con
     try {
       d = designTableWeights(p, spec.poles, o);
     } catch (const std::invalid_argument& e) {
-      failAt(spec.design_at, std::string("pole placement failed: ") + e.what());
+      spec.design_at.fail(std::string("pole placement failed: ") + e.what());
     }
     if (!d.inverse.ok())
-      failAt(spec.design_at, "these poles give a gain that is not LQR-optimal for any weights (" +
-                                 std::string(toString(d.inverse.status)) + "): " + d.inverse.message);
+      spec.design_at.fail("these poles give a gain that is not LQR-optimal for any weights (" +
+                          std::string(toString(d.inverse.status)) + "): " + d.inverse.message);
     out.Q = d.Q;
     out.R = d.R;
     out.design = d;
@@ -211,10 +204,10 @@ ResolvedWeights resolveWeights(const WeightSpec& spec, const TableParams& p, con
     try {
       out.P1 = areTerminalWeight(p, out.Q, out.R);
     } catch (const std::exception& e) {
-      failAt(spec.designed ? spec.design_at : spec.at,
-             std::string("P1: are needs the Riccati equation of the eq. 11 linearisation with these Q, R (a "
-                         "zero weight on the position leaves its integrator mode undetectable): ") +
-                 e.what());
+      (spec.designed ? spec.design_at : spec.at)
+          .fail(std::string("P1: are needs the Riccati equation of the eq. 11 linearisation with these Q, R (a "
+                            "zero weight on the position leaves its integrator mode undetectable): ") +
+                e.what());
     }
   } else {
     out.P1 = spec.P1;

@@ -17,25 +17,17 @@
 // oil_column_frequency_ratio of TablePoleOptions instead of poles) uses the default poles.
 // Every error is an InputError naming the file, the line and the key.
 
+#include <Eigen/Core>
 #include <complex>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "io/yaml_node.hpp"
 #include "shaketraj/models/table_params.hpp"
 #include "shaketraj/ocp/weights_design.hpp"
 
 namespace shaketraj::detail {
-
-/// Where a config value came from, for errors found after parsing.
-struct ConfigLocation {
-  std::string file;
-  int line = 0;
-  std::string key;
-};
 
 /// The parsed `weights:` block, not yet tied to a table.
 struct WeightSpec {

@@ -13,6 +13,7 @@ namespace shaketraj {
 struct PlotSeries {
   std::string title;
   std::vector<double> x, y;
+  bool dashed = false;  ///< a dashed line (e.g. the reference under a result)
 };
 
 /// Axes and labels of a plot.
@@ -23,10 +24,21 @@ struct PlotOptions {
   int width = 900, height = 600;  ///< pixels
 };
 
+/// One panel of a stacked figure: its curves and y label.
+struct PlotPanel {
+  std::string ylabel;
+  std::vector<PlotSeries> series;
+};
+
 /// True when a `gnuplot` executable is on the PATH.
 bool gnuplotAvailable();
 
 /// Writes a PNG at `png_path` (atomically). Returns false when gnuplot is not available or fails.
 bool plotLinesPng(const std::string& png_path, const std::vector<PlotSeries>& series, const PlotOptions& options);
+
+/// Writes a PNG of panels stacked vertically over a shared x axis (options.xlabel under
+/// the last one, options.title above the first; options.ylabel is unused, each panel has
+/// its own). Returns false when gnuplot is not available or fails.
+bool plotPanelsPng(const std::string& png_path, const std::vector<PlotPanel>& panels, const PlotOptions& options);
 
 }  // namespace shaketraj

@@ -1,0 +1,55 @@
+#pragma once
+// Internal: the blocks that the job configurations (`solve`, `periodic`, ...) share, read
+// strictly with ConfigNode. Every error is an InputError naming the file, line and key.
+//
+//   table: data/table_a.yaml            # a table file, or an inline mapping of the SPEC §4 keys
+//   solver:                             # PRONTO settings (all optional)
+//     method: pronto
+//     tolerance: 1.0e-8                 # absolute stop on the decrement [cost units]
+//     relative_tolerance: 1.0e-12       # ... or relative to the cost
+//     max_iterations: 100               # Newton iterations per barrier stage
+//     newton: true                      # false: first-order (Gauss-Newton) directions only
+//     grid_dt: 1.0e-3                   # output grid [s]
+//     rtol: 1.0e-10                     # projections' relative tolerance (CVODES)
+//     backward_rtol: 1.0e-6             # backward sweeps' relative tolerance
+//   output: {directory: out/job}        # where the results go (relative to the working directory)
+//   bounds: {u_max: 1.5e-3, stroke: 0.245, pressures: true}
+
+#include <optional>
+#include <string>
+
+#include "io/yaml_node.hpp"
+#include "shaketraj/io/table_config.hpp"
+#include "shaketraj/signal/consistent_motion.hpp"
+#include "shaketraj/solvers/pronto_types.hpp"
+
+namespace shaketraj::detail {
+
+/// Validates a table mapping (the SPEC §4 keys).
+TableConfig tableFromNode(const ConfigNode& n);
+
+/// `table:` as a file name (resolved like every config path) or an inline mapping.
+TableConfig parseTableBlock(const ConfigNode& n);
+
+/// The `solver:` block; `method` receives the method name (only "pronto" is accepted now).
+ProntoOptions parseSolverBlock(const ConfigNode& n, std::string& method);
+
+/// The `output:` block: its directory.
+std::string parseOutputBlock(const ConfigNode& n);
+
+/// The `bounds:` block. Absent keys keep the given defaults; `stroke` must not exceed
+/// the table's half stroke x0 and `u_max` must not exceed the table's u_max (checked by
+/// the caller, who knows the table: see checkBoundsAgainstTable).
+struct BoundsSpec {
+  std::optional<double> u_max;   ///< spool bound [m]
+  std::optional<double> stroke;  ///< table displacement bound [m]
+  bool pressures = true;         ///< keep both chamber pressures within [Pr, Ps]
+  ConfigLocation at;             ///< the block, for errors found later
+};
+BoundsSpec parseBoundsBlock(const ConfigNode& n);
+
+/// Eq. 13 weights: `{Q: [q_p, q_v], R: r}` or `{q_p:, q_v:, r:}` or
+/// `{corner_frequency: Hz, damping: zeta, r:}`, optionally with `rest_tail` [s].
+ConsistentMotionOptions parseMotionWeights(const ConfigNode& m);
+
+}  // namespace shaketraj::detail

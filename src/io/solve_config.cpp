@@ -1,0 +1,115 @@
+#include "shaketraj/io/solve_config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "io/config_blocks.hpp"
+#include "io/record_config.hpp"
+#include "io/yaml_node.hpp"
+#include "ocp/weights_config.hpp"
+
+namespace shaketraj {
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+SolveConfig fromNode(const detail::ConfigNode& root) {
+  root.requireMapWithKeys({"table", "record", "prepare", "weights", "bounds", "initial_state", "solver", "output"});
+  SolveConfig c;
+  c.origin = root.file();
+  c.table = detail::parseTableBlock(root.child("table"));
+  SeismicProblemSpec& pr = c.problem;
+  pr.table = c.table.params;
+  const TableParams& p = pr.table;
+
+  c.record = detail::parseRecordSpec(root.child("record"));
+  {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(c.record.path, ec))
+      root.child("record").child("path").fail("no such record file: '" + c.record.path +
+                                              "' (relative paths are looked up beside the config, then in the "
+                                              "working directory)");
+  }
+  c.window = c.record.window;
+  if (c.window) c.window_line = root.child("record").child("window").line();
+  c.record.window.reset();  // eq. 13 runs on the whole record; the window is the solve's
+
+  if (root.has("prepare")) c.motion = detail::parseMotionWeights(root.child("prepare"));
+
+  // Defaults: the bounds are the table's, with 2% of the stroke kept as a margin.
+  pr.u_max = p.u_max;
+  pr.stroke = 0.98 * p.x0;
+  if (root.has("bounds")) {
+    const detail::BoundsSpec b = detail::parseBoundsBlock(root.child("bounds"));
+    const detail::ConfigNode bn = root.child("bounds");
+    if (b.u_max) {
+      if (*b.u_max > p.u_max) bn.child("u_max").fail("exceeds the table's spool limit u_max = " + num(p.u_max) + " m");
+      pr.u_max = *b.u_max;
+    }
+    if (b.stroke) {
+      if (!(*b.stroke < p.x0))
+        bn.child("stroke").fail("must be below the table's half stroke x0 = " + num(p.x0) +
+                                " m (the chambers close at |x| = x0)");
+      pr.stroke = *b.stroke;
+    }
+    pr.pressure_bounds = b.pressures;
+  }
+
+  if (root.has("weights")) {
+    const detail::ResolvedWeights w = detail::resolveWeights(detail::parseWeights(root.child("weights")), p);
+    pr.Q = w.Q;
+    pr.R = w.R;
+    pr.P1 = w.P1;
+    c.weight_design = w.design;
+  } else {
+    pr.P1 = areTerminalWeight(p, pr.Q, pr.R);  // the documented defaults of SeismicProblemSpec, P1 = are
+  }
+
+  if (root.has("initial_state")) {
+    const detail::ConfigNode x0 = root.child("initial_state");
+    if (!x0.isSequence() || x0.size() != 4) x0.fail("expected [x, v, dP, sP] in m, m/s, Pa, Pa");
+    for (int i = 0; i < 4; ++i) pr.x0(i) = x0.at(static_cast<std::size_t>(i)).asNumber();
+    if (std::abs(pr.x0(0)) >= pr.stroke) x0.at(0).fail("the initial position is outside the stroke bound");
+    const double span = p.Ps - p.Pr;
+    if (std::abs(pr.x0(2) + pr.x0(3)) > span || std::abs(pr.x0(3) - pr.x0(2)) > span)
+      x0.fail("the initial chamber pressures (Ps + Pr +- dP + sP)/2 are outside [Pr, Ps]");
+  }
+
+  if (root.has("solver")) c.solver = detail::parseSolverBlock(root.child("solver"), c.method);
+  if (root.has("output")) c.output_directory = detail::parseOutputBlock(root.child("output"));
+  return c;
+}
+
+}  // namespace
+
+SolveConfig loadSolveConfig(const std::string& path) { return fromNode(detail::ConfigNode::loadFile(path)); }
+
+SolveConfig parseSolveConfig(const std::string& yaml_text, const std::string& origin) {
+  return fromNode(detail::ConfigNode::loadText(yaml_text, origin));
+}
+
+void windowProblem(SolveConfig& config, double record_t0, double record_t_end) {
+  double t0 = record_t0, t1 = record_t_end;
+  if (config.window) {
+    t0 = (*config.window)[0];
+    t1 = (*config.window)[1];
+    const double slack = 1e-9 * std::max(1.0, std::abs(record_t_end));
+    if (t0 < record_t0 - slack || t1 > record_t_end + slack)
+      throw InputError(config.origin, config.window_line, "record.window",
+                       "the window [" + num(t0) + ", " + num(t1) + "] s is not inside the record [" + num(record_t0) +
+                           ", " + num(record_t_end) + "] s");
+    t1 = std::min(t1, record_t_end);
+  }
+  config.problem.t_begin = t0;
+  config.problem.t_end = t1;
+}
+
+}  // namespace shaketraj
