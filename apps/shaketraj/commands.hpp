@@ -12,5 +12,6 @@ void registerDescribe(CLI::App& app, int& exit_code);
 void registerPrepare(CLI::App& app, int& exit_code);
 void registerSpectrum(CLI::App& app, int& exit_code);
 void registerSynth(CLI::App& app, int& exit_code);
+void registerSolve(CLI::App& app, int& exit_code);
 
 }  // namespace shaketraj::cli

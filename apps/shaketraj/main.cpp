@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   cli::registerPrepare(app, exit_code);
   cli::registerSpectrum(app, exit_code);
   cli::registerSynth(app, exit_code);
+  cli::registerSolve(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

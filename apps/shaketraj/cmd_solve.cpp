@@ -1,0 +1,75 @@
+// shaketraj solve <config.yaml>: the table trajectory compatible with an accelerogram
+// (paper Example I), with its CSV, summary.json and Fig. 3.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "commands.hpp"
+#include "shaketraj/io/atomic_file.hpp"
+#include "shaketraj/io/seismic_output.hpp"
+#include "shaketraj/io/solve_config.hpp"
+
+namespace shaketraj::cli {
+
+void registerSolve(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("solve", "Compatible table trajectory for an accelerogram (paper Example I)");
+  struct Args {
+    std::string config, output_dir;
+    bool quiet = false, no_plot = false;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("config", args->config, "YAML job: table, record, prepare, weights, bounds, solver, output")
+      ->required();
+  cmd->add_option("-o,--output-dir", args->output_dir, "Override output.directory");
+  cmd->add_flag("-q,--quiet", args->quiet, "No per-iteration progress on stderr");
+  cmd->add_flag("--no-plot", args->no_plot, "Skip the figure");
+  cmd->callback([args, &exit_code]() {
+    SolveConfig config = loadSolveConfig(args->config);
+    if (!args->output_dir.empty()) config.output_directory = args->output_dir;
+    const Accelerogram rec = readRecord(config.record);
+    if (rec.size() < 2) throw InputError(rec.source, 0, "", "the record needs at least two samples");
+    std::unique_ptr<ConsistentMotion> motion;
+    try {
+      motion = std::make_unique<ConsistentMotion>(rec, config.motion);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(config.origin, 0, "prepare", e.what());
+    }
+    windowProblem(config, motion->t0(), motion->endTime());
+    std::fprintf(stderr, "solve: %s, window [%g, %g] s, table %s\n", rec.source.c_str(), config.problem.t_begin,
+                 config.problem.t_end, config.table.name.empty() ? "(unnamed)" : config.table.name.c_str());
+    if (!args->quiet)
+      config.solver.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+
+    const SeismicResult result = solveSeismic(*motion, config.problem, config.solver);
+
+    const std::filesystem::path dir(config.output_directory);
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw std::runtime_error("cannot create the output directory '" + dir.string() + "': " + ec.message());
+    const std::string csv = (dir / "trajectory.csv").string(), json = (dir / "summary.json").string(),
+                      png = (dir / "fig3.png").string();
+    writeFileAtomically(csv, seismicTrajectoryCsv(result, config.problem.t_begin));
+    const bool plotted = !args->no_plot && plotSeismicFigure(png, result, config);
+    writeFileAtomically(json, seismicSummaryJson(result, config).dump());
+
+    std::fputs(formatSeismicSummary(result, config).c_str(), stdout);
+    std::printf("wrote       %s\n", csv.c_str());
+    std::printf("wrote       %s\n", json.c_str());
+    if (plotted)
+      std::printf("wrote       %s\n", png.c_str());
+    else if (!args->no_plot)
+      std::printf("no figure   (gnuplot is not available)\n");
+    const ProntoSummary& s = result.solution.summary;
+    if (!s.converged()) {
+      std::fprintf(stderr, "shaketraj: numerical failure: PRONTO stopped without converging: %s%s%s\n",
+                   toString(s.status), s.message.empty() ? "" : ": ", s.message.c_str());
+      exit_code = kNumericalFailure;
+      return;
+    }
+    exit_code = kOk;
+  });
+}
+
+}  // namespace shaketraj::cli

@@ -1,0 +1,60 @@
+#pragma once
+/// \file solve_config.hpp
+/// The configuration of `shaketraj solve` (paper Example I) from YAML; the schema is in
+/// docs/config.md. In short:
+///
+///     table: data/table_a.yaml          # a file, or an inline mapping of the SPEC §4 symbols
+///     record: {path: ..., format: csv, units: g, scale: 1.0, window: [0, 10]}
+///     prepare: {Q: [0.156, 0.395], R: 1.0}         # eq. 13 weights (or corner_frequency)
+///     weights: {Q: [1e4, 1e2, 1e-12, 1e-12], R: 1e6, P1: are}   # eq. 14, SI
+///     bounds: {u_max: 1.5e-3, stroke: 0.245}
+///     initial_state: [0, 0, 0, 0]                  # optional: x [m], v [m/s], dP, sP [Pa]
+///     solver: {method: pronto, tolerance: 1.0e-8, max_iterations: 100}
+///     output: {directory: out/elcentro}
+///
+/// `table` and `record` are required. The window is applied after eq. 13 has run on the
+/// whole record. Relative paths are taken beside the config file, or, when nothing is
+/// there, from the working directory. Unknown keys and impossible values are InputErrors
+/// naming the file, line and key.
+
+#include <array>
+#include <optional>
+#include <string>
+
+#include "shaketraj/io/record.hpp"
+#include "shaketraj/io/table_config.hpp"
+#include "shaketraj/ocp/seismic.hpp"
+#include "shaketraj/ocp/weights_design.hpp"
+#include "shaketraj/signal/consistent_motion.hpp"
+#include "shaketraj/solvers/pronto_types.hpp"
+
+namespace shaketraj {
+
+/// A parsed and validated solve job.
+struct SolveConfig {
+  std::string origin;                           ///< the config file
+  TableConfig table;                            ///< the table (also in problem.table)
+  RecordSpec record;                            ///< the record, read whole (no window)
+  std::optional<std::array<double, 2>> window;  ///< [t_begin, t_end] of record time, if given
+  int window_line = 0;                          ///< its line in the config, for messages
+  ConsistentMotionOptions motion;               ///< eq. 13 weights
+  /// Weights (resolved for the table), bounds and initial state; t_begin/t_end are set
+  /// from the window once the record is read (see windowProblem()).
+  SeismicProblemSpec problem;
+  std::optional<TableWeightDesign> weight_design;  ///< the pole placement report, when designed
+  std::string method = "pronto";                   ///< solver.method
+  ProntoOptions solver;                            ///< solver settings
+  std::string output_directory = "out/solve";      ///< output.directory
+};
+
+/// Reads and validates a solve configuration file (including the table file it names).
+SolveConfig loadSolveConfig(const std::string& path);
+/// Parses configuration text; `origin` names it in messages and anchors relative paths.
+SolveConfig parseSolveConfig(const std::string& yaml_text, const std::string& origin);
+
+/// Sets problem.t_begin / t_end from the window, or to the whole span [record_t0,
+/// record_t_end] of the desired motion (the record plus any rest tail). A window that is
+/// not inside that span is an InputError at record.window.
+void windowProblem(SolveConfig& config, double record_t0, double record_t_end);
+
+}  // namespace shaketraj

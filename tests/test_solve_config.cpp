@@ -1,0 +1,203 @@
+// The `shaketraj solve` configuration (solve_config): the issue's example as written,
+// inline tables, defaults, and errors that name the file, line and key.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "shaketraj/io/json.hpp"
+#include "shaketraj/io/solve_config.hpp"
+#include "shaketraj/models/table_params.hpp"
+
+using namespace shaketraj;
+
+namespace {
+
+const std::string kSource = SHAKETRAJ_SOURCE_DIR;
+// A config "stored" at the project root, as the issue's example is written.
+const std::string kRootOrigin = kSource + "/job.yaml";
+
+const char* kSyntheticJob = R"(table: data/table_a.yaml
+record: {path: data/synthetic_default.csv, format: csv, units: g}
+)";
+
+InputError errorOf(const std::string& yaml, const std::string& origin = kRootOrigin) {
+  try {
+    parseSolveConfig(yaml, origin);
+  } catch (const InputError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no InputError for:\n" << yaml;
+  return InputError("", 0, "", "none");
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST(SolveConfig, TheIssueExampleAsWritten) {
+  const std::string elcentro = kSource + "/../shared/data/elcentro_1940_ns/elcentro_1940_ns.csv";
+  if (!std::filesystem::exists(elcentro)) GTEST_SKIP() << "El Centro record not present";
+  const std::string yaml = R"(table: data/table_a.yaml          # a file, or an inline mapping of the SPEC §4 symbols
+record:
+  path: ../shared/data/elcentro_1940_ns/elcentro_1940_ns.csv
+  format: csv                      # csv | at2 | column
+  units: g                         # g | m/s^2 | cm/s^2
+  scale: 1.0
+  window: [0, 10]                  # optional; eq. 13 runs on the whole record first
+prepare:                           # eq. 13 weights on position and velocity, and R
+  Q: [0.156, 0.395]
+  R: 1.0
+weights:                           # eq. 14, SI units
+  Q: [1.0e4, 1.0e2, 1.0e-12, 1.0e-12]   # diagonal; a 4x4 matrix also accepted
+  R: 1.0e6
+  P1: are                          # or a 4x4 matrix; or replace Q/R by design: {poles: [...]}
+bounds: {u_max: 1.5e-3, stroke: 0.245}
+solver: {method: pronto, tolerance: 1.0e-8, max_iterations: 100}
+output: {directory: out/elcentro}
+)";
+  const SolveConfig c = parseSolveConfig(yaml, kRootOrigin);
+  EXPECT_EQ(c.table.params.Mt, referenceTableA().Mt);
+  ASSERT_TRUE(c.window.has_value());
+  EXPECT_EQ((*c.window)[1], 10.0);
+  EXPECT_FALSE(c.record.window.has_value()) << "the record is read whole";
+  EXPECT_EQ(c.record.units, AccelUnits::G);
+  EXPECT_DOUBLE_EQ(c.motion.q_p, 0.156);
+  EXPECT_DOUBLE_EQ(c.motion.q_v, 0.395);
+  EXPECT_DOUBLE_EQ(c.motion.r, 1.0);
+  EXPECT_DOUBLE_EQ(c.problem.Q(0, 0), 1e4);
+  EXPECT_DOUBLE_EQ(c.problem.Q(3, 3), 1e-12);
+  EXPECT_DOUBLE_EQ(c.problem.R, 1e6);
+  const Eigen::Matrix4d are = areTerminalWeight(c.problem.table, c.problem.Q, c.problem.R);
+  EXPECT_TRUE(c.problem.P1.isApprox(are, 1e-12));
+  EXPECT_DOUBLE_EQ(c.problem.u_max, 1.5e-3);
+  EXPECT_DOUBLE_EQ(c.problem.stroke, 0.245);
+  EXPECT_EQ(c.problem.x0, Eigen::Vector4d::Zero()) << "equilibrium at rest unless given";
+  EXPECT_DOUBLE_EQ(c.solver.tolerance, 1e-8);
+  EXPECT_EQ(c.solver.max_iterations, 100);
+  EXPECT_EQ(c.output_directory, "out/elcentro");
+}
+
+TEST(SolveConfig, ShippedConfigsLoad) {
+  const SolveConfig s = loadSolveConfig(kSource + "/data/synthetic.yaml");
+  EXPECT_EQ(s.record.path, kSource + "/data/synthetic_default.csv");
+  EXPECT_FALSE(s.window.has_value());
+  const std::string elcentro = kSource + "/../shared/data/elcentro_1940_ns/elcentro_1940_ns.csv";
+  if (std::filesystem::exists(elcentro)) {
+    // Run from the project root, as the file says (its paths are written for it).
+    const auto cwd = std::filesystem::current_path();
+    std::filesystem::current_path(kSource);
+    const SolveConfig e = loadSolveConfig("data/elcentro.yaml");
+    std::filesystem::current_path(cwd);
+    EXPECT_TRUE(e.window.has_value());
+  }
+}
+
+TEST(SolveConfig, InlineTableAndDefaults) {
+  // Table A's file, indented under `table:` (a block mapping), renamed.
+  std::ifstream in(kSource + "/data/table_a.yaml");
+  std::string yaml = "table:\n  name: inline A\n", line;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '#' && line.rfind("name:", 0) != 0) yaml += "  " + line + "\n";
+  yaml += "record: {path: data/synthetic_default.csv}\n";
+  const SolveConfig c = parseSolveConfig(yaml, kRootOrigin);
+  EXPECT_EQ(c.table.name, "inline A");
+  EXPECT_DOUBLE_EQ(c.problem.u_max, c.table.params.u_max) << "the bound defaults to the table's spool limit";
+  EXPECT_DOUBLE_EQ(c.problem.stroke, 0.98 * c.table.params.x0);
+  EXPECT_TRUE(c.problem.pressure_bounds);
+  EXPECT_EQ(c.method, "pronto");
+  EXPECT_EQ(c.output_directory, "out/solve");
+}
+
+TEST(SolveConfig, WindowIsCheckedAgainstTheRecord) {
+  SolveConfig c = parseSolveConfig(std::string(kSyntheticJob), kRootOrigin);
+  windowProblem(c, 0.0, 20.0);
+  EXPECT_EQ(c.problem.t_begin, 0.0);
+  EXPECT_EQ(c.problem.t_end, 20.0);
+  SolveConfig w = parseSolveConfig(
+      "table: data/table_a.yaml\nrecord: {path: data/synthetic_default.csv, window: [5, 30]}\n", kRootOrigin);
+  try {
+    windowProblem(w, 0.0, 20.0);
+    FAIL() << "a window past the record's end must be refused";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "record.window");
+    EXPECT_EQ(e.line(), 2);
+    EXPECT_TRUE(contains(e.what(), "not inside the record")) << e.what();
+  }
+}
+
+TEST(SolveConfig, ErrorsNameTheKeyAndLine) {
+  const std::string head(kSyntheticJob);
+  {
+    const InputError e = errorOf(head + "solver: {method: pronto, tolerence: 1.0e-8}\n");
+    EXPECT_EQ(e.key(), "solver.tolerence");
+    EXPECT_EQ(e.line(), 3);
+    EXPECT_TRUE(contains(e.what(), "unknown key")) << e.what();
+  }
+  {
+    const InputError e = errorOf(head + "weigths: {Q: [1, 1, 1, 1], R: 1}\n");
+    EXPECT_EQ(e.key(), "weigths");
+  }
+  {
+    const InputError e = errorOf(head + "solver: {method: ipopt}\n");
+    EXPECT_EQ(e.key(), "solver.method");
+  }
+  {
+    const InputError e = errorOf(head + "bounds: {stroke: 0.3}\n");
+    EXPECT_EQ(e.key(), "bounds.stroke");
+    EXPECT_TRUE(contains(e.what(), "half stroke")) << e.what();
+  }
+  {
+    const InputError e = errorOf(head + "bounds: {u_max: 0.01}\n");
+    EXPECT_EQ(e.key(), "bounds.u_max");
+  }
+  {
+    const InputError e = errorOf(head + "prepare: {Q: [0.156]}\n");
+    EXPECT_EQ(e.key(), "prepare.Q");
+  }
+  {
+    const InputError e = errorOf(head + "prepare: {Q: [0.1, 0.4], corner_frequency: 0.1}\n");
+    EXPECT_EQ(e.key(), "prepare");
+  }
+  {
+    const InputError e = errorOf(head + "initial_state: [0, 0, 0]\n");
+    EXPECT_EQ(e.key(), "initial_state");
+  }
+  {
+    const InputError e = errorOf(head + "initial_state: [0, 0, 3.0e7, 0]\n");
+    EXPECT_TRUE(contains(e.what(), "outside [Pr, Ps]")) << e.what();
+  }
+  {
+    const InputError e = errorOf("table: data/table_a.yaml\nrecord: {path: data/no_such_record.csv}\n");
+    EXPECT_EQ(e.key(), "record.path");
+    EXPECT_EQ(e.line(), 2);
+    EXPECT_TRUE(contains(e.what(), "no such record file")) << e.what();
+  }
+  {
+    const InputError e = errorOf("table: data/no_such_table.yaml\nrecord: {path: data/synthetic_default.csv}\n");
+    EXPECT_TRUE(contains(e.what(), "no_such_table.yaml")) << e.what();
+  }
+  {
+    const InputError e = errorOf("record: {path: data/synthetic_default.csv}\n");
+    EXPECT_EQ(e.key(), "table");
+  }
+}
+
+TEST(Json, WritesValidTextRoundTripsNumbersAndNullsNonFinite) {
+  Json j = Json::object();
+  j.set("a", 1e-12).set("b", 0.1).set("s", "quote \" and \\ and \n").set("nan", std::nan(""));
+  j.set("list", Json::numbers({1.0, 2.5})).set("nested", Json::object().set("ok", true));
+  const std::string text = j.dump();
+  EXPECT_TRUE(contains(text, "\"a\": 1e-12")) << text;
+  EXPECT_TRUE(contains(text, "\"b\": 0.1")) << text;
+  EXPECT_TRUE(contains(text, "\\\" and \\\\ and \\n")) << text;
+  EXPECT_TRUE(contains(text, "\"nan\": null")) << text;
+  EXPECT_TRUE(contains(text, "[1, 2.5]")) << text;
+  const double third = 1.0 / 3.0;
+  const std::string t = Json(third).dump(0);
+  EXPECT_EQ(std::strtod(t.c_str(), nullptr), third) << t;
+  j.set("a", 2);  // replacing keeps one key
+  EXPECT_EQ(j.dump().find("\"a\""), j.dump().rfind("\"a\""));
+}
