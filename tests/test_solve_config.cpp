@@ -111,15 +111,38 @@ TEST(SolveConfig, InlineTableAndDefaults) {
   EXPECT_EQ(c.output_directory, "out/solve");
 }
 
-TEST(SolveConfig, WindowIsCheckedAgainstTheRecord) {
-  SolveConfig c = parseSolveConfig(std::string(kSyntheticJob), kRootOrigin);
-  windowProblem(c, 0.0, 20.0);
+TEST(SolveConfig, WindowIsCheckedAgainstTheRecordAndSetsTheStart) {
+  const SolveConfig base = parseSolveConfig(std::string(kSyntheticJob), kRootOrigin);
+  const Accelerogram rec = readRecord(base.record);
+  const ConsistentMotion motion(rec, base.motion);
+  SolveConfig c = base;
+  windowProblem(c, motion);
   EXPECT_EQ(c.problem.t_begin, 0.0);
-  EXPECT_EQ(c.problem.t_end, 20.0);
+  EXPECT_DOUBLE_EQ(c.problem.t_end, rec.endTime());
+  EXPECT_EQ(c.problem.x0, Eigen::Vector4d::Zero()) << "at rest when the window starts with the record";
+
+  SolveConfig late = parseSolveConfig(
+      "table: data/table_a.yaml\nrecord: {path: data/synthetic_default.csv, window: [5, 8]}\n", kRootOrigin);
+  windowProblem(late, motion);
+  const ConsistentMotion::Point q = motion.eval(5.0);
+  EXPECT_EQ(late.problem.t_begin, 5.0);
+  EXPECT_EQ(late.problem.t_end, 8.0);
+  EXPECT_DOUBLE_EQ(late.problem.x0(0), q.x) << "a later window starts on the desired motion";
+  EXPECT_DOUBLE_EQ(late.problem.x0(1), q.v);
+  EXPECT_DOUBLE_EQ(late.problem.x0(2), late.problem.table.Mt / late.problem.table.Ap * q.a_c);
+  EXPECT_NE(q.v, 0.0);
+
+  SolveConfig given = parseSolveConfig(
+      "table: data/table_a.yaml\nrecord: {path: data/synthetic_default.csv, window: [5, 8]}\n"
+      "initial_state: [0.01, 0, 1.0e5, 0]\n",
+      kRootOrigin);
+  windowProblem(given, motion);
+  EXPECT_EQ(given.problem.x0, Eigen::Vector4d(0.01, 0, 1.0e5, 0)) << "a given initial state is kept";
+
   SolveConfig w = parseSolveConfig(
       "table: data/table_a.yaml\nrecord: {path: data/synthetic_default.csv, window: [5, 30]}\n", kRootOrigin);
   try {
-    windowProblem(w, 0.0, 20.0);
+    windowProblem(w, motion);
     FAIL() << "a window past the record's end must be refused";
   } catch (const InputError& e) {
     EXPECT_EQ(e.key(), "record.window");

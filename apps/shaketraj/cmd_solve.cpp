@@ -36,7 +36,7 @@ void registerSolve(CLI::App& app, int& exit_code) {
     } catch (const std::invalid_argument& e) {
       throw InputError(config.origin, 0, "prepare", e.what());
     }
-    windowProblem(config, motion->t0(), motion->endTime());
+    windowProblem(config, *motion);
     std::fprintf(stderr, "solve: %s, window [%g, %g] s, table %s\n", rec.source.c_str(), config.problem.t_begin,
                  config.problem.t_end, config.table.name.empty() ? "(unnamed)" : config.table.name.c_str());
     if (!args->quiet)

@@ -61,7 +61,8 @@ Json seismicSummaryJson(const SeismicResult& r, const SolveConfig& c) {
                     .set("name", a.name)
                     .set("t_begin", p.t_begin + a.t_begin)
                     .set("t_end", p.t_begin + a.t_end)
-                    .set("min_slack", a.min_slack));
+                    .set("min_slack", a.min_slack)
+                    .set("violated", a.violated()));
   Json j = Json::object();
   j.set("status", toString(s.status))
       .set("converged", s.converged())
@@ -125,8 +126,9 @@ std::string formatSeismicSummary(const SeismicResult& r, const SolveConfig& c) {
     o << "active      no constraint is active\n";
   } else {
     for (const ActiveConstraint& a : r.solution.active) {
-      std::snprintf(b, sizeof b, "active      %s on [%.4g, %.4g] s (min slack %.3g)\n", a.name.c_str(),
-                    p.t_begin + a.t_begin, p.t_begin + a.t_end, a.min_slack);
+      std::snprintf(b, sizeof b, "%s %s on [%.4g, %.4g] s (min slack %.3g)\n",
+                    a.violated() ? "VIOLATED   " : "active     ", a.name.c_str(), p.t_begin + a.t_begin,
+                    p.t_begin + a.t_end, a.min_slack);
       o << b;
     }
   }

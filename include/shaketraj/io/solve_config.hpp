@@ -9,6 +9,7 @@
 ///     weights: {Q: [1e4, 1e2, 1e-12, 1e-12], R: 1e6, P1: are}   # eq. 14, SI
 ///     bounds: {u_max: 1.5e-3, stroke: 0.245}
 ///     initial_state: [0, 0, 0, 0]                  # optional: x [m], v [m/s], dP, sP [Pa]
+///                                                  # (default: see windowProblem)
 ///     solver: {method: pronto, tolerance: 1.0e-8, max_iterations: 100}
 ///     output: {directory: out/elcentro}
 ///
@@ -37,6 +38,7 @@ struct SolveConfig {
   RecordSpec record;                            ///< the record, read whole (no window)
   std::optional<std::array<double, 2>> window;  ///< [t_begin, t_end] of record time, if given
   int window_line = 0;                          ///< its line in the config, for messages
+  bool initial_state_given = false;             ///< initial_state was in the config
   ConsistentMotionOptions motion;               ///< eq. 13 weights
   /// Weights (resolved for the table), bounds and initial state; t_begin/t_end are set
   /// from the window once the record is read (see windowProblem()).
@@ -52,9 +54,12 @@ SolveConfig loadSolveConfig(const std::string& path);
 /// Parses configuration text; `origin` names it in messages and anchors relative paths.
 SolveConfig parseSolveConfig(const std::string& yaml_text, const std::string& origin);
 
-/// Sets problem.t_begin / t_end from the window, or to the whole span [record_t0,
-/// record_t_end] of the desired motion (the record plus any rest tail). A window that is
-/// not inside that span is an InputError at record.window.
-void windowProblem(SolveConfig& config, double record_t0, double record_t_end);
+/// Sets problem.t_begin / t_end from the window, or to the whole span of the desired
+/// `motion` (the record plus any rest tail); a window not inside that span is an
+/// InputError at record.window. Unless `initial_state` was given, the initial state is
+/// the equilibrium at rest when the window starts with the record, and the desired state
+/// (x_d, v_d, Mt/Ap a_c, 0) at t_begin when it starts later (the table is then already
+/// moving; starting it from rest would make the first instants an impossible jump).
+void windowProblem(SolveConfig& config, const ConsistentMotion& motion);
 
 }  // namespace shaketraj

@@ -95,6 +95,9 @@ struct ActiveConstraint {
   std::string name;
   double t_begin = 0.0, t_end = 0.0;
   double min_slack = 0.0;  ///< smallest normalised slack in the stretch
+  /// The approximate barrier is finite beyond the bound, so a bound can be crossed
+  /// slightly where the problem asks the impossible; a negative slack says so.
+  bool violated() const { return min_slack < 0.0; }
 };
 
 }  // namespace shaketraj

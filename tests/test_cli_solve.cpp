@@ -1,0 +1,138 @@
+// `shaketraj solve`: the result files, the progress log, exit codes, and nothing written
+// on bad input.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+class CliSolve : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("shaketraj_cli_solve_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // A job on the shipped synthetic record and table, with `extra` appended.
+  fs::path job(const std::string& extra) {
+    const std::string src = SHAKETRAJ_SOURCE_DIR;
+    const fs::path p = dir_ / "job.yaml";
+    std::ofstream(p) << "table: " << src << "/data/table_a.yaml\n"
+                     << "record: {path: " << src << "/data/synthetic_default.csv, units: g, window: [2, 4]}\n"
+                     << "prepare: {Q: [0.156, 0.395], R: 1.0}\n"
+                     << "output: {directory: " << (dir_ / "out").string() << "}\n"
+                     << extra;
+    return p;
+  }
+  int run(const std::string& args) {
+    const std::string cmd = std::string(SHAKETRAJ_CLI) + " " + args + " >" + (dir_ / "stdout.txt").string() + " 2>" +
+                            (dir_ / "stderr.txt").string();
+    const int status = std::system(cmd.c_str());
+    out_ = slurp(dir_ / "stdout.txt");
+    err_ = slurp(dir_ / "stderr.txt");
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  std::vector<std::string> outputs() const {
+    std::vector<std::string> f;
+    if (!fs::exists(dir_ / "out")) return f;
+    for (const auto& e : fs::directory_iterator(dir_ / "out")) f.push_back(e.path().filename().string());
+    std::sort(f.begin(), f.end());
+    return f;
+  }
+  fs::path dir_;
+  std::string out_, err_;
+};
+
+}  // namespace
+
+TEST_F(CliSolve, WritesTrajectorySummaryAndFigure) {
+  ASSERT_EQ(run("solve " + job("").string()), 0) << out_ << err_;
+  // One progress line per iteration on stderr, and the summary on stdout.
+  EXPECT_TRUE(contains(err_, "pronto: iter   1")) << err_;
+  EXPECT_TRUE(contains(out_, "status      converged")) << out_;
+  std::vector<std::string> expected = {"summary.json", "trajectory.csv"};
+  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) expected.insert(expected.begin(), "fig3.png");
+  EXPECT_EQ(outputs(), expected) << "no temporaries left behind";
+
+  const std::string csv = slurp(dir_ / "out" / "trajectory.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,x_d,v_d,dP_d,sP_d,x,v,dP,sP,u,a_desired,a_table");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2001) << "2 s on the 1 ms grid";
+  EXPECT_TRUE(contains(csv, "\n2,")) << "time is record time: the window starts at 2 s";
+
+  const std::string js = slurp(dir_ / "out" / "summary.json");
+  for (const char* key : {"\"status\": \"converged\"", "\"objective\":", "\"iterations\":", "\"time_s\":",
+                          "\"rms_accel_error\":", "\"max_accel_error\":", "\"rms_position_error\":", "\"max_abs_u\":",
+                          "\"active_constraints\":", "\"window\": [2, 4]"})
+    EXPECT_TRUE(contains(js, key)) << key << "\n" << js;
+  // Result files are readable like any other file (not mkstemp's 0600).
+  const auto perms = fs::status(dir_ / "out" / "summary.json").permissions();
+  EXPECT_NE(perms & fs::perms::others_read, fs::perms::none);
+}
+
+TEST_F(CliSolve, OutputDirectoryOverrideAndQuiet) {
+  const fs::path other = dir_ / "elsewhere";
+  ASSERT_EQ(run("solve -q --no-plot -o " + other.string() + " " + job("").string()), 0) << err_;
+  EXPECT_FALSE(contains(err_, "pronto: iter")) << err_;
+  EXPECT_TRUE(fs::exists(other / "summary.json"));
+  EXPECT_FALSE(fs::exists(other / "fig3.png"));
+  EXPECT_TRUE(outputs().empty());
+}
+
+TEST_F(CliSolve, BadInputWritesNothingAndNamesTheKey) {
+  EXPECT_EQ(run("solve " + job("solver: {max_iteration: 5}\n").string()), 2);
+  EXPECT_TRUE(contains(err_, "job.yaml:5: 'solver.max_iteration': unknown key")) << err_;
+  EXPECT_TRUE(outputs().empty());
+
+  const fs::path missing = dir_ / "missing.yaml";
+  std::ofstream(missing) << "table: " << SHAKETRAJ_SOURCE_DIR << "/data/table_a.yaml\n"
+                         << "record: {path: ../shared/data/nowhere/elcentro.csv, units: g}\n";
+  EXPECT_EQ(run("solve " + missing.string()), 2);
+  EXPECT_TRUE(contains(err_, "'record.path': no such record file")) << err_;
+
+  EXPECT_EQ(run("solve " + (dir_ / "no_such_job.yaml").string()), 2);
+  EXPECT_TRUE(contains(err_, "no_such_job.yaml")) << err_;
+
+  const fs::path bad_window = dir_ / "window.yaml";
+  std::ofstream(bad_window) << "table: " << SHAKETRAJ_SOURCE_DIR << "/data/table_a.yaml\n"
+                            << "record: {path: " << SHAKETRAJ_SOURCE_DIR
+                            << "/data/synthetic_default.csv, window: [10, 25]}\n"
+                            << "output: {directory: " << (dir_ / "out").string() << "}\n";
+  EXPECT_EQ(run("solve " + bad_window.string()), 2);
+  EXPECT_TRUE(contains(err_, "window.yaml:2: 'record.window'")) << err_;
+  EXPECT_TRUE(outputs().empty());
+}
+
+TEST_F(CliSolve, StoppingEarlyIsANumericalFailureWithTheStatusRecorded) {
+  // One iteration cannot reach 1e-14: the run stops at max_iterations.
+  ASSERT_EQ(run("solve --no-plot " + job("solver: {tolerance: 1.0e-14, relative_tolerance: 1.0e-16, "
+                                         "max_iterations: 1}\n")
+                                         .string()),
+            3)
+      << out_ << err_;
+  EXPECT_TRUE(contains(err_, "without converging: max_iterations")) << err_;
+  const std::string js = slurp(dir_ / "out" / "summary.json");
+  EXPECT_TRUE(contains(js, "\"status\": \"max_iterations\"")) << js;
+  EXPECT_TRUE(contains(js, "\"converged\": false")) << js;
+}
