@@ -2,6 +2,8 @@
 
 #include <fstream>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 namespace shaketraj::detail {
 
@@ -56,15 +58,21 @@ ConfigNode ConfigNode::at(std::size_t i) const {
 
 void ConfigNode::requireMapWithKeys(std::initializer_list<const char*> allowed) const {
   if (!node_.IsMap()) fail("expected a mapping with keys among: " + joinKeys(allowed));
+  std::vector<std::pair<std::string, int>> seen;
   for (auto it = node_.begin(); it != node_.end(); ++it) {
     const std::string k = it->first.as<std::string>();
+    const YAML::Mark m = it->first.Mark();
+    const int key_line = m.line >= 0 ? m.line + 1 : 0;
     bool ok = false;
     for (const char* a : allowed) ok = ok || k == a;
-    if (!ok) {
-      const YAML::Mark m = it->first.Mark();
-      throw InputError(file_, m.line >= 0 ? m.line + 1 : 0, childPath(k),
-                       "unknown key; expected one of: " + joinKeys(allowed));
-    }
+    if (!ok) throw InputError(file_, key_line, childPath(k), "unknown key; expected one of: " + joinKeys(allowed));
+    // yaml-cpp keeps one of two equal keys silently; a config that says a thing twice is
+    // ambiguous.
+    for (const auto& [other, other_line] : seen)
+      if (other == k)
+        throw InputError(file_, key_line, childPath(k),
+                         "duplicate key (first given on line " + std::to_string(other_line) + ")");
+    seen.emplace_back(k, key_line);
   }
 }
 

@@ -1,0 +1,127 @@
+// Hostile input (issue 7): truncated and binary files, absurd headers, negative steps,
+// typos. Each is rejected with an InputError that names the problem; nothing crashes,
+// hangs or allocates without bound.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "shaketraj/io/prepare_config.hpp"
+#include "shaketraj/io/record.hpp"
+#include "shaketraj/io/solve_config.hpp"
+#include "shaketraj/io/table_config.hpp"
+
+using namespace shaketraj;
+
+namespace {
+
+RecordSpec specFor(const std::string& origin, RecordFormat f) {
+  RecordSpec s;
+  s.path = origin;
+  s.format = f;
+  return s;
+}
+
+template <class F>
+std::string errorOf(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError raised";
+  return {};
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+const std::string kAt2Head =
+    "PEER NGA STRONG MOTION DATABASE RECORD\n"
+    "Test event, 1/1/2000, Station, 090\n"
+    "ACCELERATION TIME SERIES IN UNITS OF G\n";
+
+}  // namespace
+
+TEST(HostileInput, At2WithAHugeNptsAndThreeValuesIsRejectedWithoutAllocatingIt) {
+  const std::string text = kAt2Head + "NPTS= 100000000, DT=   .0100 SEC,\n  .1E-01  .2E-01 -.3E-01\n";
+  const std::string e = errorOf([&] { parseRecordText(text, specFor("huge.at2", RecordFormat::At2)); });
+  EXPECT_TRUE(contains(e, "huge.at2")) << e;
+  EXPECT_TRUE(contains(e, "NPTS") || contains(e, "100000000")) << e;
+}
+
+TEST(HostileInput, At2WithNegativeOrZeroDtIsRejected) {
+  for (const char* dt : {"-.0100", "0.0"}) {
+    const std::string text = kAt2Head + "NPTS=      3, DT=   " + dt + " SEC,\n  .1E-01  .2E-01 -.3E-01\n";
+    const std::string e = errorOf([&] { parseRecordText(text, specFor("neg.at2", RecordFormat::At2)); });
+    EXPECT_TRUE(contains(e, "neg.at2:4")) << dt << ": " << e;
+  }
+  // Not a number at all: the header line is not recognised.
+  const std::string text = kAt2Head + "NPTS=      3, DT=   nan SEC,\n  .1E-01  .2E-01 -.3E-01\n";
+  const std::string e = errorOf([&] { parseRecordText(text, specFor("nan.at2", RecordFormat::At2)); });
+  EXPECT_TRUE(contains(e, "nan.at2") && contains(e, "DT=")) << e;
+}
+
+TEST(HostileInput, CsvWithDecreasingTimeOrNegativeDtIsRejected) {
+  const std::string e = errorOf(
+      [&] { parseRecordText("time_s,accel_g\n0,0.1\n-0.01,0.2\n-0.02,0.3\n", specFor("neg.csv", RecordFormat::Csv)); });
+  EXPECT_TRUE(contains(e, "neg.csv:3")) << e;
+  RecordSpec col = specFor("neg.txt", RecordFormat::Column);
+  col.units = AccelUnits::G;
+  col.dt = -0.01;
+  EXPECT_FALSE(errorOf([&] { parseRecordText("0.1\n0.2\n", col); }).empty());
+}
+
+TEST(HostileInput, TruncatedFilesAreRejected) {
+  // An AT2 cut inside its header, and one cut in the middle of its data.
+  EXPECT_FALSE(
+      errorOf([&] { parseRecordText(kAt2Head.substr(0, 50), specFor("cut.at2", RecordFormat::At2)); }).empty());
+  const std::string cut = kAt2Head + "NPTS=      7, DT=   .0100 SEC,\n  .1E-01  .2E-01 -.3";
+  const std::string e = errorOf([&] { parseRecordText(cut, specFor("cut.at2", RecordFormat::At2)); });
+  EXPECT_TRUE(contains(e, "cut.at2")) << e;
+  // A CSV cut in the middle of a row.
+  const std::string ec =
+      errorOf([&] { parseRecordText("time_s,accel_g\n0,0.1\n0.01,0.2\n0.0", specFor("cut.csv", RecordFormat::Csv)); });
+  EXPECT_TRUE(contains(ec, "cut.csv:4")) << ec;
+}
+
+TEST(HostileInput, BinaryFilesAreRejected) {
+  std::string bin;
+  for (int i = 0; i < 4096; ++i) bin.push_back(static_cast<char>((i * 131 + 7) % 256));
+  for (RecordFormat f : {RecordFormat::Csv, RecordFormat::At2, RecordFormat::Column, RecordFormat::Auto}) {
+    RecordSpec s = specFor("blob.bin", f);
+    s.units = AccelUnits::G;
+    s.dt = 0.01;
+    EXPECT_FALSE(errorOf([&] { parseRecordText(bin, s); }).empty());
+  }
+  std::string with_nul = "time_s,accel_g\n0,0.1\n0.01,";
+  with_nul.push_back('\0');
+  with_nul += "0.2\n";
+  EXPECT_FALSE(errorOf([&] { parseRecordText(with_nul, specFor("nul.csv", RecordFormat::Csv)); }).empty());
+  EXPECT_FALSE(errorOf([&] { parseTableConfig(bin, "blob.yaml"); }).empty());
+  EXPECT_FALSE(errorOf([&] { parseSolveConfig(bin, "blob.yaml"); }).empty());
+}
+
+TEST(HostileInput, RecordLongerThanTheWindowKeepsOnlyTheWindow) {
+  RecordSpec s = specFor("long.csv", RecordFormat::Csv);
+  s.window = std::array<double, 2>{0.02, 0.04};
+  std::string text = "time_s,accel_g\n";
+  for (int i = 0; i < 1000; ++i) text += std::to_string(0.01 * i) + "," + std::to_string(0.001 * i) + "\n";
+  const Accelerogram r = parseRecordText(text, s);
+  EXPECT_EQ(r.size(), 3u);
+  EXPECT_NEAR(r.t0, 0.02, 1e-12);
+}
+
+TEST(HostileInput, ConfigTyposNameTheKey) {
+  const std::string e1 = errorOf([&] { parsePrepareConfig("motion: {q_p: 0.1, qv: 0.3}\n", "p.yaml"); });
+  EXPECT_TRUE(contains(e1, "p.yaml:1: 'motion.qv': unknown key")) << e1;
+  const std::string e2 = errorOf([&] { parseTableConfig("Mt: 1500\nAp: 0.01\nkapa: 1.0e9\n", "t.yaml"); });
+  EXPECT_TRUE(contains(e2, "t.yaml:3: 'kapa': unknown key")) << e2;
+  const std::string e3 = errorOf([&] { parseSolveConfig("tabel: data/table_a.yaml\n", "s.yaml"); });
+  EXPECT_TRUE(contains(e3, "s.yaml:1: 'tabel': unknown key")) << e3;
+}
+
+TEST(HostileInput, MalformedYamlNamesTheLine) {
+  const std::string e = errorOf([&] { parseSolveConfig("table: [unclosed\nrecord: {path: x}\n", "bad.yaml"); });
+  EXPECT_TRUE(contains(e, "bad.yaml")) << e;
+  const std::string d = errorOf([&] { parseSolveConfig("table: a\ntable: b\n", "dup.yaml"); });
+  EXPECT_TRUE(contains(d, "dup.yaml:2: 'table': duplicate key (first given on line 1)")) << d;
+}
