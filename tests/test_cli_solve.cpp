@@ -12,6 +12,10 @@
 #include <string>
 #include <vector>
 
+#include "shaketraj/io/drive_file.hpp"
+
+using shaketraj::DriveSignal;
+using shaketraj::readDriveFile;
 namespace fs = std::filesystem;
 
 namespace {
@@ -24,6 +28,12 @@ std::string slurp(const fs::path& p) {
 }
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+std::size_t nthComma(const std::string& s, int n) {
+  std::size_t p = 0;
+  for (int i = 0; i < n; ++i) p = s.find(',', p) + 1;
+  return p - 1;
+}
 
 class CliSolve : public ::testing::Test {
  protected:
@@ -67,13 +77,13 @@ class CliSolve : public ::testing::Test {
 
 }  // namespace
 
-TEST_F(CliSolve, WritesTrajectorySummaryAndFigure) {
-  ASSERT_EQ(run("solve " + job("").string()), 0) << out_ << err_;
+TEST_F(CliSolve, WritesTrajectorySummaryFigureAndDriveFiles) {
+  ASSERT_EQ(run("solve " + job("drive: {rate: 1024}\n").string()), 0) << out_ << err_;
   // One progress line per iteration on stderr, and the summary on stdout.
   EXPECT_TRUE(contains(err_, "pronto: iter   1")) << err_;
   EXPECT_TRUE(contains(out_, "status      converged")) << out_;
-  std::vector<std::string> expected = {"summary.json", "trajectory.csv"};
-  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) expected.insert(expected.begin(), "fig3.png");
+  std::vector<std::string> expected = {"drive.csv", "drive.f64", "drive.json", "summary.json", "trajectory.csv"};
+  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) expected.insert(expected.begin() + 3, "fig3.png");
   EXPECT_EQ(outputs(), expected) << "no temporaries left behind";
 
   const std::string csv = slurp(dir_ / "out" / "trajectory.csv");
@@ -86,6 +96,13 @@ TEST_F(CliSolve, WritesTrajectorySummaryAndFigure) {
                           "\"rms_accel_error\":", "\"max_accel_error\":", "\"rms_position_error\":", "\"max_abs_u\":",
                           "\"active_constraints\":", "\"window\": [2, 4]"})
     EXPECT_TRUE(contains(js, key)) << key << "\n" << js;
+  // The drive file: 2 s at 1024 Hz from record time 2 s, u equal to the trajectory's.
+  const DriveSignal d = readDriveFile((dir_ / "out" / "drive.json").string());
+  EXPECT_EQ(d.size(), 2049u);
+  EXPECT_EQ(d.t0, 2.0);
+  EXPECT_EQ(d.rate_hz, 1024.0);
+  const std::string row1 = csv.substr(csv.find('\n') + 1);
+  EXPECT_NEAR(d.u[0], std::stod(row1.substr(nthComma(row1, 9) + 1)), 1e-12);
   // Result files are readable like any other file (not mkstemp's 0600).
   const auto perms = fs::status(dir_ / "out" / "summary.json").permissions();
   EXPECT_NE(perms & fs::perms::others_read, fs::perms::none);

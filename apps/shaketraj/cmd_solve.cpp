@@ -5,9 +5,11 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "shaketraj/io/atomic_file.hpp"
+#include "shaketraj/io/drive_file.hpp"
 #include "shaketraj/io/seismic_output.hpp"
 #include "shaketraj/io/solve_config.hpp"
 
@@ -52,11 +54,27 @@ void registerSolve(CLI::App& app, int& exit_code) {
                       png = (dir / "fig3.png").string();
     writeFileAtomically(csv, seismicTrajectoryCsv(result, config.problem.t_begin));
     const bool plotted = !args->no_plot && plotSeismicFigure(png, result, config);
+    std::vector<std::string> drive_files;
+    if (config.drive_rate_hz) {
+      const auto& sol = result.solution;
+      std::vector<double> u(sol.t.size()), x(sol.t.size());
+      for (std::size_t i = 0; i < sol.t.size(); ++i) {
+        u[i] = sol.u[i](0);
+        x[i] = sol.x[i](0);
+      }
+      const DriveSignal d = resampleDrive(sol.t, u, x, *config.drive_rate_hz, config.problem.t_begin);
+      const std::string bin = driveBinary(d);
+      drive_files = {(dir / "drive.csv").string(), (dir / "drive.f64").string(), (dir / "drive.json").string()};
+      writeFileAtomically(drive_files[0], driveCsv(d));
+      writeFileAtomically(drive_files[1], bin);
+      writeFileAtomically(drive_files[2], driveSidecar(d, bin, "drive.f64").dump());
+    }
     writeFileAtomically(json, seismicSummaryJson(result, config).dump());
 
     std::fputs(formatSeismicSummary(result, config).c_str(), stdout);
     std::printf("wrote       %s\n", csv.c_str());
     std::printf("wrote       %s\n", json.c_str());
+    for (const std::string& f : drive_files) std::printf("wrote       %s\n", f.c_str());
     if (plotted)
       std::printf("wrote       %s\n", png.c_str());
     else if (!args->no_plot)

@@ -22,7 +22,8 @@ std::string num(double v) {
 }
 
 SolveConfig fromNode(const detail::ConfigNode& root) {
-  root.requireMapWithKeys({"table", "record", "prepare", "weights", "bounds", "initial_state", "solver", "output"});
+  root.requireMapWithKeys(
+      {"table", "record", "prepare", "weights", "bounds", "initial_state", "solver", "output", "drive"});
   SolveConfig c;
   c.origin = root.file();
   c.table = detail::parseTableBlock(root.child("table"));
@@ -86,6 +87,14 @@ SolveConfig fromNode(const detail::ConfigNode& root) {
 
   if (root.has("solver")) c.solver = detail::parseSolverBlock(root.child("solver"), c.method);
   if (root.has("output")) c.output_directory = detail::parseOutputBlock(root.child("output"));
+  if (root.has("drive")) {
+    const detail::ConfigNode d = root.child("drive");
+    d.requireMapWithKeys({"rate"});
+    const detail::ConfigNode r = d.child("rate");
+    const double rate = r.asNumber();
+    if (!(rate > 0.0)) r.fail("must be positive [Hz], e.g. 1024");
+    c.drive_rate_hz = rate;
+  }
   return c;
 }
 

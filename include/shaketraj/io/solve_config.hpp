@@ -12,6 +12,7 @@
 ///                                                  # (default: see windowProblem)
 ///     solver: {method: pronto, tolerance: 1.0e-8, max_iterations: 100}
 ///     output: {directory: out/elcentro}
+///     drive: {rate: 1024}                          # optional: drive files at 1024 Hz
 ///
 /// `table` and `record` are required. The window is applied after eq. 13 has run on the
 /// whole record. Relative paths are taken beside the config file, or, when nothing is
@@ -47,6 +48,7 @@ struct SolveConfig {
   std::string method = "pronto";                   ///< solver.method
   ProntoOptions solver;                            ///< solver settings
   std::string output_directory = "out/solve";      ///< output.directory
+  std::optional<double> drive_rate_hz;             ///< drive.rate: write drive files at this rate [Hz]
 };
 
 /// Reads and validates a solve configuration file (including the table file it names).
