@@ -125,3 +125,17 @@ TEST(HostileInput, MalformedYamlNamesTheLine) {
   const std::string d = errorOf([&] { parseSolveConfig("table: a\ntable: b\n", "dup.yaml"); });
   EXPECT_TRUE(contains(d, "dup.yaml:2: 'table': duplicate key (first given on line 1)")) << d;
 }
+
+TEST(HostileInput, NonScalarKeysAreInputErrors) {
+  // Found by fuzz_config: a mapping used as a key made yaml-cpp throw past the loaders.
+  const std::string e = errorOf([&] { parsePrepareConfig("record: {path: r.csv, ? [a, b] : 1}\n", "k.yaml"); });
+  EXPECT_TRUE(contains(e, "k.yaml:1: 'record': a key must be plain text")) << e;
+  EXPECT_FALSE(errorOf([&] { parseTableConfig("? {Mt: 1}\n: 2\n", "k2.yaml"); }).empty());
+}
+
+TEST(HostileInput, At2WithAnNptsBeyondAnyIntegerIsAnInputError) {
+  // Found by fuzz_record: std::stoll threw out_of_range past the reader.
+  const std::string text = kAt2Head + "NPTS= 99999999999999999999999, DT=   .0100 SEC,\n  .1E-01\n";
+  const std::string e = errorOf([&] { parseRecordText(text, specFor("big.at2", RecordFormat::At2)); });
+  EXPECT_TRUE(contains(e, "big.at2:4: 'NPTS'")) << e;
+}

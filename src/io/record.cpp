@@ -255,6 +255,13 @@ Accelerogram parseColumn(const std::vector<Line>& lines, const RecordSpec& spec,
   return r;
 }
 
+// NPTS as written in a header: digits only (the regex), but possibly too many for any type.
+long long parseCount(const std::string& digits, const std::string& file, int line) {
+  constexpr std::size_t kMaxDigits = 15;  // 1e15 samples: far beyond any record, far below overflow
+  if (digits.size() > kMaxDigits) throw InputError(file, line, "NPTS", "NPTS = " + digits + " is not a sample count");
+  return std::stoll(digits);
+}
+
 Accelerogram parseAt2(const std::vector<Line>& lines, const RecordSpec& spec, const RecordReadOptions& opt) {
   const std::string& file = spec.path;
   if (lines.empty() || std::all_of(lines.begin(), lines.end(), [](const Line& l) { return trim(l.text).empty(); }))
@@ -271,13 +278,13 @@ Accelerogram parseAt2(const std::vector<Line>& lines, const RecordSpec& spec, co
   for (std::size_t i = 0; i < std::min(lines.size(), kHeaderSearchLines); ++i) {
     std::smatch m1, m2;
     if (std::regex_search(lines[i].text, m1, npts_re) && std::regex_search(lines[i].text, m2, dt_re)) {
-      npts = std::stoll(m1[1].str());
+      npts = parseCount(m1[1].str(), file, lines[i].number);
       dt = parseNumber(m2[1].str(), file, lines[i].number, "DT");
       header_idx = i;
       break;
     }
     if (std::regex_search(lines[i].text, m1, old_re)) {
-      npts = std::stoll(m1[1].str());
+      npts = parseCount(m1[1].str(), file, lines[i].number);
       dt = parseNumber(m1[2].str(), file, lines[i].number, "DT");
       header_idx = i;
       break;

@@ -8,7 +8,7 @@
 namespace shaketraj::detail {
 
 namespace {
-std::string joinKeys(std::initializer_list<const char*> keys) {
+std::string joinKeys(const std::vector<const char*>& keys) {
   std::string s;
   for (const char* k : keys) {
     if (!s.empty()) s += ", ";
@@ -56,13 +56,15 @@ ConfigNode ConfigNode::at(std::size_t i) const {
   return ConfigNode(node_[i], file_, path_ + "[" + std::to_string(i) + "]");
 }
 
-void ConfigNode::requireMapWithKeys(std::initializer_list<const char*> allowed) const {
+void ConfigNode::requireMapWithKeys(const std::vector<const char*>& allowed) const {
   if (!node_.IsMap()) fail("expected a mapping with keys among: " + joinKeys(allowed));
   std::vector<std::pair<std::string, int>> seen;
   for (auto it = node_.begin(); it != node_.end(); ++it) {
-    const std::string k = it->first.as<std::string>();
     const YAML::Mark m = it->first.Mark();
     const int key_line = m.line >= 0 ? m.line + 1 : 0;
+    if (!it->first.IsScalar())
+      throw InputError(file_, key_line, path_, "a key must be plain text, not a list or a mapping");
+    const std::string k = it->first.Scalar();
     bool ok = false;
     for (const char* a : allowed) ok = ok || k == a;
     if (!ok) throw InputError(file_, key_line, childPath(k), "unknown key; expected one of: " + joinKeys(allowed));

@@ -46,7 +46,10 @@ class ConfigNode {
   ConfigNode at(std::size_t i) const;
 
   /// This node must be a mapping whose keys are all in `allowed`.
-  void requireMapWithKeys(std::initializer_list<const char*> allowed) const;
+  void requireMapWithKeys(std::initializer_list<const char*> allowed) const {
+    requireMapWithKeys(std::vector<const char*>(allowed));
+  }
+  void requireMapWithKeys(const std::vector<const char*>& allowed) const;
 
   double asNumber() const;       ///< a finite number
   std::string asString() const;  ///< a scalar as text
