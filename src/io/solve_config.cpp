@@ -7,6 +7,7 @@
 
 #include "io/config_blocks.hpp"
 #include "io/record_config.hpp"
+#include "io/solve_config_node.hpp"
 #include "io/yaml_node.hpp"
 #include "ocp/weights_config.hpp"
 
@@ -21,9 +22,15 @@ std::string num(double v) {
   return s.str();
 }
 
-SolveConfig fromNode(const detail::ConfigNode& root) {
-  root.requireMapWithKeys(
-      {"table", "record", "prepare", "weights", "bounds", "initial_state", "solver", "output", "drive"});
+}  // namespace
+
+namespace detail {
+
+SolveConfig solveConfigFromNode(const ConfigNode& root, std::initializer_list<const char*> extra_keys) {
+  std::vector<const char*> keys = {"table",         "record", "prepare", "weights", "bounds",
+                                   "initial_state", "solver", "output",  "drive"};
+  keys.insert(keys.end(), extra_keys.begin(), extra_keys.end());
+  root.requireMapWithKeys(keys);
   SolveConfig c;
   c.origin = root.file();
   c.table = detail::parseTableBlock(root.child("table"));
@@ -98,12 +105,14 @@ SolveConfig fromNode(const detail::ConfigNode& root) {
   return c;
 }
 
-}  // namespace
+}  // namespace detail
 
-SolveConfig loadSolveConfig(const std::string& path) { return fromNode(detail::ConfigNode::loadFile(path)); }
+SolveConfig loadSolveConfig(const std::string& path) {
+  return detail::solveConfigFromNode(detail::ConfigNode::loadFile(path));
+}
 
 SolveConfig parseSolveConfig(const std::string& yaml_text, const std::string& origin) {
-  return fromNode(detail::ConfigNode::loadText(yaml_text, origin));
+  return detail::solveConfigFromNode(detail::ConfigNode::loadText(yaml_text, origin));
 }
 
 void windowProblem(SolveConfig& config, const ConsistentMotion& motion) {

@@ -5,8 +5,8 @@
 
 namespace shaketraj {
 
-SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
-                           const ProntoOptions& options) {
+SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec, const ProntoOptions& options,
+                           const SeismicResult::Solver::Solution* warm_start) {
   using Model = ShaketableModel<double>;
   if (!(spec.t_end > spec.t_begin)) throw std::invalid_argument("solveSeismic: the window is empty");
   const Model model(spec.table);
@@ -24,8 +24,8 @@ SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemS
     xd << q.x, q.v, k * q.a_c, 0.0;
     ud.setZero();
   };
-  pr.addBounds(4, -spec.u_max, spec.u_max, "spool u");
-  pr.addBounds(0, -spec.stroke, spec.stroke, "table x");
+  pr.addBounds(4, -spec.u_max, spec.u_max, kSeismicBoundSpool);
+  pr.addBounds(0, -spec.stroke, spec.stroke, kSeismicBoundStroke);
   if (spec.pressure_bounds) {
     // P1 = (Ps + Pr + dP + sP)/2 and P2 = (Ps + Pr - dP + sP)/2 in [Pr, Ps]:
     // |dP + sP| <= Ps - Pr and |sP - dP| <= Ps - Pr.
@@ -44,7 +44,7 @@ SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemS
     }
   }
   SeismicResult out;
-  out.solution = Pronto<Model>(options).solve(pr);
+  out.solution = Pronto<Model>(options).solve(pr, warm_start);
   const auto& sol = out.solution;
   double se_a = 0, se_x = 0;
   for (std::size_t i = 0; i < sol.t.size(); ++i) {

@@ -9,10 +9,9 @@
 /// u_d = 0. Units of the objective: those of the weights (SI); with Q in 1/m^2, 1/(m/s)^2,
 /// 1/Pa^2 and R in 1/m^2 the objective is in seconds (an integral of dimensionless squares).
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/signal/consistent_motion.hpp"
@@ -20,34 +19,40 @@
 
 namespace shaketraj {
 
+/// Names of the bounds of Example I (prefixes of ActiveConstraint::name).
+inline constexpr const char* kSeismicBoundSpool = "spool u";
+inline constexpr const char* kSeismicBoundStroke = "table x";
+
 /// Everything Example I needs besides the record.
 struct SeismicProblemSpec {
   TableParams table;
   Eigen::Matrix4d Q = Eigen::Vector4d(1.0e4, 1.0e2, 1.0e-12, 1.0e-12).asDiagonal();  ///< state weights (SI)
-  double R = 1.0e6;                            ///< spool weight [1/m^2]
-  Eigen::Matrix4d P1 = Eigen::Matrix4d::Zero();///< terminal weight (SI)
-  double u_max = 1.5e-3;                       ///< spool bound [m]
-  double stroke = 0.245;                       ///< table displacement bound [m] (<= x0)
-  bool pressure_bounds = true;                 ///< keep both chamber pressures within [Pr, Ps]
-  double t_begin = 0.0;                        ///< start of the window on the record's clock [s]
-  double t_end = 0.0;                          ///< end of the window [s]
-  Eigen::Vector4d x0 = Eigen::Vector4d::Zero();///< initial state (equilibrium at rest)
+  double R = 1.0e6;                                                                  ///< spool weight [1/m^2]
+  Eigen::Matrix4d P1 = Eigen::Matrix4d::Zero();                                      ///< terminal weight (SI)
+  double u_max = 1.5e-3;                                                             ///< spool bound [m]
+  double stroke = 0.245;                         ///< table displacement bound [m] (<= x0)
+  bool pressure_bounds = true;                   ///< keep both chamber pressures within [Pr, Ps]
+  double t_begin = 0.0;                          ///< start of the window on the record's clock [s]
+  double t_end = 0.0;                            ///< end of the window [s]
+  Eigen::Vector4d x0 = Eigen::Vector4d::Zero();  ///< initial state (equilibrium at rest)
 };
 
 /// Example I solved: the trajectory and the figures a lab looks at.
 struct SeismicResult {
   using Solver = Pronto<ShaketableModel<double>>;
   Solver::Solution solution;
-  std::vector<double> accel_desired;   ///< a_c on the grid [m/s^2]
-  std::vector<double> accel_achieved;  ///< Ap dP/Mt on the grid [m/s^2]
+  std::vector<double> accel_desired;                      ///< a_c on the grid [m/s^2]
+  std::vector<double> accel_achieved;                     ///< Ap dP/Mt on the grid [m/s^2]
   double rms_accel_error = 0, max_accel_error = 0;        ///< [m/s^2]
   double rms_position_error = 0, max_position_error = 0;  ///< [m]
-  double max_abs_u = 0;                                    ///< [m]
-  double max_abs_x = 0;                                    ///< [m]
+  double max_abs_u = 0;                                   ///< [m]
+  double max_abs_x = 0;                                   ///< [m]
 };
 
-/// Builds the tracking problem of Example I for `motion` and solves it with PRONTO.
-SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
-                           const ProntoOptions& options);
+/// Builds the tracking problem of Example I for `motion` and solves it with PRONTO;
+/// `warm_start` (e.g. the solution for the same record at another scale) seeds the first
+/// projection instead of the desired curve.
+SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec, const ProntoOptions& options,
+                           const SeismicResult::Solver::Solution* warm_start = nullptr);
 
 }  // namespace shaketraj

@@ -1,0 +1,129 @@
+#pragma once
+/// \file feasibility.hpp
+/// Will this table reproduce this record? A verdict from a compatible trajectory (paper
+/// Example I): the response spectrum of the achieved table acceleration against the
+/// target's (the record's) over a period band, within a tolerance band (default -10% /
+/// +30%, as acceptance criteria for shake-table test spectra usually are); RMS and peak
+/// errors; and, when it fails, the limiting factor:
+///  - stroke: the table displacement bound is active (or used to near_bound_fraction);
+///  - velocity: the spool is at its bound (the valve cannot pass more flow: the velocity
+///    limit of the table);
+///  - force: a chamber pressure is at its bound (the actuator force capacity);
+///    (for each, "at its bound" also means used to near_bound_fraction of it);
+///  - bandwidth: no bound is active and the misfit is at short periods, where the
+///    oil-column resonance and the valve effort weight limit tracking;
+///  - baseline: no bound is active and the misfit is at long periods, where the
+///    consistent-motion correction (eq. 13) removes content (lower its position weight);
+///  - solver: the optimisation did not converge (then no verdict on the table).
+/// And the largest scale factor of the record that the table still reproduces, by a
+/// bracketing search on the scale, each solve warm-started from the nearest previous one.
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "shaketraj/io/record.hpp"
+#include "shaketraj/io/solve_config.hpp"
+#include "shaketraj/ocp/seismic.hpp"
+#include "shaketraj/signal/response_spectrum.hpp"
+
+namespace shaketraj {
+
+/// The spectral acceptance test.
+struct SpectrumAcceptance {
+  /// Oscillators: 5% damping, 60 periods from 0.05 s to 2 s (a broad band for building
+  /// specimens; set it to the specimen's, e.g. 0.2 T1 to 1.5 T1. Longer periods are what
+  /// the consistent-motion correction of eq. 13 trades for a finite stroke).
+  ResponseSpectrumOptions spectrum{0.05, 0.05, 2.0, 60, {}};
+  double lower = -0.10;  ///< PSA(achieved)/PSA(target) - 1 must be >= this ...
+  double upper = 0.30;   ///< ... and <= this at every period of the band
+};
+
+/// The scale search.
+struct ScaleSearchOptions {
+  bool enabled = true;           ///< search for the largest scale that passes
+  double max_scale = 8.0;        ///< upper end of the search (relative to the configured scale)
+  double min_scale = 1.0 / 64;   ///< lower end
+  double growth = 2.0;           ///< bracketing factor
+  double relative_width = 0.02;  ///< stop when hi/lo - 1 is below this
+  int max_solves = 14;           ///< solves in all (bracketing + bisection)
+};
+
+/// What the check needs besides the solve job.
+struct FeasibilityOptions {
+  SpectrumAcceptance acceptance;
+  ScaleSearchOptions scale;
+  /// A misfit at periods shorter than this is a bandwidth limit, at longer ones a
+  /// baseline one (when no bound is active) [s].
+  double bandwidth_period = 0.5;
+  /// A misfit with a bound used to this fraction (max |u|/u_max, max |x|/stroke, peak
+  /// chamber pressure swing over Ps - Pr) is blamed on that bound even where it is not
+  /// reported active: the barrier keeps the trajectory a little inside.
+  double near_bound_fraction = 0.9;
+};
+
+enum class LimitingFactor { None, Stroke, Velocity, Force, Bandwidth, Baseline, Solver };
+const char* toString(LimitingFactor f);
+
+/// Target and achieved spectra on the same periods.
+struct SpectrumComparison {
+  std::vector<double> period;    ///< [s]
+  std::vector<double> target;    ///< PSA of the record (over the window) [m/s^2]
+  std::vector<double> achieved;  ///< PSA of the achieved table acceleration [m/s^2]
+  std::vector<double> ratio;     ///< achieved/target - 1
+  double worst_ratio = 0.0;      ///< the ratio farthest outside (or nearest to) the band
+  double worst_period = 0.0;     ///< its period [s]
+  bool within = false;           ///< every ratio in [lower, upper]
+};
+
+/// The verdict for one solve.
+struct Verdict {
+  bool pass = false;
+  LimitingFactor factor = LimitingFactor::None;
+  std::string reason;  ///< one sentence for the report
+  SpectrumComparison spectra;
+  double scale = 1.0;  ///< record scale of this solve (relative to the configured scale)
+  double rms_accel_error = 0, max_accel_error = 0, rms_position_error = 0, max_abs_u = 0, max_abs_x = 0;
+  double objective = 0;
+  ProntoStatus status = ProntoStatus::InvalidProblem;
+  int iterations = 0;
+  double time_s = 0;
+  std::vector<ActiveConstraint> active;  ///< record time
+};
+
+/// Judges a solved problem: `record` is the target over the solve's window (same scale).
+Verdict judgeSeismic(const SeismicResult& result, const Accelerogram& record, const SeismicProblemSpec& spec,
+                     const FeasibilityOptions& options);
+
+/// The result of a scale search: the largest passing scale `lo` and the smallest failing
+/// one `hi` found (either may be absent), and the scales tried after scale 1.
+struct ScaleBracket {
+  std::optional<double> lo, hi;
+  std::vector<double> tried;
+};
+
+/// The search: from scale 1 (whose outcome is `passes_at_one`), multiply (or divide) by
+/// `growth` until the outcome changes or the search range ends, then bisect in log scale
+/// until hi/lo - 1 <= relative_width; at most max_solves calls in all, counting scale 1.
+/// `passes(k)` solves and judges the record at scale k.
+ScaleBracket bracketScale(const std::function<bool(double)>& passes, const ScaleSearchOptions& options,
+                          bool passes_at_one);
+
+/// The check of one record: the verdict at the configured scale, and the scale search.
+struct FeasibilityReport {
+  Verdict verdict;                    ///< at the configured scale
+  SeismicResult result;               ///< its trajectory
+  std::optional<double> max_scale;    ///< largest passing scale found (relative), if searched and any passed
+  bool max_scale_bounded = false;     ///< a failing scale above it was found (else it is the search's max_scale)
+  std::vector<Verdict> trials;        ///< every solve of the search, in order
+  std::string search_skipped_reason;  ///< why no scale search ran, when it did not
+  double time_s = 0;
+};
+
+/// Runs the check for `config` on `record` (read whole, at the configured scale).
+/// `progress`, if set, receives one line per solve.
+FeasibilityReport checkFeasibility(const Accelerogram& record, SolveConfig config, const FeasibilityOptions& options,
+                                   const std::function<void(const std::string&)>& progress = {});
+
+}  // namespace shaketraj

@@ -1,0 +1,208 @@
+#include "shaketraj/io/check_config.hpp"
+
+#include <cstdio>
+#include <sstream>
+
+#include "io/solve_config_node.hpp"
+#include "shaketraj/io/plot.hpp"
+
+namespace shaketraj {
+
+namespace {
+
+double positiveAt(const detail::ConfigNode& n, const std::string& key) {
+  const detail::ConfigNode c = n.child(key);
+  const double v = c.asNumber();
+  if (!(v > 0.0)) c.fail("must be positive");
+  return v;
+}
+
+CheckConfig fromNode(const detail::ConfigNode& root) {
+  CheckConfig c;
+  c.job = detail::solveConfigFromNode(root, {"check"});
+  if (!root.has("check")) return c;
+  const detail::ConfigNode k = root.child("check");
+  k.requireMapWithKeys({"band", "spectrum", "scale_search", "bandwidth_period", "near_bound_fraction"});
+  FeasibilityOptions& o = c.check;
+  if (k.has("band")) {
+    const detail::ConfigNode b = k.child("band");
+    if (!b.isSequence() || b.size() != 2) b.fail("expected [lower, upper], e.g. [-0.10, 0.30]");
+    o.acceptance.lower = b.at(0).asNumber();
+    o.acceptance.upper = b.at(1).asNumber();
+    if (!(o.acceptance.lower < 0 && o.acceptance.lower > -1)) b.at(0).fail("the lower tolerance must be in (-1, 0)");
+    if (!(o.acceptance.upper > 0)) b.at(1).fail("the upper tolerance must be positive");
+  }
+  if (k.has("spectrum")) {
+    const detail::ConfigNode s = k.child("spectrum");
+    s.requireMapWithKeys({"damping", "period_min", "period_max", "count"});
+    ResponseSpectrumOptions& r = o.acceptance.spectrum;
+    if (s.has("damping")) {
+      r.damping = s.number("damping");
+      if (!(r.damping >= 0 && r.damping < 1)) s.child("damping").fail("must be in [0, 1)");
+    }
+    if (s.has("period_min")) r.period_min = positiveAt(s, "period_min");
+    if (s.has("period_max")) r.period_max = positiveAt(s, "period_max");
+    if (!(r.period_max > r.period_min)) s.fail("period_max must be above period_min");
+    if (s.has("count")) {
+      r.count = s.child("count").asInt();
+      if (r.count < 2) s.child("count").fail("must be at least 2");
+    }
+  }
+  if (k.has("scale_search")) {
+    const detail::ConfigNode s = k.child("scale_search");
+    s.requireMapWithKeys({"enabled", "max_scale", "min_scale", "growth", "relative_width", "max_solves"});
+    ScaleSearchOptions& g = o.scale;
+    if (s.has("enabled")) g.enabled = s.child("enabled").asBool();
+    if (s.has("max_scale")) g.max_scale = positiveAt(s, "max_scale");
+    if (s.has("min_scale")) g.min_scale = positiveAt(s, "min_scale");
+    if (!(g.max_scale >= 1.0)) s.child("max_scale").fail("must be at least 1 (the configured scale)");
+    if (!(g.min_scale <= 1.0)) s.child("min_scale").fail("must be at most 1 (the configured scale)");
+    if (s.has("growth")) {
+      g.growth = s.number("growth");
+      if (!(g.growth > 1.0)) s.child("growth").fail("must be above 1");
+    }
+    if (s.has("relative_width")) g.relative_width = positiveAt(s, "relative_width");
+    if (s.has("max_solves")) {
+      g.max_solves = s.child("max_solves").asInt();
+      if (g.max_solves < 1) s.child("max_solves").fail("must be at least 1");
+    }
+  }
+  if (k.has("bandwidth_period")) o.bandwidth_period = positiveAt(k, "bandwidth_period");
+  if (k.has("near_bound_fraction")) {
+    o.near_bound_fraction = positiveAt(k, "near_bound_fraction");
+    if (o.near_bound_fraction > 1.0) k.child("near_bound_fraction").fail("must be at most 1");
+  }
+  return c;
+}
+
+Json verdictJson(const Verdict& v) {
+  Json active = Json::array();
+  for (const ActiveConstraint& a : v.active)
+    active.push(Json::object()
+                    .set("name", a.name)
+                    .set("t_begin", a.t_begin)
+                    .set("t_end", a.t_end)
+                    .set("min_slack", a.min_slack)
+                    .set("violated", a.violated()));
+  return Json::object()
+      .set("scale", v.scale)
+      .set("pass", v.pass)
+      .set("limiting_factor", toString(v.factor))
+      .set("reason", v.reason)
+      .set("solver_status", toString(v.status))
+      .set("iterations", v.iterations)
+      .set("time_s", v.time_s)
+      .set("objective", v.objective)
+      .set("rms_accel_error", v.rms_accel_error)
+      .set("max_accel_error", v.max_accel_error)
+      .set("rms_position_error", v.rms_position_error)
+      .set("max_abs_u", v.max_abs_u)
+      .set("max_abs_x", v.max_abs_x)
+      .set("worst_spectral_ratio", v.spectra.worst_ratio)
+      .set("worst_period_s", v.spectra.worst_period)
+      .set("active_constraints", std::move(active));
+}
+
+}  // namespace
+
+CheckConfig loadCheckConfig(const std::string& path) { return fromNode(detail::ConfigNode::loadFile(path)); }
+CheckConfig parseCheckConfig(const std::string& yaml_text, const std::string& origin) {
+  return fromNode(detail::ConfigNode::loadText(yaml_text, origin));
+}
+
+Json checkSummaryJson(const FeasibilityReport& r, const CheckConfig& c) {
+  Json trials = Json::array();
+  for (const Verdict& v : r.trials) trials.push(verdictJson(v));
+  const double s0 = c.job.record.scale;
+  Json j = Json::object();
+  j.set("record", c.job.record.path)
+      .set("table", c.job.table.name)
+      .set("window", Json::numbers({c.job.problem.t_begin, c.job.problem.t_end}))
+      .set("verdict", r.verdict.pass ? "pass" : "fail")
+      .set("limiting_factor", toString(r.verdict.factor))
+      .set("reason", r.verdict.reason)
+      .set("band", Json::numbers({c.check.acceptance.lower, c.check.acceptance.upper}))
+      .set("period_band_s",
+           Json::numbers({c.check.acceptance.spectrum.period_min, c.check.acceptance.spectrum.period_max}))
+      .set("configured_scale", s0)
+      .set("at_configured_scale", verdictJson(r.verdict));
+  if (r.max_scale) {
+    j.set("max_scale", *r.max_scale * s0).set("max_scale_relative", *r.max_scale);
+  } else {
+    j.set("max_scale", nullptr).set("max_scale_relative", nullptr);
+  }
+  j.set("max_scale_bounded", r.max_scale_bounded)
+      .set("scale_search", r.search_skipped_reason.empty() ? std::string("done") : r.search_skipped_reason)
+      .set("trials", std::move(trials))
+      .set("time_s", r.time_s);
+  return j;
+}
+
+std::string formatCheckReport(const FeasibilityReport& r, const CheckConfig& c) {
+  std::ostringstream o;
+  char b[512];
+  const Verdict& v = r.verdict;
+  std::snprintf(b, sizeof b, "record      %s, window [%.4g, %.4g] s, scale %.4g\n", c.job.record.path.c_str(),
+                c.job.problem.t_begin, c.job.problem.t_end, c.job.record.scale);
+  o << b;
+  std::snprintf(b, sizeof b, "verdict     %s%s%s\n", v.pass ? "PASS" : "FAIL", v.pass ? "" : ", limited by ",
+                v.pass ? "" : toString(v.factor));
+  o << b << "            " << v.reason << "\n";
+  std::snprintf(b, sizeof b,
+                "spectra     PSA %.0f%% damped, %.3g-%.3g s, band [%+.0f%%, %+.0f%%]; worst %+.1f%% at %.3g s\n",
+                100 * c.check.acceptance.spectrum.damping, c.check.acceptance.spectrum.period_min,
+                c.check.acceptance.spectrum.period_max, 100 * c.check.acceptance.lower, 100 * c.check.acceptance.upper,
+                100 * v.spectra.worst_ratio, v.spectra.worst_period);
+  o << b;
+  std::snprintf(b, sizeof b,
+                "errors      accel rms %.4g, max %.4g m/s^2; position rms %.4g mm; max |u| %.4g mm, max |x| %.4g mm\n",
+                v.rms_accel_error, v.max_accel_error, 1e3 * v.rms_position_error, 1e3 * v.max_abs_u, 1e3 * v.max_abs_x);
+  o << b;
+  if (!r.search_skipped_reason.empty()) {
+    o << "max scale   not searched: " << r.search_skipped_reason << "\n";
+  } else {
+    if (r.max_scale) {
+      std::snprintf(b, sizeof b, "max scale   %.4g x the record (%s; %zu solves)\n", *r.max_scale * c.job.record.scale,
+                    r.max_scale_bounded ? "bracketed" : "the search's upper end: it passes there", r.trials.size());
+    } else {
+      std::snprintf(b, sizeof b, "max scale   none found down to %.4g x (%zu solves)\n",
+                    c.check.scale.min_scale * c.job.record.scale, r.trials.size());
+    }
+    o << b;
+  }
+  std::snprintf(b, sizeof b, "time        %.2f s\n", r.time_s);
+  o << b;
+  return o.str();
+}
+
+std::string checkSpectraCsv(const FeasibilityReport& r, const CheckConfig& c) {
+  std::string out = "period_s,psa_target,psa_achieved,ratio,lower,upper\n";
+  const SpectrumComparison& s = r.verdict.spectra;
+  char b[256];
+  for (std::size_t i = 0; i < s.period.size(); ++i) {
+    std::snprintf(b, sizeof b, "%.8g,%.8g,%.8g,%.6g,%.6g,%.6g\n", s.period[i], s.target[i], s.achieved[i], s.ratio[i],
+                  c.check.acceptance.lower, c.check.acceptance.upper);
+    out += b;
+  }
+  return out;
+}
+
+bool plotCheckSpectra(const std::string& png_path, const FeasibilityReport& r, const CheckConfig& c) {
+  const SpectrumComparison& s = r.verdict.spectra;
+  PlotSeries target{"target (record)", s.period, s.target}, achieved{"achieved (table)", s.period, s.achieved};
+  PlotSeries lo{"target " + std::to_string(static_cast<int>(100 * c.check.acceptance.lower)) + "%", s.period, {}, true};
+  PlotSeries hi{
+      "target +" + std::to_string(static_cast<int>(100 * c.check.acceptance.upper)) + "%", s.period, {}, true};
+  for (double v : s.target) {
+    lo.y.push_back((1 + c.check.acceptance.lower) * v);
+    hi.y.push_back((1 + c.check.acceptance.upper) * v);
+  }
+  PlotOptions o;
+  o.title = std::string("Response spectra, ") + (r.verdict.pass ? "PASS" : "FAIL");
+  o.xlabel = "period [s]";
+  o.ylabel = "PSA [m/s^2]";
+  o.log_x = true;
+  return plotLinesPng(png_path, {achieved, target, lo, hi}, o);
+}
+
+}  // namespace shaketraj

@@ -1,0 +1,259 @@
+#include "shaketraj/ocp/feasibility.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+
+namespace shaketraj {
+
+const char* toString(LimitingFactor f) {
+  switch (f) {
+    case LimitingFactor::None:
+      return "none";
+    case LimitingFactor::Stroke:
+      return "stroke";
+    case LimitingFactor::Velocity:
+      return "velocity";
+    case LimitingFactor::Force:
+      return "force";
+    case LimitingFactor::Bandwidth:
+      return "bandwidth";
+    case LimitingFactor::Baseline:
+      return "baseline";
+    case LimitingFactor::Solver:
+      return "solver";
+  }
+  return "?";
+}
+
+namespace {
+
+bool startsWith(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+
+LimitingFactor factorOf(const ActiveConstraint& a) {
+  if (startsWith(a.name, kSeismicBoundStroke)) return LimitingFactor::Stroke;
+  if (startsWith(a.name, kSeismicBoundSpool)) return LimitingFactor::Velocity;
+  return LimitingFactor::Force;  // the chamber-pressure bounds
+}
+
+std::string fmt(const char* f, double a, double b = 0, double c = 0) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, f, a, b, c);
+  return buf;
+}
+
+}  // namespace
+
+Verdict judgeSeismic(const SeismicResult& r, const Accelerogram& record, const SeismicProblemSpec& spec,
+                     const FeasibilityOptions& o) {
+  Verdict v;
+  const ProntoSummary& s = r.solution.summary;
+  v.status = s.status;
+  v.iterations = static_cast<int>(s.iterations.size());
+  v.time_s = s.time_s;
+  v.objective = s.objective;
+  v.rms_accel_error = r.rms_accel_error;
+  v.max_accel_error = r.max_accel_error;
+  v.rms_position_error = r.rms_position_error;
+  v.max_abs_u = r.max_abs_u;
+  v.max_abs_x = r.max_abs_x;
+  v.active = r.solution.active;
+  for (ActiveConstraint& a : v.active) {
+    a.t_begin += spec.t_begin;
+    a.t_end += spec.t_begin;
+  }
+
+  // Spectra of the target (the record over the window) and of the achieved acceleration.
+  const auto& t = r.solution.t;
+  const double dt = t.size() > 1 ? t[1] - t[0] : 0.0;
+  const ResponseSpectrum target = responseSpectrum(record, o.acceptance.spectrum);
+  const ResponseSpectrum achieved = responseSpectrum(r.accel_achieved, dt, o.acceptance.spectrum);
+  SpectrumComparison& c = v.spectra;
+  c.period = target.period;
+  c.target = target.psa;
+  c.achieved = achieved.psa;
+  c.within = true;
+  double worst_excess = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < c.period.size(); ++i) {
+    const double q = c.target[i] > 0 ? c.achieved[i] / c.target[i] - 1.0 : 0.0;
+    c.ratio.push_back(q);
+    // how far outside the band (negative: inside, by that margin)
+    const double excess = std::max(o.acceptance.lower - q, q - o.acceptance.upper);
+    if (excess > worst_excess) {
+      worst_excess = excess;
+      c.worst_ratio = q;
+      c.worst_period = c.period[i];
+    }
+    if (excess > 0) c.within = false;
+  }
+
+  const ActiveConstraint* tightest = nullptr;
+  for (const ActiveConstraint& a : v.active)
+    if (!tightest || a.min_slack < tightest->min_slack) tightest = &a;
+  bool violated = false;
+  for (const ActiveConstraint& a : v.active) violated = violated || a.violated();
+
+  if (!s.converged()) {
+    v.factor = LimitingFactor::Solver;
+    v.reason = std::string("the optimisation stopped without converging (") + toString(s.status) +
+               "): no verdict on the table";
+    return v;
+  }
+  v.pass = c.within && !violated;
+  if (v.pass) {
+    v.factor = LimitingFactor::None;
+    v.reason = fmt("the achieved spectrum is within [%+.0f%%, %+.0f%%] of the target at every period",
+                   100 * o.acceptance.lower, 100 * o.acceptance.upper);
+    if (tightest) v.reason += std::string("; ") + tightest->name + " is active";
+    return v;
+  }
+  // Near a bound the barrier already trades tracking for margin: a bound used to within
+  // near_bound_fraction limits the trajectory even where it is not reported active.
+  double pressure_use = 0.0;  // max over t of |dP +- sP| / (Ps - Pr)
+  for (const auto& x : r.solution.x)
+    pressure_use = std::max(pressure_use, (std::abs(x(2)) + std::abs(x(3))) / (spec.table.Ps - spec.table.Pr));
+  const double use_u = r.max_abs_u / spec.u_max, use_x = r.max_abs_x / spec.stroke;
+  const double use_max = std::max({use_u, use_x, spec.pressure_bounds ? pressure_use : 0.0});
+  if (tightest) {
+    v.factor = factorOf(*tightest);
+    v.reason = std::string("bound ") + tightest->name + (tightest->violated() ? " crossed" : " active") +
+               fmt(" on [%.3g, %.3g] s", tightest->t_begin, tightest->t_end) +
+               fmt("; worst spectral ratio %+.1f%% at %.3g s", 100 * c.worst_ratio, c.worst_period);
+  } else if (use_max >= o.near_bound_fraction) {
+    const char* what = nullptr;
+    if (use_max == use_u) {
+      v.factor = LimitingFactor::Velocity;
+      what = "spool";
+    } else if (use_max == use_x) {
+      v.factor = LimitingFactor::Stroke;
+      what = "stroke";
+    } else {
+      v.factor = LimitingFactor::Force;
+      what = "pressure range";
+    }
+    v.reason = std::string("the ") + what + fmt(" is used to %.0f%% of its bound", 100 * use_max) +
+               fmt("; worst spectral ratio %+.1f%% at %.3g s", 100 * c.worst_ratio, c.worst_period);
+  } else if (c.worst_period < o.bandwidth_period) {
+    v.factor = LimitingFactor::Bandwidth;
+    v.reason =
+        fmt("no bound is active; the spectrum misses by %+.1f%% at %.3g s (short periods: oil-column and "
+            "valve-effort limited tracking)",
+            100 * c.worst_ratio, c.worst_period);
+  } else {
+    v.factor = LimitingFactor::Baseline;
+    v.reason =
+        fmt("no bound is active; the spectrum misses by %+.1f%% at %.3g s (long periods: the eq. 13 "
+            "correction removes content; lower prepare.Q)",
+            100 * c.worst_ratio, c.worst_period);
+  }
+  return v;
+}
+
+ScaleBracket bracketScale(const std::function<bool(double)>& passes, const ScaleSearchOptions& so, bool passes_at_one) {
+  ScaleBracket br;
+  int solves = 1;  // the one at scale 1
+  auto trial = [&](double k) {
+    ++solves;
+    br.tried.push_back(k);
+    return passes(k);
+  };
+  if (passes_at_one) {
+    br.lo = 1.0;
+    for (double k = so.growth; k <= so.max_scale * (1 + 1e-12) && solves < so.max_solves; k *= so.growth) {
+      if (!trial(k)) {
+        br.hi = k;
+        break;
+      }
+      br.lo = k;
+    }
+  } else {
+    br.hi = 1.0;
+    for (double k = 1.0 / so.growth; k >= so.min_scale * (1 - 1e-12) && solves < so.max_solves; k /= so.growth) {
+      if (trial(k)) {
+        br.lo = k;
+        break;
+      }
+      br.hi = k;
+    }
+  }
+  while (br.lo && br.hi && *br.hi / *br.lo - 1.0 > so.relative_width && solves < so.max_solves) {
+    const double k = std::sqrt(*br.lo * *br.hi);
+    if (trial(k))
+      br.lo = k;
+    else
+      br.hi = k;
+  }
+  return br;
+}
+
+FeasibilityReport checkFeasibility(const Accelerogram& record, SolveConfig config, const FeasibilityOptions& o,
+                                   const std::function<void(const std::string&)>& progress) {
+  const auto t_start = std::chrono::steady_clock::now();
+  FeasibilityReport rep;
+  struct Solved {
+    double k;
+    SeismicResult result;
+  };
+  std::vector<std::unique_ptr<Solved>> solved;
+  config.solver.progress = nullptr;
+
+  auto solveAt = [&](double k) -> const Verdict& {
+    Accelerogram r = record;
+    for (double& a : r.a) a *= k;
+    const ConsistentMotion motion(r, config.motion);
+    SolveConfig c = config;
+    windowProblem(c, motion);
+    // Warm start: the nearest scale solved so far, scaled (the response is nearly linear).
+    const Solved* near = nullptr;
+    for (const auto& s : solved)
+      if (!near || std::abs(std::log(s->k / k)) < std::abs(std::log(near->k / k))) near = s.get();
+    std::unique_ptr<SeismicResult::Solver::Solution> warm;
+    if (near) {
+      warm = std::make_unique<SeismicResult::Solver::Solution>(near->result.solution);
+      const double f = k / near->k;
+      for (auto& x : warm->x) x *= f;
+      for (auto& u : warm->u) u *= f;
+    }
+    auto s = std::make_unique<Solved>(Solved{k, solveSeismic(motion, c.problem, c.solver, warm.get())});
+    // A scaled warm start can be a poor first curve (e.g. far outside the bounds): retry cold.
+    if (warm && !s->result.solution.summary.converged())
+      s = std::make_unique<Solved>(Solved{k, solveSeismic(motion, c.problem, c.solver)});
+    const Accelerogram target = applyWindow(r, c.problem.t_begin, c.problem.t_end, record.source);
+    Verdict v = judgeSeismic(s->result, target, c.problem, o);
+    v.scale = k;
+    if (progress) {
+      char line[256];
+      std::snprintf(line, sizeof line, "check: scale %.4g: %s (%s), %d iterations, %.2f s", k, v.pass ? "pass" : "FAIL",
+                    toString(v.factor), v.iterations, v.time_s);
+      progress(line);
+    }
+    solved.push_back(std::move(s));
+    rep.trials.push_back(v);
+    return rep.trials.back();
+  };
+
+  const Verdict first = solveAt(1.0);
+  rep.verdict = first;
+  rep.result = solved.front()->result;
+  const ScaleSearchOptions& so = o.scale;
+  // A misfit that no bound causes (bandwidth, baseline) does not go away at a smaller
+  // scale of a nearly linear system: searching downwards would only confirm it.
+  const bool scale_limited = first.pass || first.factor == LimitingFactor::Stroke ||
+                             first.factor == LimitingFactor::Velocity || first.factor == LimitingFactor::Force;
+  rep.search_skipped_reason = !so.enabled      ? "disabled"
+                              : !scale_limited ? std::string("the limit at scale 1 is ") + toString(first.factor) +
+                                                     ", not a bound: scaling the record down does not remove it"
+                                               : "";
+  if (so.enabled && scale_limited) {
+    const ScaleBracket br = bracketScale([&](double k) { return solveAt(k).pass; }, so, first.pass);
+    rep.max_scale = br.lo;
+    rep.max_scale_bounded = br.lo.has_value() && br.hi.has_value();
+  }
+  rep.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return rep;
+}
+
+}  // namespace shaketraj

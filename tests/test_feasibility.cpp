@@ -1,0 +1,169 @@
+// Feasibility verdicts (issue 7): the spectral acceptance test, the limiting factor, and
+// the scale search.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "shaketraj/io/check_config.hpp"
+#include "shaketraj/ocp/feasibility.hpp"
+#include "shaketraj/signal/synthetic.hpp"
+
+using namespace shaketraj;
+
+namespace {
+
+// A "solved" result whose achieved acceleration is `gain` x the record (in bands), to
+// test the judgement without solving.
+struct Fixture {
+  Accelerogram record;
+  SeismicResult result;
+  SeismicProblemSpec spec;
+  Fixture(double gain_short, double gain_long) {
+    record.dt = 0.01;
+    for (int i = 0; i < 1000; ++i) {
+      const double t = 0.01 * i;
+      record.a.push_back(std::sin(2 * M_PI * 5 * t) + 0.5 * std::sin(2 * M_PI * 0.7 * t));
+    }
+    spec.table = referenceTableA();
+    spec.t_end = record.endTime();
+    auto& sol = result.solution;
+    sol.summary.status = ProntoStatus::Converged;
+    // achieved on a 1 ms grid: the two components with their gains
+    for (int i = 0; i <= 9990; ++i) {
+      const double t = 1e-3 * i;
+      sol.t.push_back(t);
+      sol.x.push_back(Eigen::Vector4d::Zero());
+      sol.u.push_back(Eigen::Matrix<double, 1, 1>::Zero());
+      result.accel_achieved.push_back(gain_short * std::sin(2 * M_PI * 5 * t) +
+                                      gain_long * 0.5 * std::sin(2 * M_PI * 0.7 * t));
+    }
+    result.max_abs_u = 0.3 * spec.u_max;
+    result.max_abs_x = 0.3 * spec.stroke;
+  }
+};
+
+}  // namespace
+
+TEST(Feasibility, MatchingSpectraPass) {
+  const Fixture f(1.0, 1.0);
+  const Verdict v = judgeSeismic(f.result, f.record, f.spec, FeasibilityOptions{});
+  EXPECT_TRUE(v.pass) << v.reason;
+  EXPECT_EQ(v.factor, LimitingFactor::None);
+  EXPECT_LT(std::abs(v.spectra.worst_ratio), 0.05);
+  EXPECT_EQ(v.spectra.period.size(), 60u);
+}
+
+TEST(Feasibility, ShortPeriodShortfallIsBandwidthLongPeriodIsBaseline) {
+  const Fixture s(0.7, 1.0);
+  const Verdict vs = judgeSeismic(s.result, s.record, s.spec, FeasibilityOptions{});
+  EXPECT_FALSE(vs.pass);
+  EXPECT_EQ(vs.factor, LimitingFactor::Bandwidth) << vs.reason;
+  EXPECT_LT(vs.spectra.worst_period, 0.5);
+  EXPECT_LT(vs.spectra.worst_ratio, -0.1);
+
+  const Fixture l(1.0, 0.6);
+  const Verdict vl = judgeSeismic(l.result, l.record, l.spec, FeasibilityOptions{});
+  EXPECT_FALSE(vl.pass);
+  EXPECT_EQ(vl.factor, LimitingFactor::Baseline) << vl.reason;
+
+  // An overshoot beyond +30% fails too.
+  const Fixture o(1.5, 1.0);
+  EXPECT_FALSE(judgeSeismic(o.result, o.record, o.spec, FeasibilityOptions{}).pass);
+}
+
+TEST(Feasibility, ActiveOrNearlyUsedBoundsNameTheLimit) {
+  Fixture f(0.7, 1.0);
+  f.result.solution.active.push_back(ActiveConstraint{"spool u <= 0.0015", 1.0, 1.2, 0.004});
+  EXPECT_EQ(judgeSeismic(f.result, f.record, f.spec, FeasibilityOptions{}).factor, LimitingFactor::Velocity);
+  f.result.solution.active.push_back(ActiveConstraint{"table x >= -0.245", 2.0, 2.5, 0.001});
+  const Verdict v = judgeSeismic(f.result, f.record, f.spec, FeasibilityOptions{});
+  EXPECT_EQ(v.factor, LimitingFactor::Stroke) << "the tightest bound wins: " << v.reason;
+  EXPECT_EQ(v.active.front().t_begin, 1.0 + f.spec.t_begin);
+
+  Fixture n(0.7, 1.0);
+  n.result.max_abs_u = 0.95 * n.spec.u_max;
+  EXPECT_EQ(judgeSeismic(n.result, n.record, n.spec, FeasibilityOptions{}).factor, LimitingFactor::Velocity);
+
+  Fixture c(1.0, 1.0);  // a crossed bound fails even when the spectra match
+  c.result.solution.active.push_back(ActiveConstraint{"P1 <= Ps", 3.0, 3.01, -0.002});
+  const Verdict vc = judgeSeismic(c.result, c.record, c.spec, FeasibilityOptions{});
+  EXPECT_FALSE(vc.pass);
+  EXPECT_EQ(vc.factor, LimitingFactor::Force);
+
+  Fixture s(1.0, 1.0);
+  s.result.solution.summary.status = ProntoStatus::MaxIterations;
+  const Verdict vs = judgeSeismic(s.result, s.record, s.spec, FeasibilityOptions{});
+  EXPECT_FALSE(vs.pass);
+  EXPECT_EQ(vs.factor, LimitingFactor::Solver);
+}
+
+TEST(Feasibility, ScaleSearchBracketsTheThreshold) {
+  ScaleSearchOptions o;
+  o.relative_width = 0.01;
+  o.max_solves = 30;
+  const double threshold = 2.7;
+  int calls = 0;
+  auto passes = [&](double k) {
+    ++calls;
+    return k <= threshold;
+  };
+  const ScaleBracket up = bracketScale(passes, o, true);
+  ASSERT_TRUE(up.lo && up.hi);
+  EXPECT_LE(*up.lo, threshold);
+  EXPECT_GT(*up.hi, threshold);
+  EXPECT_LE(*up.hi / *up.lo - 1, o.relative_width);
+  EXPECT_EQ(static_cast<std::size_t>(calls), up.tried.size());
+  EXPECT_EQ(up.tried.front(), 2.0);  // first the doubling
+
+  calls = 0;
+  const ScaleBracket down = bracketScale([&](double k) { return k <= 0.3; }, o, false);
+  ASSERT_TRUE(down.lo && down.hi);
+  EXPECT_LE(*down.lo, 0.3);
+  EXPECT_GT(*down.hi, 0.3);
+
+  // The search range ends: passing everywhere gives lo = max_scale and no hi.
+  const ScaleBracket all = bracketScale([](double) { return true; }, o, true);
+  EXPECT_EQ(*all.lo, 8.0);
+  EXPECT_FALSE(all.hi);
+  // and max_solves bounds the work.
+  o.max_solves = 3;
+  const ScaleBracket few = bracketScale(passes, o, true);
+  EXPECT_EQ(few.tried.size(), 2u);
+}
+
+TEST(Feasibility, CheckOfAShortWindowGivesAVerdict) {
+  const std::string src = SHAKETRAJ_SOURCE_DIR;
+  CheckConfig c = parseCheckConfig("table: " + src + "/data/table_a.yaml\n" + "record: {path: " + src +
+                                       "/data/synthetic_default.csv, units: g, window: [3, 4.5]}\n"
+                                       "prepare: {Q: [0.156, 0.395], R: 1.0}\n"
+                                       "check: {scale_search: {enabled: false}}\n",
+                                   "check.yaml");
+  const Accelerogram rec = readRecord(c.job.record);
+  const FeasibilityReport r = checkFeasibility(rec, c.job, c.check);
+  ASSERT_EQ(r.trials.size(), 1u);
+  EXPECT_EQ(r.search_skipped_reason, "disabled");
+  EXPECT_EQ(r.verdict.status, ProntoStatus::Converged);
+  EXPECT_TRUE(r.verdict.pass) << r.verdict.reason;
+  EXPECT_EQ(r.verdict.spectra.period.size(), 60u);
+  const std::string js = checkSummaryJson(r, c).dump();
+  EXPECT_NE(js.find("\"verdict\": \"pass\""), std::string::npos) << js;
+}
+
+TEST(Feasibility, CheckConfigErrorsNameTheKey) {
+  const std::string src = SHAKETRAJ_SOURCE_DIR;
+  const std::string head =
+      "table: " + src + "/data/table_a.yaml\nrecord: {path: " + src + "/data/synthetic_default.csv}\n";
+  auto keyOf = [&](const std::string& extra) {
+    try {
+      parseCheckConfig(head + extra, "c.yaml");
+    } catch (const InputError& e) {
+      return e.key();
+    }
+    return std::string("(none)");
+  };
+  EXPECT_EQ(keyOf("check: {bandd: [-0.1, 0.3]}\n"), "check.bandd");
+  EXPECT_EQ(keyOf("check: {band: [0.1, 0.3]}\n"), "check.band[0]");
+  EXPECT_EQ(keyOf("check: {scale_search: {max_scale: 0.5}}\n"), "check.scale_search.max_scale");
+  EXPECT_EQ(keyOf("check: {spectrum: {period_min: 2, period_max: 1}}\n"), "check.spectrum");
+  EXPECT_EQ(keyOf("chek: {}\n"), "chek");
+}
