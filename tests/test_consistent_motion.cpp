@@ -197,6 +197,34 @@ TEST(ConsistentMotion, EvalIsExactNotInterpolated) {
   EXPECT_THROW(m.eval(m.endTime() + rec.dt), std::out_of_range);
 }
 
+// eval() sums the Taylor series of exp(M tau) when ||M tau|| <= 1 and falls back on the
+// Pade exponential otherwise; both must reproduce the exact solution of the refined record.
+TEST(ConsistentMotion, EvalIsExactOnTheTaylorAndThePadePaths) {
+  struct Case {
+    double dt;
+    ConsistentMotionOptions options;
+  };
+  const Case cases[] = {{0.02, ConsistentMotionOptions{}}, {0.25, ConsistentMotionOptions::fromCorner(2.0)}};
+  for (const Case& c : cases) {
+    const Accelerogram rec = testSignal(41, c.dt);
+    const ConsistentMotion m(rec, c.options);
+    Accelerogram fine = rec;
+    fine.dt = rec.dt / 8.0;
+    fine.a.clear();
+    for (std::size_t k = 0; k + 1 < rec.size(); ++k)
+      for (int j = 0; j < 8; ++j) fine.a.push_back(rec.a[k] + (rec.a[k + 1] - rec.a[k]) * j / 8.0);
+    fine.a.push_back(rec.a.back());
+    const ConsistentMotion mf(fine, c.options);
+    const double sx = maxAbs(mf.position()), sv = maxAbs(mf.velocity()), sa = maxAbs(mf.correctedAcceleration());
+    for (std::size_t j = 0; j < fine.size(); ++j) {
+      const ConsistentMotion::Point p = m.eval(mf.time(j));
+      EXPECT_NEAR(p.x, mf.position()[j], 1e-11 * sx) << "dt " << c.dt << " sample " << j;
+      EXPECT_NEAR(p.v, mf.velocity()[j], 1e-11 * sv) << "dt " << c.dt << " sample " << j;
+      EXPECT_NEAR(p.a_c, mf.correctedAcceleration()[j], 1e-11 * sa) << "dt " << c.dt << " sample " << j;
+    }
+  }
+}
+
 TEST(ConsistentMotion, SteadyStateIsZeroPhaseHighPassWithTheCorner) {
   // |H(w_c)|^2 = w^4/(w^4 + q_p/r) = 1/2 at the corner when q_v = 0, in phase.
   const ConsistentMotionOptions o;  // 0.1 Hz corner

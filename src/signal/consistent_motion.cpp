@@ -55,6 +55,7 @@ ConsistentMotion::ConsistentMotion(const Accelerogram& record, const ConsistentM
   M_.block<2, 2>(2, 2) = -Acl.transpose();
   M_.block<2, 1>(2, 4) = -P1_.col(1);  // -P1 B a
   M_(4, 5) = 1.0;                      // a' = slope, slope' = 0
+  M_norm1_ = M_.cwiseAbs().colwise().sum().maxCoeff();
 
   // The co-state runs backward: exp(-M h) is the stable direction for s (the eigenvalues of
   // -(A-BK)' have positive real part), exp(M h) the stable one for x.
@@ -86,6 +87,22 @@ ConsistentMotion::ConsistentMotion(const Accelerogram& record, const ConsistentM
   for (std::size_t k = 0; k < n; ++k) ac_[k] = a_[k] - k0 * x_[k] - k1 * v_[k] - s2_[k] / r;
 }
 
+Eigen::Matrix<double, 6, 1> ConsistentMotion::propagate(const Eigen::Matrix<double, 6, 1>& w, double tau) const {
+  // exp(M tau) w by its Taylor series, summed term by term: PRONTO calls eval() at every
+  // right-hand-side evaluation, and a Pade exp(M tau) of the 6 x 6 generator was a sixth of
+  // a solve. With ||M tau||_1 <= 1 the terms fall at least as fast as 1/j!, so stopping when
+  // one is below 1e-18 of the sum leaves a truncation error under the rounding of the sum.
+  const double x = M_norm1_ * std::abs(tau);
+  if (!(x <= 1.0)) return detail::expm((M_ * tau).eval()) * w;
+  Eigen::Matrix<double, 6, 1> term = w, sum = w;
+  for (int j = 1; j <= 40; ++j) {
+    term = (M_ * term) * (tau / j);
+    sum += term;
+    if (term.lpNorm<1>() <= 1e-18 * sum.lpNorm<1>()) break;
+  }
+  return sum;
+}
+
 ConsistentMotion::Point ConsistentMotion::eval(double t) const {
   const double tau_total = t - t0_;
   const double span = endTime() - t0_;
@@ -107,7 +124,7 @@ ConsistentMotion::Point ConsistentMotion::eval(double t) const {
   const double tau = tau_total - dt_ * kf;
   Eigen::Matrix<double, 6, 1> w;
   w << x_[k], v_[k], s1_[k], s2_[k], a_[k], (a_[k + 1] - a_[k]) / dt_;
-  const Eigen::Matrix<double, 6, 1> wt = detail::expm((M_ * tau).eval()) * w;
+  const Eigen::Matrix<double, 6, 1> wt = propagate(w, tau);
   return {wt(0), wt(1), wt(4) - K_(0) * wt(0) - K_(1) * wt(1) - wt(3) / options_.r};
 }
 

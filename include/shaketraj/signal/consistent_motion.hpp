@@ -107,7 +107,10 @@ class ConsistentMotion {
   double t0_ = 0.0, dt_ = 0.0;
   Eigen::Matrix2d P1_;
   Eigen::RowVector2d K_;
+  Eigen::Matrix<double, 6, 1> propagate(const Eigen::Matrix<double, 6, 1>& w, double tau) const;
+
   Eigen::Matrix<double, 6, 6> M_;  // generator of (x, v, s1, s2, a, a') on one interval
+  double M_norm1_ = 0.0;           // its induced 1-norm
   std::vector<double> a_, x_, v_, ac_, s1_, s2_;
 };
 
