@@ -70,6 +70,12 @@ void BM_SeismicElCentro(benchmark::State& state) {
   state.counters["s_per_iter"] = s.time_s / n_it;
   state.counters["forward_s"] = s.time_forward_s;
   state.counters["backward_s"] = s.time_backward_s;
+  state.counters["fwd_steps"] = static_cast<double>(s.forward_stats.steps);
+  state.counters["fwd_rhs"] = static_cast<double>(s.forward_stats.rhs_evals + s.forward_stats.jac_rhs_evals);
+  state.counters["fwd_jacs"] = static_cast<double>(s.forward_stats.jac_evals);
+  state.counters["bwd_steps"] = static_cast<double>(s.backward_stats.steps);
+  state.counters["bwd_rhs"] = static_cast<double>(s.backward_stats.rhs_evals + s.backward_stats.jac_rhs_evals);
+  state.counters["bwd_jacs"] = static_cast<double>(s.backward_stats.jac_evals);
   state.counters["objective"] = s.objective;
   state.counters["rms_accel_err"] = r.rms_accel_error;
 }

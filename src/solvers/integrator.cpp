@@ -32,6 +32,7 @@ struct Integrator::Impl {
   std::string cvodes_message;  // CVODES's own text of its last error, kept for the diagnosis
   Eigen::MatrixXd jac_tmp;
   Eigen::VectorXd dq_y, dq_f;  // difference-quotient workspace
+  long dq_rhs_evals = 0;
 
   void check(int flag, const char* call) const {
     if (flag >= 0) return;
@@ -74,6 +75,7 @@ struct Integrator::Impl {
           const double yj = self->dq_y(j);
           const double h = root_eps * std::max(std::abs(yj), std::abs(self->scale(j)));
           self->dq_y(j) = yj + h;
+          ++self->dq_rhs_evals;
           if (!self->f->rhs(tt, self->dq_y, self->dq_f)) return 1;
           self->jac_tmp.col(j) = (self->dq_f - f0) / h;
           self->dq_y(j) = yj;
@@ -133,6 +135,7 @@ void Integrator::reset(OdeRhs& f, double t0, const Eigen::Ref<const Eigen::Vecto
   I.t = t0;
   I.callback_error.clear();
   I.cvodes_message.clear();
+  I.dq_rhs_evals = 0;
   view(I.y.get()) = x0;
   void* mem = I.mem.get();
   if (!I.initialised) {
@@ -190,7 +193,9 @@ void Integrator::dky(double t, int k, Eigen::Ref<Eigen::VectorXd> out) const {
 IntegratorStats Integrator::stats() const {
   const Impl& I = *impl_;
   if (!I.initialised) return {};
-  return detail::readStats(I.mem.get());
+  IntegratorStats s = detail::readStats(I.mem.get());
+  s.jac_rhs_evals = I.dq_rhs_evals;
+  return s;
 }
 
 int Integrator::dimension() const { return impl_->n; }

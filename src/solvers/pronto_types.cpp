@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <sstream>
+#include <utility>
 
 namespace shaketraj {
 
@@ -39,6 +40,11 @@ std::string ProntoSummary::fullReport() const {
   std::snprintf(b, sizeof b, "  simulations %d, backward sweeps %d, time forward %.3f s, backward %.3f s\n", simulations,
                 backward_sweeps, time_forward_s, time_backward_s);
   o << b;
+  for (const auto& [name, st] : {std::pair{"forward ", &forward_stats}, std::pair{"backward", &backward_stats}}) {
+    std::snprintf(b, sizeof b, "  %s CVODES steps %ld, rhs evals %ld (+%ld in DQ Jacobians), Jacobians %ld\n", name,
+                  st->steps, st->rhs_evals, st->jac_rhs_evals, st->jac_evals);
+    o << b;
+  }
   return o.str();
 }
 

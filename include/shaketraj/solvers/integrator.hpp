@@ -33,6 +33,18 @@ struct IntegratorStats {
   long jac_evals = 0;
   long error_test_failures = 0;
   long nonlinear_failures = 0;
+  /// Right-hand-side evaluations of the difference-quotient Jacobians (not in rhs_evals).
+  long jac_rhs_evals = 0;
+
+  IntegratorStats& operator+=(const IntegratorStats& o) {
+    steps += o.steps;
+    rhs_evals += o.rhs_evals;
+    jac_evals += o.jac_evals;
+    error_test_failures += o.error_test_failures;
+    nonlinear_failures += o.nonlinear_failures;
+    jac_rhs_evals += o.jac_rhs_evals;
+    return *this;
+  }
 };
 
 /// A CVODES failure, with where and why.

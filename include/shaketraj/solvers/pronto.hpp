@@ -448,6 +448,7 @@ void Pronto<Model>::backward(const Scaled& S, const Iterate& xi, bool regulator_
   dir.Ko.finalize();
   dir.vo.finalize();
   sum.backward_sweeps += 1;
+  sum.backward_stats += integ.stats();
   sum.time_backward_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
 }
 
@@ -499,6 +500,7 @@ typename Pronto<Model>::TrialResult Pronto<Model>::forward(const Scaled& S, cons
   res.next.tracking = y(2 * NX + 1) + mT;
   res.decrement_dh = with_direction ? y(2 * NX + 2) + dir.mx.dot(y.template segment<NX>(NX)) : 0.0;
   sum.simulations += 1;
+  sum.forward_stats += integ.stats();
   sum.time_forward_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
   return res;
 }

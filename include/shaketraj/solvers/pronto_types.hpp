@@ -84,6 +84,8 @@ struct ProntoSummary {
   double time_s = 0.0;
   double time_forward_s = 0.0;   ///< time in the projections
   double time_backward_s = 0.0;  ///< time in the backward sweeps
+  IntegratorStats forward_stats;   ///< CVODES counters of all projections, summed
+  IntegratorStats backward_stats;  ///< CVODES counters of all backward sweeps, summed
 
   bool converged() const { return status == ProntoStatus::Converged; }
   std::string briefReport() const;
