@@ -22,6 +22,8 @@ struct Integrator::Impl {
   Eigen::VectorXd scale;
   ContextPtr ctx;
   VectorPtr y, atol, tmp;
+  int nq = 0;
+  VectorPtr q, atolq;  // quadratures, if any
   MatrixPtr A;
   LinSolPtr LS;
   CvodePtr mem;
@@ -61,6 +63,18 @@ struct Integrator::Impl {
     }
   }
 
+  static int quadCb(realtype tt, N_Vector yy, N_Vector qd, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    try {
+      Eigen::Map<Eigen::VectorXd> qdv = view(qd);
+      if (!self->f->quadrature(tt, view(yy), qdv)) return 1;
+      return qdv.allFinite() ? 0 : 1;
+    } catch (const std::exception& e) {
+      self->callback_error = e.what();
+      return -1;
+    }
+  }
+
   static int jacCb(realtype tt, N_Vector yy, N_Vector fy, SUNMatrix J, void* user, N_Vector, N_Vector, N_Vector) {
     auto* self = static_cast<Impl*>(user);
     try {
@@ -90,7 +104,9 @@ struct Integrator::Impl {
   }
 };
 
-Integrator::Integrator(const Eigen::VectorXd& scale, const IntegratorOptions& options) : impl_(std::make_unique<Impl>()) {
+Integrator::Integrator(const Eigen::VectorXd& scale, const IntegratorOptions& options,
+                       const Eigen::VectorXd& quadrature_scale)
+    : impl_(std::make_unique<Impl>()) {
   Impl& I = *impl_;
   I.n = static_cast<int>(scale.size());
   I.opt = options;
@@ -111,6 +127,13 @@ Integrator::Integrator(const Eigen::VectorXd& scale, const IntegratorOptions& op
   if (!I.LS || !I.mem) throw IntegrationError("SUNDIALS could not create the CVODES solver", 0.0, -1);
   I.check(CVodeSetErrHandlerFn(I.mem.get(), &Impl::errorHandler, &I), "CVodeSetErrHandlerFn");
   view(I.atol.get()) = options.atol * scale.cwiseAbs();
+  I.nq = static_cast<int>(quadrature_scale.size());
+  if (I.nq > 0) {
+    I.q.reset(N_VNew_Serial(I.nq, I.ctx.get()));
+    I.atolq.reset(N_VNew_Serial(I.nq, I.ctx.get()));
+    if (!I.q || !I.atolq) throw IntegrationError("SUNDIALS could not allocate vectors", 0.0, -1);
+    view(I.atolq.get()) = options.atol * quadrature_scale.cwiseAbs();
+  }
 }
 
 Integrator::~Integrator() {
@@ -122,6 +145,8 @@ Integrator::~Integrator() {
     impl_->y.reset();
     impl_->atol.reset();
     impl_->tmp.reset();
+    impl_->q.reset();
+    impl_->atolq.reset();
     impl_->ctx.reset();
   }
 }
@@ -146,9 +171,19 @@ void Integrator::reset(OdeRhs& f, double t0, const Eigen::Ref<const Eigen::Vecto
     I.check(CVodeSetJacFn(mem, &Impl::jacCb), "CVodeSetJacFn");
     I.check(CVodeSetMaxNumSteps(mem, I.opt.max_steps), "CVodeSetMaxNumSteps");
     if (I.opt.max_step > 0) I.check(CVodeSetMaxStep(mem, I.opt.max_step), "CVodeSetMaxStep");
+    if (I.nq > 0) {
+      view(I.q.get()).setZero();
+      I.check(CVodeQuadInit(mem, &Impl::quadCb, I.q.get()), "CVodeQuadInit");
+      I.check(CVodeQuadSVtolerances(mem, I.opt.rtol, I.atolq.get()), "CVodeQuadSVtolerances");
+      I.check(CVodeSetQuadErrCon(mem, SUNTRUE), "CVodeSetQuadErrCon");
+    }
     I.initialised = true;
   } else {
     I.check(CVodeReInit(mem, t0, I.y.get()), "CVodeReInit");
+    if (I.nq > 0) {
+      view(I.q.get()).setZero();
+      I.check(CVodeQuadReInit(mem, I.q.get()), "CVodeQuadReInit");
+    }
   }
 }
 
@@ -184,6 +219,15 @@ double Integrator::step(double tout, Eigen::Ref<Eigen::VectorXd> x) {
   return tret;
 }
 
+void Integrator::quadratures(Eigen::Ref<Eigen::VectorXd> q) const {
+  const Impl& I = *impl_;
+  if (I.nq == 0) throw std::logic_error("Integrator::quadratures: built without quadratures");
+  if (q.size() != I.nq) throw std::invalid_argument("Integrator::quadratures: wrong dimension");
+  realtype tret = I.t;
+  I.check(CVodeGetQuad(I.mem.get(), &tret, I.q.get()), "CVodeGetQuad");
+  q = view(I.q.get());
+}
+
 void Integrator::dky(double t, int k, Eigen::Ref<Eigen::VectorXd> out) const {
   const Impl& I = *impl_;
   I.check(CVodeGetDky(I.mem.get(), t, k, I.tmp.get()), "CVodeGetDky");
@@ -200,8 +244,9 @@ IntegratorStats Integrator::stats() const {
 
 int Integrator::dimension() const { return impl_->n; }
 
-Eigen::MatrixXd integrateOnGrid(OdeRhs& f, const Eigen::Ref<const Eigen::VectorXd>& x0, const std::vector<double>& times,
-                                const Eigen::VectorXd& scale, const IntegratorOptions& options, IntegratorStats* stats) {
+Eigen::MatrixXd integrateOnGrid(OdeRhs& f, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                const std::vector<double>& times, const Eigen::VectorXd& scale,
+                                const IntegratorOptions& options, IntegratorStats* stats) {
   if (times.empty()) return {};
   Integrator integ(scale, options);
   integ.reset(f, times.front(), x0);

@@ -6,13 +6,12 @@
 /// is checked and turned into an IntegrationError that says at which time, in which
 /// call, and what CVODES reported.
 
+#include <Eigen/Core>
 #include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace shaketraj {
 
@@ -66,7 +65,15 @@ class OdeRhs {
   /// state left the model's domain): CVODES then retries with a smaller step.
   virtual bool rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> xdot) = 0;
   /// Writes df/dx into J. Return false to let CVODES use difference quotients.
-  virtual bool jacobian(double /*t*/, const Eigen::Ref<const Eigen::VectorXd>& /*x*/, Eigen::Ref<Eigen::MatrixXd> /*J*/) {
+  virtual bool jacobian(double /*t*/, const Eigen::Ref<const Eigen::VectorXd>& /*x*/,
+                        Eigen::Ref<Eigen::MatrixXd> /*J*/) {
+    return false;
+  }
+  /// Integrands g(t, x) of the quadratures q' = g (for an Integrator built with a
+  /// quadrature scale). Quadratures are outside the Newton system of the implicit method
+  /// but inside its local error test; CVODES evaluates them once per step.
+  virtual bool quadrature(double /*t*/, const Eigen::Ref<const Eigen::VectorXd>& /*x*/,
+                          Eigen::Ref<Eigen::VectorXd> /*qdot*/) {
     return false;
   }
 };
@@ -75,7 +82,10 @@ class OdeRhs {
 class Integrator {
  public:
   /// `scale`: nominal magnitude of each state (absolute tolerance = atol * scale).
-  Integrator(const Eigen::VectorXd& scale, const IntegratorOptions& options = {});
+  /// `quadrature_scale`: the same for quadratures q' = OdeRhs::quadrature(t, x), q(t0) = 0,
+  /// integrated alongside (none if empty).
+  Integrator(const Eigen::VectorXd& scale, const IntegratorOptions& options = {},
+             const Eigen::VectorXd& quadrature_scale = Eigen::VectorXd());
   ~Integrator();
   Integrator(const Integrator&) = delete;
   Integrator& operator=(const Integrator&) = delete;
@@ -89,6 +99,8 @@ class Integrator {
   void advance(double tout, Eigen::Ref<Eigen::VectorXd> x);
   /// Takes one internal step towards `tout`; returns the time reached.
   double step(double tout, Eigen::Ref<Eigen::VectorXd> x);
+  /// The quadratures at the time last reached by advance() or step().
+  void quadratures(Eigen::Ref<Eigen::VectorXd> q) const;
   /// Derivative of order k (0..order used) of the interpolating polynomial at t.
   void dky(double t, int k, Eigen::Ref<Eigen::VectorXd> out) const;
 
@@ -102,9 +114,9 @@ class Integrator {
 
 /// Integrates `f` from x(times[0]) = x0 and returns the states at `times` (one column per
 /// time, monotone times, forward or backward).
-Eigen::MatrixXd integrateOnGrid(OdeRhs& f, const Eigen::Ref<const Eigen::VectorXd>& x0, const std::vector<double>& times,
-                                const Eigen::VectorXd& scale, const IntegratorOptions& options = {},
-                                IntegratorStats* stats = nullptr);
+Eigen::MatrixXd integrateOnGrid(OdeRhs& f, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                const std::vector<double>& times, const Eigen::VectorXd& scale,
+                                const IntegratorOptions& options = {}, IntegratorStats* stats = nullptr);
 
 /// Adapts a DynamicsModel with an input signal u(t) to an OdeRhs (open loop).
 template <class Model>
