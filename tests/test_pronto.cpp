@@ -48,6 +48,78 @@ TrackingProblem<Model> makeProblem(const Model& m, double T) {
 
 }  // namespace
 
+namespace shaketraj {
+// Builds one projection's closed-loop system on made-up (smooth, non-trivial) iterate,
+// gains and direction, and compares its analytic Jacobian with central differences of
+// its right-hand side.
+template <>
+struct ProntoTestAccess<Model> {
+  using P = Pronto<Model>;
+  static double forwardJacobianError(const TrackingProblem<Model>& pr, double gamma, bool with_direction) {
+    typename P::Scaled S;
+    S.p = &pr;
+    S.sx = pr.model->stateScale();
+    S.su = pr.model->inputScale();
+    S.sy << S.sx, S.su;
+    S.Q = S.sx.asDiagonal() * pr.Q * S.sx.asDiagonal();
+    S.R = S.su.asDiagonal() * pr.R * S.su.asDiagonal();
+    typename P::Iterate xi;
+    typename P::Direction dir;
+    for (int k = 0; k <= 10; ++k) {
+      const double t = 0.01 * k;
+      Model::State xd;
+      Model::Input ud;
+      pr.reference(t, xd, ud);
+      xi.x.push(t, xd.cwiseQuotient(S.sx) + Eigen::Vector4d(0.01, -0.02, 0.03, 0.01) * std::sin(40 * t));
+      xi.u.push(t, Model::Input(0.3 * std::cos(30 * t)));
+      dir.Kr.push(t, Eigen::RowVector4d(2.0 + t, 0.5, -0.3 * t, 0.1));
+      dir.Ko.push(t, Eigen::RowVector4d(1.5, 0.7 - t, 0.2, -0.05));
+      dir.vo.push(t, Model::Input(0.1 * std::sin(20 * t)));
+    }
+    xi.x.finalize();
+    xi.u.finalize();
+    dir.Kr.finalize();
+    dir.Ko.finalize();
+    dir.vo.finalize();
+    typename P::ForwardTrial trial(S, xi, dir, gamma, with_direction);
+    const int n = trial.dimension();
+    double worst = 0.0;
+    for (double t : {0.013, 0.047, 0.081}) {
+      Eigen::VectorXd y(n);
+      y.head<4>() = xi.x(t) + Eigen::Vector4d(0.02, 0.01, -0.04, 0.02);
+      if (with_direction) y.tail<4>() = Eigen::Vector4d(0.3, -0.2, 0.5, 0.1);
+      Eigen::MatrixXd J(n, n), Jfd(n, n);
+      if (!trial.jacobian(t, y, J)) return 1e300;
+      Eigen::VectorXd fp(n), fm(n);
+      for (int j = 0; j < n; ++j) {
+        const double h = 1e-6;
+        Eigen::VectorXd yp = y, ym = y;
+        yp(j) += h;
+        ym(j) -= h;
+        trial.rhs(t, yp, fp);
+        trial.rhs(t, ym, fm);
+        Jfd.col(j) = (fp - fm) / (2 * h);
+      }
+      for (int i = 0; i < n; ++i) {
+        const double row = std::max(Jfd.row(i).cwiseAbs().maxCoeff(), 1e-12);
+        worst = std::max(worst, (J.row(i) - Jfd.row(i)).cwiseAbs().maxCoeff() / row);
+      }
+    }
+    return worst;
+  }
+};
+}  // namespace shaketraj
+
+// The projection's analytic Jacobian (closed loop df/dx - f_u K_r, and the z blocks).
+TEST(Pronto, ProjectionJacobianMatchesFiniteDifferences) {
+  const Model m(referenceTableA());
+  const TrackingProblem<Model> pr = makeProblem(m, 0.1);
+  for (bool with_direction : {false, true})
+    for (double gamma : {1.0, 0.49})
+      EXPECT_LT(ProntoTestAccess<Model>::forwardJacobianError(pr, gamma, with_direction), 1e-6)
+          << "with_direction " << with_direction << ", gamma " << gamma;
+}
+
 TEST(Pronto, ConvergesQuadraticallyOnASmoothMotion) {
   const Model m(referenceTableA());
   const TrackingProblem<Model> pr = makeProblem(m, 1.0);

@@ -64,7 +64,12 @@ class NewtonBreakdownError : public std::runtime_error {
 };
 
 template <class Model>
+struct ProntoTestAccess;  // the unit tests' window on the internals (tests/test_pronto.cpp)
+
+template <class Model>
 class Pronto {
+  friend struct ProntoTestAccess<Model>;
+
  public:
   static constexpr int NX = Model::nx;
   static constexpr int NU = Model::nu;
@@ -137,14 +142,21 @@ class Pronto {
     double slack(std::size_t j, const State& x, const Input& u) const {
       return cb[j] - ca[j].template head<NX>().dot(x) - ca[j].template tail<NU>().dot(u);
     }
-    // running cost with and without the barrier
-    double cost(const State& x, const Input& u, const State& xd, const Input& ud, double* tracking = nullptr) const {
+    // running cost with the barrier; optionally its tracking part, the unweighted barrier
+    // sum and the smallest slack
+    double cost(const State& x, const Input& u, const State& xd, const Input& ud, double* tracking = nullptr,
+                double* barrier_sum = nullptr, double* min_slack = nullptr) const {
       const State e = x - xd;
       const Input w = u - ud;
       const double track = 0.5 * e.dot(Q * e) + 0.5 * w.dot(R * w);
       if (tracking) *tracking = track;
       double bar = 0.0;
-      for (std::size_t j = 0; j < cb.size(); ++j) bar += barrier.value(slack(j, x, u));
+      for (std::size_t j = 0; j < cb.size(); ++j) {
+        const double s = slack(j, x, u);
+        bar += barrier.value(s);
+        if (min_slack) *min_slack = std::min(*min_slack, s);
+      }
+      if (barrier_sum) *barrier_sum = bar;
       return track + epsilon * bar;
     }
     // derivatives of the running cost
@@ -175,6 +187,8 @@ class Pronto {
     KnotSeries<Input> u;
     double cost = 0.0;      // h(xi) with the barrier
     double tracking = 0.0;  // without
+    double barrier = 0.0;   // integral of the unweighted barrier sum (cost = tracking + epsilon barrier)
+    double min_slack = std::numeric_limits<double>::infinity();  // smallest slack the quadratures saw
   };
   struct Direction {
     KnotSeries<MatUX> Kr, Ko;
@@ -332,61 +346,120 @@ class Pronto<Model>::BackwardSweep final : public OdeRhs {
 template <class Model>
 class Pronto<Model>::ForwardTrial final : public OdeRhs {
  public:
-  // y = [x (NX) | z (NX) | J | J_tracking | D]
-  static constexpr int kDim = 2 * NX + 3;
+  // States y = [x (NX) | z (NX)], z only with a direction; quadratures
+  // [J | J_tracking | D | integral of the unweighted barrier].
+  // The costs and Dh(xi) zeta are quadratures, not states: CVODES keeps them in its error
+  // test but out of the Newton system, and evaluates them once per step instead of at
+  // every Newton iteration. z does not depend on x (z' = A z + B v along xi), x depends on
+  // z through the control law, so the Jacobian is block upper triangular.
+  static constexpr int kQuad = 4;
   ForwardTrial(const Scaled& S, const Iterate& xi, const Direction& dir, double gamma, bool with_direction)
       : S_(S), xi_(xi), dir_(dir), gamma_(gamma), dirn_(with_direction) {}
 
+  int dimension() const { return dirn_ ? 2 * NX : NX; }
+
   Input law(double t, const State& x, const State& z) const {
-    const MatUX Kr = dir_.Kr(t);
-    const State xi = xi_.x(t);
-    const Input ui = xi_.u(t);
-    if (!dirn_) return ui - Kr * (x - xi);
-    const Input v = dir_.vo(t) - dir_.Ko(t) * z;
-    return ui + gamma_ * v - Kr * (x - xi - gamma_ * z);
+    Along a;
+    along(t, a);
+    return law(a, x, z);
   }
 
   bool rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> yd) override {
+    along(t, a_);
     const State x = y.template head<NX>();
-    const State z = y.template segment<NX>(NX);
-    const Input u = law(t, x, z);
-    State f, xd;
-    Input ud;
+    const State z = dirn_ ? State(y.template segment<NX>(NX)) : State::Zero();
+    const Input u = law(a_, x, z);
+    State f;
     MatX A;
     MatXU B;
-    S_.reference(t, xd, ud);
     S_.template model<0>(d_, x, u, t, f, A, B, nullptr);
     yd.template head<NX>() = f;
-    double track = 0.0;
-    yd(2 * NX) = S_.cost(x, u, xd, ud, &track);
-    yd(2 * NX + 1) = track;
     if (dirn_) {
-      const State xi = xi_.x(t);
-      const Input ui = xi_.u(t);
-      State fi, a, unusedf;
-      S_.template model<1>(d_, xi, ui, t, fi, A, B, nullptr);
-      const Input v = dir_.vo(t) - dir_.Ko(t) * z;
-      yd.template segment<NX>(NX) = A * z + B * v;
-      Input b;
-      MatX lxx;
-      MatXU lxu;
-      MatU luu;
-      S_.costDiff(xi, ui, xd, ud, a, b, lxx, lxu, luu);
-      yd(2 * NX + 2) = a.dot(z) + b.dot(v);
-    } else {
-      yd.template segment<NX>(NX).setZero();
-      yd(2 * NX + 2) = 0.0;
+      S_.template model<1>(d_, a_.xi, a_.ui, t, f, A, B, nullptr);
+      yd.template segment<NX>(NX) = A * z + B * (a_.vo - a_.Ko * z);
     }
     return yd.allFinite();
   }
 
+  bool jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::MatrixXd> J) override {
+    along(t, a_);
+    const State x = y.template head<NX>();
+    const State z = dirn_ ? State(y.template segment<NX>(NX)) : State::Zero();
+    const Input u = law(a_, x, z);
+    State f;
+    MatX A;
+    MatXU B;
+    // u = u_i + gamma (v_o - K_o z) - K_r (x - x_i - gamma z)
+    S_.template model<1>(d_, x, u, t, f, A, B, nullptr);
+    J.setZero();
+    J.template topLeftCorner<NX, NX>() = A - B * a_.Kr;
+    if (dirn_) {
+      J.template topRightCorner<NX, NX>() = gamma_ * B * (a_.Kr - a_.Ko);
+      S_.template model<1>(d_, a_.xi, a_.ui, t, f, A, B, nullptr);
+      J.template bottomRightCorner<NX, NX>() = A - B * a_.Ko;
+    }
+    return J.allFinite();
+  }
+
+  bool quadrature(double t, const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> qd) override {
+    along(t, a_);
+    const State x = y.template head<NX>();
+    const State z = dirn_ ? State(y.template segment<NX>(NX)) : State::Zero();
+    const Input u = law(a_, x, z);
+    State xd;
+    Input ud;
+    S_.reference(t, xd, ud);
+    double track = 0.0, bar = 0.0;
+    qd(0) = S_.cost(x, u, xd, ud, &track, &bar, &min_slack_);
+    qd(1) = track;
+    qd(3) = bar;
+    if (dirn_) {
+      State a;
+      Input b;
+      MatX lxx;
+      MatXU lxu;
+      MatU luu;
+      S_.costDiff(a_.xi, a_.ui, xd, ud, a, b, lxx, lxu, luu);
+      qd(2) = a.dot(z) + b.dot(a_.vo - a_.Ko * z);
+    } else {
+      qd(2) = 0.0;
+    }
+    return qd.allFinite();
+  }
+  /// Smallest constraint slack at the points the quadratures were evaluated.
+  double minSlack() const { return min_slack_; }
+
  private:
+  // The current iterate, its regulator and the direction's gains at one time.
+  struct Along {
+    State xi;
+    Input ui;
+    MatUX Kr, Ko;
+    Input vo;
+  };
+  void along(double t, Along& a) const {
+    a.xi = xi_.x(t);
+    a.ui = xi_.u(t);
+    a.Kr = dir_.Kr(t);
+    if (dirn_) {
+      a.Ko = dir_.Ko(t);
+      a.vo = dir_.vo(t);
+    }
+  }
+  Input law(const Along& a, const State& x, const State& z) const {
+    if (!dirn_) return a.ui - a.Kr * (x - a.xi);
+    const Input v = a.vo - a.Ko * z;
+    return a.ui + gamma_ * v - a.Kr * (x - a.xi - gamma_ * z);
+  }
+
   const Scaled& S_;
   const Iterate& xi_;
   const Direction& dir_;
   double gamma_;
   bool dirn_;
   typename Model::Data d_;
+  Along a_;
+  double min_slack_ = std::numeric_limits<double>::infinity();
 };
 
 template <class Model>
@@ -459,13 +532,14 @@ typename Pronto<Model>::TrialResult Pronto<Model>::forward(const Scaled& S, cons
   const auto clock0 = std::chrono::steady_clock::now();
   const double T = xi.x.time(xi.x.size() - 1), t0 = xi.x.time(0);
   ForwardTrial trial(S, xi, dir, gamma, with_direction);
-  Eigen::VectorXd y = Eigen::VectorXd::Zero(ForwardTrial::kDim);
+  const int n = trial.dimension();
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(n);
   y.template head<NX>() = S.p->x0.cwiseQuotient(S.sx);
   // The quadratures (costs, Dh) need absolute accuracy far below the cost differences
   // that Armijo and the stopping test compare.
-  Eigen::VectorXd scale = Eigen::VectorXd::Ones(ForwardTrial::kDim);
-  scale.template tail<3>().setConstant(opt_.quadrature_scale);
-  Integrator integ(scale, opt_.integrator);
+  const Eigen::VectorXd scale = Eigen::VectorXd::Ones(n);
+  const Eigen::VectorXd qscale = Eigen::VectorXd::Constant(ForwardTrial::kQuad, opt_.quadrature_scale);
+  Integrator integ(scale, opt_.integrator, qscale);
   integ.reset(trial, t0, y);
   TrialResult res;
   res.next.x.reserve(xi.x.size());
@@ -474,7 +548,7 @@ typename Pronto<Model>::TrialResult Pronto<Model>::forward(const Scaled& S, cons
   // The new trajectory on the integrator's own steps, states with their exact slopes.
   auto record = [&](double tk, const Eigen::VectorXd& yk) {
     const State x = yk.template head<NX>();
-    const State z = yk.template segment<NX>(NX);
+    const State z = with_direction ? State(yk.template segment<NX>(NX)) : State::Zero();
     const Input u = trial.law(tk, x, z);
     State f;
     MatX A;
@@ -491,14 +565,18 @@ typename Pronto<Model>::TrialResult Pronto<Model>::forward(const Scaled& S, cons
   }
   res.next.x.finalize();
   res.next.u.finalize();
+  Eigen::Matrix<double, ForwardTrial::kQuad, 1> q;
+  integ.quadratures(q);
   State xd;
   Input ud;
   S.reference(T, xd, ud);
   const State eT = y.template head<NX>() - xd;
   const double mT = 0.5 * eT.dot(S.P1 * eT);
-  res.next.cost = y(2 * NX) + mT;
-  res.next.tracking = y(2 * NX + 1) + mT;
-  res.decrement_dh = with_direction ? y(2 * NX + 2) + dir.mx.dot(y.template segment<NX>(NX)) : 0.0;
+  res.next.cost = q(0) + mT;
+  res.next.tracking = q(1) + mT;
+  res.next.barrier = q(3);
+  res.next.min_slack = trial.minSlack();
+  res.decrement_dh = with_direction ? q(2) + dir.mx.dot(y.template segment<NX>(NX)) : 0.0;
   sum.simulations += 1;
   sum.forward_stats += integ.stats();
   sum.time_forward_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
@@ -701,12 +779,21 @@ typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Mode
         break;
       }
       // next barrier stage: re-evaluate the cost of the current trajectory
+      const double delta_old = S.barrier.delta;
       S.epsilon = std::max(opt_.barrier.epsilon_min, S.epsilon * opt_.barrier.epsilon_factor);
       S.barrier.delta = std::max(opt_.barrier.delta_min, S.barrier.delta * opt_.barrier.delta_factor);
       ++stage;
-      NewtonBreakdown nb2;
-      backward(S, xi, true, false, dir, nb2, sum);
-      xi = forward(S, xi, dir, 0.0, false, sum).next;
+      if (xi.min_slack >= std::max(delta_old, S.barrier.delta)) {
+        // The barrier is -log s at every point the quadratures saw, for the old delta as for
+        // the new one: the cost of the (unchanged) trajectory is its tracking part plus the
+        // new weight times the same barrier integral. Re-projecting it would only reproduce
+        // xi and that figure up to integration noise, at the price of a sweep and a projection.
+        xi.cost = xi.tracking + S.epsilon * xi.barrier;
+      } else {
+        NewtonBreakdown nb2;
+        backward(S, xi, true, false, dir, nb2, sum);
+        xi = forward(S, xi, dir, 0.0, false, sum).next;
+      }
     }
   } catch (const IntegrationError& e) {
     sum.status = ProntoStatus::IntegratorFailed;
