@@ -782,6 +782,10 @@ typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Mode
       const double delta_old = S.barrier.delta;
       S.epsilon = std::max(opt_.barrier.epsilon_min, S.epsilon * opt_.barrier.epsilon_factor);
       S.barrier.delta = std::max(opt_.barrier.delta_min, S.barrier.delta * opt_.barrier.delta_factor);
+      if (opt_.barrier.inactive_slack > 0 && xi.min_slack >= opt_.barrier.inactive_slack) {
+        S.epsilon = opt_.barrier.epsilon_min;
+        S.barrier.delta = opt_.barrier.delta_min;
+      }
       ++stage;
       if (xi.min_slack >= std::max(delta_old, S.barrier.delta)) {
         // The barrier is -log s at every point the quadratures saw, for the old delta as for

@@ -20,6 +20,11 @@ struct BarrierOptions {
   double delta_factor = 0.1;       ///< delta <- factor * delta between stages
   double delta_min = 1e-4;         ///< smallest delta
   double active_threshold = 1e-2;  ///< a constraint is reported active where its normalised slack is below this
+  /// When every normalised slack stayed above this in the trajectory a stage converged to,
+  /// the barrier is a small smooth term there and continuation goes straight to its last
+  /// stage (epsilon_min, delta_min): the intermediate stages would only confirm convergence.
+  /// The problem solved is the same; 0 or less keeps every stage.
+  double inactive_slack = 0.25;
 };
 
 /// PRONTO settings. Defaults suit the table problems of the SPEC.
@@ -82,8 +87,8 @@ struct ProntoSummary {
   int simulations = 0;      ///< nonlinear closed-loop simulations in all
   int backward_sweeps = 0;  ///< Riccati/co-state sweeps in all
   double time_s = 0.0;
-  double time_forward_s = 0.0;   ///< time in the projections
-  double time_backward_s = 0.0;  ///< time in the backward sweeps
+  double time_forward_s = 0.0;     ///< time in the projections
+  double time_backward_s = 0.0;    ///< time in the backward sweeps
   IntegratorStats forward_stats;   ///< CVODES counters of all projections, summed
   IntegratorStats backward_stats;  ///< CVODES counters of all backward sweeps, summed
 
