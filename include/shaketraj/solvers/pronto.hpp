@@ -536,9 +536,13 @@ typename Pronto<Model>::TrialResult Pronto<Model>::forward(const Scaled& S, cons
   Eigen::VectorXd y = Eigen::VectorXd::Zero(n);
   y.template head<NX>() = S.p->x0.cwiseQuotient(S.sx);
   // The quadratures (costs, Dh) need absolute accuracy far below the cost differences
-  // that Armijo and the stopping test compare.
+  // that Armijo and the stopping test compare. Dh(xi) zeta tends to 0 as the iteration
+  // converges, so its absolute tolerance alone sets its error test there: it is tied to
+  // the stopping tolerance it is compared with, not to the cost scale (a cost-scale
+  // tolerance on it set the step of the whole projection and doubled its cost).
   const Eigen::VectorXd scale = Eigen::VectorXd::Ones(n);
-  const Eigen::VectorXd qscale = Eigen::VectorXd::Constant(ForwardTrial::kQuad, opt_.quadrature_scale);
+  Eigen::VectorXd qscale = Eigen::VectorXd::Constant(ForwardTrial::kQuad, opt_.quadrature_scale);
+  qscale(2) = std::max(opt_.quadrature_scale, 1e-5 * opt_.tolerance / opt_.integrator.atol);
   Integrator integ(scale, opt_.integrator, qscale);
   integ.reset(trial, t0, y);
   TrialResult res;
