@@ -365,7 +365,7 @@ class Pronto<Model>::ForwardTrial final : public OdeRhs {
   }
 
   bool rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> yd) override {
-    along(t, a_);
+    at(t);
     const State x = y.template head<NX>();
     const State z = dirn_ ? State(y.template segment<NX>(NX)) : State::Zero();
     const Input u = law(a_, x, z);
@@ -374,15 +374,12 @@ class Pronto<Model>::ForwardTrial final : public OdeRhs {
     MatXU B;
     S_.template model<0>(d_, x, u, t, f, A, B, nullptr);
     yd.template head<NX>() = f;
-    if (dirn_) {
-      S_.template model<1>(d_, a_.xi, a_.ui, t, f, A, B, nullptr);
-      yd.template segment<NX>(NX) = A * z + B * (a_.vo - a_.Ko * z);
-    }
+    if (dirn_) yd.template segment<NX>(NX) = Ai_ * z + Bi_ * (a_.vo - a_.Ko * z);
     return yd.allFinite();
   }
 
   bool jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::MatrixXd> J) override {
-    along(t, a_);
+    at(t);
     const State x = y.template head<NX>();
     const State z = dirn_ ? State(y.template segment<NX>(NX)) : State::Zero();
     const Input u = law(a_, x, z);
@@ -395,14 +392,13 @@ class Pronto<Model>::ForwardTrial final : public OdeRhs {
     J.template topLeftCorner<NX, NX>() = A - B * a_.Kr;
     if (dirn_) {
       J.template topRightCorner<NX, NX>() = gamma_ * B * (a_.Kr - a_.Ko);
-      S_.template model<1>(d_, a_.xi, a_.ui, t, f, A, B, nullptr);
-      J.template bottomRightCorner<NX, NX>() = A - B * a_.Ko;
+      J.template bottomRightCorner<NX, NX>() = Ai_ - Bi_ * a_.Ko;
     }
     return J.allFinite();
   }
 
   bool quadrature(double t, const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> qd) override {
-    along(t, a_);
+    at(t);
     const State x = y.template head<NX>();
     const State z = dirn_ ? State(y.template segment<NX>(NX)) : State::Zero();
     const Input u = law(a_, x, z);
@@ -446,6 +442,17 @@ class Pronto<Model>::ForwardTrial final : public OdeRhs {
       a.vo = dir_.vo(t);
     }
   }
+  // The Newton iterations of a step, its Jacobian and its quadratures all evaluate at the
+  // same t: the iterate, the gains and the linearisation along xi are computed once for it.
+  void at(double t) {
+    if (t == t_) return;
+    along(t, a_);
+    if (dirn_) {
+      State f;
+      S_.template model<1>(d_, a_.xi, a_.ui, t, f, Ai_, Bi_, nullptr);
+    }
+    t_ = t;
+  }
   Input law(const Along& a, const State& x, const State& z) const {
     if (!dirn_) return a.ui - a.Kr * (x - a.xi);
     const Input v = a.vo - a.Ko * z;
@@ -458,7 +465,10 @@ class Pronto<Model>::ForwardTrial final : public OdeRhs {
   double gamma_;
   bool dirn_;
   typename Model::Data d_;
+  double t_ = std::numeric_limits<double>::quiet_NaN();  // time of a_, Ai_, Bi_
   Along a_;
+  MatX Ai_;  // f_x, f_u along xi at t_
+  MatXU Bi_;
   double min_slack_ = std::numeric_limits<double>::infinity();
 };
 
