@@ -87,6 +87,21 @@ class Pronto {
     std::vector<Input> u_desired;
     std::vector<ActiveConstraint> active;
     ProntoSummary summary;
+    /// The second-order LQ problem at the solution (ProntoOptions::solution_lq), SI units.
+    /// Perturbing x0 by dx0 moves the optimum, to first order, along dx' = (A - B K) dx,
+    /// du = -K dx; the optimal cost changes by costate0' dx0 + 1/2 dx0' riccati0 dx0.
+    struct LqAtSolution {
+      bool available = false;          ///< false unless requested, converged and the Newton sweep succeeded
+      bool newton = false;             ///< the second-order terms were kept everywhere (else partly faded)
+      KnotSeries<MatUX> K;             ///< feedback gain K_o(t) [input units per state unit]
+      State costate0 = State::Zero();  ///< lambda(0) = d(optimal cost)/d x0
+      MatX riccati0 = MatX::Zero();    ///< P(0) = d^2(optimal cost)/d x0^2
+      /// The solution on the projection integrator's own steps (denser where it varies
+      /// fast than the output grid, which the sensitivities need to follow it).
+      std::vector<double> t;
+      std::vector<State> x;
+      std::vector<Input> u;
+    } lq;
   };
 
   explicit Pronto(ProntoOptions options = {}) : opt_(std::move(options)) {}
@@ -179,7 +194,10 @@ class Pronto {
   struct Direction {
     KnotSeries<MatUX> Kr, Ko;
     KnotSeries<Input> vo;
-    State mx;  // terminal cost gradient at the current x(T)
+    State mx;                       // terminal cost gradient at the current x(T)
+    State lambda0 = State::Zero();  // co-state at t0
+    MatX P0 = MatX::Zero();         // Riccati matrix of the LQ problem at t0
+    long first_order_evals = 0;     // right-hand sides that faded the second-order terms
   };
 
   struct NewtonBreakdown {
@@ -200,6 +218,7 @@ class Pronto {
   TrialResult forward(const Scaled& S, const Iterate& xi, const Direction& dir, double gamma, bool with_direction,
                       ProntoSummary& sum) const;
   std::vector<ActiveConstraint> activeConstraints(const Scaled& S, const Iterate& xi) const;
+  void solutionLq(const Scaled& S, const Iterate& xi, typename Solution::LqAtSolution& lq, ProntoSummary& sum) const;
 
   ProntoOptions opt_;
 };
@@ -447,6 +466,9 @@ void Pronto<Model>::backward(const Scaled& S, const Iterate& xi, bool regulator_
   dir.Kr.finalize();
   dir.Ko.finalize();
   dir.vo.finalize();
+  dir.lambda0 = w.template segment<NX>(NX * NX);
+  dir.P0 = Eigen::Map<const MatX>(w.data() + NX * NX + NX);
+  dir.first_order_evals = sweep.firstOrderEvaluations();
   sum.backward_sweeps += 1;
   sum.time_backward_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
 }
@@ -528,6 +550,34 @@ std::vector<ActiveConstraint> Pronto<Model>::activeConstraints(const Scaled& S, 
     if (in) out.push_back(cur);
   }
   return out;
+}
+
+template <class Model>
+void Pronto<Model>::solutionLq(const Scaled& S, const Iterate& xi, typename Solution::LqAtSolution& lq,
+                               ProntoSummary& sum) const {
+  Direction dir;
+  NewtonBreakdown nb;
+  try {
+    backward(S, xi, false, true, dir, nb, sum);
+  } catch (const IntegrationError&) {
+    if (!nb.happened) throw;
+  } catch (const NewtonBreakdownError&) {
+  }
+  if (nb.happened) return;
+  // scaled x_s = x / sx, u_s = u / su:  K = su K_s / sx, lambda = lambda_s / sx, P = P_s / (sx sx')
+  const MatX Dinv = S.sx.cwiseInverse().asDiagonal();
+  for (std::size_t k = 0; k < dir.Ko.size(); ++k)
+    lq.K.push(dir.Ko.time(k), (S.su.asDiagonal() * dir.Ko[k] * Dinv).eval());
+  lq.K.finalize();
+  for (std::size_t k = 0; k < xi.x.size(); ++k) {
+    lq.t.push_back(xi.x.time(k));
+    lq.x.push_back(xi.x[k].cwiseProduct(S.sx));
+    lq.u.push_back(xi.u[k].cwiseProduct(S.su));
+  }
+  lq.costate0 = Dinv * dir.lambda0;
+  lq.riccati0 = Dinv * dir.P0 * Dinv;
+  lq.newton = dir.first_order_evals == 0;
+  lq.available = true;
 }
 
 template <class Model>
@@ -712,6 +762,7 @@ typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Mode
   } catch (const std::runtime_error&) {
     // status and message already set
   }
+  if (opt_.solution_lq && sum.converged()) solutionLq(S, xi, sol.lq, sum);
   // ---- results in SI ----
   sol.x.resize(N);
   sol.u.resize(N);

@@ -50,6 +50,11 @@ struct ProntoOptions {
   BarrierOptions barrier;
   /// Called after every iteration with a one-line progress report (e.g. print to stderr).
   std::function<void(const std::string&)> progress;
+  /// After convergence, one more Newton backward sweep at the solution to return the
+  /// second-order LQ problem there (Pronto::Solution::lq): its feedback gain K_o(t), and the
+  /// co-state and Riccati matrix at t = 0 — the sensitivities of the optimal trajectory
+  /// and cost to the initial state.
+  bool solution_lq = false;
 };
 
 /// One PRONTO iteration.
