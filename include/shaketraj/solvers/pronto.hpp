@@ -721,7 +721,7 @@ typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Mode
           sum.message = "no sufficient decrease after " + std::to_string(opt_.armijo_max) + " step reductions";
           throw std::runtime_error("line search");
         }
-        if (tr.next.cost <= xi.cost) xi = std::move(tr.next);
+        if (tr.next.cost <= xi.cost || (small && use_newton && opt_.accept_final_newton_step)) xi = std::move(tr.next);
         log.step = gamma;
         log.cost = xi.cost;
         log.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_it).count();

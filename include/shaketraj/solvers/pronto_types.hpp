@@ -55,6 +55,11 @@ struct ProntoOptions {
   /// co-state and Riccati matrix at t = 0 — the sensitivities of the optimal trajectory
   /// and cost to the initial state.
   bool solution_lq = false;
+  /// Take the last Newton step (the one whose decrement is below the tolerance) even when
+  /// the projection's cost does not decrease: that far down the cost difference is
+  /// integration noise, and rejecting the step leaves the iterate a full step less
+  /// accurate in directions where the cost is flat (e.g. a weakly weighted x(T)).
+  bool accept_final_newton_step = false;
 };
 
 /// One PRONTO iteration.
