@@ -13,5 +13,6 @@ void registerPrepare(CLI::App& app, int& exit_code);
 void registerSpectrum(CLI::App& app, int& exit_code);
 void registerSynth(CLI::App& app, int& exit_code);
 void registerSolve(CLI::App& app, int& exit_code);
+void registerPeriodic(CLI::App& app, int& exit_code);
 
 }  // namespace shaketraj::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   cli::registerSpectrum(app, exit_code);
   cli::registerSynth(app, exit_code);
   cli::registerSolve(app, exit_code);
+  cli::registerPeriodic(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,80 @@
+// shaketraj periodic: the Example II job end to end (files, summary.json keys, exit codes).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class CliPeriodic : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("shaketraj_cli_periodic_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  int run(const std::string& args) {
+    const std::string cmd = "cd " + std::string(SHAKETRAJ_SOURCE_DIR) + " && " + std::string(SHAKETRAJ_CLI) + " " +
+                            args + " >" + (dir_ / "out.txt").string() + " 2>" + (dir_ / "err.txt").string();
+    const int status = std::system(cmd.c_str());
+    out_ = slurp(dir_ / "out.txt");
+    err_ = slurp(dir_ / "err.txt");
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  fs::path dir_;
+  std::string out_, err_;
+};
+
+}  // namespace
+
+TEST_F(CliPeriodic, WritesThePeriodTheSummaryAndFig5) {
+  // The shipped job with a looser tolerance, to keep the test short.
+  const fs::path cfg = dir_ / "job.yaml";
+  std::ofstream(cfg) << slurp(fs::path(SHAKETRAJ_SOURCE_DIR) / "data/hybrid.yaml")
+                     << "solver: {grid_dt: 1.0e-3}\n";  // the shared solver block parses too
+  std::string text = slurp(cfg);
+  const std::string from = "tolerance: 1.0e-8", to = "tolerance: 1.0e-6";
+  text.replace(text.find(from), from.size(), to);
+  std::ofstream(cfg) << text;
+  const fs::path out = dir_ / "res";
+  ASSERT_EQ(run("periodic " + cfg.string() + " -o " + out.string()), 0) << err_ << out_;
+  EXPECT_NE(err_.find("periodic: newton iter 0"), std::string::npos) << err_;
+  const std::string csv = slurp(out / "periodic.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,x_table,v_table,dP_d,dP,sP,u,dP_first,sP_first,u_first");
+  EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 400);  // 0.5 s at 1 ms
+  const std::string json = slurp(out / "summary.json");
+  for (const char* key : {"\"status\": \"converged\"", "\"method\": \"newton\"", "\"initial_condition\"",
+                          "\"objective\"", "\"iterations\"", "\"time_s\""})
+    EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
+  EXPECT_NE(out_.find("periodic x0"), std::string::npos) << out_;
+  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
+    EXPECT_TRUE(fs::exists(out / "fig5.png"));
+  }
+}
+
+TEST_F(CliPeriodic, BadConfigExitsWithTwoAndWritesNothing) {
+  const fs::path cfg = dir_ / "bad.yaml";
+  std::ofstream(cfg) << "table: data/table_a.yaml\nperiodic: {method: secant}\noutput: {directory: "
+                     << (dir_ / "res").string() << "}\n";
+  EXPECT_EQ(run("periodic " + cfg.string()), 2);
+  EXPECT_NE(err_.find("periodic.method"), std::string::npos) << err_;
+  EXPECT_NE(err_.find("bad.yaml:2"), std::string::npos) << err_;
+  EXPECT_FALSE(fs::exists(dir_ / "res"));
+  EXPECT_EQ(run("periodic " + (dir_ / "missing.yaml").string()), 2);
+}

@@ -1,0 +1,112 @@
+// The `shaketraj periodic` configuration (periodic_config): the issue's example as
+// written, defaults, and errors that name the file, line and key.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <string>
+
+#include "shaketraj/io/periodic_config.hpp"
+
+using namespace shaketraj;
+
+namespace {
+
+const std::string kSource = SHAKETRAJ_SOURCE_DIR;
+const std::string kRootOrigin = kSource + "/job.yaml";
+
+InputError errorOf(const std::string& yaml) {
+  try {
+    parsePeriodicConfig(yaml, kRootOrigin);
+  } catch (const InputError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no InputError for:\n" << yaml;
+  return InputError("", 0, "", "none");
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST(PeriodicConfig, TheShippedExampleAsWritten) {
+  const PeriodicConfig c = loadPeriodicConfig(kSource + "/data/hybrid.yaml");
+  EXPECT_EQ(c.method, PeriodicMethod::Newton);
+  EXPECT_EQ(c.fixed_point.tolerance, 1.0e-8);
+  EXPECT_EQ(c.initial, Eigen::Vector2d(2.0e5, 0.0));
+  EXPECT_EQ(c.problem.building.k2, 5.0e5);
+  EXPECT_EQ(c.problem.building.c1, 600.0);
+  EXPECT_NEAR(c.problem.excitation.Omega, 2 * std::numbers::pi * 2.0, 1e-12);
+  EXPECT_EQ(c.problem.excitation.w0, 2000.0);
+  EXPECT_EQ(c.problem.Q(0, 0), 1.0e-12);
+  EXPECT_EQ(c.problem.R, 1.0e6);
+  ASSERT_TRUE(c.problem.P1.has_value());
+  EXPECT_TRUE(c.P1_are);
+  EXPECT_EQ(*c.problem.P1, hybridAreTerminalWeight(c.problem.table, c.problem.Q, c.problem.R));
+  EXPECT_EQ(c.problem.u_max, 1.5e-3);
+  EXPECT_EQ(c.output_directory, "out/hybrid");
+  EXPECT_FALSE(c.sweep.has_value());
+}
+
+TEST(PeriodicConfig, MatricesFrequencyAndSweep) {
+  const PeriodicConfig c = parsePeriodicConfig(R"(table: data/table_a.yaml
+excitation: {frequency_hz: 3}
+weights: {Q: [[2.0e-12, 1.0e-13], [1.0e-13, 1.0e-12]], R: 1.0e5, P1: [[1.0e-15, 0], [0, 1.0e-13]]}
+periodic: {method: picard, initial: [1.0e5, -2.0e4], max_iterations: 7}
+sweep: {from_hz: 0.5, to_hz: 8, count: 5}
+solver: {grid_dt: 2.0e-3}
+)",
+                                               kRootOrigin);
+  EXPECT_EQ(c.method, PeriodicMethod::Picard);
+  EXPECT_NEAR(c.problem.excitation.Omega, 6 * std::numbers::pi, 1e-12);
+  EXPECT_EQ(c.problem.Q(0, 1), 1.0e-13);
+  EXPECT_FALSE(c.P1_are);
+  EXPECT_EQ((*c.problem.P1)(1, 1), 1.0e-13);
+  EXPECT_EQ(c.fixed_point.max_iterations, 7);
+  // the solver block overrides only the keys it gives, on the period map's tighter defaults
+  EXPECT_EQ(c.fixed_point.pronto.grid_dt, 2.0e-3);
+  EXPECT_EQ(c.fixed_point.pronto.integrator.rtol, FixedPointOptions::defaultPronto().integrator.rtol);
+  EXPECT_EQ(c.fixed_point.pronto.relative_tolerance, FixedPointOptions::defaultPronto().relative_tolerance);
+  ASSERT_TRUE(c.sweep.has_value());
+  ASSERT_EQ(c.sweep->frequencies_hz.size(), 5u);
+  EXPECT_NEAR(c.sweep->frequencies_hz.front(), 0.5, 1e-12);
+  EXPECT_NEAR(c.sweep->frequencies_hz.back(), 8.0, 1e-12);
+  EXPECT_NEAR(c.sweep->frequencies_hz[2], 2.0, 1e-12);  // log-spaced
+}
+
+TEST(PeriodicConfig, ErrorsNameFileLineAndKey) {
+  struct Case {
+    std::string yaml, key, words;
+  };
+  const std::string t = "table: data/table_a.yaml\n";
+  const Case cases[] = {
+      {t + "periodc: {method: newton}\n", "periodc", "unknown"},
+      {t + "periodic: {method: secant}\n", "periodic.method", "newton or picard"},
+      {t + "periodic: {method: optimum}\n", "periodic.method", "not implemented"},
+      {t + "periodic: {initial: [1.0e5]}\n", "periodic.initial", "[dP0, sP0]"},
+      {t + "periodic: {initial: [3.0e7, 0]}\n", "periodic.initial", "outside [Pr, Ps]"},
+      {t + "periodic: {tolerance: -1}\n", "periodic.tolerance", "positive"},
+      {t + "building: {m1: 1000, k3: 1}\n", "building.k3", "unknown"},
+      {t + "building: {m2: 0}\n", "building.m2", "positive"},
+      {t + "excitation: {Omega: 10, frequency_hz: 2}\n", "excitation", "not both"},
+      {t + "weights: {Q: [1.0e-12], R: 1.0e6}\n", "weights.Q", "2 values"},
+      {t + "weights: {Q: [[1, 2], [3, 4]], R: 1.0e6}\n", "weights.Q", "symmetric"},
+      {t + "weights: {Q: [1.0e-12, 1.0e-12], R: 0}\n", "weights.R", "positive"},
+      {t + "weights: {P1: ricatti}\n", "weights.P1", "'are' or a 2x2 matrix"},
+      {t + "bounds: {u_max: 1.0}\n", "bounds.u_max", "spool limit"},
+      {t + "bounds: {stroke: 0.2}\n", "bounds.stroke", "not used"},
+      {t + "sweep: {from_hz: 2, to_hz: 1, count: 3}\n", "sweep.to_hz", "exceed"},
+      {t + "excitation: {w0: 1.0e8}\n", "excitation", "half stroke"},
+      {"building: {m1: 1000}\n", "table", "missing required key"},
+  };
+  for (const Case& c : cases) {
+    const InputError e = errorOf(c.yaml);
+    EXPECT_EQ(e.key(), c.key) << c.yaml << "\n" << e.what();
+    EXPECT_TRUE(contains(e.what(), c.words)) << c.yaml << "\n" << e.what();
+    EXPECT_TRUE(contains(e.what(), "job.yaml")) << e.what();
+    if (c.key != "table") {
+      EXPECT_GT(e.line(), 0) << e.what();
+    }
+  }
+}
