@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 #include <string>
 
@@ -31,7 +32,11 @@ bool contains(const std::string& s, const std::string& part) { return s.find(par
 }  // namespace
 
 TEST(PeriodicConfig, TheShippedExampleAsWritten) {
-  const PeriodicConfig c = loadPeriodicConfig(kSource + "/data/hybrid.yaml");
+  // As the issue writes it, run from the project root (the table path is relative to it).
+  std::ifstream in(kSource + "/data/hybrid.yaml");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(text.empty());
+  const PeriodicConfig c = parsePeriodicConfig(text, kRootOrigin);
   EXPECT_EQ(c.method, PeriodicMethod::Newton);
   EXPECT_EQ(c.fixed_point.tolerance, 1.0e-8);
   EXPECT_EQ(c.initial, Eigen::Vector2d(2.0e5, 0.0));
