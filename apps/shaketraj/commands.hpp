@@ -14,5 +14,6 @@ void registerSpectrum(CLI::App& app, int& exit_code);
 void registerSynth(CLI::App& app, int& exit_code);
 void registerSolve(CLI::App& app, int& exit_code);
 void registerCheck(CLI::App& app, int& exit_code);
+void registerPeriodic(CLI::App& app, int& exit_code);
 
 }  // namespace shaketraj::cli
