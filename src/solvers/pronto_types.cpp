@@ -19,8 +19,8 @@ const char* toString(ProntoStatus s) {
 
 std::string ProntoSummary::briefReport() const {
   char b[512];
-  std::snprintf(b, sizeof b, "PRONTO: %s after %zu iterations, cost %.10g (objective %.10g), decrement %.3g, %.3f s",
-                toString(status), iterations.size(), cost, objective, decrement, time_s);
+  std::snprintf(b, sizeof b, "%s: %s after %zu iterations, cost %.10g (objective %.10g), decrement %.3g, %.3f s",
+                solver.c_str(), toString(status), iterations.size(), cost, objective, decrement, time_s);
   return b;
 }
 

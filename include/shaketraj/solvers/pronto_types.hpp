@@ -71,7 +71,10 @@ enum class ProntoStatus { Converged, MaxIterations, LineSearchFailed, NoDescent,
 const char* toString(ProntoStatus s);
 
 /// Why the solver stopped, and how it got there.
+/// The Ipopt and NLopt back ends (transcription.hpp, shooting.hpp) report in this shape too;
+/// `solver` names the one that ran, and each back end documents what its counters mean.
 struct ProntoSummary {
+  std::string solver = "PRONTO";  ///< the method that produced the summary
   ProntoStatus status = ProntoStatus::InvalidProblem;
   std::string message;
   std::vector<ProntoIteration> iterations;
