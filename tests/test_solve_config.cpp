@@ -111,6 +111,33 @@ TEST(SolveConfig, InlineTableAndDefaults) {
   EXPECT_EQ(c.output_directory, "out/solve");
 }
 
+TEST(SolveConfig, BackEndMethodsAndTheirKeys) {
+  const std::string head = "table: data/table_a.yaml\nrecord: {path: data/synthetic_default.csv}\n";
+  const SolveConfig a = parseSolveConfig(
+      head +
+          "solver: {method: ipopt, grid_dt: 0.004, tolerance: 1.0e-7, max_iterations: 50, hessian: limited-memory}\n",
+      kRootOrigin);
+  EXPECT_EQ(a.method, "ipopt");
+  EXPECT_EQ(a.solverOptions().method, SeismicSolverOptions::Method::Ipopt);
+  EXPECT_DOUBLE_EQ(a.ipopt.grid_dt, 0.004);
+  EXPECT_DOUBLE_EQ(a.ipopt.tolerance, 1e-7);
+  EXPECT_EQ(a.ipopt.max_iterations, 50);
+  EXPECT_FALSE(a.ipopt.exact_hessian);
+  const SolveConfig b = parseSolveConfig(
+      head +
+          "solver: {method: nlopt, node_dt: 0.002, grid_dt: 0.005, tolerance: 1.0e-9, max_iterations: 40, "
+          "rtol: 1.0e-8, algorithm: mma}\n",
+      kRootOrigin);
+  EXPECT_EQ(b.solverOptions().method, SeismicSolverOptions::Method::Nlopt);
+  EXPECT_DOUBLE_EQ(b.nlopt.node_dt, 0.002);
+  EXPECT_DOUBLE_EQ(b.nlopt.output_dt, 0.005);
+  EXPECT_DOUBLE_EQ(b.nlopt.relative_tolerance, 1e-9);
+  EXPECT_EQ(b.nlopt.max_evaluations, 40);
+  EXPECT_DOUBLE_EQ(b.nlopt.adjoint.rtol, 1e-8);
+  EXPECT_EQ(b.nlopt.algorithm, ShootingOptions::Algorithm::MMA);
+  EXPECT_EQ(parseSolveConfig(head, kRootOrigin).solverOptions().method, SeismicSolverOptions::Method::Pronto);
+}
+
 TEST(SolveConfig, WindowIsCheckedAgainstTheRecordAndSetsTheStart) {
   const SolveConfig base = parseSolveConfig(std::string(kSyntheticJob), kRootOrigin);
   const Accelerogram rec = readRecord(base.record);
@@ -164,8 +191,22 @@ TEST(SolveConfig, ErrorsNameTheKeyAndLine) {
     EXPECT_EQ(e.key(), "weigths");
   }
   {
-    const InputError e = errorOf(head + "solver: {method: ipopt}\n");
+    const InputError e = errorOf(head + "solver: {method: casadi}\n");
     EXPECT_EQ(e.key(), "solver.method");
+    EXPECT_TRUE(contains(e.what(), "pronto | ipopt | nlopt")) << e.what();
+  }
+  {
+    const InputError e = errorOf(head + "solver: {method: ipopt, newton: false}\n");
+    EXPECT_EQ(e.key(), "solver.newton");
+    EXPECT_TRUE(contains(e.what(), "pronto")) << e.what();
+  }
+  {
+    const InputError e = errorOf(head + "solver: {method: nlopt, hessian: exact}\n");
+    EXPECT_EQ(e.key(), "solver.hessian");
+  }
+  {
+    const InputError e = errorOf(head + "solver: {method: ipopt, hessian: bfgs}\n");
+    EXPECT_EQ(e.key(), "solver.hessian");
   }
   {
     const InputError e = errorOf(head + "bounds: {stroke: 0.3}\n");

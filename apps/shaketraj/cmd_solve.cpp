@@ -41,10 +41,14 @@ void registerSolve(CLI::App& app, int& exit_code) {
     windowProblem(config, *motion);
     std::fprintf(stderr, "solve: %s, window [%g, %g] s, table %s\n", rec.source.c_str(), config.problem.t_begin,
                  config.problem.t_end, config.table.name.empty() ? "(unnamed)" : config.table.name.c_str());
-    if (!args->quiet)
-      config.solver.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+    if (!args->quiet) {
+      auto print = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+      config.solver.progress = print;
+      config.ipopt.progress = print;
+      config.nlopt.progress = print;
+    }
 
-    const SeismicResult result = solveSeismic(*motion, config.problem, config.solver);
+    const SeismicResult result = solveSeismic(*motion, config.problem, config.solverOptions());
 
     const std::filesystem::path dir(config.output_directory);
     std::error_code ec;
@@ -81,7 +85,7 @@ void registerSolve(CLI::App& app, int& exit_code) {
       std::printf("no figure   (gnuplot is not available)\n");
     const ProntoSummary& s = result.solution.summary;
     if (!s.converged()) {
-      std::fprintf(stderr, "shaketraj: numerical failure: PRONTO stopped without converging: %s%s%s\n",
+      std::fprintf(stderr, "shaketraj: numerical failure: %s stopped without converging: %s%s%s\n", s.solver.c_str(),
                    toString(s.status), s.message.empty() ? "" : ": ", s.message.c_str());
       exit_code = kNumericalFailure;
       return;

@@ -1,6 +1,9 @@
 #include "io/config_blocks.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "io/record_config.hpp"
 
@@ -24,16 +27,10 @@ TableConfig parseTableBlock(const ConfigNode& n) {
   return loadTableConfig(path);
 }
 
-ProntoOptions parseSolverBlock(const ConfigNode& n, std::string& method) {
-  n.requireMapWithKeys(
-      {"method", "tolerance", "relative_tolerance", "max_iterations", "newton", "grid_dt", "rtol", "backward_rtol"});
+namespace {
+
+ProntoOptions prontoSettings(const ConfigNode& n) {
   ProntoOptions o;
-  method = "pronto";
-  if (n.has("method")) {
-    const ConfigNode m = n.child("method");
-    method = m.asString();
-    if (method != "pronto") m.fail("unknown method '" + method + "'; expected: pronto");
-  }
   if (n.has("tolerance")) o.tolerance = positive(n, "tolerance");
   if (n.has("relative_tolerance")) o.relative_tolerance = positive(n, "relative_tolerance");
   if (n.has("max_iterations")) {
@@ -50,6 +47,93 @@ ProntoOptions parseSolverBlock(const ConfigNode& n, std::string& method) {
   if (n.has("backward_rtol")) {
     o.backward_integrator.rtol = positive(n, "backward_rtol");
     if (o.backward_integrator.rtol >= 1e-2) n.child("backward_rtol").fail("must be below 1e-2");
+  }
+  return o;
+}
+
+// The keys of each method; a key of another method is named as such.
+const std::vector<std::pair<const char*, std::vector<std::string>>> kMethodKeys = {
+    {"pronto", {"tolerance", "relative_tolerance", "max_iterations", "newton", "grid_dt", "rtol", "backward_rtol"}},
+    {"ipopt", {"tolerance", "max_iterations", "grid_dt", "hessian"}},
+    {"nlopt", {"tolerance", "max_iterations", "grid_dt", "node_dt", "rtol", "algorithm"}},
+};
+
+std::string readMethod(const ConfigNode& n, const std::vector<std::string>& accepted) {
+  if (!n.has("method")) return "pronto";
+  const ConfigNode m = n.child("method");
+  const std::string method = m.asString();
+  std::string list;
+  for (const std::string& a : accepted) list += (list.empty() ? "" : " | ") + a;
+  if (std::find(accepted.begin(), accepted.end(), method) == accepted.end())
+    m.fail("unknown method '" + method + "'; expected: " + list);
+  return method;
+}
+
+void rejectForeignKeys(const ConfigNode& n, const std::string& method) {
+  const std::vector<std::string>* own = nullptr;
+  for (const auto& [name, keys] : kMethodKeys)
+    if (method == name) own = &keys;
+  for (const auto& [name, keys] : kMethodKeys) {
+    if (method == name) continue;
+    for (const std::string& k : keys)
+      if (n.has(k) && std::find(own->begin(), own->end(), k) == own->end())
+        n.child(k).fail("applies to solver.method " + std::string(name) + ", not " + method);
+  }
+}
+
+}  // namespace
+
+ProntoOptions parseSolverBlock(const ConfigNode& n, std::string& method) {
+  n.requireMapWithKeys(
+      {"method", "tolerance", "relative_tolerance", "max_iterations", "newton", "grid_dt", "rtol", "backward_rtol"});
+  method = readMethod(n, {"pronto"});
+  return prontoSettings(n);
+}
+
+SeismicSolverOptions parseSeismicSolverBlock(const ConfigNode& n, std::string& method) {
+  n.requireMapWithKeys({"method", "tolerance", "relative_tolerance", "max_iterations", "newton", "grid_dt", "rtol",
+                        "backward_rtol", "hessian", "node_dt", "algorithm"});
+  method = readMethod(n, {"pronto", "ipopt", "nlopt"});
+  rejectForeignKeys(n, method);
+  SeismicSolverOptions o;
+  if (method == "pronto") {
+    o.method = SeismicSolverOptions::Method::Pronto;
+    o.pronto = prontoSettings(n);
+  } else if (method == "ipopt") {
+    o.method = SeismicSolverOptions::Method::Ipopt;
+    if (n.has("grid_dt")) o.ipopt.grid_dt = positive(n, "grid_dt");
+    if (n.has("tolerance")) o.ipopt.tolerance = positive(n, "tolerance");
+    if (n.has("max_iterations")) {
+      const ConfigNode c = n.child("max_iterations");
+      o.ipopt.max_iterations = c.asInt();
+      if (o.ipopt.max_iterations < 1) c.fail("must be at least 1");
+    }
+    if (n.has("hessian")) {
+      const ConfigNode c = n.child("hessian");
+      const std::string h = c.asString();
+      if (h != "exact" && h != "limited-memory") c.fail("expected exact | limited-memory, got '" + h + "'");
+      o.ipopt.exact_hessian = h == "exact";
+    }
+  } else {
+    o.method = SeismicSolverOptions::Method::Nlopt;
+    if (n.has("grid_dt")) o.nlopt.output_dt = positive(n, "grid_dt");
+    if (n.has("node_dt")) o.nlopt.node_dt = positive(n, "node_dt");
+    if (n.has("tolerance")) o.nlopt.relative_tolerance = positive(n, "tolerance");
+    if (n.has("max_iterations")) {
+      const ConfigNode c = n.child("max_iterations");
+      o.nlopt.max_evaluations = c.asInt();
+      if (o.nlopt.max_evaluations < 1) c.fail("must be at least 1");
+    }
+    if (n.has("rtol")) {
+      o.nlopt.adjoint.rtol = positive(n, "rtol");
+      if (o.nlopt.adjoint.rtol >= 1e-3) n.child("rtol").fail("must be below 1e-3 (it sets the cost's accuracy)");
+    }
+    if (n.has("algorithm")) {
+      const ConfigNode c = n.child("algorithm");
+      const std::string a = c.asString();
+      if (a != "lbfgs" && a != "mma") c.fail("expected lbfgs | mma, got '" + a + "'");
+      o.nlopt.algorithm = a == "mma" ? ShootingOptions::Algorithm::MMA : ShootingOptions::Algorithm::LBFGS;
+    }
   }
   return o;
 }

@@ -20,6 +20,7 @@
 
 #include "io/yaml_node.hpp"
 #include "shaketraj/io/table_config.hpp"
+#include "shaketraj/ocp/seismic.hpp"
 #include "shaketraj/signal/consistent_motion.hpp"
 #include "shaketraj/solvers/pronto_types.hpp"
 
@@ -31,8 +32,21 @@ TableConfig tableFromNode(const ConfigNode& n);
 /// `table:` as a file name (resolved like every config path) or an inline mapping.
 TableConfig parseTableBlock(const ConfigNode& n);
 
-/// The `solver:` block; `method` receives the method name (only "pronto" is accepted now).
+/// The `solver:` block for jobs that PRONTO alone solves; `method` receives the method name
+/// (only "pronto" is accepted).
 ProntoOptions parseSolverBlock(const ConfigNode& n, std::string& method);
+
+/// The `solver:` block of Example I (`solve`), where `method` is pronto, ipopt or nlopt:
+///   method: ipopt   -> grid_dt (collocation interval h [s], default 2e-3), tolerance (Ipopt
+///                      tol, default 1e-9), max_iterations (default 1000),
+///                      hessian: exact | limited-memory;
+///   method: nlopt   -> grid_dt (output grid [s]), node_dt (input nodes [s], default 1e-3),
+///                      tolerance (ftol_rel, default 1e-10), max_iterations (evaluations,
+///                      default 3000), rtol (CVODES of cost and gradient, default 1e-9),
+///                      algorithm: lbfgs | mma;
+///   method: pronto  -> the keys of parseSolverBlock.
+/// A key of another method is an error naming the method it belongs to.
+SeismicSolverOptions parseSeismicSolverBlock(const ConfigNode& n, std::string& method);
 
 /// The `output:` block: its directory.
 std::string parseOutputBlock(const ConfigNode& n);

@@ -85,7 +85,12 @@ SolveConfig fromNode(const detail::ConfigNode& root) {
       x0.fail("the initial chamber pressures (Ps + Pr +- dP + sP)/2 are outside [Pr, Ps]");
   }
 
-  if (root.has("solver")) c.solver = detail::parseSolverBlock(root.child("solver"), c.method);
+  if (root.has("solver")) {
+    const SeismicSolverOptions so = detail::parseSeismicSolverBlock(root.child("solver"), c.method);
+    c.solver = so.pronto;
+    c.ipopt = so.ipopt;
+    c.nlopt = so.nlopt;
+  }
   if (root.has("output")) c.output_directory = detail::parseOutputBlock(root.child("output"));
   if (root.has("drive")) {
     const detail::ConfigNode d = root.child("drive");

@@ -5,11 +5,10 @@
 
 namespace shaketraj {
 
-SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
-                           const ProntoOptions& options) {
+TrackingProblem<ShaketableModel<double>> seismicProblem(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
+                                                        const ShaketableModel<double>& model) {
   using Model = ShaketableModel<double>;
   if (!(spec.t_end > spec.t_begin)) throw std::invalid_argument("solveSeismic: the window is empty");
-  const Model model(spec.table);
   const TableParams& p = spec.table;
   TrackingProblem<Model> pr;
   pr.model = &model;
@@ -43,8 +42,34 @@ SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemS
       pr.constraints.push_back(c);
     }
   }
+  return pr;
+}
+
+SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
+                           const ProntoOptions& options) {
+  SeismicSolverOptions o;
+  o.pronto = options;
+  return solveSeismic(motion, spec, o);
+}
+
+SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
+                           const SeismicSolverOptions& options) {
+  using Model = ShaketableModel<double>;
+  const Model model(spec.table);
+  const TrackingProblem<Model> pr = seismicProblem(motion, spec, model);
+  const double k = spec.table.Mt / spec.table.Ap;
   SeismicResult out;
-  out.solution = Pronto<Model>(options).solve(pr);
+  switch (options.method) {
+    case SeismicSolverOptions::Method::Pronto:
+      out.solution = Pronto<Model>(options.pronto).solve(pr);
+      break;
+    case SeismicSolverOptions::Method::Ipopt:
+      out.solution = solveByTranscription(pr, options.ipopt);
+      break;
+    case SeismicSolverOptions::Method::Nlopt:
+      out.solution = solveByShooting(pr, options.nlopt);
+      break;
+  }
   const auto& sol = out.solution;
   double se_a = 0, se_x = 0;
   for (std::size_t i = 0; i < sol.t.size(); ++i) {

@@ -10,7 +10,7 @@
 ///     bounds: {u_max: 1.5e-3, stroke: 0.245}
 ///     initial_state: [0, 0, 0, 0]                  # optional: x [m], v [m/s], dP, sP [Pa]
 ///                                                  # (default: see windowProblem)
-///     solver: {method: pronto, tolerance: 1.0e-8, max_iterations: 100}
+///     solver: {method: pronto, tolerance: 1.0e-8, max_iterations: 100}   # or ipopt | nlopt
 ///     output: {directory: out/elcentro}
 ///     drive: {rate: 1024}                          # optional: drive files at 1024 Hz
 ///
@@ -45,10 +45,24 @@ struct SolveConfig {
   /// from the window once the record is read (see windowProblem()).
   SeismicProblemSpec problem;
   std::optional<TableWeightDesign> weight_design;  ///< the pole placement report, when designed
-  std::string method = "pronto";                   ///< solver.method
-  ProntoOptions solver;                            ///< solver settings
-  std::string output_directory = "out/solve";      ///< output.directory
-  std::optional<double> drive_rate_hz;             ///< drive.rate: write drive files at this rate [Hz]
+  std::string method = "pronto";                   ///< solver.method: pronto | ipopt | nlopt
+  ProntoOptions solver;                            ///< PRONTO settings (method pronto)
+  TranscriptionOptions ipopt;                      ///< Ipopt back end settings (method ipopt)
+  ShootingOptions nlopt;                           ///< NLopt back end settings (method nlopt)
+
+  /// The method and settings as solveSeismic takes them.
+  SeismicSolverOptions solverOptions() const {
+    SeismicSolverOptions o;
+    o.method = method == "ipopt"   ? SeismicSolverOptions::Method::Ipopt
+               : method == "nlopt" ? SeismicSolverOptions::Method::Nlopt
+                                   : SeismicSolverOptions::Method::Pronto;
+    o.pronto = solver;
+    o.ipopt = ipopt;
+    o.nlopt = nlopt;
+    return o;
+  }
+  std::string output_directory = "out/solve";  ///< output.directory
+  std::optional<double> drive_rate_hz;         ///< drive.rate: write drive files at this rate [Hz]
 };
 
 /// Reads and validates a solve configuration file (including the table file it names).

@@ -9,14 +9,15 @@
 /// u_d = 0. Units of the objective: those of the weights (SI); with Q in 1/m^2, 1/(m/s)^2,
 /// 1/Pa^2 and R in 1/m^2 the objective is in seconds (an integral of dimensionless squares).
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/signal/consistent_motion.hpp"
 #include "shaketraj/solvers/pronto.hpp"
+#include "shaketraj/solvers/shooting.hpp"
+#include "shaketraj/solvers/transcription.hpp"
 
 namespace shaketraj {
 
@@ -24,30 +25,51 @@ namespace shaketraj {
 struct SeismicProblemSpec {
   TableParams table;
   Eigen::Matrix4d Q = Eigen::Vector4d(1.0e4, 1.0e2, 1.0e-12, 1.0e-12).asDiagonal();  ///< state weights (SI)
-  double R = 1.0e6;                            ///< spool weight [1/m^2]
-  Eigen::Matrix4d P1 = Eigen::Matrix4d::Zero();///< terminal weight (SI)
-  double u_max = 1.5e-3;                       ///< spool bound [m]
-  double stroke = 0.245;                       ///< table displacement bound [m] (<= x0)
-  bool pressure_bounds = true;                 ///< keep both chamber pressures within [Pr, Ps]
-  double t_begin = 0.0;                        ///< start of the window on the record's clock [s]
-  double t_end = 0.0;                          ///< end of the window [s]
-  Eigen::Vector4d x0 = Eigen::Vector4d::Zero();///< initial state (equilibrium at rest)
+  double R = 1.0e6;                                                                  ///< spool weight [1/m^2]
+  Eigen::Matrix4d P1 = Eigen::Matrix4d::Zero();                                      ///< terminal weight (SI)
+  double u_max = 1.5e-3;                                                             ///< spool bound [m]
+  double stroke = 0.245;                         ///< table displacement bound [m] (<= x0)
+  bool pressure_bounds = true;                   ///< keep both chamber pressures within [Pr, Ps]
+  double t_begin = 0.0;                          ///< start of the window on the record's clock [s]
+  double t_end = 0.0;                            ///< end of the window [s]
+  Eigen::Vector4d x0 = Eigen::Vector4d::Zero();  ///< initial state (equilibrium at rest)
 };
 
 /// Example I solved: the trajectory and the figures a lab looks at.
 struct SeismicResult {
   using Solver = Pronto<ShaketableModel<double>>;
   Solver::Solution solution;
-  std::vector<double> accel_desired;   ///< a_c on the grid [m/s^2]
-  std::vector<double> accel_achieved;  ///< Ap dP/Mt on the grid [m/s^2]
+  std::vector<double> accel_desired;                      ///< a_c on the grid [m/s^2]
+  std::vector<double> accel_achieved;                     ///< Ap dP/Mt on the grid [m/s^2]
   double rms_accel_error = 0, max_accel_error = 0;        ///< [m/s^2]
   double rms_position_error = 0, max_position_error = 0;  ///< [m]
-  double max_abs_u = 0;                                    ///< [m]
-  double max_abs_x = 0;                                    ///< [m]
+  double max_abs_u = 0;                                   ///< [m]
+  double max_abs_x = 0;                                   ///< [m]
 };
+
+/// The solver of Example I and its settings: PRONTO (the default), or one of the
+/// independent back ends, Ipopt on a Hermite–Simpson transcription (transcription.hpp) or
+/// NLopt single shooting with the adjoint gradient (shooting.hpp).
+struct SeismicSolverOptions {
+  enum class Method { Pronto, Ipopt, Nlopt };
+  Method method = Method::Pronto;
+  ProntoOptions pronto;
+  TranscriptionOptions ipopt;
+  ShootingOptions nlopt;
+};
+
+/// The tracking problem of Example I for `motion` on `model` (both must outlive it): the
+/// window [t_begin, t_end] of the record mapped to [0, T], the weights, x0 and the bounds
+/// |u| <= u_max, |x| <= stroke and, if asked, Pr <= P1, P2 <= Ps as constraints.
+TrackingProblem<ShaketableModel<double>> seismicProblem(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
+                                                        const ShaketableModel<double>& model);
 
 /// Builds the tracking problem of Example I for `motion` and solves it with PRONTO.
 SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
                            const ProntoOptions& options);
+
+/// The same with the method chosen in `options`.
+SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
+                           const SeismicSolverOptions& options);
 
 }  // namespace shaketraj

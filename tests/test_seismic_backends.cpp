@@ -1,0 +1,73 @@
+// Example I solved by PRONTO and by the Ipopt back end on the start of the shipped synthetic
+// record: the objectives agree within 1e-3 relative once the collocation grid is fine, the
+// difference shrinks as the grid is refined, and u(t) agrees within 1% RMS. (The first 10 s,
+// and the NLopt back end, are figures of bench/bench_backends: too slow for a unit test.)
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "shaketraj/io/record.hpp"
+#include "shaketraj/ocp/seismic.hpp"
+#include "shaketraj/ocp/weights_design.hpp"
+
+using namespace shaketraj;
+
+namespace {
+
+// RMS(u_a - u_b)/RMS(u_b) at the times of b, u_a linearly interpolated (exact where the
+// grids coincide).
+double relativeRmsDifference(const SeismicResult& a, const SeismicResult& b) {
+  const auto& ta = a.solution.t;
+  double du = 0, uu = 0;
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < b.solution.t.size(); ++k) {
+    const double t = b.solution.t[k];
+    while (j + 2 < ta.size() && ta[j + 1] < t) ++j;
+    const double s = std::clamp((t - ta[j]) / (ta[j + 1] - ta[j]), 0.0, 1.0);
+    const double ua = (1 - s) * a.solution.u[j](0) + s * a.solution.u[j + 1](0);
+    du += std::pow(ua - b.solution.u[k](0), 2);
+    uu += std::pow(b.solution.u[k](0), 2);
+  }
+  return std::sqrt(du / uu);
+}
+
+}  // namespace
+
+TEST(SeismicBackends, IpoptAgreesWithProntoOnTheSyntheticRecord) {
+  RecordSpec rs;
+  rs.path = std::string(SHAKETRAJ_SOURCE_DIR) + "/data/synthetic_default.csv";
+  rs.format = RecordFormat::Csv;
+  rs.units = AccelUnits::G;
+  const Accelerogram rec = readRecord(rs);
+  ConsistentMotionOptions mo;  // data/synthetic.yaml: prepare {Q: [0.156, 0.395], R: 1}
+  mo.q_p = 0.156;
+  mo.q_v = 0.395;
+  mo.r = 1.0;
+  const ConsistentMotion motion(rec, mo);
+  SeismicProblemSpec spec;
+  spec.table = referenceTableA();
+  spec.t_end = 3.0;
+  spec.P1 = areTerminalWeight(spec.table, spec.Q, spec.R);
+
+  const SeismicResult pronto = solveSeismic(motion, spec, ProntoOptions{});
+  ASSERT_TRUE(pronto.solution.summary.converged()) << pronto.solution.summary.fullReport();
+  const double J = pronto.solution.summary.objective;
+  std::vector<double> diff;
+  for (double h : {4e-3, 2e-3}) {
+    SeismicSolverOptions o;
+    o.method = SeismicSolverOptions::Method::Ipopt;
+    o.ipopt.grid_dt = h;
+    const SeismicResult r = solveSeismic(motion, spec, o);
+    ASSERT_TRUE(r.solution.summary.converged()) << r.solution.summary.fullReport();
+    diff.push_back(std::abs(r.solution.summary.objective - J) / J);
+    RecordProperty("ipopt_h" + std::to_string(static_cast<int>(std::lround(h * 1e4))) + "e-4",
+                   std::to_string(r.solution.summary.objective));
+    if (h == 2e-3) {
+      EXPECT_LT(diff.back(), 1e-3) << "ipopt " << r.solution.summary.objective << " pronto " << J;
+      EXPECT_LT(relativeRmsDifference(r, pronto), 0.01);
+      EXPECT_LT(r.max_abs_u, spec.u_max);
+    }
+  }
+  EXPECT_LT(diff[1], diff[0]) << "refining the grid brings the objective closer to PRONTO's";
+}
