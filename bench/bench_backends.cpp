@@ -1,0 +1,178 @@
+// Cross-check of the three solvers of Example I (PRONTO, Ipopt transcription, NLopt shooting)
+// on a window of the shipped synthetic record, with the transcription's grid convergence.
+// Figures, not pass/fail (the tests assert the same on shorter windows). Usage:
+//   build/bench/bench_backends [--T 10] [--grids 0.01,0.005,0.002] [--no-nlopt]
+//                              [--node-dt 0.002] [--export DIR]
+// --export writes DIR/reference.csv (t, x_d, v_d, dP_d, sP_d on the last grid's points),
+// DIR/problem.csv (weights, bounds, grid) and DIR/model_points.csv (f of the C++ model on a
+// few (x, u) points), for bench/casadi.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "shaketraj/io/record.hpp"
+#include "shaketraj/ocp/seismic.hpp"
+#include "shaketraj/ocp/weights_design.hpp"
+
+using namespace shaketraj;
+
+namespace {
+
+struct Args {
+  double T = 10.0;
+  std::vector<double> grids{0.01, 0.005, 0.002};
+  bool nlopt = true;
+  double node_dt = 2e-3;
+  std::string export_dir;
+};
+
+Args parse(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string k = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "bench_backends: %s needs a value\n", k.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (k == "--T") {
+      a.T = std::stod(next());
+    } else if (k == "--grids") {
+      a.grids.clear();
+      std::stringstream s(next());
+      std::string item;
+      while (std::getline(s, item, ',')) a.grids.push_back(std::stod(item));
+    } else if (k == "--no-nlopt") {
+      a.nlopt = false;
+    } else if (k == "--node-dt") {
+      a.node_dt = std::stod(next());
+    } else if (k == "--export") {
+      a.export_dir = next();
+    } else {
+      std::fprintf(stderr, "bench_backends: unknown argument %s\n", k.c_str());
+      std::exit(2);
+    }
+  }
+  return a;
+}
+
+// RMS of u_a - u_b over RMS of u_b, u_a evaluated at the times of b by linear interpolation
+// (exact where the grids coincide).
+double relativeRmsDifference(const SeismicResult& a, const SeismicResult& b) {
+  const auto& ta = a.solution.t;
+  double du = 0, uu = 0;
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < b.solution.t.size(); ++k) {
+    const double t = b.solution.t[k];
+    while (j + 2 < ta.size() && ta[j + 1] < t) ++j;
+    const double s = std::clamp((t - ta[j]) / (ta[j + 1] - ta[j]), 0.0, 1.0);
+    const double ua = (1 - s) * a.solution.u[j](0) + s * a.solution.u[j + 1](0);
+    du += std::pow(ua - b.solution.u[k](0), 2);
+    uu += std::pow(b.solution.u[k](0), 2);
+  }
+  return std::sqrt(du / uu);
+}
+
+void row(const char* name, const SeismicResult& r, const SeismicResult* ref) {
+  const ProntoSummary& s = r.solution.summary;
+  const double rel = ref ? (s.objective - ref->solution.summary.objective) / ref->solution.summary.objective : 0.0;
+  const double du = ref ? relativeRmsDifference(r, *ref) : 0.0;
+  std::printf("%-26s %-10s %16.10g %11.3e %11.3e %6zu %9.2f %9.3g mm\n", name, toString(s.status), s.objective, rel, du,
+              s.iterations.size(), s.time_s, 1e3 * r.max_abs_u);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Args args = parse(argc, argv);
+  RecordSpec rs;
+  rs.path = std::string(SHAKETRAJ_SOURCE_DIR) + "/data/synthetic_default.csv";
+  rs.format = RecordFormat::Csv;
+  rs.units = AccelUnits::G;
+  const Accelerogram rec = readRecord(rs);
+  ConsistentMotionOptions mo;  // data/synthetic.yaml: prepare {Q: [0.156, 0.395], R: 1}
+  mo.q_p = 0.156;
+  mo.q_v = 0.395;
+  mo.r = 1.0;
+  const ConsistentMotion motion(rec, mo);
+  SeismicProblemSpec spec;  // table A, Q = diag(1e4, 1e2, 1e-12, 1e-12), R = 1e6, P1 = are
+  spec.table = referenceTableA();
+  spec.t_end = args.T;
+  spec.P1 = areTerminalWeight(spec.table, spec.Q, spec.R);
+  std::printf("window [0, %g] s of %s (units g), table A, weights of data/synthetic.yaml\n", args.T, rs.path.c_str());
+  std::printf("%-26s %-10s %16s %11s %11s %6s %9s %12s\n", "method", "status", "objective", "rel.diff", "u rms diff",
+              "iters", "time [s]", "max|u|");
+
+  SeismicSolverOptions po;  // PRONTO, defaults (grid 1 ms)
+  const SeismicResult pronto = solveSeismic(motion, spec, po);
+  row("pronto (grid 1 ms)", pronto, nullptr);
+
+  for (double h : args.grids) {
+    SeismicSolverOptions io;
+    io.method = SeismicSolverOptions::Method::Ipopt;
+    io.ipopt.grid_dt = h;
+    const SeismicResult r = solveSeismic(motion, spec, io);
+    char name[64];
+    std::snprintf(name, sizeof name, "ipopt HS h = %g ms", 1e3 * h);
+    row(name, r, &pronto);
+  }
+  if (args.nlopt) {
+    SeismicSolverOptions no;
+    no.method = SeismicSolverOptions::Method::Nlopt;
+    no.nlopt.node_dt = args.node_dt;
+    no.nlopt.progress = [](const std::string& l) { std::fprintf(stderr, "%s\n", l.c_str()); };
+    const SeismicResult r = solveSeismic(motion, spec, no);
+    char name[64];
+    std::snprintf(name, sizeof name, "nlopt L-BFGS nodes %g ms", 1e3 * args.node_dt);
+    row(name, r, &pronto);
+    std::printf("  %s\n", r.solution.summary.message.c_str());
+  }
+  std::printf("rel.diff: (objective - PRONTO's)/PRONTO's; u rms diff: RMS(u - u_PRONTO)/RMS(u_PRONTO)\n");
+
+  if (!args.export_dir.empty()) {
+    const double h = args.grids.back();
+    const int N = static_cast<int>(std::ceil(args.T / h - 1e-9));
+    std::ofstream ref(args.export_dir + "/reference.csv");
+    ref << "t,x_d,v_d,dP_d,sP_d\n";
+    ref.precision(17);
+    const double k = spec.table.Mt / spec.table.Ap;
+    for (int j = 0; j <= 2 * N; ++j) {
+      const double t = j == 2 * N ? args.T : 0.5 * args.T / N * j;
+      const ConsistentMotion::Point q = motion.eval(t);
+      ref << t << "," << q.x << "," << q.v << "," << k * q.a_c << ",0\n";
+    }
+    std::ofstream pb(args.export_dir + "/problem.csv");  // the weights, bounds and grid, SI
+    pb.precision(17);
+    pb << "key,value\nT," << args.T << "\nintervals," << N << "\nR," << spec.R << "\nu_max," << spec.u_max
+       << "\nstroke," << spec.stroke << "\n";
+    for (int i = 0; i < 4; ++i) pb << "Q" << i << "," << spec.Q(i, i) << "\n";
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) pb << "P1_" << i << j << "," << spec.P1(i, j) << "\n";
+    std::ofstream mp(args.export_dir + "/model_points.csv");
+    mp << "x,v,dP,sP,u,f_x,f_v,f_dP,f_sP\n";
+    mp.precision(17);
+    const ShaketableModel<double> model(spec.table);
+    ShaketableModel<double>::Data d;
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> uni(-1.0, 1.0);
+    const double span = spec.table.Ps - spec.table.Pr;
+    for (int i = 0; i < 20; ++i) {
+      ShaketableModel<double>::State x(0.2 * uni(rng), 0.5 * uni(rng), 0.6 * span * uni(rng), 0.3 * span * uni(rng));
+      ShaketableModel<double>::Input u(i % 5 == 0 ? 3e-6 * uni(rng) : spec.table.u_max * uni(rng));
+      model.calc(d, x, u);
+      mp << x(0) << "," << x(1) << "," << x(2) << "," << x(3) << "," << u(0) << "," << d.f(0) << "," << d.f(1) << ","
+         << d.f(2) << "," << d.f(3) << "\n";
+    }
+    std::printf("wrote %s/reference.csv and %s/model_points.csv\n", args.export_dir.c_str(), args.export_dir.c_str());
+  }
+  return 0;
+}
