@@ -2,6 +2,7 @@
 
 #include <nlopt.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -32,6 +33,7 @@ struct ShootingProblem {
   std::chrono::steady_clock::time_point last;
   std::string error;
   bool integrator_failed = false;
+  int failed = 0;  // evaluations where CVODES failed
   double best = HUGE_VAL, best_pg = 0.0;
   Eigen::VectorXd best_z;
   nlopt_opt opt = nullptr;
@@ -111,9 +113,14 @@ struct ShootingProblem {
                : evaluateCost(*problem.model, cost, *input, problem.x0, adjoint);
     } catch (const IntegrationError& e) {
       error = e.what();
-      integrator_failed = true;
-      nlopt_force_stop(opt);
-      return HUGE_VAL;
+      if (++failed > o.max_failed_evaluations) {
+        integrator_failed = true;
+        nlopt_force_stop(opt);
+        return HUGE_VAL;
+      }
+      if (grad) std::fill(grad, grad + variables(), 0.0);
+      if (o.progress) o.progress("nlopt: CVODES failed at this trial point; reported as a high cost: " + error);
+      return o.failure_cost_factor * adjoint.cost_scale;
     }
     sum.simulations += 1;
     double pg = 0.0;
@@ -253,7 +260,8 @@ typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& p
       sum.message = "NLopt: the line search found no decrease with the projected gradient at the integration accuracy";
     }
     char b[120];
-    std::snprintf(b, sizeof b, "; %zu nodes every %.4g ms", sp.grid.size(), 1e3 * (sp.grid[1] - sp.grid[0]));
+    std::snprintf(b, sizeof b, "; %zu nodes every %.4g ms; %d trial points where CVODES failed", sp.grid.size(),
+                  1e3 * (sp.grid[1] - sp.grid[0]), sp.failed);
     sum.message += b;
     try {
       sum.objective = evaluateCost(*problem.model, sp.tracking, *sp.input, problem.x0, sp.adjoint).cost;

@@ -53,6 +53,12 @@ struct ShootingOptions {
   /// infinity norm of its projected gradient over the scaled nodes (the change of J for a
   /// node moved by its full scale) is below this fraction of |J|, as PRONTO's accuracy_floor.
   double accuracy_floor = 1e-3;
+  /// A trial point where CVODES fails (a line-search step into a stiff corner: pressures at
+  /// the tanh transition, say) is reported to NLopt as cost = failure_cost_factor x the cost
+  /// of the first guess with a zero gradient, so that the line search backtracks; after
+  /// max_failed_evaluations such points the solve stops with IntegratorFailed.
+  double failure_cost_factor = 1e3;
+  int max_failed_evaluations = 10;
   /// Weight w of the penalty on the state constraints [cost units per second per unit of
   /// squared normalised violation].
   double penalty_weight = 1e3;
