@@ -217,10 +217,10 @@ FeasibilityReport checkFeasibility(const Accelerogram& record, SolveConfig confi
       for (auto& x : warm->x) x *= f;
       for (auto& u : warm->u) u *= f;
     }
-    auto s = std::make_unique<Solved>(Solved{k, solveSeismic(motion, c.problem, c.solver, warm.get())});
+    auto s = std::make_unique<Solved>(Solved{k, solveSeismic(motion, c.problem, c.solverOptions(), warm.get())});
     // A scaled warm start can be a poor first curve (e.g. far outside the bounds): retry cold.
     if (warm && !s->result.solution.summary.converged())
-      s = std::make_unique<Solved>(Solved{k, solveSeismic(motion, c.problem, c.solver)});
+      s = std::make_unique<Solved>(Solved{k, solveSeismic(motion, c.problem, c.solverOptions())});
     const Accelerogram target = applyWindow(r, c.problem.t_begin, c.problem.t_end, record.source);
     Verdict v = judgeSeismic(s->result, target, c.problem, o);
     v.scale = k;

@@ -16,6 +16,8 @@
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/signal/consistent_motion.hpp"
 #include "shaketraj/solvers/pronto.hpp"
+#include "shaketraj/solvers/shooting.hpp"
+#include "shaketraj/solvers/transcription.hpp"
 
 namespace shaketraj {
 
@@ -49,10 +51,32 @@ struct SeismicResult {
   double max_abs_x = 0;                                   ///< [m]
 };
 
+/// The solver of Example I and its settings: PRONTO (the default), or one of the
+/// independent back ends, Ipopt on a Hermite–Simpson transcription (transcription.hpp) or
+/// NLopt single shooting with the adjoint gradient (shooting.hpp).
+struct SeismicSolverOptions {
+  enum class Method { Pronto, Ipopt, Nlopt };
+  Method method = Method::Pronto;
+  ProntoOptions pronto;
+  TranscriptionOptions ipopt;
+  ShootingOptions nlopt;
+};
+
+/// The tracking problem of Example I for `motion` on `model` (both must outlive it): the
+/// window [t_begin, t_end] of the record mapped to [0, T], the weights, x0 and the bounds
+/// |u| <= u_max, |x| <= stroke and, if asked, Pr <= P1, P2 <= Ps as constraints.
+TrackingProblem<ShaketableModel<double>> seismicProblem(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
+                                                        const ShaketableModel<double>& model);
+
 /// Builds the tracking problem of Example I for `motion` and solves it with PRONTO;
 /// `warm_start` (e.g. the solution for the same record at another scale) seeds the first
 /// projection instead of the desired curve.
 SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec, const ProntoOptions& options,
+                           const SeismicResult::Solver::Solution* warm_start = nullptr);
+
+/// The same with the method chosen in `options` (`warm_start` is used by PRONTO only).
+SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
+                           const SeismicSolverOptions& options,
                            const SeismicResult::Solver::Solution* warm_start = nullptr);
 
 }  // namespace shaketraj
