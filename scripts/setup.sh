@@ -1,13 +1,27 @@
 #!/usr/bin/env bash
 # Installs the Debian packages shaketraj needs (idempotent: quick when all are there),
-# then configures and builds in build/ (Release). Usage: scripts/setup.sh [build-dir]
+# then configures and builds in build/ (Release).
+# Usage: scripts/setup.sh [build-dir] [--test-tools]
+#   --test-tools  also installs what only the test command needs: clang with its
+#                 sanitizer and libFuzzer runtimes (the sanitizer + fuzz build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-BUILD_DIR=${1:-build}
+BUILD_DIR=build
+TEST_TOOLS=0
+for arg in "$@"; do
+  case "$arg" in
+    --test-tools) TEST_TOOLS=1 ;;
+    -*) echo "setup: unknown option $arg" >&2; exit 2 ;;
+    *) BUILD_DIR=$arg ;;
+  esac
+done
 
 PACKAGES=(build-essential cmake ninja-build pkg-config
           libeigen3-dev libsundials-dev coinor-libipopt-dev libnlopt-dev libnlopt-cxx-dev
           libyaml-cpp-dev libcli11-dev libgtest-dev libbenchmark-dev libsdp-dev gnuplot-nox)
+# clang 14 (Debian 12) with libFuzzer (libclang-rt-14-dev) and OpenMP (SUNDIALS' CMake
+# package asks for it).
+[ "$TEST_TOOLS" = 1 ] && PACKAGES+=(clang libclang-rt-14-dev libomp-14-dev)
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
