@@ -1,44 +1,20 @@
 // shaketraj periodic: the Example II job end to end (files, summary.json keys, exit codes).
-#include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdlib>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 
+#include "cli_support.hpp"
+
 namespace fs = std::filesystem;
+using shaketraj::testing::slurp;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class CliPeriodic : public ::testing::Test {
+// The CLI runs from the project root, where the shipped job's paths are written from.
+class CliPeriodic : public shaketraj::testing::CliTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("shaketraj_cli_periodic_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  int run(const std::string& args) {
-    const std::string cmd = "cd " + std::string(SHAKETRAJ_SOURCE_DIR) + " && " + std::string(SHAKETRAJ_CLI) + " " +
-                            args + " >" + (dir_ / "out.txt").string() + " 2>" + (dir_ / "err.txt").string();
-    const int status = std::system(cmd.c_str());
-    out_ = slurp(dir_ / "out.txt");
-    err_ = slurp(dir_ / "err.txt");
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  fs::path dir_;
-  std::string out_, err_;
+  int run(const std::string& args) { return CliTest::run(args, SHAKETRAJ_SOURCE_DIR); }
 };
 
 }  // namespace

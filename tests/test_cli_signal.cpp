@@ -1,44 +1,20 @@
 // The signal commands of the CLI: synth, prepare, spectrum; exit codes and atomic outputs.
-#include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
+#include <vector>
+
+#include "cli_support.hpp"
 
 namespace fs = std::filesystem;
+using shaketraj::testing::slurp;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class CliSignal : public ::testing::Test {
+class CliSignal : public shaketraj::testing::CliTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("shaketraj_cli_signal_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  // Runs the CLI with `args`; returns the exit code, keeps stdout/stderr.
-  int run(const std::string& args) {
-    const std::string cmd = std::string(SHAKETRAJ_CLI) + " " + args + " >" + (dir_ / "out.txt").string() + " 2>" +
-                            (dir_ / "err.txt").string();
-    const int status = std::system(cmd.c_str());
-    out_ = slurp(dir_ / "out.txt");
-    err_ = slurp(dir_ / "err.txt");
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
   // Files in the test directory other than the captured streams (no temporaries left behind).
   std::vector<std::string> files() const {
     std::vector<std::string> f;
@@ -49,8 +25,6 @@ class CliSignal : public ::testing::Test {
     std::sort(f.begin(), f.end());
     return f;
   }
-  fs::path dir_;
-  std::string out_, err_;
 };
 
 const std::string kShipped = std::string(SHAKETRAJ_SOURCE_DIR) + "/data/synthetic_default.csv";

@@ -1,31 +1,20 @@
 // `shaketraj solve`: the result files, the progress log, exit codes, and nothing written
 // on bad input.
-#include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "cli_support.hpp"
 #include "shaketraj/io/drive_file.hpp"
 
 using shaketraj::DriveSignal;
 using shaketraj::readDriveFile;
+using shaketraj::testing::slurp;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
@@ -35,16 +24,8 @@ std::size_t nthComma(const std::string& s, int n) {
   return p - 1;
 }
 
-class CliSolve : public ::testing::Test {
+class CliSolve : public shaketraj::testing::CliTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("shaketraj_cli_solve_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   // A job on the shipped synthetic record and table, with `extra` appended.
   fs::path job(const std::string& extra) {
     const std::string src = SHAKETRAJ_SOURCE_DIR;
@@ -56,14 +37,6 @@ class CliSolve : public ::testing::Test {
                      << extra;
     return p;
   }
-  int run(const std::string& args) {
-    const std::string cmd = std::string(SHAKETRAJ_CLI) + " " + args + " >" + (dir_ / "stdout.txt").string() + " 2>" +
-                            (dir_ / "stderr.txt").string();
-    const int status = std::system(cmd.c_str());
-    out_ = slurp(dir_ / "stdout.txt");
-    err_ = slurp(dir_ / "stderr.txt");
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
   std::vector<std::string> outputs() const {
     std::vector<std::string> f;
     if (!fs::exists(dir_ / "out")) return f;
@@ -71,8 +44,6 @@ class CliSolve : public ::testing::Test {
     std::sort(f.begin(), f.end());
     return f;
   }
-  fs::path dir_;
-  std::string out_, err_;
 };
 
 }  // namespace

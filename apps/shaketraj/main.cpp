@@ -1,8 +1,7 @@
 // shaketraj: compatible trajectories for servo-hydraulic shaketables.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
-
-#include <CLI/CLI.hpp>
 
 #include "commands.hpp"
 #include "shaketraj/io/errors.hpp"
