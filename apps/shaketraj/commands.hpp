@@ -15,5 +15,6 @@ void registerSynth(CLI::App& app, int& exit_code);
 void registerSolve(CLI::App& app, int& exit_code);
 void registerCheck(CLI::App& app, int& exit_code);
 void registerPeriodic(CLI::App& app, int& exit_code);
+void registerBatch(CLI::App& app, int& exit_code);
 
 }  // namespace shaketraj::cli

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   cli::registerSolve(app, exit_code);
   cli::registerCheck(app, exit_code);
   cli::registerPeriodic(app, exit_code);
+  cli::registerBatch(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "io/check_config_node.hpp"
 #include "io/solve_config_node.hpp"
 #include "shaketraj/io/plot.hpp"
 
@@ -17,9 +18,16 @@ double positiveAt(const detail::ConfigNode& n, const std::string& key) {
   return v;
 }
 
-CheckConfig fromNode(const detail::ConfigNode& root) {
+}  // namespace
+
+namespace detail {
+
+CheckConfig checkConfigFromNode(const ConfigNode& root, const std::vector<const char*>& extra_keys,
+                                const ConfigNode* record) {
+  std::vector<const char*> keys = {"check"};
+  keys.insert(keys.end(), extra_keys.begin(), extra_keys.end());
   CheckConfig c;
-  c.job = detail::solveConfigFromNode(root, {"check"});
+  c.job = solveConfigFromNode(root, keys, record);
   if (!root.has("check")) return c;
   const detail::ConfigNode k = root.child("check");
   k.requireMapWithKeys({"band", "spectrum", "scale_search", "bandwidth_period", "near_bound_fraction"});
@@ -74,6 +82,12 @@ CheckConfig fromNode(const detail::ConfigNode& root) {
   }
   return c;
 }
+
+}  // namespace detail
+
+namespace {
+
+CheckConfig fromNode(const detail::ConfigNode& root) { return detail::checkConfigFromNode(root); }
 
 Json verdictJson(const Verdict& v) {
   Json active = Json::array();

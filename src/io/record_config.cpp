@@ -17,8 +17,12 @@ std::string resolveAgainstConfig(const std::string& path, const std::string& con
   return beside;
 }
 
-RecordSpec parseRecordSpec(const ConfigNode& node) {
-  node.requireMapWithKeys({"path", "format", "units", "scale", "window", "dt"});
+RecordSpec parseRecordSpec(const ConfigNode& node) { return parseRecordSpec(node, {}); }
+
+RecordSpec parseRecordSpec(const ConfigNode& node, const std::vector<const char*>& extra_keys) {
+  std::vector<const char*> keys = {"path", "format", "units", "scale", "window", "dt"};
+  keys.insert(keys.end(), extra_keys.begin(), extra_keys.end());
+  node.requireMapWithKeys(keys);
   RecordSpec spec;
   spec.path = resolveAgainstConfig(node.string("path"), node.file());
   if (node.has("format")) {

@@ -5,6 +5,8 @@
 // configuration file, so a config and its record can move together (or, when nothing is
 // there, against the working directory).
 
+#include <vector>
+
 #include "io/yaml_node.hpp"
 #include "shaketraj/io/record.hpp"
 
@@ -12,6 +14,8 @@ namespace shaketraj::detail {
 
 /// Parses a `record:` mapping (keys exactly path, format, units, scale, window, dt).
 RecordSpec parseRecordSpec(const ConfigNode& node);
+/// The same, with `extra_keys` (read by the caller, e.g. a suite entry's `name`) allowed.
+RecordSpec parseRecordSpec(const ConfigNode& node, const std::vector<const char*>& extra_keys);
 
 /// `path` relative to the directory of `config_file` (unchanged when absolute or when
 /// the config has no directory part). When nothing is there but `path` exists relative

@@ -26,9 +26,10 @@ std::string num(double v) {
 
 namespace detail {
 
-SolveConfig solveConfigFromNode(const ConfigNode& root, std::initializer_list<const char*> extra_keys) {
-  std::vector<const char*> keys = {"table",         "record", "prepare", "weights", "bounds",
-                                   "initial_state", "solver", "output",  "drive"};
+SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const char*>& extra_keys,
+                                const ConfigNode* record) {
+  std::vector<const char*> keys = {"table", "prepare", "weights", "bounds", "initial_state", "solver", "output", "drive"};
+  if (!record) keys.push_back("record");
   keys.insert(keys.end(), extra_keys.begin(), extra_keys.end());
   root.requireMapWithKeys(keys);
   SolveConfig c;
@@ -38,16 +39,17 @@ SolveConfig solveConfigFromNode(const ConfigNode& root, std::initializer_list<co
   pr.table = c.table.params;
   const TableParams& p = pr.table;
 
-  c.record = detail::parseRecordSpec(root.child("record"));
+  const ConfigNode record_node = record ? *record : root.child("record");
+  c.record = record ? detail::parseRecordSpec(record_node, {"name"}) : detail::parseRecordSpec(record_node);
   {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(c.record.path, ec))
-      root.child("record").child("path").fail("no such record file: '" + c.record.path +
+      record_node.child("path").fail("no such record file: '" + c.record.path +
                                               "' (relative paths are looked up beside the config, then in the "
                                               "working directory)");
   }
   c.window = c.record.window;
-  if (c.window) c.window_line = root.child("record").child("window").line();
+  if (c.window) c.window_line = record_node.child("window").line();
   c.record.window.reset();  // eq. 13 runs on the whole record; the window is the solve's
 
   if (root.has("prepare")) c.motion = detail::parseMotionWeights(root.child("prepare"));

@@ -1,6 +1,6 @@
 #pragma once
 // Internal: the solve job read from a node, for job kinds that extend it (check, batch).
-#include <initializer_list>
+#include <vector>
 
 #include "io/yaml_node.hpp"
 #include "shaketraj/io/solve_config.hpp"
@@ -8,6 +8,9 @@
 namespace shaketraj::detail {
 
 /// The solve keys plus `extra_keys` (which the caller reads) are allowed at the top.
-SolveConfig solveConfigFromNode(const ConfigNode& root, std::initializer_list<const char*> extra_keys = {});
+/// With `record` set, the record is read from that node (a suite's entry) and the root
+/// must not have a `record:` key of its own.
+SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const char*>& extra_keys = {},
+                                const ConfigNode* record = nullptr);
 
 }  // namespace shaketraj::detail

@@ -1,0 +1,111 @@
+#pragma once
+/// \file suite.hpp
+/// Record suites: `shaketraj batch <suite.yaml>` runs the check of `check_config.hpp`
+/// (the verdict, the limiting factor and the largest passing scale) for many records on
+/// one table, a thread per record, and gathers one row per record in `suite.csv`.
+///
+/// The suite file is a check job (docs/check.md) whose `record:` is replaced by
+/// `records:`, either a list of record entries (the keys of `record:` plus an optional
+/// `name:`) or a folder:
+///
+///     records:
+///       - {path: ../shared/data/elcentro_1940_ns/elcentro_1940_ns.csv, units: g, window: [0, 10]}
+///       - {path: data/synthetic_default.csv, units: g, name: synthetic}
+///     # or
+///     records: {folder: records/, pattern: "*.AT2", format: at2, units: g, window: [0, 20]}
+///     batch: {threads: 0, plots: false}    # 0 threads: one per core
+///
+/// Every record is an independent job with its own output directory
+/// `<output.directory>/<name>/` (the files of `shaketraj check`, plus `row.csv`, written
+/// last: its presence with the same fingerprint marks the record done). A rerun, or a run
+/// restricted to one record (`index`, as a SLURM array task does), recomputes only
+/// records that are not done; `suite.csv` is assembled from the `row.csv` files.
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "shaketraj/io/check_config.hpp"
+
+namespace shaketraj {
+
+/// One record of a suite: its check job (the suite's settings with this record).
+struct SuiteEntry {
+  std::size_t index = 0;    ///< position in the suite (0-based, the SLURM array index)
+  std::string name;         ///< output sub-directory and the `name` column
+  CheckConfig config;       ///< the job; config.job.output_directory is the record's directory
+  std::string fingerprint;  ///< hex CRC-32 of everything the result depends on (settings, table, record bytes)
+};
+
+/// Settings of the `batch:` block.
+struct BatchOptions {
+  int threads = 0;     ///< worker threads; 0: std::thread::hardware_concurrency() (at least 1)
+  bool plots = false;  ///< write each record's spectra.png (gnuplot), off by default for speed
+};
+
+/// A parsed suite.
+struct SuiteConfig {
+  std::string origin;            ///< the suite file
+  std::string output_directory;  ///< output.directory of the suite (suite.csv goes there)
+  BatchOptions batch;
+  std::vector<SuiteEntry> entries;
+};
+
+/// Reads a suite file; every record entry is validated (its file exists, its keys are
+/// known) before anything runs. Errors name the file, line and key.
+SuiteConfig loadSuiteConfig(const std::string& path);
+/// The same from text; `origin` names it in messages and anchors relative paths.
+SuiteConfig parseSuiteConfig(const std::string& yaml_text, const std::string& origin);
+
+/// The outcome of one record.
+enum class SuiteRowStatus {
+  Done,           ///< a verdict (pass or fail)
+  SolverFailure,  ///< PRONTO did not converge: no verdict on the table
+  InputError,     ///< the record could not be read or its window is not in it
+  Pending,        ///< not run (yet): only in a collected suite.csv
+};
+const char* toString(SuiteRowStatus s);
+
+/// One row of suite.csv.
+struct SuiteRow {
+  std::size_t index = 0;
+  std::string name;
+  SuiteRowStatus status = SuiteRowStatus::Pending;
+  std::string csv;      ///< the row as written in suite.csv (without the newline)
+  bool reused = false;  ///< read back from a previous run's row.csv, not recomputed
+
+  /// The value of column `column` (a name of suiteCsvHeader()), unquoted; empty when absent.
+  std::string field(const std::string& column) const;
+};
+
+/// The header line of suite.csv (without the newline).
+std::string suiteCsvHeader();
+
+/// What to run.
+struct SuiteRunOptions {
+  std::optional<std::size_t> index;  ///< only this record (0-based); none: every record
+  bool collect_only = false;         ///< run nothing: gather the finished rows (others pending)
+  bool force = false;                ///< recompute records even when done
+  std::optional<int> threads;        ///< overrides batch.threads
+  /// One line per event (record started, finished, each solve), prefixed by the record name.
+  std::function<void(const std::string&)> progress;
+};
+
+/// The result of a run.
+struct SuiteReport {
+  std::vector<SuiteRow> rows;  ///< in suite order (only the selected record with `index`)
+  std::size_t computed = 0, reused = 0, pending = 0, failed = 0, input_errors = 0;
+  int threads = 1;      ///< threads used
+  double wall_s = 0.0;  ///< wall time of the run
+  double cpu_sum_s = 0.0;  ///< sum of the records' own solve times (computed rows)
+  bool wrote_suite_csv = false;
+};
+
+/// Runs (or resumes, or collects) a suite; writes every record's files and, unless
+/// `index` is set, `<output_directory>/suite.csv` (atomically). A record that fails
+/// (bad record content, solver failure) gets its row and does not stop the others.
+SuiteReport runSuite(const SuiteConfig& suite, const SuiteRunOptions& options = {});
+
+}  // namespace shaketraj

@@ -1,0 +1,448 @@
+#include "shaketraj/io/suite.hpp"
+
+#include <fnmatch.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "io/check_config_node.hpp"
+#include "io/record_config.hpp"
+#include "io/yaml_node.hpp"
+#include "shaketraj/io/atomic_file.hpp"
+#include "shaketraj/io/drive_file.hpp"
+#include "shaketraj/io/record.hpp"
+#include "shaketraj/signal/consistent_motion.hpp"
+#include "shaketraj/solvers/integrator.hpp"
+
+namespace shaketraj {
+
+namespace {
+
+namespace fs = std::filesystem;
+using detail::ConfigNode;
+
+/// Keys of a folder entry besides the record keys.
+constexpr const char* kFolderKey = "folder";
+constexpr const char* kPatternKey = "pattern";
+/// The completion marker of a record and its first line's tag.
+constexpr const char* kRowFile = "row.csv";
+constexpr const char* kRowTag = "# shaketraj suite row v1";
+
+std::string readBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string hex32(std::uint32_t v) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%08x", v);
+  return b;
+}
+
+/// A name usable as a directory: letters, digits, '.', '-', '_'; others become '_'.
+std::string sanitizeName(const std::string& s) {
+  std::string out;
+  for (char c : s) out.push_back((std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_') ? c : '_');
+  if (out.empty() || out == "." || out == "..") out = "record";
+  return out;
+}
+
+/// The settings every record shares, as text: the suite's top-level nodes except the
+/// record list, the batch block and the output directory (which do not change a result),
+/// plus the table file's bytes when the table is a file.
+std::string sharedSettingsText(const ConfigNode& root) {
+  YAML::Node shared(YAML::NodeType::Map);
+  for (const auto& kv : root.raw()) {
+    const std::string key = kv.first.as<std::string>();
+    if (key == "records" || key == "batch" || key == "output") continue;
+    shared[key] = kv.second;
+  }
+  YAML::Emitter e;
+  e << shared;
+  std::string text = e.c_str();
+  if (root.has("table") && root.child("table").isScalar()) {
+    const std::string table_path = detail::resolveAgainstConfig(root.string("table"), root.file());
+    text += "\n--table--\n" + readBytes(table_path);
+  }
+  return text;
+}
+
+std::string fingerprintOf(const std::string& shared, const YAML::Node& record_node, const std::string& record_path) {
+  YAML::Emitter e;
+  e << record_node;
+  return hex32(crc32(shared + "\n--record--\n" + e.c_str() + "\n--bytes--\n" + readBytes(record_path)));
+}
+
+/// The record nodes of a folder entry: one per matching file, sorted by name, each a
+/// mapping with `path` and the entry's record keys.
+std::vector<ConfigNode> folderRecords(const ConfigNode& recs) {
+  recs.requireMapWithKeys({kFolderKey, kPatternKey, "format", "units", "scale", "window", "dt"});
+  const ConfigNode folder_node = recs.child(kFolderKey);
+  const std::string folder = detail::resolveAgainstConfig(folder_node.asString(), recs.file());
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) folder_node.fail("no such folder: '" + folder + "'");
+  const std::string pattern = recs.has(kPatternKey) ? recs.string(kPatternKey) : std::string("*");
+  std::vector<std::string> files;
+  for (const fs::directory_entry& d : fs::directory_iterator(folder, ec)) {
+    if (!d.is_regular_file(ec)) continue;
+    const std::string leaf = d.path().filename().string();
+    if (::fnmatch(pattern.c_str(), leaf.c_str(), FNM_CASEFOLD) == 0) files.push_back(d.path().string());
+  }
+  if (ec) folder_node.fail("cannot list the folder '" + folder + "': " + ec.message());
+  if (files.empty()) folder_node.fail("no file in '" + folder + "' matches the pattern '" + pattern + "'");
+  std::sort(files.begin(), files.end());
+  std::vector<ConfigNode> out;
+  for (const std::string& f : files) {
+    YAML::Node n(YAML::NodeType::Map);
+    n["path"] = f;
+    for (const char* k : {"format", "units", "scale", "window", "dt"})
+      if (recs.has(k)) n[k] = recs.raw()[k];
+    out.emplace_back(n, recs.file(), recs.path());
+  }
+  return out;
+}
+
+SuiteConfig fromNode(const ConfigNode& root) {
+  if (!root.isMap()) root.fail("expected a mapping (a suite: a check job with records: instead of record:)");
+  if (root.has("record"))
+    root.child("record").fail("a suite lists its records under 'records:' (a list of record entries, or a folder)");
+  SuiteConfig s;
+  s.origin = root.file();
+  if (root.has("batch")) {
+    const ConfigNode b = root.child("batch");
+    b.requireMapWithKeys({"threads", "plots"});
+    if (b.has("threads")) {
+      s.batch.threads = b.child("threads").asInt();
+      if (s.batch.threads < 0) b.child("threads").fail("must be 0 (one per core) or a positive count");
+    }
+    if (b.has("plots")) s.batch.plots = b.child("plots").asBool();
+  }
+  const ConfigNode recs = root.child("records");
+  std::vector<ConfigNode> nodes;
+  if (recs.isSequence()) {
+    if (recs.size() == 0) recs.fail("the suite has no records");
+    for (std::size_t i = 0; i < recs.size(); ++i) nodes.push_back(recs.at(i));
+  } else if (recs.isMap() && recs.has(kFolderKey)) {
+    nodes = folderRecords(recs);
+  } else {
+    recs.fail("expected a list of record entries ({path: ..., units: ...}) or {folder: ..., pattern: ...}");
+  }
+  const std::string shared = sharedSettingsText(root);
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const ConfigNode& n = nodes[i];
+    SuiteEntry e;
+    e.index = i;
+    e.config = detail::checkConfigFromNode(root, {"records", "batch"}, &n);
+    if (s.output_directory.empty()) s.output_directory = e.config.job.output_directory;
+    if (n.has("name")) {
+      const std::string given = n.string("name");
+      e.name = sanitizeName(given);
+      if (e.name != given) n.child("name").fail("a record name may hold letters, digits, '.', '-' and '_' only");
+      if (names.count(e.name)) n.child("name").fail("the name '" + e.name + "' is used by another record");
+    } else {
+      e.name = sanitizeName(fs::path(e.config.job.record.path).stem().string());
+      if (names.count(e.name)) e.name += "_" + std::to_string(i);
+    }
+    names.insert(e.name);
+    e.config.job.output_directory = (fs::path(s.output_directory) / e.name).string();
+    e.fingerprint = fingerprintOf(shared, n.raw(), e.config.job.record.path);
+    s.entries.push_back(std::move(e));
+  }
+  return s;
+}
+
+std::string csvField(const std::string& v) {
+  if (v.find_first_of(",\"\n\r") == std::string::npos) return v;
+  std::string q = "\"";
+  for (char c : v) {
+    if (c == '"') q += '"';
+    q += (c == '\n' || c == '\r') ? ' ' : c;
+  }
+  return q + "\"";
+}
+
+std::string num(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
+/// The row of one record; `rep` is null when there is no report (input error).
+/// `j` is the record's job after windowProblem when there is a report.
+std::string rowCsv(const SuiteEntry& e, const SolveConfig& j, SuiteRowStatus status, const FeasibilityReport* rep,
+                   const std::string& message) {
+  std::vector<std::string> f;
+  f.push_back(std::to_string(e.index));
+  f.push_back(e.name);
+  f.push_back(j.record.path);
+  f.push_back(rep ? num(j.problem.t_begin) : (j.window ? num((*j.window)[0]) : ""));
+  f.push_back(rep ? num(j.problem.t_end) : (j.window ? num((*j.window)[1]) : ""));
+  f.push_back(num(j.record.scale));
+  f.push_back(toString(status));
+  if (rep && status == SuiteRowStatus::Done) {
+    const Verdict& v = rep->verdict;
+    f.push_back(v.pass ? "pass" : "fail");
+    f.push_back(toString(v.factor));
+    f.push_back(rep->max_scale ? num(*rep->max_scale * j.record.scale) : "");
+    f.push_back(rep->search_skipped_reason.empty() ? (rep->max_scale_bounded ? "bracketed" : "search_limit")
+                                                   : "not_searched");
+    f.push_back(num(v.spectra.worst_ratio));
+    f.push_back(num(v.spectra.worst_period));
+    f.push_back(num(v.rms_accel_error));
+    f.push_back(num(v.max_accel_error));
+    f.push_back(num(v.rms_position_error));
+    f.push_back(num(v.max_abs_u));
+    f.push_back(num(v.max_abs_x));
+    f.push_back(toString(v.status));
+    f.push_back(std::to_string(v.iterations));
+  } else {
+    for (int k = 0; k < 13; ++k) f.emplace_back();  // verdict .. iterations
+    if (rep) f[f.size() - 2] = toString(rep->verdict.status);
+  }
+  f.push_back(rep ? std::to_string(rep->trials.size()) : "");
+  f.push_back(rep ? num(rep->time_s) : "");
+  f.push_back(message);
+  std::string line;
+  for (std::size_t k = 0; k < f.size(); ++k) line += (k ? "," : "") + csvField(f[k]);
+  return line;
+}
+
+struct StoredRow {
+  std::string fingerprint;
+  SuiteRowStatus status = SuiteRowStatus::Pending;
+  std::string csv;
+};
+
+std::optional<SuiteRowStatus> statusFromString(const std::string& s) {
+  for (SuiteRowStatus v : {SuiteRowStatus::Done, SuiteRowStatus::SolverFailure, SuiteRowStatus::InputError,
+                           SuiteRowStatus::Pending})
+    if (s == toString(v)) return v;
+  return std::nullopt;
+}
+
+/// A previous run's row.csv: "<tag> fingerprint=<hex> status=<status>", then the row.
+std::optional<StoredRow> readStoredRow(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) return std::nullopt;
+  std::string head, row;
+  if (!std::getline(in, head) || !std::getline(in, row)) return std::nullopt;
+  const std::string tag = std::string(kRowTag) + " fingerprint=";
+  if (head.rfind(tag, 0) != 0) return std::nullopt;
+  const std::size_t sp = head.find(" status=", tag.size());
+  if (sp == std::string::npos) return std::nullopt;
+  StoredRow r;
+  r.fingerprint = head.substr(tag.size(), sp - tag.size());
+  const auto st = statusFromString(head.substr(sp + 8));
+  if (!st) return std::nullopt;
+  r.status = *st;
+  r.csv = row;
+  return r;
+}
+
+/// Runs one record and writes its files; returns its row. Never throws.
+SuiteRow runEntry(const SuiteEntry& e, bool plots, const std::function<void(const std::string&)>& progress,
+                  double& time_s) {
+  SuiteRow row;
+  row.index = e.index;
+  row.name = e.name;
+  auto say = [&](const std::string& line) {
+    if (progress) progress("[" + e.name + "] " + line);
+  };
+  FeasibilityReport rep;
+  bool have_report = false;
+  std::string message;
+  CheckConfig config = e.config;
+  try {
+    const Accelerogram rec = readRecord(config.job.record);
+    if (rec.size() < 2) throw InputError(rec.source, 0, "", "the record needs at least two samples");
+    {
+      const ConsistentMotion motion(rec, config.job.motion);
+      windowProblem(config.job, motion);
+    }
+    rep = checkFeasibility(rec, config.job, config.check, say);
+    have_report = true;
+    row.status = rep.verdict.factor == LimitingFactor::Solver ? SuiteRowStatus::SolverFailure : SuiteRowStatus::Done;
+    if (row.status == SuiteRowStatus::SolverFailure) message = rep.verdict.reason;
+    const fs::path dir(config.job.output_directory);
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw std::runtime_error("cannot create the output directory '" + dir.string() + "': " + ec.message());
+    writeFileAtomically((dir / "spectra.csv").string(), checkSpectraCsv(rep, config));
+    writeFileAtomically((dir / "report.txt").string(), formatCheckReport(rep, config));
+    if (plots) plotCheckSpectra((dir / "spectra.png").string(), rep, config);
+    writeFileAtomically((dir / "summary.json").string(), checkSummaryJson(rep, config).dump());
+    row.csv = rowCsv(e, config.job, row.status, &rep, message);
+    // Written last: a record is done when this file is there with its fingerprint.
+    writeFileAtomically((dir / kRowFile).string(), std::string(kRowTag) + " fingerprint=" + e.fingerprint +
+                                                       " status=" + toString(row.status) + "\n" + row.csv + "\n");
+    time_s = rep.time_s;
+    say(std::string("done: ") + (row.status == SuiteRowStatus::Done ? (rep.verdict.pass ? "pass" : "fail") : "solver failure"));
+    return row;
+  } catch (const InputError& ex) {
+    row.status = SuiteRowStatus::InputError;
+    message = ex.what();
+  } catch (const std::exception& ex) {
+    // An integrator failure or an I/O error: the record has no verdict; it is rerun next time.
+    row.status = SuiteRowStatus::SolverFailure;
+    message = ex.what();
+  }
+  row.csv = rowCsv(e, config.job, row.status, have_report ? &rep : nullptr, message);
+  say(std::string(toString(row.status)) + ": " + message);
+  return row;
+}
+
+}  // namespace
+
+const char* toString(SuiteRowStatus s) {
+  switch (s) {
+    case SuiteRowStatus::Done: return "done";
+    case SuiteRowStatus::SolverFailure: return "solver_failure";
+    case SuiteRowStatus::InputError: return "input_error";
+    case SuiteRowStatus::Pending: return "pending";
+  }
+  return "?";
+}
+
+std::string suiteCsvHeader() {
+  return "index,name,record,window_begin_s,window_end_s,scale,status,verdict,limiting_factor,max_scale,"
+         "max_scale_search,worst_spectral_ratio,worst_period_s,rms_accel_error_m_s2,max_accel_error_m_s2,"
+         "rms_position_error_m,max_abs_u_m,max_abs_x_m,solver_status,iterations,solves,time_s,message";
+}
+
+namespace {
+
+std::vector<std::string> splitCsvLine(const std::string& line) {
+  std::vector<std::string> f;
+  std::string cur;
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+      cur += '"';
+      ++i;
+    } else if (c == '"') {
+      quoted = !quoted;
+    } else if (c == ',' && !quoted) {
+      f.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  f.push_back(cur);
+  return f;
+}
+
+}  // namespace
+
+std::string SuiteRow::field(const std::string& column) const {
+  const std::vector<std::string> names = splitCsvLine(suiteCsvHeader());
+  const std::vector<std::string> values = splitCsvLine(csv);
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == column) return i < values.size() ? values[i] : std::string();
+  return {};
+}
+
+SuiteConfig loadSuiteConfig(const std::string& path) { return fromNode(ConfigNode::loadFile(path)); }
+SuiteConfig parseSuiteConfig(const std::string& yaml_text, const std::string& origin) {
+  return fromNode(ConfigNode::loadText(yaml_text, origin));
+}
+
+SuiteReport runSuite(const SuiteConfig& suite, const SuiteRunOptions& o) {
+  const auto clock0 = std::chrono::steady_clock::now();
+  SuiteReport report;
+  std::vector<std::size_t> selected;
+  if (o.index) {
+    if (*o.index >= suite.entries.size())
+      throw InputError(suite.origin, 0, "--index",
+                       "the suite has " + std::to_string(suite.entries.size()) + " records (indices 0 to " +
+                           std::to_string(suite.entries.size() == 0 ? 0 : suite.entries.size() - 1) + "); got " +
+                           std::to_string(*o.index));
+    selected.push_back(*o.index);
+  } else {
+    for (std::size_t i = 0; i < suite.entries.size(); ++i) selected.push_back(i);
+  }
+  report.rows.resize(selected.size());
+  std::vector<std::size_t> todo;  // positions in `selected`
+  for (std::size_t k = 0; k < selected.size(); ++k) {
+    const SuiteEntry& e = suite.entries[selected[k]];
+    SuiteRow& row = report.rows[k];
+    row.index = e.index;
+    row.name = e.name;
+    const auto stored = o.force ? std::nullopt : readStoredRow(fs::path(e.config.job.output_directory) / kRowFile);
+    if (stored && stored->fingerprint == e.fingerprint) {
+      row.status = stored->status;
+      row.csv = stored->csv;
+      row.reused = true;
+      ++report.reused;
+      if (o.progress) o.progress("[" + e.name + "] done before (fingerprint " + e.fingerprint + "): not recomputed");
+    } else if (o.collect_only) {
+      row.status = SuiteRowStatus::Pending;
+      row.csv = rowCsv(e, e.config.job, SuiteRowStatus::Pending, nullptr, stored ? "settings or record changed since its run" : "");
+      ++report.pending;
+    } else {
+      todo.push_back(k);
+    }
+  }
+
+  int threads = o.threads.value_or(suite.batch.threads);
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), std::max<std::size_t>(1, todo.size())));
+  report.threads = threads;
+  std::vector<double> times(todo.size(), 0.0);
+  std::atomic<std::size_t> next{0};
+  std::mutex progress_mutex;
+  const std::function<void(const std::string&)> progress = [&](const std::string& line) {
+    if (!o.progress) return;
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    o.progress(line);
+  };
+  auto worker = [&]() {
+    for (std::size_t j = next.fetch_add(1); j < todo.size(); j = next.fetch_add(1)) {
+      const std::size_t k = todo[j];
+      const SuiteEntry& e = suite.entries[selected[k]];
+      progress("[" + e.name + "] start (record " + std::to_string(e.index + 1) + " of " +
+               std::to_string(suite.entries.size()) + ")");
+      report.rows[k] = runEntry(e, suite.batch.plots, progress, times[j]);
+    }
+  };
+  if (threads == 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+    for (std::thread& t : pool) t.join();
+  }
+  report.computed = todo.size();
+  for (double t : times) report.cpu_sum_s += t;
+  for (const SuiteRow& r : report.rows) {
+    if (r.status == SuiteRowStatus::SolverFailure) ++report.failed;
+    if (r.status == SuiteRowStatus::InputError) ++report.input_errors;
+  }
+  if (!o.index) {
+    std::error_code ec;
+    fs::create_directories(suite.output_directory, ec);
+    if (ec)
+      throw std::runtime_error("cannot create the output directory '" + suite.output_directory + "': " + ec.message());
+    std::string csv = suiteCsvHeader() + "\n";
+    for (const SuiteRow& r : report.rows) csv += r.csv + "\n";
+    writeFileAtomically((fs::path(suite.output_directory) / "suite.csv").string(), csv);
+    report.wrote_suite_csv = true;
+  }
+  report.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+  return report;
+}
+
+}  // namespace shaketraj
