@@ -38,3 +38,22 @@ if(NOT SHAKETRAJ_SANITIZE)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
   set_tests_properties(install_and_consume PROPERTIES LABELS integration TIMEOUT 600)
 endif()
+
+# The fixed-rate loop allocates nothing: a counting hook on the process's allocator (not
+# with the sanitizers, which replace the allocator themselves).
+if(NOT SHAKETRAJ_SANITIZE)
+  add_executable(alloc_loop alloc/alloc_loop.cpp)
+  target_compile_options(alloc_loop PRIVATE ${SHAKETRAJ_WARNINGS})
+  target_link_libraries(alloc_loop PRIVATE shaketraj::shaketraj)
+  add_test(NAME alloc_loop COMMAND alloc_loop ${PROJECT_SOURCE_DIR}/data/table_a.yaml)
+  set_tests_properties(alloc_loop PROPERTIES LABELS unit TIMEOUT 120)
+endif()
+
+# The embedding example, run end to end: solve, drive file, fixed-rate loop, recompute.
+if(SHAKETRAJ_BUILD_EXAMPLES)
+  add_test(NAME example_lab_loop
+           COMMAND lab_loop ${PROJECT_SOURCE_DIR}/data/table_a.yaml --record ${PROJECT_SOURCE_DIR}/data/synthetic_default.csv
+                   --window 0 3 --out ${CMAKE_CURRENT_BINARY_DIR}/lab_loop_out)
+  set_tests_properties(example_lab_loop PROPERTIES LABELS integration TIMEOUT 600
+                       PASS_REGULAR_EXPRESSION "tracking +max \\|x_ref - x\\| [0-9.]+ mm.*\nok")
+endif()

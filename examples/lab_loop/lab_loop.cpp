@@ -1,0 +1,190 @@
+// How lab control code embeds shaketraj (no CLI):
+//   1. load a table, compute a compatible trajectory of a record through the C++ API and
+//      export its drive at the controller rate (or load an existing drive file);
+//   2. read the drive file back (sidecar + raw float64, CRC checked);
+//   3. run a fixed-rate loop: the drive's feed-forward spool command plus a displacement
+//      servo, the table emulated by the same model (RK4 at the controller's period),
+//      timing every tick against the period;
+//   4. recompute the compatible trajectory for a new intensity of the record, warm-started
+//      from the first one scaled, as an operator would between two runs of a test.
+//
+//   lab_loop <table.yaml> (--drive <drive.json> | --record <record.csv>) [--out DIR]
+//            [--rate HZ] [--window T0 T1] [--scale S]
+//
+// Exit code 0 when both solves converge and the loop tracks the reference within 1 mm.
+// Built and run by the tests (ctest -R example_lab_loop); also builds against an installed
+// shaketraj with find_package (examples/lab_loop/CMakeLists.txt).
+#include <shaketraj/control/fixed_rate.hpp>
+#include <shaketraj/io/atomic_file.hpp>
+#include <shaketraj/io/drive_file.hpp>
+#include <shaketraj/io/errors.hpp>
+#include <shaketraj/io/record.hpp>
+#include <shaketraj/io/table_config.hpp>
+#include <shaketraj/ocp/seismic.hpp>
+#include <shaketraj/ocp/weights_design.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+using namespace shaketraj;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Args {
+  std::string table, drive, record, out = "lab_loop_out";
+  double rate = 1024.0, t0 = 0.0, t1 = 3.0, scale = 1.2;
+};
+
+[[noreturn]] void usage(const char* why) {
+  std::fprintf(stderr,
+               "lab_loop: %s\nusage: lab_loop <table.yaml> (--drive <drive.json> | --record <record.csv>) "
+               "[--out DIR] [--rate HZ] [--window T0 T1] [--scale S]\n",
+               why);
+  std::exit(2);
+}
+
+Args parse(int argc, char** argv) {
+  Args a;
+  if (argc < 2) usage("missing the table file");
+  a.table = argv[1];
+  for (int i = 2; i < argc; ++i) {
+    const std::string k = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usage(("missing the value of " + k).c_str());
+      return argv[++i];
+    };
+    if (k == "--drive") a.drive = value();
+    else if (k == "--record") a.record = value();
+    else if (k == "--out") a.out = value();
+    else if (k == "--rate") a.rate = std::atof(value().c_str());
+    else if (k == "--scale") a.scale = std::atof(value().c_str());
+    else if (k == "--window") {
+      a.t0 = std::atof(value().c_str());
+      a.t1 = std::atof(value().c_str());
+    } else usage(("unknown option " + k).c_str());
+  }
+  if (a.drive.empty() == a.record.empty()) usage("give either --drive or --record");
+  if (!(a.rate > 0) || !(a.t1 > a.t0) || !(a.scale > 0)) usage("rate, window and scale must be positive");
+  return a;
+}
+
+/// Example I on [t0, t1] of `record` (starting at rest: choose t0 where the record is
+/// quiet), with the paper's weights; `warm` is a previous solution to start from.
+SeismicResult compatibleTrajectory(const Accelerogram& record, const TableParams& table, const Args& a,
+                                   const SeismicResult::Solver::Solution* warm) {
+  ConsistentMotionOptions mo;  // eq. 13 weights of the paper's example
+  mo.q_p = 0.156;
+  mo.q_v = 0.395;
+  mo.r = 1.0;
+  const ConsistentMotion motion(record, mo);
+  SeismicProblemSpec spec;
+  spec.table = table;
+  spec.P1 = areTerminalWeight(table, spec.Q, spec.R);  // P1 from the ARE of eq. 11
+  spec.u_max = table.u_max;
+  spec.stroke = 0.98 * table.x0;
+  spec.t_begin = a.t0;
+  spec.t_end = std::min(a.t1, motion.endTime());
+  return solveSeismic(motion, spec, ProntoOptions{}, warm);
+}
+
+DriveSignal exportDrive(const SeismicResult& r, double rate, double t_offset, const fs::path& dir) {
+  const auto& sol = r.solution;
+  std::vector<double> u, x;
+  for (std::size_t k = 0; k < sol.t.size(); ++k) {
+    u.push_back(sol.u[k](0));
+    x.push_back(sol.x[k](0));
+  }
+  const DriveSignal d = resampleDrive(sol.t, u, x, rate, t_offset);
+  const std::string bin = driveBinary(d);
+  fs::create_directories(dir);
+  writeFileAtomically((dir / "drive.f64").string(), bin);
+  writeFileAtomically((dir / "drive.json").string(), driveSidecar(d, bin, "drive.f64").dump());
+  return d;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Args a = parse(argc, argv);
+  try {
+    // 1. The table, and the drive: computed here, or a file from `shaketraj solve`.
+    const TableConfig table = loadTableConfig(a.table);
+    std::printf("table       %s\n", table.name.c_str());
+    const fs::path out(a.out);
+    Accelerogram record;
+    SeismicResult first;
+    std::string drive_path = a.drive;
+    if (!a.record.empty()) {
+      RecordSpec rs;
+      rs.path = a.record;
+      rs.units = AccelUnits::G;
+      record = readRecord(rs);
+      first = compatibleTrajectory(record, table.params, a, nullptr);
+      const ProntoSummary& s = first.solution.summary;
+      std::printf("solve       [%g, %g] s: %s, %zu iterations, %.2f s; max |u| %.3f mm, rms accel error %.4f m/s^2\n",
+                  a.t0, a.t1, toString(s.status), s.iterations.size(), s.time_s, 1e3 * first.max_abs_u, first.rms_accel_error);
+      if (s.status != ProntoStatus::Converged) return 3;
+      exportDrive(first, a.rate, a.t0, out);
+      drive_path = (out / "drive.json").string();
+    }
+
+    // 2. The drive as the controller reads it.
+    const DriveSignal drive = readDriveFile(drive_path);
+    std::printf("drive       %s: %zu samples at %g Hz from t = %g s\n", drive_path.c_str(), drive.size(), drive.rate_hz,
+                drive.t0);
+
+    // 3. The fixed-rate loop: feed-forward drive + displacement servo on the emulated table.
+    const ShaketableModel<double> model(table.params);
+    DisplacementServo servo;
+    servo.kp = 0.02;  // 2 cm of table error -> 0.4 mm of spool: about 1.5 Hz of outer-loop bandwidth on table A
+    servo.kv = 0.0;
+    servo.u_max = table.params.u_max;
+    FixedRateLoop<ShaketableModel<double>> loop(model, drive, servo, ShaketableModel<double>::State::Zero());
+    const double period_us = 1e6 / drive.rate_hz;
+    double worst_us = 0.0, total_us = 0.0;
+    bool more = true;
+    while (more) {
+      const auto t_start = std::chrono::steady_clock::now();
+      more = loop.tick();
+      const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t_start).count();
+      worst_us = std::max(worst_us, us);
+      total_us += us;
+    }
+    const double mean_us = total_us / static_cast<double>(loop.ticks());
+    std::printf("loop        %zu ticks at %g Hz: tick mean %.2f us, worst %.2f us (period %.1f us, %.3f%% used)\n",
+                loop.ticks(), drive.rate_hz, mean_us, worst_us, period_us, 100.0 * mean_us / period_us);
+    std::printf("tracking    max |x_ref - x| %.4f mm\n", 1e3 * loop.maxAbsError());
+    bool ok = loop.maxAbsError() < 1e-3;
+
+    // 4. The operator asks for another intensity: recompute through the API, warm-started.
+    if (!a.record.empty()) {
+      Accelerogram scaled = record;
+      for (double& v : scaled.a) v *= a.scale;
+      // The previous optimum scaled by the same factor is a close first curve (the table is
+      // nearly linear at these amplitudes).
+      SeismicResult::Solver::Solution warm = first.solution;
+      for (auto& x : warm.x) x *= a.scale;
+      for (auto& u : warm.u) u *= a.scale;
+      const SeismicResult again = compatibleTrajectory(scaled, table.params, a, &warm);
+      const ProntoSummary& s = again.solution.summary;
+      std::printf("recompute   scale %g: %s, %zu iterations (warm start), %.2f s; max |u| %.3f mm (%.0f%% of the spool)\n",
+                  a.scale, toString(s.status), s.iterations.size(), s.time_s, 1e3 * again.max_abs_u,
+                  100.0 * again.max_abs_u / table.params.u_max);
+      ok = ok && s.status == ProntoStatus::Converged;
+    }
+    std::printf("%s\n", ok ? "ok" : "FAILED: a solve did not converge or the loop did not track within 1 mm");
+    return ok ? 0 : 1;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "lab_loop: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "lab_loop: failure: %s\n", e.what());
+    return 3;
+  }
+}
