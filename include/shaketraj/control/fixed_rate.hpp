@@ -58,8 +58,11 @@ class FixedStepPlant {
     x_ = x0;
     t_ = t0;
   }
+  /// The current state.
   const State& state() const { return x_; }
+  /// The current time [s].
   double time() const { return t_; }
+  /// The step (the controller period) [s].
   double dt() const { return dt_; }
 
  private:
@@ -87,8 +90,11 @@ class DrivePlayer {
     x_ref = drive_->x_ref[k];
     if (k_ < drive_->size()) ++k_;
   }
+  /// Every sample has been played.
   bool finished() const { return k_ >= drive_->size(); }
+  /// Index of the next sample.
   std::size_t index() const { return k_; }
+  /// Back to the first sample.
   void rewind() { k_ = 0; }
 
  private:
@@ -104,6 +110,7 @@ struct DisplacementServo {
   double kv = 0.0;     ///< velocity damping gain [m of spool per m/s of table]
   double u_max = 0.0;  ///< spool stroke [m] (> 0)
 
+  /// The spool command [m] from the feed-forward u_ff, the reference and the measured x, v.
   double command(double u_ff, double x_ref, double x, double v) const {
     return std::clamp(u_ff + kp * (x_ref - x) - kv * v, -u_max, u_max);
   }
@@ -138,10 +145,13 @@ class FixedRateLoop {
     return !player_.finished();
   }
 
+  /// The emulated table.
   const FixedStepPlant<Model>& plant() const { return plant_; }
+  /// The spool command of the last tick [m].
   double lastCommand() const { return u_(0); }
   double lastError() const { return last_error_; }        ///< x_ref - x before the last step [m]
   double maxAbsError() const { return max_abs_error_; }   ///< over all ticks [m]
+  /// Ticks run.
   std::size_t ticks() const { return ticks_; }
 
  private:

@@ -31,7 +31,9 @@ struct DriveSignal {
   double t0 = 0.0;            ///< time of the first sample [s] (record time)
   std::vector<double> u;      ///< spool drive [m]
   std::vector<double> x_ref;  ///< table displacement reference [m]
+  /// Number of samples per channel.
   std::size_t size() const { return u.size(); }
+  /// Sample period [s].
   double dt() const { return 1.0 / rate_hz; }
 };
 

@@ -14,8 +14,10 @@ class InputError : public std::runtime_error {
   InputError(std::string file, int line, std::string key, const std::string& problem)
       : std::runtime_error(format(file, line, key, problem)), file_(std::move(file)), line_(line), key_(std::move(key)) {}
 
+  /// The file the problem is in (empty when not known).
   const std::string& file() const { return file_; }
   int line() const { return line_; }  ///< 1-based; 0 when not known
+  /// The dotted key path of the problem (empty when not known).
   const std::string& key() const { return key_; }
 
  private:

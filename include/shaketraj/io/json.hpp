@@ -28,11 +28,13 @@ class Json {
   Json(std::string s) : v_(std::move(s)) {}
   Json(const char* s) : v_(std::string(s)) {}
 
+  /// An empty JSON array.
   static Json array() {
     Json j;
     j.v_ = Array{};
     return j;
   }
+  /// An empty JSON object.
   static Json object() {
     Json j;
     j.v_ = Object{};

@@ -25,6 +25,7 @@ struct Accelerogram {
   std::string source;       ///< file it was read from (or the origin of generated data)
   std::string description;  ///< free text: event, station, component (AT2 line 2), or column name
 
+  /// Number of samples.
   std::size_t size() const { return a.size(); }
   /// Time of the last sample [s].
   double endTime() const { return a.empty() ? t0 : t0 + dt * static_cast<double>(a.size() - 1); }

@@ -30,6 +30,7 @@ struct BuildingParams {
 struct SineForce {
   double w0 = 2000.0;
   double Omega = 2.0 * 3.14159265358979323846 * 2.0;
+  /// w(t) [N].
   double operator()(double t) const { return w0 * std::sin(Omega * t); }
 };
 
@@ -50,6 +51,7 @@ class BuildingModel {
   using Data = ModelData<S, 4, 1>;
   static constexpr std::array<const char*, 4> state_names{"x1", "v1", "x2", "v2"};
 
+  /// The building of parameters `b` (SI units).
   explicit BuildingModel(const BuildingParams& b) : b_(b) {
     A_.setZero();
     A_(0, 1) = 1.0;
@@ -65,14 +67,17 @@ class BuildingModel {
     B_ << 0.0, 0.0, 0.0, 1.0 / b.m2;
   }
 
+  /// f(x, u, t) into d.f (the DynamicsModel concept of model.hpp).
   void calc(Data& d, const State& x, const Input& u, double = 0.0) const {
     d.f = A_.template cast<S>() * x + B_.template cast<S>() * u(0);
   }
+  /// f and its Jacobians into d.f, d.Fx, d.Fu.
   void calcDiff(Data& d, const State& x, const Input& u, double t = 0.0) const {
     calc(d, x, u, t);
     d.Fx = A_.template cast<S>();
     d.Fu = B_.template cast<S>();
   }
+  /// f, its Jacobians and the Hessians d.H of every component of f over (x, u).
   void calcHess(Data& d, const State& x, const Input& u, double t = 0.0) const {
     calcDiff(d, x, u, t);
     for (auto& h : d.H) h.setZero();
@@ -105,11 +110,15 @@ class HybridModel {
   using Data = ModelData<S, 6, 1>;
   static constexpr std::array<const char*, 6> state_names{"x", "v", "dP", "sP", "x2", "v2"};
 
+  /// The table carrying the building's top story, driven by the shaker force `w`.
   HybridModel(const TableParams& table, const BuildingParams& b, const SineForce& w)
       : table_(table), b_(b), w_(w) {}
 
+  /// f(x, u, t) into d.f (the DynamicsModel concept of model.hpp).
   void calc(Data& d, const State& x, const Input& u, double t) const { eval<0>(d, x, u, t); }
+  /// f and its Jacobians into d.f, d.Fx, d.Fu.
   void calcDiff(Data& d, const State& x, const Input& u, double t) const { eval<1>(d, x, u, t); }
+  /// f, its Jacobians and the Hessians d.H of every component of f over (x, u).
   void calcHess(Data& d, const State& x, const Input& u, double t) const { eval<2>(d, x, u, t); }
 
   Eigen::Matrix<double, 6, 1> stateScale() const {
@@ -119,8 +128,11 @@ class HybridModel {
     return out;
   }
   Eigen::Matrix<double, 1, 1> inputScale() const { return table_.inputScale(); }
+  /// The table model inside.
   const ShaketableModel<S>& table() const { return table_; }
+  /// The building parameters.
   const BuildingParams& building() const { return b_; }
+  /// The shaker force on floor 2.
   const SineForce& force() const { return w_; }
 
  private:

@@ -41,6 +41,7 @@ class HybridDesiredMotion {
     double w = 0;                   ///< shaker force [N]
   };
 
+  /// The desired motion and its derivatives at time t.
   Point operator()(double t) const {
     const double W = w_.Omega;
     const std::complex<double> e = std::polar(1.0, W * t);
@@ -57,8 +58,11 @@ class HybridDesiredMotion {
     return p;
   }
 
+  /// Period T = 2 pi / Omega [s].
   double period() const { return 2.0 * 3.14159265358979323846 / w_.Omega; }
+  /// The shaker force on floor 2.
   const SineForce& force() const { return w_; }
+  /// The building parameters.
   const BuildingParams& building() const { return b_; }
   std::complex<double> floor1Amplitude() const { return X1_; }  ///< X1 [m]
   std::complex<double> floor2Amplitude() const { return X2_; }  ///< X2 [m]
@@ -88,13 +92,18 @@ class HybridPressureModel {
 
   HybridPressureModel(const TableParams& table, const HybridDesiredMotion& motion) : table_(table), motion_(motion) {}
 
+  /// f(x, u, t) into d.f (the DynamicsModel concept of model.hpp).
   void calc(Data& d, const State& x, const Input& u, double t) const { eval<0>(d, x, u, t); }
+  /// f and its Jacobians into d.f, d.Fx, d.Fu.
   void calcDiff(Data& d, const State& x, const Input& u, double t) const { eval<1>(d, x, u, t); }
+  /// f, its Jacobians and the Hessians d.H of every component of f over (x, u).
   void calcHess(Data& d, const State& x, const Input& u, double t) const { eval<2>(d, x, u, t); }
 
   Eigen::Vector2d stateScale() const { return table_.stateScale().template tail<2>(); }
   Eigen::Matrix<double, 1, 1> inputScale() const { return table_.inputScale(); }
+  /// The table model inside.
   const ShaketableModel<S>& table() const { return table_; }
+  /// The desired periodic motion (floor 1 = table).
   const HybridDesiredMotion& motion() const { return motion_; }
 
  private:

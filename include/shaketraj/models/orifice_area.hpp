@@ -34,6 +34,7 @@ class OrificeArea {
  public:
   static constexpr int kMaxOrder = 6;
 
+  /// The area law of one land with the orifice parameters `p`.
   explicit OrificeArea(const OrificeParams& p) : w_(p.w), leak_(p.A_leak), delta_(p.delta), order_(p.blend_order) {
     if (order_ < 1 || order_ > kMaxOrder)
       throw std::invalid_argument("OrificeArea: blend_order must be in [1, 6]");
@@ -73,9 +74,13 @@ class OrificeArea {
     return eval(xv).A;
   }
 
+  /// Port width (area gradient) w [m].
   double width() const { return w_; }
+  /// Clearance area with the port closed [m^2].
   double leakArea() const { return leak_; }
+  /// Half width of the smooth area transition [m].
   double delta() const { return delta_; }
+  /// Order of the smooth transition polynomial.
   int order() const { return order_; }
 
  private:

@@ -34,6 +34,7 @@ struct FlowJet {
 /// The orifice flow law of one servovalve port.
 class OrificeFlow {
  public:
+  /// The flow law of one land with the orifice parameters `p`.
   explicit OrificeFlow(const OrificeParams& p)
       : area_(p), K1_(2.0 * p.Cd * p.Cd / p.rho), c2_(p.nu * p.Rtr / (4.0 * p.w)), w2_(p.w * p.w), alpha_(p.alpha),
         Cd_(p.Cd), rho_(p.rho) {}
@@ -101,8 +102,10 @@ class OrificeFlow {
 
   /// The laminar coefficients k1 and k2 at spool position xv (laminar slope k1/(2 k2)).
   double k1(double xv) const { return K1_ * area_(xv) * area_(xv); }
+  /// Coefficient k2(xv) of the flow law at spool opening xv.
   double k2(double xv) const { return c2_ * (w2_ + area_(xv)); }
 
+  /// The area law.
   const OrificeArea& area() const { return area_; }
 
  private:

@@ -30,6 +30,7 @@ enum class PressureCoordinates {
   Transformed  ///< z = (dP, sP) with P1 + P2 = sP + Ps + Pr
 };
 
+/// The four-land servovalve: chamber flows from the spool position and the pressures.
 class Servovalve {
  public:
   Servovalve(const OrificeParams& p, double Ps, double Pr) : flow_(p), Ps_(Ps), Pr_(Pr) {}
@@ -53,8 +54,11 @@ class Servovalve {
     addPort<Order>(QB, -1.0, P2 - Pr_, g2a, g2b, u, +1.0);
   }
 
+  /// The flow law of one land.
   const OrificeFlow& flow() const { return flow_; }
+  /// Supply pressure [Pa].
   double Ps() const { return Ps_; }
+  /// Return pressure [Pa].
   double Pr() const { return Pr_; }
 
  private:

@@ -46,10 +46,14 @@ class ShaketableModel {
   static constexpr std::array<const char*, 4> state_names{"x", "v", "dP", "sP"};
   static constexpr std::array<const char*, 4> state_units{"m", "m/s", "Pa", "Pa"};
 
+  /// The table of parameters `p` (SI units; TableParams::validate is the caller's).
   explicit ShaketableModel(const TableParams& p) : p_(p), valve_(p.orifice, p.Ps, p.Pr) {}
 
+  /// f(x, u, t) into d.f (the DynamicsModel concept of model.hpp).
   void calc(Data& d, const State& x, const Input& u, double t = 0.0) const { eval<0>(d, x, u, t); }
+  /// f and its Jacobians into d.f, d.Fx, d.Fu.
   void calcDiff(Data& d, const State& x, const Input& u, double t = 0.0) const { eval<1>(d, x, u, t); }
+  /// f, its Jacobians and the Hessians d.H of every component of f over (x, u).
   void calcHess(Data& d, const State& x, const Input& u, double t = 0.0) const { eval<2>(d, x, u, t); }
 
   /// Chamber pressures (P1, P2) of a transformed state.
@@ -75,7 +79,9 @@ class ShaketableModel {
 
   Eigen::Vector4d stateScale() const { return tableStateScale(p_); }
   Eigen::Matrix<double, 1, 1> inputScale() const { return Eigen::Matrix<double, 1, 1>(p_.u_max); }
+  /// The table parameters (SI units).
   const TableParams& params() const { return p_; }
+  /// The servovalve model (orifice flows of the four lands).
   const Servovalve& valve() const { return valve_; }
 
  private:
@@ -155,10 +161,14 @@ class ShaketableChamberModel {
   static constexpr std::array<const char*, 4> state_names{"x", "v", "P1", "P2"};
   static constexpr std::array<const char*, 4> state_units{"m", "m/s", "Pa", "Pa"};
 
+  /// The table of parameters `p` (SI units), in chamber-pressure states.
   explicit ShaketableChamberModel(const TableParams& p) : p_(p), valve_(p.orifice, p.Ps, p.Pr) {}
 
+  /// f(x, u, t) into d.f (the DynamicsModel concept of model.hpp).
   void calc(Data& d, const State& x, const Input& u, double t = 0.0) const { eval<0>(d, x, u, t); }
+  /// f and its Jacobians into d.f, d.Fx, d.Fu.
   void calcDiff(Data& d, const State& x, const Input& u, double t = 0.0) const { eval<1>(d, x, u, t); }
+  /// f, its Jacobians and the Hessians d.H of every component of f over (x, u).
   void calcHess(Data& d, const State& x, const Input& u, double t = 0.0) const { eval<2>(d, x, u, t); }
 
   Eigen::Vector4d stateScale() const {
@@ -167,6 +177,7 @@ class ShaketableChamberModel {
     return s;
   }
   Eigen::Matrix<double, 1, 1> inputScale() const { return Eigen::Matrix<double, 1, 1>(p_.u_max); }
+  /// The table parameters (SI units).
   const TableParams& params() const { return p_; }
 
  private:

@@ -63,6 +63,7 @@ struct FeasibilityOptions {
   double near_bound_fraction = 0.9;
 };
 
+/// What limits a record on a table (docs/check.md).
 enum class LimitingFactor { None, Stroke, Velocity, Force, Bandwidth, Baseline, Solver };
 const char* toString(LimitingFactor f);
 

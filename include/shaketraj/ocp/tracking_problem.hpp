@@ -30,6 +30,7 @@ struct LinearConstraint {
 };
 
 template <class Model>
+/// The problem above for a model of the DynamicsModel concept.
 struct TrackingProblem {
   static constexpr int NX = Model::nx;
   static constexpr int NU = Model::nu;

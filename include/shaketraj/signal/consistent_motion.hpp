@@ -85,10 +85,15 @@ class ConsistentMotion {
   /// Throws std::out_of_range outside the record.
   Point eval(double t) const;
 
+  /// Number of samples.
   std::size_t size() const { return a_.size(); }
+  /// Time of the first sample [s].
   double t0() const { return t0_; }
+  /// Sampling step [s].
   double dt() const { return dt_; }
+  /// Time of the last sample [s].
   double endTime() const { return t0_ + dt_ * static_cast<double>(a_.size() - 1); }
+  /// Time of sample (or knot) k [s].
   double time(std::size_t k) const { return t0_ + dt_ * static_cast<double>(k); }
 
   const std::vector<double>& acceleration() const { return a_; }            ///< a [m/s^2] (with the tail)
@@ -100,6 +105,7 @@ class ConsistentMotion {
   const Eigen::Matrix2d& terminalWeight() const { return P1_; }
   /// Feedback gain K = B'P1/r of the forward filter.
   const Eigen::RowVector2d& gain() const { return K_; }
+  /// The eq. 13 weights it was made with.
   const ConsistentMotionOptions& options() const { return options_; }
 
  private:

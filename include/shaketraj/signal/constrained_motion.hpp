@@ -22,6 +22,7 @@ struct MotionLimits {
   std::optional<double> stroke;        ///< |x_d| <= stroke [m] (half stroke minus a margin)
   std::optional<double> velocity;      ///< |v_d| <= velocity [m/s] (valve flow capacity / Ap)
   std::optional<double> acceleration;  ///< |a_c| <= acceleration [m/s^2] (force capacity / Mt)
+  /// Some limit was active.
   bool any() const { return stroke || velocity || acceleration; }
 };
 
@@ -67,16 +68,25 @@ class ConstrainedMotion {
   /// The piecewise-cubic x_d (piecewise-linear a_c) between samples, exactly.
   Point eval(double t) const;
 
+  /// Number of samples.
   std::size_t size() const { return a_.size(); }
+  /// Time of the first sample [s].
   double t0() const { return t0_; }
+  /// Sampling step [s].
   double dt() const { return dt_; }
+  /// Time of sample (or knot) k [s].
   double time(std::size_t k) const { return t0_ + dt_ * static_cast<double>(k); }
+  /// a [m/s^2] on the grid.
   const std::vector<double>& acceleration() const { return a_; }
+  /// x_d [m] on the grid.
   const std::vector<double>& position() const { return x_; }
+  /// v_d [m/s] on the grid.
   const std::vector<double>& velocity() const { return v_; }
+  /// a_c [m/s^2] on the grid.
   const std::vector<double>& correctedAcceleration() const { return ac_; }
   /// Bound multipliers of the stroke constraint per sample (upper minus lower; > 0 pushes down).
   const std::vector<double>& strokeMultiplier() const { return z_stroke_; }
+  /// Which limits were active, and where.
   const ConstrainedMotionSummary& summary() const { return summary_; }
 
  private:

@@ -25,6 +25,7 @@ struct GroundMotionParameters {
 /// linearly in the Husid curve between samples.
 GroundMotionParameters groundMotionParameters(const std::vector<double>& a, double dt);
 
+/// PGA, PGV, PGD, Arias intensity and significant duration of a record.
 inline GroundMotionParameters groundMotionParameters(const Accelerogram& r) {
   return groundMotionParameters(r.a, r.dt);
 }

@@ -51,6 +51,7 @@ class DynamicsFunction {
 template <DynamicsModel M>
 class ModelDynamics final : public DynamicsFunction {
  public:
+  /// Wraps `model` (which must outlive this).
   explicit ModelDynamics(const M& model) : m_(model) {}
   int stateDimension() const override { return M::nx; }
   int inputDimension() const override { return M::nu; }
@@ -73,6 +74,7 @@ class ModelDynamics final : public DynamicsFunction {
     fx = d_.Fx;
     fu = d_.Fu;
   }
+  /// The wrapped model.
   const M& model() const { return m_; }
 
  private:
@@ -174,8 +176,11 @@ class NodalInput : public InputLaw {
   /// returns how many (at most max_active).
   virtual int basis(double t, std::size_t* index, double* weight) = 0;
 
+  /// The node times [s].
   const std::vector<double>& grid() const { return t_; }
+  /// The node values, one column per node.
   const Eigen::MatrixXd& nodes() const { return U_; }
+  /// The node values, writable.
   Eigen::MatrixXd& nodes() { return U_; }
 
  protected:
@@ -269,6 +274,7 @@ class CubicHermiteInput final : public NodalInput {
   }
 
  private:
+  /// Weights of the slope of the C1 cubic at a node from its neighbours.
   struct SlopeStencil {
     std::size_t first;        // index of the first of three nodes
     std::array<double, 3> c;  // slope = sum_i c_i u_{first + i}

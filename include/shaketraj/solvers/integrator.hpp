@@ -17,6 +17,7 @@ namespace shaketraj {
 
 /// Integrator settings.
 struct IntegratorOptions {
+  /// CVODES linear multistep method: BDF (stiff, the default) or Adams.
   enum class Method { BDF, Adams };
   Method method = Method::BDF;  ///< BDF for the stiff oil column (default), Adams otherwise
   double rtol = 1e-8;           ///< relative tolerance

@@ -19,10 +19,12 @@
 namespace shaketraj {
 
 template <class Value>
+/// A piecewise cubic Hermite curve on knots (time, value, slope), evaluable at any t.
 class KnotSeries {
  public:
   KnotSeries() = default;
 
+  /// Room for n knots.
   void reserve(std::size_t n) {
     t_.reserve(n);
     v_.reserve(n);
@@ -37,6 +39,7 @@ class KnotSeries {
     t_.push_back(t);
     v_.push_back(v);
   }
+  /// Appends a knot (t after the last one) with its value and slope.
   void push(double t, const Value& v, const Value& slope) {
     if (!t_.empty() && t == t_.back()) {
       v_.back() = v;
@@ -70,10 +73,13 @@ class KnotSeries {
     }
   }
 
+  /// Number of knots.
   std::size_t size() const { return t_.size(); }
+  /// Time of sample (or knot) k [s].
   double time(std::size_t k) const { return t_[k]; }
   const Value& operator[](std::size_t k) const { return v_[k]; }
   Value& operator[](std::size_t k) { return v_[k]; }
+  /// The knot times [s].
   const std::vector<double>& times() const { return t_; }
 
   /// Interpolated value at t (clamped to the knots). Not for concurrent use of one

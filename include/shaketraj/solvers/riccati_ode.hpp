@@ -70,9 +70,13 @@ class RiccatiSolution {
   RiccatiSolution(HermiteTrajectory packed, Eigen::VectorXd state_scale, Eigen::VectorXd input_scale,
                   LqrCoefficientFn coefficients, IntegratorStats stats);
 
+  /// First time [s].
   double initialTime() const { return packed_.initialTime(); }
+  /// Last time [s].
   double finalTime() const { return packed_.finalTime(); }
+  /// Number of states.
   int stateDimension() const { return static_cast<int>(D_.size()); }
+  /// Number of inputs.
   int inputDimension() const { return static_cast<int>(Du_.size()); }
 
   /// P(t) [SI].
@@ -85,6 +89,7 @@ class RiccatiSolution {
 
   /// The stored upper triangle of the scaled P_s, column by column, on the integrator's steps.
   const HermiteTrajectory& scaledPacked() const { return packed_; }
+  /// CVODES counters of the sweep.
   const IntegratorStats& stats() const { return stats_; }
   Workspace workspace() const;
 

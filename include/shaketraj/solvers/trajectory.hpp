@@ -46,14 +46,21 @@ class HermiteTrajectory {
   /// Reserves room for `knots` knots.
   void reserve(std::size_t knots);
 
+  /// Dimension of the values.
   int dimension() const { return n_; }
+  /// Number of knots.
   std::size_t size() const { return t_.size(); }
+  /// No knots yet.
   bool empty() const { return t_.empty(); }
+  /// First time [s].
   double initialTime() const { return t_.front(); }
+  /// Last time [s].
   double finalTime() const { return t_.back(); }
+  /// The knot times [s].
   const std::vector<double>& times() const { return t_; }
   /// Value and slope stored at knot k.
   Eigen::Map<const Eigen::VectorXd> knotValue(std::size_t k) const { return {x_.data() + k * n_, n_}; }
+  /// The slope at knot k.
   Eigen::Map<const Eigen::VectorXd> knotSlope(std::size_t k) const { return {xd_.data() + k * n_, n_}; }
 
   /// Index k of the piece [t_k, t_k+1] that holds t (the last piece for t = t_N).
