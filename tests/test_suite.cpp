@@ -101,6 +101,9 @@ TEST_F(Suite, BadSuitesNameTheKeyAndLine) {
   EXPECT_TRUE(contains(e, "under 'records:'")) << e;
   e = errorOf(suiteText(dir_, {}, "batch: {threads: -1}\n"));
   EXPECT_TRUE(contains(e, "batch.threads")) << e;
+  // A non-scalar key (found by fuzz_config): an error naming it, not a crash.
+  e = errorOf(suiteText(dir_, {}, "? [a, b]\n: 1\n"));
+  EXPECT_TRUE(contains(e, "suite.yaml")) << e;
   e = errorOf(suiteText(dir_, {}, "batch: {thread: 2}\n"));
   EXPECT_TRUE(contains(e, "thread")) << e;
   // Unnamed entries take the file's stem; a repeated stem gets the index.

@@ -64,7 +64,8 @@ std::string sanitizeName(const std::string& s) {
 std::string sharedSettingsText(const ConfigNode& root) {
   YAML::Node shared(YAML::NodeType::Map);
   for (const auto& kv : root.raw()) {
-    const std::string key = kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) continue;  // rejected by the key check, which runs first
+    const std::string key = kv.first.Scalar();
     if (key == "records" || key == "batch" || key == "output") continue;
     shared[key] = kv.second;
   }
@@ -138,13 +139,14 @@ SuiteConfig fromNode(const ConfigNode& root) {
   } else {
     recs.fail("expected a list of record entries ({path: ..., units: ...}) or {folder: ..., pattern: ...}");
   }
-  const std::string shared = sharedSettingsText(root);
   std::set<std::string> names;
+  std::string shared;  // after the first entry's check of the top-level keys
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     const ConfigNode& n = nodes[i];
     SuiteEntry e;
     e.index = i;
     e.config = detail::checkConfigFromNode(root, {"records", "batch"}, &n);
+    if (i == 0) shared = sharedSettingsText(root);
     if (s.output_directory.empty()) s.output_directory = e.config.job.output_directory;
     if (n.has("name")) {
       const std::string given = n.string("name");
