@@ -46,6 +46,14 @@ TEST(HostileInput, At2WithAHugeNptsAndThreeValuesIsRejectedWithoutAllocatingIt) 
   const std::string e = errorOf([&] { parseRecordText(text, specFor("huge.at2", RecordFormat::At2)); });
   EXPECT_TRUE(contains(e, "huge.at2")) << e;
   EXPECT_TRUE(contains(e, "NPTS") || contains(e, "100000000")) << e;
+  // 10^12 points would be 8 TB: the reader must not try to reserve them (fuzz_record
+  // found this one: std::bad_alloc in Release, an ASan abort in the fuzzer).
+  const std::string e12 = errorOf([&] {
+    parseRecordText(kAt2Head + "NPTS= 999999999999, DT=   .0100 SEC,\n  .1E-01  .2E-01 -.3E-01\n",
+                    specFor("huge12.at2", RecordFormat::At2));
+  });
+  EXPECT_TRUE(contains(e12, "huge12.at2")) << e12;
+  EXPECT_TRUE(contains(e12, "999999999999 points but the file holds 3")) << e12;
 }
 
 TEST(HostileInput, At2WithNegativeOrZeroDtIsRejected) {

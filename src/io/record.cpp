@@ -325,8 +325,12 @@ Accelerogram parseAt2(const std::vector<Line>& lines, const RecordSpec& spec, co
   }
   const AccelUnits units = resolveUnits(spec.units, file_units, file, units_line, units_text);
 
+  // Reserve what the header announces, but never more than the file can hold (a value
+  // takes at least two characters with its separator): a huge NPTS must not allocate.
+  std::size_t room = 0;
+  for (std::size_t i = header_idx + 1; i < lines.size(); ++i) room += lines[i].text.size() / 2 + 1;
   std::vector<double> values;
-  values.reserve(npts > 0 ? static_cast<std::size_t>(npts) : 0);
+  values.reserve(std::min(npts > 0 ? static_cast<std::size_t>(npts) : 0, room));
   int last_line = lines[header_idx].number;
   for (std::size_t i = header_idx + 1; i < lines.size(); ++i) {
     const std::vector<std::string> tok = whitespaceTokens(lines[i].text);
