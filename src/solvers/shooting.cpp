@@ -215,6 +215,11 @@ typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& p
     sum.message = "the problem needs a model, a reference, T > 0, node_dt > 0 and output_dt > 0";
     return sol;
   }
+  if (problem.terminal_target) {
+    sum.status = ProntoStatus::InvalidProblem;
+    sum.message = "the shooting back end has no terminal target other than x_d(T) (TrackingProblem::terminal_target)";
+    return sol;
+  }
   ShootingProblem<Model> sp(problem, o, sum);
   const std::size_t n = sp.variables();
   NloptHandle h{nlopt_create(o.algorithm == ShootingOptions::Algorithm::MMA ? NLOPT_LD_MMA : NLOPT_LD_LBFGS,

@@ -177,7 +177,7 @@ typename Pronto<Model>::Solution solveByTranscription(const TrackingProblem<Mode
     return sol;
   }
   const int N = static_cast<int>(std::ceil(problem.T / o.grid_dt - 1e-9));
-  HermiteSimpsonTranscription<Model> tr(problem, std::max(1, N));
+  HermiteSimpsonTranscription<Model> tr(problem, std::max(1, N), o.periodic);
   Ipopt::SmartPtr<TranscriptionNlp<Model>> nlp = new TranscriptionNlp<Model>(tr, o, sum);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->Options()->SetIntegerValue("print_level", o.print_level);
@@ -228,5 +228,7 @@ typename Pronto<Model>::Solution solveByTranscription(const TrackingProblem<Mode
 
 template Pronto<ShaketableModel<double>>::Solution solveByTranscription<ShaketableModel<double>>(
     const TrackingProblem<ShaketableModel<double>>&, const TranscriptionOptions&);
+template Pronto<HybridPressureModel<double>>::Solution solveByTranscription<HybridPressureModel<double>>(
+    const TrackingProblem<HybridPressureModel<double>>&, const TranscriptionOptions&);
 
 }  // namespace shaketraj

@@ -2,19 +2,21 @@
 /// \file tracking_problem.hpp
 /// The least-squares trajectory-tracking optimal control problem (paper eqs. 3, 6, 14, 17):
 ///
-///   min 1/2 int_0^T ||x - x_d||_Q^2 + ||u - u_d||_R^2 dt + 1/2 ||x(T) - x_d(T)||_P1^2
+///   min 1/2 int_0^T ||x - x_d||_Q^2 + ||u - u_d||_R^2 dt + 1/2 ||x(T) - x_T||_P1^2
 ///   s.t. x' = f(x, u, t), x(0) = x0,  a_j' (x, u) <= b_j  (linear constraints, by barrier)
 ///
 /// for any model satisfying the DynamicsModel concept. SI units throughout; the cost has
 /// the units the weights give it (with the SPEC's table weights: m^-2 for Q_x, ...; the
-/// objective is reported as the number this formula gives).
-
-#include <cmath>
-#include <functional>
-#include <string>
-#include <vector>
+/// objective is reported as the number this formula gives). The terminal target x_T is
+/// x_d(T) unless TrackingProblem::terminal_target says otherwise (the periodic optimum,
+/// periodic_optimum.hpp, moves it).
 
 #include <Eigen/Core>
+#include <cmath>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "shaketraj/models/model.hpp"
 
@@ -25,8 +27,8 @@ template <int NX, int NU>
 struct LinearConstraint {
   Eigen::Matrix<double, NX + NU, 1> a = Eigen::Matrix<double, NX + NU, 1>::Zero();
   double b = 0.0;
-  double scale = 1.0;   ///< nominal magnitude of the slack b - a'y (the barrier sees (b - a'y)/scale)
-  std::string name;     ///< e.g. "spool <= u_max"
+  double scale = 1.0;  ///< nominal magnitude of the slack b - a'y (the barrier sees (b - a'y)/scale)
+  std::string name;    ///< e.g. "spool <= u_max"
 };
 
 template <class Model>
@@ -43,13 +45,26 @@ struct TrackingProblem {
   Eigen::Matrix<double, NX, NX> Q = Eigen::Matrix<double, NX, NX>::Identity();
   Eigen::Matrix<double, NU, NU> R = Eigen::Matrix<double, NU, NU>::Identity();
   Eigen::Matrix<double, NX, NX> P1 = Eigen::Matrix<double, NX, NX>::Zero();
-  double T = 1.0;              ///< horizon [s]
-  State x0 = State::Zero();    ///< initial state
+  double T = 1.0;            ///< horizon [s]
+  State x0 = State::Zero();  ///< initial state
+  /// x_T of the terminal term [SI]; none: the desired state x_d(T) (paper eq. 14). Only
+  /// PRONTO and the transcription honour it (the shooting back end rejects it).
+  std::optional<State> terminal_target;
   std::vector<LinearConstraint<NX, NU>> constraints;
+
+  /// x_T: terminal_target, or x_d(T) from the reference.
+  State terminalTarget() const {
+    if (terminal_target) return *terminal_target;
+    State xd;
+    Input ud;
+    reference(T, xd, ud);
+    return xd;
+  }
 
   /// Adds lo <= y_i <= hi for component i of y = (x, u) (either side may be +-inf).
   void addBounds(int i, double lo, double hi, const std::string& name) {
-    const double scale = (std::isfinite(lo) && std::isfinite(hi)) ? 0.5 * (hi - lo) : std::max(std::abs(lo), std::abs(hi));
+    const double scale =
+        (std::isfinite(lo) && std::isfinite(hi)) ? 0.5 * (hi - lo) : std::max(std::abs(lo), std::abs(hi));
     LinearConstraint<NX, NU> c;
     c.scale = scale > 0 ? scale : 1.0;
     if (std::isfinite(hi)) {

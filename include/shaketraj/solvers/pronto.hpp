@@ -96,9 +96,14 @@ class Pronto {
     /// Perturbing x0 by dx0 moves the optimum, to first order, along dx' = (A - B K) dx,
     /// du = -K dx; the optimal cost changes by costate0' dx0 + 1/2 dx0' riccati0 dx0.
     struct LqAtSolution {
-      bool available = false;          ///< false unless requested, converged and the Newton sweep succeeded
-      bool newton = false;             ///< the second-order terms were kept everywhere (else partly faded)
-      KnotSeries<MatUX> K;             ///< feedback gain K_o(t) [input units per state unit]
+      bool available = false;  ///< false unless requested, converged and the Newton sweep succeeded
+      bool newton = false;     ///< the second-order terms were kept everywhere (else partly faded)
+      KnotSeries<MatUX> K;     ///< feedback gain K_o(t) [input units per state unit]
+      /// B R2^-1 B' (R2 the input Hessian of the LQ problem, as in K): a feed-forward v on
+      /// top of -K dx moves dx' by B v, and the optimal v answering a terminal co-state
+      /// perturbation ds is -R2^-1 B' Phi(T, t)' ds, so M gives the closed loop's response
+      /// to terminal data (periodic_optimum.hpp) [state units^2 per cost unit per second].
+      KnotSeries<MatX> M;
       State costate0 = State::Zero();  ///< lambda(0) = d(optimal cost)/d x0
       MatX riccati0 = MatX::Zero();    ///< P(0) = d^2(optimal cost)/d x0^2
       /// The solution on the projection integrator's own steps (denser where it varies
@@ -134,6 +139,8 @@ class Pronto {
       xd = xd.cwiseQuotient(sx);
       ud = ud.cwiseQuotient(su);
     }
+    // the target of the terminal term (scaled)
+    State terminalTarget() const { return p->terminalTarget().cwiseQuotient(sx); }
     // scaled model evaluation; order 0, 1, 2
     template <int Order>
     void model(typename Model::Data& d, const State& xs, const Input& us, double t, State& f, MatX& A, MatXU& B,
@@ -208,6 +215,7 @@ class Pronto {
   struct Direction {
     KnotSeries<MatUX> Kr, Ko;
     KnotSeries<Input> vo;
+    KnotSeries<MatX> M;             // B R2^-1 B' of the LQ problem (input Hessian R2 as in Ko)
     State mx;                       // terminal cost gradient at the current x(T)
     State lambda0 = State::Zero();  // co-state at t0
     MatX P0 = MatX::Zero();         // Riccati matrix of the LQ problem at t0
@@ -255,6 +263,8 @@ class Pronto<Model>::BackwardSweep final : public OdeRhs {
     Ko = Ko_;
     vo = vo_;
   }
+  /// B R2^-1 B' of the LQ problem at the last gains() / rhs() time (zero for the regulator only).
+  const MatX& inputGramianRate() const { return Minv_; }
 
   bool rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> wdot) override {
     return evaluate(t, w, &wdot);
@@ -284,6 +294,7 @@ class Pronto<Model>::BackwardSweep final : public OdeRhs {
     if (reg_only_) {
       Ko_.setZero();
       vo_.setZero();
+      Minv_.setZero();
       if (wdot) wdot->tail(kDim - NX * NX).setZero();
       return Kr_.allFinite();
     }
@@ -326,6 +337,7 @@ class Pronto<Model>::BackwardSweep final : public OdeRhs {
     Eigen::LDLT<MatU> R2f(R2);
     Ko_ = R2f.solve(S2.transpose() + B.transpose() * P);
     vo_ = -R2f.solve(B.transpose() * r + b);
+    Minv_ = B * R2f.solve(B.transpose());
     if (!Ko_.allFinite() || P.norm() > kEscape * (1.0 + S_.P1.norm() + S_.Q.norm())) {
       flagBreakdown(t, "Riccati solution of the LQ problem escapes");
     }
@@ -358,6 +370,7 @@ class Pronto<Model>::BackwardSweep final : public OdeRhs {
   typename Model::Data d_;
   std::array<MatY, NX> H_;
   MatUX Kr_, Ko_;
+  MatX Minv_ = MatX::Zero();
   Input vo_;
   long first_order_evals_ = 0;
 };
@@ -500,10 +513,8 @@ void Pronto<Model>::backward(const Scaled& S, const Iterate& xi, bool regulator_
   BackwardSweep sweep(S, xi, regulator_only, newton, opt_.newton_blend_low, opt_.newton_blend_high, nb);
   Eigen::VectorXd w = Eigen::VectorXd::Zero(BackwardSweep::kDim);
   // terminal conditions: lambda(T) = r(T) = m_x, P(T) = m_xx = P1
-  State xd;
-  Input ud;
-  S.reference(T, xd, ud);
-  const State mx = S.P1 * (xi.x[N - 1] - xd);
+  const State xT = S.terminalTarget();
+  const State mx = S.P1 * (xi.x[N - 1] - xT);
   // The regulator starts from the ARE of the linearisation at the final point (as
   // PRONTO.jl does): any other P_r(T) makes K_r change on the oil-column time scale just
   // before T, a boundary layer the projection would turn into a spike of the drive.
@@ -528,6 +539,7 @@ void Pronto<Model>::backward(const Scaled& S, const Iterate& xi, bool regulator_
   dir.Kr = KnotSeries<MatUX>();
   dir.Ko = KnotSeries<MatUX>();
   dir.vo = KnotSeries<Input>();
+  dir.M = KnotSeries<MatX>();
   Eigen::VectorXd scale = Eigen::VectorXd::Ones(BackwardSweep::kDim);
   Integrator integ(scale, opt_.backward_integrator);
   integ.reset(sweep, T, w);
@@ -539,6 +551,7 @@ void Pronto<Model>::backward(const Scaled& S, const Iterate& xi, bool regulator_
     dir.Kr.push(t, Kr);
     dir.Ko.push(t, Ko);
     dir.vo.push(t, vo);
+    dir.M.push(t, sweep.inputGramianRate());
   };
   record(T, w);
   double t = T;
@@ -549,6 +562,7 @@ void Pronto<Model>::backward(const Scaled& S, const Iterate& xi, bool regulator_
   dir.Kr.finalize();
   dir.Ko.finalize();
   dir.vo.finalize();
+  dir.M.finalize();
   dir.lambda0 = w.template segment<NX>(NX * NX);
   dir.P0 = Eigen::Map<const MatX>(w.data() + NX * NX + NX);
   dir.first_order_evals = sweep.firstOrderEvaluations();
@@ -603,10 +617,7 @@ typename Pronto<Model>::TrialResult Pronto<Model>::forward(const Scaled& S, cons
   res.next.u.finalize();
   Eigen::Matrix<double, ForwardTrial::kQuad, 1> q;
   integ.quadratures(q);
-  State xd;
-  Input ud;
-  S.reference(T, xd, ud);
-  const State eT = y.template head<NX>() - xd;
+  const State eT = y.template head<NX>() - S.terminalTarget();
   const double mT = 0.5 * eT.dot(S.P1 * eT);
   res.next.cost = q(0) + mT;
   res.next.tracking = q(1) + mT;
@@ -660,9 +671,13 @@ void Pronto<Model>::solutionLq(const Scaled& S, const Iterate& xi, typename Solu
   if (nb.happened) return;
   // scaled x_s = x / sx, u_s = u / su:  K = su K_s / sx, lambda = lambda_s / sx, P = P_s / (sx sx')
   const MatX Dinv = S.sx.cwiseInverse().asDiagonal();
-  for (std::size_t k = 0; k < dir.Ko.size(); ++k)
+  const MatX D = S.sx.asDiagonal();
+  for (std::size_t k = 0; k < dir.Ko.size(); ++k) {
     lq.K.push(dir.Ko.time(k), (S.su.asDiagonal() * dir.Ko[k] * Dinv).eval());
+    lq.M.push(dir.M.time(k), (D * dir.M[k] * D).eval());
+  }
   lq.K.finalize();
+  lq.M.finalize();
   for (std::size_t k = 0; k < xi.x.size(); ++k) {
     lq.t.push_back(xi.x.time(k));
     lq.x.push_back(xi.x[k].cwiseProduct(S.sx));

@@ -14,7 +14,10 @@
 /// fourth order), and the cost of paper eq. 14 is integrated by Simpson's rule on the same
 /// points, with the terminal term at t_N. The constraints a'(x, u) <= b of the problem are
 /// hard: one on a single component becomes a variable bound, any other a linear inequality,
-/// at every point. x(0) = x0 is fixed.
+/// at every point. x(0) = x0 is fixed, or (TranscriptionOptions::periodic) free with the NX
+/// equalities x(t_N) - x(0) = 0 appended after the linear rows: the periodic optimum of
+/// periodic_optimum.hpp, start and end optimised jointly. The terminal term's target is
+/// TrackingProblem::terminalTarget().
 ///
 /// The Jacobian of the defects has 8 rows x 15 columns per interval; the Hessian of the
 /// Lagrangian is block diagonal (one 5 x 5 block per point), exact from the models' calcHess
@@ -27,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "shaketraj/models/hybrid_pressure.hpp"
 #include "shaketraj/models/model.hpp"
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/ocp/tracking_problem.hpp"
@@ -52,6 +56,10 @@ struct TranscriptionOptions {
   double active_threshold = 1e-2;
   /// Called after every Ipopt iteration with a one-line progress report.
   std::function<void(const std::string&)> progress;
+  /// x(0) free (problem.x0 only seeds it) and x(T) = x(0) as equality constraints: the
+  /// periodic optimum (periodic_optimum.hpp). The problem's terminal term is kept as given
+  /// (set P1 = 0 for the periodic optimum's cost, which has none).
+  bool periodic = false;
 };
 
 /// The transcribed problem: variables, bounds, cost, defects and their derivatives, in the
@@ -70,15 +78,17 @@ class HermiteSimpsonTranscription {
   using Jac = Eigen::Matrix<double, NX, NY>;
   static constexpr double kInf = std::numeric_limits<double>::infinity();
 
-  /// `intervals` = N >= 1. The problem (and its model) must outlive the transcription.
-  HermiteSimpsonTranscription(const TrackingProblem<Model>& problem, int intervals)
-      : p_(problem), N_(intervals), h_(problem.T / intervals) {
+  /// `intervals` = N >= 1; `periodic`: x(0) free and x(T) = x(0) (TranscriptionOptions::
+  /// periodic). The problem (and its model) must outlive the transcription.
+  HermiteSimpsonTranscription(const TrackingProblem<Model>& problem, int intervals, bool periodic = false)
+      : p_(problem), N_(intervals), h_(problem.T / intervals), periodic_(periodic) {
     sx_ = problem.model->stateScale();
     su_ = problem.model->inputScale();
     sy_ << sx_, su_;
     Q_ = sx_.asDiagonal() * (0.5 * (problem.Q + problem.Q.transpose())) * sx_.asDiagonal();
     R_ = su_.asDiagonal() * (0.5 * (problem.R + problem.R.transpose())) * su_.asDiagonal();
     P1_ = sx_.asDiagonal() * (0.5 * (problem.P1 + problem.P1.transpose())) * sx_.asDiagonal();
+    xT_ = problem.terminalTarget().cwiseQuotient(sx_);
     const int P = points();
     yd_.resize(static_cast<std::size_t>(P));
     for (int j = 0; j < P; ++j) {
@@ -119,14 +129,17 @@ class HermiteSimpsonTranscription {
   double time(int j) const { return j == points() - 1 ? p_.T : 0.5 * h_ * j; }
   int variables() const { return NY * points(); }
   int linearRows() const { return static_cast<int>(cb_.size()); }  ///< linear inequalities per point
-  int constraints() const { return 2 * NX * N_ + linearRows() * points(); }
+  int constraints() const { return 2 * NX * N_ + linearRows() * points() + periodicRows(); }
+  /// NX periodicity rows x(t_N) - x(0) (scaled) when periodic, else none; they come last.
+  int periodicRows() const { return periodic_ ? NX : 0; }
+  bool periodic() const { return periodic_; }
   /// Simpson weight of point j in the cost quadrature.
   double weight(int j) const {
     if (j % 2 == 1) return 4.0 * h_ / 6.0;
     return (j == 0 || j == points() - 1) ? h_ / 6.0 : 2.0 * h_ / 6.0;
   }
 
-  /// Bounds of the scaled variables (+-inf where none); x(0) fixed at x0.
+  /// Bounds of the scaled variables (+-inf where none); x(0) fixed at x0 unless periodic.
   void variableBounds(Eigen::VectorXd& lo, Eigen::VectorXd& hi) const {
     lo.resize(variables());
     hi.resize(variables());
@@ -134,9 +147,9 @@ class HermiteSimpsonTranscription {
       lo.segment<NY>(NY * j) = lo_;
       hi.segment<NY>(NY * j) = hi_;
     }
-    lo.head<NX>() = hi.head<NX>() = p_.x0.cwiseQuotient(sx_);
+    if (!periodic_) lo.head<NX>() = hi.head<NX>() = p_.x0.cwiseQuotient(sx_);
   }
-  /// Bounds of the constraints: defects = 0, linear rows <= b.
+  /// Bounds of the constraints: defects = 0, linear rows <= b, periodicity rows = 0.
   void constraintBounds(Eigen::VectorXd& lo, Eigen::VectorXd& hi) const {
     lo = Eigen::VectorXd::Zero(constraints());
     hi = Eigen::VectorXd::Zero(constraints());
@@ -147,11 +160,12 @@ class HermiteSimpsonTranscription {
         hi(d + j * linearRows() + q) = cb_[static_cast<std::size_t>(q)];
       }
   }
-  /// The desired curve (scaled), clamped into the variable bounds.
+  /// The desired curve (scaled), with x(0) = x0, clamped into the variable bounds.
   Eigen::VectorXd initialGuess() const {
     Eigen::VectorXd z(variables()), lo, hi;
     variableBounds(lo, hi);
     for (int j = 0; j < points(); ++j) z.segment<NY>(NY * j) = yd_[static_cast<std::size_t>(j)];
+    z.head<NX>() = p_.x0.cwiseQuotient(sx_);
     return z.cwiseMax(lo).cwiseMin(hi);
   }
 
@@ -164,7 +178,7 @@ class HermiteSimpsonTranscription {
            (e.template head<NX>().dot(Q_ * e.template head<NX>()) +
             e.template tail<NU>().dot(R_ * e.template tail<NU>()));
     }
-    const State eT = z.segment<NX>(NY * (points() - 1)) - yd_.back().template head<NX>();
+    const State eT = z.segment<NX>(NY * (points() - 1)) - xT_;
     return J + 0.5 * eT.dot(P1_ * eT);
   }
   void gradient(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> g) const {
@@ -174,10 +188,10 @@ class HermiteSimpsonTranscription {
       g.segment<NU>(NY * j + NX) = weight(j) * (R_ * e.template tail<NU>());
     }
     const int L = NY * (points() - 1);
-    g.segment<NX>(L) += P1_ * (z.segment<NX>(L) - yd_.back().template head<NX>());
+    g.segment<NX>(L) += P1_ * (z.segment<NX>(L) - xT_);
   }
 
-  /// Defects (2 NX per interval) then the linear rows (linearRows() per point).
+  /// Defects (2 NX per interval), the linear rows (linearRows() per point), the periodicity rows.
   void constraintValues(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> c) {
     evaluate<0>(z);
     for (int k = 0; k < N_; ++k) {
@@ -192,14 +206,15 @@ class HermiteSimpsonTranscription {
     for (int j = 0; j < points(); ++j)
       for (int q = 0; q < linearRows(); ++q)
         c(d + j * linearRows() + q) = ca_[static_cast<std::size_t>(q)].dot(z.segment<NY>(NY * j));
+    if (periodic_) c.tail<NX>() = z.segment<NX>(NY * (points() - 1)) - z.head<NX>();
   }
 
   /// Nonzeros of the constraint Jacobian: dense 2 NX x 3 NY per interval, then the nonzero
-  /// coefficients of the linear rows.
+  /// coefficients of the linear rows, then +1 (x(t_N)) and -1 (x(0)) per periodicity row.
   int jacobianNonzeros() const {
     int lin = 0;
     for (const VecY& a : ca_) lin += static_cast<int>((a.array() != 0.0).count());
-    return 2 * NX * 3 * NY * N_ + lin * points();
+    return 2 * NX * 3 * NY * N_ + lin * points() + 2 * periodicRows();
   }
   void jacobianStructure(int* rows, int* cols) const {
     int e = 0;
@@ -220,6 +235,12 @@ class HermiteSimpsonTranscription {
             cols[e] = NY * j + c;
             ++e;
           }
+    const int p0 = d + linearRows() * points();
+    for (int i = 0; i < periodicRows(); ++i) {
+      rows[e] = rows[e + 1] = p0 + i;
+      cols[e++] = NY * (points() - 1) + i;
+      cols[e++] = i;
+    }
   }
   void jacobianValues(const Eigen::Ref<const Eigen::VectorXd>& z, double* values) {
     evaluate<1>(z);
@@ -241,6 +262,10 @@ class HermiteSimpsonTranscription {
       for (int q = 0; q < linearRows(); ++q)
         for (int c = 0; c < NY; ++c)
           if (ca_[static_cast<std::size_t>(q)](c) != 0.0) values[e++] = ca_[static_cast<std::size_t>(q)](c);
+    for (int i = 0; i < periodicRows(); ++i) {
+      values[e++] = 1.0;
+      values[e++] = -1.0;
+    }
   }
 
   /// Nonzeros of the lower triangle of the Hessian of the Lagrangian: one NY x NY block per point.
@@ -318,7 +343,8 @@ class HermiteSimpsonTranscription {
   const TrackingProblem<Model>& p_;
   int N_;
   double h_;
-  State sx_;
+  bool periodic_ = false;
+  State sx_, xT_;
   Input su_;
   VecY sy_, lo_, hi_;
   Eigen::Matrix<double, NX, NX> Q_, P1_;
@@ -349,6 +375,8 @@ typename Pronto<Model>::Solution solveByTranscription(const TrackingProblem<Mode
 
 extern template Pronto<ShaketableModel<double>>::Solution solveByTranscription<ShaketableModel<double>>(
     const TrackingProblem<ShaketableModel<double>>&, const TranscriptionOptions&);
+extern template Pronto<HybridPressureModel<double>>::Solution solveByTranscription<HybridPressureModel<double>>(
+    const TrackingProblem<HybridPressureModel<double>>&, const TranscriptionOptions&);
 
 /// The stretches where the constraints of `problem` are (nearly) active on a sampled
 /// trajectory (SI): normalised slack (b - a'y)/scale below `threshold`.

@@ -1,0 +1,357 @@
+#pragma once
+/// \file periodic_optimum.hpp
+/// The *periodic optimum* of a tracking problem over one period T (SPEC §2.3 note): start
+/// and end optimised jointly under x(T) = x(0),
+///
+///   min_{x0, u} 1/2 int_0^T ||x - x_d||_Q^2 + ||u - u_d||_R^2 dt   s.t. x' = f(x, u, t),
+///                                                                     x(0) = x(T) = x0,
+/// (plus the problem's constraints, by PRONTO's barrier), for any DynamicsModel.
+///
+/// The terminal term. On a periodic trajectory the end is the next period's start: the
+/// cost of the repeating motion is the running cost per period, and the terminal term of
+/// the fixed-start problem (a cost-to-go surrogate, 1/2 ||x(T) - x_d(T)||_P1^2) would
+/// only weight the one instant where the cycle happens to be cut, making the optimum
+/// depend on that phase. So the periodic optimum has **no terminal term**: its objective
+/// is the running cost alone. The fixed point of the period map (periodic_fixed_point.hpp)
+/// keeps it; compare the two on the running cost (PeriodicOptimumSummary reports both).
+///
+/// Optimality conditions (Pontryagin, x(0) and x(T) tied by a multiplier nu):
+/// the state and co-state equations, x(T) = x(0) and lambda(T) = lambda(0) (= nu).
+/// The method: each PRONTO solve is the fixed-start problem with x(0) = x0 and a terminal
+/// term 1/2 ||x(T) - c||_W^2 (W = problem.P1, which must be positive definite; target c).
+/// Its solution satisfies every optimality condition but the two at the ends, and
+/// lambda(T) = W (x(T) - c), lambda(0) = PRONTO's co-state at t = 0 (Solution::lq). The
+/// ends are met by Newton on the 2 nx unknowns (x0, c):
+///
+///   g(x0, c) = [ x(T) - x0 ;  W (x(T) - c) - lambda(0) ] = 0.
+///
+/// Its Jacobian is exact, from the second-order LQ problem at each optimum (the
+/// sensitivities of the optimal solution, as d pi/d x0 of the fixed point): with Phi the
+/// state transition of the closed loop dx' = (A - B K) dx and the Gramian
+/// G = int_0^T Phi(T, t) B R2^-1 B' Phi(T, t)' dt (R2 the LQ input Hessian, K = K_o),
+///   d x(T)/d x0 = Phi,  d x(T)/d c = G W,  d lambda(0)/d x0 = P(0),  d lambda(0)/d c = -Phi' W
+/// (a terminal-target move dc is a terminal co-state change -W dc, which reaches t by
+/// Phi(T, t)' and the input through -R2^-1 B'). linearisePeriod integrates Phi and G by
+/// CVODES along the optimum. Steps and residuals are in the model's state scale s:
+/// periodicity ||(x(T) - x0) ./ s||_2, stationarity ||s .* (lambda(T) - lambda(0))||_2
+/// relative to the objective.
+///
+/// The start: problem.x0 and the problem's own terminal target (x_d(T) unless set), i.e.
+/// the first solve is the fixed-start problem itself; from the fixed point of pi (where
+/// x(T) = x0 already) Newton needs a few steps.
+
+#include <Eigen/Dense>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "shaketraj/ocp/tracking_problem.hpp"
+#include "shaketraj/solvers/integrator.hpp"
+#include "shaketraj/solvers/periodic_fixed_point.hpp"
+#include "shaketraj/solvers/pronto.hpp"
+#include "shaketraj/solvers/trajectory.hpp"
+
+namespace shaketraj {
+
+/// Settings of the periodic optimum.
+struct PeriodicOptimumOptions {
+  double tolerance = 1e-8;  ///< stop when ||(x(T) - x0) ./ state scale||_2 is below this [-] ...
+  /// ... and ||s .* (lambda(T) - lambda(0))||_2 / |objective| below this: the relative cost
+  /// change per unit scaled move of the joint start and end [-].
+  double stationarity_tolerance = 1e-6;
+  int max_iterations = 30;  ///< PRONTO solves (Newton iterations) at most
+  /// Largest Newton step on (x0, c) in scaled units; longer steps are shortened [-].
+  double max_newton_step = 0.5;
+  /// PRONTO for each solve: the fixed point's settings (tight: the ends must be resolved far
+  /// below `tolerance`).
+  ProntoOptions pronto = FixedPointOptions::defaultPronto();
+  /// Integration of Phi and G along each optimum (scaled; relative and absolute tolerance).
+  IntegratorOptions linearisation{IntegratorOptions::Method::BDF, 1e-10, 1e-10, 1000000, 0.0};
+  bool warm_start = true;  ///< seed each PRONTO solve with the previous solution
+  /// Called after every PRONTO solve with a one-line report (e.g. print to stderr).
+  std::function<void(const std::string&)> progress;
+};
+
+/// One Newton iteration (one PRONTO solve).
+struct PeriodicOptimumIteration {
+  int index = 0;              ///< 0 for the first (x0, c)
+  Eigen::VectorXd x0;         ///< start [SI]
+  Eigen::VectorXd target;     ///< terminal target c of the solve [SI]
+  Eigen::VectorXd xT;         ///< x(T) [SI]
+  double periodicity = 0.0;   ///< ||(x(T) - x0) ./ s||_2 [-]
+  double stationarity = 0.0;  ///< ||s .* (lambda(T) - lambda(0))||_2 / |objective| [-]
+  double step = 0.0;          ///< ||d(x0, c) ./ s||_2 of the update that followed [-]
+  double objective = 0.0;     ///< running cost of the period (no terminal term, no barrier)
+  int pronto_iterations = 0;  ///< PRONTO iterations of this solve
+  double time_s = 0.0;        ///< wall time (PRONTO + linearisation)
+};
+
+enum class PeriodicOptimumStatus {
+  Converged,
+  MaxIterations,
+  SolverFailed,         ///< a PRONTO solve did not converge
+  LinearisationFailed,  ///< no LQ problem at the optimum, or its integration failed
+  SingularJacobian,
+  InvalidProblem,  ///< e.g. P1 not positive definite
+};
+const char* toString(PeriodicOptimumStatus s);
+
+/// Why the periodic optimum stopped, and how it got there (STYLE.md Options/Summary).
+struct PeriodicOptimumSummary {
+  PeriodicOptimumStatus status = PeriodicOptimumStatus::MaxIterations;
+  std::string message;
+  std::vector<PeriodicOptimumIteration> iterations;
+  double periodicity = 0.0;   ///< final ||(x(T) - x0) ./ s||_2 [-]
+  double stationarity = 0.0;  ///< final ||s .* (lambda(T) - lambda(0))||_2 / |objective| [-]
+  double objective = 0.0;     ///< final running cost (the periodic optimum's objective)
+  double time_s = 0.0;
+  int pronto_iterations = 0;  ///< in all
+
+  bool converged() const { return status == PeriodicOptimumStatus::Converged; }
+  std::string briefReport() const;
+  std::string fullReport() const;
+};
+
+/// The closed loop at an optimum and its response to terminal data (see the file comment).
+struct PeriodLinearisation {
+  Eigen::MatrixXd Phi;  ///< Phi(T, 0) = d x(T)/d x0 at fixed terminal data [SI]
+  Eigen::MatrixXd G;    ///< int Phi(T,t) B R2^-1 B' Phi(T,t)' dt: d x(T)/d c = G W [state units^2 per cost unit]
+  IntegratorStats stats;
+};
+
+/// The terminal term 1/2 ||xT - problem.terminalTarget()||_P1^2 of `problem` at xT.
+template <DynamicsModel Model>
+double terminalCost(const TrackingProblem<Model>& problem, const typename Model::State& xT) {
+  const typename Model::State e = xT - problem.terminalTarget();
+  return 0.5 * e.dot(problem.P1 * e);
+}
+
+/// dz' = (A - B K) dz and G' = (A - B K) G + G (A - B K)' + M along the optimum, scaled by
+/// the state scale (z = dx ./ s); w = [Phi_s | G_s], column-major.
+template <DynamicsModel Model>
+class PeriodLinearisationRhs final : public OdeRhs {
+ public:
+  static constexpr int NX = Model::nx;
+  using Solution = typename Pronto<Model>::Solution;
+  using MatX = Eigen::Matrix<double, NX, NX>;
+  PeriodLinearisationRhs(const Model& model, const Solution& sol) : model_(model), lq_(sol.lq) {
+    // On the projection's own steps, as OptimalFeedbackLaw (the output grid is too coarse
+    // where the spool crosses the area blend).
+    const std::size_t n = lq_.t.size();
+    Eigen::MatrixXd U(Model::nu, static_cast<Eigen::Index>(n));
+    xs_ = HermiteTrajectory(NX);
+    xs_.reserve(n);
+    typename Model::Data d;
+    for (std::size_t k = 0; k < n; ++k) {
+      model.calc(d, lq_.x[k], lq_.u[k], lq_.t[k]);
+      xs_.append(lq_.t[k], lq_.x[k], d.f);
+      U.col(static_cast<Eigen::Index>(k)) = lq_.u[k];
+    }
+    us_ = HermiteTrajectory::fromSamples(lq_.t, U);
+    s_ = model.stateScale();
+    x_.resize(NX);
+    u_.resize(Model::nu);
+  }
+  bool rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> wdot) override {
+    xs_.evaluate(t, x_, &cx_);
+    us_.evaluate(t, u_, &cu_);
+    model_.calcDiff(d_, x_, u_, t);
+    const MatX Acl = d_.Fx - d_.Fu * lq_.K(t);
+    const MatX As = s_.cwiseInverse().asDiagonal() * Acl * s_.asDiagonal();
+    const MatX Ms = s_.cwiseInverse().asDiagonal() * lq_.M(t) * s_.cwiseInverse().asDiagonal();
+    const MatX Phi = Eigen::Map<const MatX>(w.data()), G = Eigen::Map<const MatX>(w.data() + NX * NX);
+    Eigen::Map<MatX>(wdot.data()) = As * Phi;
+    Eigen::Map<MatX>(wdot.data() + NX * NX) = As * G + G * As.transpose() + Ms;
+    return wdot.allFinite();
+  }
+
+ private:
+  const Model& model_;
+  const typename Solution::LqAtSolution& lq_;
+  HermiteTrajectory xs_, us_;
+  HermiteTrajectory::Cursor cx_, cu_;
+  Eigen::Matrix<double, NX, 1> s_;
+  Eigen::VectorXd x_, u_;
+  typename Model::Data d_;
+};
+
+/// Phi and G along `sol` (which needs sol.lq, ProntoOptions::solution_lq). Throws
+/// IntegrationError when CVODES fails, std::invalid_argument without sol.lq.
+template <DynamicsModel Model>
+PeriodLinearisation linearisePeriod(const Model& model, const typename Pronto<Model>::Solution& sol,
+                                    const IntegratorOptions& options) {
+  constexpr int NX = Model::nx;
+  using MatX = Eigen::Matrix<double, NX, NX>;
+  if (!sol.lq.available) throw std::invalid_argument("linearisePeriod: the solution has no LQ problem (solution_lq)");
+  PeriodLinearisationRhs<Model> rhs(model, sol);
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(2 * NX * NX);
+  Eigen::Map<MatX>(w.data()).setIdentity();
+  Integrator integ(Eigen::VectorXd::Ones(2 * NX * NX), options);
+  integ.reset(rhs, sol.t.front(), w);
+  integ.advance(sol.t.back(), w);
+  const Eigen::Matrix<double, NX, 1> s = model.stateScale();
+  PeriodLinearisation out;
+  out.Phi = s.asDiagonal() * Eigen::Map<const MatX>(w.data()) * s.cwiseInverse().asDiagonal();
+  const MatX Gs = Eigen::Map<const MatX>(w.data() + NX * NX);
+  out.G = s.asDiagonal() * (0.5 * (Gs + Gs.transpose())) * s.asDiagonal();
+  out.stats = integ.stats();
+  return out;
+}
+
+/// The periodic optimum, its period, and how it was found.
+template <DynamicsModel Model>
+struct PeriodicOptimumResult {
+  using Solution = typename Pronto<Model>::Solution;
+  typename Model::State x0 = Model::State::Zero();      ///< the periodic start [SI]
+  typename Model::State target = Model::State::Zero();  ///< the terminal target c of the last solve [SI]
+  Solution solution;         ///< the period from x0 (x(T) = x0 within the tolerance); its summary.objective includes
+                             ///< the auxiliary terminal term, PeriodicOptimumSummary::objective does not
+  Solution first;            ///< the period of the first solve (the fixed-start problem from problem.x0)
+  Eigen::MatrixXd jacobian;  ///< d g/d (x0, c) at the last linearisation, SI (empty if none)
+  PeriodicOptimumSummary summary;
+};
+
+/// Seeks the periodic optimum from problem.x0 and the problem's terminal target, with
+/// W = problem.P1 as the auxiliary terminal weight (positive definite).
+template <DynamicsModel Model>
+PeriodicOptimumResult<Model> solvePeriodicOptimum(const TrackingProblem<Model>& problem,
+                                                  const PeriodicOptimumOptions& options = {}) {
+  constexpr int NX = Model::nx;
+  using State = typename Model::State;
+  using MatX = Eigen::Matrix<double, NX, NX>;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto since = [](std::chrono::steady_clock::time_point a) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+  };
+  PeriodicOptimumResult<Model> res;
+  PeriodicOptimumSummary& sum = res.summary;
+  const MatX W = 0.5 * (problem.P1 + problem.P1.transpose());
+  const State s = problem.model->stateScale();
+  {
+    const MatX Ws = s.asDiagonal() * W * s.asDiagonal();
+    if (!(Eigen::SelfAdjointEigenSolver<MatX>(Ws).eigenvalues().minCoeff() > 0)) {
+      sum.status = PeriodicOptimumStatus::InvalidProblem;
+      sum.message = "the terminal weight P1 must be positive definite (it is the auxiliary weight of the ends)";
+      return res;
+    }
+  }
+  TrackingProblem<Model> pr = problem;
+  State x0 = problem.x0, c = problem.terminalTarget();
+  ProntoOptions po = options.pronto;
+  po.solution_lq = true;
+  Pronto<Model> pronto(po);
+  typename Pronto<Model>::Solution sol;
+  for (int k = 0;; ++k) {
+    const auto tk = std::chrono::steady_clock::now();
+    pr.x0 = x0;
+    pr.terminal_target = c;
+    const bool warm = options.warm_start && k > 0;
+    sol = pronto.solve(pr, warm ? &sol : nullptr);
+    PeriodicOptimumIteration it;
+    it.index = k;
+    it.x0 = x0;
+    it.target = c;
+    const State xT = sol.x.back();
+    it.xT = xT;
+    it.pronto_iterations = static_cast<int>(sol.summary.iterations.size());
+    sum.pronto_iterations += it.pronto_iterations;
+    it.objective = sol.summary.objective - terminalCost(pr, xT);
+    const State r1 = xT - x0;
+    const State lamT = W * (xT - c);
+    const State r2 = lamT - sol.lq.costate0;
+    it.periodicity = r1.cwiseQuotient(s).norm();
+    it.stationarity = r2.cwiseProduct(s).norm() / std::max(std::abs(it.objective), 1e-300);
+    if (k == 0) res.first = sol;
+    auto finish = [&](PeriodicOptimumStatus st, std::string msg) {
+      it.time_s = since(tk);
+      sum.iterations.push_back(it);
+      sum.status = st;
+      sum.message = std::move(msg);
+      sum.periodicity = it.periodicity;
+      sum.stationarity = it.stationarity;
+      sum.objective = it.objective;
+      res.x0 = x0;
+      res.target = c;
+      res.solution = sol;
+    };
+    auto report = [&] {
+      if (!options.progress) return;
+      std::ostringstream o;
+      o.precision(10);
+      o << "periodic: optimum iter " << k << "  x0 = [";
+      for (int i = 0; i < NX; ++i) o << (i ? ", " : "") << x0(i);
+      char b[240];
+      std::snprintf(b, sizeof b, "]  periodicity %.3e  stationarity %.3e  objective %.10g  pronto %d it  %.2fs",
+                    it.periodicity, it.stationarity, it.objective, it.pronto_iterations, it.time_s);
+      options.progress(o.str() + b);
+    };
+    if (!sol.summary.converged()) {
+      finish(PeriodicOptimumStatus::SolverFailed,
+             std::string("PRONTO did not converge: ") + toString(sol.summary.status) + ": " + sol.summary.message);
+      report();
+      break;
+    }
+    if (!sol.lq.available) {
+      finish(PeriodicOptimumStatus::LinearisationFailed,
+             "the Newton LQ problem at the optimum broke down (no co-state or feedback gain)");
+      report();
+      break;
+    }
+    if (it.periodicity < options.tolerance && it.stationarity < options.stationarity_tolerance) {
+      finish(PeriodicOptimumStatus::Converged, "x(T) = x(0) and lambda(T) = lambda(0) within the tolerances");
+      report();
+      break;
+    }
+    if (k + 1 >= options.max_iterations) {
+      finish(PeriodicOptimumStatus::MaxIterations,
+             "no periodic optimum within " + std::to_string(options.max_iterations) + " PRONTO solves");
+      report();
+      break;
+    }
+    PeriodLinearisation lin;
+    try {
+      lin = linearisePeriod(*problem.model, sol, options.linearisation);
+    } catch (const std::exception& e) {
+      finish(PeriodicOptimumStatus::LinearisationFailed, std::string("integrating Phi and G failed: ") + e.what());
+      report();
+      break;
+    }
+    const MatX Phi = lin.Phi, G = lin.G, P0 = sol.lq.riccati0, I = MatX::Identity();
+    Eigen::MatrixXd J(2 * NX, 2 * NX);
+    J.topLeftCorner(NX, NX) = Phi - I;
+    J.topRightCorner(NX, NX) = G * W;
+    J.bottomLeftCorner(NX, NX) = W * Phi - P0;
+    J.bottomRightCorner(NX, NX) = W * G * W - W + Phi.transpose() * W;
+    res.jacobian = J;
+    // scaled: unknowns (x0, c) ./ s, residuals (r1 ./ s, r2 .* s)
+    Eigen::VectorXd sl(2 * NX), sr(2 * NX);
+    sl << s, s;
+    sr << s.cwiseInverse(), s;
+    const Eigen::MatrixXd Js = sr.asDiagonal() * J * sl.asDiagonal();
+    Eigen::VectorXd rs(2 * NX);
+    rs << r1.cwiseQuotient(s), r2.cwiseProduct(s);
+    const Eigen::FullPivLU<Eigen::MatrixXd> lu(Js);
+    if (!lu.isInvertible()) {
+      finish(PeriodicOptimumStatus::SingularJacobian, "the Jacobian of the end conditions is singular");
+      report();
+      break;
+    }
+    Eigen::VectorXd dz = -lu.solve(rs);
+    const double n = dz.norm();
+    if (n > options.max_newton_step) dz *= options.max_newton_step / n;
+    it.step = dz.norm();
+    it.time_s = since(tk);
+    sum.iterations.push_back(it);
+    report();
+    x0 += dz.head(NX).cwiseProduct(s);
+    c += dz.tail(NX).cwiseProduct(s);
+  }
+  sum.time_s = since(t0);
+  return res;
+}
+
+}  // namespace shaketraj
