@@ -23,7 +23,7 @@ void registerPeriodic(CLI::App& app, int& exit_code) {
   cmd->add_option("config", args->config, "YAML job: table, building, excitation, weights, bounds, periodic, output")
       ->required();
   cmd->add_option("-o,--output-dir", args->output_dir, "Override output.directory");
-  cmd->add_option("-m,--method", args->method, "Override periodic.method: newton or picard");
+  cmd->add_option("-m,--method", args->method, "Override periodic.method: newton, picard or optimum");
   cmd->add_flag("-q,--quiet", args->quiet, "No per-iteration progress on stderr");
   cmd->add_flag("--no-plot", args->no_plot, "Skip the figures");
   cmd->callback([args, &exit_code]() {
@@ -31,7 +31,9 @@ void registerPeriodic(CLI::App& app, int& exit_code) {
     if (!args->output_dir.empty()) config.output_directory = args->output_dir;
     if (!args->method.empty()) {
       const auto m = periodicMethodFromString(args->method);
-      if (!m) throw InputError("", 0, "--method", "unknown method '" + args->method + "'; expected: newton or picard");
+      if (!m)
+        throw InputError("", 0, "--method",
+                         "unknown method '" + args->method + "'; expected: newton, picard or optimum");
       config.method = *m;
     }
     const HybridPeriodicProblem problem(config.problem);

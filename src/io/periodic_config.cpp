@@ -111,26 +111,28 @@ void parseWeights(const ConfigNode& w, PeriodicConfig& c) {
 }
 
 void parsePeriodic(const ConfigNode& n, PeriodicConfig& c) {
-  n.requireMapWithKeys({"method", "tolerance", "initial", "max_iterations"});
+  n.requireMapWithKeys({"method", "tolerance", "initial", "max_iterations", "stationarity_tolerance"});
   if (n.has("method")) {
     const ConfigNode m = n.child("method");
     const auto method = periodicMethodFromString(m.asString());
-    if (!method) {
-      if (m.asString() == "optimum")
-        m.fail("the periodic optimum (start and end optimised jointly) is not implemented yet; use newton or picard");
-      m.fail("unknown method '" + m.asString() + "'; expected: newton or picard");
-    }
+    if (!method) m.fail("unknown method '" + m.asString() + "'; expected: newton, picard or optimum");
     c.method = *method;
   }
   if (n.has("tolerance")) {
     const double tol = positive(n, "tolerance");
     c.fixed_point.tolerance = tol;
+    c.optimum.tolerance = tol;
+  }
+  if (n.has("stationarity_tolerance")) {
+    if (c.method != PeriodicMethod::Optimum) n.child("stationarity_tolerance").fail("applies to method: optimum only");
+    c.optimum.stationarity_tolerance = positive(n, "stationarity_tolerance");
   }
   if (n.has("max_iterations")) {
     const ConfigNode m = n.child("max_iterations");
     const int k = m.asInt();
     if (k < 1) m.fail("must be at least 1");
     c.fixed_point.max_iterations = k;
+    c.optimum.max_iterations = k;
   }
   if (n.has("initial")) {
     const ConfigNode x0 = n.child("initial");

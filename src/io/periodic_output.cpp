@@ -9,8 +9,57 @@
 
 namespace shaketraj {
 
+namespace {
+
+// The periodic optimum from the Newton fixed point (or, when that failed, from the
+// configured start), compared with that fixed point.
+PeriodicRun runOptimum(const HybridPeriodicProblem& hp, const PeriodicConfig& c,
+                       const std::function<void(const std::string&)>& progress) {
+  PeriodicRun run;
+  run.method = PeriodicMethod::Optimum;
+  const auto pr = hp.problem(c.initial);
+  FixedPointOptions fo = c.fixed_point;
+  fo.method = FixedPointMethod::Newton;
+  fo.progress = progress;
+  const auto fp = solvePeriodicFixedPoint(pr, fo);
+  PeriodicFixedPointComparison& cmp = run.fixed_point;
+  cmp.available = true;
+  cmp.converged = fp.summary.converged();
+  cmp.status = toString(fp.summary.status);
+  cmp.x0 = fp.x0;
+  cmp.objective = fp.solution.summary.objective;
+  if (!fp.solution.x.empty())
+    cmp.running_objective = cmp.objective - terminalCost(pr, HybridPeriodicProblem::Model::State(fp.solution.x.back()));
+  cmp.iterations = static_cast<int>(fp.summary.iterations.size());
+  cmp.residual = fp.summary.residual;
+  cmp.time_s = fp.summary.time_s;
+  PeriodicOptimumOptions oo = c.optimum;
+  oo.pronto = c.fixed_point.pronto;
+  oo.progress = progress;
+  const auto opt = solvePeriodicOptimum(hp.problem(cmp.converged ? fp.x0 : c.initial), oo);
+  run.converged = opt.summary.converged();
+  run.status = toString(opt.summary.status);
+  run.message = opt.summary.message;
+  run.x0 = opt.x0;
+  run.first = fp.first;
+  run.periodic = opt.solution;
+  run.objective = opt.summary.objective;
+  run.iterations = static_cast<int>(opt.summary.iterations.size());
+  for (const auto& it : opt.summary.iterations) {
+    run.residuals.push_back(it.periodicity);
+    run.stationarity.push_back(it.stationarity);
+    run.starts.push_back(it.x0);
+  }
+  run.contraction = std::numeric_limits<double>::quiet_NaN();
+  run.time_s = opt.summary.time_s;
+  return run;
+}
+
+}  // namespace
+
 PeriodicRun runPeriodic(const HybridPeriodicProblem& hp, const PeriodicConfig& c,
                         const std::function<void(const std::string&)>& progress) {
+  if (c.method == PeriodicMethod::Optimum) return runOptimum(hp, c, progress);
   PeriodicRun run;
   run.method = c.method;
   const auto pr = hp.problem(c.initial);
@@ -68,6 +117,7 @@ Json periodicSummaryJson(const HybridPeriodicProblem& hp, const PeriodicRun& run
     Json j = Json::object();
     j.set("index", static_cast<int>(k)).set("residual", run.residuals[k]);
     if (k < run.starts.size()) j.set("x0", Json::numbers({run.starts[k](0), run.starts[k](1)}));
+    if (k < run.stationarity.size()) j.set("stationarity", run.stationarity[k]);
     log.push(std::move(j));
   }
   const auto& spec = hp.spec();
@@ -96,6 +146,34 @@ Json periodicSummaryJson(const HybridPeriodicProblem& hp, const PeriodicRun& run
       .set("u_max", spec.u_max)
       .set("table", c.table.name)
       .set("iteration_log", std::move(log));
+  if (run.method == PeriodicMethod::Optimum) {
+    const PeriodicFixedPointComparison& f = run.fixed_point;
+    j.set("objective_definition", "running cost per period, no terminal term (periodic optimum)")
+        .set("stationarity", run.stationarity.empty() ? 0.0 : run.stationarity.back())
+        .set("stationarity_tolerance", c.optimum.stationarity_tolerance)
+        .set("tolerance", c.optimum.tolerance);
+    j.set("fixed_point", Json::object()
+                             .set("method", "newton")
+                             .set("status", f.status)
+                             .set("converged", f.converged)
+                             .set("initial_condition", Json::numbers({f.x0(0), f.x0(1)}))
+                             .set("objective", f.objective)
+                             .set("objective_definition", "eq. 17 with the terminal term")
+                             .set("running_objective", f.running_objective)
+                             .set("iterations", f.iterations)
+                             .set("residual", f.residual)
+                             .set("time_s", f.time_s));
+    const Eigen::Vector2d dx = run.x0 - f.x0;
+    const Eigen::Vector2d s = hp.model().stateScale();
+    j.set("difference",
+          Json::object()
+              .set("initial_condition", Json::numbers({dx(0), dx(1)}))
+              .set("initial_condition_scaled_norm", dx.cwiseQuotient(s).norm())
+              .set("objective", run.objective - f.running_objective)
+              .set("objective_relative",
+                   f.running_objective != 0 ? (run.objective - f.running_objective) / f.running_objective : 0.0)
+              .set("definition", "optimum minus fixed point; objectives both without the terminal term"));
+  }
   return j;
 }
 
@@ -115,6 +193,27 @@ std::string formatPeriodicSummary(const HybridPeriodicProblem& hp, const Periodi
   o << b;
   std::snprintf(b, sizeof b, "max |u|     %.4g mm of %.4g mm\n", 1e3 * maxAbs(run.periodic.u), 1e3 * hp.spec().u_max);
   o << b;
+  if (run.method == PeriodicMethod::Optimum) {
+    const PeriodicFixedPointComparison& f = run.fixed_point;
+    std::snprintf(
+        b, sizeof b, "            periodicity %.3e, stationarity %.3e; objective = running cost (no terminal term)\n",
+        run.residuals.empty() ? 0.0 : run.residuals.back(), run.stationarity.empty() ? 0.0 : run.stationarity.back());
+    o << b;
+    std::snprintf(b, sizeof b, "fixed point newton: %s after %d iterations, %.2f s\n", f.status.c_str(), f.iterations,
+                  f.time_s);
+    o << b;
+    std::snprintf(b, sizeof b, "   fixed x0 dP0 = %.10g Pa, sP0 = %.10g Pa\n", f.x0(0), f.x0(1));
+    o << b;
+    std::snprintf(b, sizeof b, "   objective %.10g (eq. 17), %.10g without the terminal term\n", f.objective,
+                  f.running_objective);
+    o << b;
+    const Eigen::Vector2d dx = run.x0 - f.x0;
+    std::snprintf(b, sizeof b,
+                  "difference  optimum - fixed point: x0 [%.6g, %.6g] Pa, running cost %.6g (%.4g relative)\n", dx(0),
+                  dx(1), run.objective - f.running_objective,
+                  f.running_objective != 0 ? (run.objective - f.running_objective) / f.running_objective : 0.0);
+    o << b;
+  }
   return o.str();
 }
 

@@ -65,6 +65,8 @@ const char* toString(PeriodicMethod m) {
       return "picard";
     case PeriodicMethod::Newton:
       return "newton";
+    case PeriodicMethod::Optimum:
+      return "optimum";
   }
   return "unknown";
 }
@@ -72,6 +74,7 @@ const char* toString(PeriodicMethod m) {
 std::optional<PeriodicMethod> periodicMethodFromString(const std::string& name) {
   if (name == "picard") return PeriodicMethod::Picard;
   if (name == "newton") return PeriodicMethod::Newton;
+  if (name == "optimum") return PeriodicMethod::Optimum;
   return std::nullopt;
 }
 

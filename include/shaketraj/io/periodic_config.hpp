@@ -9,7 +9,8 @@
 ///     weights: {Q: [1.0e-12, 1.0e-12], R: 1.0e6, P1: are} # on (dP, sP); or 2x2 matrices
 ///     bounds: {u_max: 1.5e-3, pressures: true}
 ///     periodic: {method: newton, tolerance: 1.0e-8, initial: [2.0e5, 0.0], max_iterations: 100}
-///                                                      # newton | picard
+///                                                      # newton | picard | optimum
+///                                                      # optimum also: stationarity_tolerance
 ///     solver: {tolerance: 1.0e-8, grid_dt: 1.0e-3}      # PRONTO, as in solve
 ///     sweep: {from_hz: 0.5, to_hz: 8, count: 16}       # optional frequency sweep
 ///     output: {directory: out/hybrid}
@@ -41,8 +42,11 @@ struct PeriodicConfig {
   PeriodicMethod method = PeriodicMethod::Newton;     ///< periodic.method
   Eigen::Vector2d initial = Eigen::Vector2d::Zero();  ///< periodic.initial [dP0, sP0] [Pa]
   FixedPointOptions fixed_point;                      ///< tolerance, max_iterations, PRONTO settings
-  std::optional<PeriodicSweepSpec> sweep;             ///< sweep:, when given
-  std::string output_directory = "out/periodic";      ///< output.directory
+  /// method optimum: tolerance and max_iterations as the fixed point's (periodic.*),
+  /// stationarity_tolerance; PRONTO settings are fixed_point.pronto's.
+  PeriodicOptimumOptions optimum;
+  std::optional<PeriodicSweepSpec> sweep;         ///< sweep:, when given
+  std::string output_directory = "out/periodic";  ///< output.directory
 };
 
 /// Reads and validates a periodic configuration file (including the table file it names).

@@ -6,7 +6,8 @@
 ///    `x_table` [m], `v_table` [m/s]; desired `dP_d` [Pa]; achieved `dP`, `sP` [Pa]; spool
 ///    `u` [m]; and the same three for the first start: `dP_first`, `sP_first`, `u_first`;
 ///  - summary.json: status, method, initial_condition [dP0, sP0] (Pa), objective,
-///    iterations, time_s, the iteration log (docs/hybrid.md);
+///    iterations, time_s, the iteration log (docs/hybrid.md); for method optimum also the
+///    fixed point it is compared with and the differences;
 ///  - a figure like the paper's Fig. 5: dP and sP, and u, for the first and the periodic
 ///    start.
 
@@ -19,6 +20,19 @@
 
 namespace shaketraj {
 
+/// The fixed point of pi (Newton) that a periodic-optimum run is compared with.
+struct PeriodicFixedPointComparison {
+  bool available = false;  ///< the run was `optimum` (the fixed point was computed)
+  bool converged = false;
+  std::string status;
+  Eigen::Vector2d x0 = Eigen::Vector2d::Zero();  ///< its periodic start [Pa]
+  double objective = 0;          ///< eq. 17 with the terminal term (the fixed-start problem's objective)
+  double running_objective = 0;  ///< the same without the terminal term: the periodic optimum's functional
+  int iterations = 0;            ///< period-map evaluations
+  double residual = 0;           ///< ||pi(x0) - x0|| / scale
+  double time_s = 0;
+};
+
 /// What `shaketraj periodic` computed, whichever the method.
 struct PeriodicRun {
   using Solution = Pronto<HybridPeriodicProblem::Model>::Solution;
@@ -29,12 +43,16 @@ struct PeriodicRun {
   Eigen::Vector2d x0 = Eigen::Vector2d::Zero();  ///< periodic start [Pa]
   Solution first;                                ///< the optimal period from the configured initial state
   Solution periodic;                             ///< the optimal period from x0
-  double objective = 0;                          ///< objective of the periodic period (eq. 17)
-  int iterations = 0;                            ///< period-map evaluations (fixed point) or PRONTO solves (optimum)
-  std::vector<double> residuals;                 ///< ||pi(x0) - x0|| / scale per iteration
-  std::vector<Eigen::Vector2d> starts;           ///< x0 per iteration [Pa]
-  double contraction = 0;                        ///< observed linear rate (Picard), NaN if undefined
-  double time_s = 0;
+  /// objective of the periodic period: eq. 17 (fixed point), the running cost without the
+  /// terminal term (optimum, periodic_optimum.hpp)
+  double objective = 0;
+  int iterations = 0;                        ///< period-map evaluations (fixed point) or PRONTO solves (optimum)
+  std::vector<double> residuals;             ///< ||x(T) - x0|| / scale per iteration
+  std::vector<double> stationarity;          ///< optimum only: ||s .* (lambda(T) - lambda(0))|| / objective
+  std::vector<Eigen::Vector2d> starts;       ///< x0 per iteration [Pa]
+  double contraction = 0;                    ///< observed linear rate (Picard), NaN if undefined
+  double time_s = 0;                         ///< the method's wall time (optimum: without the fixed point)
+  PeriodicFixedPointComparison fixed_point;  ///< optimum only
 };
 
 /// Runs the configured method on `problem` from config.initial.

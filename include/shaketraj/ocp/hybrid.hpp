@@ -7,7 +7,8 @@
 ///   s.t. (dP, sP)' = (f3, f4)(x1d(t), x2d(t), dP, sP, u),  |u| <= u_max,  Pr <= P1, P2 <= Ps,
 ///   x = (dP, sP), x_d = (dP_d(t), 0), T = 2 pi / Omega,
 /// with the periodicity x(T) = x(0) met as the fixed point of pi: x0 -> x(T), by Picard or
-/// Newton (periodic_fixed_point.hpp).
+/// Newton (periodic_fixed_point.hpp), or as the periodic optimum, start and end optimised
+/// jointly, without the terminal term (periodic_optimum.hpp).
 
 #include <Eigen/Core>
 #include <optional>
@@ -16,6 +17,7 @@
 #include "shaketraj/models/hybrid_pressure.hpp"
 #include "shaketraj/ocp/tracking_problem.hpp"
 #include "shaketraj/solvers/periodic_fixed_point.hpp"
+#include "shaketraj/solvers/periodic_optimum.hpp"
 
 namespace shaketraj {
 
@@ -63,9 +65,13 @@ class HybridPeriodicProblem {
 };
 
 /// The ways of making the period periodic.
-enum class PeriodicMethod { Picard, Newton };
+enum class PeriodicMethod {
+  Picard,   ///< fixed point of pi by x0 <- pi(x0)
+  Newton,   ///< fixed point of pi by Newton on pi(x0) - x0
+  Optimum,  ///< the periodic optimum (a different problem: SPEC §2.3 note)
+};
 const char* toString(PeriodicMethod m);
-/// "picard", "newton"; nullopt otherwise.
+/// "picard", "newton", "optimum"; nullopt otherwise.
 std::optional<PeriodicMethod> periodicMethodFromString(const std::string& name);
 
 }  // namespace shaketraj
