@@ -44,6 +44,28 @@ TEST_F(CliPeriodic, WritesThePeriodTheSummaryAndFig5) {
   }
 }
 
+TEST_F(CliPeriodic, OptimumReportsTheFixedPointAndTheDifference) {
+  // The shipped job as the periodic optimum (-m overrides the method), looser tolerances.
+  const fs::path cfg = dir_ / "job.yaml";
+  std::string text = slurp(fs::path(SHAKETRAJ_SOURCE_DIR) / "data/hybrid.yaml");
+  const std::string from = "tolerance: 1.0e-8", to = "tolerance: 1.0e-6";
+  text.replace(text.find(from), from.size(), to);
+  std::ofstream(cfg) << text;
+  const fs::path out = dir_ / "res";
+  ASSERT_EQ(run("periodic " + cfg.string() + " -m optimum --no-plot -o " + out.string()), 0) << err_ << out_;
+  EXPECT_NE(err_.find("periodic: optimum iter 0"), std::string::npos) << err_;
+  EXPECT_NE(err_.find("periodic: newton iter 0"), std::string::npos) << err_;  // the fixed point compared with
+  const std::string json = slurp(out / "summary.json");
+  for (const char* key : {"\"status\": \"converged\"", "\"method\": \"optimum\"", "\"initial_condition\"",
+                          "\"objective\"", "\"iterations\"", "\"time_s\"", "\"stationarity\"", "\"fixed_point\"",
+                          "\"running_objective\"", "\"difference\"", "\"objective_relative\""})
+    EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
+  EXPECT_NE(out_.find("fixed point newton"), std::string::npos) << out_;
+  EXPECT_NE(out_.find("difference"), std::string::npos) << out_;
+  const std::string csv = slurp(out / "periodic.csv");
+  EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 400);
+}
+
 TEST_F(CliPeriodic, BadConfigExitsWithTwoAndWritesNothing) {
   const fs::path cfg = dir_ / "bad.yaml";
   std::ofstream(cfg) << "table: data/table_a.yaml\nperiodic: {method: secant}\noutput: {directory: "

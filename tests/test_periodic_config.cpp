@@ -80,6 +80,20 @@ solver: {grid_dt: 2.0e-3}
   EXPECT_NEAR(c.sweep->frequencies_hz[2], 2.0, 1e-12);  // log-spaced
 }
 
+TEST(PeriodicConfig, TheOptimumMethodAndItsKeys) {
+  const PeriodicConfig c = parsePeriodicConfig(R"(table: data/table_a.yaml
+periodic: {method: optimum, tolerance: 1.0e-7, max_iterations: 12, stationarity_tolerance: 1.0e-5}
+)",
+                                               kRootOrigin);
+  EXPECT_EQ(c.method, PeriodicMethod::Optimum);
+  EXPECT_EQ(c.optimum.tolerance, 1.0e-7);
+  EXPECT_EQ(c.optimum.max_iterations, 12);
+  EXPECT_EQ(c.optimum.stationarity_tolerance, 1.0e-5);
+  EXPECT_EQ(c.fixed_point.tolerance, 1.0e-7);  // the fixed point it is compared with uses the same tolerance
+  EXPECT_EQ(periodicMethodFromString("optimum"), PeriodicMethod::Optimum);
+  EXPECT_STREQ(toString(PeriodicMethod::Optimum), "optimum");
+}
+
 TEST(PeriodicConfig, ErrorsNameFileLineAndKey) {
   struct Case {
     std::string yaml, key, words;
@@ -87,8 +101,10 @@ TEST(PeriodicConfig, ErrorsNameFileLineAndKey) {
   const std::string t = "table: data/table_a.yaml\n";
   const Case cases[] = {
       {t + "periodc: {method: newton}\n", "periodc", "unknown"},
-      {t + "periodic: {method: secant}\n", "periodic.method", "newton or picard"},
-      {t + "periodic: {method: optimum}\n", "periodic.method", "not implemented"},
+      {t + "periodic: {method: secant}\n", "periodic.method", "newton, picard or optimum"},
+      {t + "periodic: {method: newton, stationarity_tolerance: 1.0e-6}\n", "periodic.stationarity_tolerance",
+       "method: optimum only"},
+      {t + "periodic: {method: optimum, stationarity_tolerance: 0}\n", "periodic.stationarity_tolerance", "positive"},
       {t + "periodic: {initial: [1.0e5]}\n", "periodic.initial", "[dP0, sP0]"},
       {t + "periodic: {initial: [3.0e7, 0]}\n", "periodic.initial", "outside [Pr, Ps]"},
       {t + "periodic: {tolerance: -1}\n", "periodic.tolerance", "positive"},

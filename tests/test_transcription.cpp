@@ -63,11 +63,22 @@ Eigen::MatrixXd denseJacobian(HermiteSimpsonTranscription<Model>& tr, const Eige
 
 }  // namespace
 
-TEST(Transcription, DerivativesMatchCentralDifferences) {
+namespace {
+
+// The analytic derivatives of the transcription against central differences; `periodic`
+// frees x(0) and appends x(T) = x(0), with a terminal target other than x_d(T).
+void checkTranscriptionDerivatives(bool periodic) {
   const Model m(referenceTableA());
-  const TrackingProblem<Model> pr = smoothProblem(m, 0.04, true);
-  HermiteSimpsonTranscription<Model> tr(pr, 4);
+  TrackingProblem<Model> pr = smoothProblem(m, 0.04, true);
+  if (periodic) pr.terminal_target = Model::State(0.01, -0.02, 3e5, -2e5);
+  HermiteSimpsonTranscription<Model> tr(pr, 4, periodic);
   ASSERT_EQ(tr.points(), 9);
+  ASSERT_EQ(tr.periodicRows(), periodic ? 4 : 0);
+  {
+    Eigen::VectorXd lo, hi;
+    tr.variableBounds(lo, hi);
+    EXPECT_EQ(std::isinf(lo(2)), periodic) << "dP(0) is free exactly when periodic (it has no bound of its own)";
+  }
   ASSERT_EQ(tr.linearRows(), 1);  // the pressure row; the spool and stroke bounds are variable bounds
   // A point away from the desired curve, spool both inside and across the area blend.
   std::mt19937 rng(17);
@@ -126,6 +137,12 @@ TEST(Transcription, DerivativesMatchCentralDifferences) {
   // The structure holds every nonzero: a zero pattern entry of J is zero in the differences.
   EXPECT_LT((J - Jfd).cwiseAbs().maxCoeff(), 1e-5 * Jfd.cwiseAbs().maxCoeff());
 }
+
+}  // namespace
+
+TEST(Transcription, DerivativesMatchCentralDifferences) { checkTranscriptionDerivatives(false); }
+
+TEST(Transcription, PeriodicDerivativesMatchCentralDifferences) { checkTranscriptionDerivatives(true); }
 
 TEST(Transcription, DefectsVanishOnAnExactCubic) {
   // The separated Hermite–Simpson defects are zero for the trajectory of x' = v, v' = const

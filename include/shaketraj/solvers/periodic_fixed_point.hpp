@@ -8,7 +8,7 @@
 ///  - the fixed point pi(x0) = x0, by the paper's plain (Picard) iteration x0 <- pi(x0) or
 ///    by Newton on pi(x0) - x0 (solvePeriodicFixedPoint);
 /// The periodic optimum (start and end optimised jointly under x(T) = x(0)) is a different
-/// problem (SPEC §2.3 note) and is not offered yet.
+/// problem (SPEC §2.3 note): periodic_optimum.hpp.
 ///
 /// d pi / d x0 comes from the sensitivities of the *optimal* solution, not from finite
 /// differences: perturbing x0 by dx0 moves the optimum, to first order, along the solution
