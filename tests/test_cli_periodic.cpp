@@ -45,11 +45,15 @@ TEST_F(CliPeriodic, WritesThePeriodTheSummaryAndFig5) {
 }
 
 TEST_F(CliPeriodic, OptimumReportsTheFixedPointAndTheDifference) {
-  // The shipped job as the periodic optimum (-m overrides the method), looser tolerances.
+  // The shipped job as the periodic optimum (-m overrides the method), started near the
+  // fixed point with looser tolerances, to keep the test short.
   const fs::path cfg = dir_ / "job.yaml";
   std::string text = slurp(fs::path(SHAKETRAJ_SOURCE_DIR) / "data/hybrid.yaml");
-  const std::string from = "tolerance: 1.0e-8", to = "tolerance: 1.0e-6";
+  const std::string from = "tolerance: 1.0e-8, initial: [2.0e5, 0.0]",
+                    to = "tolerance: 1.0e-6, stationarity_tolerance: 1.0e-3, initial: [-3.9e4, -770.0]";
+  ASSERT_NE(text.find(from), std::string::npos) << text;
   text.replace(text.find(from), from.size(), to);
+  text.replace(text.find("method: newton"), 14, "method: optimum");  // the key given with its method
   std::ofstream(cfg) << text;
   const fs::path out = dir_ / "res";
   ASSERT_EQ(run("periodic " + cfg.string() + " -m optimum --no-plot -o " + out.string()), 0) << err_ << out_;
