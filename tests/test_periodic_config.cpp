@@ -105,6 +105,7 @@ TEST(PeriodicConfig, ErrorsNameFileLineAndKey) {
       {t + "periodic: {method: newton, stationarity_tolerance: 1.0e-6}\n", "periodic.stationarity_tolerance",
        "method: optimum only"},
       {t + "periodic: {method: optimum, stationarity_tolerance: 0}\n", "periodic.stationarity_tolerance", "positive"},
+      {t + "weights: {P1: [[1.0e-14, 0], [0, 0]]}\nperiodic: {method: optimum}\n", "weights.P1", "positive definite"},
       {t + "periodic: {initial: [1.0e5]}\n", "periodic.initial", "[dP0, sP0]"},
       {t + "periodic: {initial: [3.0e7, 0]}\n", "periodic.initial", "outside [Pr, Ps]"},
       {t + "periodic: {tolerance: -1}\n", "periodic.tolerance", "positive"},

@@ -215,6 +215,15 @@ PeriodicConfig fromNode(const ConfigNode& root) {
       o.backward_integrator.rtol = o.backward_integrator.atol = given.backward_integrator.rtol;
   }
   if (root.has("periodic")) parsePeriodic(root.child("periodic"), c);
+  if (c.method == PeriodicMethod::Optimum) {
+    // The optimum uses P1 as the auxiliary weight of its ends (periodic_optimum.hpp).
+    const Eigen::Vector2d s(p.table.Ps - p.table.Pr, p.table.Ps - p.table.Pr);
+    const Eigen::Matrix2d Ps = s.asDiagonal() * *p.P1 * s.asDiagonal();
+    if (!(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(Ps).eigenvalues().minCoeff() > 1e-12 * Ps.norm()))
+      (root.has("weights") && root.child("weights").has("P1") ? root.child("weights").child("P1")
+                                                              : root.child("periodic").child("method"))
+          .fail("method optimum needs a positive definite P1 (the auxiliary weight of the period's ends)");
+  }
   if (root.has("sweep")) c.sweep = parseSweep(root.child("sweep"));
   if (root.has("output")) c.output_directory = detail::parseOutputBlock(root.child("output"));
   // The desired table motion must fit the stroke (the chambers close at |x| = x0).
