@@ -133,6 +133,14 @@ TEST(PeriodicOptimum, AgreesWithTheIpoptTranscriptionAndDiffersFromTheFixedPoint
   EXPECT_LT(dJ, 1e-6);   // the issue asks for 1e-3
   EXPECT_LT(dx0, 1e-8);  // of the pressure scale (Ps - Pr): 0.2 Pa; the fixed point is 1.9e-3 away
 
+  // The auxiliary end weight W only parametrises the ends: another one, the same optimum.
+  auto pr10 = pr;
+  pr10.P1 *= 10.0;
+  const auto opt10 = solvePeriodicOptimum(pr10, o);
+  ASSERT_TRUE(opt10.summary.converged()) << opt10.summary.fullReport();
+  EXPECT_LT((opt10.x0 - opt.x0).cwiseQuotient(s).norm(), 1e-8) << opt10.x0.transpose();
+  EXPECT_LT(std::abs(opt10.summary.objective - opt.summary.objective), 1e-9 * opt.summary.objective);
+
   // The fixed point of pi is periodic too, so feasible here: its running cost is no lower.
   FixedPointOptions fo;
   fo.pronto = testPronto();
