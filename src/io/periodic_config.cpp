@@ -111,26 +111,28 @@ void parseWeights(const ConfigNode& w, PeriodicConfig& c) {
 }
 
 void parsePeriodic(const ConfigNode& n, PeriodicConfig& c) {
-  n.requireMapWithKeys({"method", "tolerance", "initial", "max_iterations"});
+  n.requireMapWithKeys({"method", "tolerance", "initial", "max_iterations", "stationarity_tolerance"});
   if (n.has("method")) {
     const ConfigNode m = n.child("method");
     const auto method = periodicMethodFromString(m.asString());
-    if (!method) {
-      if (m.asString() == "optimum")
-        m.fail("the periodic optimum (start and end optimised jointly) is not implemented yet; use newton or picard");
-      m.fail("unknown method '" + m.asString() + "'; expected: newton or picard");
-    }
+    if (!method) m.fail("unknown method '" + m.asString() + "'; expected: newton, picard or optimum");
     c.method = *method;
   }
   if (n.has("tolerance")) {
     const double tol = positive(n, "tolerance");
     c.fixed_point.tolerance = tol;
+    c.optimum.tolerance = tol;
+  }
+  if (n.has("stationarity_tolerance")) {
+    if (c.method != PeriodicMethod::Optimum) n.child("stationarity_tolerance").fail("applies to method: optimum only");
+    c.optimum.stationarity_tolerance = positive(n, "stationarity_tolerance");
   }
   if (n.has("max_iterations")) {
     const ConfigNode m = n.child("max_iterations");
     const int k = m.asInt();
     if (k < 1) m.fail("must be at least 1");
     c.fixed_point.max_iterations = k;
+    c.optimum.max_iterations = k;
   }
   if (n.has("initial")) {
     const ConfigNode x0 = n.child("initial");
@@ -213,6 +215,15 @@ PeriodicConfig fromNode(const ConfigNode& root) {
       o.backward_integrator.rtol = o.backward_integrator.atol = given.backward_integrator.rtol;
   }
   if (root.has("periodic")) parsePeriodic(root.child("periodic"), c);
+  if (c.method == PeriodicMethod::Optimum) {
+    // The optimum uses P1 as the auxiliary weight of its ends (periodic_optimum.hpp).
+    const Eigen::Vector2d s(p.table.Ps - p.table.Pr, p.table.Ps - p.table.Pr);
+    const Eigen::Matrix2d Ps = s.asDiagonal() * *p.P1 * s.asDiagonal();
+    if (!(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(Ps).eigenvalues().minCoeff() > 1e-12 * Ps.norm()))
+      (root.has("weights") && root.child("weights").has("P1") ? root.child("weights").child("P1")
+                                                              : root.child("periodic").child("method"))
+          .fail("method optimum needs a positive definite P1 (the auxiliary weight of the period's ends)");
+  }
   if (root.has("sweep")) c.sweep = parseSweep(root.child("sweep"));
   if (root.has("output")) c.output_directory = detail::parseOutputBlock(root.child("output"));
   // The desired table motion must fit the stroke (the chambers close at |x| = x0).
