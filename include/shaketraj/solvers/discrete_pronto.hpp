@@ -1,0 +1,830 @@
+#pragma once
+/// \file discrete_pronto.hpp
+/// Discrete-time PRONTO (Hauser's discrete version of the projection operator Newton
+/// method) on a fixed grid, for the tracking problems of tracking_problem.hpp.
+///
+/// The problem is discretised first, then optimised exactly. On the grid t_k = k h
+/// (k = 0..N, h = T/N, N = ceil(T / step)) the input is held over each step (u_k on
+/// [t_k, t_k+1)) and one classical Runge–Kutta step (RK4) gives the step map
+///   x_k+1 = Phi_k(x_k, u_k),
+/// and, from the same four stages, the step cost c_k(x_k, u_k) = h/6 (l_1 + 2 l_2 + 2 l_3 + l_4),
+/// l_i the running cost (tracking + barrier) at stage i. The discrete problem is
+///   min sum_k c_k(x_k, u_k) + 1/2 ||x_N - x_d(T)||_P1^2,  x_0 given.
+/// Every quantity the iteration compares (costs, decrements) is a deterministic smooth
+/// function of the iterate: there is no integration noise, so Newton converges to
+/// rounding-level decrements, and a projection is N steps of four model evaluations.
+///
+/// Per iteration (everything in the models' scaled variables, as in pronto.hpp):
+///  1. one backward sweep along the current trajectory: the linearisation A_k = Phi_x,
+///     B_k = Phi_u and the step-cost gradient; the discrete time-varying LQR Riccati
+///     recursion of the regulator (weights h Q_r, h R_r; its gain K_r,k defines the
+///     projection); the co-state lambda_k of h o P along the closed loop; and the Riccati
+///     recursion of the LQ problem on the tangent space with the second-order terms
+///     W_k = Hessian over (x_k, u_k) of c_k + lambda_k+1' Phi_k. W_k is exact: the model's
+///     calcHess at the four stages, carried through the stages by their forward tangents and
+///     a second-order adjoint (see Rk4StepMap::contract);
+///  2. the direction (z, v) and Dh(xi) zeta by one linear forward pass;
+///  3. Armijo backtracking on the projected curve: each trial is the closed-loop roll-out
+///     u_k = u_k^xi + gamma v_k + K_r,k (x_k^xi + gamma z_k - x_k), x_k+1 = Phi_k(x_k, u_k).
+/// Where the input Hessian R h + lambda' Phi_uu of a step falls below newton_blend_high of
+/// R h, that step's second-order terms of the dynamics are faded out (entirely below
+/// newton_blend_low), as pronto.hpp does in continuous time; when the LQ problem is still not
+/// positive definite, or its Riccati solution escapes, the whole sweep is redone first order
+/// (Gauss–Newton: cost Hessians only) and the log says so. Constraints a'(x,u) <= b enter as
+/// the approximate barrier of Hauser & Saccon (2006) with continuation on its weight
+/// (BarrierOptions), the stopping test is that of pronto.hpp, and the result is the same
+/// Pronto<Model>::Solution.
+///
+/// Stability of the explicit scheme: RK4 is stable for h |lambda| up to about 2.8 along the
+/// imaginary axis and the real axis. Table A's oil column (eigenvalues about -6 +- 231i
+/// rad/s) gives h |lambda| = 0.23 at h = 1 ms; the stiffest pressure dynamics (a chamber fed
+/// near the supply or return pressure through the laminar orifice law) stay below 1 at
+/// that step (docs/performance.md has the figures along the El Centro solution). A step that
+/// leaves the stability region makes the roll-out blow up (a non-finite cost), which the
+/// line search rejects; a much finer or stiffer model needs a smaller `step`.
+///
+/// Storage: the trajectory, gains, linearisation and direction on the grid, preallocated
+/// once per solve; the inner loops allocate nothing.
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "shaketraj/ocp/riccati.hpp"
+#include "shaketraj/ocp/tracking_problem.hpp"
+#include "shaketraj/solvers/pronto.hpp"
+#include "shaketraj/solvers/pronto_types.hpp"
+
+namespace shaketraj {
+
+/// Settings of the discrete-time PRONTO. The stopping, line-search and barrier settings
+/// mean what they mean in ProntoOptions.
+struct DiscreteProntoOptions {
+  /// The one-step map of the discretisation.
+  enum class Scheme {
+    RK4  ///< classical 4th-order Runge–Kutta, input held over the step
+  };
+  Scheme scheme = Scheme::RK4;
+  /// Target step [s]; the horizon T is split into N = ceil(T / step) equal steps. 1 ms puts
+  /// 20 steps in each 20 ms sample interval of a typical record, so the grid hits the
+  /// record's knots (where the desired pressure has kinks).
+  double step = 1e-3;
+  int max_iterations = 100;           ///< Newton iterations per barrier stage
+  double tolerance = 1e-8;            ///< stop when the decrement -Dh(xi) zeta is below this [cost units]
+  double relative_tolerance = 1e-12;  ///< ... or below this times the cost
+  /// A decrement below this fraction of the cost that no step can realise is taken as
+  /// converged to rounding (sums of N step costs carry about N x 1e-16 relative error).
+  double accuracy_floor = 1e-11;
+  bool newton = true;                   ///< second-order terms (false: Gauss–Newton directions only)
+  double armijo_alpha = 0.4;            ///< sufficient-decrease fraction
+  double armijo_beta = 0.7;             ///< step reduction factor
+  int armijo_max = 25;                  ///< backtracking steps at most
+  double regulator_weight_scale = 1.0;  ///< projection regulator weights = scale x (Q, R) of the problem
+  double newton_blend_low = 0.1;        ///< see the file comment: fading of the dynamics' second-order terms
+  double newton_blend_high = 0.5;       ///< ... between these fractions of R h
+  BarrierOptions barrier;
+  /// Called after every iteration with a one-line progress report (e.g. print to stderr).
+  std::function<void(const std::string&)> progress;
+};
+
+/// "rk4".
+inline const char* toString(DiscreteProntoOptions::Scheme s) {
+  switch (s) {
+    case DiscreteProntoOptions::Scheme::RK4:
+      return "rk4";
+  }
+  return "unknown";
+}
+
+/// A tracking problem in the model's scaled variables (x = sx .* x_s, u = su .* u_s), with
+/// its reference sampled on the half-step grid of the discretisation, and the running cost
+/// with the approximate barrier and its derivatives.
+template <class Model>
+struct ScaledDiscreteProblem {
+  static constexpr int NX = Model::nx;
+  static constexpr int NU = Model::nu;
+  static constexpr int NY = NX + NU;
+  using State = Eigen::Matrix<double, NX, 1>;
+  using Input = Eigen::Matrix<double, NU, 1>;
+  using MatX = Eigen::Matrix<double, NX, NX>;
+  using MatU = Eigen::Matrix<double, NU, NU>;
+  using MatXU = Eigen::Matrix<double, NX, NU>;
+  using VecY = Eigen::Matrix<double, NY, 1>;
+  using MatY = Eigen::Matrix<double, NY, NY>;
+
+  const TrackingProblem<Model>* p = nullptr;
+  State sx;
+  Input su;
+  VecY sy;
+  MatX Q, P1;
+  MatU R;
+  std::vector<VecY> ca;  ///< constraint normals (scaled, normalised by the constraint's scale)
+  std::vector<double> cb;
+  double epsilon = 0.0;  ///< barrier weight
+  ApproximateBarrier barrier;
+  int steps = 0;          ///< N
+  double h = 0.0;         ///< step [s]
+  std::vector<State> xd;  ///< scaled reference at t = j h / 2, j = 0..2N
+  std::vector<Input> ud;
+
+  /// Scales `problem` and samples its reference for N = ceil(T / step) steps.
+  ScaledDiscreteProblem(const TrackingProblem<Model>& problem, double step) : p(&problem) {
+    sx = problem.model->stateScale();
+    su = problem.model->inputScale();
+    sy << sx, su;
+    Q = sx.asDiagonal() * problem.Q * sx.asDiagonal();
+    R = su.asDiagonal() * problem.R * su.asDiagonal();
+    P1 = sx.asDiagonal() * problem.P1 * sx.asDiagonal();
+    for (const auto& c : problem.constraints) {
+      ca.push_back(c.a.cwiseProduct(sy) / c.scale);
+      cb.push_back(c.b / c.scale);
+    }
+    steps = std::max(1, static_cast<int>(std::ceil(problem.T / step - 1e-9)));
+    h = problem.T / steps;
+    xd.resize(2 * static_cast<std::size_t>(steps) + 1);
+    ud.resize(xd.size());
+    for (std::size_t j = 0; j < xd.size(); ++j) {
+      const double t = j + 1 == xd.size() ? problem.T : 0.5 * h * static_cast<double>(j);
+      State x;
+      Input u;
+      problem.reference(t, x, u);
+      xd[j] = x.cwiseQuotient(sx);
+      ud[j] = u.cwiseQuotient(su);
+    }
+  }
+  /// Time of grid point k.
+  double time(int k) const { return k == steps ? p->T : h * k; }
+
+  /// Scaled model f_s = f / sx and, for Order >= 1, its Jacobians and for Order 2 the
+  /// Hessians H[i] of f_s,i over y_s = (x_s, u_s).
+  template <int Order>
+  void model(typename Model::Data& d, const State& xs, const Input& us, double t, State& f, MatX* A, MatXU* B,
+             std::array<MatY, NX>* H) const {
+    const State x = xs.cwiseProduct(sx);
+    const Input u = us.cwiseProduct(su);
+    if constexpr (Order == 0) p->model->calc(d, x, u, t);
+    if constexpr (Order == 1) p->model->calcDiff(d, x, u, t);
+    if constexpr (Order == 2) p->model->calcHess(d, x, u, t);
+    f = d.f.cwiseQuotient(sx);
+    if constexpr (Order >= 1) {
+      *A = sx.cwiseInverse().asDiagonal() * d.Fx * sx.asDiagonal();
+      *B = sx.cwiseInverse().asDiagonal() * d.Fu * su.asDiagonal();
+    }
+    if constexpr (Order >= 2) {
+      for (int i = 0; i < NX; ++i)
+        (*H)[static_cast<std::size_t>(i)] =
+            (sy.asDiagonal() * d.H[static_cast<std::size_t>(i)] * sy.asDiagonal()) / sx(i);
+    }
+  }
+  double slack(std::size_t j, const State& x, const Input& u) const {
+    return cb[j] - ca[j].template head<NX>().dot(x) - ca[j].template tail<NU>().dot(u);
+  }
+  /// Running cost (tracking + epsilon x barrier); optionally its parts and the smallest slack.
+  double cost(const State& x, const Input& u, const State& xr, const Input& ur, double* tracking = nullptr,
+              double* barrier_sum = nullptr, double* min_slack = nullptr) const {
+    const State e = x - xr;
+    const Input w = u - ur;
+    const double track = 0.5 * e.dot(Q * e) + 0.5 * w.dot(R * w);
+    double bar = 0.0;
+    for (std::size_t j = 0; j < cb.size(); ++j) {
+      const double s = slack(j, x, u);
+      bar += barrier.value(s);
+      if (min_slack) *min_slack = std::min(*min_slack, s);
+    }
+    if (tracking) *tracking = track;
+    if (barrier_sum) *barrier_sum = bar;
+    return track + epsilon * bar;
+  }
+  /// Gradient (lx, lu) and Hessian over y = (x, u) of the running cost.
+  void costDiff(const State& x, const Input& u, const State& xr, const Input& ur, State& lx, Input& lu,
+                MatY* lyy) const {
+    lx = Q * (x - xr);
+    lu = R * (u - ur);
+    if (lyy) {
+      lyy->setZero();
+      lyy->template topLeftCorner<NX, NX>() = Q;
+      lyy->template bottomRightCorner<NU, NU>() = R;
+    }
+    for (std::size_t j = 0; j < cb.size(); ++j) {
+      const double s = slack(j, x, u);
+      const double g1 = epsilon * barrier.d1(s);
+      lx -= g1 * ca[j].template head<NX>();
+      lu -= g1 * ca[j].template tail<NU>();
+      if (lyy) *lyy += (epsilon * barrier.d2(s)) * ca[j] * ca[j].transpose();
+    }
+  }
+  /// Terminal cost 1/2 e' P1 e, e = x - x_d(T).
+  double terminal(const State& x) const {
+    const State e = x - xd.back();
+    return 0.5 * e.dot(P1 * e);
+  }
+};
+
+/// One RK4 step of the scaled model with the input held, and the step cost from the same
+/// stages: x+ = Phi(x, u), c(x, u). Its derivatives: `linearize` gives Phi_y, c_y
+/// (y = (x, u)) by forward tangents of the stages; `contract` the Hessian over y of
+/// lambda' Phi + c by a second-order adjoint of the stages: with Y_i = (X_i, u) the stage
+/// points, J_i = dY_i/dy and rho_i the adjoint of the stage slope k_i,
+///   Hess(lambda' Phi + c) = sum_i J_i' (sum_j rho_i,j Hess f_j(Y_i) + h w_i Hess l(Y_i)) J_i,
+/// exact because every other operation of the step is linear.
+template <class Model>
+class Rk4StepMap {
+ public:
+  using Problem = ScaledDiscreteProblem<Model>;
+  static constexpr int NX = Model::nx;
+  static constexpr int NU = Model::nu;
+  static constexpr int NY = NX + NU;
+  using State = typename Problem::State;
+  using Input = typename Problem::Input;
+  using MatX = typename Problem::MatX;
+  using MatXU = typename Problem::MatXU;
+  using MatY = typename Problem::MatY;
+  using MatXY = Eigen::Matrix<double, NX, NY>;
+
+  /// Running-cost parts of one step.
+  struct StepCost {
+    double cost = 0.0;      ///< with the barrier
+    double tracking = 0.0;  ///< without
+    double barrier = 0.0;   ///< h-weighted unweighted barrier sum (cost = tracking + epsilon barrier)
+  };
+
+  explicit Rk4StepMap(const Problem& S) : S_(S) {}
+
+  /// x+ = Phi_k(x, u) and the step cost of step k; `min_slack` is lowered to the smallest
+  /// slack of the stages. Returns false when a stage is not finite.
+  bool advance(int k, const State& x, const Input& u, State& xn, StepCost& c, double& min_slack) {
+    const double h = S_.h, t = S_.h * k;
+    const std::size_t j = 2 * static_cast<std::size_t>(k);
+    State X = x, f;
+    c = StepCost{};
+    xn = x;
+    for (int i = 0; i < 4; ++i) {
+      S_.template model<0>(d_, X, u, t + kC[i] * h, f, nullptr, nullptr, nullptr);
+      const std::size_t r = j + kRef[i];
+      double tr = 0.0, br = 0.0;
+      const double l = S_.cost(X, u, S_.xd[r], S_.ud[r], &tr, &br, &min_slack);
+      c.cost += kW[i] * h * l;
+      c.tracking += kW[i] * h * tr;
+      c.barrier += kW[i] * h * br;
+      xn += (kW[i] * h) * f;
+      if (i < 3) X = x + (kC[i + 1] * h) * f;
+    }
+    return xn.allFinite() && std::isfinite(c.cost);
+  }
+
+  /// Phi_k(x, u), its Jacobians A = Phi_x, B = Phi_u, and the step cost's gradient (cx, cu).
+  /// With `second_order` the stage Hessians are kept for contract().
+  void linearize(int k, const State& x, const Input& u, bool second_order, MatX& A, MatXU& B, State& cx, Input& cu) {
+    const double h = S_.h, t = S_.h * k;
+    const std::size_t j = 2 * static_cast<std::size_t>(k);
+    second_ = second_order;
+    State X = x, f;
+    MatXY dX = MatXY::Zero();  // dX_i / dy
+    dX.template leftCols<NX>().setIdentity();
+    MatXY dPhi = dX;
+    Eigen::Matrix<double, 1, NY> dc = Eigen::Matrix<double, 1, NY>::Zero();
+    MatX fx;
+    MatXU fu;
+    State lx;
+    Input lu;
+    for (int i = 0; i < 4; ++i) {
+      Stage& s = st_[static_cast<std::size_t>(i)];
+      const double ti = t + kC[i] * h;
+      const std::size_t r = j + kRef[i];
+      if (second_order)
+        S_.template model<2>(d_, X, u, ti, f, &fx, &fu, &s.H);
+      else
+        S_.template model<1>(d_, X, u, ti, f, &fx, &fu, nullptr);
+      S_.costDiff(X, u, S_.xd[r], S_.ud[r], lx, lu, &s.lyy);
+      s.J.setZero();
+      s.J.template topRows<NX>() = dX;
+      s.J.template bottomRightCorner<NU, NU>().setIdentity();
+      s.fx = fx;
+      s.lx = lx;
+      MatXY dk = fx * dX;  // dk_i / dy
+      dk.template rightCols<NU>() += fu;
+      dc.template leftCols<NX>() += (kW[i] * h) * (lx.transpose() * dX.template leftCols<NX>());
+      dc.template rightCols<NU>() += (kW[i] * h) * (lx.transpose() * dX.template rightCols<NU>() + lu.transpose());
+      dPhi += (kW[i] * h) * dk;
+      if (i < 3) {
+        dX.template leftCols<NX>().setIdentity();
+        dX.template rightCols<NU>().setZero();
+        dX += (kC[i + 1] * h) * dk;
+        X = x + (kC[i + 1] * h) * f;
+      }
+    }
+    A = dPhi.template leftCols<NX>();
+    B = dPhi.template rightCols<NU>();
+    cx = dc.template leftCols<NX>().transpose();
+    cu = dc.template rightCols<NU>().transpose();
+  }
+
+  /// After linearize(): the Hessian over y = (x, u) of lambda' Phi + c, split into its part
+  /// with the dynamics' second derivatives (`dynamics`, needs linearize(second_order = true))
+  /// and the Gauss–Newton part sum_i J_i' (h w_i Hess l(Y_i)) J_i (`gauss_newton`).
+  void contract(const State& lambda, MatY* dynamics, MatY& gauss_newton) const {
+    const double h = S_.h;
+    gauss_newton.setZero();
+    if (dynamics) dynamics->setZero();
+    State sigma = State::Zero();  // adjoint of the next stage point X_i+1
+    for (int i = 3; i >= 0; --i) {
+      const Stage& s = st_[static_cast<std::size_t>(i)];
+      // adjoint of k_i: directly in Phi, and through X_i+1 = x + c_i+1 h k_i
+      const State rho = (kW[i] * h) * lambda + (i < 3 ? kC[i + 1] * h : 0.0) * sigma;
+      const MatY M = (kW[i] * h) * s.lyy;
+      gauss_newton.noalias() += s.J.transpose() * M * s.J;
+      if (dynamics && second_) {
+        MatY Hd = MatY::Zero();
+        for (int q = 0; q < NX; ++q) Hd += rho(q) * s.H[static_cast<std::size_t>(q)];
+        dynamics->noalias() += s.J.transpose() * Hd * s.J;
+      }
+      sigma = s.fx.transpose() * rho + (kW[i] * h) * s.lx;
+    }
+  }
+
+ private:
+  struct Stage {
+    std::array<MatY, NX> H;
+    MatY lyy;
+    MatY J;  // dY_i / dy
+    MatX fx;
+    State lx;
+  };
+  static constexpr double kC[4] = {0.0, 0.5, 0.5, 1.0};
+  static constexpr double kW[4] = {1.0 / 6, 2.0 / 6, 2.0 / 6, 1.0 / 6};
+  static constexpr std::size_t kRef[4] = {0, 1, 1, 2};  // reference sample of stage i (half steps)
+  const Problem& S_;
+  typename Model::Data d_;
+  std::array<Stage, 4> st_;
+  bool second_ = false;
+};
+
+/// Discrete-time PRONTO (see the file comment). Solves a TrackingProblem on a fixed grid and
+/// returns the Pronto<Model>::Solution shape (ProntoSummary::solver names the scheme and step;
+/// forward_stats / backward_stats count RK4 steps and model evaluations).
+template <class Model>
+class DiscretePronto {
+ public:
+  static constexpr int NX = Model::nx;
+  static constexpr int NU = Model::nu;
+  static constexpr int NY = NX + NU;
+  using Problem = ScaledDiscreteProblem<Model>;
+  using StepMap = Rk4StepMap<Model>;
+  using State = typename Problem::State;
+  using Input = typename Problem::Input;
+  using MatX = typename Problem::MatX;
+  using MatU = typename Problem::MatU;
+  using MatXU = typename Problem::MatXU;
+  using MatUX = Eigen::Matrix<double, NU, NX>;
+  using MatY = typename Problem::MatY;
+  using Solution = typename Pronto<Model>::Solution;
+
+  explicit DiscretePronto(DiscreteProntoOptions options = {}) : opt_(std::move(options)) {}
+
+  /// Solves `problem`; `warm_start` (a previous solution on any grid) seeds the first
+  /// projection instead of the desired curve.
+  Solution solve(const TrackingProblem<Model>& problem, const Solution* warm_start = nullptr);
+
+  /// A trajectory of the discrete system (scaled): x_0..x_N, u_0..u_N-1, and its cost.
+  struct Iterate {
+    std::vector<State> x;
+    std::vector<Input> u;
+    double cost = 0.0;      ///< with the barrier
+    double tracking = 0.0;  ///< without
+    double barrier = 0.0;   ///< sum of the h-weighted unweighted barrier (cost = tracking + epsilon barrier)
+    double min_slack = std::numeric_limits<double>::infinity();
+  };
+
+  /// The building blocks, public for the tests and for users of the discrete map.
+  /// Roll-out of the discrete closed loop u_k = u_k^xi + gamma v_k + K_r,k (x_k^xi + gamma z_k - x_k)
+  /// from x_0 (gamma = 0 and no direction: the projection of xi itself). False if not finite.
+  bool rollout(const Problem& S, const Iterate& xi, double gamma, bool with_direction, Iterate& out);
+  /// Backward sweep: linearisation, regulator, co-state and (unless regulator_only) the LQ
+  /// problem with (newton) or without the second-order terms. False on a Newton breakdown
+  /// (positive definiteness lost or the Riccati solution escapes), with the reason in `why`.
+  bool backward(const Problem& S, const Iterate& xi, bool regulator_only, bool newton, std::string* why);
+  /// The direction of the last backward sweep from z_0 = 0; returns Dh(xi) zeta.
+  double direction(const Problem& S, const Iterate& xi);
+  /// Gradient of the open-loop cost sum c_k + m(x_N) over u_0..u_N-1 along the trajectory xi
+  /// (discrete adjoint lambda_k = A_k' lambda_k+1 + c_x,k); g[k] = B_k' lambda_k+1 + c_u,k.
+  void openLoopGradient(const Problem& S, const Iterate& xi, std::vector<Input>& g);
+  /// Steps whose second-order terms were (partly) faded in the last Newton sweep.
+  long fadedSteps() const { return faded_; }
+
+ private:
+  struct StepStore {
+    MatX A;
+    MatXU B;
+    MatUX Kr, Ko;
+    Input vo;
+    State a;
+    Input b;
+  };
+  void allocate(const Problem& S);
+  std::vector<ActiveConstraint> activeConstraints(const Problem& S, const Iterate& xi) const;
+
+  static constexpr double kEscape = 1e12;  // |P| beyond this multiple of the weights is an escape
+  DiscreteProntoOptions opt_;
+  std::vector<StepStore> store_;
+  std::vector<State> z_;
+  std::vector<Input> v_;
+  State mx_ = State::Zero();
+  long faded_ = 0;
+  ProntoSummary* sum_ = nullptr;  // counters of the running solve
+};
+
+// ======================= implementation =======================
+
+template <class Model>
+void DiscretePronto<Model>::allocate(const Problem& S) {
+  const std::size_t N = static_cast<std::size_t>(S.steps);
+  store_.resize(N);
+  z_.resize(N + 1);
+  v_.resize(N);
+}
+
+template <class Model>
+bool DiscretePronto<Model>::rollout(const Problem& S, const Iterate& xi, double gamma, bool with_direction,
+                                    Iterate& out) {
+  const auto clock0 = std::chrono::steady_clock::now();
+  allocate(S);
+  const int N = S.steps;
+  StepMap phi(S);
+  out.x.resize(static_cast<std::size_t>(N) + 1);
+  out.u.resize(static_cast<std::size_t>(N));
+  out.x[0] = S.p->x0.cwiseQuotient(S.sx);
+  out.cost = out.tracking = out.barrier = 0.0;
+  out.min_slack = std::numeric_limits<double>::infinity();
+  bool ok = true;
+  typename StepMap::StepCost c;
+  for (int k = 0; k < N && ok; ++k) {
+    const std::size_t kk = static_cast<std::size_t>(k);
+    const StepStore& s = store_[kk];
+    if (with_direction)
+      out.u[kk] = xi.u[kk] + gamma * v_[kk] + s.Kr * (xi.x[kk] + gamma * z_[kk] - out.x[kk]);
+    else
+      out.u[kk] = xi.u[kk] + s.Kr * (xi.x[kk] - out.x[kk]);
+    ok = phi.advance(k, out.x[kk], out.u[kk], out.x[kk + 1], c, out.min_slack);
+    out.cost += c.cost;
+    out.tracking += c.tracking;
+    out.barrier += c.barrier;
+  }
+  if (ok) {
+    const double mT = S.terminal(out.x.back());
+    out.cost += mT;
+    out.tracking += mT;
+  } else {
+    out.cost = out.tracking = std::numeric_limits<double>::infinity();
+  }
+  if (sum_) {
+    sum_->simulations += 1;
+    sum_->forward_stats.steps += N;
+    sum_->forward_stats.rhs_evals += 4L * N;
+    sum_->time_forward_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+  }
+  return ok;
+}
+
+template <class Model>
+bool DiscretePronto<Model>::backward(const Problem& S, const Iterate& xi, bool regulator_only, bool newton,
+                                     std::string* why) {
+  const auto clock0 = std::chrono::steady_clock::now();
+  allocate(S);
+  const int N = S.steps;
+  const double h = S.h;
+  StepMap phi(S);
+  const MatX Qr = (opt_.regulator_weight_scale * h) * S.Q;
+  const MatU Rr = (opt_.regulator_weight_scale * h) * S.R;
+  // Terminal conditions: lambda_N = r_N = m_x, P_N = P1; the regulator from the ARE of the
+  // linearisation at the final point (as pronto.hpp: any other P_r,N makes K_r change
+  // within the last steps, and the projection would turn that into a spike of the drive).
+  const State xN = xi.x.back();
+  mx_ = S.P1 * (xN - S.xd.back());
+  MatX Pr = S.P1;
+  {
+    typename Model::Data d;
+    State f;
+    MatX A;
+    MatXU B;
+    S.template model<1>(d, xN, xi.u.back(), S.p->T, f, &A, &B, nullptr);
+    try {
+      Pr = solveContinuousAre(A, B, S.Q * opt_.regulator_weight_scale, S.R * opt_.regulator_weight_scale);
+    } catch (const std::runtime_error&) {
+      Pr = opt_.regulator_weight_scale * S.Q;
+    }
+  }
+  State lambda = mx_, r = mx_;
+  MatX P = S.P1;
+  const double escape = kEscape * (1.0 + S.P1.norm() + S.Q.norm());
+  const double rmin = h * S.R.diagonal().minCoeff();
+  const bool second = newton && !regulator_only;
+  faded_ = 0;
+  bool ok = true;
+  MatY Wd, Wgn;
+  for (int k = N - 1; k >= 0; --k) {
+    const std::size_t kk = static_cast<std::size_t>(k);
+    StepStore& s = store_[kk];
+    phi.linearize(k, xi.x[kk], xi.u[kk], second, s.A, s.B, s.a, s.b);
+    const MatX& A = s.A;
+    const MatXU& B = s.B;
+    // discrete LQR of the regulator: weights h Q_r, h R_r
+    const MatXU PrB = Pr * B;
+    const MatU Rr2 = Rr + B.transpose() * PrB;
+    s.Kr = Rr2.ldlt().solve(PrB.transpose() * A);
+    if (!regulator_only) {
+      // the LQ problem on the tangent space with W = Hess(c_k + lambda_k+1' Phi_k)
+      phi.contract(lambda, second ? &Wd : nullptr, Wgn);
+      MatY W = Wgn;
+      if (second) {
+        const MatU Wuu = (Wgn + Wd).template bottomRightCorner<NU, NU>();
+        const double curv =
+            Eigen::SelfAdjointEigenSolver<MatU>(0.5 * (Wuu + Wuu.transpose())).eigenvalues().minCoeff() / rmin;
+        const double theta =
+            std::clamp((curv - opt_.newton_blend_low) / (opt_.newton_blend_high - opt_.newton_blend_low), 0.0, 1.0);
+        if (theta < 1.0) ++faded_;
+        W += theta * Wd;
+      }
+      const MatXU PB = P * B;
+      const MatU Ruu = W.template bottomRightCorner<NU, NU>() + B.transpose() * PB;
+      const MatUX Rux = W.template bottomLeftCorner<NU, NX>() + PB.transpose() * A;
+      const Eigen::LLT<MatU> Rf(0.5 * (Ruu + Ruu.transpose()));
+      if (Rf.info() != Eigen::Success) {
+        if (why) *why = "LQ input Hessian not positive definite at t = " + std::to_string(S.time(k)) + " s";
+        ok = false;
+        break;
+      }
+      const Input g = s.b + B.transpose() * r;
+      s.Ko = Rf.solve(Rux);
+      s.vo = -Rf.solve(g);
+      P = W.template topLeftCorner<NX, NX>() + A.transpose() * P * A - Rux.transpose() * s.Ko;
+      P = 0.5 * (P + P.transpose()).eval();
+      r = s.a + A.transpose() * r - s.Ko.transpose() * g;
+      if (!s.Ko.allFinite() || P.norm() > escape) {
+        if (why) *why = "Riccati solution of the LQ problem escapes at t = " + std::to_string(S.time(k)) + " s";
+        ok = false;
+        break;
+      }
+      // co-state of h o P along the closed loop
+      lambda = A.transpose() * lambda + s.a - s.Kr.transpose() * (s.b + B.transpose() * lambda);
+    }
+    Pr = Qr + A.transpose() * Pr * A - s.Kr.transpose() * (PrB.transpose() * A);
+    Pr = 0.5 * (Pr + Pr.transpose()).eval();
+  }
+  if (sum_) {
+    sum_->backward_sweeps += 1;
+    sum_->backward_stats.steps += N;
+    sum_->backward_stats.rhs_evals += 4L * N;
+    sum_->backward_stats.jac_evals += 4L * N;
+    sum_->time_backward_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+  }
+  return ok;
+}
+
+template <class Model>
+double DiscretePronto<Model>::direction(const Problem& S, const Iterate&) {
+  const int N = S.steps;
+  double dh = 0.0;
+  z_[0].setZero();
+  for (int k = 0; k < N; ++k) {
+    const std::size_t kk = static_cast<std::size_t>(k);
+    const StepStore& s = store_[kk];
+    v_[kk] = s.vo - s.Ko * z_[kk];
+    dh += s.a.dot(z_[kk]) + s.b.dot(v_[kk]);
+    z_[kk + 1] = s.A * z_[kk] + s.B * v_[kk];
+  }
+  return dh + mx_.dot(z_[static_cast<std::size_t>(N)]);
+}
+
+template <class Model>
+void DiscretePronto<Model>::openLoopGradient(const Problem& S, const Iterate& xi, std::vector<Input>& g) {
+  const int N = S.steps;
+  StepMap phi(S);
+  g.resize(static_cast<std::size_t>(N));
+  State lambda = S.P1 * (xi.x.back() - S.xd.back());
+  MatX A;
+  MatXU B;
+  State a;
+  Input b;
+  for (int k = N - 1; k >= 0; --k) {
+    const std::size_t kk = static_cast<std::size_t>(k);
+    phi.linearize(k, xi.x[kk], xi.u[kk], false, A, B, a, b);
+    g[kk] = B.transpose() * lambda + b;
+    lambda = A.transpose() * lambda + a;
+  }
+}
+
+template <class Model>
+std::vector<ActiveConstraint> DiscretePronto<Model>::activeConstraints(const Problem& S, const Iterate& xi) const {
+  std::vector<ActiveConstraint> out;
+  const double thr = opt_.barrier.active_threshold;
+  const std::size_t N = xi.u.size();
+  for (std::size_t j = 0; j < S.cb.size(); ++j) {
+    bool in = false;
+    ActiveConstraint cur;
+    for (std::size_t k = 0; k <= N; ++k) {
+      const double s = S.slack(j, xi.x[k], xi.u[std::min(k, N - 1)]);
+      const double tk = S.time(static_cast<int>(k));
+      if (s < thr) {
+        if (!in) {
+          cur = ActiveConstraint{S.p->constraints[j].name, tk, tk, s};
+          in = true;
+        }
+        cur.t_end = tk;
+        cur.min_slack = std::min(cur.min_slack, s);
+      } else if (in) {
+        out.push_back(cur);
+        in = false;
+      }
+    }
+    if (in) out.push_back(cur);
+  }
+  return out;
+}
+
+template <class Model>
+typename DiscretePronto<Model>::Solution DiscretePronto<Model>::solve(const TrackingProblem<Model>& problem,
+                                                                      const Solution* warm_start) {
+  const auto t_start = std::chrono::steady_clock::now();
+  Solution sol;
+  ProntoSummary& sum = sol.summary;
+  auto seconds = [](auto t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  {
+    char b[96];
+    std::snprintf(b, sizeof b, "PRONTO (discrete, %s, h = %g s)", toString(opt_.scheme), opt_.step);
+    sum.solver = b;
+  }
+  if (!problem.model || !problem.reference || !(problem.T > 0) || !(opt_.step > 0) || !(opt_.step <= problem.T)) {
+    sum.status = ProntoStatus::InvalidProblem;
+    sum.message = "the problem needs a model, a reference, T > 0 and 0 < step <= T";
+    return sol;
+  }
+  sum_ = &sum;
+  Problem S(problem, opt_.step);
+  const bool constrained = !S.cb.empty();
+  S.epsilon = constrained ? opt_.barrier.epsilon0 : 0.0;
+  S.barrier.delta = opt_.barrier.delta0;
+  const int N = S.steps;
+  const std::size_t NN = static_cast<std::size_t>(N);
+  // ---- the first curve: the desired one, or a warm start, on the grid ----
+  Iterate xi, trial;
+  xi.x.resize(NN + 1);
+  xi.u.resize(NN);
+  sol.t.resize(NN + 1);
+  sol.x_desired.resize(NN + 1);
+  sol.u_desired.resize(NN + 1);
+  for (std::size_t k = 0; k <= NN; ++k) {
+    const double t = S.time(static_cast<int>(k));
+    sol.t[k] = t;
+    sol.x_desired[k] = S.xd[2 * k].cwiseProduct(S.sx);
+    sol.u_desired[k] = S.ud[2 * k].cwiseProduct(S.su);
+    if (warm_start && !warm_start->t.empty()) {
+      const auto it = std::upper_bound(warm_start->t.begin(), warm_start->t.end(), t);
+      const std::size_t j = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (it - warm_start->t.begin()) - 1));
+      xi.x[k] = warm_start->x[j].cwiseQuotient(S.sx);
+      if (k < NN) xi.u[k] = warm_start->u[j].cwiseQuotient(S.su);
+    } else {
+      xi.x[k] = S.xd[2 * k];
+      if (k < NN) xi.u[k] = S.ud[2 * k];
+    }
+  }
+  int index = 0, stage = 0;
+  std::string why;
+  backward(S, xi, /*regulator_only=*/true, false, nullptr);
+  if (!rollout(S, xi, 0.0, false, trial)) {
+    sum.status = ProntoStatus::IntegratorFailed;
+    sum.message = "the first projection is not finite (the step is too large for the scheme's stability?)";
+    sum_ = nullptr;
+    return sol;
+  }
+  std::swap(xi, trial);
+  sum.initial_cost = xi.cost;
+  if (opt_.progress) {
+    char b[200];
+    std::snprintf(b, sizeof b, "pronto-discrete: initial projection, cost %.10g", xi.cost);
+    opt_.progress(b);
+  }
+  sum.status = ProntoStatus::MaxIterations;
+  bool failed = false;
+  for (;;) {  // barrier continuation stages
+    bool stage_converged = false;
+    for (int it = 0; it < opt_.max_iterations && !failed; ++it) {
+      const auto t_it = std::chrono::steady_clock::now();
+      ProntoIteration log;
+      log.index = ++index;
+      log.stage = stage;
+      log.epsilon = S.epsilon;
+      bool use_newton = opt_.newton;
+      if (use_newton && !backward(S, xi, false, true, &why)) {
+        use_newton = false;
+        log.fallback = why;
+      }
+      if (!use_newton) backward(S, xi, false, false, nullptr);
+      double dh = direction(S, xi);
+      if (dh >= 0.0 && use_newton) {
+        log.fallback = "Newton direction is not a descent direction";
+        use_newton = false;
+        backward(S, xi, false, false, nullptr);
+        dh = direction(S, xi);
+      }
+      if (use_newton && faded_ > 0 && log.fallback.empty())
+        log.fallback = "second-order terms faded on " + std::to_string(faded_) + " steps";
+      log.newton = use_newton;
+      log.decrement = -dh;
+      sum.decrement = -dh;
+      if (dh >= 0.0 && -dh > opt_.tolerance) {
+        sum.status = ProntoStatus::NoDescent;
+        sum.message = "the first-order direction is not a descent direction (Dh = " + std::to_string(dh) + ")";
+        log.cost = xi.cost;
+        sum.iterations.push_back(log);
+        failed = true;
+        break;
+      }
+      const bool small = -dh < opt_.tolerance || -dh < opt_.relative_tolerance * std::abs(xi.cost);
+      double gamma = 1.0;
+      rollout(S, xi, gamma, true, trial);
+      log.projections = 1;
+      int ls = 0;
+      while (!(trial.cost <= xi.cost + opt_.armijo_alpha * gamma * dh) && !small) {
+        if (++ls > opt_.armijo_max) break;
+        gamma *= opt_.armijo_beta;
+        rollout(S, xi, gamma, true, trial);
+        log.projections += 1;
+      }
+      if (ls > opt_.armijo_max) {
+        log.cost = xi.cost;
+        log.step = 0.0;
+        log.time_s = seconds(t_it);
+        sum.iterations.push_back(log);
+        if (-dh <= opt_.accuracy_floor * std::abs(xi.cost)) {
+          sum.message = "decrement " + std::to_string(-dh) + " at the rounding level of the cost";
+          stage_converged = true;
+          break;
+        }
+        sum.status = ProntoStatus::LineSearchFailed;
+        sum.message = "no sufficient decrease after " + std::to_string(opt_.armijo_max) + " step reductions";
+        failed = true;
+        break;
+      }
+      if (trial.cost <= xi.cost) std::swap(xi, trial);
+      log.step = gamma;
+      log.cost = xi.cost;
+      log.time_s = seconds(t_it);
+      sum.iterations.push_back(log);
+      if (opt_.progress) {
+        char b[300];
+        std::snprintf(
+            b, sizeof b, "pronto-discrete: iter %3d  cost %.12g  decrement %.3e  step %.4f  %s  sims %d  %.3fs%s%s",
+            log.index, log.cost, log.decrement, log.step, log.newton ? "newton" : "first-order", log.projections,
+            log.time_s, log.fallback.empty() ? "" : "  (", log.fallback.empty() ? "" : (log.fallback + ")").c_str());
+        opt_.progress(b);
+      }
+      if (small) {
+        stage_converged = true;
+        break;
+      }
+    }
+    if (failed) break;
+    if (!stage_converged) {
+      sum.status = ProntoStatus::MaxIterations;
+      sum.message = "no convergence within " + std::to_string(opt_.max_iterations) + " iterations";
+      break;
+    }
+    if (!constrained || S.epsilon <= opt_.barrier.epsilon_min * (1 + 1e-12)) {
+      sum.status = ProntoStatus::Converged;
+      break;
+    }
+    // next barrier stage: the cost of the (unchanged) trajectory with the new weight; the
+    // roll-out of a trajectory with gamma = 0 reproduces it exactly
+    S.epsilon = std::max(opt_.barrier.epsilon_min, S.epsilon * opt_.barrier.epsilon_factor);
+    S.barrier.delta = std::max(opt_.barrier.delta_min, S.barrier.delta * opt_.barrier.delta_factor);
+    if (opt_.barrier.inactive_slack > 0 && xi.min_slack >= opt_.barrier.inactive_slack) {
+      S.epsilon = opt_.barrier.epsilon_min;
+      S.barrier.delta = opt_.barrier.delta_min;
+    }
+    ++stage;
+    rollout(S, xi, 0.0, false, trial);
+    std::swap(xi, trial);
+  }
+  // ---- results in SI, on the grid (u_N repeats the held u_N-1) ----
+  sol.x.resize(NN + 1);
+  sol.u.resize(NN + 1);
+  for (std::size_t k = 0; k <= NN; ++k) {
+    sol.x[k] = xi.x[k].cwiseProduct(S.sx);
+    sol.u[k] = xi.u[std::min(k, NN - 1)].cwiseProduct(S.su);
+  }
+  sum.cost = xi.cost;
+  sum.objective = xi.tracking;
+  sol.active = activeConstraints(S, xi);
+  sum.time_s = seconds(t_start);
+  sum_ = nullptr;
+  return sol;
+}
+
+}  // namespace shaketraj

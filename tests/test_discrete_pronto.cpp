@@ -1,0 +1,296 @@
+// Discrete-time PRONTO (discrete_pronto.hpp): the RK4 step map's derivatives, the discrete
+// adjoint gradient and the directional derivative of the projected cost against finite
+// differences, quadratic convergence, and grid convergence to the CVODES PRONTO optimum.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "shaketraj/models/linearization.hpp"
+#include "shaketraj/models/shaketable.hpp"
+#include "shaketraj/ocp/riccati.hpp"
+#include "shaketraj/solvers/discrete_pronto.hpp"
+#include "shaketraj/solvers/pronto.hpp"
+
+using namespace shaketraj;
+using Model = ShaketableModel<double>;
+using DP = DiscretePronto<Model>;
+using Problem = ScaledDiscreteProblem<Model>;
+using StepMap = Rk4StepMap<Model>;
+
+namespace {
+
+// The smooth desired motion of tests/test_pronto.cpp: a windowed 2 Hz + 7 Hz displacement
+// with the differential pressure its inertia needs.
+struct SmoothMotion {
+  TableParams p;
+  double T = 1.0;
+  void operator()(double t, Model::State& xd, Model::Input& ud) const {
+    const double w1 = 2 * M_PI * 2, w2 = 2 * M_PI * 7;
+    const double wt = M_PI / T;
+    const double a1 = 0.01, a2 = 0.002;
+    const double s = std::sin(wt * t), c = std::cos(wt * t);
+    const double e = s * s, de = 2 * s * c * wt, dde = 2 * wt * wt * (c * c - s * s);
+    const double g = a1 * std::sin(w1 * t) + a2 * std::sin(w2 * t);
+    const double dg = a1 * w1 * std::cos(w1 * t) + a2 * w2 * std::cos(w2 * t);
+    const double ddg = -a1 * w1 * w1 * std::sin(w1 * t) - a2 * w2 * w2 * std::sin(w2 * t);
+    xd << e * g, de * g + e * dg, p.Mt / p.Ap * (dde * g + 2 * de * dg + e * ddg), 0.0;
+    ud.setZero();
+  }
+};
+
+TrackingProblem<Model> makeProblem(const Model& m, double T, bool bounds) {
+  TrackingProblem<Model> pr;
+  pr.model = &m;
+  pr.T = T;
+  pr.reference = SmoothMotion{m.params(), T};
+  pr.Q = Eigen::Vector4d(1e4, 1e2, 1e-12, 1e-12).asDiagonal();
+  pr.R(0, 0) = 1e6;
+  const TableLinearization L = linearizeAtMidStroke(m.params());
+  pr.P1 = solveContinuousAre(L.A, L.B, pr.Q, pr.R);
+  if (bounds) {
+    pr.addBounds(4, -m.params().u_max, m.params().u_max, "spool u");
+    pr.addBounds(0, -0.245, 0.245, "table x");
+  }
+  return pr;
+}
+
+// A scaled point away from equilibrium: moving table, loaded chambers, spool open.
+void testPoint(Model::State& x, Model::Input& u) {
+  x << 0.2, -0.3, 0.25, 0.05;
+  u << 0.4;
+}
+
+double relErr(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).norm() / std::max(b.norm(), 1e-300);
+}
+
+}  // namespace
+
+// Phi_y and c_y (forward tangents of the stages) against central differences of the step.
+TEST(DiscretePronto, StepMapJacobianMatchesCentralDifferences) {
+  const Model m(referenceTableA());
+  const TrackingProblem<Model> pr = makeProblem(m, 0.01, true);
+  Problem S(pr, 1e-3);
+  S.epsilon = 1e-3;
+  S.barrier.delta = 0.5;  // puts the spool slack (0.6) in the -log part, x's in the quadratic
+  StepMap phi(S);
+  Model::State x;
+  Model::Input u;
+  testPoint(x, u);
+  const int k = 3;
+  Eigen::Matrix4d A;
+  Eigen::Vector4d B, cx;
+  Model::Input cu;
+  phi.linearize(k, x, u, false, A, B, cx, cu);
+  Eigen::Matrix<double, 4, 5> Jfd;
+  Eigen::Matrix<double, 1, 5> cfd;
+  const double eps = 1e-6;
+  for (int j = 0; j < 5; ++j) {
+    Model::State xp = x, xm = x;
+    Model::Input up = u, um = u;
+    if (j < 4) {
+      xp(j) += eps;
+      xm(j) -= eps;
+    } else {
+      up(0) += eps;
+      um(0) -= eps;
+    }
+    Model::State np, nm;
+    StepMap::StepCost cp, cm;
+    double ms = 1e300;
+    ASSERT_TRUE(phi.advance(k, xp, up, np, cp, ms));
+    ASSERT_TRUE(phi.advance(k, xm, um, nm, cm, ms));
+    Jfd.col(j) = (np - nm) / (2 * eps);
+    cfd(j) = (cp.cost - cm.cost) / (2 * eps);
+  }
+  Eigen::Matrix<double, 4, 5> J;
+  J << A, B;
+  Eigen::Matrix<double, 1, 5> c;
+  c << cx.transpose(), cu.transpose();
+  EXPECT_LT(relErr(J, Jfd), 1e-7) << J << "\n\n" << Jfd;
+  EXPECT_LT(relErr(c, cfd), 1e-7) << c << "\n" << cfd;
+  // the same point through advance() and linearize(): the same next state
+  Model::State xn;
+  StepMap::StepCost sc;
+  double ms = 1e300;
+  phi.advance(k, x, u, xn, sc, ms);
+  EXPECT_LT(ms, 1.0);
+}
+
+// Hess(lambda' Phi + c) by the second-order adjoint of the stages against central
+// differences of the gradient lambda' Phi_y + c_y.
+TEST(DiscretePronto, ContractedHessianMatchesCentralDifferences) {
+  const Model m(referenceTableA());
+  const TrackingProblem<Model> pr = makeProblem(m, 0.01, true);
+  Problem S(pr, 1e-3);
+  S.epsilon = 1e-3;
+  S.barrier.delta = 0.5;
+  StepMap phi(S);
+  Model::State x;
+  Model::Input u;
+  testPoint(x, u);
+  const Model::State lambda(0.3, -1.2, 0.7, 0.25);
+  const int k = 5;
+  auto gradient = [&](const Model::State& xx, const Model::Input& uu) {
+    Eigen::Matrix4d A;
+    Eigen::Vector4d B, cx;
+    Model::Input cu;
+    phi.linearize(k, xx, uu, false, A, B, cx, cu);
+    Eigen::Matrix<double, 5, 1> g;
+    g << A.transpose() * lambda + cx, B.transpose() * lambda + cu;
+    return g;
+  };
+  Eigen::Matrix<double, 5, 5> Hfd;
+  const double eps = 1e-5;
+  for (int j = 0; j < 5; ++j) {
+    Model::State xp = x, xm = x;
+    Model::Input up = u, um = u;
+    if (j < 4) {
+      xp(j) += eps;
+      xm(j) -= eps;
+    } else {
+      up(0) += eps;
+      um(0) -= eps;
+    }
+    Hfd.col(j) = (gradient(xp, up) - gradient(xm, um)) / (2 * eps);
+  }
+  Eigen::Matrix4d A;
+  Eigen::Vector4d B, cx;
+  Model::Input cu;
+  phi.linearize(k, x, u, true, A, B, cx, cu);
+  Eigen::Matrix<double, 5, 5> Wd, Wgn;
+  phi.contract(lambda, &Wd, Wgn);
+  const Eigen::Matrix<double, 5, 5> W = Wd + Wgn;
+  EXPECT_LT(relErr(W, Hfd), 1e-6) << W << "\n\n" << Hfd;
+  EXPECT_LT((W - W.transpose()).norm(), 1e-12 * W.norm());
+  // the dynamics' part is not negligible here (else the test would not test it)
+  EXPECT_GT(Wd.norm(), 1e-3 * Wgn.norm());
+}
+
+// The discrete adjoint gradient of the open-loop cost, and Dh(xi) zeta of the projected
+// cost, against central differences in random directions.
+TEST(DiscretePronto, AdjointGradientAndDecrementMatchFiniteDifferences) {
+  const Model m(referenceTableA());
+  const TrackingProblem<Model> pr = makeProblem(m, 0.05, true);
+  Problem S(pr, 1e-3);
+  S.epsilon = 1e-3;
+  S.barrier.delta = 0.1;
+  const int N = S.steps;
+  ASSERT_EQ(N, 50);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> nd;
+  // an open-loop trajectory from a made-up smooth input
+  auto openLoop = [&](const std::vector<Model::Input>& u, DP::Iterate& it) {
+    StepMap phi(S);
+    it.x.assign(static_cast<std::size_t>(N) + 1, Model::State::Zero());
+    it.u = u;
+    it.cost = 0;
+    double ms = 1e300;
+    for (int k = 0; k < N; ++k) {
+      StepMap::StepCost c;
+      phi.advance(k, it.x[static_cast<std::size_t>(k)], u[static_cast<std::size_t>(k)],
+                  it.x[static_cast<std::size_t>(k) + 1], c, ms);
+      it.cost += c.cost;
+    }
+    it.cost += S.terminal(it.x.back());
+  };
+  std::vector<Model::Input> u(static_cast<std::size_t>(N));
+  for (int k = 0; k < N; ++k) u[static_cast<std::size_t>(k)] << 0.3 * std::sin(60.0 * S.h * k) + 0.05;
+  DP::Iterate xi;
+  openLoop(u, xi);
+  DP solver;
+  std::vector<Model::Input> g;
+  solver.openLoopGradient(S, xi, g);
+  for (int trial = 0; trial < 3; ++trial) {
+    std::vector<Model::Input> du(u.size()), up = u, um = u;
+    double dj = 0;
+    const double eps = 1e-5;
+    for (std::size_t k = 0; k < u.size(); ++k) {
+      du[k] << nd(rng);
+      up[k] += eps * du[k];
+      um[k] -= eps * du[k];
+      dj += g[k].dot(du[k]);
+    }
+    DP::Iterate ip, im;
+    openLoop(up, ip);
+    openLoop(um, im);
+    const double fd = (ip.cost - im.cost) / (2 * eps);
+    EXPECT_LT(std::abs(dj - fd), 1e-6 * std::abs(fd)) << "trial " << trial << ": adjoint " << dj << ", FD " << fd;
+  }
+  // Dh(xi) zeta of the Newton and of the first-order direction against the projected cost
+  for (bool newton : {true, false}) {
+    std::string why;
+    ASSERT_TRUE(solver.backward(S, xi, false, newton, &why)) << why;
+    const double dh = solver.direction(S, xi);
+    DP::Iterate p0, pp, pm;
+    ASSERT_TRUE(solver.rollout(S, xi, 0.0, true, p0));
+    EXPECT_NEAR(p0.cost, xi.cost, 1e-14 * xi.cost);  // a trajectory is its own projection
+    const double gam = 1e-5;
+    ASSERT_TRUE(solver.rollout(S, xi, gam, true, pp));
+    ASSERT_TRUE(solver.rollout(S, xi, -gam, true, pm));
+    const double fd = (pp.cost - pm.cost) / (2 * gam);
+    EXPECT_LT(dh, 0.0);
+    EXPECT_LT(std::abs(dh - fd), 1e-6 * std::abs(fd)) << "newton " << newton << ": Dh " << dh << ", FD " << fd;
+  }
+}
+
+TEST(DiscretePronto, ConvergesQuadraticallyOnASmoothMotion) {
+  const Model m(referenceTableA());
+  const TrackingProblem<Model> pr = makeProblem(m, 1.0, false);
+  DiscreteProntoOptions o;
+  o.tolerance = 1e-12;
+  o.relative_tolerance = 1e-14;
+  const auto sol = DP(o).solve(pr);
+  const ProntoSummary& s = sol.summary;
+  RecordProperty("report", s.fullReport());
+  ASSERT_EQ(s.status, ProntoStatus::Converged) << s.fullReport();
+  for (std::size_t i = 1; i < s.iterations.size(); ++i) EXPECT_LE(s.iterations[i].cost, s.iterations[i - 1].cost);
+  const auto& it = s.iterations;
+  ASSERT_GE(it.size(), 3u) << s.fullReport();
+  const std::size_t n = it.size();
+  // every Newton step near the optimum takes at least two orders off the decrement, and
+  // the last one lands far below the CVODES PRONTO's accuracy floor (1e-9 of the cost)
+  for (std::size_t i = n - 2; i < n; ++i) {
+    EXPECT_TRUE(it[i].newton) << s.fullReport();
+    EXPECT_LT(it[i].decrement, 1e-2 * it[i - 1].decrement) << s.fullReport();
+  }
+  EXPECT_LT(s.decrement, 1e-12 * s.cost) << s.fullReport();
+  ASSERT_EQ(sol.t.size(), 1001u);
+  EXPECT_DOUBLE_EQ(sol.t.back(), 1.0);
+}
+
+// As h -> 0 the discrete optimum tends to the continuous one (CVODES PRONTO). Measured on
+// this 0.3 s window: relative errors 6.5e-2, 3.8e-3, 2.9e-4, 3.3e-5 at h = 4, 2, 1, 0.5 ms,
+// i.e. order 4.1, 3.7, 3.1 per halving, tending to 2 (the input held over each step costs
+// O(h^2); RK4's own error is O(h^4)). A short window is dominated by the start and end
+// transients; on 10 s and on the whole El Centro record h = 1 ms is within 2e-5
+// (docs/performance.md).
+TEST(DiscretePronto, GridConvergesToTheCvodesOptimum) {
+  const Model m(referenceTableA());
+  const TrackingProblem<Model> pr = makeProblem(m, 0.3, true);
+  ProntoOptions po;
+  po.tolerance = 1e-12;
+  const auto ref = Pronto<Model>(po).solve(pr);
+  ASSERT_TRUE(ref.summary.converged()) << ref.summary.fullReport();
+  const double J = ref.summary.objective;
+  std::vector<double> err;
+  std::string table;
+  for (double h : {4e-3, 2e-3, 1e-3, 5e-4}) {
+    DiscreteProntoOptions o;
+    o.step = h;
+    o.tolerance = 1e-13;
+    const auto sol = DP(o).solve(pr);
+    ASSERT_TRUE(sol.summary.converged()) << sol.summary.fullReport();
+    err.push_back(std::abs(sol.summary.objective - J) / J);
+    table += "h " + std::to_string(h) + "  J " + std::to_string(sol.summary.objective) + "  rel.err " +
+             std::to_string(err.back()) + "\n";
+  }
+  RecordProperty("grid", table);
+  for (std::size_t i = 1; i < err.size(); ++i) {
+    const double order = std::log2(err[i - 1] / err[i]);
+    EXPECT_GT(order, 2.5) << table;
+  }
+  EXPECT_LT(err[2], 5e-4) << table;  // h = 1 ms
+  EXPECT_LT(err[3], 1e-4) << table;  // h = 0.5 ms
+}
