@@ -159,13 +159,21 @@ TEST(DiscretePronto, ContractedHessianMatchesCentralDifferences) {
   Eigen::Vector4d B, cx;
   Model::Input cu;
   phi.linearize(k, x, u, true, A, B, cx, cu);
-  Eigen::Matrix<double, 5, 5> Wd, Wgn;
-  phi.contract(lambda, &Wd, Wgn);
-  const Eigen::Matrix<double, 5, 5> W = Wd + Wgn;
+  using MatU = Eigen::Matrix<double, 1, 1>;
+  Eigen::Matrix<double, 5, 5> W, Wgn;
+  const auto full = [](const MatU&, const MatU&) { return 1.0; };
+  const auto none = [](const MatU&, const MatU&) { return 0.0; };
+  EXPECT_EQ(phi.contract(lambda, full, W), 1.0);
+  EXPECT_EQ(phi.contract(lambda, none, Wgn), 0.0);
   EXPECT_LT(relErr(W, Hfd), 1e-6) << W << "\n\n" << Hfd;
   EXPECT_LT((W - W.transpose()).norm(), 1e-12 * W.norm());
   // the dynamics' part is not negligible here (else the test would not test it)
-  EXPECT_GT(Wd.norm(), 1e-3 * Wgn.norm());
+  EXPECT_GT((W - Wgn).norm(), 1e-3 * Wgn.norm());
+  // without the stage Hessians only the Gauss-Newton part is formed
+  phi.linearize(k, x, u, false, A, B, cx, cu);
+  Eigen::Matrix<double, 5, 5> W0;
+  EXPECT_EQ(phi.contract(lambda, full, W0), 0.0);
+  EXPECT_LT(relErr(W0, Wgn), 1e-15);
 }
 
 // The discrete adjoint gradient of the open-loop cost, and Dh(xi) zeta of the projected

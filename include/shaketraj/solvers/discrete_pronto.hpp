@@ -127,6 +127,9 @@ struct ScaledDiscreteProblem {
   MatU R;
   std::vector<VecY> ca;  ///< constraint normals (scaled, normalised by the constraint's scale)
   std::vector<double> cb;
+  /// Nonzero components of each normal (bounds have one, the pressure limits two): the
+  /// barrier's gradient and Hessian touch only these, four times per step.
+  std::vector<std::vector<int>> nz;
   double epsilon = 0.0;  ///< barrier weight
   ApproximateBarrier barrier;
   int steps = 0;          ///< N
@@ -145,6 +148,9 @@ struct ScaledDiscreteProblem {
     for (const auto& c : problem.constraints) {
       ca.push_back(c.a.cwiseProduct(sy) / c.scale);
       cb.push_back(c.b / c.scale);
+      nz.emplace_back();
+      for (int i = 0; i < NY; ++i)
+        if (ca.back()(i) != 0.0) nz.back().push_back(i);
     }
     steps = std::max(1, static_cast<int>(std::ceil(problem.T / step - 1e-9)));
     h = problem.T / steps;
@@ -163,7 +169,8 @@ struct ScaledDiscreteProblem {
   double time(int k) const { return k == steps ? p->T : h * k; }
 
   /// Scaled model f_s = f / sx and, for Order >= 1, its Jacobians and for Order 2 the
-  /// Hessians H[i] of f_s,i over y_s = (x_s, u_s).
+  /// Hessians H[i] of f_s,i over y_s = (x_s, u_s) (left in d.H unscaled, SI, when H is null:
+  /// a contraction sum_i w_i H[i] is then scaled once, see scaledContraction).
   template <int Order>
   void model(typename Model::Data& d, const State& xs, const Input& us, double t, State& f, MatX* A, MatXU* B,
              std::array<MatY, NX>* H) const {
@@ -178,13 +185,22 @@ struct ScaledDiscreteProblem {
       *B = sx.cwiseInverse().asDiagonal() * d.Fu * su.asDiagonal();
     }
     if constexpr (Order >= 2) {
-      for (int i = 0; i < NX; ++i)
-        (*H)[static_cast<std::size_t>(i)] =
-            (sy.asDiagonal() * d.H[static_cast<std::size_t>(i)] * sy.asDiagonal()) / sx(i);
+      if (H)
+        for (int i = 0; i < NX; ++i)
+          (*H)[static_cast<std::size_t>(i)] =
+              (sy.asDiagonal() * d.H[static_cast<std::size_t>(i)] * sy.asDiagonal()) / sx(i);
     }
   }
+  /// sum_i w_i H_s[i] from the unscaled Hessians of the model data (H_s[i] = S H[i] S / sx_i).
+  MatY scaledContraction(const std::array<MatY, NX>& Hraw, const State& w) const {
+    MatY out = MatY::Zero();
+    for (int i = 0; i < NX; ++i) out += (w(i) / sx(i)) * Hraw[static_cast<std::size_t>(i)];
+    return sy.asDiagonal() * out * sy.asDiagonal();
+  }
   double slack(std::size_t j, const State& x, const Input& u) const {
-    return cb[j] - ca[j].template head<NX>().dot(x) - ca[j].template tail<NU>().dot(u);
+    double s = cb[j];
+    for (const int i : nz[j]) s -= ca[j](i) * (i < NX ? x(i) : u(i - NX));
+    return s;
   }
   /// Running cost (tracking + epsilon x barrier); optionally its parts and the smallest slack.
   double cost(const State& x, const Input& u, const State& xr, const Input& ur, double* tracking = nullptr,
@@ -214,10 +230,16 @@ struct ScaledDiscreteProblem {
     }
     for (std::size_t j = 0; j < cb.size(); ++j) {
       const double s = slack(j, x, u);
-      const double g1 = epsilon * barrier.d1(s);
-      lx -= g1 * ca[j].template head<NX>();
-      lu -= g1 * ca[j].template tail<NU>();
-      if (lyy) *lyy += (epsilon * barrier.d2(s)) * ca[j] * ca[j].transpose();
+      const double g1 = epsilon * barrier.d1(s), g2 = epsilon * barrier.d2(s);
+      for (const int p : nz[j]) {
+        const double ap = ca[j](p);
+        if (p < NX)
+          lx(p) -= g1 * ap;
+        else
+          lu(p - NX) -= g1 * ap;
+        if (lyy)
+          for (const int q : nz[j]) (*lyy)(p, q) += g2 * ap * ca[j](q);
+      }
     }
   }
   /// Terminal cost 1/2 e' P1 e, e = x - x_d(T).
@@ -245,6 +267,7 @@ class Rk4StepMap {
   using Input = typename Problem::Input;
   using MatX = typename Problem::MatX;
   using MatXU = typename Problem::MatXU;
+  using MatU = typename Problem::MatU;
   using MatY = typename Problem::MatY;
   using MatXY = Eigen::Matrix<double, NX, NY>;
 
@@ -298,10 +321,11 @@ class Rk4StepMap {
       Stage& s = st_[static_cast<std::size_t>(i)];
       const double ti = t + kC[i] * h;
       const std::size_t r = j + kRef[i];
-      if (second_order)
-        S_.template model<2>(d_, X, u, ti, f, &fx, &fu, &s.H);
-      else
-        S_.template model<1>(d_, X, u, ti, f, &fx, &fu, nullptr);
+      if (second_order) {
+        S_.template model<2>(s.d, X, u, ti, f, &fx, &fu, nullptr);  // its Hessians stay in s.d.H
+      } else {
+        S_.template model<1>(s.d, X, u, ti, f, &fx, &fu, nullptr);
+      }
       S_.costDiff(X, u, S_.xd[r], S_.ud[r], lx, lu, &s.lyy);
       s.J.setZero();
       s.J.template topRows<NX>() = dX;
@@ -326,32 +350,47 @@ class Rk4StepMap {
     cu = dc.template rightCols<NU>().transpose();
   }
 
-  /// After linearize(): the Hessian over y = (x, u) of lambda' Phi + c, split into its part
-  /// with the dynamics' second derivatives (`dynamics`, needs linearize(second_order = true))
-  /// and the Gauss–Newton part sum_i J_i' (h w_i Hess l(Y_i)) J_i (`gauss_newton`).
-  void contract(const State& lambda, MatY* dynamics, MatY& gauss_newton) const {
+  /// After linearize(): the Hessian W over y = (x, u) of lambda' Phi + c, as G + theta D:
+  /// G = sum_i J_i' (h w_i Hess l(Y_i)) J_i the Gauss–Newton part (cost Hessians only), D the
+  /// part with the dynamics' second derivatives (needs linearize(second_order = true); else
+  /// theta is 0). `theta(Guu, Duu)` picks the weight in [0, 1] from the input blocks of G and
+  /// D (cheap quadratic forms in the last columns of J_i); W is then formed with one product
+  /// per stage. Returns theta.
+  template <class Theta>
+  double contract(const State& lambda, Theta&& theta, MatY& W) const {
     const double h = S_.h;
-    gauss_newton.setZero();
-    if (dynamics) dynamics->setZero();
+    std::array<MatY, 4> G, D;
+    MatU Guu = MatU::Zero(), Duu = MatU::Zero();
     State sigma = State::Zero();  // adjoint of the next stage point X_i+1
     for (int i = 3; i >= 0; --i) {
-      const Stage& s = st_[static_cast<std::size_t>(i)];
+      const std::size_t ii = static_cast<std::size_t>(i);
+      const Stage& s = st_[ii];
       // adjoint of k_i: directly in Phi, and through X_i+1 = x + c_i+1 h k_i
       const State rho = (kW[i] * h) * lambda + (i < 3 ? kC[i + 1] * h : 0.0) * sigma;
-      const MatY M = (kW[i] * h) * s.lyy;
-      gauss_newton.noalias() += s.J.transpose() * M * s.J;
-      if (dynamics && second_) {
-        MatY Hd = MatY::Zero();
-        for (int q = 0; q < NX; ++q) Hd += rho(q) * s.H[static_cast<std::size_t>(q)];
-        dynamics->noalias() += s.J.transpose() * Hd * s.J;
+      const auto Ju = s.J.template rightCols<NU>();
+      G[ii] = (kW[i] * h) * s.lyy;
+      Guu.noalias() += Ju.transpose() * G[ii] * Ju;
+      if (second_) {
+        D[ii] = S_.scaledContraction(s.d.H, rho);
+        Duu.noalias() += Ju.transpose() * D[ii] * Ju;
       }
       sigma = s.fx.transpose() * rho + (kW[i] * h) * s.lx;
     }
+    const double th = second_ ? theta(Guu, Duu) : 0.0;
+    W.setZero();
+    for (std::size_t i = 0; i < 4; ++i) {
+      const MatY M = th > 0.0 ? MatY(G[i] + th * D[i]) : G[i];
+      if (i == 0)
+        W += M;  // J_1 = I: the first stage is at (x, u) itself
+      else
+        W.noalias() += st_[i].J.transpose() * M * st_[i].J;
+    }
+    return th;
   }
 
  private:
   struct Stage {
-    std::array<MatY, NX> H;
+    typename Model::Data d;  // the model at the stage point, with its (unscaled) Hessians
     MatY lyy;
     MatY J;  // dY_i / dy
     MatX fx;
@@ -527,7 +566,6 @@ bool DiscretePronto<Model>::backward(const Problem& S, const Iterate& xi, bool r
   const bool second = newton && !regulator_only;
   faded_ = 0;
   bool ok = true;
-  MatY Wd, Wgn;
   for (int k = N - 1; k >= 0; --k) {
     const std::size_t kk = static_cast<std::size_t>(k);
     StepStore& s = store_[kk];
@@ -540,17 +578,18 @@ bool DiscretePronto<Model>::backward(const Problem& S, const Iterate& xi, bool r
     s.Kr = Rr2.ldlt().solve(PrB.transpose() * A);
     if (!regulator_only) {
       // the LQ problem on the tangent space with W = Hess(c_k + lambda_k+1' Phi_k)
-      phi.contract(lambda, second ? &Wd : nullptr, Wgn);
-      MatY W = Wgn;
-      if (second) {
-        const MatU Wuu = (Wgn + Wd).template bottomRightCorner<NU, NU>();
-        const double curv =
-            Eigen::SelfAdjointEigenSolver<MatU>(0.5 * (Wuu + Wuu.transpose())).eigenvalues().minCoeff() / rmin;
-        const double theta =
-            std::clamp((curv - opt_.newton_blend_low) / (opt_.newton_blend_high - opt_.newton_blend_low), 0.0, 1.0);
-        if (theta < 1.0) ++faded_;
-        W += theta * Wd;
-      }
+      MatY W;
+      const double theta = phi.contract(
+          lambda,
+          [&](const MatU& Guu, const MatU& Duu) {
+            const MatU Wuu = Guu + Duu;
+            const double curv =
+                Eigen::SelfAdjointEigenSolver<MatU>(0.5 * (Wuu + Wuu.transpose())).eigenvalues().minCoeff() / rmin;
+            return std::clamp((curv - opt_.newton_blend_low) / (opt_.newton_blend_high - opt_.newton_blend_low), 0.0,
+                              1.0);
+          },
+          W);
+      if (second && theta < 1.0) ++faded_;
       const MatXU PB = P * B;
       const MatU Ruu = W.template bottomRightCorner<NU, NU>() + B.transpose() * PB;
       const MatUX Rux = W.template bottomLeftCorner<NU, NX>() + PB.transpose() * A;
