@@ -2,6 +2,7 @@
 // quadratic convergence visible, and the table tracks the consistent motion.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "shaketraj/io/record.hpp"
@@ -12,6 +13,19 @@ using namespace shaketraj;
 
 namespace {
 std::string elCentro() { return std::string(SHAKETRAJ_SHARED_DATA_DIR) + "/elcentro_1940_ns/elcentro_1940_ns.csv"; }
+
+// El Centro prepared as in the issue's example: prepare {Q: [0.156, 0.395], R: 1}.
+ConsistentMotion elCentroMotion() {
+  RecordSpec rs;
+  rs.path = elCentro();
+  rs.format = RecordFormat::Csv;
+  rs.units = AccelUnits::G;
+  ConsistentMotionOptions mo;
+  mo.q_p = 0.156;
+  mo.q_v = 0.395;
+  mo.r = 1.0;
+  return ConsistentMotion(readRecord(rs), mo);
+}
 }  // namespace
 
 TEST(Seismic, ElCentroFirstTenSecondsConvergesQuadratically) {
@@ -46,4 +60,43 @@ TEST(Seismic, ElCentroFirstTenSecondsConvergesQuadratically) {
   EXPECT_LT(r.rms_accel_error, 0.02 * 9.80665 * 0.35);
   EXPECT_LT(r.rms_position_error, 1e-3);
   EXPECT_LT(s.objective, s.initial_cost);
+}
+
+// The discrete-time PRONTO (the default of solve) against PRONTO on CVODES on the first 10 s:
+// the objective within 1e-4 relative and the drive within 1 % RMS (the criteria of issue 6
+// for making it the default), quadratic convergence to a rounding-level decrement.
+TEST(Seismic, ElCentroFirstTenSecondsDiscreteAgreesWithCvodes) {
+  if (!std::filesystem::exists(elCentro())) GTEST_SKIP() << "El Centro record not present";
+  const ConsistentMotion motion = elCentroMotion();
+  SeismicProblemSpec spec;
+  spec.table = referenceTableA();
+  spec.t_end = 10.0;
+  spec.P1 = areTerminalWeight(spec.table, spec.Q, spec.R);
+  const SeismicResult rc = solveSeismic(motion, spec, ProntoOptions{});
+  const SeismicResult rd = solveSeismic(motion, spec, SeismicSolverOptions{});
+  const ProntoSummary& s = rd.solution.summary;
+  RecordProperty("report", s.fullReport());
+  ASSERT_TRUE(rc.solution.summary.converged()) << rc.solution.summary.fullReport();
+  ASSERT_TRUE(s.converged()) << s.fullReport();
+  EXPECT_NE(s.solver.find("discrete"), std::string::npos) << s.solver;
+  const double J = rc.solution.summary.objective;
+  EXPECT_LT(std::abs(s.objective - J), 1e-4 * J) << s.fullReport();
+  ASSERT_EQ(rd.solution.t.size(), rc.solution.t.size()) << "both on the 1 ms grid";
+  double du2 = 0, u2 = 0;
+  for (std::size_t k = 0; k < rd.solution.t.size(); ++k) {
+    ASSERT_NEAR(rd.solution.t[k], rc.solution.t[k], 1e-9);
+    du2 += std::pow(rd.solution.u[k](0) - rc.solution.u[k](0), 2);
+    u2 += std::pow(rc.solution.u[k](0), 2);
+  }
+  EXPECT_LT(std::sqrt(du2 / u2), 1e-2);
+  // stage 0 (the first barrier weight): each step at least two orders down, the last ones Newton
+  std::vector<double> d;
+  for (const auto& it : s.iterations)
+    if (it.stage == 0 && it.step > 0) d.push_back(it.decrement);
+  ASSERT_GE(d.size(), 3u) << s.fullReport();
+  for (std::size_t i = 1; i < d.size(); ++i) EXPECT_LT(d[i], 1e-2 * d[i - 1]) << s.fullReport();
+  EXPECT_TRUE(s.iterations.back().newton);
+  EXPECT_LT(rd.max_abs_u, spec.u_max);
+  EXPECT_LT(rd.max_abs_x, spec.stroke);
+  EXPECT_LT(rd.rms_accel_error, 0.02 * 9.80665 * 0.35);
 }

@@ -138,6 +138,65 @@ TEST(SolveConfig, BackEndMethodsAndTheirKeys) {
   EXPECT_EQ(parseSolveConfig(head, kRootOrigin).solverOptions().method, SeismicSolverOptions::Method::Pronto);
 }
 
+TEST(SolveConfig, ProntoDiscretization) {
+  const std::string head = "table: data/table_a.yaml\nrecord: {path: data/synthetic_default.csv}\n";
+  using D = SeismicSolverOptions::Discretization;
+  // the default: discrete-time PRONTO, RK4 at 1 ms
+  const SolveConfig a = parseSolveConfig(head, kRootOrigin);
+  EXPECT_EQ(a.solverOptions().discretization, D::FixedStep);
+  EXPECT_DOUBLE_EQ(a.solverOptions().discrete.step, 1e-3);
+  const SolveConfig b =
+      parseSolveConfig(head +
+                           "solver: {method: pronto, tolerance: 1.0e-9, max_iterations: 7, newton: false, "
+                           "discretization: {scheme: rk4, step: 5.0e-4}}\n",
+                       kRootOrigin);
+  const SeismicSolverOptions bo = b.solverOptions();
+  EXPECT_EQ(bo.method, SeismicSolverOptions::Method::Pronto);
+  EXPECT_EQ(bo.discretization, D::FixedStep);
+  EXPECT_EQ(bo.discrete.scheme, DiscreteProntoOptions::Scheme::RK4);
+  EXPECT_DOUBLE_EQ(bo.discrete.step, 5e-4);
+  EXPECT_DOUBLE_EQ(bo.discrete.tolerance, 1e-9);
+  EXPECT_EQ(bo.discrete.max_iterations, 7);
+  EXPECT_FALSE(bo.discrete.newton);
+  // CVODES, with its own keys
+  for (const char* word : {"continuous", "none"}) {
+    const SolveConfig c = parseSolveConfig(
+        head + "solver: {discretization: " + word + ", rtol: 1.0e-9, grid_dt: 2.0e-3, tolerance: 1.0e-7}\n",
+        kRootOrigin);
+    EXPECT_EQ(c.solverOptions().discretization, D::Continuous) << word;
+    EXPECT_DOUBLE_EQ(c.solverOptions().pronto.integrator.rtol, 1e-9);
+    EXPECT_DOUBLE_EQ(c.solverOptions().pronto.grid_dt, 2e-3);
+    EXPECT_DOUBLE_EQ(c.solverOptions().pronto.tolerance, 1e-7);
+  }
+  {
+    const InputError e = errorOf(head + "solver: {rtol: 1.0e-9}\n");
+    EXPECT_EQ(e.key(), "solver.rtol");
+    EXPECT_TRUE(contains(e.what(), "discretization: continuous")) << e.what();
+  }
+  {
+    const InputError e = errorOf(head + "solver: {discretization: {scheme: euler}}\n");
+    EXPECT_EQ(e.key(), "solver.discretization.scheme");
+    EXPECT_TRUE(contains(e.what(), "rk4")) << e.what();
+  }
+  {
+    const InputError e = errorOf(head + "solver: {discretization: {step: -1.0e-3}}\n");
+    EXPECT_EQ(e.key(), "solver.discretization.step");
+  }
+  {
+    const InputError e = errorOf(head + "solver: {discretization: {stepsize: 1.0e-3}}\n");
+    EXPECT_EQ(e.key(), "solver.discretization.stepsize");
+  }
+  {
+    const InputError e = errorOf(head + "solver: {discretization: implicit}\n");
+    EXPECT_EQ(e.key(), "solver.discretization");
+  }
+  {
+    const InputError e = errorOf(head + "solver: {method: ipopt, discretization: continuous}\n");
+    EXPECT_EQ(e.key(), "solver.discretization");
+    EXPECT_TRUE(contains(e.what(), "pronto")) << e.what();
+  }
+}
+
 TEST(SolveConfig, WindowIsCheckedAgainstTheRecordAndSetsTheStart) {
   const SolveConfig base = parseSolveConfig(std::string(kSyntheticJob), kRootOrigin);
   const Accelerogram rec = readRecord(base.record);

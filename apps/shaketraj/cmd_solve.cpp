@@ -44,6 +44,7 @@ void registerSolve(CLI::App& app, int& exit_code) {
     if (!args->quiet) {
       auto print = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
       config.solver.progress = print;
+      config.discrete.progress = print;
       config.ipopt.progress = print;
       config.nlopt.progress = print;
     }

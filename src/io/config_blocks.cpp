@@ -51,9 +51,30 @@ ProntoOptions prontoSettings(const ConfigNode& n) {
   return o;
 }
 
+// solver.discretization: `continuous` / `none` (PRONTO on CVODES) or a mapping
+// {scheme: rk4, step: 1.0e-3} (discrete-time PRONTO); absent keys keep the defaults.
+SeismicSolverOptions::Discretization parseDiscretization(const ConfigNode& n, DiscreteProntoOptions& d) {
+  if (n.isScalar()) {
+    const std::string v = n.asString();
+    if (v == "continuous" || v == "none") return SeismicSolverOptions::Discretization::Continuous;
+    n.fail("expected continuous | none, or a mapping {scheme: rk4, step: 1.0e-3}; got '" + v + "'");
+  }
+  n.requireMapWithKeys({"scheme", "step"});
+  if (n.has("scheme")) {
+    const ConfigNode c = n.child("scheme");
+    const std::string v = c.asString();
+    if (v != "rk4") c.fail("unknown scheme '" + v + "'; expected: rk4");
+    d.scheme = DiscreteProntoOptions::Scheme::RK4;
+  }
+  if (n.has("step")) d.step = positive(n, "step");
+  return SeismicSolverOptions::Discretization::FixedStep;
+}
+
 // The keys of each method; a key of another method is named as such.
 const std::vector<std::pair<const char*, std::vector<std::string>>> kMethodKeys = {
-    {"pronto", {"tolerance", "relative_tolerance", "max_iterations", "newton", "grid_dt", "rtol", "backward_rtol"}},
+    {"pronto",
+     {"tolerance", "relative_tolerance", "max_iterations", "newton", "grid_dt", "rtol", "backward_rtol",
+      "discretization"}},
     {"ipopt", {"tolerance", "max_iterations", "grid_dt", "hessian"}},
     {"nlopt", {"tolerance", "max_iterations", "grid_dt", "node_dt", "rtol", "algorithm"}},
 };
@@ -92,13 +113,28 @@ ProntoOptions parseSolverBlock(const ConfigNode& n, std::string& method) {
 
 SeismicSolverOptions parseSeismicSolverBlock(const ConfigNode& n, std::string& method) {
   n.requireMapWithKeys({"method", "tolerance", "relative_tolerance", "max_iterations", "newton", "grid_dt", "rtol",
-                        "backward_rtol", "hessian", "node_dt", "algorithm"});
+                        "backward_rtol", "hessian", "node_dt", "algorithm", "discretization"});
   method = readMethod(n, {"pronto", "ipopt", "nlopt"});
   rejectForeignKeys(n, method);
   SeismicSolverOptions o;
   if (method == "pronto") {
     o.method = SeismicSolverOptions::Method::Pronto;
-    o.pronto = prontoSettings(n);
+    if (n.has("discretization")) o.discretization = parseDiscretization(n.child("discretization"), o.discrete);
+    if (o.discretization == SeismicSolverOptions::Discretization::FixedStep) {
+      // the CVODES settings have no meaning on a fixed grid (its output grid is the step)
+      for (const char* k : {"grid_dt", "rtol", "backward_rtol"})
+        if (n.has(k))
+          n.child(k).fail(
+              "applies to PRONTO on CVODES (solver.discretization: continuous), not to the fixed-step "
+              "discretization");
+      const ProntoOptions common = prontoSettings(n);
+      o.discrete.tolerance = common.tolerance;
+      o.discrete.relative_tolerance = common.relative_tolerance;
+      o.discrete.max_iterations = common.max_iterations;
+      o.discrete.newton = common.newton;
+    } else {
+      o.pronto = prontoSettings(n);
+    }
   } else if (method == "ipopt") {
     o.method = SeismicSolverOptions::Method::Ipopt;
     if (n.has("grid_dt")) o.ipopt.grid_dt = positive(n, "grid_dt");

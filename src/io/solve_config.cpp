@@ -95,6 +95,8 @@ SolveConfig solveConfigFromNode(const ConfigNode& root, std::initializer_list<co
   if (root.has("solver")) {
     const SeismicSolverOptions so = detail::parseSeismicSolverBlock(root.child("solver"), c.method);
     c.solver = so.pronto;
+    c.discretization = so.discretization;
+    c.discrete = so.discrete;
     c.ipopt = so.ipopt;
     c.nlopt = so.nlopt;
   }

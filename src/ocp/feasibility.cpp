@@ -199,6 +199,7 @@ FeasibilityReport checkFeasibility(const Accelerogram& record, SolveConfig confi
   };
   std::vector<std::unique_ptr<Solved>> solved;
   config.solver.progress = nullptr;
+  config.discrete.progress = nullptr;
 
   auto solveAt = [&](double k) -> const Verdict& {
     Accelerogram r = record;

@@ -48,6 +48,7 @@ TrackingProblem<ShaketableModel<double>> seismicProblem(const ConsistentMotion& 
 SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec, const ProntoOptions& options,
                            const SeismicResult::Solver::Solution* warm_start) {
   SeismicSolverOptions o;
+  o.discretization = SeismicSolverOptions::Discretization::Continuous;
   o.pronto = options;
   return solveSeismic(motion, spec, o, warm_start);
 }
@@ -61,7 +62,10 @@ SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemS
   SeismicResult out;
   switch (options.method) {
     case SeismicSolverOptions::Method::Pronto:
-      out.solution = Pronto<Model>(options.pronto).solve(pr, warm_start);
+      if (options.discretization == SeismicSolverOptions::Discretization::FixedStep)
+        out.solution = DiscretePronto<Model>(options.discrete).solve(pr, warm_start);
+      else
+        out.solution = Pronto<Model>(options.pronto).solve(pr, warm_start);
       break;
     case SeismicSolverOptions::Method::Ipopt:
       out.solution = solveByTranscription(pr, options.ipopt);

@@ -11,6 +11,8 @@
 ///     initial_state: [0, 0, 0, 0]                  # optional: x [m], v [m/s], dP, sP [Pa]
 ///                                                  # (default: see windowProblem)
 ///     solver: {method: pronto, tolerance: 1.0e-8, max_iterations: 100}   # or ipopt | nlopt
+///                                                  # discretization: {scheme: rk4, step: 1.0e-3}
+///                                                  # (the default) or continuous (CVODES)
 ///     output: {directory: out/elcentro}
 ///     drive: {rate: 1024}                          # optional: drive files at 1024 Hz
 ///
@@ -46,9 +48,12 @@ struct SolveConfig {
   SeismicProblemSpec problem;
   std::optional<TableWeightDesign> weight_design;  ///< the pole placement report, when designed
   std::string method = "pronto";                   ///< solver.method: pronto | ipopt | nlopt
-  ProntoOptions solver;                            ///< PRONTO settings (method pronto)
-  TranscriptionOptions ipopt;                      ///< Ipopt back end settings (method ipopt)
-  ShootingOptions nlopt;                           ///< NLopt back end settings (method nlopt)
+  ProntoOptions solver;                            ///< PRONTO on CVODES settings (discretization continuous)
+  /// PRONTO's time discretisation (solver.discretization; fixed step unless `continuous`).
+  SeismicSolverOptions::Discretization discretization = SeismicSolverOptions{}.discretization;
+  DiscreteProntoOptions discrete;  ///< discrete-time PRONTO settings (fixed step)
+  TranscriptionOptions ipopt;      ///< Ipopt back end settings (method ipopt)
+  ShootingOptions nlopt;           ///< NLopt back end settings (method nlopt)
 
   /// The method and settings as solveSeismic takes them.
   SeismicSolverOptions solverOptions() const {
@@ -57,6 +62,8 @@ struct SolveConfig {
                : method == "nlopt" ? SeismicSolverOptions::Method::Nlopt
                                    : SeismicSolverOptions::Method::Pronto;
     o.pronto = solver;
+    o.discretization = discretization;
+    o.discrete = discrete;
     o.ipopt = ipopt;
     o.nlopt = nlopt;
     return o;

@@ -15,6 +15,7 @@
 
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/signal/consistent_motion.hpp"
+#include "shaketraj/solvers/discrete_pronto.hpp"
 #include "shaketraj/solvers/pronto.hpp"
 #include "shaketraj/solvers/shooting.hpp"
 #include "shaketraj/solvers/transcription.hpp"
@@ -56,8 +57,14 @@ struct SeismicResult {
 /// NLopt single shooting with the adjoint gradient (shooting.hpp).
 struct SeismicSolverOptions {
   enum class Method { Pronto, Ipopt, Nlopt };
+  /// How PRONTO treats time: the problem discretised on a fixed grid first (RK4 step map,
+  /// discrete_pronto.hpp: no integration noise, about 50x faster on Example I), or the
+  /// continuous-time problem integrated by CVODES (pronto.hpp).
+  enum class Discretization { FixedStep, Continuous };
   Method method = Method::Pronto;
-  ProntoOptions pronto;
+  Discretization discretization = Discretization::FixedStep;
+  ProntoOptions pronto;            ///< PRONTO on CVODES (Discretization::Continuous)
+  DiscreteProntoOptions discrete;  ///< discrete-time PRONTO (Discretization::FixedStep)
   TranscriptionOptions ipopt;
   ShootingOptions nlopt;
 };
@@ -68,7 +75,7 @@ struct SeismicSolverOptions {
 TrackingProblem<ShaketableModel<double>> seismicProblem(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
                                                         const ShaketableModel<double>& model);
 
-/// Builds the tracking problem of Example I for `motion` and solves it with PRONTO;
+/// Builds the tracking problem of Example I for `motion` and solves it with PRONTO on CVODES;
 /// `warm_start` (e.g. the solution for the same record at another scale) seeds the first
 /// projection instead of the desired curve.
 SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec, const ProntoOptions& options,

@@ -746,7 +746,7 @@ typename DiscretePronto<Model>::Solution DiscretePronto<Model>::solve(const Trac
   sum.initial_cost = xi.cost;
   if (opt_.progress) {
     char b[200];
-    std::snprintf(b, sizeof b, "pronto-discrete: initial projection, cost %.10g", xi.cost);
+    std::snprintf(b, sizeof b, "pronto: %s, initial projection, cost %.10g", sum.solver.c_str(), xi.cost);
     opt_.progress(b);
   }
   sum.status = ProntoStatus::MaxIterations;
@@ -818,10 +818,10 @@ typename DiscretePronto<Model>::Solution DiscretePronto<Model>::solve(const Trac
       sum.iterations.push_back(log);
       if (opt_.progress) {
         char b[300];
-        std::snprintf(
-            b, sizeof b, "pronto-discrete: iter %3d  cost %.12g  decrement %.3e  step %.4f  %s  sims %d  %.3fs%s%s",
-            log.index, log.cost, log.decrement, log.step, log.newton ? "newton" : "first-order", log.projections,
-            log.time_s, log.fallback.empty() ? "" : "  (", log.fallback.empty() ? "" : (log.fallback + ")").c_str());
+        std::snprintf(b, sizeof b, "pronto: iter %3d  cost %.12g  decrement %.3e  step %.4f  %s  sims %d  %.3fs%s%s",
+                      log.index, log.cost, log.decrement, log.step, log.newton ? "newton" : "first-order",
+                      log.projections, log.time_s, log.fallback.empty() ? "" : "  (",
+                      log.fallback.empty() ? "" : (log.fallback + ")").c_str());
         opt_.progress(b);
       }
       if (small) {
