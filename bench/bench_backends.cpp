@@ -1,7 +1,8 @@
-// Cross-check of the three solvers of Example I (PRONTO, Ipopt transcription, NLopt shooting)
-// on a window of the shipped synthetic record, with the transcription's grid convergence.
-// Figures, not pass/fail (the tests assert the same on shorter windows). Usage:
-//   build/bench/bench_backends [--T 10] [--grids 0.01,0.005,0.002] [--no-nlopt]
+// Cross-check of the solvers of Example I (PRONTO on CVODES, discrete-time PRONTO, Ipopt
+// transcription, NLopt shooting) on a window of the shipped synthetic record, with the
+// transcription's and the discrete PRONTO's grid convergence. The reference row is PRONTO on
+// CVODES. Figures, not pass/fail (the tests assert the same on shorter windows). Usage:
+//   build/bench/bench_backends [--T 10] [--grids 0.01,0.005,0.002] [--steps 0.001] [--no-nlopt]
 //                              [--node-dt 0.002] [--export DIR]
 // --export writes DIR/reference.csv (t, x_d, v_d, dP_d, sP_d on the last grid's points),
 // DIR/problem.csv (weights, bounds, grid) and DIR/model_points.csv (f of the C++ model on a
@@ -27,6 +28,7 @@ namespace {
 struct Args {
   double T = 10.0;
   std::vector<double> grids{0.01, 0.005, 0.002};
+  std::vector<double> steps{0.001};  // discrete-time PRONTO steps [s]
   bool nlopt = true;
   double node_dt = 2e-3;
   std::string export_dir;
@@ -43,13 +45,18 @@ Args parse(int argc, char** argv) {
       }
       return argv[++i];
     };
+    auto list = [&](std::vector<double>& v) {
+      v.clear();
+      std::stringstream s(next());
+      std::string item;
+      while (std::getline(s, item, ',')) v.push_back(std::stod(item));
+    };
     if (k == "--T") {
       a.T = std::stod(next());
     } else if (k == "--grids") {
-      a.grids.clear();
-      std::stringstream s(next());
-      std::string item;
-      while (std::getline(s, item, ',')) a.grids.push_back(std::stod(item));
+      list(a.grids);
+    } else if (k == "--steps") {
+      list(a.steps);
     } else if (k == "--no-nlopt") {
       a.nlopt = false;
     } else if (k == "--node-dt") {
@@ -112,9 +119,19 @@ int main(int argc, char** argv) {
   std::printf("%-26s %-10s %16s %11s %11s %6s %9s %12s\n", "method", "status", "objective", "rel.diff", "u rms diff",
               "iters", "time [s]", "max|u|");
 
-  SeismicSolverOptions po;  // PRONTO, defaults (grid 1 ms)
+  SeismicSolverOptions po;  // PRONTO on CVODES, defaults (grid 1 ms)
+  po.discretization = SeismicSolverOptions::Discretization::Continuous;
   const SeismicResult pronto = solveSeismic(motion, spec, po);
-  row("pronto (grid 1 ms)", pronto, nullptr);
+  row("pronto CVODES (grid 1 ms)", pronto, nullptr);
+  for (double h : args.steps) {
+    SeismicSolverOptions dop;  // discrete-time PRONTO, RK4
+    dop.discretization = SeismicSolverOptions::Discretization::FixedStep;
+    dop.discrete.step = h;
+    const SeismicResult r = solveSeismic(motion, spec, dop);
+    char name[64];
+    std::snprintf(name, sizeof name, "pronto-discrete h = %g ms", 1e3 * h);
+    row(name, r, &pronto);
+  }
 
   for (double h : args.grids) {
     SeismicSolverOptions io;
@@ -136,7 +153,8 @@ int main(int argc, char** argv) {
     row(name, r, &pronto);
     std::printf("  %s\n", r.solution.summary.message.c_str());
   }
-  std::printf("rel.diff: (objective - PRONTO's)/PRONTO's; u rms diff: RMS(u - u_PRONTO)/RMS(u_PRONTO)\n");
+  std::printf(
+      "rel.diff: (objective - PRONTO's)/PRONTO's; u rms diff: RMS(u - u_PRONTO)/RMS(u_PRONTO), PRONTO on CVODES\n");
 
   if (!args.export_dir.empty()) {
     const double h = args.grids.back();

@@ -1,9 +1,12 @@
-// Paper Example I (SPEC §2.2) end to end: PRONTO on El Centro 1940 NS, table A, the set-up
-// of tests/test_seismic.cpp (prepare q_p = 0.156, q_v = 0.395, r = 1; Q = diag(1e4, 1e2,
-// 1e-12, 1e-12), R = 1e6, P1 from the ARE, |u| <= 1.5 mm, |x| <= 0.245 m). One solve per
-// benchmark iteration, one core. Skipped when the record is absent.
+// Paper Example I (SPEC §2.2) end to end: PRONTO (on CVODES, and discrete-time) on El Centro 1940 NS, table A, the
+// set-up of tests/test_seismic.cpp (prepare q_p = 0.156, q_v = 0.395, r = 1; Q = diag(1e4, 1e2, 1e-12, 1e-12), R = 1e6,
+// P1 from the ARE, |u| <= 1.5 mm, |x| <= 0.245 m). One solve per benchmark iteration, one core. Skipped when the record
+// is absent.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -35,28 +38,20 @@ const ConsistentMotion* motion() {
   return m.get();
 }
 
-// state.range(0): end of the window [s]; 0 = the whole record.
-void BM_SeismicElCentro(benchmark::State& state) {
-  const ConsistentMotion* m = motion();
-  if (!m) {
-    state.SkipWithError(("El Centro record not present: " + elCentro()).c_str());
-    return;
-  }
+SeismicProblemSpec elCentroSpec(const ConsistentMotion& m, long t_end) {
   SeismicProblemSpec spec;
   spec.table = referenceTableA();
-  spec.t_begin = m->t0();
-  spec.t_end = state.range(0) > 0 ? m->t0() + static_cast<double>(state.range(0)) : m->endTime();
+  spec.t_begin = m.t0();
+  spec.t_end = t_end > 0 ? m.t0() + static_cast<double>(t_end) : m.endTime();
   spec.P1 = areTerminalWeight(spec.table, spec.Q, spec.R);
-  SeismicResult r;
-  for (auto _ : state) {
-    r = solveSeismic(*m, spec, ProntoOptions{});
-    benchmark::DoNotOptimize(r.solution.x.data());
-  }
+  return spec;
+}
+
+// The objectives of the CVODES PRONTO at its defaults (docs/performance.md), to compare with.
+double cvodesObjective(long t_end) { return t_end == 10 ? 0.24445408 : t_end == 0 ? 0.36924584 : 0.0; }
+
+void reportCounters(benchmark::State& state, const SeismicProblemSpec& spec, const SeismicResult& r) {
   const ProntoSummary& s = r.solution.summary;
-  if (!s.converged()) {
-    state.SkipWithError(("PRONTO did not converge: " + s.briefReport()).c_str());
-    return;
-  }
   int newton_iterations = 0;
   for (const auto& it : s.iterations) newton_iterations += it.step > 0 ? 1 : 0;
   const double n_it = static_cast<double>(s.iterations.size());
@@ -79,7 +74,120 @@ void BM_SeismicElCentro(benchmark::State& state) {
   state.counters["objective"] = s.objective;
   state.counters["rms_accel_err"] = r.rms_accel_error;
 }
+
+// state.range(0): end of the window [s]; 0 = the whole record. PRONTO on CVODES.
+void BM_SeismicElCentro(benchmark::State& state) {
+  const ConsistentMotion* m = motion();
+  if (!m) {
+    state.SkipWithError(("El Centro record not present: " + elCentro()).c_str());
+    return;
+  }
+  const SeismicProblemSpec spec = elCentroSpec(*m, state.range(0));
+  SeismicResult r;
+  for (auto _ : state) {
+    r = solveSeismic(*m, spec, ProntoOptions{});
+    benchmark::DoNotOptimize(r.solution.x.data());
+  }
+  const ProntoSummary& s = r.solution.summary;
+  if (!s.converged()) {
+    state.SkipWithError(("PRONTO did not converge: " + s.briefReport()).c_str());
+    return;
+  }
+  reportCounters(state, spec, r);
+}
 BENCHMARK(BM_SeismicElCentro)->Arg(0)->Arg(10)->ArgName("t_end")->Unit(benchmark::kSecond)->Iterations(1);
+
+// Discrete-time PRONTO (discrete_pronto.hpp). state.range(0): end of the window [s] (0: the
+// whole record); state.range(1): the step [us]. Reports the relative difference of the
+// objective to the CVODES PRONTO's (rel_diff_cvodes; 0 when no reference is known).
+void BM_SeismicElCentroDiscrete(benchmark::State& state) {
+  const ConsistentMotion* m = motion();
+  if (!m) {
+    state.SkipWithError(("El Centro record not present: " + elCentro()).c_str());
+    return;
+  }
+  const SeismicProblemSpec spec = elCentroSpec(*m, state.range(0));
+  SeismicSolverOptions o;
+  o.discretization = SeismicSolverOptions::Discretization::FixedStep;
+  o.discrete.step = 1e-6 * static_cast<double>(state.range(1));
+  if (std::getenv("SHAKETRAJ_BENCH_PROGRESS"))
+    o.discrete.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+  SeismicResult r;
+  for (auto _ : state) {
+    r = solveSeismic(*m, spec, o);
+    benchmark::DoNotOptimize(r.solution.x.data());
+  }
+  const ProntoSummary& s = r.solution.summary;
+  if (!s.converged()) {
+    state.SkipWithError(("discrete PRONTO did not converge: " + s.briefReport()).c_str());
+    return;
+  }
+  if (std::getenv("SHAKETRAJ_BENCH_PROGRESS")) std::fprintf(stderr, "%s", s.fullReport().c_str());
+  reportCounters(state, spec, r);
+  state.counters["step_us"] = static_cast<double>(state.range(1));
+  const double ref = cvodesObjective(state.range(0));
+  state.counters["rel_diff_cvodes"] = ref > 0 ? (s.objective - ref) / ref : 0.0;
+}
+BENCHMARK(BM_SeismicElCentroDiscrete)
+    ->Args({0, 1000})
+    ->Args({10, 1000})
+    ->Args({0, 500})
+    ->Args({10, 500})
+    ->ArgNames({"t_end", "step_us"})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+
+// Both solvers on the same window, and their solutions compared on the discrete grid:
+// u_rms_diff = RMS(u_discrete - u_cvodes) / RMS(u_cvodes), rel_diff = (J_d - J_c)/J_c.
+// state.range(0): end of the window [s] (0: whole record); state.range(1): step [us].
+void BM_SeismicElCentroCompare(benchmark::State& state) {
+  const ConsistentMotion* m = motion();
+  if (!m) {
+    state.SkipWithError(("El Centro record not present: " + elCentro()).c_str());
+    return;
+  }
+  const SeismicProblemSpec spec = elCentroSpec(*m, state.range(0));
+  SeismicSolverOptions o;
+  o.discretization = SeismicSolverOptions::Discretization::FixedStep;
+  o.discrete.step = 1e-6 * static_cast<double>(state.range(1));
+  SeismicResult rd, rc;
+  for (auto _ : state) {
+    rd = solveSeismic(*m, spec, o);
+    rc = solveSeismic(*m, spec, ProntoOptions{});
+  }
+  const auto& sd = rd.solution;
+  const auto& sc = rc.solution;
+  if (!sd.summary.converged() || !sc.summary.converged()) {
+    state.SkipWithError(("not converged: " + sd.summary.briefReport() + " / " + sc.summary.briefReport()).c_str());
+    return;
+  }
+  // CVODES's solution is on its 1 ms output grid; the discrete one on its own grid: compare
+  // at the common instants (the discrete grid is a multiple or a subset of 1 ms).
+  double du2 = 0, u2 = 0, dx2 = 0, x2 = 0;
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < sd.t.size(); ++k) {
+    while (j + 1 < sc.t.size() && sc.t[j] < sd.t[k] - 1e-9) ++j;
+    if (std::abs(sc.t[j] - sd.t[k]) > 1e-9) continue;
+    du2 += std::pow(sd.u[k](0) - sc.u[j](0), 2);
+    u2 += std::pow(sc.u[j](0), 2);
+    dx2 += std::pow(sd.x[k](0) - sc.x[j](0), 2);
+    x2 += std::pow(sc.x[j](0), 2);
+  }
+  state.counters["J_discrete"] = sd.summary.objective;
+  state.counters["J_cvodes"] = sc.summary.objective;
+  state.counters["rel_diff"] = (sd.summary.objective - sc.summary.objective) / sc.summary.objective;
+  state.counters["u_rms_diff"] = std::sqrt(du2 / u2);
+  state.counters["x_rms_diff"] = std::sqrt(dx2 / x2);
+  state.counters["discrete_s"] = sd.summary.time_s;
+  state.counters["cvodes_s"] = sc.summary.time_s;
+  state.counters["speedup"] = sc.summary.time_s / sd.summary.time_s;
+}
+BENCHMARK(BM_SeismicElCentroCompare)
+    ->Args({10, 1000})
+    ->Args({0, 1000})
+    ->ArgNames({"t_end", "step_us"})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
 
 }  // namespace
 

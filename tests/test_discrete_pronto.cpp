@@ -3,7 +3,9 @@
 // differences, quadratic convergence, and grid convergence to the CVODES PRONTO optimum.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <complex>
 #include <random>
 
 #include "shaketraj/models/linearization.hpp"
@@ -301,4 +303,60 @@ TEST(DiscretePronto, GridConvergesToTheCvodesOptimum) {
   }
   EXPECT_LT(err[2], 5e-4) << table;  // h = 1 ms
   EXPECT_LT(err[3], 1e-4) << table;  // h = 0.5 ms
+}
+
+// Stability of explicit RK4 at the default 1 ms step on table A: inside its region at
+// mid-stroke with mid-range pressures (the El Centro solutions), outside it in admissible
+// corners (a chamber pressure within 1 % of a supply/return limit, away from mid-stroke),
+// which is why the solver checks its result (rk4Amplification).
+TEST(DiscretePronto, Rk4StabilityAcrossTheAdmissibleStates) {
+  const TableParams p = referenceTableA();
+  const Model m(p);
+  Model::Data d;
+  const double h = DiscreteProntoOptions{}.step;
+  const double span = p.Ps - p.Pr;
+  const Eigen::Vector4d sx = m.stateScale();
+  // worst amplification and h|lambda| over a scan of states at stroke position x and
+  // chamber pressures at `frac` of the span from the limits (and mid-range)
+  auto scan = [&](double x, double frac, double& hl_max) {
+    double worst = 0.0;
+    hl_max = 0.0;
+    for (double v : {-0.7, 0.0, 0.7})
+      for (double P1 : {p.Pr + frac * span, p.Pr + 0.5 * span, p.Ps - frac * span})
+        for (double P2 : {p.Pr + frac * span, p.Pr + 0.5 * span, p.Ps - frac * span})
+          for (double u : {-p.u_max, -p.orifice.delta, 0.0, p.orifice.delta, p.u_max}) {
+            m.calcDiff(d, Model::State(x, v, P1 - P2, P1 + P2 - (p.Ps + p.Pr)), Model::Input(u));
+            const Eigen::Matrix4d hA = h * (sx.cwiseInverse().asDiagonal() * d.Fx * sx.asDiagonal());
+            double hl = 0.0;
+            worst = std::max(worst, rk4Amplification<4>(hA, &hl));
+            hl_max = std::max(hl_max, hl);
+          }
+    return worst;
+  };
+  double hl = 0.0;
+  // the oil column at rest, mid-stroke: no eigenvalue computation needed (||h A|| <= 1)
+  m.calcDiff(d, Model::State::Zero(), Model::Input::Zero());
+  EXPECT_EQ(rk4Amplification<4>(Eigen::Matrix4d(h * (sx.cwiseInverse().asDiagonal() * d.Fx * sx.asDiagonal()))), 0.0);
+  EXPECT_LE(scan(0.0, 0.25, hl), 1.0) << "mid-stroke, pressures in the middle half: h|lambda| " << hl;
+  EXPECT_LE(scan(0.1, 0.25, hl), 1.0) << "x = 0.1 m, pressures in the middle half: h|lambda| " << hl;
+  const double corner = scan(0.2, 0.01, hl);
+  RecordProperty("x_0.2_pressures_1pc_h_lambda", std::to_string(hl));
+  EXPECT_GT(corner, 1.0) << "x = 0.2 m, pressures within 1 %: h|lambda| " << hl;
+  EXPECT_GT(hl, 2.8);
+  EXPECT_GT(scan(0.245, 0.01, hl), 1.0);
+  EXPECT_GT(hl, 40.0) << "at the stroke bound the chamber is 50x stiffer";
+}
+
+// A step far outside RK4's region on the oil column (h |lambda| = 4.6 at 20 ms) never gives a
+// converged trajectory, and the message says why.
+TEST(DiscretePronto, UnstableStepIsAnErrorNotASolution) {
+  const Model m(referenceTableA());
+  const TrackingProblem<Model> pr = makeProblem(m, 0.4, true);
+  DiscreteProntoOptions o;
+  o.step = 0.02;
+  const auto sol = DP(o).solve(pr);
+  EXPECT_FALSE(sol.summary.converged()) << sol.summary.fullReport();
+  EXPECT_TRUE(sol.summary.message.find("stability region") != std::string::npos ||
+              sol.summary.message.find("not finite") != std::string::npos)
+      << sol.summary.message;
 }

@@ -79,8 +79,8 @@ def run_ours(T, h, nlopt, export_dir):
     print(out, flush=True)
     rows = {}
     for line in out.splitlines():
-        m = re.match(r"^(pronto|ipopt|nlopt)\b.*?\s(converged|\w+)\s+([-0-9.e+]+)\s+([-0-9.e+]+)\s+([-0-9.e+]+)\s+"
-                     r"(\d+)\s+([0-9.]+)", line)
+        m = re.match(r"^(pronto-discrete|pronto|ipopt|nlopt)\b.*?\s(converged|\w+)\s+([-0-9.e+]+)\s+([-0-9.e+]+)\s+"
+                     r"([-0-9.e+]+)\s+(\d+)\s+([0-9.]+)", line)
         if m:
             rows[m.group(1)] = dict(status=m.group(2), objective=float(m.group(3)), iterations=int(m.group(6)),
                                     time=float(m.group(7)))
@@ -175,7 +175,8 @@ def main():
     print("\nwindow [0, %g] s, Hermite-Simpson h = %g ms for both transcriptions" % (a.T, 1e3 * a.h))
     print("%-22s %-26s %16s %11s %6s %10s %12s" % ("method", "status", "objective", "rel.diff", "iters", "time [s]",
                                                   "CasADi/this"))
-    rows = [("pronto", pronto), ("ipopt (ours)", ours.get("ipopt"))]
+    rows = [("pronto (CVODES)", pronto), ("pronto (discrete)", ours.get("pronto-discrete")),
+            ("ipopt (ours)", ours.get("ipopt"))]
     if "nlopt" in ours:
         rows.append(("nlopt (ours)", ours["nlopt"]))
     rows.append(("casadi + ipopt", cas))

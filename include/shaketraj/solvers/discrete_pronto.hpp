@@ -35,22 +35,31 @@
 /// (BarrierOptions), the stopping test is that of pronto.hpp, and the result is the same
 /// Pronto<Model>::Solution.
 ///
-/// Stability of the explicit scheme: RK4 is stable for h |lambda| up to about 2.8 along the
-/// imaginary axis and the real axis. Table A's oil column (eigenvalues about -6 +- 231i
-/// rad/s) gives h |lambda| = 0.23 at h = 1 ms; the stiffest pressure dynamics (a chamber fed
-/// near the supply or return pressure through the laminar orifice law) stay below 1 at
-/// that step (docs/performance.md has the figures along the El Centro solution). A step that
-/// leaves the stability region makes the roll-out blow up (a non-finite cost), which the
-/// line search rejects; a much finer or stiffer model needs a smaller `step`.
+/// Stability of the explicit scheme: RK4's stability region reaches h |lambda| = 2.8 on the
+/// imaginary and 2.79 on the negative real axis. Table A's oil column at mid-stroke
+/// (eigenvalues about -6 +- 231i rad/s) gives h |lambda| = 0.23 at h = 1 ms, and along the
+/// El Centro solution (pressures well inside [Pr, Ps], |x| < 0.1 m) every step is inside the
+/// region. But the admissible set is larger than that: with a chamber pressure within 1 % of
+/// the supply or return pressure the orifice law is steep (h |lambda| up to 1 at mid-stroke,
+/// 4.8 at |x| = 0.2 m, 48 at the 0.245 m stroke bound: tests/test_discrete_pronto.cpp), and
+/// there explicit RK4 at 1 ms is unstable. The solver does not return such a trajectory as
+/// converged: after convergence every step of the solution is checked (rk4Amplification,
+/// the eigenvalues of h f_x at the step's start, computed only where ||h f_x|| in scaled
+/// variables exceeds 1) and a step outside the region makes the status IntegratorFailed
+/// with the time and h |lambda| in the message (appended to the message of any other stop):
+/// use a smaller step or PRONTO on CVODES (whose BDF is implicit). A roll-out that blows up during the iteration has a
+/// non-finite cost, which the line search rejects.
 ///
 /// Storage: the trajectory, gains, linearisation and direction on the grid, preallocated
 /// once per solve; the inner loops allocate nothing.
 
 #include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <functional>
 #include <limits>
@@ -405,6 +414,28 @@ class Rk4StepMap {
   bool second_ = false;
 };
 
+/// Largest amplification |R(z)| of RK4, R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24, over the
+/// eigenvalues z of `hA` (h times a Jacobian f_x) with Re z <= 0, i.e. over the modes that
+/// the exact flow does not amplify; above 1 the step is numerically unstable there. Returns
+/// 0 when ||hA||_inf <= 1 (the eigenvalues then lie in the half disk |z| <= 1, Re z <= 0,
+/// inside RK4's region: no eigenvalue computation needed). `h_lambda` receives the largest
+/// |z| of the eigenvalues examined.
+template <int NX>
+double rk4Amplification(const Eigen::Matrix<double, NX, NX>& hA, double* h_lambda = nullptr) {
+  if (h_lambda) *h_lambda = 0.0;
+  if (hA.cwiseAbs().rowwise().sum().maxCoeff() <= 1.0) return 0.0;
+  const Eigen::Matrix<std::complex<double>, NX, 1> z =
+      Eigen::EigenSolver<Eigen::Matrix<double, NX, NX>>(hA, false).eigenvalues();
+  double amp = 0.0;
+  for (int i = 0; i < NX; ++i) {
+    if (h_lambda) *h_lambda = std::max(*h_lambda, std::abs(z(i)));
+    if (z(i).real() > 0.0) continue;
+    const std::complex<double> R = 1.0 + z(i) * (1.0 + z(i) * (0.5 + z(i) * (1.0 / 6 + z(i) / 24.0)));
+    amp = std::max(amp, std::abs(R));
+  }
+  return amp;
+}
+
 /// Discrete-time PRONTO (see the file comment). Solves a TrackingProblem on a fixed grid and
 /// returns the Pronto<Model>::Solution shape (ProntoSummary::solver names the scheme and step;
 /// forward_stats / backward_stats count RK4 steps and model evaluations).
@@ -431,7 +462,8 @@ class DiscretePronto {
   /// projection instead of the desired curve.
   Solution solve(const TrackingProblem<Model>& problem, const Solution* warm_start = nullptr);
 
-  /// A trajectory of the discrete system (scaled): x_0..x_N, u_0..u_N-1, and its cost.
+  /// A trajectory of the discrete system (scaled): x_0..x_N, u_0..u_N-1 (u_k held over
+  /// [t_k, t_k+1)), and its cost. (Solution::u at t_k is the mean of u_k-1 and u_k.)
   struct Iterate {
     std::vector<State> x;
     std::vector<Input> u;
@@ -469,7 +501,8 @@ class DiscretePronto {
   void allocate(const Problem& S);
   std::vector<ActiveConstraint> activeConstraints(const Problem& S, const Iterate& xi) const;
 
-  static constexpr double kEscape = 1e12;  // |P| beyond this multiple of the weights is an escape
+  static constexpr double kEscape = 1e12;               // |P| beyond this multiple of the weights is an escape
+  static constexpr double kAmplificationSlack = 1e-12;  // rounding allowance on |R(z)| <= 1
   DiscreteProntoOptions opt_;
   std::vector<StepStore> store_;
   std::vector<State> z_;
@@ -851,12 +884,44 @@ typename DiscretePronto<Model>::Solution DiscretePronto<Model>::solve(const Trac
     rollout(S, xi, 0.0, false, trial);
     std::swap(xi, trial);
   }
-  // ---- results in SI, on the grid (u_N repeats the held u_N-1) ----
+  // ---- the explicit scheme's stability along the result (see the file comment) ----
+  {
+    typename Model::Data d;
+    State f;
+    MatX A;
+    MatXU B;
+    for (int k = 0; k < N; ++k) {
+      const std::size_t kk = static_cast<std::size_t>(k);
+      S.template model<1>(d, xi.x[kk], xi.u[kk], S.time(k), f, &A, &B, nullptr);
+      double hl = 0.0;
+      if (rk4Amplification<NX>((S.h * A).eval(), &hl) > 1.0 + kAmplificationSlack) {
+        char b[320];
+        std::snprintf(b, sizeof b,
+                      "the RK4 step h = %g s is outside its stability region at t = %.4f s (h |lambda| = %.3g): "
+                      "use a smaller step or PRONTO on CVODES",
+                      S.h, S.time(k), hl);
+        // a converged result is no result; any other stop gets the likely reason appended
+        if (sum.status == ProntoStatus::Converged) {
+          sum.status = ProntoStatus::IntegratorFailed;
+          sum.message = b;
+        } else {
+          sum.message += std::string(sum.message.empty() ? "" : "; ") + b;
+        }
+        break;
+      }
+    }
+  }
+  // ---- results in SI, on the grid ----
+  // The held u_k approximates the continuous optimal input at the middle of its step,
+  // u*(t_k + h/2), to O(h^2); the input reported at the grid point t_k is therefore the mean
+  // of the two held values around it (u_0 and u_N-1 at the ends), a continuous drive without
+  // the half-step lag that sampling the held values at the step starts would give.
   sol.x.resize(NN + 1);
   sol.u.resize(NN + 1);
   for (std::size_t k = 0; k <= NN; ++k) {
     sol.x[k] = xi.x[k].cwiseProduct(S.sx);
-    sol.u[k] = xi.u[std::min(k, NN - 1)].cwiseProduct(S.su);
+    const Input ub = k == 0 ? xi.u[0] : k == NN ? xi.u[NN - 1] : Input(0.5 * (xi.u[k - 1] + xi.u[k]));
+    sol.u[k] = ub.cwiseProduct(S.su);
   }
   sum.cost = xi.cost;
   sum.objective = xi.tracking;
