@@ -46,9 +46,15 @@ std::string ProntoSummary::fullReport() const {
   std::snprintf(b, sizeof b, "  simulations %d, backward sweeps %d, time forward %.3f s, backward %.3f s\n",
                 simulations, backward_sweeps, time_forward_s, time_backward_s);
   o << b;
+  // the discrete-time PRONTO counts its fixed steps and model evaluations in the same fields
+  const bool fixed_step = solver.find("discrete") != std::string::npos;
   for (const auto& [name, st] : {std::pair{"forward ", &forward_stats}, std::pair{"backward", &backward_stats}}) {
-    std::snprintf(b, sizeof b, "  %s CVODES steps %ld, rhs evals %ld (+%ld in DQ Jacobians), Jacobians %ld\n", name,
-                  st->steps, st->rhs_evals, st->jac_rhs_evals, st->jac_evals);
+    if (fixed_step)
+      std::snprintf(b, sizeof b, "  %s fixed steps %ld, model evaluations %ld (%ld with derivatives)\n", name,
+                    st->steps, st->rhs_evals, st->jac_evals);
+    else
+      std::snprintf(b, sizeof b, "  %s CVODES steps %ld, rhs evals %ld (+%ld in DQ Jacobians), Jacobians %ld\n", name,
+                    st->steps, st->rhs_evals, st->jac_rhs_evals, st->jac_evals);
     o << b;
   }
   return o.str();

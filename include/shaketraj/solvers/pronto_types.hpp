@@ -100,10 +100,12 @@ struct ProntoSummary {
   int simulations = 0;      ///< nonlinear closed-loop simulations in all
   int backward_sweeps = 0;  ///< Riccati/co-state sweeps in all
   double time_s = 0.0;
-  double time_forward_s = 0.0;     ///< time in the projections
-  double time_backward_s = 0.0;    ///< time in the backward sweeps
-  IntegratorStats forward_stats;   ///< CVODES counters of all projections, summed
-  IntegratorStats backward_stats;  ///< CVODES counters of all backward sweeps, summed
+  double time_forward_s = 0.0;   ///< time in the projections
+  double time_backward_s = 0.0;  ///< time in the backward sweeps
+  /// CVODES counters of all projections, summed (discrete-time PRONTO: steps = fixed steps,
+  /// rhs_evals = model evaluations, jac_evals = those with derivatives)
+  IntegratorStats forward_stats;
+  IntegratorStats backward_stats;  ///< the same for all backward sweeps
 
   bool converged() const { return status == ProntoStatus::Converged; }
   std::string briefReport() const;
