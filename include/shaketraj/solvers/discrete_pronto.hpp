@@ -206,6 +206,7 @@ struct ScaledDiscreteProblem {
     for (int i = 0; i < NX; ++i) out += (w(i) / sx(i)) * Hraw[static_cast<std::size_t>(i)];
     return sy.asDiagonal() * out * sy.asDiagonal();
   }
+  /// Normalised slack b_j - a_j' (x, u) of constraint j (scaled variables).
   double slack(std::size_t j, const State& x, const Input& u) const {
     double s = cb[j];
     for (const int i : nz[j]) s -= ca[j](i) * (i < NX ? x(i) : u(i - NX));
@@ -287,6 +288,7 @@ class Rk4StepMap {
     double barrier = 0.0;   ///< h-weighted unweighted barrier sum (cost = tracking + epsilon barrier)
   };
 
+  /// The step map of the discretised `S` (which must outlive it).
   explicit Rk4StepMap(const Problem& S) : S_(S) {}
 
   /// x+ = Phi_k(x, u) and the step cost of step k; `min_slack` is lowered to the smallest
@@ -456,6 +458,7 @@ class DiscretePronto {
   using MatY = typename Problem::MatY;
   using Solution = typename Pronto<Model>::Solution;
 
+  /// A solver with the given settings.
   explicit DiscretePronto(DiscreteProntoOptions options = {}) : opt_(std::move(options)) {}
 
   /// Solves `problem`; `warm_start` (a previous solution on any grid) seeds the first
