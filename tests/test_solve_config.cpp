@@ -126,7 +126,7 @@ TEST(SolveConfig, BackEndMethodsAndTheirKeys) {
   const SolveConfig b = parseSolveConfig(
       head +
           "solver: {method: nlopt, node_dt: 0.002, grid_dt: 0.005, tolerance: 1.0e-9, max_iterations: 40, "
-          "rtol: 1.0e-8, algorithm: mma}\n",
+          "rtol: 1.0e-8, algorithm: mma, checkpoint_steps: 200}\n",
       kRootOrigin);
   EXPECT_EQ(b.solverOptions().method, SeismicSolverOptions::Method::Nlopt);
   EXPECT_DOUBLE_EQ(b.nlopt.node_dt, 0.002);
@@ -135,6 +135,7 @@ TEST(SolveConfig, BackEndMethodsAndTheirKeys) {
   EXPECT_EQ(b.nlopt.max_evaluations, 40);
   EXPECT_DOUBLE_EQ(b.nlopt.adjoint.rtol, 1e-8);
   EXPECT_EQ(b.nlopt.algorithm, ShootingOptions::Algorithm::MMA);
+  EXPECT_EQ(b.nlopt.adjoint.checkpoint_steps, 200);
   EXPECT_EQ(parseSolveConfig(head, kRootOrigin).solverOptions().method, SeismicSolverOptions::Method::Pronto);
 }
 
@@ -262,6 +263,12 @@ TEST(SolveConfig, ErrorsNameTheKeyAndLine) {
   {
     const InputError e = errorOf(head + "solver: {method: nlopt, hessian: exact}\n");
     EXPECT_EQ(e.key(), "solver.hessian");
+  }
+  {
+    const InputError e = errorOf(head + "solver: {method: nlopt, checkpoint_steps: 0}\n");
+    EXPECT_EQ(e.key(), "solver.checkpoint_steps");
+    const InputError f = errorOf(head + "solver: {method: pronto, checkpoint_steps: 100}\n");
+    EXPECT_EQ(f.key(), "solver.checkpoint_steps");  // applies to nlopt only
   }
   {
     const InputError e = errorOf(head + "solver: {method: ipopt, hessian: bfgs}\n");

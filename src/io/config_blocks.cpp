@@ -76,7 +76,7 @@ const std::vector<std::pair<const char*, std::vector<std::string>>> kMethodKeys 
      {"tolerance", "relative_tolerance", "max_iterations", "newton", "grid_dt", "rtol", "backward_rtol",
       "discretization"}},
     {"ipopt", {"tolerance", "max_iterations", "grid_dt", "hessian"}},
-    {"nlopt", {"tolerance", "max_iterations", "grid_dt", "node_dt", "rtol", "algorithm"}},
+    {"nlopt", {"tolerance", "max_iterations", "grid_dt", "node_dt", "rtol", "algorithm", "checkpoint_steps"}},
 };
 
 std::string readMethod(const ConfigNode& n, const std::vector<std::string>& accepted) {
@@ -113,7 +113,7 @@ ProntoOptions parseSolverBlock(const ConfigNode& n, std::string& method) {
 
 SeismicSolverOptions parseSeismicSolverBlock(const ConfigNode& n, std::string& method) {
   n.requireMapWithKeys({"method", "tolerance", "relative_tolerance", "max_iterations", "newton", "grid_dt", "rtol",
-                        "backward_rtol", "hessian", "node_dt", "algorithm", "discretization"});
+                        "backward_rtol", "hessian", "node_dt", "algorithm", "discretization", "checkpoint_steps"});
   method = readMethod(n, {"pronto", "ipopt", "nlopt"});
   rejectForeignKeys(n, method);
   SeismicSolverOptions o;
@@ -163,6 +163,12 @@ SeismicSolverOptions parseSeismicSolverBlock(const ConfigNode& n, std::string& m
     if (n.has("rtol")) {
       o.nlopt.adjoint.rtol = positive(n, "rtol");
       if (o.nlopt.adjoint.rtol >= 1e-3) n.child("rtol").fail("must be below 1e-3 (it sets the cost's accuracy)");
+    }
+    if (n.has("checkpoint_steps")) {
+      // CVodeAdjInit Nd: memory of the adjoint pass (one interval's steps) vs checkpoints
+      const ConfigNode c = n.child("checkpoint_steps");
+      o.nlopt.adjoint.checkpoint_steps = c.asInt();
+      if (o.nlopt.adjoint.checkpoint_steps < 1) c.fail("must be at least 1 (forward steps between checkpoints)");
     }
     if (n.has("algorithm")) {
       const ConfigNode c = n.child("algorithm");
