@@ -303,5 +303,7 @@ typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& p
 
 template Pronto<ShaketableModel<double>>::Solution solveByShooting<ShaketableModel<double>>(
     const TrackingProblem<ShaketableModel<double>>&, const ShootingOptions&);
+template Pronto<HybridPressureModel<double>>::Solution solveByShooting<HybridPressureModel<double>>(
+    const TrackingProblem<HybridPressureModel<double>>&, const ShootingOptions&);
 
 }  // namespace shaketraj

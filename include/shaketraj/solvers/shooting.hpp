@@ -20,6 +20,7 @@
 #include <functional>
 #include <string>
 
+#include "shaketraj/models/hybrid_pressure.hpp"
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/ocp/tracking_problem.hpp"
 #include "shaketraj/solvers/adjoint.hpp"
@@ -129,5 +130,7 @@ typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& p
 
 extern template Pronto<ShaketableModel<double>>::Solution solveByShooting<ShaketableModel<double>>(
     const TrackingProblem<ShaketableModel<double>>&, const ShootingOptions&);
+extern template Pronto<HybridPressureModel<double>>::Solution solveByShooting<HybridPressureModel<double>>(
+    const TrackingProblem<HybridPressureModel<double>>&, const ShootingOptions&);
 
 }  // namespace shaketraj
