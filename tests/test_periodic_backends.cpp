@@ -1,0 +1,91 @@
+// Example II (data/hybrid.yaml) solved by PRONTO and by the Ipopt Hermite–Simpson
+// transcription on the fixed-start period from the Newton fixed point x0 of the period map
+// (eq. 17 with P1 from the ARE), on 2 ms and 0.5 ms intervals: the objectives agree within
+// 1e-3 relative, the difference shrinks as the grid is refined, and u(t) agrees within 1% RMS
+// on PRONTO's grid at 0.5 ms (issue 6, its periodic part). NLopt single shooting on this
+// problem takes 40-90 s and stops at its line search: a figure of
+// bench/bench_periodic_backends (docs/hybrid.md), with the periodic optimum by both PRONTO
+// and Ipopt (asserted in test_periodic_optimum.cpp).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "shaketraj/ocp/hybrid.hpp"
+#include "shaketraj/solvers/periodic_fixed_point.hpp"
+#include "shaketraj/solvers/transcription.hpp"
+
+using namespace shaketraj;
+using M = HybridPeriodicProblem::Model;
+using Solution = Pronto<M>::Solution;
+
+namespace {
+
+HybridProblemSpec exampleSpec() {
+  HybridProblemSpec s;
+  s.table = referenceTableA();
+  return s;  // SPEC §4: the building and the 2 Hz shaker force are the defaults
+}
+
+// The fixed-point tests' PRONTO settings: the barrier started at its last weight (the
+// bounds are far from active on this problem).
+ProntoOptions testPronto() {
+  ProntoOptions o = FixedPointOptions::defaultPronto();
+  o.barrier.epsilon0 = o.barrier.epsilon_min;
+  return o;
+}
+
+// The Newton fixed point of pi for data/hybrid.yaml (docs/hybrid.md) [Pa].
+const Eigen::Vector2d kFixedPoint(-38981.416, -769.7528);
+
+// RMS(u_a - u_b)/RMS(u_b) at the times of b, u_a linearly interpolated (exact where the
+// grids coincide).
+double relativeRmsDifference(const Solution& a, const Solution& b) {
+  double du = 0, uu = 0;
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < b.t.size(); ++k) {
+    const double t = b.t[k];
+    while (j + 2 < a.t.size() && a.t[j + 1] < t) ++j;
+    const double s = std::clamp((t - a.t[j]) / (a.t[j + 1] - a.t[j]), 0.0, 1.0);
+    const double ua = (1 - s) * a.u[j](0) + s * a.u[j + 1](0);
+    du += std::pow(ua - b.u[k](0), 2);
+    uu += std::pow(b.u[k](0), 2);
+  }
+  return std::sqrt(du / uu);
+}
+
+}  // namespace
+
+TEST(PeriodicBackends, IpoptAgreesWithProntoFromTheFixedPoint) {
+  const HybridPeriodicProblem hp(exampleSpec());
+  const auto pr = hp.problem(kFixedPoint);
+  const Eigen::Vector2d s = hp.model().stateScale();
+
+  const Solution pronto = Pronto<M>(testPronto()).solve(pr);
+  ASSERT_TRUE(pronto.summary.converged()) << pronto.summary.fullReport();
+  const double J = pronto.summary.objective;
+  // the problem the fixed point solves: the period returns to its start
+  EXPECT_LT((pronto.x.back() - kFixedPoint).cwiseQuotient(s).norm(), 1e-7);
+
+  std::vector<double> diff;
+  for (double h : {2e-3, 5e-4}) {
+    TranscriptionOptions to;
+    to.grid_dt = h;
+    const Solution r = solveByTranscription(pr, to);
+    ASSERT_TRUE(r.summary.converged()) << r.summary.message;
+    diff.push_back(std::abs(r.summary.objective - J) / J);
+    const double du = relativeRmsDifference(r, pronto);
+    std::printf("ipopt h = %g ms: objective %.10e (PRONTO %.10e), rel. diff %.3e, u rms diff %.3e, %zu iterations\n",
+                1e3 * h, r.summary.objective, J, diff.back(), du, r.summary.iterations.size());
+    RecordProperty("ipopt_h" + std::to_string(static_cast<int>(std::lround(h * 1e4))) + "e-4",
+                   std::to_string(r.summary.objective));
+    EXPECT_LT(diff.back(), 1e-3) << "ipopt " << r.summary.objective << " pronto " << J;
+    // u has a boundary layer of about a millisecond at each end (the fixed start and the
+    // terminal term against the fast dP mode): measured 2.9% RMS at 2 ms, 0.76% at 0.5 ms
+    if (h == 5e-4) EXPECT_LT(du, 0.01);
+  }
+  EXPECT_LT(diff[1], diff[0]) << "refining the grid brings the objective closer to PRONTO's";
+}
