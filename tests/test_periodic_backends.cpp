@@ -2,10 +2,10 @@
 // transcription on the fixed-start period from the Newton fixed point x0 of the period map
 // (eq. 17 with P1 from the ARE), on 2 ms and 0.5 ms intervals: the objectives agree within
 // 1e-3 relative, the difference shrinks as the grid is refined, and u(t) agrees within 1% RMS
-// on PRONTO's grid at 0.5 ms (issue 6, its periodic part). NLopt single shooting on this
-// problem takes 40-90 s and stops at its line search: a figure of
+// on PRONTO's grid at 0.5 ms (issue 6, its periodic part). NLopt single shooting on the
+// full period takes 40-90 s and stops at its line search: a figure of
 // bench/bench_periodic_backends (docs/hybrid.md), with the periodic optimum by both PRONTO
-// and Ipopt (asserted in test_periodic_optimum.cpp).
+// and Ipopt (asserted in test_periodic_optimum.cpp); here it is checked on the first 50 ms.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,6 +16,7 @@
 
 #include "shaketraj/ocp/hybrid.hpp"
 #include "shaketraj/solvers/periodic_fixed_point.hpp"
+#include "shaketraj/solvers/shooting.hpp"
 #include "shaketraj/solvers/transcription.hpp"
 
 using namespace shaketraj;
@@ -42,12 +43,13 @@ ProntoOptions testPronto() {
 const Eigen::Vector2d kFixedPoint(-38981.416, -769.7528);
 
 // RMS(u_a - u_b)/RMS(u_b) at the times of b, u_a linearly interpolated (exact where the
-// grids coincide).
-double relativeRmsDifference(const Solution& a, const Solution& b) {
+// grids coincide); with margin > 0 only at the times of b at least margin from either end.
+double relativeRmsDifference(const Solution& a, const Solution& b, double margin = 0.0) {
   double du = 0, uu = 0;
   std::size_t j = 0;
   for (std::size_t k = 0; k < b.t.size(); ++k) {
     const double t = b.t[k];
+    if (t < b.t.front() + margin || t > b.t.back() - margin) continue;
     while (j + 2 < a.t.size() && a.t[j + 1] < t) ++j;
     const double s = std::clamp((t - a.t[j]) / (a.t[j + 1] - a.t[j]), 0.0, 1.0);
     const double ua = (1 - s) * a.u[j](0) + s * a.u[j + 1](0);
@@ -88,4 +90,32 @@ TEST(PeriodicBackends, IpoptAgreesWithProntoFromTheFixedPoint) {
     if (h == 5e-4) EXPECT_LT(du, 0.01);
   }
   EXPECT_LT(diff[1], diff[0]) << "refining the grid brings the objective closer to PRONTO's";
+}
+
+// NLopt single shooting (HybridPressureModel instantiation) on the first 50 ms of the same
+// fixed-start problem, nodes every 1 ms: it stops at its line search (the projected gradient
+// stays above accuracy_floor |J| at the integration noise; the full period does the same,
+// docs/hybrid.md), with the objective within 1e-3 of PRONTO's and u within 1% RMS away from
+// the ~1 ms end layers its nodes cannot resolve. Measured: 1.4e-4, 0.10% (2.7% with the ends).
+TEST(PeriodicBackends, NloptShootingNearProntoOnTheStartOfThePeriod) {
+  const HybridPeriodicProblem hp(exampleSpec());
+  auto pr = hp.problem(kFixedPoint);
+  pr.T = 0.05;
+  const Solution pronto = Pronto<M>(testPronto()).solve(pr);
+  ASSERT_TRUE(pronto.summary.converged()) << pronto.summary.fullReport();
+  const double J = pronto.summary.objective;
+  ShootingOptions so;
+  so.node_dt = 1e-3;
+  const Solution nl = solveByShooting(pr, so);
+  EXPECT_TRUE(nl.summary.status == ProntoStatus::Converged || nl.summary.status == ProntoStatus::LineSearchFailed)
+      << nl.summary.message;
+  ASSERT_EQ(nl.t.size(), pronto.t.size()) << nl.summary.message;
+  const double dJ = std::abs(nl.summary.objective - J) / J;
+  const double du = relativeRmsDifference(nl, pronto, 5e-3);
+  std::printf(
+      "nlopt (50 ms): %s, objective %.10e (PRONTO %.10e), rel. diff %.3e, interior u rms diff %.3e, %zu "
+      "evaluations, %.2f s\n",
+      toString(nl.summary.status), nl.summary.objective, J, dJ, du, nl.summary.iterations.size(), nl.summary.time_s);
+  EXPECT_LT(dJ, 1e-3) << "nlopt " << nl.summary.objective << " pronto " << J;
+  EXPECT_LT(du, 0.01);
 }
