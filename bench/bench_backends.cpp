@@ -32,6 +32,7 @@ struct Args {
   bool nlopt = true;
   double node_dt = 2e-3;
   std::string export_dir;
+  std::string record;  // a CSV record in g (default: data/synthetic_default.csv)
 };
 
 Args parse(int argc, char** argv) {
@@ -63,6 +64,8 @@ Args parse(int argc, char** argv) {
       a.node_dt = std::stod(next());
     } else if (k == "--export") {
       a.export_dir = next();
+    } else if (k == "--record") {
+      a.record = next();
     } else {
       std::fprintf(stderr, "bench_backends: unknown argument %s\n", k.c_str());
       std::exit(2);
@@ -102,7 +105,7 @@ void row(const char* name, const SeismicResult& r, const SeismicResult* ref) {
 int main(int argc, char** argv) {
   const Args args = parse(argc, argv);
   RecordSpec rs;
-  rs.path = std::string(SHAKETRAJ_SOURCE_DIR) + "/data/synthetic_default.csv";
+  rs.path = args.record.empty() ? std::string(SHAKETRAJ_SOURCE_DIR) + "/data/synthetic_default.csv" : args.record;
   rs.format = RecordFormat::Csv;
   rs.units = AccelUnits::G;
   const Accelerogram rec = readRecord(rs);

@@ -10,6 +10,7 @@ with CasADi's IPOPT (exact Hessian by CasADi's AD); prints the times and the rat
 
 Usage (after bench/casadi/setup.sh and a Release build of bench_backends):
   bench/casadi/.venv/bin/python bench/casadi/peer_benchmark.py [--T 10] [--h 0.002] [--no-nlopt]
+      [--record ../shared/data/elcentro_1940_ns/elcentro_1940_ns.csv] [--steps 0.001,0.0005]
 """
 import argparse
 import csv
@@ -69,9 +70,11 @@ def read_csv(path):
         return list(csv.DictReader(f))
 
 
-def run_ours(T, h, nlopt, export_dir):
+def run_ours(T, h, nlopt, export_dir, record=None, steps=None):
     exe = os.path.join(ROOT, "build", "bench", "bench_backends")
-    cmd = [exe, "--T", str(T), "--grids", str(h), "--export", export_dir]
+    cmd = [exe, "--T", str(T), "--grids", str(h), "--export", export_dir] + (["--record", record] if record else [])
+    if steps:
+        cmd += ["--steps", steps]
     if not nlopt:
         cmd.append("--no-nlopt")
     print("running:", " ".join(cmd), flush=True)
@@ -79,7 +82,7 @@ def run_ours(T, h, nlopt, export_dir):
     print(out, flush=True)
     rows = {}
     for line in out.splitlines():
-        m = re.match(r"^(pronto-discrete|pronto|ipopt|nlopt)\b.*?\s(converged|\w+)\s+([-0-9.e+]+)\s+([-0-9.e+]+)\s+"
+        m = re.match(r"^(pronto-discrete h = [0-9.]+ ms|pronto|ipopt|nlopt)\b.*?\s(converged|\w+)\s+([-0-9.e+]+)\s+([-0-9.e+]+)\s+"
                      r"([-0-9.e+]+)\s+(\d+)\s+([0-9.]+)", line)
         if m:
             rows[m.group(1)] = dict(status=m.group(2), objective=float(m.group(3)), iterations=int(m.group(6)),
@@ -163,9 +166,11 @@ def main():
     ap.add_argument("--T", type=float, default=10.0, help="window [0, T] of the record [s]")
     ap.add_argument("--h", type=float, default=0.002, help="collocation interval of both transcriptions [s]")
     ap.add_argument("--no-nlopt", action="store_true", help="skip our NLopt back end (the slowest)")
+    ap.add_argument("--record", default=None, help="a CSV record in g (default: data/synthetic_default.csv)")
+    ap.add_argument("--steps", default=None, help="steps of the discrete-time PRONTO [s], comma-separated (default 0.001)")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as d:
-        ours = run_ours(a.T, a.h, not a.no_nlopt, d)
+        ours = run_ours(a.T, a.h, not a.no_nlopt, d, a.record, a.steps)
         err = check_model(os.path.join(d, "model_points.csv"))
         print("model port: worst relative difference of f against the C++ model on 20 points: %.2e" % err)
         if err > 1e-9:
@@ -173,10 +178,11 @@ def main():
         cas = solve_casadi(d)
     pronto = ours["pronto"]
     print("\nwindow [0, %g] s, Hermite-Simpson h = %g ms for both transcriptions" % (a.T, 1e3 * a.h))
-    print("%-22s %-26s %16s %11s %6s %10s %12s" % ("method", "status", "objective", "rel.diff", "iters", "time [s]",
+    print("%-26s %-26s %16s %11s %6s %10s %12s" % ("method", "status", "objective", "rel.diff", "iters", "time [s]",
                                                   "CasADi/this"))
-    rows = [("pronto (CVODES)", pronto), ("pronto (discrete)", ours.get("pronto-discrete")),
-            ("ipopt (ours)", ours.get("ipopt"))]
+    rows = [("pronto (CVODES)", pronto)]
+    rows += [(k.replace("pronto-discrete", "pronto discrete"), v) for k, v in ours.items() if k.startswith("pronto-discrete")]
+    rows.append(("ipopt (ours)", ours.get("ipopt")))
     if "nlopt" in ours:
         rows.append(("nlopt (ours)", ours["nlopt"]))
     rows.append(("casadi + ipopt", cas))
@@ -184,7 +190,7 @@ def main():
         if r is None:
             continue
         rel = (r["objective"] - pronto["objective"]) / pronto["objective"]
-        print("%-22s %-26s %16.10g %11.3e %6d %10.2f %12.2f" % (name, r["status"], r["objective"], rel, r["iterations"],
+        print("%-26s %-26s %16.10g %11.3e %6d %10.2f %12.2f" % (name, r["status"], r["objective"], rel, r["iterations"],
                                                                r["time"], cas["time"] / r["time"]))
     print("casadi: NLP construction %.2f s (not in its time); times are wall clock on this machine" % cas["build"])
 
