@@ -51,10 +51,14 @@ class HybridPeriodicProblem {
   /// The problem over one period from x(0) = x0 = (dP0, sP0) [Pa].
   TrackingProblem<Model> problem(const Eigen::Vector2d& x0) const;
 
+  /// The settings it was made with.
   const HybridProblemSpec& spec() const { return spec_; }
+  /// The desired periodic motion.
   const HybridDesiredMotion& motion() const { return motion_; }
+  /// The pressure-state model the problems use.
   const Model& model() const { return model_; }
   const Eigen::Matrix2d& P1() const { return P1_; }
+  /// Period T = 2 pi / Omega [s].
   double period() const { return motion_.period(); }
 
  private:

@@ -56,6 +56,7 @@ struct SeismicResult {
 /// independent back ends, Ipopt on a Hermite–Simpson transcription (transcription.hpp) or
 /// NLopt single shooting with the adjoint gradient (shooting.hpp).
 struct SeismicSolverOptions {
+  /// Which solver: PRONTO (default), the Ipopt transcription, or NLopt single shooting.
   enum class Method { Pronto, Ipopt, Nlopt };
   /// How PRONTO treats time: the problem discretised on a fixed grid first (RK4 step map,
   /// discrete_pronto.hpp: no integration noise, about 50x faster on Example I), or the

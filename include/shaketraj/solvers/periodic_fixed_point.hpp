@@ -78,6 +78,7 @@ struct FixedPointOptions {
     o.accept_final_newton_step = true;
     return o;
   }
+  /// The sensitivity integration settings used by default (tight: d pi/d x0 feeds Newton).
   static SensitivityOptions defaultSensitivity() {
     SensitivityOptions s;
     s.integrator.rtol = 1e-10;
@@ -98,6 +99,7 @@ struct FixedPointIteration {
   double time_s = 0.0;        ///< wall time of the evaluation (PRONTO + sensitivities)
 };
 
+/// Why the fixed-point iteration stopped.
 enum class FixedPointStatus { Converged, MaxIterations, SolverFailed, SensitivityFailed, SingularJacobian };
 const char* toString(FixedPointStatus s);
 
@@ -111,6 +113,7 @@ struct FixedPointSummary {
   double time_s = 0.0;
   int pronto_iterations = 0;  ///< in all
 
+  /// The status is Converged.
   bool converged() const { return status == FixedPointStatus::Converged; }
   /// Mean of log(r_{k+1}/r_k) over the last iterations before the stop, as a factor: the
   /// observed contraction of a linearly converging iteration (Picard) [-]; NaN with fewer

@@ -92,6 +92,7 @@ struct PeriodicOptimumIteration {
   double time_s = 0.0;        ///< wall time (PRONTO + linearisation)
 };
 
+/// Why the periodic optimum stopped.
 enum class PeriodicOptimumStatus {
   Converged,
   MaxIterations,
@@ -113,6 +114,7 @@ struct PeriodicOptimumSummary {
   double time_s = 0.0;
   int pronto_iterations = 0;  ///< in all
 
+  /// The status is Converged.
   bool converged() const { return status == PeriodicOptimumStatus::Converged; }
   std::string briefReport() const;
   std::string fullReport() const;

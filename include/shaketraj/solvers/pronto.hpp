@@ -48,12 +48,15 @@ namespace shaketraj {
 /// s >= delta, a quadratic below, C2 at delta and finite for infeasible s.
 struct ApproximateBarrier {
   double delta = 0.1;
+  /// beta_delta(s).
   double value(double s) const {
     if (s >= delta) return -std::log(s);
     const double q = (s - 2 * delta) / delta;
     return 0.5 * (q * q - 1.0) - std::log(delta);
   }
+  /// d beta_delta / ds.
   double d1(double s) const { return s >= delta ? -1.0 / s : (s - 2 * delta) / (delta * delta); }
+  /// d^2 beta_delta / ds^2.
   double d2(double s) const { return s >= delta ? 1.0 / (s * s) : 1.0 / (delta * delta); }
 };
 
@@ -66,6 +69,9 @@ class NewtonBreakdownError : public std::runtime_error {
 template <class Model>
 struct ProntoTestAccess;  // the unit tests' window on the internals (tests/test_pronto.cpp)
 
+/// PRONTO (SPEC §3) on CVODES for any model of the DynamicsModel concept: the projection
+/// operator Newton method on a TrackingProblem, constraints by the approximate barrier;
+/// see the file comment.
 template <class Model>
 class Pronto {
   friend struct ProntoTestAccess<Model>;
@@ -114,6 +120,7 @@ class Pronto {
     } lq;
   };
 
+  /// A solver with `options` (documented defaults in pronto_types.hpp).
   explicit Pronto(ProntoOptions options = {}) : opt_(std::move(options)) {}
 
   /// Solves `problem`; `warm_start` (a previous solution on any grid) seeds the first

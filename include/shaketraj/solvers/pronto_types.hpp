@@ -107,6 +107,7 @@ struct ProntoSummary {
   IntegratorStats forward_stats;
   IntegratorStats backward_stats;  ///< the same for all backward sweeps
 
+  /// The status is Converged.
   bool converged() const { return status == ProntoStatus::Converged; }
   std::string briefReport() const;
   std::string fullReport() const;

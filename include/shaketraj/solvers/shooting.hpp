@@ -31,10 +31,12 @@ namespace shaketraj {
 
 /// Settings of the NLopt back end.
 struct ShootingOptions {
+  /// The NLopt algorithm.
   enum class Algorithm {
     LBFGS,  ///< NLOPT_LD_LBFGS: low-storage BFGS with bounds (the default)
     MMA     ///< NLOPT_LD_MMA: method of moving asymptotes, bounds only
   };
+  /// How the spool is parametrised between its nodes.
   enum class Parametrisation {
     /// C1 cubic through the nodes (the default): far fewer integrator steps than kinks at
     /// every node, but where the bound is active u(t) may overshoot it slightly between

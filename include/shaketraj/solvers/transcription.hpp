@@ -123,12 +123,18 @@ class HermiteSimpsonTranscription {
     H_.resize(static_cast<std::size_t>(P));
   }
 
+  /// Number of collocation intervals N.
   int intervals() const { return N_; }
+  /// Number of grid points (nodes and midpoints), 2N + 1.
   int points() const { return 2 * N_ + 1; }
+  /// The interval h [s].
   double step() const { return h_; }
+  /// Time of grid point j [s].
   double time(int j) const { return j == points() - 1 ? p_.T : 0.5 * h_ * j; }
+  /// Number of NLP variables.
   int variables() const { return NY * points(); }
   int linearRows() const { return static_cast<int>(cb_.size()); }  ///< linear inequalities per point
+  /// Number of NLP constraint rows (defects and linear inequalities).
   int constraints() const { return 2 * NX * N_ + linearRows() * points() + periodicRows(); }
   /// NX periodicity rows x(t_N) - x(0) (scaled) when periodic, else none; they come last.
   int periodicRows() const { return periodic_ ? NX : 0; }
