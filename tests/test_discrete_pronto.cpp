@@ -7,6 +7,7 @@
 #include <cmath>
 #include <complex>
 #include <random>
+#include <type_traits>
 
 #include "shaketraj/models/linearization.hpp"
 #include "shaketraj/models/shaketable.hpp"
@@ -176,6 +177,71 @@ TEST(DiscretePronto, ContractedHessianMatchesCentralDifferences) {
   Eigen::Matrix<double, 5, 5> W0;
   EXPECT_EQ(phi.contract(lambda, full, W0), 0.0);
   EXPECT_LT(relErr(W0, Wgn), 1e-15);
+}
+
+// The components the table models declare affine (hessian_nonzero, model.hpp) are affine:
+// their Jacobian rows do not change under central differences at random points, calcHess
+// leaves their Hessians exactly zero, and the scaled contraction that skips them equals the
+// full sum over every component.
+template <class M>
+void checkDeclaredAffineRows() {
+  const M m(referenceTableA());
+  const Eigen::Vector4d sx = m.stateScale();
+  const double su = m.inputScale()(0);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> ud(-0.6, 0.6);
+  for (int trial = 0; trial < 5; ++trial) {
+    typename M::State x;
+    typename M::Input u;
+    for (int i = 0; i < 4; ++i) x(i) = ud(rng) * sx(i);
+    if constexpr (std::is_same_v<M, ShaketableChamberModel<double>>)  // chamber pressures inside (Pr, Ps)
+      for (int i = 2; i < 4; ++i) x(i) = m.params().Pr + (0.5 + 0.5 * ud(rng)) * (m.params().Ps - m.params().Pr);
+    u(0) = ud(rng) * su;
+    typename M::Data d, dp, dm;
+    m.calcHess(d, x, u, 0.0);
+    for (int i = 0; i < 4; ++i) {
+      if (hessianMayBeNonzero<M>(i)) continue;
+      EXPECT_TRUE(d.H[static_cast<std::size_t>(i)].isZero(0.0)) << "row " << i;
+      for (int j = 0; j < 5; ++j) {
+        typename M::State xp = x, xm = x;
+        typename M::Input up = u, um = u;
+        const double e = 1e-6 * (j < 4 ? sx(j) : su);
+        if (j < 4) {
+          xp(j) += e;
+          xm(j) -= e;
+        } else {
+          up(0) += e;
+          um(0) -= e;
+        }
+        m.calcDiff(dp, xp, up, 0.0);
+        m.calcDiff(dm, xm, um, 0.0);
+        EXPECT_EQ((dp.Fx.row(i) - dm.Fx.row(i)).norm(), 0.0) << "row " << i << ", direction " << j;
+        EXPECT_EQ(dp.Fu(i, 0) - dm.Fu(i, 0), 0.0) << "row " << i << ", direction " << j;
+      }
+    }
+  }
+}
+
+TEST(DiscretePronto, DeclaredAffineRowsHaveNoHessian) {
+  static_assert(!hessianMayBeNonzero<Model>(0) && !hessianMayBeNonzero<Model>(1) && hessianMayBeNonzero<Model>(2));
+  checkDeclaredAffineRows<Model>();
+  checkDeclaredAffineRows<ShaketableChamberModel<double>>();
+  // the contraction that skips them against the full sum
+  const Model m(referenceTableA());
+  const TrackingProblem<Model> pr = makeProblem(m, 0.01, true);
+  const Problem S(pr, 1e-3);
+  Model::State x;
+  Model::Input u;
+  testPoint(x, u);
+  Model::Data d;
+  m.calcHess(d, x.cwiseProduct(S.sx), u.cwiseProduct(S.su), 0.0);
+  const Model::State w(0.3, -1.2, 0.7, 0.25);
+  Eigen::Matrix<double, 5, 5> full = Eigen::Matrix<double, 5, 5>::Zero();
+  for (int i = 0; i < 4; ++i) full += (w(i) / S.sx(i)) * d.H[static_cast<std::size_t>(i)];
+  full = (S.sy.asDiagonal() * full * S.sy.asDiagonal()).eval();
+  const Eigen::Matrix<double, 5, 5> skipped = S.scaledContraction(d.H, w);
+  EXPECT_GT(full.norm(), 0.0);
+  EXPECT_LT(relErr(skipped, full), 1e-15);
 }
 
 // The discrete adjoint gradient of the open-loop cost, and Dh(xi) zeta of the projected

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <concepts>
+#include <cstddef>
 
 #include <Eigen/Core>
 
@@ -40,6 +41,19 @@ struct ModelData {
     return a;
   }
 };
+
+/// Whether component i of f may have a nonzero Hessian over (x, u). A model whose f_i is
+/// affine for some i (e.g. x' = v) may declare
+///   static constexpr std::array<bool, nx> hessian_nonzero{...};
+/// (false: calcHess leaves H[i] identically zero) so that solvers contracting
+/// sum_i w_i H[i] skip those terms; without the member every H[i] is used.
+template <class M>
+constexpr bool hessianMayBeNonzero(int i) {
+  if constexpr (requires { M::hessian_nonzero[0]; })
+    return M::hessian_nonzero[static_cast<std::size_t>(i)];
+  else
+    return true;
+}
 
 /// A dynamics model x' = f(x, u, t) usable by every solver of the library.
 template <class M>

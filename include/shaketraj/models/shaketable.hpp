@@ -45,6 +45,8 @@ class ShaketableModel {
   using Data = ModelData<S, 4, 1>;
   static constexpr std::array<const char*, 4> state_names{"x", "v", "dP", "sP"};
   static constexpr std::array<const char*, 4> state_units{"m", "m/s", "Pa", "Pa"};
+  /// x' = v and v' = (Ap / Mt) dP are affine: only the pressure rows have Hessians.
+  static constexpr std::array<bool, 4> hessian_nonzero{false, false, true, true};
 
   /// The table of parameters `p` (SI units; TableParams::validate is the caller's).
   explicit ShaketableModel(const TableParams& p) : p_(p), valve_(p.orifice, p.Ps, p.Pr) {}
@@ -160,6 +162,8 @@ class ShaketableChamberModel {
   using Data = ModelData<S, 4, 1>;
   static constexpr std::array<const char*, 4> state_names{"x", "v", "P1", "P2"};
   static constexpr std::array<const char*, 4> state_units{"m", "m/s", "Pa", "Pa"};
+  /// x' = v and v' = (Ap / Mt) (P1 - P2) are affine: only the pressure rows have Hessians.
+  static constexpr std::array<bool, 4> hessian_nonzero{false, false, true, true};
 
   /// The table of parameters `p` (SI units), in chamber-pressure states.
   explicit ShaketableChamberModel(const TableParams& p) : p_(p), valve_(p.orifice, p.Ps, p.Pr) {}

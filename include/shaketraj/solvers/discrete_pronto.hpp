@@ -200,10 +200,12 @@ struct ScaledDiscreteProblem {
               (sy.asDiagonal() * d.H[static_cast<std::size_t>(i)] * sy.asDiagonal()) / sx(i);
     }
   }
-  /// sum_i w_i H_s[i] from the unscaled Hessians of the model data (H_s[i] = S H[i] S / sx_i).
+  /// sum_i w_i H_s[i] from the unscaled Hessians of the model data (H_s[i] = S H[i] S / sx_i);
+  /// the components the model declares affine (hessianMayBeNonzero, model.hpp) are skipped.
   MatY scaledContraction(const std::array<MatY, NX>& Hraw, const State& w) const {
     MatY out = MatY::Zero();
-    for (int i = 0; i < NX; ++i) out += (w(i) / sx(i)) * Hraw[static_cast<std::size_t>(i)];
+    for (int i = 0; i < NX; ++i)
+      if (hessianMayBeNonzero<Model>(i)) out += (w(i) / sx(i)) * Hraw[static_cast<std::size_t>(i)];
     return sy.asDiagonal() * out * sy.asDiagonal();
   }
   /// Normalised slack b_j - a_j' (x, u) of constraint j (scaled variables).
