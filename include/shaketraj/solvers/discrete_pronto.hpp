@@ -396,12 +396,30 @@ class Rk4StepMap {
       if (i == 0)
         W += M;  // J_1 = I: the first stage is at (x, u) itself
       else
-        W.noalias() += st_[i].J.transpose() * M * st_[i].J;
+        addCongruence(st_[i].J, M, W);
     }
     return th;
   }
 
  private:
+  /// W += J' M J for a stage Jacobian J = [X_x X_u; 0 I] (the input is held over the step)
+  /// and a symmetric M, with the zero and identity blocks of J skipped: with
+  /// T = M_xx [X_x X_u] + [0 M_xu], the (x, x) and (x, u) blocks are X_x' T, the (u, x)
+  /// block their transpose and the (u, u) block X_u' T_u + M_ux X_u + M_uu.
+  static void addCongruence(const MatY& J, const MatY& M, MatY& W) {
+    const auto X = J.template topRows<NX>();
+    MatXY T;
+    T.noalias() = M.template topLeftCorner<NX, NX>() * X;
+    T.template rightCols<NU>() += M.template topRightCorner<NX, NU>();
+    MatXY WT;
+    WT.noalias() = X.template leftCols<NX>().transpose() * T;
+    W.template topRows<NX>() += WT;
+    W.template bottomLeftCorner<NU, NX>() += WT.template rightCols<NU>().transpose();
+    W.template bottomRightCorner<NU, NU>() += X.template rightCols<NU>().transpose() * T.template rightCols<NU>() +
+                                              M.template bottomLeftCorner<NU, NX>() * X.template rightCols<NU>() +
+                                              M.template bottomRightCorner<NU, NU>();
+  }
+
   struct Stage {
     typename Model::Data d;  // the model at the stage point, with its (unscaled) Hessians
     MatY lyy;
