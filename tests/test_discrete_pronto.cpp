@@ -244,6 +244,36 @@ TEST(DiscretePronto, DeclaredAffineRowsHaveNoHessian) {
   EXPECT_LT(relErr(skipped, full), 1e-15);
 }
 
+// The running cost's barrier (the -log of the slacks above delta taken as one log of their
+// product) against the sum of ApproximateBarrier::value over the constraints, with slacks
+// on both sides of delta, and its minimum slack.
+TEST(DiscretePronto, BarrierSumMatchesTheSumOfTheConstraintBarriers) {
+  const Model m(referenceTableA());
+  const TrackingProblem<Model> pr = makeProblem(m, 0.01, true);
+  Problem S(pr, 1e-3);
+  S.epsilon = 1e-3;
+  S.barrier.delta = 0.5;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> ud(-0.95, 0.95);
+  for (int trial = 0; trial < 20; ++trial) {
+    Model::State x = Model::State::Zero(), xr = Model::State::Zero();
+    Model::Input u, ur = Model::Input::Zero();
+    x(0) = ud(rng) * 0.245 / S.sx(0);
+    u(0) = ud(rng);
+    double expected = 0.0, expected_min = 1e300;
+    for (std::size_t j = 0; j < S.cb.size(); ++j) {
+      const double s = S.slack(j, x, u);
+      expected += S.barrier.value(s);
+      expected_min = std::min(expected_min, s);
+    }
+    double tracking = 0.0, bar = 0.0, min_slack = 1e300;
+    const double c = S.cost(x, u, xr, ur, &tracking, &bar, &min_slack);
+    EXPECT_NEAR(bar, expected, 1e-14 * (1.0 + std::abs(expected)));
+    EXPECT_EQ(min_slack, expected_min);
+    EXPECT_NEAR(c, tracking + S.epsilon * expected, 1e-14 * (1.0 + std::abs(c)));
+  }
+}
+
 // The discrete adjoint gradient of the open-loop cost, and Dh(xi) zeta of the projected
 // cost, against central differences in random directions.
 TEST(DiscretePronto, AdjointGradientAndDecrementMatchFiniteDifferences) {

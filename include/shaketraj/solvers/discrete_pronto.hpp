@@ -145,6 +145,8 @@ struct ScaledDiscreteProblem {
   double h = 0.0;         ///< step [s]
   std::vector<State> xd;  ///< scaled reference at t = j h / 2, j = 0..2N
   std::vector<Input> ud;
+  static constexpr double kProductMin = 1e-150;  ///< the barrier's product of slacks is logged before leaving
+  static constexpr double kProductMax = 1e150;   ///< ... [kProductMin, kProductMax]
 
   /// Scales `problem` and samples its reference for N = ceil(T / step) steps.
   ScaledDiscreteProblem(const TrackingProblem<Model>& problem, double step) : p(&problem) {
@@ -220,12 +222,23 @@ struct ScaledDiscreteProblem {
     const State e = x - xr;
     const Input w = u - ur;
     const double track = 0.5 * e.dot(Q * e) + 0.5 * w.dot(R * w);
-    double bar = 0.0;
+    // sum_j beta(s_j): the -log s_j of the slacks above delta as one -log of their product
+    // (a roll-out evaluates this four times per step, and the logs were a twentieth of a solve)
+    double bar = 0.0, prod = 1.0;
     for (std::size_t j = 0; j < cb.size(); ++j) {
       const double s = slack(j, x, u);
-      bar += barrier.value(s);
+      if (s >= barrier.delta) {
+        prod *= s;
+        if (!(prod > kProductMin && prod < kProductMax)) {  // keep the product representable
+          bar -= std::log(prod);
+          prod = 1.0;
+        }
+      } else {
+        bar += barrier.value(s);
+      }
       if (min_slack) *min_slack = std::min(*min_slack, s);
     }
+    if (prod != 1.0) bar -= std::log(prod);
     if (tracking) *tracking = track;
     if (barrier_sum) *barrier_sum = bar;
     return track + epsilon * bar;
