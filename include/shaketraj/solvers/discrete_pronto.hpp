@@ -145,6 +145,8 @@ struct ScaledDiscreteProblem {
   double h = 0.0;         ///< step [s]
   std::vector<State> xd;  ///< scaled reference at t = j h / 2, j = 0..2N
   std::vector<Input> ud;
+  static constexpr double kProductMin = 1e-150;  ///< the barrier's product of slacks is logged before leaving
+  static constexpr double kProductMax = 1e150;   ///< ... [kProductMin, kProductMax]
 
   /// Scales `problem` and samples its reference for N = ceil(T / step) steps.
   ScaledDiscreteProblem(const TrackingProblem<Model>& problem, double step) : p(&problem) {
@@ -200,10 +202,12 @@ struct ScaledDiscreteProblem {
               (sy.asDiagonal() * d.H[static_cast<std::size_t>(i)] * sy.asDiagonal()) / sx(i);
     }
   }
-  /// sum_i w_i H_s[i] from the unscaled Hessians of the model data (H_s[i] = S H[i] S / sx_i).
+  /// sum_i w_i H_s[i] from the unscaled Hessians of the model data (H_s[i] = S H[i] S / sx_i);
+  /// the components the model declares affine (hessianMayBeNonzero, model.hpp) are skipped.
   MatY scaledContraction(const std::array<MatY, NX>& Hraw, const State& w) const {
     MatY out = MatY::Zero();
-    for (int i = 0; i < NX; ++i) out += (w(i) / sx(i)) * Hraw[static_cast<std::size_t>(i)];
+    for (int i = 0; i < NX; ++i)
+      if (hessianMayBeNonzero<Model>(i)) out += (w(i) / sx(i)) * Hraw[static_cast<std::size_t>(i)];
     return sy.asDiagonal() * out * sy.asDiagonal();
   }
   /// Normalised slack b_j - a_j' (x, u) of constraint j (scaled variables).
@@ -218,12 +222,23 @@ struct ScaledDiscreteProblem {
     const State e = x - xr;
     const Input w = u - ur;
     const double track = 0.5 * e.dot(Q * e) + 0.5 * w.dot(R * w);
-    double bar = 0.0;
+    // sum_j beta(s_j): the -log s_j of the slacks above delta as one -log of their product
+    // (a roll-out evaluates this four times per step, and the logs were a twentieth of a solve)
+    double bar = 0.0, prod = 1.0;
     for (std::size_t j = 0; j < cb.size(); ++j) {
       const double s = slack(j, x, u);
-      bar += barrier.value(s);
+      if (s >= barrier.delta) {
+        prod *= s;
+        if (!(prod > kProductMin && prod < kProductMax)) {  // keep the product representable
+          bar -= std::log(prod);
+          prod = 1.0;
+        }
+      } else {
+        bar += barrier.value(s);
+      }
       if (min_slack) *min_slack = std::min(*min_slack, s);
     }
+    if (prod != 1.0) bar -= std::log(prod);
     if (tracking) *tracking = track;
     if (barrier_sum) *barrier_sum = bar;
     return track + epsilon * bar;
@@ -394,12 +409,30 @@ class Rk4StepMap {
       if (i == 0)
         W += M;  // J_1 = I: the first stage is at (x, u) itself
       else
-        W.noalias() += st_[i].J.transpose() * M * st_[i].J;
+        addCongruence(st_[i].J, M, W);
     }
     return th;
   }
 
  private:
+  /// W += J' M J for a stage Jacobian J = [X_x X_u; 0 I] (the input is held over the step)
+  /// and a symmetric M, with the zero and identity blocks of J skipped: with
+  /// T = M_xx [X_x X_u] + [0 M_xu], the (x, x) and (x, u) blocks are X_x' T, the (u, x)
+  /// block their transpose and the (u, u) block X_u' T_u + M_ux X_u + M_uu.
+  static void addCongruence(const MatY& J, const MatY& M, MatY& W) {
+    const auto X = J.template topRows<NX>();
+    MatXY T;
+    T.noalias() = M.template topLeftCorner<NX, NX>() * X;
+    T.template rightCols<NU>() += M.template topRightCorner<NX, NU>();
+    MatXY WT;
+    WT.noalias() = X.template leftCols<NX>().transpose() * T;
+    W.template topRows<NX>() += WT;
+    W.template bottomLeftCorner<NU, NX>() += WT.template rightCols<NU>().transpose();
+    W.template bottomRightCorner<NU, NU>() += X.template rightCols<NU>().transpose() * T.template rightCols<NU>() +
+                                              M.template bottomLeftCorner<NU, NX>() * X.template rightCols<NU>() +
+                                              M.template bottomRightCorner<NU, NU>();
+  }
+
   struct Stage {
     typename Model::Data d;  // the model at the stage point, with its (unscaled) Hessians
     MatY lyy;
