@@ -167,3 +167,28 @@ TEST(Feasibility, CheckConfigErrorsNameTheKey) {
   EXPECT_EQ(keyOf("check: {spectrum: {period_min: 2, period_max: 1}}\n"), "check.spectrum");
   EXPECT_EQ(keyOf("chek: {}\n"), "chek");
 }
+
+// A trial whose solve did not converge reports no error figures (its last iterate may have
+// diverged, e.g. max |u| of 1e14 m), only its status.
+TEST(Feasibility, UnconvergedTrialsReportNoFigures) {
+  FeasibilityReport r;
+  Verdict ok;
+  ok.status = ProntoStatus::Converged;
+  ok.max_abs_u = 1.2e-3;
+  Verdict bad;
+  bad.status = ProntoStatus::LineSearchFailed;
+  bad.factor = LimitingFactor::Solver;
+  bad.scale = 4.0;
+  bad.max_abs_u = 2.2e14;
+  bad.rms_accel_error = 6e10;
+  r.verdict = ok;
+  r.trials = {ok, bad};
+  CheckConfig c;
+  const std::string json = checkSummaryJson(r, c).dump();
+  EXPECT_EQ(json.find("2.2e+14"), std::string::npos) << json;
+  EXPECT_EQ(json.find("6e+10"), std::string::npos) << json;
+  EXPECT_NE(json.find("0.0012"), std::string::npos) << json;
+  EXPECT_NE(json.find("line_search_failed"), std::string::npos) << json;
+  EXPECT_NE(json.find("null"), std::string::npos) << json;
+}
+
