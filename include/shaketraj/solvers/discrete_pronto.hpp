@@ -731,28 +731,11 @@ void DiscretePronto<Model>::openLoopGradient(const Problem& S, const Iterate& xi
 template <class Model>
 std::vector<ActiveConstraint> DiscretePronto<Model>::activeConstraints(const Problem& S, const Iterate& xi) const {
   std::vector<ActiveConstraint> out;
-  const double thr = opt_.barrier.active_threshold;
   const std::size_t N = xi.u.size();
-  for (std::size_t j = 0; j < S.cb.size(); ++j) {
-    bool in = false;
-    ActiveConstraint cur;
-    for (std::size_t k = 0; k <= N; ++k) {
-      const double s = S.slack(j, xi.x[k], xi.u[std::min(k, N - 1)]);
-      const double tk = S.time(static_cast<int>(k));
-      if (s < thr) {
-        if (!in) {
-          cur = ActiveConstraint{S.p->constraints[j].name, tk, tk, s};
-          in = true;
-        }
-        cur.t_end = tk;
-        cur.min_slack = std::min(cur.min_slack, s);
-      } else if (in) {
-        out.push_back(cur);
-        in = false;
-      }
-    }
-    if (in) out.push_back(cur);
-  }
+  for (std::size_t j = 0; j < S.cb.size(); ++j)
+    appendActiveStretches(
+        S.p->constraints[j].name, N + 1, [&](std::size_t k) { return S.slack(j, xi.x[k], xi.u[std::min(k, N - 1)]); },
+        [&](std::size_t k) { return S.time(static_cast<int>(k)); }, opt_.barrier.active_threshold, out);
   return out;
 }
 
@@ -775,9 +758,9 @@ typename DiscretePronto<Model>::Solution DiscretePronto<Model>::solve(const Trac
   }
   sum_ = &sum;
   Problem S(problem, opt_.step);
-  const bool constrained = !S.cb.empty();
-  S.epsilon = constrained ? opt_.barrier.epsilon0 : 0.0;
-  S.barrier.delta = opt_.barrier.delta0;
+  BarrierContinuation bc(opt_.barrier, !S.cb.empty());
+  S.epsilon = bc.epsilon();
+  S.barrier.delta = bc.delta();
   const int N = S.steps;
   const std::size_t NN = static_cast<std::size_t>(N);
   // ---- the first curve: the desired one, or a warm start, on the grid ----
@@ -802,8 +785,21 @@ typename DiscretePronto<Model>::Solution DiscretePronto<Model>::solve(const Trac
       if (k < NN) xi.u[k] = S.ud[2 * k];
     }
   }
-  int index = 0, stage = 0;
+  int index = 0;
   std::string why;
+  // the cost of the current trajectory under the current stage's weight, after a change of
+  // stage from one with threshold delta_old: by its barrier sum when that is unchanged, else
+  // by a roll-out with gamma = 0 (which reproduces the trajectory exactly)
+  auto restage = [&](double delta_old) {
+    S.epsilon = bc.epsilon();
+    S.barrier.delta = bc.delta();
+    if (bc.barrierUnchanged(xi.min_slack, delta_old)) {
+      xi.cost = xi.tracking + S.epsilon * xi.barrier;
+    } else {
+      rollout(S, xi, 0.0, false, trial);
+      std::swap(xi, trial);
+    }
+  };
   backward(S, xi, /*regulator_only=*/true, false, nullptr);
   if (!rollout(S, xi, 0.0, false, trial)) {
     sum.status = ProntoStatus::IntegratorFailed;
@@ -812,6 +808,10 @@ typename DiscretePronto<Model>::Solution DiscretePronto<Model>::solve(const Trac
     return sol;
   }
   std::swap(xi, trial);
+  {
+    const double delta0 = bc.delta();
+    if (bc.start(xi.min_slack)) restage(delta0);
+  }
   sum.initial_cost = xi.cost;
   if (opt_.progress) {
     char b[200];
@@ -826,7 +826,7 @@ typename DiscretePronto<Model>::Solution DiscretePronto<Model>::solve(const Trac
       const auto t_it = std::chrono::steady_clock::now();
       ProntoIteration log;
       log.index = ++index;
-      log.stage = stage;
+      log.stage = bc.stage();
       log.epsilon = S.epsilon;
       bool use_newton = opt_.newton;
       if (use_newton && !backward(S, xi, false, true, &why)) {
@@ -904,21 +904,11 @@ typename DiscretePronto<Model>::Solution DiscretePronto<Model>::solve(const Trac
       sum.message = "no convergence within " + std::to_string(opt_.max_iterations) + " iterations";
       break;
     }
-    if (!constrained || S.epsilon <= opt_.barrier.epsilon_min * (1 + 1e-12)) {
+    if (bc.last()) {
       sum.status = ProntoStatus::Converged;
       break;
     }
-    // next barrier stage: the cost of the (unchanged) trajectory with the new weight; the
-    // roll-out of a trajectory with gamma = 0 reproduces it exactly
-    S.epsilon = std::max(opt_.barrier.epsilon_min, S.epsilon * opt_.barrier.epsilon_factor);
-    S.barrier.delta = std::max(opt_.barrier.delta_min, S.barrier.delta * opt_.barrier.delta_factor);
-    if (opt_.barrier.inactive_slack > 0 && xi.min_slack >= opt_.barrier.inactive_slack) {
-      S.epsilon = opt_.barrier.epsilon_min;
-      S.barrier.delta = opt_.barrier.delta_min;
-    }
-    ++stage;
-    rollout(S, xi, 0.0, false, trial);
-    std::swap(xi, trial);
+    restage(bc.next(xi.min_slack));  // the next barrier stage
   }
   // ---- the explicit scheme's stability along the result (see the file comment) ----
   {

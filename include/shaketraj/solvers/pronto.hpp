@@ -640,27 +640,10 @@ typename Pronto<Model>::TrialResult Pronto<Model>::forward(const Scaled& S, cons
 template <class Model>
 std::vector<ActiveConstraint> Pronto<Model>::activeConstraints(const Scaled& S, const Iterate& xi) const {
   std::vector<ActiveConstraint> out;
-  const double thr = opt_.barrier.active_threshold;
-  for (std::size_t j = 0; j < S.cb.size(); ++j) {
-    bool in = false;
-    ActiveConstraint cur;
-    for (std::size_t k = 0; k < xi.x.size(); ++k) {
-      const double s = S.slack(j, xi.x[k], xi.u[k]);
-      const double tk = xi.x.time(k);
-      if (s < thr) {
-        if (!in) {
-          cur = ActiveConstraint{S.p->constraints[j].name, tk, tk, s};
-          in = true;
-        }
-        cur.t_end = tk;
-        cur.min_slack = std::min(cur.min_slack, s);
-      } else if (in) {
-        out.push_back(cur);
-        in = false;
-      }
-    }
-    if (in) out.push_back(cur);
-  }
+  for (std::size_t j = 0; j < S.cb.size(); ++j)
+    appendActiveStretches(
+        S.p->constraints[j].name, xi.x.size(), [&](std::size_t k) { return S.slack(j, xi.x[k], xi.u[k]); },
+        [&](std::size_t k) { return xi.x.time(k); }, opt_.barrier.active_threshold, out);
   return out;
 }
 
@@ -723,9 +706,9 @@ typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Mode
     S.ca.push_back(c.a.cwiseProduct(S.sy) / c.scale);
     S.cb.push_back(c.b / c.scale);
   }
-  const bool constrained = !S.cb.empty();
-  S.epsilon = constrained ? opt_.barrier.epsilon0 : 0.0;
-  S.barrier.delta = opt_.barrier.delta0;
+  BarrierContinuation bc(opt_.barrier, !S.cb.empty());
+  S.epsilon = bc.epsilon();
+  S.barrier.delta = bc.delta();
 
   const std::size_t N = static_cast<std::size_t>(std::ceil(problem.T / opt_.grid_dt - 1e-9)) + 1;
   const double h = problem.T / static_cast<double>(N - 1);
@@ -752,11 +735,31 @@ typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Mode
   xi.x.finalize();
   xi.u.finalize();
   Direction dir;
-  int index = 0, stage = 0;
+  int index = 0;
   try {
     NewtonBreakdown nb;
+    // the cost of the current trajectory under the current stage's weight, after a change of
+    // stage from one with threshold delta_old: by the barrier sum when it is unchanged, else
+    // by re-projecting
+    auto restage = [&](double delta_old) {
+      S.epsilon = bc.epsilon();
+      S.barrier.delta = bc.delta();
+      if (bc.barrierUnchanged(xi.min_slack, delta_old)) {
+        // Re-projecting would only reproduce xi and this figure up to integration noise, at
+        // the price of a sweep and a projection.
+        xi.cost = xi.tracking + S.epsilon * xi.barrier;
+      } else {
+        NewtonBreakdown nb2;
+        backward(S, xi, true, false, dir, nb2, sum);
+        xi = forward(S, xi, dir, 0.0, false, sum).next;
+      }
+    };
     backward(S, xi, /*regulator_only=*/true, false, dir, nb, sum);
     xi = forward(S, xi, dir, 0.0, false, sum).next;
+    {
+      const double delta0 = bc.delta();
+      if (bc.start(xi.min_slack)) restage(delta0);
+    }
     sum.initial_cost = xi.cost;
     if (opt_.progress) {
       char b[200];
@@ -770,7 +773,7 @@ typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Mode
         const auto t_it = std::chrono::steady_clock::now();
         ProntoIteration log;
         log.index = ++index;
-        log.stage = stage;
+        log.stage = bc.stage();
         log.epsilon = S.epsilon;
         bool use_newton = opt_.newton;
         nb = NewtonBreakdown{};
@@ -860,30 +863,11 @@ typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Mode
         sum.message = "no convergence within " + std::to_string(opt_.max_iterations) + " iterations";
         break;
       }
-      if (!constrained || S.epsilon <= opt_.barrier.epsilon_min * (1 + 1e-12)) {
+      if (bc.last()) {
         sum.status = ProntoStatus::Converged;
         break;
       }
-      // next barrier stage: re-evaluate the cost of the current trajectory
-      const double delta_old = S.barrier.delta;
-      S.epsilon = std::max(opt_.barrier.epsilon_min, S.epsilon * opt_.barrier.epsilon_factor);
-      S.barrier.delta = std::max(opt_.barrier.delta_min, S.barrier.delta * opt_.barrier.delta_factor);
-      if (opt_.barrier.inactive_slack > 0 && xi.min_slack >= opt_.barrier.inactive_slack) {
-        S.epsilon = opt_.barrier.epsilon_min;
-        S.barrier.delta = opt_.barrier.delta_min;
-      }
-      ++stage;
-      if (xi.min_slack >= std::max(delta_old, S.barrier.delta)) {
-        // The barrier is -log s at every point the quadratures saw, for the old delta as for
-        // the new one: the cost of the (unchanged) trajectory is its tracking part plus the
-        // new weight times the same barrier integral. Re-projecting it would only reproduce
-        // xi and that figure up to integration noise, at the price of a sweep and a projection.
-        xi.cost = xi.tracking + S.epsilon * xi.barrier;
-      } else {
-        NewtonBreakdown nb2;
-        backward(S, xi, true, false, dir, nb2, sum);
-        xi = forward(S, xi, dir, 0.0, false, sum).next;
-      }
+      restage(bc.next(xi.min_slack));  // the next barrier stage
     }
   } catch (const IntegrationError& e) {
     sum.status = ProntoStatus::IntegratorFailed;

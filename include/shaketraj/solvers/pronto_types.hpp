@@ -3,6 +3,8 @@
 /// Options, iteration log and summary of the PRONTO solver (the Options/Summary pair of
 /// STYLE.md, after Ceres).
 
+#include <algorithm>
+#include <cstddef>
 #include <functional>
 #include <string>
 #include <vector>
@@ -20,10 +22,11 @@ struct BarrierOptions {
   double delta_factor = 0.1;       ///< delta <- factor * delta between stages
   double delta_min = 1e-4;         ///< smallest delta
   double active_threshold = 1e-2;  ///< a constraint is reported active where its normalised slack is below this
-  /// When every normalised slack stayed above this in the trajectory a stage converged to,
-  /// the barrier is a small smooth term there and continuation goes straight to its last
-  /// stage (epsilon_min, delta_min): the intermediate stages would only confirm convergence.
-  /// The problem solved is the same; 0 or less keeps every stage.
+  /// When every normalised slack stays above this in the first projected curve, or in the
+  /// trajectory a stage converged to, the barrier is a small smooth term there and the
+  /// continuation starts at, or goes straight to, its last stage (epsilon_min, delta_min):
+  /// the intermediate stages would only confirm convergence. The problem solved is the same
+  /// (the last stage's); 0 or less keeps every stage.
   double inactive_slack = 0.25;
 };
 
@@ -121,6 +124,78 @@ struct ActiveConstraint {
   /// The approximate barrier is finite beyond the bound, so a bound can be crossed
   /// slightly where the problem asks the impossible; a negative slack says so.
   bool violated() const { return min_slack < 0.0; }
+};
+
+/// Appends to `out` the stretches of the samples k = 0 .. n-1 of one constraint where its
+/// normalised slack `slack(k)` is below `threshold`, timed by `time(k)` (samples in time order).
+template <class Slack, class Time>
+void appendActiveStretches(const std::string& name, std::size_t n, Slack&& slack, Time&& time, double threshold,
+                           std::vector<ActiveConstraint>& out) {
+  bool in = false;
+  ActiveConstraint cur;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double s = slack(k);
+    if (s < threshold) {
+      const double tk = time(k);
+      if (!in) {
+        cur = ActiveConstraint{name, tk, tk, s};
+        in = true;
+      }
+      cur.t_end = tk;
+      cur.min_slack = std::min(cur.min_slack, s);
+    } else if (in) {
+      out.push_back(cur);
+      in = false;
+    }
+  }
+  if (in) out.push_back(cur);
+}
+
+/// The barrier continuation of both PRONTOs (BarrierOptions): the weight epsilon and the
+/// quadratic-extension threshold delta of the current stage, and the rules that start it and
+/// move it on. Without constraints there is one stage, with epsilon = 0.
+class BarrierContinuation {
+ public:
+  BarrierContinuation(const BarrierOptions& o, bool constrained)
+      : o_(o), constrained_(constrained), epsilon_(constrained ? o.epsilon0 : 0.0), delta_(o.delta0) {}
+  double epsilon() const { return epsilon_; }  ///< barrier weight of the current stage
+  double delta() const { return delta_; }      ///< quadratic-extension threshold of the current stage
+  int stage() const { return stage_; }         ///< index of the current stage, from 0
+  /// The stage just converged was the last one: the problem is solved.
+  bool last() const { return !constrained_ || epsilon_ <= o_.epsilon_min * (1 + 1e-12); }
+  /// Given the smallest normalised slack of the first projected curve: when it is at least
+  /// inactive_slack, the continuation starts at its last stage (still stage 0). Returns true
+  /// when the weight changed, so that the first curve's cost must be re-evaluated.
+  bool start(double min_slack) {
+    if (!constrained_ || last() || !inactive(min_slack)) return false;
+    epsilon_ = o_.epsilon_min;
+    delta_ = o_.delta_min;
+    return true;
+  }
+  /// To the next stage after one converged on a trajectory whose smallest normalised slack
+  /// is `min_slack`. Returns the previous delta.
+  double next(double min_slack) {
+    const double delta_old = delta_;
+    epsilon_ = std::max(o_.epsilon_min, epsilon_ * o_.epsilon_factor);
+    delta_ = std::max(o_.delta_min, delta_ * o_.delta_factor);
+    if (inactive(min_slack)) {
+      epsilon_ = o_.epsilon_min;
+      delta_ = o_.delta_min;
+    }
+    ++stage_;
+    return delta_old;
+  }
+  /// Every slack of a trajectory (smallest `min_slack`) is above both thresholds, the old
+  /// `delta_old` and the current one: its barrier is -log s everywhere under both, and its
+  /// cost under the new weight is its tracking part + epsilon x the same barrier sum.
+  bool barrierUnchanged(double min_slack, double delta_old) const { return min_slack >= std::max(delta_old, delta_); }
+
+ private:
+  bool inactive(double min_slack) const { return o_.inactive_slack > 0 && min_slack >= o_.inactive_slack; }
+  BarrierOptions o_;
+  bool constrained_;
+  double epsilon_, delta_;
+  int stage_ = 0;
 };
 
 }  // namespace shaketraj

@@ -393,25 +393,13 @@ std::vector<ActiveConstraint> activeConstraintsOf(const TrackingProblem<Model>& 
                                                   double threshold) {
   constexpr int NX = Model::nx;
   std::vector<ActiveConstraint> out;
-  for (const auto& c : problem.constraints) {
-    bool in = false;
-    ActiveConstraint cur;
-    for (std::size_t k = 0; k < t.size(); ++k) {
-      const double s = (c.b - c.a.template head<NX>().dot(x[k]) - c.a.template tail<Model::nu>().dot(u[k])) / c.scale;
-      if (s < threshold) {
-        if (!in) {
-          cur = ActiveConstraint{c.name, t[k], t[k], s};
-          in = true;
-        }
-        cur.t_end = t[k];
-        cur.min_slack = std::min(cur.min_slack, s);
-      } else if (in) {
-        out.push_back(cur);
-        in = false;
-      }
-    }
-    if (in) out.push_back(cur);
-  }
+  for (const auto& c : problem.constraints)
+    appendActiveStretches(
+        c.name, t.size(),
+        [&](std::size_t k) {
+          return (c.b - c.a.template head<NX>().dot(x[k]) - c.a.template tail<Model::nu>().dot(u[k])) / c.scale;
+        },
+        [&](std::size_t k) { return t[k]; }, threshold, out);
   return out;
 }
 
