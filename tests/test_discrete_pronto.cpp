@@ -456,3 +456,97 @@ TEST(DiscretePronto, UnstableStepIsAnErrorNotASolution) {
               sol.summary.message.find("not finite") != std::string::npos)
       << sol.summary.message;
 }
+
+// The barrier continuation (pronto_types.hpp): it starts at its last stage only when the
+// first curve keeps every slack above inactive_slack, and moves to the last stage as soon as a
+// converged stage does; without constraints there is one stage with no barrier.
+TEST(DiscretePronto, BarrierContinuationStagesFollowTheSlacks) {
+  BarrierOptions o;  // epsilon 1e-3 -> 1e-6 by 0.1, delta 0.1 -> 1e-4 by 0.1, inactive 0.25
+  {
+    BarrierContinuation bc(o, true);
+    EXPECT_DOUBLE_EQ(bc.epsilon(), o.epsilon0);
+    EXPECT_FALSE(bc.last());
+    EXPECT_FALSE(bc.start(0.2));  // near a bound: every stage
+    EXPECT_DOUBLE_EQ(bc.epsilon(), o.epsilon0);
+    EXPECT_DOUBLE_EQ(bc.next(0.2), o.delta0);  // returns the old delta
+    EXPECT_DOUBLE_EQ(bc.epsilon(), o.epsilon0 * o.epsilon_factor);
+    EXPECT_DOUBLE_EQ(bc.delta(), o.delta0 * o.delta_factor);
+    EXPECT_EQ(bc.stage(), 1);
+    EXPECT_FALSE(bc.barrierUnchanged(0.05, o.delta0));  // 0.05 < old delta: barrier changed
+    EXPECT_TRUE(bc.barrierUnchanged(0.2, o.delta0));
+    bc.next(0.3);  // a converged stage far from the bounds: straight to the last
+    EXPECT_DOUBLE_EQ(bc.epsilon(), o.epsilon_min);
+    EXPECT_DOUBLE_EQ(bc.delta(), o.delta_min);
+    EXPECT_TRUE(bc.last());
+  }
+  {
+    BarrierContinuation bc(o, true);
+    EXPECT_TRUE(bc.start(0.3));
+    EXPECT_DOUBLE_EQ(bc.epsilon(), o.epsilon_min);
+    EXPECT_EQ(bc.stage(), 0);
+    EXPECT_TRUE(bc.last());
+  }
+  {
+    BarrierOptions keep = o;
+    keep.inactive_slack = 0.0;
+    BarrierContinuation bc(keep, true);
+    EXPECT_FALSE(bc.start(0.9));
+    int stages = 1;
+    while (!bc.last()) {
+      bc.next(0.9);
+      ++stages;
+    }
+    EXPECT_EQ(stages, 4);  // 1e-3, 1e-4, 1e-5, 1e-6
+  }
+  BarrierContinuation none(o, false);
+  EXPECT_DOUBLE_EQ(none.epsilon(), 0.0);
+  EXPECT_TRUE(none.last());
+  EXPECT_FALSE(none.start(1.0));
+}
+
+// Starting at the last barrier stage solves the same problem: on the smooth motion, whose
+// first curve stays far inside the bounds, the solve starts at epsilon_min and ends on the
+// optimum of the solve that runs every stage. It does so too when the optimum comes near a
+// stroke bound that the first curve (the regulated desired one, which lags and undershoots)
+// keeps clear of; a first curve near the bound (a warm start from that optimum) runs every stage.
+TEST(DiscretePronto, StartingAtTheLastBarrierStageSolvesTheSameProblem) {
+  const Model m(referenceTableA());
+  DiscreteProntoOptions o;
+  o.tolerance = 1e-13;
+  o.relative_tolerance = 1e-14;
+  DiscreteProntoOptions all = o;
+  all.barrier.inactive_slack = 0.0;
+  auto expectSame = [](const DP::Solution& x, const DP::Solution& y) {
+    ASSERT_TRUE(x.summary.converged()) << x.summary.fullReport();
+    ASSERT_TRUE(y.summary.converged()) << y.summary.fullReport();
+    EXPECT_NEAR(x.summary.cost, y.summary.cost, 1e-10 * y.summary.cost);
+    double du = 0.0, u2 = 0.0;
+    for (std::size_t k = 0; k < x.u.size(); ++k) {
+      du = std::max(du, std::abs(x.u[k](0) - y.u[k](0)));
+      u2 = std::max(u2, std::abs(y.u[k](0)));
+    }
+    EXPECT_LT(du, 1e-6 * u2);
+  };
+  const TrackingProblem<Model> pr = makeProblem(m, 0.5, true);
+  const auto a = DP(o).solve(pr);
+  const auto b = DP(all).solve(pr);
+  expectSame(a, b);
+  EXPECT_DOUBLE_EQ(a.summary.iterations.front().epsilon, o.barrier.epsilon_min) << a.summary.fullReport();
+  EXPECT_DOUBLE_EQ(b.summary.iterations.front().epsilon, o.barrier.epsilon0) << b.summary.fullReport();
+  EXPECT_LT(a.summary.iterations.size(), b.summary.iterations.size());
+  // a stroke bound 5 % above the optimum's peak (normalised slack about 0.05 there)
+  double peak = 0.0;
+  for (const auto& x : b.x) peak = std::max(peak, std::abs(x(0)));
+  ASSERT_GT(peak, 1e-3);
+  TrackingProblem<Model> near = makeProblem(m, 0.5, false);
+  near.addBounds(0, -1.05 * peak, 1.05 * peak, "table x");
+  const auto c = DP(o).solve(near);
+  const auto d = DP(all).solve(near);
+  expectSame(c, d);
+  double min_slack = 1.0;
+  for (const auto& x : c.x) min_slack = std::min(min_slack, 1.0 - std::abs(x(0)) / (1.05 * peak));
+  EXPECT_LT(min_slack, o.barrier.inactive_slack);
+  const auto e = DP(o).solve(near, &d);
+  expectSame(e, d);
+  EXPECT_DOUBLE_EQ(e.summary.iterations.front().epsilon, o.barrier.epsilon0) << e.summary.fullReport();
+}
