@@ -113,6 +113,12 @@ TEST(DiscretePronto, StepMapJacobianMatchesCentralDifferences) {
   c << cx.transpose(), cu.transpose();
   EXPECT_LT(relErr(J, Jfd), 1e-7) << J << "\n\n" << Jfd;
   EXPECT_LT(relErr(c, cfd), 1e-7) << c << "\n" << cfd;
+  // jacobians(), the regulator's sweep, gives linearize()'s A and B exactly
+  Eigen::Matrix4d A2;
+  Eigen::Vector4d B2;
+  phi.jacobians(k, x, u, A2, B2);
+  EXPECT_EQ(A2, A);
+  EXPECT_EQ(B2, B);
   // the same point through advance() and linearize(): the same next state
   Model::State xn;
   StepMap::StepCost sc;

@@ -42,25 +42,62 @@ class OrificeFlow {
   /// Flow and its derivatives up to `Order` (0, 1 or 2) at pressure drop P and spool xv.
   template <int Order, class S>
   FlowJet<S> eval(const S& P, const S& xv) const {
+    return eval<Order>(P, opening<Order>(xv));
+  }
+
+  /// The coefficients k1, k2 and m = k1/k2 of the law at a spool opening and, up to `Order`,
+  /// their derivatives over xv (subscript x): what the ports sharing a spool position share.
+  template <class S>
+  struct Opening {
+    S k1{0.0}, k2{0.0}, m{0.0};
+    S k1x{0.0}, k2x{0.0}, mx{0.0};
+    S k1xx{0.0}, k2xx{0.0}, mxx{0.0};
+  };
+
+  /// The opening coefficients at spool position xv, with derivatives up to `Order`.
+  template <int Order, class S>
+  Opening<S> opening(const S& xv) const {
+    static_assert(Order >= 0 && Order <= 2, "Order must be 0, 1 or 2");
+    const AreaJet<S> a = area_.eval(xv);
+    Opening<S> o;
+    o.k1 = K1_ * a.A * a.A;
+    o.k2 = c2_ * (w2_ + a.A);
+    o.m = o.k1 / o.k2;
+    if constexpr (Order >= 1) {
+      o.k1x = 2.0 * K1_ * a.A * a.dA;
+      o.k2x = c2_ * a.dA;
+      o.mx = (o.k1x * o.k2 - o.k1 * o.k2x) / (o.k2 * o.k2);
+      if constexpr (Order >= 2) {
+        o.k1xx = 2.0 * K1_ * (a.dA * a.dA + a.A * a.d2A);
+        o.k2xx = c2_ * a.d2A;
+        o.mxx = (o.k1xx * o.k2 - o.k1 * o.k2xx) / (o.k2 * o.k2) - 2.0 * o.k2x * o.mx / o.k2;
+      }
+    }
+    return o;
+  }
+
+  /// Flow and its derivatives up to `Order` at pressure drop P and the spool opening `o`
+  /// (from opening<Order>(xv)).
+  template <int Order, class S>
+  FlowJet<S> eval(const S& P, const Opening<S>& o) const {
     using std::sqrt;
     using std::tanh;
     static_assert(Order >= 0 && Order <= 2, "Order must be 0, 1 or 2");
-    const AreaJet<S> a = area_.eval(xv);
-    const S k1 = K1_ * a.A * a.A;
-    const S k2 = c2_ * (w2_ + a.A);
+    const S& k1 = o.k1;
+    const S& k2 = o.k2;
+    const S& m = o.m;
     const S t = tanh(alpha_ * P);
     const S z = 1.0 - t * t;
-    const S m = k1 / k2;
     const S s = k1 * P * t + k2 * k2;
     const S r = sqrt(s);
     FlowJet<S> J;
     J.Q = (r - k2) * t + 0.5 * m * P * z;
     if constexpr (Order >= 1) {
-      const S k1x = 2.0 * K1_ * a.A * a.dA;
-      const S k2x = c2_ * a.dA;
+      const S& k1x = o.k1x;
+      const S& k2x = o.k2x;
+      const S& mx = o.mx;
       const S tP = alpha_ * z;
       const S zP = -2.0 * t * tP;
-      const S mx = (k1x * k2 - k1 * k2x) / (k2 * k2);
       const S sP = k1 * (t + P * tP);
       const S sx = k1x * P * t + 2.0 * k2 * k2x;
       const S rP = sP / (2.0 * r);
@@ -68,11 +105,11 @@ class OrificeFlow {
       J.Q_P = rP * t + (r - k2) * tP + 0.5 * m * (z + P * zP);
       J.Q_x = (rx - k2x) * t + 0.5 * mx * P * z;
       if constexpr (Order >= 2) {
-        const S k1xx = 2.0 * K1_ * (a.dA * a.dA + a.A * a.d2A);
-        const S k2xx = c2_ * a.d2A;
+        const S& k1xx = o.k1xx;
+        const S& k2xx = o.k2xx;
+        const S& mxx = o.mxx;
         const S tPP = -2.0 * alpha_ * t * tP;
         const S zPP = -2.0 * (tP * tP + t * tPP);
-        const S mxx = (k1xx * k2 - k1 * k2xx) / (k2 * k2) - 2.0 * k2x * mx / k2;
         const S sPP = k1 * (2.0 * tP + P * tPP);
         const S sPx = k1x * (t + P * tP);
         const S sxx = k1xx * P * t + 2.0 * (k2x * k2x + k2 * k2xx);

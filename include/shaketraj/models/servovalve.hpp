@@ -46,12 +46,15 @@ class Servovalve {
     constexpr double g2b = (C == PressureCoordinates::Chamber) ? 1.0 : 0.5;
     QA = ChamberFlow<S>{};
     QB = ChamberFlow<S>{};
+    // the four lands open by u or -u: two openings for the four ports
+    const Opening<S> op = flow_.template opening<Order>(u);
+    const Opening<S> on = flow_.template opening<Order>(S(-u));
     // QA = +Q(Ps-P1, u) - Q(P1-Pr, -u)
-    addPort<Order>(QA, +1.0, S(Ps_) - P1, -g1a, -g1b, u, +1.0);
-    addPort<Order>(QA, -1.0, P1 - Pr_, g1a, g1b, u, -1.0);
+    addPort<Order>(QA, +1.0, S(Ps_) - P1, -g1a, -g1b, op, +1.0);
+    addPort<Order>(QA, -1.0, P1 - Pr_, g1a, g1b, on, -1.0);
     // QB = +Q(Ps-P2, -u) - Q(P2-Pr, u)
-    addPort<Order>(QB, +1.0, S(Ps_) - P2, -g2a, -g2b, u, -1.0);
-    addPort<Order>(QB, -1.0, P2 - Pr_, g2a, g2b, u, +1.0);
+    addPort<Order>(QB, +1.0, S(Ps_) - P2, -g2a, -g2b, on, -1.0);
+    addPort<Order>(QB, -1.0, P2 - Pr_, g2a, g2b, op, +1.0);
   }
 
   /// The flow law of one land.
@@ -62,10 +65,14 @@ class Servovalve {
   double Pr() const { return Pr_; }
 
  private:
-  // Adds sign * Q(p, sigma u) where dp/dz = (ga, gb).
+  template <class S>
+  using Opening = typename OrificeFlow::template Opening<S>;
+
+  // Adds sign * Q(p, sigma u) where dp/dz = (ga, gb) and o is the opening at sigma u.
   template <int Order, class S>
-  void addPort(ChamberFlow<S>& out, double sign, const S& p, double ga, double gb, const S& u, double sigma) const {
-    const FlowJet<S> j = flow_.template eval<Order>(p, S(sigma * u));
+  void addPort(ChamberFlow<S>& out, double sign, const S& p, double ga, double gb, const Opening<S>& o,
+               double sigma) const {
+    const FlowJet<S> j = flow_.template eval<Order>(p, o);
     out.Q += sign * j.Q;
     if constexpr (Order >= 1) {
       out.g(0) += sign * j.Q_P * ga;

@@ -358,10 +358,18 @@ class Rk4StepMap {
       s.J.template bottomRightCorner<NU, NU>().setIdentity();
       s.fx = fx;
       s.lx = lx;
-      MatXY dk = fx * dX;  // dk_i / dy
-      dk.template rightCols<NU>() += fu;
-      dc.template leftCols<NX>() += (kW[i] * h) * (lx.transpose() * dX.template leftCols<NX>());
-      dc.template rightCols<NU>() += (kW[i] * h) * (lx.transpose() * dX.template rightCols<NU>() + lu.transpose());
+      MatXY dk;  // dk_i / dy
+      if (i == 0) {  // dX_1 = [I 0]: the tangents are f's Jacobians themselves
+        dk.template leftCols<NX>() = fx;
+        dk.template rightCols<NU>() = fu;
+        dc.template leftCols<NX>() += (kW[i] * h) * lx.transpose();
+        dc.template rightCols<NU>() += (kW[i] * h) * lu.transpose();
+      } else {
+        dk.noalias() = fx * dX;
+        dk.template rightCols<NU>() += fu;
+        dc.template leftCols<NX>() += (kW[i] * h) * (lx.transpose() * dX.template leftCols<NX>());
+        dc.template rightCols<NU>() += (kW[i] * h) * (lx.transpose() * dX.template rightCols<NU>() + lu.transpose());
+      }
       dPhi += (kW[i] * h) * dk;
       if (i < 3) {
         dX.template leftCols<NX>().setIdentity();
@@ -374,6 +382,39 @@ class Rk4StepMap {
     B = dPhi.template rightCols<NU>();
     cx = dc.template leftCols<NX>().transpose();
     cu = dc.template rightCols<NU>().transpose();
+  }
+
+  /// Phi_k's Jacobians A = Phi_x and B = Phi_u only, as linearize() gives them (the same
+  /// operations), without the cost's derivatives and keeping nothing for contract(): what the
+  /// projection's regulator needs.
+  void jacobians(int k, const State& x, const Input& u, MatX& A, MatXU& B) {
+    const double h = S_.h, t = S_.h * k;
+    State X = x, f;
+    MatXY dX = MatXY::Zero();
+    dX.template leftCols<NX>().setIdentity();
+    MatXY dPhi = dX;
+    MatX fx;
+    MatXU fu;
+    for (int i = 0; i < 4; ++i) {
+      S_.template model<1>(d_, X, u, t + kC[i] * h, f, &fx, &fu, nullptr);
+      MatXY dk;
+      if (i == 0) {
+        dk.template leftCols<NX>() = fx;
+        dk.template rightCols<NU>() = fu;
+      } else {
+        dk.noalias() = fx * dX;
+        dk.template rightCols<NU>() += fu;
+      }
+      dPhi += (kW[i] * h) * dk;
+      if (i < 3) {
+        dX.template leftCols<NX>().setIdentity();
+        dX.template rightCols<NU>().setZero();
+        dX += (kC[i + 1] * h) * dk;
+        X = x + (kC[i + 1] * h) * f;
+      }
+    }
+    A = dPhi.template leftCols<NX>();
+    B = dPhi.template rightCols<NU>();
   }
 
   /// After linearize(): the Hessian W over y = (x, u) of lambda' Phi + c, as G + theta D:
@@ -638,7 +679,10 @@ bool DiscretePronto<Model>::backward(const Problem& S, const Iterate& xi, bool r
   for (int k = N - 1; k >= 0; --k) {
     const std::size_t kk = static_cast<std::size_t>(k);
     StepStore& s = store_[kk];
-    phi.linearize(k, xi.x[kk], xi.u[kk], second, s.A, s.B, s.a, s.b);
+    if (regulator_only)
+      phi.jacobians(k, xi.x[kk], xi.u[kk], s.A, s.B);
+    else
+      phi.linearize(k, xi.x[kk], xi.u[kk], second, s.A, s.B, s.a, s.b);
     const MatX& A = s.A;
     const MatXU& B = s.B;
     // discrete LQR of the regulator: weights h Q_r, h R_r
@@ -652,8 +696,12 @@ bool DiscretePronto<Model>::backward(const Problem& S, const Iterate& xi, bool r
           lambda,
           [&](const MatU& Guu, const MatU& Duu) {
             const MatU Wuu = Guu + Duu;
-            const double curv =
-                Eigen::SelfAdjointEigenSolver<MatU>(0.5 * (Wuu + Wuu.transpose())).eigenvalues().minCoeff() / rmin;
+            double lmin;
+            if constexpr (NU == 1)
+              lmin = Wuu(0, 0);
+            else
+              lmin = Eigen::SelfAdjointEigenSolver<MatU>(0.5 * (Wuu + Wuu.transpose())).eigenvalues().minCoeff();
+            const double curv = lmin / rmin;
             return std::clamp((curv - opt_.newton_blend_low) / (opt_.newton_blend_high - opt_.newton_blend_low), 0.0,
                               1.0);
           },
