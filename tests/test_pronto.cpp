@@ -107,8 +107,73 @@ struct ProntoTestAccess<Model> {
     }
     return worst;
   }
+
+  // On the first curve xi of `pr` (the projection of its desired curve, barrier weight
+  // epsilon0): the solver's direction zeta (Newton if asked and the LQ problem allows it),
+  // its decrement Dh(xi) zeta from the projection's quadrature, and h(P(xi + gamma zeta)).
+  struct DirectionCheck {
+    double dh = 0.0;
+    bool newton = false;
+    std::vector<double> costs;
+  };
+  static DirectionCheck direction(const TrackingProblem<Model>& pr, const ProntoOptions& o, bool newton,
+                                  const std::vector<double>& gammas) {
+    P solver(o);
+    ProntoSummary sum;
+    typename P::Solution sol;
+    typename P::Scaled S = solver.scale(pr);
+    S.epsilon = S.cb.empty() ? 0.0 : o.barrier.epsilon0;
+    S.barrier.delta = o.barrier.delta0;
+    typename P::Iterate xi = solver.firstCurve(S, sol, nullptr);
+    typename P::Direction dir;
+    typename P::NewtonBreakdown nb;
+    solver.backward(S, xi, /*regulator_only=*/true, false, dir, nb, sum);
+    xi = solver.forward(S, xi, dir, 0.0, false, sum).next;
+    DirectionCheck out;
+    out.newton = newton;
+    if (newton) {
+      try {
+        solver.backward(S, xi, false, true, dir, nb, sum);
+      } catch (const NewtonBreakdownError&) {
+      }
+      out.newton = !nb.happened;
+    }
+    if (!out.newton) solver.backward(S, xi, false, false, dir, nb, sum);
+    for (std::size_t i = 0; i < gammas.size(); ++i) {
+      const auto tr = solver.forward(S, xi, dir, gammas[i], true, sum);
+      if (i == 0) out.dh = tr.decrement_dh;
+      out.costs.push_back(tr.next.cost);
+    }
+    return out;
+  }
 };
 }  // namespace shaketraj
+
+// Dh(xi) zeta, the decrement PRONTO stops on (a quadrature of the projection), against
+// central differences of the projected cost h(P(xi + gamma zeta)) in gamma, for the first-
+// order and the Newton directions, with the bounds' barrier in the cost.
+TEST(Pronto, DecrementMatchesCentralDifferencesOfTheProjectedCost) {
+  const Model m(referenceTableA());
+  TrackingProblem<Model> pr = makeProblem(m, 0.3);
+  pr.addBounds(4, -m.params().u_max, m.params().u_max, "spool u");
+  pr.addBounds(0, -0.245, 0.245, "table x");
+  ProntoOptions o;
+  o.grid_dt = 1e-3;
+  for (const bool newton : {false, true}) {
+    const double g = 1e-3;
+    const auto c = ProntoTestAccess<Model>::direction(pr, o, newton, {g, -g, 0.5 * g, -0.5 * g});
+    ASSERT_EQ(c.costs.size(), 4u);
+    EXPECT_EQ(c.newton, newton);
+    ASSERT_LT(c.dh, 0.0) << "not a descent direction";
+    const double fd = (c.costs[0] - c.costs[1]) / (2 * g);
+    const double fd_half = (c.costs[2] - c.costs[3]) / g;
+    // the O(g^2) error of the central difference falls 4x with g/2; what is left is the
+    // projections' integration error over the difference of costs
+    EXPECT_LT(std::abs(fd - c.dh), 1e-5 * std::abs(c.dh)) << "newton " << newton << ": Dh " << c.dh << ", FD " << fd;
+    EXPECT_LT(std::abs(fd_half - c.dh), 1e-5 * std::abs(c.dh))
+        << "newton " << newton << ": Dh " << c.dh << ", FD(g/2) " << fd_half;
+  }
+}
 
 // The projection's analytic Jacobian (closed loop df/dx - f_u K_r, and the z blocks).
 TEST(Pronto, ProjectionJacobianMatchesFiniteDifferences) {

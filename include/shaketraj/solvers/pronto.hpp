@@ -248,6 +248,9 @@ class Pronto {
                       ProntoSummary& sum) const;
   std::vector<ActiveConstraint> activeConstraints(const Scaled& S, const Iterate& xi) const;
   void solutionLq(const Scaled& S, const Iterate& xi, typename Solution::LqAtSolution& lq, ProntoSummary& sum) const;
+  Scaled scale(const TrackingProblem<Model>& problem) const;
+  /// The first curve on the output grid t (and sol's desired curves): the desired one, or the warm start.
+  Iterate firstCurve(const Scaled& S, Solution& sol, const Solution* warm_start) const;
 
   ProntoOptions opt_;
 };
@@ -680,18 +683,7 @@ void Pronto<Model>::solutionLq(const Scaled& S, const Iterate& xi, typename Solu
 }
 
 template <class Model>
-typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Model>& problem,
-                                                      const Solution* warm_start) {
-  const auto t_start = std::chrono::steady_clock::now();
-  Solution sol;
-  ProntoSummary& sum = sol.summary;
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
-  if (!problem.model || !problem.reference || !(problem.T > 0) || !(opt_.grid_dt > 0)) {
-    sum.status = ProntoStatus::InvalidProblem;
-    sum.message = "the problem needs a model, a reference, T > 0 and grid_dt > 0";
-    return sol;
-  }
-  // ---- scaling ----
+typename Pronto<Model>::Scaled Pronto<Model>::scale(const TrackingProblem<Model>& problem) const {
   Scaled S;
   S.p = &problem;
   S.sx = problem.model->stateScale();
@@ -706,13 +698,15 @@ typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Mode
     S.ca.push_back(c.a.cwiseProduct(S.sy) / c.scale);
     S.cb.push_back(c.b / c.scale);
   }
-  BarrierContinuation bc(opt_.barrier, !S.cb.empty());
-  S.epsilon = bc.epsilon();
-  S.barrier.delta = bc.delta();
+  return S;
+}
 
+template <class Model>
+typename Pronto<Model>::Iterate Pronto<Model>::firstCurve(const Scaled& S, Solution& sol,
+                                                          const Solution* warm_start) const {
+  const TrackingProblem<Model>& problem = *S.p;
   const std::size_t N = static_cast<std::size_t>(std::ceil(problem.T / opt_.grid_dt - 1e-9)) + 1;
   const double h = problem.T / static_cast<double>(N - 1);
-  // ---- the first curve: the desired one, or a warm start, on the output grid ----
   Iterate xi;
   sol.t.resize(N);
   sol.x_desired.resize(N);
@@ -734,6 +728,27 @@ typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Mode
   }
   xi.x.finalize();
   xi.u.finalize();
+  return xi;
+}
+
+template <class Model>
+typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Model>& problem,
+                                                      const Solution* warm_start) {
+  const auto t_start = std::chrono::steady_clock::now();
+  Solution sol;
+  ProntoSummary& sum = sol.summary;
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
+  if (!problem.model || !problem.reference || !(problem.T > 0) || !(opt_.grid_dt > 0)) {
+    sum.status = ProntoStatus::InvalidProblem;
+    sum.message = "the problem needs a model, a reference, T > 0 and grid_dt > 0";
+    return sol;
+  }
+  Scaled S = scale(problem);
+  BarrierContinuation bc(opt_.barrier, !S.cb.empty());
+  S.epsilon = bc.epsilon();
+  S.barrier.delta = bc.delta();
+  Iterate xi = firstCurve(S, sol, warm_start);
+  const std::size_t N = sol.t.size();
   Direction dir;
   int index = 0;
   try {
