@@ -3,7 +3,9 @@
 // transcription's and the discrete PRONTO's grid convergence. The reference row is PRONTO on
 // CVODES. Figures, not pass/fail (the tests assert the same on shorter windows). Usage:
 //   build/bench/bench_backends [--T 10] [--grids 0.01,0.005,0.002] [--steps 0.001] [--no-nlopt]
-//                              [--node-dt 0.002] [--export DIR]
+//                              [--node-dt 0.002] [--memory 400] [--max-evals 3000] [--export DIR]
+// --node-dt, --memory and --max-evals set ShootingOptions::node_dt, lbfgs_memory and
+// max_evaluations of the NLopt run (its other settings at their defaults).
 // --export writes DIR/reference.csv (t, x_d, v_d, dP_d, sP_d on the last grid's points),
 // DIR/problem.csv (weights, bounds, grid) and DIR/model_points.csv (f of the C++ model on a
 // few (x, u) points), for bench/casadi.
@@ -31,6 +33,8 @@ struct Args {
   std::vector<double> steps{0.001};  // discrete-time PRONTO steps [s]
   bool nlopt = true;
   double node_dt = 2e-3;
+  int lbfgs_memory = ShootingOptions{}.lbfgs_memory;
+  int max_evaluations = ShootingOptions{}.max_evaluations;
   std::string export_dir;
   std::string record;  // a CSV record in g (default: data/synthetic_default.csv)
 };
@@ -62,6 +66,10 @@ Args parse(int argc, char** argv) {
       a.nlopt = false;
     } else if (k == "--node-dt") {
       a.node_dt = std::stod(next());
+    } else if (k == "--memory") {
+      a.lbfgs_memory = std::stoi(next());
+    } else if (k == "--max-evals") {
+      a.max_evaluations = std::stoi(next());
     } else if (k == "--export") {
       a.export_dir = next();
     } else if (k == "--record") {
@@ -149,6 +157,8 @@ int main(int argc, char** argv) {
     SeismicSolverOptions no;
     no.method = SeismicSolverOptions::Method::Nlopt;
     no.nlopt.node_dt = args.node_dt;
+    no.nlopt.lbfgs_memory = args.lbfgs_memory;
+    no.nlopt.max_evaluations = args.max_evaluations;
     no.nlopt.progress = [](const std::string& l) { std::fprintf(stderr, "%s\n", l.c_str()); };
     const SeismicResult r = solveSeismic(motion, spec, no);
     char name[64];

@@ -5,7 +5,14 @@
 // PRONTO (solvePeriodicOptimum) and by the periodic Ipopt transcription. Figures, not
 // pass/fail (tests/test_periodic_backends.cpp asserts the agreement). Usage:
 //   build/bench/bench_periodic_backends [--grids 0.004,0.002,0.001] [--no-nlopt]
-//                                       [--node-dt 0.002] [--no-optimum] [--T 0.5]
+//                                       [--node-dt 0.002] [--end-node-dt 0.000125] [--levels 0]
+//                                       [--ratio 1.5] [--memory 400] [--scaling input] [--rtol 1e-9]
+//                                       [--crtol 1e-7] [--rescale 0.01] [--max-evals 3000] [--progress]
+//                                       [--no-optimum] [--T 0.5]
+// The NLopt flags set ShootingOptions (shooting.hpp): node_dt, end_node_dt,
+// grading_ratio, continuation_levels, lbfgs_memory, node_scaling (input | spacing), adjoint.rtol
+// (atol 1e-2 rtol), continuation_rtol, rescale_factor, max_evaluations,
+// and a progress line per evaluation on stderr.
 // --T shortens the fixed-start horizon to [0, T] (the terminal term then at T; the periodic
 // optimum is always over the full period).
 #include <algorithm>
@@ -31,7 +38,7 @@ namespace {
 struct Args {
   std::vector<double> grids{0.004, 0.002, 0.001};
   bool nlopt = true;
-  double node_dt = 2e-3;
+  ShootingOptions shooting;  // --node-dt, --end-node-dt, --levels, --memory, --uniform-scaling, --progress
   bool optimum = true;
   double T = 0.0;  // fixed-start horizon [s]; 0: the period
 };
@@ -55,7 +62,34 @@ Args parse(int argc, char** argv) {
     } else if (k == "--no-nlopt") {
       a.nlopt = false;
     } else if (k == "--node-dt") {
-      a.node_dt = std::stod(next());
+      a.shooting.node_dt = std::stod(next());
+    } else if (k == "--end-node-dt") {
+      a.shooting.end_node_dt = std::stod(next());
+    } else if (k == "--levels") {
+      a.shooting.continuation_levels = std::stoi(next());
+    } else if (k == "--ratio") {
+      a.shooting.grading_ratio = std::stod(next());
+    } else if (k == "--max-evals") {
+      a.shooting.max_evaluations = std::stoi(next());
+    } else if (k == "--rescale") {
+      a.shooting.rescale_factor = std::stod(next());
+    } else if (k == "--crtol") {
+      a.shooting.continuation_rtol = std::stod(next());
+    } else if (k == "--memory") {
+      a.shooting.lbfgs_memory = std::stoi(next());
+    } else if (k == "--scaling") {
+      const std::string v = next();
+      if (v != "input" && v != "spacing") {
+        std::fprintf(stderr, "bench_periodic_backends: --scaling input | spacing, got %s\n", v.c_str());
+        std::exit(2);
+      }
+      a.shooting.node_scaling =
+          v == "input" ? ShootingOptions::NodeScaling::InputScale : ShootingOptions::NodeScaling::Spacing;
+    } else if (k == "--rtol") {
+      a.shooting.adjoint.rtol = std::stod(next());
+      a.shooting.adjoint.atol = 1e-2 * a.shooting.adjoint.rtol;
+    } else if (k == "--progress") {
+      a.shooting.progress = [](const std::string& l) { std::fprintf(stderr, "%s\n", l.c_str()); };
     } else if (k == "--T") {
       a.T = std::stod(next());
     } else if (k == "--no-optimum") {
@@ -156,11 +190,9 @@ int main(int argc, char** argv) {
         r.summary.time_s);
   }
   if (args.nlopt) {
-    ShootingOptions no;
-    no.node_dt = args.node_dt;
-    const Solution r = solveByShooting(pr, no);
+    const Solution r = solveByShooting(pr, args.shooting);
     char name[64];
-    std::snprintf(name, sizeof name, "nlopt L-BFGS nodes %g ms", 1e3 * args.node_dt);
+    std::snprintf(name, sizeof name, "nlopt L-BFGS nodes %g ms", 1e3 * args.shooting.node_dt);
     row(name, toString(r.summary.status), r.summary.objective, r, &pronto, J, r.summary.iterations.size(),
         r.summary.time_s);
     std::printf("  %s\n", r.summary.message.c_str());

@@ -10,6 +10,7 @@
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/ocp/riccati.hpp"
 #include "shaketraj/solvers/adjoint.hpp"
+#include "shaketraj/solvers/shooting.hpp"
 #include "shaketraj/solvers/simulation.hpp"
 #include "support_models.hpp"
 
@@ -169,6 +170,18 @@ TEST(AdjointGradient, TableMatchesCentralDifferences) {
 
 TEST(AdjointGradient, TableWithC1CubicInputMatchesCentralDifferences) {
   const TableProblem tp;
+  checkGradient<CubicHermiteInput>(
+      tp.model, tp.grid, tp.nodes, [&] { return tp.cost(); }, Eigen::Vector4d::Zero(), tp.model.inputScale() / 3.0,
+      1e-4);
+}
+
+TEST(AdjointGradient, TableWithC1CubicInputOnAGradedGridMatchesCentralDifferences) {
+  // the nodes of the shooting back end: refined geometrically towards both ends
+  TableProblem tp;
+  tp.grid = shootingNodeGrid(0.3, 5e-3, 2.5e-4, 1.5);
+  tp.nodes.resize(1, static_cast<Eigen::Index>(tp.grid.size()));
+  for (std::size_t k = 0; k < tp.grid.size(); ++k)
+    tp.nodes(0, static_cast<Eigen::Index>(k)) = tp.p.u_max / 3 * std::sin(2 * kPi * 5.0 * tp.grid[k]);
   checkGradient<CubicHermiteInput>(
       tp.model, tp.grid, tp.nodes, [&] { return tp.cost(); }, Eigen::Vector4d::Zero(), tp.model.inputScale() / 3.0,
       1e-4);

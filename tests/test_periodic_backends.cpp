@@ -3,9 +3,9 @@
 // (eq. 17 with P1 from the ARE), on 2 ms and 0.5 ms intervals: the objectives agree within
 // 1e-3 relative, the difference shrinks as the grid is refined, and u(t) agrees within 1% RMS
 // on PRONTO's grid at 0.5 ms (issue 6, its periodic part). NLopt single shooting on the
-// full period takes 40-90 s and stops at its line search: a figure of
-// bench/bench_periodic_backends (docs/hybrid.md), with the periodic optimum by both PRONTO
-// and Ipopt (asserted in test_periodic_optimum.cpp); here it is checked on the first 50 ms.
+// full period takes 40-50 s: a figure of bench/bench_periodic_backends (docs/hybrid.md), with
+// the periodic optimum by both PRONTO and Ipopt (asserted in test_periodic_optimum.cpp);
+// here it is checked on the first 50 ms.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -93,29 +93,29 @@ TEST(PeriodicBackends, IpoptAgreesWithProntoFromTheFixedPoint) {
 }
 
 // NLopt single shooting (HybridPressureModel instantiation) on the first 50 ms of the same
-// fixed-start problem, nodes every 1 ms: it stops at its line search (the projected gradient
-// stays above accuracy_floor |J| at the integration noise; the full period does the same,
-// docs/hybrid.md), with the objective within 1e-3 of PRONTO's and u within 1% RMS away from
-// the ~1 ms end layers its nodes cannot resolve. Measured: 1.4e-4, 0.10% (2.7% with the ends).
-TEST(PeriodicBackends, NloptShootingNearProntoOnTheStartOfThePeriod) {
+// fixed-start problem at its defaults (nodes every 2 ms refined to 0.125 ms at both ends,
+// L-BFGS memory 400): it converges (projected gradient below accuracy_floor |J|) with the
+// objective within 1e-3 of PRONTO's and u within 1% RMS over the whole horizon, its ~1 ms end
+// layers included. Measured: 2.0e-7, 0.090% (4.6e-6 without the first and last 5 ms), 143
+// evaluations, 1.7 s. The full period (bench_periodic_backends, docs/hybrid.md): 4.8e-8,
+// 0.042%, 375 evaluations, 38-49 s.
+TEST(PeriodicBackends, NloptShootingAgreesWithProntoOnTheStartOfThePeriod) {
   const HybridPeriodicProblem hp(exampleSpec());
   auto pr = hp.problem(kFixedPoint);
   pr.T = 0.05;
   const Solution pronto = Pronto<M>(testPronto()).solve(pr);
   ASSERT_TRUE(pronto.summary.converged()) << pronto.summary.fullReport();
   const double J = pronto.summary.objective;
-  ShootingOptions so;
-  so.node_dt = 1e-3;
-  const Solution nl = solveByShooting(pr, so);
-  EXPECT_TRUE(nl.summary.status == ProntoStatus::Converged || nl.summary.status == ProntoStatus::LineSearchFailed)
-      << nl.summary.message;
+  const Solution nl = solveByShooting(pr, ShootingOptions{});
+  EXPECT_TRUE(nl.summary.converged()) << nl.summary.message;
   ASSERT_EQ(nl.t.size(), pronto.t.size()) << nl.summary.message;
   const double dJ = std::abs(nl.summary.objective - J) / J;
-  const double du = relativeRmsDifference(nl, pronto, 5e-3);
+  const double du = relativeRmsDifference(nl, pronto);
   std::printf(
-      "nlopt (50 ms): %s, objective %.10e (PRONTO %.10e), rel. diff %.3e, interior u rms diff %.3e, %zu "
+      "nlopt (50 ms): %s, objective %.10e (PRONTO %.10e), rel. diff %.3e, u rms diff %.3e, interior %.3e, %zu "
       "evaluations, %.2f s\n",
-      toString(nl.summary.status), nl.summary.objective, J, dJ, du, nl.summary.iterations.size(), nl.summary.time_s);
+      toString(nl.summary.status), nl.summary.objective, J, dJ, du, relativeRmsDifference(nl, pronto, 5e-3),
+      nl.summary.iterations.size(), nl.summary.time_s);
   EXPECT_LT(dJ, 1e-3) << "nlopt " << nl.summary.objective << " pronto " << J;
   EXPECT_LT(du, 0.01);
 }

@@ -83,6 +83,62 @@ TEST(Shooting, PenaltyGradientMatchesCentralDifferences) {
   EXPECT_EQ(cost.running(0.0, x, u), base.running(0.0, x, u));
 }
 
+TEST(Shooting, NodeGridIsGradedTowardsBothEnds) {
+  const double T = 0.5, dt = 2e-3, end = 1.25e-4, ratio = 1.5;
+  const std::vector<double> g = shootingNodeGrid(T, dt, end, ratio);
+  ASSERT_GE(g.size(), 3u);
+  EXPECT_EQ(g.front(), 0.0);
+  EXPECT_EQ(g.back(), T);
+  const std::size_t N = g.size() - 1;
+  std::vector<double> h(N);
+  for (std::size_t k = 0; k < N; ++k) h[k] = g[k + 1] - g[k];
+  EXPECT_NEAR(h.front(), end, 1e-15);
+  EXPECT_NEAR(h.back(), end, 1e-15);
+  for (std::size_t k = 0; k < N; ++k) {
+    EXPECT_GT(h[k], 0.0);
+    EXPECT_LE(h[k], dt * (1 + 1e-12)) << "interval " << k;
+    EXPECT_NEAR(h[k], h[N - 1 - k], 1e-12) << "symmetric ends, interval " << k;
+    if (k > 0) {  // neighbouring spacings differ by at most the ratio
+      EXPECT_LE(std::max(h[k], h[k - 1]) / std::min(h[k], h[k - 1]), ratio * (1 + 1e-12)) << "interval " << k;
+    }
+  }
+  // 0.125 ms * 1.5^j below 2 ms: 7 graded spacings per end (4.02 ms), then 246 of 1.9998 ms
+  EXPECT_EQ(N, 2 * 7 + 246u);
+
+  // end_node_dt >= node_dt: the uniform grid of ceil(T / node_dt) intervals (at least 2)
+  const std::vector<double> u = shootingNodeGrid(0.3, 2e-3, 2e-3, 1.5);
+  ASSERT_EQ(u.size(), 151u);
+  for (std::size_t k = 0; k < u.size(); ++k) EXPECT_NEAR(u[k], 0.3 * static_cast<double>(k) / 150, 1e-15);
+  EXPECT_EQ(shootingNodeGrid(1e-3, 2e-3, 2e-3, 1.5).size(), 3u);
+
+  // a horizon too short for both refined ends: only what fits, the middle keeps a spacing
+  const std::vector<double> s = shootingNodeGrid(1e-3, 2e-3, 1.25e-4, 1.5);
+  EXPECT_EQ(s.front(), 0.0);
+  EXPECT_EQ(s.back(), 1e-3);
+  for (std::size_t k = 1; k < s.size(); ++k) EXPECT_GT(s[k], s[k - 1]);
+
+  EXPECT_THROW(shootingNodeGrid(0.0, 2e-3, 1e-4, 1.5), std::invalid_argument);
+  EXPECT_THROW(shootingNodeGrid(1.0, 2e-3, -1e-4, 1.5), std::invalid_argument);
+  EXPECT_THROW(shootingNodeGrid(1.0, 2e-3, 1e-4, 1.0), std::invalid_argument);
+}
+
+TEST(Shooting, InvalidNodeOptionsAreReported) {
+  const Model m(referenceTableA());
+  const TrackingProblem<Model> pr = smoothProblem(m, 0.3);
+  ShootingOptions so;
+  so.grading_ratio = 1.0;  // refined ends need a ratio > 1
+  auto sol = solveByShooting(pr, so);
+  EXPECT_EQ(sol.summary.status, ProntoStatus::InvalidProblem);
+  EXPECT_NE(sol.summary.message.find("grading_ratio"), std::string::npos) << sol.summary.message;
+  so = ShootingOptions{};
+  so.end_node_dt = 0.0;
+  EXPECT_EQ(solveByShooting(pr, so).summary.status, ProntoStatus::InvalidProblem);
+  so = ShootingOptions{};
+  so.continuation_levels = -1;
+  EXPECT_EQ(solveByShooting(pr, so).summary.status, ProntoStatus::InvalidProblem);
+  EXPECT_TRUE(sol.t.empty());
+}
+
 TEST(Shooting, NloptAgreesWithProntoOnASmoothMotion) {
   const Model m(referenceTableA());
   const TrackingProblem<Model> pr = smoothProblem(m, 0.3);

@@ -23,17 +23,21 @@ struct ShootingProblem {
   const TrackingProblem<Model>& problem;
   const ShootingOptions& o;
   ProntoSummary& sum;
-  std::vector<double> grid;
   Eigen::VectorXd su;      // input scale
-  Eigen::VectorXd lo, hi;  // scaled node bounds (per input component)
-  std::unique_ptr<NodalInput> input;
+  Eigen::VectorXd lo, hi;  // bounds on the nodes over the input scale (per input component)
   QuadraticTrackingCost tracking;
   PenalizedCost<NX, NU> cost;
+  // The level being solved: its nodes, input, per-node variable scale and integration settings.
+  std::vector<double> grid;
+  Eigen::VectorXd node_scale;  // c_k: variable = u_k / (su c_k)
+  std::unique_ptr<NodalInput> input;
   AdjointOptions adjoint;
+  int level = 0;
   std::chrono::steady_clock::time_point last;
   std::string error;
   bool integrator_failed = false;
-  int failed = 0;  // evaluations where CVODES failed
+  int failed = 0;    // evaluations where CVODES failed, all levels
+  int restarts = 0;  // L-BFGS restarts with rescaled tolerances, all levels
   double best = HUGE_VAL, best_pg = 0.0;
   Eigen::VectorXd best_z;
   nlopt_opt opt = nullptr;
@@ -69,10 +73,7 @@ struct ShootingProblem {
         cost(tracking, stateConstraints(p), opt.penalty_weight),
         adjoint(opt.adjoint),
         last(std::chrono::steady_clock::now()) {
-    const int N = std::max(2, static_cast<int>(std::ceil(p.T / o.node_dt - 1e-9)));
-    grid.resize(static_cast<std::size_t>(N) + 1);
-    for (int k = 0; k <= N; ++k) grid[static_cast<std::size_t>(k)] = k == N ? p.T : p.T * k / N;
-    // Input-only constraints a_u' u <= b with one nonzero: bounds on the scaled nodes.
+    // Input-only constraints a_u' u <= b with one nonzero: bounds on the nodes.
     lo = Eigen::VectorXd::Constant(NU, -HUGE_VAL);
     hi = Eigen::VectorXd::Constant(NU, HUGE_VAL);
     for (const auto& c : p.constraints) {
@@ -93,16 +94,50 @@ struct ShootingProblem {
       else
         lo(i) = std::max(lo(i), bound);
     }
-    const Eigen::MatrixXd nodes = Eigen::MatrixXd::Zero(NU, static_cast<Eigen::Index>(grid.size()));
+  }
+
+  /// Switches to the nodes `times` with input `nodes` (SI, one column per node); resets the
+  /// best point.
+  void setLevel(int l, std::vector<double> times, const Eigen::MatrixXd& nodes, const AdjointOptions& a) {
+    level = l;
+    grid = std::move(times);
+    adjoint = a;
+    const std::size_t N = grid.size() - 1;
+    node_scale.resize(static_cast<Eigen::Index>(N + 1));
+    for (std::size_t k = 0; k <= N; ++k) {
+      const double w = 0.5 * ((k > 0 ? grid[k] - grid[k - 1] : 0.0) + (k < N ? grid[k + 1] - grid[k] : 0.0));
+      node_scale(static_cast<Eigen::Index>(k)) =
+          o.node_scaling == ShootingOptions::NodeScaling::Spacing ? std::sqrt(w / o.node_dt) : 1.0;
+    }
     if (o.parametrisation == ShootingOptions::Parametrisation::CubicHermite)
       input = std::make_unique<CubicHermiteInput>(grid, nodes);
     else
       input = std::make_unique<PiecewiseLinearInput>(grid, nodes);
+    best = HUGE_VAL;
+    best_pg = 0.0;
+    best_z.resize(0);
   }
 
   std::size_t variables() const { return grid.size() * NU; }
+  double scaleOf(std::size_t i) const {
+    return su(static_cast<Eigen::Index>(i % NU)) * node_scale(static_cast<Eigen::Index>(i / NU));
+  }
+  double lowerBound(std::size_t i) const {
+    return lo(static_cast<Eigen::Index>(i % NU)) / node_scale(static_cast<Eigen::Index>(i / NU));
+  }
+  double upperBound(std::size_t i) const {
+    return hi(static_cast<Eigen::Index>(i % NU)) / node_scale(static_cast<Eigen::Index>(i / NU));
+  }
   void setNodes(const double* z) {
-    input->nodes() = su.asDiagonal() * Eigen::Map<const Eigen::MatrixXd>(z, NU, static_cast<Eigen::Index>(grid.size()));
+    for (std::size_t i = 0; i < variables(); ++i)
+      input->nodes()(static_cast<Eigen::Index>(i % NU), static_cast<Eigen::Index>(i / NU)) = z[i] * scaleOf(i);
+  }
+  std::vector<double> variablesOf(const Eigen::MatrixXd& nodes) const {
+    std::vector<double> z(variables());
+    for (std::size_t i = 0; i < z.size(); ++i)
+      z[i] = std::clamp(nodes(static_cast<Eigen::Index>(i % NU), static_cast<Eigen::Index>(i / NU)) / scaleOf(i),
+                        lowerBound(i), upperBound(i));
+    return z;
   }
 
   double evaluate(const double* z, double* grad) {
@@ -123,16 +158,18 @@ struct ShootingProblem {
       return o.failure_cost_factor * adjoint.cost_scale;
     }
     sum.simulations += 1;
+    sum.forward_stats += g.stats.forward;
     double pg = 0.0;
     if (grad) {
       sum.backward_sweeps += 1;
+      sum.backward_stats += g.stats.backward;
       const std::size_t n = variables();
       for (std::size_t i = 0; i < n; ++i) {
         const auto r = static_cast<Eigen::Index>(i % NU), k = static_cast<Eigen::Index>(i / NU);
-        grad[i] = g.input_gradient(r, k) * su(r);  // dJ/d(scaled node)
+        grad[i] = g.input_gradient(r, k) * scaleOf(i);  // dJ/d(variable)
         // projected gradient: no component pushing against an active bound
         double gi = grad[i];
-        if ((z[i] <= lo(r) && gi > 0) || (z[i] >= hi(r) && gi < 0)) gi = 0.0;
+        if ((z[i] <= lowerBound(i) && gi > 0) || (z[i] >= upperBound(i) && gi < 0)) gi = 0.0;
         pg = std::max(pg, std::abs(gi));
       }
     }
@@ -145,15 +182,15 @@ struct ShootingProblem {
     it.time_s = std::chrono::duration<double>(now - last).count();
     last = now;
     sum.iterations.push_back(it);
-    if (g.cost < best) {
+    if (grad && g.cost < best) {
       best = g.cost;
       best_pg = pg;
       best_z = Eigen::Map<const Eigen::VectorXd>(z, static_cast<Eigen::Index>(variables()));
     }
     if (o.progress) {
       char b[200];
-      std::snprintf(b, sizeof b, "nlopt: eval %4d  cost %.12g  |proj. grad| %.3e  %.2fs", it.index, g.cost, pg,
-                    it.time_s);
+      std::snprintf(b, sizeof b, "nlopt: level %d eval %4d  cost %.12g  |proj. grad| %.3e  %.2fs", level, it.index,
+                    g.cost, pg, it.time_s);
       o.progress(b);
     }
     return g.cost;
@@ -201,7 +238,38 @@ ProntoStatus statusOf(nlopt_result r, std::string& message) {
   }
 }
 
+/// NLopt's stops that say the iterate no longer moves, rather than that it is optimal.
+bool stalled(nlopt_result r) {
+  return r == NLOPT_FTOL_REACHED || r == NLOPT_XTOL_REACHED || r == NLOPT_ROUNDOFF_LIMITED || r == NLOPT_FAILURE ||
+         r == NLOPT_SUCCESS;
+}
+
 }  // namespace
+
+std::vector<double> shootingNodeGrid(double T, double node_dt, double end_node_dt, double grading_ratio) {
+  if (!(T > 0) || !(node_dt > 0) || !(end_node_dt > 0))
+    throw std::invalid_argument("shootingNodeGrid: T, node_dt and end_node_dt must be positive");
+  std::vector<double> graded;  // spacings from an end inwards, below node_dt
+  double graded_length = 0.0;
+  if (end_node_dt < node_dt) {
+    if (!(grading_ratio > 1.0))
+      throw std::invalid_argument("shootingNodeGrid: grading_ratio must be > 1 where end_node_dt < node_dt");
+    // each refined end stops while the middle keeps at least one spacing of its size
+    for (double h = end_node_dt; h < node_dt && 2.0 * (graded_length + h) + h <= T; h *= grading_ratio) {
+      graded.push_back(h);
+      graded_length += h;
+    }
+  }
+  const double middle = T - 2.0 * graded_length;
+  const int n = std::max(graded.empty() ? 2 : 1, static_cast<int>(std::ceil(middle / node_dt - 1e-9)));
+  std::vector<double> t{0.0};
+  for (double h : graded) t.push_back(t.back() + h);
+  const double t_middle = t.back();
+  for (int k = 1; k <= n; ++k) t.push_back(t_middle + middle * k / n);
+  for (auto it = graded.rbegin(); it != graded.rend(); ++it) t.push_back(t.back() + *it);
+  t.back() = T;
+  return t;
+}
 
 template <DynamicsModel Model>
 typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& problem, const ShootingOptions& o) {
@@ -210,9 +278,15 @@ typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& p
   typename Pronto<Model>::Solution sol;
   ProntoSummary& sum = sol.summary;
   sum.solver = o.algorithm == ShootingOptions::Algorithm::MMA ? "NLopt (MMA, shooting)" : "NLopt (L-BFGS, shooting)";
-  if (!problem.model || !problem.reference || !(problem.T > 0) || !(o.node_dt > 0) || !(o.output_dt > 0)) {
+  if (!problem.model || !problem.reference || !(problem.T > 0) || !(o.node_dt > 0) || !(o.output_dt > 0) ||
+      !(o.end_node_dt > 0) || o.continuation_levels < 0 || o.continuation_levels > 30 ||
+      !(o.end_node_dt >= o.node_dt * std::ldexp(1.0, o.continuation_levels) || o.grading_ratio > 1.0) ||
+      !(o.continuation_rtol > 0)) {
     sum.status = ProntoStatus::InvalidProblem;
-    sum.message = "the problem needs a model, a reference, T > 0, node_dt > 0 and output_dt > 0";
+    sum.message =
+        "the problem needs a model, a reference, T > 0, node_dt > 0, end_node_dt > 0, grading_ratio > 1 (where "
+        "end_node_dt < node_dt 2^continuation_levels), continuation_levels in [0, 30], continuation_rtol > 0 and "
+        "output_dt > 0";
     return sol;
   }
   if (problem.terminal_target) {
@@ -221,58 +295,121 @@ typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& p
     return sol;
   }
   ShootingProblem<Model> sp(problem, o, sum);
-  const std::size_t n = sp.variables();
-  NloptHandle h{nlopt_create(o.algorithm == ShootingOptions::Algorithm::MMA ? NLOPT_LD_MMA : NLOPT_LD_LBFGS,
-                             static_cast<unsigned>(n))};
-  sp.opt = h.p;
-  std::vector<double> lo(n), hi(n), z(n, 0.0);
-  for (std::size_t i = 0; i < n; ++i) {
-    lo[i] = sp.lo(static_cast<Eigen::Index>(i % NU));
-    hi[i] = sp.hi(static_cast<Eigen::Index>(i % NU));
-    z[i] = std::clamp(0.0, lo[i], hi[i]);  // the desired input u_d = 0 of the SPEC problems
-  }
-  {  // the cost's nominal magnitude for the quadrature tolerance: the cost of the first guess
-    sp.setNodes(z.data());
-    try {
-      const CostGradient g0 = evaluateCost(*problem.model, sp.cost, *sp.input, problem.x0, o.adjoint);
-      if (std::abs(g0.cost) > 0) sp.adjoint.cost_scale = std::abs(g0.cost);
-    } catch (const IntegrationError& e) {
-      sum.status = ProntoStatus::IntegratorFailed;
-      sum.message = e.what();
-      return sol;
+  // the first guess: the desired input u_d = 0 of the SPEC problems (clamped to the bounds)
+  Eigen::MatrixXd nodes;
+  nlopt_result r = NLOPT_FAILURE;
+  std::string levels;  // "level: evaluations" of each solve, for the message
+  for (int l = o.continuation_levels; l >= 0; --l) {
+    const double dt = o.node_dt * std::ldexp(1.0, l);
+    std::vector<double> times = shootingNodeGrid(problem.T, dt, o.end_node_dt, o.grading_ratio);
+    if (l > 0 && times.size() < 4) continue;  // too coarse to be a level of its own
+    const int remaining = o.max_evaluations - static_cast<int>(sum.iterations.size());
+    if (remaining < 1) break;
+    Eigen::MatrixXd start = Eigen::MatrixXd::Zero(NU, static_cast<Eigen::Index>(times.size()));
+    if (nodes.size() > 0) {  // the previous level's input at the new nodes
+      Eigen::VectorXd x(Model::nx), u(NU);
+      x.setZero();
+      for (std::size_t k = 0; k < times.size(); ++k) {
+        sp.input->evaluate(times[k], x, u);
+        start.col(static_cast<Eigen::Index>(k)) = u;
+      }
     }
+    AdjointOptions a = o.adjoint;
+    if (l > 0 && o.continuation_rtol > a.rtol) {
+      a.atol *= o.continuation_rtol / a.rtol;
+      a.rtol = o.continuation_rtol;
+    }
+    sp.setLevel(l, std::move(times), start, a);
+    const std::size_t n = sp.variables();
+    std::vector<double> lo(n), hi(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      lo[i] = sp.lowerBound(i);
+      hi[i] = sp.upperBound(i);
+    }
+    std::vector<double> z = sp.variablesOf(start);
+    const std::size_t before = sum.iterations.size();
+    // L-BFGS runs until the cost falls below rescale_factor x the cost its integration
+    // tolerances were set for, then restarts there with the tolerances of the new cost
+    for (;;) {
+      sp.setNodes(z.data());
+      try {  // the cost's nominal magnitude for the quadrature tolerance: the cost of the start
+        const CostGradient g0 = evaluateCost(*problem.model, sp.cost, *sp.input, problem.x0, sp.adjoint);
+        if (std::abs(g0.cost) > 0) sp.adjoint.cost_scale = std::abs(g0.cost);
+      } catch (const IntegrationError& e) {
+        sum.status = ProntoStatus::IntegratorFailed;
+        sum.message = e.what();
+        return sol;
+      }
+      const int remaining = o.max_evaluations - static_cast<int>(sum.iterations.size());
+      if (remaining < 1) {
+        r = NLOPT_MAXEVAL_REACHED;
+        break;
+      }
+      NloptHandle h{nlopt_create(o.algorithm == ShootingOptions::Algorithm::MMA ? NLOPT_LD_MMA : NLOPT_LD_LBFGS,
+                                 static_cast<unsigned>(n))};
+      sp.opt = h.p;
+      nlopt_set_lower_bounds(h.p, lo.data());
+      nlopt_set_upper_bounds(h.p, hi.data());
+      nlopt_set_min_objective(h.p, &ShootingProblem<Model>::callback, &sp);
+      nlopt_set_ftol_rel(h.p, l > 0 ? o.continuation_relative_tolerance : o.relative_tolerance);
+      nlopt_set_maxeval(h.p, remaining);
+      nlopt_set_vector_storage(h.p, static_cast<unsigned>(o.lbfgs_memory));
+      if (o.rescale_factor > 0) nlopt_set_stopval(h.p, o.rescale_factor * sp.adjoint.cost_scale);
+      double fmin = 0.0;
+      r = nlopt_optimize(h.p, z.data(), &fmin);
+      if (r != NLOPT_STOPVAL_REACHED || sp.integrator_failed || sp.best_z.size() != static_cast<Eigen::Index>(n)) break;
+      z.assign(sp.best_z.data(), sp.best_z.data() + n);
+      ++sp.restarts;
+    }
+    char b[80];
+    std::snprintf(b, sizeof b, "%s%zu nodes (%.4g ms): %zu", levels.empty() ? "" : ", ", sp.grid.size(), 1e3 * dt,
+                  sum.iterations.size() - before);
+    levels += b;
+    if (sp.integrator_failed || sp.best_z.size() != static_cast<Eigen::Index>(n)) break;
+    sp.setNodes(sp.best_z.data());  // the level's best point: the next level's start
+    nodes = sp.input->nodes();
+    if (l > 0 && r == NLOPT_MAXEVAL_REACHED) break;  // no budget left for the finer levels
   }
-  nlopt_set_lower_bounds(h.p, lo.data());
-  nlopt_set_upper_bounds(h.p, hi.data());
-  nlopt_set_min_objective(h.p, &ShootingProblem<Model>::callback, &sp);
-  nlopt_set_ftol_rel(h.p, o.relative_tolerance);
-  nlopt_set_maxeval(h.p, o.max_evaluations);
-  nlopt_set_vector_storage(h.p, static_cast<unsigned>(o.lbfgs_memory));
-  double fmin = 0.0;
-  const nlopt_result r = nlopt_optimize(h.p, z.data(), &fmin);
   sum.status = statusOf(r, sum.message);
   if (sp.integrator_failed) {
     sum.status = ProntoStatus::IntegratorFailed;
     sum.message = sp.error;
   }
   if (!sum.iterations.empty()) sum.initial_cost = sum.iterations.front().cost;
-  if (sp.best_z.size() == static_cast<Eigen::Index>(n)) {
+  if (sp.best_z.size() == static_cast<Eigen::Index>(sp.variables())) {
     sp.setNodes(sp.best_z.data());
     sum.cost = sp.best;
     sum.decrement = sp.best_pg;
-    if (r == NLOPT_FAILURE && !sp.integrator_failed && sp.best_pg <= o.accuracy_floor * std::abs(sp.best)) {
-      sum.status = ProntoStatus::Converged;
-      sum.message = "NLopt: the line search found no decrease with the projected gradient at the integration accuracy";
+    if (sp.level == 0 && stalled(r) && !sp.integrator_failed) {
+      if (sp.best_pg <= o.accuracy_floor * std::abs(sp.best)) {
+        sum.status = ProntoStatus::Converged;
+        sum.message += "; projected gradient below accuracy_floor |J|";
+      } else {
+        sum.status = ProntoStatus::LineSearchFailed;
+        sum.message += "; projected gradient above accuracy_floor |J|";
+      }
+    } else if (sp.level > 0 && !sp.integrator_failed) {
+      sum.status = ProntoStatus::MaxIterations;
+      sum.message += "; stopped on a coarse continuation level";
     }
-    char b[120];
-    std::snprintf(b, sizeof b, "; %zu nodes every %.4g ms; %d trial points where CVODES failed", sp.grid.size(),
-                  1e3 * (sp.grid[1] - sp.grid[0]), sp.failed);
+    const std::vector<double>& g = sp.grid;
+    double hmin = HUGE_VAL, hmax = 0.0;
+    for (std::size_t k = 1; k < g.size(); ++k) {
+      hmin = std::min(hmin, g[k] - g[k - 1]);
+      hmax = std::max(hmax, g[k] - g[k - 1]);
+    }
+    char b[160];
+    std::snprintf(b, sizeof b, "; %zu nodes, spacing %.4g-%.4g ms; evaluations per level: ", g.size(), 1e3 * hmin,
+                  1e3 * hmax);
+    sum.message += b + levels;
+    std::snprintf(b, sizeof b, "; %d restarts with rescaled tolerances; %d trial points where CVODES failed",
+                  sp.restarts, sp.failed);
     sum.message += b;
     try {
       sum.objective = evaluateCost(*problem.model, sp.tracking, *sp.input, problem.x0, sp.adjoint).cost;
       SimulationOptions so;
-      so.integrator.rtol = o.adjoint.rtol;
-      so.integrator.atol = o.adjoint.atol;
+      so.integrator.rtol = sp.adjoint.rtol;
+      so.integrator.atol = sp.adjoint.atol;
       const SimulationResult sim = simulate(*problem.model, *sp.input, problem.x0, 0.0, problem.T, so);
       const std::size_t M = static_cast<std::size_t>(std::ceil(problem.T / o.output_dt - 1e-9)) + 1;
       const double dt = problem.T / static_cast<double>(M - 1);

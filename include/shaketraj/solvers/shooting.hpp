@@ -3,10 +3,17 @@
 /// Single shooting on a control parametrisation, solved with NLopt: the second independent
 /// back end for the tracking problem (tracking_problem.hpp).
 ///
-/// The input is a nodal signal (dynamics.hpp) on a uniform grid of step <= node_dt, its
-/// node values scaled by the model's input scale are the variables; the cost of paper eq. 14
-/// and its gradient come from one CVODES forward pass and one adjoint pass
-/// (computeCostGradient, adjoint.hpp). Constraints of the problem:
+/// The input is a nodal signal (dynamics.hpp) on a grid of spacing <= node_dt, refined
+/// geometrically towards both ends down to end_node_dt (shootingNodeGrid), where u has
+/// boundary layers of about a millisecond (a fixed start, the terminal weight, against the
+/// fast pressure mode). The variables are the node values over the model's input scale
+/// (NodeScaling). The cost of paper eq. 14 and its gradient come from one CVODES forward
+/// pass and one adjoint pass (computeCostGradient, adjoint.hpp); L-BFGS keeps a long memory
+/// (lbfgs_memory) and restarts with rescaled integration tolerances as the cost drops
+/// (rescale_factor). Optionally the solve is a continuation (continuation_levels): first on
+/// nodes 2^L, ..., 2 times further apart at a looser integration tolerance, each solution
+/// interpolated onto the next grid as its start, then on the final nodes.
+/// Constraints of the problem:
 ///  - on the input alone (|u| <= u_max): bounds on the node values, passed to NLopt. With a
 ///    piecewise-linear input they bound u(t) everywhere; the default C1 cubic may overshoot
 ///    them slightly between nodes where they are active;
@@ -19,6 +26,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "shaketraj/models/hybrid_pressure.hpp"
 #include "shaketraj/models/shaketable.hpp"
@@ -44,17 +52,59 @@ struct ShootingOptions {
     CubicHermite,
     PiecewiseLinear  ///< hat functions: the node bounds bound u(t) everywhere
   };
-  double node_dt = 2e-3;    ///< largest spacing of the input nodes [s]
-  double output_dt = 1e-3;  ///< grid of the reported solution [s]
+  /// How the node values are scaled into the optimisation variables.
+  enum class NodeScaling {
+    /// u_k / s_u, s_u the model's input scale (the default; on the periodic problem of
+    /// docs/hybrid.md it converged in fewer evaluations than Spacing, 375 against 481)
+    InputScale,
+    /// u_k / (s_u sqrt(w_k / node_dt)), w_k = (t_{k+1} - t_{k-1})/2 the node's share of the
+    /// horizon: the Euclidean norm of the variables approximates the L2 norm of u / s_u
+    /// over node_dt whatever the spacing (equal to InputScale on a uniform grid)
+    Spacing
+  };
+  double node_dt = 2e-3;  ///< largest spacing of the input nodes [s]
+  /// Smallest spacing of the nodes, at t = 0 and at t = T [s]: from there the spacing grows
+  /// by grading_ratio per interval up to node_dt (shootingNodeGrid). The default resolves
+  /// the ~1 ms boundary layers of u at a fixed start and under the terminal weight; a value
+  /// >= node_dt gives the uniform grid.
+  double end_node_dt = 1.25e-4;
+  double grading_ratio = 1.5;  ///< ratio of neighbouring spacings in the refined ends (> 1)
+  double output_dt = 1e-3;     ///< grid of the reported solution [s]
   Algorithm algorithm = Algorithm::LBFGS;
   Parametrisation parametrisation = Parametrisation::CubicHermite;
-  int max_evaluations = 3000;         ///< cost + gradient evaluations at most (NLopt maxeval)
-  double relative_tolerance = 1e-10;  ///< NLopt ftol_rel: stop when a step changes the cost by less
-  int lbfgs_memory = 20;              ///< stored correction pairs of L-BFGS
-  /// When the line search fails (NLopt's generic failure: no decrease within the noise of
-  /// the integrated cost), the best point is taken as converged to that accuracy if the
-  /// infinity norm of its projected gradient over the scaled nodes (the change of J for a
-  /// node moved by its full scale) is below this fraction of |J|, as PRONTO's accuracy_floor.
+  NodeScaling node_scaling = NodeScaling::InputScale;
+  /// Coarse solves before the final one: level l = L, ..., 1 on the grid of node_dt 2^l
+  /// (end_node_dt and grading_ratio unchanged), each started from the previous level's
+  /// input evaluated at its nodes (the first from u = 0). 0 (the default): a single solve;
+  /// on the periodic problem of docs/hybrid.md two levels took more evaluations in all than
+  /// none, the final level restarting L-BFGS without its memory.
+  int continuation_levels = 0;
+  /// Relative tolerance of the integrations on the coarse levels (their absolute
+  /// tolerances scaled by continuation_rtol / adjoint.rtol): they need only a start.
+  double continuation_rtol = 1e-7;
+  /// NLopt ftol_rel of the coarse levels.
+  double continuation_relative_tolerance = 1e-7;
+  int max_evaluations = 3000;         ///< cost + gradient evaluations at most, all levels (NLopt maxeval)
+  double relative_tolerance = 1e-10;  ///< NLopt ftol_rel of the final level: stop when a step changes the cost by less
+  /// Stored correction pairs of L-BFGS. The problem is ill-conditioned (as far as seen, the
+  /// weak curvature R of the fast, boundary-layer components of u against the strong
+  /// curvature of the pressure tracking), and one evaluation costs far more than the O(m n)
+  /// work of the update: on the periodic problem of docs/hybrid.md (261 nodes) memory 20 was
+  /// 6.0e-4 above the optimum after 3000 evaluations, 100 still 3e-4 to 6e-4 after 643-1077,
+  /// 400 converged in 375-481.
+  int lbfgs_memory = 400;
+  /// The absolute tolerances of the cost quadrature and of the co-state are relative to the
+  /// cost (AdjointOptions::cost_scale, set to the cost of a solve's start). When the cost
+  /// falls below rescale_factor x that scale (NLopt stopval), L-BFGS restarts from its best
+  /// point with the scale of the new cost, so that the gradient stays accurate relative to
+  /// the cost as it drops by orders of magnitude from u = 0. 0: no restarts.
+  double rescale_factor = 1e-2;
+  /// When the final level stops on a small change of the cost or of the nodes, on roundoff,
+  /// or because the line search fails (NLopt's generic failure: no decrease within the noise
+  /// of the integrated cost), its best point is reported converged only if the infinity norm
+  /// of its projected gradient over the variables (the change of J for a variable moved by
+  /// one unit) is below this fraction of |J|, as PRONTO's accuracy_floor; otherwise the
+  /// status is LineSearchFailed.
   double accuracy_floor = 1e-3;
   /// A trial point where CVODES fails (a line-search step into a stiff corner: pressures at
   /// the tanh transition, say) is reported to NLopt as cost = failure_cost_factor x the cost
@@ -114,18 +164,28 @@ class PenalizedCost final : public CostFunction {
   double w_;
 };
 
+/// The node times of the shooting back end on [0, T]: spacings end_node_dt,
+/// end_node_dt r, end_node_dt r^2, ... (r = grading_ratio) from each end while below
+/// node_dt and while both refined ends fit in T with room left between them, and between
+/// them the fewest equal intervals of at most node_dt. end_node_dt >= node_dt gives the
+/// uniform grid of ceil(T / node_dt) (at least 2) intervals. The first and last times are
+/// exactly 0 and T. Throws std::invalid_argument for T, node_dt or end_node_dt not
+/// positive, or grading_ratio <= 1 where the ends are refined.
+std::vector<double> shootingNodeGrid(double T, double node_dt, double end_node_dt, double grading_ratio);
+
 /// Solves `problem` by single shooting with NLopt. The solution is a simulation of the
 /// optimal input on the output grid, SI; its summary has PRONTO's shape (STYLE.md), with
 /// one `iterations` entry per NLopt evaluation (cost + adjoint gradient): `cost` the
 /// penalised cost, `decrement` the infinity norm of the projected gradient over the scaled
 /// nodes, `step` 0; `simulations` = evaluations, `backward_sweeps` = adjoint passes;
-/// `decrement` of the summary = that of the best point; `objective` the eq. 14 cost
-/// without the penalty. Status: NLopt's ftol/xtol/stopval success -> Converged; maxeval or
-/// maxtime -> MaxIterations; roundoff-limited -> Converged (message says so); NLopt's
-/// generic failure (the L-BFGS line search finds no decrease, typically at the noise floor of
-/// the integrated cost) -> Converged if the projected gradient is below accuracy_floor |J|,
-/// LineSearchFailed otherwise; a CVODES
-/// failure -> IntegratorFailed; any other failure -> InvalidProblem.
+/// `decrement` of the summary = that of the best point of the final level; `objective` the
+/// eq. 14 cost without the penalty. The counters cover all continuation levels; the message
+/// gives the evaluations per level and the restarts (rescale_factor). Status, from the final
+/// level: NLopt's success, ftol/xtol stop, roundoff limit or generic failure (the L-BFGS line
+/// search finds no decrease, typically at the noise floor of the integrated cost) ->
+/// Converged if the projected gradient is below accuracy_floor |J|, LineSearchFailed
+/// otherwise; maxeval or maxtime -> MaxIterations; a CVODES failure -> IntegratorFailed; any
+/// other failure -> InvalidProblem.
 template <DynamicsModel Model>
 typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& problem,
                                                  const ShootingOptions& options = {});
