@@ -126,7 +126,7 @@ TEST(SolveConfig, BackEndMethodsAndTheirKeys) {
   const SolveConfig b = parseSolveConfig(
       head +
           "solver: {method: nlopt, node_dt: 0.002, grid_dt: 0.005, tolerance: 1.0e-9, max_iterations: 40, "
-          "rtol: 1.0e-8, algorithm: mma, checkpoint_steps: 200}\n",
+          "rtol: 1.0e-8, algorithm: mma, checkpoint_steps: 200, end_node_dt: 0.0005, lbfgs_memory: 50}\n",
       kRootOrigin);
   EXPECT_EQ(b.solverOptions().method, SeismicSolverOptions::Method::Nlopt);
   EXPECT_DOUBLE_EQ(b.nlopt.node_dt, 0.002);
@@ -136,6 +136,8 @@ TEST(SolveConfig, BackEndMethodsAndTheirKeys) {
   EXPECT_DOUBLE_EQ(b.nlopt.adjoint.rtol, 1e-8);
   EXPECT_EQ(b.nlopt.algorithm, ShootingOptions::Algorithm::MMA);
   EXPECT_EQ(b.nlopt.adjoint.checkpoint_steps, 200);
+  EXPECT_DOUBLE_EQ(b.nlopt.end_node_dt, 5e-4);
+  EXPECT_EQ(b.nlopt.lbfgs_memory, 50);
   EXPECT_EQ(parseSolveConfig(head, kRootOrigin).solverOptions().method, SeismicSolverOptions::Method::Pronto);
 }
 
@@ -269,6 +271,14 @@ TEST(SolveConfig, ErrorsNameTheKeyAndLine) {
     EXPECT_EQ(e.key(), "solver.checkpoint_steps");
     const InputError f = errorOf(head + "solver: {method: pronto, checkpoint_steps: 100}\n");
     EXPECT_EQ(f.key(), "solver.checkpoint_steps");  // applies to nlopt only
+  }
+  {
+    const InputError e = errorOf(head + "solver: {method: nlopt, lbfgs_memory: 0}\n");
+    EXPECT_EQ(e.key(), "solver.lbfgs_memory");
+    const InputError f = errorOf(head + "solver: {method: nlopt, end_node_dt: -1.0e-4}\n");
+    EXPECT_EQ(f.key(), "solver.end_node_dt");
+    const InputError g = errorOf(head + "solver: {method: ipopt, end_node_dt: 1.0e-4}\n");
+    EXPECT_EQ(g.key(), "solver.end_node_dt");  // applies to nlopt only
   }
   {
     const InputError e = errorOf(head + "solver: {method: ipopt, hessian: bfgs}\n");

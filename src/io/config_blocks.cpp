@@ -76,7 +76,9 @@ const std::vector<std::pair<const char*, std::vector<std::string>>> kMethodKeys 
      {"tolerance", "relative_tolerance", "max_iterations", "newton", "grid_dt", "rtol", "backward_rtol",
       "discretization"}},
     {"ipopt", {"tolerance", "max_iterations", "grid_dt", "hessian"}},
-    {"nlopt", {"tolerance", "max_iterations", "grid_dt", "node_dt", "rtol", "algorithm", "checkpoint_steps"}},
+    {"nlopt",
+     {"tolerance", "max_iterations", "grid_dt", "node_dt", "end_node_dt", "lbfgs_memory", "rtol", "algorithm",
+      "checkpoint_steps"}},
 };
 
 std::string readMethod(const ConfigNode& n, const std::vector<std::string>& accepted) {
@@ -113,7 +115,8 @@ ProntoOptions parseSolverBlock(const ConfigNode& n, std::string& method) {
 
 SeismicSolverOptions parseSeismicSolverBlock(const ConfigNode& n, std::string& method) {
   n.requireMapWithKeys({"method", "tolerance", "relative_tolerance", "max_iterations", "newton", "grid_dt", "rtol",
-                        "backward_rtol", "hessian", "node_dt", "algorithm", "discretization", "checkpoint_steps"});
+                        "backward_rtol", "hessian", "node_dt", "end_node_dt", "lbfgs_memory", "algorithm", "discretization",
+                        "checkpoint_steps"});
   method = readMethod(n, {"pronto", "ipopt", "nlopt"});
   rejectForeignKeys(n, method);
   SeismicSolverOptions o;
@@ -154,6 +157,12 @@ SeismicSolverOptions parseSeismicSolverBlock(const ConfigNode& n, std::string& m
     o.method = SeismicSolverOptions::Method::Nlopt;
     if (n.has("grid_dt")) o.nlopt.output_dt = positive(n, "grid_dt");
     if (n.has("node_dt")) o.nlopt.node_dt = positive(n, "node_dt");
+    if (n.has("end_node_dt")) o.nlopt.end_node_dt = positive(n, "end_node_dt");
+    if (n.has("lbfgs_memory")) {
+      const ConfigNode c = n.child("lbfgs_memory");
+      o.nlopt.lbfgs_memory = c.asInt();
+      if (o.nlopt.lbfgs_memory < 1) c.fail("must be at least 1 (stored L-BFGS correction pairs)");
+    }
     if (n.has("tolerance")) o.nlopt.relative_tolerance = positive(n, "tolerance");
     if (n.has("max_iterations")) {
       const ConfigNode c = n.child("max_iterations");
