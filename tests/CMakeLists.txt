@@ -3,6 +3,15 @@ include(GoogleTest)
 
 # Unit tests: one file per unit, tests/test_<unit>.cpp, all in one executable.
 file(GLOB SHAKETRAJ_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
+# Test files (names without .cpp) to leave out; scripts/test.sh leaves the long numerical
+# ones out of its sanitizer build (they run in the Release suite).
+set(SHAKETRAJ_TEST_EXCLUDE "" CACHE STRING "Test files (names without .cpp) left out of shaketraj_tests")
+foreach(_x ${SHAKETRAJ_TEST_EXCLUDE})
+  if(NOT EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${_x}.cpp")
+    message(FATAL_ERROR "SHAKETRAJ_TEST_EXCLUDE: no test file tests/${_x}.cpp")
+  endif()
+  list(FILTER SHAKETRAJ_TEST_SOURCES EXCLUDE REGEX "/${_x}\\.cpp$")
+endforeach()
 add_executable(shaketraj_tests ${SHAKETRAJ_TEST_SOURCES})
 target_compile_options(shaketraj_tests PRIVATE ${SHAKETRAJ_WARNINGS})
 target_include_directories(shaketraj_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
