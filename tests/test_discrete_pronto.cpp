@@ -556,3 +556,39 @@ TEST(DiscretePronto, StartingAtTheLastBarrierStageSolvesTheSameProblem) {
   expectSame(e, d);
   EXPECT_DOUBLE_EQ(e.summary.iterations.front().epsilon, o.barrier.epsilon0) << e.summary.fullReport();
 }
+
+// The first curve's regulator from the second-order Taylor step (the default) or from the
+// RK4 step's own Jacobians: two different projections of the same first curve, the same
+// optimum (the projection's gain does not change the problem), with and without a stroke
+// bound that the optimum comes near.
+TEST(DiscretePronto, TaylorFirstRegulatorReachesTheSameOptimum) {
+  const Model m(referenceTableA());
+  DiscreteProntoOptions taylor;
+  taylor.tolerance = 1e-13;
+  taylor.relative_tolerance = 1e-14;
+  ASSERT_TRUE(taylor.taylor_first_regulator);  // the default
+  DiscreteProntoOptions exact = taylor;
+  exact.taylor_first_regulator = false;
+  double peak = 0.0;  // of the optimum's stroke, from the first (bounded, inactive) case
+  for (const bool near_bound : {false, true}) {
+    TrackingProblem<Model> pr = makeProblem(m, 0.5, !near_bound);
+    if (near_bound) pr.addBounds(0, -1.05 * peak, 1.05 * peak, "table x");
+    const auto a = DP(taylor).solve(pr);
+    const auto b = DP(exact).solve(pr);
+    ASSERT_TRUE(a.summary.converged()) << a.summary.fullReport();
+    ASSERT_TRUE(b.summary.converged()) << b.summary.fullReport();
+    // different first projections ...
+    EXPECT_NE(a.summary.initial_cost, b.summary.initial_cost);
+    // ... the same optimum
+    EXPECT_NEAR(a.summary.cost, b.summary.cost, 1e-10 * b.summary.cost) << "near bound " << near_bound;
+    double du = 0.0, u2 = 0.0;
+    for (std::size_t k = 0; k < a.u.size(); ++k) {
+      du = std::max(du, std::abs(a.u[k](0) - b.u[k](0)));
+      u2 = std::max(u2, std::abs(b.u[k](0)));
+    }
+    EXPECT_LT(du, 1e-6 * u2) << "near bound " << near_bound;
+    EXPECT_LE(a.summary.iterations.size(), b.summary.iterations.size() + 1) << a.summary.fullReport();
+    for (const auto& x : b.x) peak = std::max(peak, std::abs(x(0)));
+    ASSERT_GT(peak, 1e-3);
+  }
+}

@@ -96,6 +96,15 @@ struct DiscreteProntoOptions {
   double armijo_beta = 0.7;             ///< step reduction factor
   int armijo_max = 25;                  ///< backtracking steps at most
   double regulator_weight_scale = 1.0;  ///< projection regulator weights = scale x (Q, R) of the problem
+  /// The regulator that projects the first curve (the desired one, or a warm start) from the
+  /// Jacobians of a second-order Taylor step, A = I + hF + (hF)^2/2, B = hG + h^2 F G/2 with
+  /// F, G = f_x, f_u at the step's start, instead of the RK4 step's own Jacobians (4 model
+  /// Jacobians and the stage tangents per step). Any stabilising gain defines a projection
+  /// and the optimum does not depend on it; the later regulators, computed in the sweeps
+  /// that linearise the RK4 step anyway, are exact. On El Centro (full record, h = 1 ms) the
+  /// solve takes 4.5 % fewer instructions (callgrind: 3.98 G instead of 4.17 G), with the
+  /// same 3 iterations and optimum.
+  bool taylor_first_regulator = true;
   double newton_blend_low = 0.1;        ///< see the file comment: fading of the dynamics' second-order terms
   double newton_blend_high = 0.5;       ///< ... between these fractions of R h
   BarrierOptions barrier;
@@ -675,11 +684,20 @@ bool DiscretePronto<Model>::backward(const Problem& S, const Iterate& xi, bool r
   const double rmin = h * S.R.diagonal().minCoeff();
   const bool second = newton && !regulator_only;
   faded_ = 0;
+  typename Model::Data dreg;  // the model workspace of the Taylor regulator
   bool ok = true;
   for (int k = N - 1; k >= 0; --k) {
     const std::size_t kk = static_cast<std::size_t>(k);
     StepStore& s = store_[kk];
-    if (regulator_only)
+    if (regulator_only && opt_.taylor_first_regulator) {
+      State f;
+      MatX F;
+      MatXU G;
+      S.template model<1>(dreg, xi.x[kk], xi.u[kk], S.time(k), f, &F, &G, nullptr);
+      const MatX hF = h * F;
+      s.A = MatX::Identity() + hF + 0.5 * hF * hF;
+      s.B = h * G + (0.5 * h) * (hF * G);
+    } else if (regulator_only)
       phi.jacobians(k, xi.x[kk], xi.u[kk], s.A, s.B);
     else
       phi.linearize(k, xi.x[kk], xi.u[kk], second, s.A, s.B, s.a, s.b);
@@ -688,7 +706,12 @@ bool DiscretePronto<Model>::backward(const Problem& S, const Iterate& xi, bool r
     // discrete LQR of the regulator: weights h Q_r, h R_r
     const MatXU PrB = Pr * B;
     const MatU Rr2 = Rr + B.transpose() * PrB;
-    s.Kr = Rr2.ldlt().solve(PrB.transpose() * A);
+    // a 1 x 1 system is a division (Eigen's LDLT/LLT solve with a 1 x NX right-hand side
+    // goes through its blocked triangular solver: about 5 % of a solve's instructions)
+    if constexpr (NU == 1)
+      s.Kr = (PrB.transpose() * A) / Rr2(0, 0);
+    else
+      s.Kr = Rr2.ldlt().solve(PrB.transpose() * A);
     if (!regulator_only) {
       // the LQ problem on the tangent space with W = Hess(c_k + lambda_k+1' Phi_k)
       MatY W;
@@ -710,15 +733,27 @@ bool DiscretePronto<Model>::backward(const Problem& S, const Iterate& xi, bool r
       const MatXU PB = P * B;
       const MatU Ruu = W.template bottomRightCorner<NU, NU>() + B.transpose() * PB;
       const MatUX Rux = W.template bottomLeftCorner<NU, NX>() + PB.transpose() * A;
-      const Eigen::LLT<MatU> Rf(0.5 * (Ruu + Ruu.transpose()));
-      if (Rf.info() != Eigen::Success) {
+      const Input g = s.b + B.transpose() * r;
+      bool pd;
+      if constexpr (NU == 1) {
+        pd = Ruu(0, 0) > 0.0;  // what Eigen's LLT of a 1 x 1 matrix tests
+        if (pd) {
+          s.Ko = Rux / Ruu(0, 0);
+          s.vo = -g / Ruu(0, 0);
+        }
+      } else {
+        const Eigen::LLT<MatU> Rf(0.5 * (Ruu + Ruu.transpose()));
+        pd = Rf.info() == Eigen::Success;
+        if (pd) {
+          s.Ko = Rf.solve(Rux);
+          s.vo = -Rf.solve(g);
+        }
+      }
+      if (!pd) {
         if (why) *why = "LQ input Hessian not positive definite at t = " + std::to_string(S.time(k)) + " s";
         ok = false;
         break;
       }
-      const Input g = s.b + B.transpose() * r;
-      s.Ko = Rf.solve(Rux);
-      s.vo = -Rf.solve(g);
       P = W.template topLeftCorner<NX, NX>() + A.transpose() * P * A - Rux.transpose() * s.Ko;
       P = 0.5 * (P + P.transpose()).eval();
       r = s.a + A.transpose() * r - s.Ko.transpose() * g;
