@@ -3,9 +3,11 @@
 // transcription's and the discrete PRONTO's grid convergence. The reference row is PRONTO on
 // CVODES. Figures, not pass/fail (the tests assert the same on shorter windows). Usage:
 //   build/bench/bench_backends [--T 10] [--grids 0.01,0.005,0.002] [--steps 0.001] [--no-nlopt]
-//                              [--node-dt 0.002] [--memory 400] [--max-evals 3000] [--export DIR]
-// --node-dt, --memory and --max-evals set ShootingOptions::node_dt, lbfgs_memory and
-// max_evaluations of the NLopt run (its other settings at their defaults).
+//                              [--node-dt 0.002] [--memory 400] [--max-evals 3000] [--rtol 1e-9]
+//                              [--export DIR]
+// --node-dt, --memory, --max-evals and --rtol set ShootingOptions::node_dt, lbfgs_memory,
+// max_evaluations and adjoint.rtol (with adjoint.atol scaled alike) of the NLopt run (its
+// other settings at their defaults).
 // --export writes DIR/reference.csv (t, x_d, v_d, dP_d, sP_d on the last grid's points),
 // DIR/problem.csv (weights, bounds, grid) and DIR/model_points.csv (f of the C++ model on a
 // few (x, u) points), for bench/casadi.
@@ -35,6 +37,7 @@ struct Args {
   double node_dt = 2e-3;
   int lbfgs_memory = ShootingOptions{}.lbfgs_memory;
   int max_evaluations = ShootingOptions{}.max_evaluations;
+  double nlopt_rtol = ShootingOptions{}.adjoint.rtol;
   std::string export_dir;
   std::string record;  // a CSV record in g (default: data/synthetic_default.csv)
 };
@@ -70,6 +73,8 @@ Args parse(int argc, char** argv) {
       a.lbfgs_memory = std::stoi(next());
     } else if (k == "--max-evals") {
       a.max_evaluations = std::stoi(next());
+    } else if (k == "--rtol") {
+      a.nlopt_rtol = std::stod(next());
     } else if (k == "--export") {
       a.export_dir = next();
     } else if (k == "--record") {
@@ -159,6 +164,8 @@ int main(int argc, char** argv) {
     no.nlopt.node_dt = args.node_dt;
     no.nlopt.lbfgs_memory = args.lbfgs_memory;
     no.nlopt.max_evaluations = args.max_evaluations;
+    no.nlopt.adjoint.atol *= args.nlopt_rtol / no.nlopt.adjoint.rtol;
+    no.nlopt.adjoint.rtol = args.nlopt_rtol;
     no.nlopt.progress = [](const std::string& l) { std::fprintf(stderr, "%s\n", l.c_str()); };
     const SeismicResult r = solveSeismic(motion, spec, no);
     char name[64];
