@@ -4,14 +4,17 @@
 // CVODES. Figures, not pass/fail (the tests assert the same on shorter windows). Usage:
 //   build/bench/bench_backends [--T 10] [--grids 0.01,0.005,0.002] [--steps 0.001] [--no-nlopt]
 //                              [--node-dt 0.002] [--memory 400] [--max-evals 3000] [--rtol 1e-9]
-//                              [--export DIR]
+//                              [--export DIR] [--dump DIR]
 // --node-dt, --memory, --max-evals and --rtol set ShootingOptions::node_dt, lbfgs_memory,
 // max_evaluations and adjoint.rtol (with adjoint.atol scaled alike) of the NLopt run (its
 // other settings at their defaults).
 // --export writes DIR/reference.csv (t, x_d, v_d, dP_d, sP_d on the last grid's points),
 // DIR/problem.csv (weights, bounds, grid) and DIR/model_points.csv (f of the C++ model on a
 // few (x, u) points), for bench/casadi.
+// --dump writes DIR/u_<method>.csv (t, u [m], x [m] of each solution on its output grid),
+// for looking at where two solutions differ.
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -39,6 +42,7 @@ struct Args {
   int max_evaluations = ShootingOptions{}.max_evaluations;
   double nlopt_rtol = ShootingOptions{}.adjoint.rtol;
   std::string export_dir;
+  std::string dump_dir;
   std::string record;  // a CSV record in g (default: data/synthetic_default.csv)
 };
 
@@ -77,6 +81,8 @@ Args parse(int argc, char** argv) {
       a.nlopt_rtol = std::stod(next());
     } else if (k == "--export") {
       a.export_dir = next();
+    } else if (k == "--dump") {
+      a.dump_dir = next();
     } else if (k == "--record") {
       a.record = next();
     } else {
@@ -104,7 +110,21 @@ double relativeRmsDifference(const SeismicResult& a, const SeismicResult& b) {
   return std::sqrt(du / uu);
 }
 
+std::string dump_dir;  // --dump
+
+void dump(const char* name, const SeismicResult& r) {
+  if (dump_dir.empty()) return;
+  std::string file;
+  for (const char* c = name; *c; ++c) file += std::isalnum(static_cast<unsigned char>(*c)) ? *c : '_';
+  std::ofstream out(dump_dir + "/u_" + file + ".csv");
+  out.precision(12);
+  out << "t,u,x\n";
+  for (std::size_t k = 0; k < r.solution.t.size(); ++k)
+    out << r.solution.t[k] << "," << r.solution.u[k](0) << "," << r.solution.x[k](0) << "\n";
+}
+
 void row(const char* name, const SeismicResult& r, const SeismicResult* ref) {
+  dump(name, r);
   const ProntoSummary& s = r.solution.summary;
   const double rel = ref ? (s.objective - ref->solution.summary.objective) / ref->solution.summary.objective : 0.0;
   const double du = ref ? relativeRmsDifference(r, *ref) : 0.0;
@@ -117,6 +137,7 @@ void row(const char* name, const SeismicResult& r, const SeismicResult* ref) {
 
 int main(int argc, char** argv) {
   const Args args = parse(argc, argv);
+  dump_dir = args.dump_dir;
   RecordSpec rs;
   rs.path = args.record.empty() ? std::string(SHAKETRAJ_SOURCE_DIR) + "/data/synthetic_default.csv" : args.record;
   rs.format = RecordFormat::Csv;
