@@ -87,7 +87,9 @@ TEST(PeriodicBackends, IpoptAgreesWithProntoFromTheFixedPoint) {
     EXPECT_LT(diff.back(), 1e-3) << "ipopt " << r.summary.objective << " pronto " << J;
     // u has a boundary layer of about a millisecond at each end (the fixed start and the
     // terminal term against the fast dP mode): measured 2.9% RMS at 2 ms, 0.76% at 0.5 ms
-    if (h == 5e-4) EXPECT_LT(du, 0.01);
+    if (h == 5e-4) {
+      EXPECT_LT(du, 0.01);
+    }
   }
   EXPECT_LT(diff[1], diff[0]) << "refining the grid brings the objective closer to PRONTO's";
 }

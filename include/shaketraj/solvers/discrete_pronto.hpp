@@ -1041,3 +1041,12 @@ typename DiscretePronto<Model>::Solution DiscretePronto<Model>::solve(const Trac
 }
 
 }  // namespace shaketraj
+
+// Compiled once for the table model, in src/solvers/instances_*.cpp (see pronto.hpp).
+#include "shaketraj/models/shaketable.hpp"
+
+namespace shaketraj {
+extern template struct ScaledDiscreteProblem<ShaketableModel<double>>;
+extern template class Rk4StepMap<ShaketableModel<double>>;
+extern template class DiscretePronto<ShaketableModel<double>>;
+}  // namespace shaketraj

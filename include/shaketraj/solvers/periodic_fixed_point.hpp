@@ -317,3 +317,14 @@ FixedPointResult<Model> solvePeriodicFixedPoint(const TrackingProblem<Model>& pr
 }
 
 }  // namespace shaketraj
+
+// Compiled once for the hybrid model, in src/solvers/instances_*.cpp (see pronto.hpp).
+#include "shaketraj/models/hybrid_pressure.hpp"
+
+namespace shaketraj {
+extern template PeriodMapValue<HybridPressureModel<double>> evaluatePeriodMap<HybridPressureModel<double>>(
+    TrackingProblem<HybridPressureModel<double>>, const HybridPressureModel<double>::State&, bool,
+    const FixedPointOptions&, const Pronto<HybridPressureModel<double>>::Solution*);
+extern template FixedPointResult<HybridPressureModel<double>> solvePeriodicFixedPoint<HybridPressureModel<double>>(
+    const TrackingProblem<HybridPressureModel<double>>&, const FixedPointOptions&);
+}  // namespace shaketraj

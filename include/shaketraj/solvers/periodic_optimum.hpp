@@ -359,3 +359,9 @@ PeriodicOptimumResult<Model> solvePeriodicOptimum(const TrackingProblem<Model>& 
 }
 
 }  // namespace shaketraj
+
+// Compiled once for the hybrid model, in src/solvers/instances_*.cpp (see pronto.hpp).
+namespace shaketraj {
+extern template PeriodicOptimumResult<HybridPressureModel<double>> solvePeriodicOptimum<HybridPressureModel<double>>(
+    const TrackingProblem<HybridPressureModel<double>>&, const PeriodicOptimumOptions&);
+}  // namespace shaketraj

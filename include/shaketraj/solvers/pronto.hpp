@@ -906,3 +906,14 @@ typename Pronto<Model>::Solution Pronto<Model>::solve(const TrackingProblem<Mode
 }
 
 }  // namespace shaketraj
+
+// The library's two models get their PRONTO compiled once, in src/solvers/instances_*.cpp
+// (explicit instantiation); other translation units link to it instead of instantiating
+// it again, which was most of the build time of every file that solves.
+#include "shaketraj/models/hybrid_pressure.hpp"
+#include "shaketraj/models/shaketable.hpp"
+
+namespace shaketraj {
+extern template class Pronto<ShaketableModel<double>>;
+extern template class Pronto<HybridPressureModel<double>>;
+}  // namespace shaketraj
