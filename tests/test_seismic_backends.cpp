@@ -1,7 +1,9 @@
-// Example I solved by PRONTO and by the Ipopt back end on the start of the shipped synthetic
-// record: the objectives agree within 1e-3 relative once the collocation grid is fine, the
-// difference shrinks as the grid is refined, and u(t) agrees within 1% RMS. (The first 10 s,
-// and the NLopt back end, are figures of bench/bench_backends: too slow for a unit test.)
+// Example I solved by PRONTO (on CVODES, the reference, and discrete-time) and by the Ipopt
+// back end on the first 10 s of the shipped synthetic record (issue 6): the objectives agree
+// within 1e-3 relative once the collocation grid is fine, the difference shrinks as the grid
+// is refined, and u(t) agrees within 1% RMS. (The NLopt back end on the same window is a
+// figure of bench/bench_backends: about 20 min, too slow for a unit test; its tests here
+// are on shorter problems, test_shooting.cpp and test_periodic_backends.cpp.)
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -47,12 +49,18 @@ TEST(SeismicBackends, IpoptAgreesWithProntoOnTheSyntheticRecord) {
   const ConsistentMotion motion(rec, mo);
   SeismicProblemSpec spec;
   spec.table = referenceTableA();
-  spec.t_end = 3.0;
+  spec.t_end = 10.0;
   spec.P1 = areTerminalWeight(spec.table, spec.Q, spec.R);
 
   const SeismicResult pronto = solveSeismic(motion, spec, ProntoOptions{});
   ASSERT_TRUE(pronto.solution.summary.converged()) << pronto.solution.summary.fullReport();
   const double J = pronto.solution.summary.objective;
+  {  // the discrete-time PRONTO (the CLI's default) at its default step
+    const SeismicResult d = solveSeismic(motion, spec, SeismicSolverOptions{});
+    ASSERT_TRUE(d.solution.summary.converged()) << d.solution.summary.fullReport();
+    EXPECT_LT(std::abs(d.solution.summary.objective - J) / J, 1e-3);
+    EXPECT_LT(relativeRmsDifference(d, pronto), 0.01);
+  }
   std::vector<double> diff;
   for (double h : {4e-3, 2e-3}) {
     SeismicSolverOptions o;
