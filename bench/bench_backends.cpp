@@ -4,13 +4,15 @@
 // CVODES. Figures, not pass/fail (the tests assert the same on shorter windows). Usage:
 //   build/bench/bench_backends [--T 10] [--grids 0.01,0.005,0.002] [--steps 0.001] [--no-nlopt]
 //                              [--node-dt 0.002] [--memory 400] [--max-evals 3000] [--rtol 1e-9]
-//                              [--export DIR] [--dump DIR]
+//                              [--export DIR] [--dump DIR] [--u-max 1.5e-3] [--open-loop]
 // --node-dt, --memory, --max-evals and --rtol set ShootingOptions::node_dt, lbfgs_memory,
 // max_evaluations and adjoint.rtol (with adjoint.atol scaled alike) of the NLopt run (its
 // other settings at their defaults).
 // --export writes DIR/reference.csv (t, x_d, v_d, dP_d, sP_d on the last grid's points),
 // DIR/problem.csv (weights, bounds, grid) and DIR/model_points.csv (f of the C++ model on a
 // few (x, u) points), for bench/casadi.
+// --u-max sets the spool bound [m] (to make it active); --open-loop runs NLopt on u itself
+// (ShootingOptions::Feedback::None) instead of the LQR-prestabilised feedforward.
 // --dump writes DIR/u_<method>.csv (t, u [m], x [m] of each solution on its output grid),
 // for looking at where two solutions differ.
 #include <algorithm>
@@ -43,6 +45,8 @@ struct Args {
   double nlopt_rtol = ShootingOptions{}.adjoint.rtol;
   std::string export_dir;
   std::string dump_dir;
+  double u_max = 0.0;  // 0: the table's
+  bool open_loop = false;
   std::string record;  // a CSV record in g (default: data/synthetic_default.csv)
 };
 
@@ -81,6 +85,10 @@ Args parse(int argc, char** argv) {
       a.nlopt_rtol = std::stod(next());
     } else if (k == "--export") {
       a.export_dir = next();
+    } else if (k == "--u-max") {
+      a.u_max = std::stod(next());
+    } else if (k == "--open-loop") {
+      a.open_loop = true;
     } else if (k == "--dump") {
       a.dump_dir = next();
     } else if (k == "--record") {
@@ -151,8 +159,10 @@ int main(int argc, char** argv) {
   SeismicProblemSpec spec;  // table A, Q = diag(1e4, 1e2, 1e-12, 1e-12), R = 1e6, P1 = are
   spec.table = referenceTableA();
   spec.t_end = args.T;
+  if (args.u_max > 0) spec.u_max = args.u_max;
   spec.P1 = areTerminalWeight(spec.table, spec.Q, spec.R);
-  std::printf("window [0, %g] s of %s (units g), table A, weights of data/synthetic.yaml\n", args.T, rs.path.c_str());
+  std::printf("window [0, %g] s of %s (units g), table A, weights of data/synthetic.yaml, |u| <= %g mm\n", args.T,
+              rs.path.c_str(), 1e3 * spec.u_max);
   std::printf("%-26s %-10s %16s %11s %11s %6s %9s %12s\n", "method", "status", "objective", "rel.diff", "u rms diff",
               "iters", "time [s]", "max|u|");
 
@@ -183,6 +193,7 @@ int main(int argc, char** argv) {
     SeismicSolverOptions no;
     no.method = SeismicSolverOptions::Method::Nlopt;
     no.nlopt.node_dt = args.node_dt;
+    if (args.open_loop) no.nlopt.feedback = ShootingOptions::Feedback::None;
     no.nlopt.lbfgs_memory = args.lbfgs_memory;
     no.nlopt.max_evaluations = args.max_evaluations;
     no.nlopt.adjoint.atol *= args.nlopt_rtol / no.nlopt.adjoint.rtol;

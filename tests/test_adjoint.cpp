@@ -187,6 +187,72 @@ TEST(AdjointGradient, TableWithC1CubicInputOnAGradedGridMatchesCentralDifference
       1e-4);
 }
 
+TEST(AdjointGradient, TableUnderLqrFeedbackMatchesCentralDifferences) {
+  // The pre-stabilised shooting of shooting.hpp: u = v + K (x_d - x), the gradient over the
+  // feedforward nodes v_k by the adjoint of the closed loop (FeedbackDynamics, FeedbackCost).
+  const TableProblem tp;
+  const TableLinearization L = linearizeAtMidStroke(tp.p);
+  StateFeedback fb;
+  fb.K = tp.R.ldlt().solve(L.B.transpose() * tp.P1);
+  fb.desired_state = [](double t, Eigen::Ref<Eigen::VectorXd> xd) {
+    const double a = 2e-3, w = 2 * kPi * 3.0;
+    xd << a * std::sin(w * t), a * w * std::cos(w * t), 0.0, 0.0;
+  };
+  ModelDynamics<ShaketableModel<double>> open(tp.model);
+  FeedbackDynamics f(open, fb);
+  QuadraticTrackingCost base = tp.cost();
+  FeedbackCost cost(base, fb);
+  // The closed loop's Jacobians and cost gradient against central differences.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  const Eigen::VectorXd D = tp.model.stateScale(), su = tp.model.inputScale();
+  for (int trial = 0; trial < 5; ++trial) {
+    const double t = 0.05 * (trial + 1);
+    Eigen::VectorXd x(4), v(1), xdot(4), lx(4), lu(1);
+    x << 0.01 * uni(rng), 0.1 * uni(rng), 0.2 * D(2) * uni(rng), 0.1 * D(3) * uni(rng);
+    v << 0.3 * su(0) * uni(rng);
+    Eigen::MatrixXd fx(4, 4), fv(4, 1);
+    f.linearize(t, x, v, xdot, fx, fv);
+    cost.runningGradient(t, x, v, lx, lu);
+    for (int j = 0; j < 5; ++j) {
+      const double h = 1e-6 * (j < 4 ? D(j) : su(0));
+      Eigen::VectorXd xp = x, xm = x, vp = v, vm = v, fp(4), fm(4);
+      if (j < 4) {
+        xp(j) += h;
+        xm(j) -= h;
+      } else {
+        vp(0) += h;
+        vm(0) -= h;
+      }
+      f.evaluate(t, xp, vp, fp);
+      f.evaluate(t, xm, vm, fm);
+      const Eigen::VectorXd col = (fp - fm) / (2 * h);
+      const Eigen::VectorXd an = j < 4 ? Eigen::VectorXd(fx.col(j)) : Eigen::VectorXd(fv.col(0));
+      EXPECT_LT((col - an).cwiseQuotient(D).norm(), 1e-6 * std::max(1.0, an.cwiseQuotient(D).norm()))
+          << "trial " << trial << " column " << j;
+      const double dl = (cost.running(t, xp, vp) - cost.running(t, xm, vm)) / (2 * h);
+      const double al = j < 4 ? lx(j) : lu(0);
+      EXPECT_NEAR(al, dl, 1e-6 * std::max(1.0, std::abs(dl))) << "trial " << trial << " component " << j;
+    }
+  }
+  // dJ/dv_k of the whole horizon in 20 random directions.
+  const Eigen::MatrixXd nodes = tp.nodes / 3.0;
+  CubicHermiteInput u(tp.grid, nodes);
+  const Eigen::Vector4d x0 = Eigen::Vector4d::Zero();
+  const CostGradient g = computeCostGradient(f, cost, u, x0, gradientOptions());
+  EXPECT_GT(g.stats.backward.steps, 0);
+  const AdjointOptions opt = referenceOptions();
+  const double eps = 1e-4;
+  for (int i = 0; i < 20; ++i) {
+    Eigen::MatrixXd dV(nodes.rows(), nodes.cols());
+    for (Eigen::Index c = 0; c < dV.cols(); ++c) dV(0, c) = su(0) / 3.0 * uni(rng);
+    CubicHermiteInput up(tp.grid, nodes + eps * dV), um(tp.grid, nodes - eps * dV);
+    const double fd = (evaluateCost(f, cost, up, x0, opt).cost - evaluateCost(f, cost, um, x0, opt).cost) / (2 * eps);
+    const double ad = (g.input_gradient.array() * dV.array()).sum();
+    EXPECT_LT(std::abs(fd - ad), 1e-5 * std::abs(ad)) << "direction " << i << ": fd " << fd << " adjoint " << ad;
+  }
+}
+
 TEST(NodalInput, CubicHermiteBasisEqualsBesselInterpolant) {
   // The basis form of CubicHermiteInput is the interpolant of HermiteTrajectory::fromSamples.
   std::vector<double> grid{0.0, 0.1, 0.15, 0.4, 0.45, 0.9, 1.0};

@@ -101,10 +101,10 @@ TEST(PeriodicBackends, IpoptAgreesWithProntoFromTheFixedPoint) {
 // layers included. Measured: 2.0e-7, 0.090% (4.6e-6 without the first and last 5 ms), 143
 // evaluations, 1.7 s. The full period (bench_periodic_backends, docs/hybrid.md): 4.8e-8,
 // 0.042%, 375 evaluations, 38-49 s.
-TEST(PeriodicBackends, NloptShootingAgreesWithProntoOnTheStartOfThePeriod) {
+TEST(PeriodicBackends, NloptShootingAgreesWithProntoOnThePeriod) {
+  // the whole period from the fixed point (LQR-prestabilised shooting: about 25 evaluations)
   const HybridPeriodicProblem hp(exampleSpec());
-  auto pr = hp.problem(kFixedPoint);
-  pr.T = 0.05;
+  const auto pr = hp.problem(kFixedPoint);
   const Solution pronto = Pronto<M>(testPronto()).solve(pr);
   ASSERT_TRUE(pronto.summary.converged()) << pronto.summary.fullReport();
   const double J = pronto.summary.objective;
@@ -114,7 +114,7 @@ TEST(PeriodicBackends, NloptShootingAgreesWithProntoOnTheStartOfThePeriod) {
   const double dJ = std::abs(nl.summary.objective - J) / J;
   const double du = relativeRmsDifference(nl, pronto);
   std::printf(
-      "nlopt (50 ms): %s, objective %.10e (PRONTO %.10e), rel. diff %.3e, u rms diff %.3e, interior %.3e, %zu "
+      "nlopt (period): %s, objective %.10e (PRONTO %.10e), rel. diff %.3e, u rms diff %.3e, interior %.3e, %zu "
       "evaluations, %.2f s\n",
       toString(nl.summary.status), nl.summary.objective, J, dJ, du, relativeRmsDifference(nl, pronto, 5e-3),
       nl.summary.iterations.size(), nl.summary.time_s);

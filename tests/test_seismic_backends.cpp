@@ -1,9 +1,8 @@
 // Example I solved by PRONTO (on CVODES, the reference, and discrete-time) and by the Ipopt
 // back end on the first 10 s of the shipped synthetic record (issue 6): the objectives agree
 // within 1e-3 relative once the collocation grid is fine, the difference shrinks as the grid
-// is refined, and u(t) agrees within 1% RMS. (The NLopt back end on the same window is a
-// figure of bench/bench_backends: about 20 min, too slow for a unit test; its tests here
-// are on shorter problems, test_shooting.cpp and test_periodic_backends.cpp.)
+// is refined, and u(t) agrees within 1% RMS; the same for the NLopt back end (LQR-prestabilised
+// single shooting, about 70 s).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -34,23 +33,33 @@ double relativeRmsDifference(const SeismicResult& a, const SeismicResult& b) {
   return std::sqrt(du / uu);
 }
 
-}  // namespace
-
-TEST(SeismicBackends, IpoptAgreesWithProntoOnTheSyntheticRecord) {
+// The motion of data/synthetic.yaml: the shipped record with prepare {Q: [0.156, 0.395], R: 1}.
+ConsistentMotion syntheticMotion() {
   RecordSpec rs;
   rs.path = std::string(SHAKETRAJ_SOURCE_DIR) + "/data/synthetic_default.csv";
   rs.format = RecordFormat::Csv;
   rs.units = AccelUnits::G;
-  const Accelerogram rec = readRecord(rs);
-  ConsistentMotionOptions mo;  // data/synthetic.yaml: prepare {Q: [0.156, 0.395], R: 1}
+  ConsistentMotionOptions mo;
   mo.q_p = 0.156;
   mo.q_v = 0.395;
   mo.r = 1.0;
-  const ConsistentMotion motion(rec, mo);
+  return ConsistentMotion(readRecord(rs), mo);
+}
+
+// Table A on the first 10 s, the weights of the SPEC.
+SeismicProblemSpec firstTenSeconds() {
   SeismicProblemSpec spec;
   spec.table = referenceTableA();
   spec.t_end = 10.0;
   spec.P1 = areTerminalWeight(spec.table, spec.Q, spec.R);
+  return spec;
+}
+
+}  // namespace
+
+TEST(SeismicBackends, IpoptAgreesWithProntoOnTheSyntheticRecord) {
+  const ConsistentMotion motion = syntheticMotion();
+  const SeismicProblemSpec spec = firstTenSeconds();
 
   const SeismicResult pronto = solveSeismic(motion, spec, ProntoOptions{});
   ASSERT_TRUE(pronto.solution.summary.converged()) << pronto.solution.summary.fullReport();
@@ -78,4 +87,23 @@ TEST(SeismicBackends, IpoptAgreesWithProntoOnTheSyntheticRecord) {
     }
   }
   EXPECT_LT(diff[1], diff[0]) << "refining the grid brings the objective closer to PRONTO's";
+}
+
+TEST(SeismicBackends, NloptAgreesWithProntoOnTheSyntheticRecord) {
+  const ConsistentMotion motion = syntheticMotion();
+  const SeismicProblemSpec spec = firstTenSeconds();
+  const SeismicResult pronto = solveSeismic(motion, spec, ProntoOptions{});
+  ASSERT_TRUE(pronto.solution.summary.converged()) << pronto.solution.summary.fullReport();
+  const double J = pronto.solution.summary.objective;
+  SeismicSolverOptions o;
+  o.method = SeismicSolverOptions::Method::Nlopt;  // its defaults: LQR-prestabilised L-BFGS
+  const SeismicResult r = solveSeismic(motion, spec, o);
+  const ProntoSummary& s = r.solution.summary;
+  ASSERT_TRUE(s.converged()) << s.briefReport() << "\n" << s.message;
+  RecordProperty("nlopt_objective", std::to_string(s.objective));
+  RecordProperty("nlopt_evaluations", std::to_string(s.iterations.size()));
+  EXPECT_LT(std::abs(s.objective - J) / J, 1e-3) << "nlopt " << s.objective << " pronto " << J;
+  EXPECT_LT(relativeRmsDifference(r, pronto), 0.01);
+  EXPECT_LT(r.max_abs_u, spec.u_max);
+  EXPECT_TRUE(r.solution.active.empty()) << "no bound is near on this window";
 }

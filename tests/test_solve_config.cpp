@@ -126,7 +126,8 @@ TEST(SolveConfig, BackEndMethodsAndTheirKeys) {
   const SolveConfig b = parseSolveConfig(
       head +
           "solver: {method: nlopt, node_dt: 0.002, grid_dt: 0.005, tolerance: 1.0e-9, max_iterations: 40, "
-          "rtol: 1.0e-8, algorithm: mma, checkpoint_steps: 200, end_node_dt: 0.0005, lbfgs_memory: 50}\n",
+          "rtol: 1.0e-8, algorithm: mma, checkpoint_steps: 200, end_node_dt: 0.0005, lbfgs_memory: 50, "
+          "feedback: none}\n",
       kRootOrigin);
   EXPECT_EQ(b.solverOptions().method, SeismicSolverOptions::Method::Nlopt);
   EXPECT_DOUBLE_EQ(b.nlopt.node_dt, 0.002);
@@ -138,6 +139,9 @@ TEST(SolveConfig, BackEndMethodsAndTheirKeys) {
   EXPECT_EQ(b.nlopt.adjoint.checkpoint_steps, 200);
   EXPECT_DOUBLE_EQ(b.nlopt.end_node_dt, 5e-4);
   EXPECT_EQ(b.nlopt.lbfgs_memory, 50);
+  EXPECT_EQ(b.nlopt.feedback, ShootingOptions::Feedback::None);
+  EXPECT_EQ(parseSolveConfig(head + "solver: {method: nlopt}\n", kRootOrigin).nlopt.feedback,
+            ShootingOptions::Feedback::Lqr);
   EXPECT_EQ(parseSolveConfig(head, kRootOrigin).solverOptions().method, SeismicSolverOptions::Method::Pronto);
 }
 
@@ -279,6 +283,11 @@ TEST(SolveConfig, ErrorsNameTheKeyAndLine) {
     EXPECT_EQ(f.key(), "solver.end_node_dt");
     const InputError g = errorOf(head + "solver: {method: ipopt, end_node_dt: 1.0e-4}\n");
     EXPECT_EQ(g.key(), "solver.end_node_dt");  // applies to nlopt only
+    const InputError h = errorOf(head + "solver: {method: nlopt, feedback: pid}\n");
+    EXPECT_EQ(h.key(), "solver.feedback");
+    EXPECT_TRUE(contains(h.what(), "lqr | none")) << h.what();
+    const InputError i = errorOf(head + "solver: {method: pronto, feedback: lqr}\n");
+    EXPECT_EQ(i.key(), "solver.feedback");  // applies to nlopt only
   }
   {
     const InputError e = errorOf(head + "solver: {method: ipopt, hessian: bfgs}\n");

@@ -78,7 +78,7 @@ const std::vector<std::pair<const char*, std::vector<std::string>>> kMethodKeys 
     {"ipopt", {"tolerance", "max_iterations", "grid_dt", "hessian"}},
     {"nlopt",
      {"tolerance", "max_iterations", "grid_dt", "node_dt", "end_node_dt", "lbfgs_memory", "rtol", "algorithm",
-      "checkpoint_steps"}},
+      "checkpoint_steps", "feedback"}},
 };
 
 std::string readMethod(const ConfigNode& n, const std::vector<std::string>& accepted) {
@@ -116,7 +116,7 @@ ProntoOptions parseSolverBlock(const ConfigNode& n, std::string& method) {
 SeismicSolverOptions parseSeismicSolverBlock(const ConfigNode& n, std::string& method) {
   n.requireMapWithKeys({"method", "tolerance", "relative_tolerance", "max_iterations", "newton", "grid_dt", "rtol",
                         "backward_rtol", "hessian", "node_dt", "end_node_dt", "lbfgs_memory", "algorithm", "discretization",
-                        "checkpoint_steps"});
+                        "checkpoint_steps", "feedback"});
   method = readMethod(n, {"pronto", "ipopt", "nlopt"});
   rejectForeignKeys(n, method);
   SeismicSolverOptions o;
@@ -158,6 +158,12 @@ SeismicSolverOptions parseSeismicSolverBlock(const ConfigNode& n, std::string& m
     if (n.has("grid_dt")) o.nlopt.output_dt = positive(n, "grid_dt");
     if (n.has("node_dt")) o.nlopt.node_dt = positive(n, "node_dt");
     if (n.has("end_node_dt")) o.nlopt.end_node_dt = positive(n, "end_node_dt");
+    if (n.has("feedback")) {
+      const ConfigNode c = n.child("feedback");
+      const std::string f = c.asString();
+      if (f != "lqr" && f != "none") c.fail("expected lqr | none, got '" + f + "'");
+      o.nlopt.feedback = f == "lqr" ? ShootingOptions::Feedback::Lqr : ShootingOptions::Feedback::None;
+    }
     if (n.has("lbfgs_memory")) {
       const ConfigNode c = n.child("lbfgs_memory");
       o.nlopt.lbfgs_memory = c.asInt();

@@ -9,6 +9,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "shaketraj/ocp/riccati.hpp"
 #include "shaketraj/solvers/simulation.hpp"
 #include "shaketraj/solvers/transcription.hpp"
 
@@ -25,8 +26,15 @@ struct ShootingProblem {
   ProntoSummary& sum;
   Eigen::VectorXd su;      // input scale
   Eigen::VectorXd lo, hi;  // bounds on the nodes over the input scale (per input component)
+  // The feedback of ShootingOptions::Feedback::Lqr (use_feedback false: open loop).
+  std::string feedback_note;  // how the gain was found, for the message
+  StateFeedback fb;
+  bool use_feedback;
   QuadraticTrackingCost tracking;
   PenalizedCost<NX, NU> cost;
+  ModelDynamics<Model> open_loop;
+  FeedbackDynamics closed_loop;
+  FeedbackCost closed_cost, closed_tracking;
   // The level being solved: its nodes, input, per-node variable scale and integration settings.
   std::vector<double> grid;
   Eigen::VectorXd node_scale;  // c_k: variable = u_k / (su c_k)
@@ -57,27 +65,69 @@ struct ShootingProblem {
     };
     return QuadraticTrackingCost(p.Q, p.R, p.P1, xd, ud);
   }
-  static std::vector<LinearConstraint<NX, NU>> stateConstraints(const TrackingProblem<Model>& p) {
+  // The constraints for the penalty: those involving the state, or all of them with the
+  // feedback (u then depends on the state).
+  static std::vector<LinearConstraint<NX, NU>> penalizedConstraints(const TrackingProblem<Model>& p, bool all) {
     std::vector<LinearConstraint<NX, NU>> out;
     for (const auto& c : p.constraints)
-      if (c.a.template head<NX>().cwiseAbs().maxCoeff() > 0.0) out.push_back(c);
+      if (all || c.a.template head<NX>().cwiseAbs().maxCoeff() > 0.0) out.push_back(c);
     return out;
   }
+  // The LQR gain of the model linearised at (x0, u = 0, t = 0) for Q and R; empty (and
+  // `note` says why) when the Riccati equation has no stabilising solution.
+  static Eigen::MatrixXd lqrGain(const TrackingProblem<Model>& p, std::string& note) {
+    ModelDynamics<Model> md(*p.model);
+    Eigen::VectorXd xdot(NX), u = Eigen::VectorXd::Zero(NU);
+    Eigen::MatrixXd A(NX, NX), B(NX, NU);
+    md.linearize(0.0, p.x0, u, xdot, A, B);
+    try {
+      const Eigen::MatrixXd P = solveContinuousAre(A, B, p.Q, p.R);
+      note = "LQR feedback of the model linearised at x0";
+      return p.R.ldlt().solve(B.transpose() * P);
+    } catch (const std::exception& e) {
+      note = std::string("open loop (no LQR feedback: ") + e.what() + ")";
+      return {};
+    }
+  }
+  static StateFeedback makeFeedback(const TrackingProblem<Model>& p, const ShootingOptions& o, std::string& note) {
+    StateFeedback f;
+    if (o.feedback == ShootingOptions::Feedback::Lqr) {
+      f.K = lqrGain(p, note);
+    } else {
+      note = "open loop";
+    }
+    f.desired_state = [&p](double t, Eigen::Ref<Eigen::VectorXd> out) {
+      typename TrackingProblem<Model>::State x;
+      typename TrackingProblem<Model>::Input u;
+      p.reference(t, x, u);
+      out = x;
+    };
+    return f;
+  }
+  DynamicsFunction& dynamics() { return use_feedback ? static_cast<DynamicsFunction&>(closed_loop) : open_loop; }
+  CostFunction& penalized() { return use_feedback ? static_cast<CostFunction&>(closed_cost) : cost; }
+  CostFunction& objective() { return use_feedback ? static_cast<CostFunction&>(closed_tracking) : tracking; }
 
   ShootingProblem(const TrackingProblem<Model>& p, const ShootingOptions& opt, ProntoSummary& s)
       : problem(p),
         o(opt),
         sum(s),
         su(p.model->inputScale()),
+        fb(makeFeedback(p, opt, feedback_note)),
+        use_feedback(fb.K.size() > 0),
         tracking(makeTracking(p)),
-        cost(tracking, stateConstraints(p), opt.penalty_weight),
+        cost(tracking, penalizedConstraints(p, use_feedback), opt.penalty_weight),
+        open_loop(*p.model),
+        closed_loop(open_loop, fb),
+        closed_cost(cost, fb),
+        closed_tracking(tracking, fb),
         adjoint(opt.adjoint),
         last(std::chrono::steady_clock::now()) {
-    // Input-only constraints a_u' u <= b with one nonzero: bounds on the nodes.
+    // Input-only constraints a_u' u <= b with one nonzero: bounds on the nodes (open loop).
     lo = Eigen::VectorXd::Constant(NU, -HUGE_VAL);
     hi = Eigen::VectorXd::Constant(NU, HUGE_VAL);
     for (const auto& c : p.constraints) {
-      if (c.a.template head<NX>().cwiseAbs().maxCoeff() > 0.0) continue;
+      if (use_feedback || c.a.template head<NX>().cwiseAbs().maxCoeff() > 0.0) continue;
       const auto au = c.a.template tail<NU>();
       int nonzero = 0, i = 0;
       for (int r = 0; r < NU; ++r)
@@ -144,8 +194,8 @@ struct ShootingProblem {
     setNodes(z);
     CostGradient g;
     try {
-      g = grad ? computeCostGradient(*problem.model, cost, *input, problem.x0, adjoint)
-               : evaluateCost(*problem.model, cost, *input, problem.x0, adjoint);
+      g = grad ? computeCostGradient(dynamics(), penalized(), *input, problem.x0, adjoint)
+               : evaluateCost(dynamics(), penalized(), *input, problem.x0, adjoint);
     } catch (const IntegrationError& e) {
       error = e.what();
       if (++failed > o.max_failed_evaluations) {
@@ -271,9 +321,17 @@ std::vector<double> shootingNodeGrid(double T, double node_dt, double end_node_d
   return t;
 }
 
+namespace {
+
+using StartCurve = std::function<void(double, Eigen::Ref<Eigen::VectorXd>)>;
+
+/// One shooting solve (continuation levels included) from u = 0, or from `start` (the node
+/// values at their times) if given; `used_feedback` says whether the LQR feedback was on.
 template <DynamicsModel Model>
-typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& problem, const ShootingOptions& o) {
+typename Pronto<Model>::Solution shoot(const TrackingProblem<Model>& problem, const ShootingOptions& o,
+                                       const StartCurve* start_curve, bool& used_feedback) {
   constexpr int NU = Model::nu;
+  used_feedback = false;
   const auto t_start = std::chrono::steady_clock::now();
   typename Pronto<Model>::Solution sol;
   ProntoSummary& sum = sol.summary;
@@ -295,6 +353,7 @@ typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& p
     return sol;
   }
   ShootingProblem<Model> sp(problem, o, sum);
+  used_feedback = sp.use_feedback;
   // the first guess: the desired input u_d = 0 of the SPEC problems (clamped to the bounds)
   Eigen::MatrixXd nodes;
   nlopt_result r = NLOPT_FAILURE;
@@ -306,7 +365,13 @@ typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& p
     const int remaining = o.max_evaluations - static_cast<int>(sum.iterations.size());
     if (remaining < 1) break;
     Eigen::MatrixXd start = Eigen::MatrixXd::Zero(NU, static_cast<Eigen::Index>(times.size()));
-    if (nodes.size() > 0) {  // the previous level's input at the new nodes
+    if (nodes.size() == 0 && start_curve) {
+      Eigen::VectorXd u(NU);
+      for (std::size_t k = 0; k < times.size(); ++k) {
+        (*start_curve)(times[k], u);
+        start.col(static_cast<Eigen::Index>(k)) = u;
+      }
+    } else if (nodes.size() > 0) {  // the previous level's input at the new nodes
       Eigen::VectorXd x(Model::nx), u(NU);
       x.setZero();
       for (std::size_t k = 0; k < times.size(); ++k) {
@@ -333,7 +398,7 @@ typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& p
     for (;;) {
       sp.setNodes(z.data());
       try {  // the cost's nominal magnitude for the quadrature tolerance: the cost of the start
-        const CostGradient g0 = evaluateCost(*problem.model, sp.cost, *sp.input, problem.x0, sp.adjoint);
+        const CostGradient g0 = evaluateCost(sp.dynamics(), sp.penalized(), *sp.input, problem.x0, sp.adjoint);
         if (std::abs(g0.cost) > 0) sp.adjoint.cost_scale = std::abs(g0.cost);
       } catch (const IntegrationError& e) {
         sum.status = ProntoStatus::IntegratorFailed;
@@ -341,7 +406,7 @@ typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& p
         return sol;
       }
       const int remaining = o.max_evaluations - static_cast<int>(sum.iterations.size());
-      if (remaining < 1) {
+      if (remaining < 1 || (sp.use_feedback && static_cast<int>(sum.iterations.size()) >= o.feedback_max_evaluations)) {
         r = NLOPT_MAXEVAL_REACHED;
         break;
       }
@@ -352,7 +417,9 @@ typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& p
       nlopt_set_upper_bounds(h.p, hi.data());
       nlopt_set_min_objective(h.p, &ShootingProblem<Model>::callback, &sp);
       nlopt_set_ftol_rel(h.p, l > 0 ? o.continuation_relative_tolerance : o.relative_tolerance);
-      nlopt_set_maxeval(h.p, remaining);
+      nlopt_set_maxeval(h.p, sp.use_feedback ? std::min(remaining, o.feedback_max_evaluations -
+                                                                      static_cast<int>(sum.iterations.size()))
+                                             : remaining);
       nlopt_set_vector_storage(h.p, static_cast<unsigned>(o.lbfgs_memory));
       if (o.rescale_factor > 0) nlopt_set_stopval(h.p, o.rescale_factor * sp.adjoint.cost_scale);
       double fmin = 0.0;
@@ -405,12 +472,15 @@ typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& p
     std::snprintf(b, sizeof b, "; %d restarts with rescaled tolerances; %d trial points where CVODES failed",
                   sp.restarts, sp.failed);
     sum.message += b;
+    sum.message += "; " + sp.feedback_note;
     try {
-      sum.objective = evaluateCost(*problem.model, sp.tracking, *sp.input, problem.x0, sp.adjoint).cost;
+      sum.objective = evaluateCost(sp.dynamics(), sp.objective(), *sp.input, problem.x0, sp.adjoint).cost;
       SimulationOptions so;
       so.integrator.rtol = sp.adjoint.rtol;
       so.integrator.atol = sp.adjoint.atol;
-      const SimulationResult sim = simulate(*problem.model, *sp.input, problem.x0, 0.0, problem.T, so);
+      FeedbackLaw closed_law(*sp.input, sp.fb);
+      InputLaw& law = sp.use_feedback ? static_cast<InputLaw&>(closed_law) : *sp.input;
+      const SimulationResult sim = simulate(*problem.model, law, problem.x0, 0.0, problem.T, so);
       const std::size_t M = static_cast<std::size_t>(std::ceil(problem.T / o.output_dt - 1e-9)) + 1;
       const double dt = problem.T / static_cast<double>(M - 1);
       HermiteTrajectory::Cursor cx;
@@ -421,7 +491,7 @@ typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& p
         typename TrackingProblem<Model>::Input ud;
         problem.reference(t, xd, ud);
         sim.trajectory.state.evaluate(t, xv, &cx);
-        sp.input->evaluate(t, xv, uv);
+        law.evaluate(t, xv, uv);
         sol.t.push_back(t);
         sol.x.push_back(xv);
         sol.u.push_back(uv);
@@ -434,6 +504,67 @@ typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& p
       sum.message = e.what();
     }
   }
+  sum.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return sol;
+}
+
+/// Whether a bound on the input alone is within `threshold` (normalised slack) of active
+/// anywhere on the solution's grid.
+template <DynamicsModel Model>
+bool inputBoundActive(const TrackingProblem<Model>& problem, const typename Pronto<Model>::Solution& sol,
+                      double threshold) {
+  constexpr int NX = Model::nx, NU = Model::nu;
+  for (const auto& c : problem.constraints) {
+    if (c.a.template head<NX>().cwiseAbs().maxCoeff() > 0.0) continue;
+    for (const auto& u : sol.u)
+      if ((c.b - c.a.template tail<NU>().dot(u)) / c.scale < threshold) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+template <DynamicsModel Model>
+typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& problem, const ShootingOptions& o) {
+  const auto t_start = std::chrono::steady_clock::now();
+  bool feedback = false;
+  typename Pronto<Model>::Solution closed = shoot(problem, o, nullptr, feedback);
+  const int used = static_cast<int>(closed.summary.iterations.size());
+  const bool bound = !closed.u.empty() && inputBoundActive(problem, closed, o.active_threshold);
+  if (!feedback || closed.u.empty() || closed.summary.status == ProntoStatus::IntegratorFailed ||
+      (closed.summary.converged() && !bound) || used >= o.max_evaluations)
+    return closed;
+  // An input bound is active (the penalty on u only approximates it, and slows L-BFGS down
+  // where it acts), or the closed loop did not converge within feedback_max_evaluations:
+  // the solve goes on open loop, the bounds on the nodes, from the closed-loop input.
+  ShootingOptions open = o;
+  open.feedback = ShootingOptions::Feedback::None;
+  open.continuation_levels = 0;
+  open.max_evaluations = o.max_evaluations - used;
+  const std::vector<double>& ts = closed.t;
+  const StartCurve start = [&closed, &ts](double t, Eigen::Ref<Eigen::VectorXd> u) {
+    const auto it = std::upper_bound(ts.begin(), ts.end(), t);
+    const std::size_t j = std::min<std::size_t>(it == ts.begin() ? 0 : static_cast<std::size_t>(it - ts.begin()) - 1,
+                                                ts.size() - 2);
+    const double s = std::clamp((t - ts[j]) / (ts[j + 1] - ts[j]), 0.0, 1.0);
+    u = (1 - s) * closed.u[j] + s * closed.u[j + 1];
+  };
+  typename Pronto<Model>::Solution sol = shoot(problem, open, &start, feedback);
+  ProntoSummary& sum = sol.summary;
+  const ProntoSummary& first = closed.summary;
+  std::vector<ProntoIteration> all = first.iterations;
+  for (ProntoIteration it : sum.iterations) {
+    it.index = static_cast<int>(all.size()) + 1;
+    all.push_back(it);
+  }
+  sum.iterations = std::move(all);
+  sum.initial_cost = first.initial_cost;
+  sum.simulations += first.simulations;
+  sum.backward_sweeps += first.backward_sweeps;
+  sum.forward_stats += first.forward_stats;
+  sum.backward_stats += first.backward_stats;
+  sum.message = "LQR-prestabilised: " + std::to_string(used) + " evaluations (" + std::string(toString(first.status)) +
+                (bound ? "; an input bound active" : "") + "), then open loop with the bounds on the nodes: " + sum.message;
   sum.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return sol;
 }

@@ -62,6 +62,30 @@ struct ShootingOptions {
     /// over node_dt whatever the spacing (equal to InputScale on a uniform grid)
     Spacing
   };
+  /// What the nodes parametrise.
+  enum class Feedback {
+    /// u itself (open-loop single shooting)
+    None,
+    /// the feedforward v of u = v + K (x_d(t) - x), K the LQR gain of the model linearised
+    /// at (x0, u = 0) for the problem's Q and R (the default): a reparametrisation, the
+    /// optimum u is the same. Without it, an early node moves the whole later trajectory
+    /// (the table integrates the spool flow) and the cost's curvature spans many orders;
+    /// with it the curvature of the linearised problem in v is R alone where P1 is that
+    /// LQR's Riccati solution (FeedbackDynamics). The bounds on u then involve the state
+    /// and go to the penalty with the state constraints; where one is active at the
+    /// closed-loop solution, or that solve has not converged within
+    /// feedback_max_evaluations, the solve goes on open loop (as None) from its input, with
+    /// the bounds on the nodes. If the Riccati equation has no stabilising solution the
+    /// solve is open loop from the start (said in the message).
+    Lqr
+  };
+  Feedback feedback = Feedback::Lqr;
+  /// Evaluations of the closed-loop phase at most (Feedback::Lqr). Without an active input
+  /// bound it converged in 24-25 (first 10 s of the synthetic record, the periodic problem
+  /// of docs/hybrid.md); with one the penalty slows it down (763 evaluations on the first
+  /// 1 s with |u| <= 0.04 mm, where the open loop from its input needed 37 to come within
+  /// 1e-3 of the optimum), so it is cut short and the open loop finishes.
+  int feedback_max_evaluations = 100;
   double node_dt = 2e-3;  ///< largest spacing of the input nodes [s]
   /// Smallest spacing of the nodes, at t = 0 and at t = T [s]: from there the spacing grows
   /// by grading_ratio per interval up to node_dt (shootingNodeGrid). The default resolves
@@ -162,6 +186,103 @@ class PenalizedCost final : public CostFunction {
   CostFunction& base_;
   std::vector<LinearConstraint<NX, NU>> c_;
   double w_;
+};
+
+/// The state feedback of pre-stabilised shooting (ShootingOptions::Feedback::Lqr):
+/// u = v + K (x_d(t) - x), x_d the desired state.
+struct StateFeedback {
+  using Curve = QuadraticTrackingCost::Curve;
+  Eigen::MatrixXd K;  ///< nu x nx [SI]
+  Curve desired_state;
+  /// u from the feedforward v at (t, x).
+  void input(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& v,
+             Eigen::Ref<Eigen::VectorXd> u) {
+    xd_.resize(x.size());
+    desired_state(t, xd_);
+    u = v;
+    u.noalias() += K * (xd_ - x);
+  }
+
+ private:
+  Eigen::VectorXd xd_;
+};
+
+/// The closed loop x' = f(t, x, v + K (x_d(t) - x)) as a system with input v: Jacobians
+/// f_x - f_u K and f_u. `f` and `feedback` must outlive it.
+class FeedbackDynamics final : public DynamicsFunction {
+ public:
+  FeedbackDynamics(DynamicsFunction& f, StateFeedback& feedback)
+      : f_(f), fb_(feedback), u_(f.inputDimension()) {}
+  int stateDimension() const override { return f_.stateDimension(); }
+  int inputDimension() const override { return f_.inputDimension(); }
+  Eigen::VectorXd stateScale() const override { return f_.stateScale(); }
+  Eigen::VectorXd inputScale() const override { return f_.inputScale(); }
+  void evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& v,
+                Eigen::Ref<Eigen::VectorXd> xdot) override {
+    fb_.input(t, x, v, u_);
+    f_.evaluate(t, x, u_, xdot);
+  }
+  void linearize(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& v,
+                 Eigen::Ref<Eigen::VectorXd> xdot, Eigen::Ref<Eigen::MatrixXd> fx,
+                 Eigen::Ref<Eigen::MatrixXd> fu) override {
+    fb_.input(t, x, v, u_);
+    f_.linearize(t, x, u_, xdot, fx, fu);
+    fx.noalias() -= fu * fb_.K;
+  }
+
+ private:
+  DynamicsFunction& f_;
+  StateFeedback& fb_;
+  Eigen::VectorXd u_;
+};
+
+/// A cost l(t, x, u), m(T, x) seen through the same feedback: l(t, x, v + K (x_d - x)), with
+/// gradients l_x - K' l_u and l_u. `base` and `feedback` must outlive it.
+class FeedbackCost final : public CostFunction {
+ public:
+  FeedbackCost(CostFunction& base, StateFeedback& feedback) : base_(base), fb_(feedback) {}
+  double running(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
+                 const Eigen::Ref<const Eigen::VectorXd>& v) override {
+    u_.resize(v.size());
+    fb_.input(t, x, v, u_);
+    return base_.running(t, x, u_);
+  }
+  void runningGradient(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& v,
+                       Eigen::Ref<Eigen::VectorXd> lx, Eigen::Ref<Eigen::VectorXd> lu) override {
+    u_.resize(v.size());
+    fb_.input(t, x, v, u_);
+    base_.runningGradient(t, x, u_, lx, lu);
+    lx.noalias() -= fb_.K.transpose() * lu;
+  }
+  double terminal(double t, const Eigen::Ref<const Eigen::VectorXd>& x) override { return base_.terminal(t, x); }
+  void terminalGradient(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> mx) override {
+    base_.terminalGradient(t, x, mx);
+  }
+
+ private:
+  CostFunction& base_;
+  StateFeedback& fb_;
+  Eigen::VectorXd u_;
+};
+
+/// u(t, x) = v(t) + K (x_d(t) - x) for simulate(): `v` and `feedback` must outlive it.
+class FeedbackLaw final : public InputLaw {
+ public:
+  FeedbackLaw(InputLaw& v, StateFeedback& feedback) : v_(v), fb_(feedback), vt_(v.inputDimension()) {}
+  int inputDimension() const override { return v_.inputDimension(); }
+  void evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> u) override {
+    v_.evaluate(t, x, vt_);
+    fb_.input(t, x, vt_, u);
+  }
+  bool stateJacobian(double, const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Eigen::MatrixXd> dudx) override {
+    dudx = -fb_.K;
+    return true;
+  }
+
+ private:
+  InputLaw& v_;
+  StateFeedback& fb_;
+  Eigen::VectorXd vt_;
 };
 
 /// The node times of the shooting back end on [0, T]: spacings end_node_dt,
