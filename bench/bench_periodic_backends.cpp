@@ -8,11 +8,12 @@
 //                                       [--node-dt 0.002] [--end-node-dt 0.000125] [--levels 0]
 //                                       [--ratio 1.5] [--memory 400] [--scaling input] [--rtol 1e-9]
 //                                       [--crtol 1e-7] [--rescale 0.01] [--max-evals 3000] [--progress]
-//                                       [--no-optimum] [--T 0.5]
+//                                       [--no-optimum] [--T 0.5] [--open-loop]
 // The NLopt flags set ShootingOptions (shooting.hpp): node_dt, end_node_dt,
 // grading_ratio, continuation_levels, lbfgs_memory, node_scaling (input | spacing), adjoint.rtol
 // (atol 1e-2 rtol), continuation_rtol, rescale_factor, max_evaluations,
-// and a progress line per evaluation on stderr.
+// and a progress line per evaluation on stderr; --open-loop: Feedback::None (the nodes are u,
+// not the feedforward of the LQR-prestabilised loop).
 // --T shortens the fixed-start horizon to [0, T] (the terminal term then at T; the periodic
 // optimum is always over the full period).
 #include <algorithm>
@@ -88,6 +89,8 @@ Args parse(int argc, char** argv) {
     } else if (k == "--rtol") {
       a.shooting.adjoint.rtol = std::stod(next());
       a.shooting.adjoint.atol = 1e-2 * a.shooting.adjoint.rtol;
+    } else if (k == "--open-loop") {
+      a.shooting.feedback = ShootingOptions::Feedback::None;
     } else if (k == "--progress") {
       a.shooting.progress = [](const std::string& l) { std::fprintf(stderr, "%s\n", l.c_str()); };
     } else if (k == "--T") {

@@ -94,15 +94,13 @@ TEST(PeriodicBackends, IpoptAgreesWithProntoFromTheFixedPoint) {
   EXPECT_LT(diff[1], diff[0]) << "refining the grid brings the objective closer to PRONTO's";
 }
 
-// NLopt single shooting (HybridPressureModel instantiation) on the first 50 ms of the same
-// fixed-start problem at its defaults (nodes every 2 ms refined to 0.125 ms at both ends,
-// L-BFGS memory 400): it converges (projected gradient below accuracy_floor |J|) with the
-// objective within 1e-3 of PRONTO's and u within 1% RMS over the whole horizon, its ~1 ms end
-// layers included. Measured: 2.0e-7, 0.090% (4.6e-6 without the first and last 5 ms), 143
-// evaluations, 1.7 s. The full period (bench_periodic_backends, docs/hybrid.md): 4.8e-8,
-// 0.042%, 375 evaluations, 38-49 s.
+// NLopt single shooting (HybridPressureModel instantiation) on the whole period of the same
+// fixed-start problem at its defaults (LQR-prestabilised, nodes every 2 ms refined to
+// 0.125 ms at both ends, L-BFGS memory 400): it converges with the objective within 1e-3 of
+// PRONTO's and u within 1% RMS over the whole horizon, its ~1 ms end layers included.
+// Measured: 3.0e-8, 0.042% (2.6e-6 without the first and last 5 ms), 24 evaluations, 1.2 s
+// (open loop: 375 evaluations, 38-49 s, docs/hybrid.md).
 TEST(PeriodicBackends, NloptShootingAgreesWithProntoOnThePeriod) {
-  // the whole period from the fixed point (LQR-prestabilised shooting: about 25 evaluations)
   const HybridPeriodicProblem hp(exampleSpec());
   const auto pr = hp.problem(kFixedPoint);
   const Solution pronto = Pronto<M>(testPronto()).solve(pr);

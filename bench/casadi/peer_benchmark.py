@@ -165,7 +165,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--T", type=float, default=10.0, help="window [0, T] of the record [s]")
     ap.add_argument("--h", type=float, default=0.002, help="collocation interval of both transcriptions [s]")
-    ap.add_argument("--no-nlopt", action="store_true", help="skip our NLopt back end (the slowest)")
+    ap.add_argument("--no-nlopt", action="store_true", help="skip our NLopt back end")
     ap.add_argument("--record", default=None, help="a CSV record in g (default: data/synthetic_default.csv)")
     ap.add_argument("--steps", default=None, help="steps of the discrete-time PRONTO [s], comma-separated (default 0.001)")
     a = ap.parse_args()

@@ -115,8 +115,8 @@ ProntoOptions parseSolverBlock(const ConfigNode& n, std::string& method) {
 
 SeismicSolverOptions parseSeismicSolverBlock(const ConfigNode& n, std::string& method) {
   n.requireMapWithKeys({"method", "tolerance", "relative_tolerance", "max_iterations", "newton", "grid_dt", "rtol",
-                        "backward_rtol", "hessian", "node_dt", "end_node_dt", "lbfgs_memory", "algorithm", "discretization",
-                        "checkpoint_steps", "feedback"});
+                        "backward_rtol", "hessian", "node_dt", "end_node_dt", "lbfgs_memory", "algorithm",
+                        "discretization", "checkpoint_steps", "feedback"});
   method = readMethod(n, {"pronto", "ipopt", "nlopt"});
   rejectForeignKeys(n, method);
   SeismicSolverOptions o;

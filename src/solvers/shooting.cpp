@@ -417,9 +417,9 @@ typename Pronto<Model>::Solution shoot(const TrackingProblem<Model>& problem, co
       nlopt_set_upper_bounds(h.p, hi.data());
       nlopt_set_min_objective(h.p, &ShootingProblem<Model>::callback, &sp);
       nlopt_set_ftol_rel(h.p, l > 0 ? o.continuation_relative_tolerance : o.relative_tolerance);
-      nlopt_set_maxeval(h.p, sp.use_feedback ? std::min(remaining, o.feedback_max_evaluations -
-                                                                      static_cast<int>(sum.iterations.size()))
-                                             : remaining);
+      int cap = remaining;  // the closed-loop phase stops after feedback_max_evaluations
+      if (sp.use_feedback) cap = std::min(cap, o.feedback_max_evaluations - static_cast<int>(sum.iterations.size()));
+      nlopt_set_maxeval(h.p, cap);
       nlopt_set_vector_storage(h.p, static_cast<unsigned>(o.lbfgs_memory));
       if (o.rescale_factor > 0) nlopt_set_stopval(h.p, o.rescale_factor * sp.adjoint.cost_scale);
       double fmin = 0.0;
@@ -544,8 +544,8 @@ typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& p
   const std::vector<double>& ts = closed.t;
   const StartCurve start = [&closed, &ts](double t, Eigen::Ref<Eigen::VectorXd> u) {
     const auto it = std::upper_bound(ts.begin(), ts.end(), t);
-    const std::size_t j = std::min<std::size_t>(it == ts.begin() ? 0 : static_cast<std::size_t>(it - ts.begin()) - 1,
-                                                ts.size() - 2);
+    const std::size_t j =
+        std::min<std::size_t>(it == ts.begin() ? 0 : static_cast<std::size_t>(it - ts.begin()) - 1, ts.size() - 2);
     const double s = std::clamp((t - ts[j]) / (ts[j + 1] - ts[j]), 0.0, 1.0);
     u = (1 - s) * closed.u[j] + s * closed.u[j + 1];
   };
@@ -564,7 +564,8 @@ typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& p
   sum.forward_stats += first.forward_stats;
   sum.backward_stats += first.backward_stats;
   sum.message = "LQR-prestabilised: " + std::to_string(used) + " evaluations (" + std::string(toString(first.status)) +
-                (bound ? "; an input bound active" : "") + "), then open loop with the bounds on the nodes: " + sum.message;
+                (bound ? "; an input bound active" : "") +
+                "), then open loop with the bounds on the nodes: " + sum.message;
   sum.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return sol;
 }

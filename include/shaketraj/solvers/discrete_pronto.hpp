@@ -105,8 +105,8 @@ struct DiscreteProntoOptions {
   /// solve takes 4.5 % fewer instructions (callgrind: 3.98 G instead of 4.17 G), with the
   /// same 3 iterations and optimum.
   bool taylor_first_regulator = true;
-  double newton_blend_low = 0.1;        ///< see the file comment: fading of the dynamics' second-order terms
-  double newton_blend_high = 0.5;       ///< ... between these fractions of R h
+  double newton_blend_low = 0.1;   ///< see the file comment: fading of the dynamics' second-order terms
+  double newton_blend_high = 0.5;  ///< ... between these fractions of R h
   BarrierOptions barrier;
   /// Called after every iteration with a one-line progress report (e.g. print to stderr).
   std::function<void(const std::string&)> progress;
@@ -367,7 +367,7 @@ class Rk4StepMap {
       s.J.template bottomRightCorner<NU, NU>().setIdentity();
       s.fx = fx;
       s.lx = lx;
-      MatXY dk;  // dk_i / dy
+      MatXY dk;      // dk_i / dy
       if (i == 0) {  // dX_1 = [I 0]: the tangents are f's Jacobians themselves
         dk.template leftCols<NX>() = fx;
         dk.template rightCols<NU>() = fu;

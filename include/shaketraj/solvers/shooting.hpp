@@ -3,7 +3,14 @@
 /// Single shooting on a control parametrisation, solved with NLopt: the second independent
 /// back end for the tracking problem (tracking_problem.hpp).
 ///
-/// The input is a nodal signal (dynamics.hpp) on a grid of spacing <= node_dt, refined
+/// By default (ShootingOptions::Feedback::Lqr) the optimisation variable is not u but the
+/// feedforward v of u = v + K (x_d(t) - x), K a fixed LQR gain of the model linearised at
+/// x0: the same optimum, but single shooting on u is ill-conditioned (an early node moves
+/// the whole later trajectory), and in v the linearised problem's curvature is R alone. The
+/// dynamics and cost the adjoint sees are those of the closed loop (FeedbackDynamics,
+/// FeedbackCost). Where a bound on u is active the solve finishes open loop (below).
+///
+/// The input (u, or v) is a nodal signal (dynamics.hpp) on a grid of spacing <= node_dt, refined
 /// geometrically towards both ends down to end_node_dt (shootingNodeGrid), where u has
 /// boundary layers of about a millisecond (a fixed start, the terminal weight, against the
 /// fast pressure mode). The variables are the node values over the model's input scale
@@ -14,9 +21,12 @@
 /// nodes 2^L, ..., 2 times further apart at a looser integration tolerance, each solution
 /// interpolated onto the next grid as its start, then on the final nodes.
 /// Constraints of the problem:
-///  - on the input alone (|u| <= u_max): bounds on the node values, passed to NLopt. With a
-///    piecewise-linear input they bound u(t) everywhere; the default C1 cubic may overshoot
-///    them slightly between nodes where they are active;
+///  - on the input alone (|u| <= u_max): open loop, bounds on the node values, passed to
+///    NLopt. With a piecewise-linear input they bound u(t) everywhere; the default C1 cubic
+///    may overshoot them slightly between nodes where they are active. With the feedback
+///    they involve the state and go to the penalty below; where one is active at the
+///    closed-loop solution (or that solve stops unconverged after feedback_max_evaluations),
+///    the solve continues open loop from its input, with the bounds on the nodes;
 ///  - involving the state (stroke, chamber pressures): an exterior quadratic penalty
 ///    1/2 w sum_j max(0, (a_j'y - b_j)/scale_j)^2 added to the running cost. It is zero where
 ///    the bounds hold, so it leaves a solution that meets them unchanged; where the problem
@@ -211,8 +221,7 @@ struct StateFeedback {
 /// f_x - f_u K and f_u. `f` and `feedback` must outlive it.
 class FeedbackDynamics final : public DynamicsFunction {
  public:
-  FeedbackDynamics(DynamicsFunction& f, StateFeedback& feedback)
-      : f_(f), fb_(feedback), u_(f.inputDimension()) {}
+  FeedbackDynamics(DynamicsFunction& f, StateFeedback& feedback) : f_(f), fb_(feedback), u_(f.inputDimension()) {}
   int stateDimension() const override { return f_.stateDimension(); }
   int inputDimension() const override { return f_.inputDimension(); }
   Eigen::VectorXd stateScale() const override { return f_.stateScale(); }
