@@ -55,13 +55,20 @@ SeismicProblemSpec firstTenSeconds() {
   return spec;
 }
 
+// The reference of both tests: PRONTO on CVODES on that window.
+struct Reference {
+  ConsistentMotion motion = syntheticMotion();
+  SeismicProblemSpec spec = firstTenSeconds();
+  SeismicResult pronto = solveSeismic(motion, spec, ProntoOptions{});
+};
+
 }  // namespace
 
 TEST(SeismicBackends, IpoptAgreesWithProntoOnTheSyntheticRecord) {
-  const ConsistentMotion motion = syntheticMotion();
-  const SeismicProblemSpec spec = firstTenSeconds();
-
-  const SeismicResult pronto = solveSeismic(motion, spec, ProntoOptions{});
+  const Reference ref;
+  const ConsistentMotion& motion = ref.motion;
+  const SeismicProblemSpec& spec = ref.spec;
+  const SeismicResult& pronto = ref.pronto;
   ASSERT_TRUE(pronto.solution.summary.converged()) << pronto.solution.summary.fullReport();
   const double J = pronto.solution.summary.objective;
   {  // the discrete-time PRONTO (the CLI's default) at its default step
@@ -90,14 +97,14 @@ TEST(SeismicBackends, IpoptAgreesWithProntoOnTheSyntheticRecord) {
 }
 
 TEST(SeismicBackends, NloptAgreesWithProntoOnTheSyntheticRecord) {
-  const ConsistentMotion motion = syntheticMotion();
-  const SeismicProblemSpec spec = firstTenSeconds();
-  const SeismicResult pronto = solveSeismic(motion, spec, ProntoOptions{});
+  const Reference ref;
+  const SeismicResult& pronto = ref.pronto;
+  const SeismicProblemSpec& spec = ref.spec;
   ASSERT_TRUE(pronto.solution.summary.converged()) << pronto.solution.summary.fullReport();
   const double J = pronto.solution.summary.objective;
   SeismicSolverOptions o;
   o.method = SeismicSolverOptions::Method::Nlopt;  // its defaults: LQR-prestabilised L-BFGS
-  const SeismicResult r = solveSeismic(motion, spec, o);
+  const SeismicResult r = solveSeismic(ref.motion, spec, o);
   const ProntoSummary& s = r.solution.summary;
   ASSERT_TRUE(s.converged()) << s.briefReport() << "\n" << s.message;
   RecordProperty("nlopt_objective", std::to_string(s.objective));

@@ -50,13 +50,17 @@ struct ShootingProblem {
   Eigen::VectorXd best_z;
   nlopt_opt opt = nullptr;
 
-  static QuadraticTrackingCost makeTracking(const TrackingProblem<Model>& p) {
-    auto xd = [&p](double t, Eigen::Ref<Eigen::VectorXd> out) {
+  // The problem's desired state x_d(t) as a curve.
+  static QuadraticTrackingCost::Curve desiredState(const TrackingProblem<Model>& p) {
+    return [&p](double t, Eigen::Ref<Eigen::VectorXd> out) {
       typename TrackingProblem<Model>::State x;
       typename TrackingProblem<Model>::Input u;
       p.reference(t, x, u);
       out = x;
     };
+  }
+  static QuadraticTrackingCost makeTracking(const TrackingProblem<Model>& p) {
+    QuadraticTrackingCost::Curve xd = desiredState(p);
     auto ud = [&p](double t, Eigen::Ref<Eigen::VectorXd> out) {
       typename TrackingProblem<Model>::State x;
       typename TrackingProblem<Model>::Input u;
@@ -96,12 +100,7 @@ struct ShootingProblem {
     } else {
       note = "open loop";
     }
-    f.desired_state = [&p](double t, Eigen::Ref<Eigen::VectorXd> out) {
-      typename TrackingProblem<Model>::State x;
-      typename TrackingProblem<Model>::Input u;
-      p.reference(t, x, u);
-      out = x;
-    };
+    f.desired_state = desiredState(p);
     return f;
   }
   DynamicsFunction& dynamics() { return use_feedback ? static_cast<DynamicsFunction&>(closed_loop) : open_loop; }

@@ -35,6 +35,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -207,14 +208,18 @@ struct StateFeedback {
   /// u from the feedforward v at (t, x).
   void input(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& v,
              Eigen::Ref<Eigen::VectorXd> u) {
-    xd_.resize(x.size());
-    desired_state(t, xd_);
+    if (t != t_ || xd_.size() != x.size()) {  // the closed-loop dynamics and cost ask at the same t
+      xd_.resize(x.size());
+      desired_state(t, xd_);
+      t_ = t;
+    }
     u = v;
     u.noalias() += K * (xd_ - x);
   }
 
  private:
   Eigen::VectorXd xd_;
+  double t_ = std::numeric_limits<double>::quiet_NaN();  // the time of xd_
 };
 
 /// The closed loop x' = f(t, x, v + K (x_d(t) - x)) as a system with input v: Jacobians
