@@ -27,8 +27,8 @@
 #include <vector>
 
 #include "shaketraj/io/record.hpp"
-#include "shaketraj/ocp/seismic.hpp"
-#include "shaketraj/ocp/weights_design.hpp"
+#include "shaketraj/problems/seismic.hpp"
+#include "shaketraj/problems/weights_design.hpp"
 
 using namespace shaketraj;
 

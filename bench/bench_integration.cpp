@@ -4,9 +4,9 @@
 #include <cmath>
 #include <vector>
 
+#include "shaketraj/core/riccati.hpp"
 #include "shaketraj/models/linearization.hpp"
 #include "shaketraj/models/shaketable.hpp"
-#include "shaketraj/ocp/riccati.hpp"
 #include "shaketraj/solvers/adjoint.hpp"
 #include "shaketraj/solvers/riccati_ode.hpp"
 #include "shaketraj/solvers/simulation.hpp"

@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "shaketraj/ocp/seismic.hpp"
-#include "shaketraj/ocp/weights_design.hpp"
+#include "shaketraj/problems/seismic.hpp"
+#include "shaketraj/problems/weights_design.hpp"
 #include "shaketraj/signal/synthetic.hpp"
 
 using namespace shaketraj;
@@ -53,8 +53,8 @@ struct Args {
   spec.t_begin = motion.t0();
   spec.t_end = motion.endTime();
   SeismicSolverOptions o;
-  o.discretization = a.discrete ? SeismicSolverOptions::Discretization::FixedStep
-                                : SeismicSolverOptions::Discretization::Continuous;
+  o.discretization =
+      a.discrete ? SeismicSolverOptions::Discretization::FixedStep : SeismicSolverOptions::Discretization::Continuous;
   o.discrete.step = a.step;
   const auto c0 = std::chrono::steady_clock::now();
   const SeismicResult r = solveSeismic(motion, spec, o);
@@ -84,8 +84,9 @@ int main(int argc, char** argv) {
     } else if (k == "--step") {
       a.step = std::atof(v.c_str());
     } else {
-      std::fprintf(stderr, "usage: bench_long_record [--durations 75,150,300,600] [--dt 0.005] "
-                           "[--method discrete|continuous] [--step 0.001]\n");
+      std::fprintf(stderr,
+                   "usage: bench_long_record [--durations 75,150,300,600] [--dt 0.005] "
+                   "[--method discrete|continuous] [--step 0.001]\n");
       return 2;
     }
   }

@@ -24,7 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "shaketraj/ocp/hybrid.hpp"
+#include "shaketraj/problems/hybrid.hpp"
 #include "shaketraj/solvers/periodic_fixed_point.hpp"
 #include "shaketraj/solvers/periodic_optimum.hpp"
 #include "shaketraj/solvers/shooting.hpp"

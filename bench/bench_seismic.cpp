@@ -12,8 +12,8 @@
 #include <string>
 
 #include "shaketraj/io/record.hpp"
-#include "shaketraj/ocp/seismic.hpp"
-#include "shaketraj/ocp/weights_design.hpp"
+#include "shaketraj/problems/seismic.hpp"
+#include "shaketraj/problems/weights_design.hpp"
 
 using namespace shaketraj;
 

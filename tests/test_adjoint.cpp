@@ -6,9 +6,9 @@
 #include <random>
 #include <thread>
 
+#include "shaketraj/core/riccati.hpp"
 #include "shaketraj/models/linearization.hpp"
 #include "shaketraj/models/shaketable.hpp"
-#include "shaketraj/ocp/riccati.hpp"
 #include "shaketraj/solvers/adjoint.hpp"
 #include "shaketraj/solvers/shooting.hpp"
 #include "shaketraj/solvers/simulation.hpp"

@@ -9,9 +9,9 @@
 #include <random>
 #include <type_traits>
 
+#include "shaketraj/core/riccati.hpp"
 #include "shaketraj/models/linearization.hpp"
 #include "shaketraj/models/shaketable.hpp"
-#include "shaketraj/ocp/riccati.hpp"
 #include "shaketraj/solvers/discrete_pronto.hpp"
 #include "shaketraj/solvers/pronto.hpp"
 

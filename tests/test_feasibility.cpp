@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "shaketraj/io/check_config.hpp"
-#include "shaketraj/ocp/feasibility.hpp"
+#include "shaketraj/problems/feasibility.hpp"
 #include "shaketraj/signal/synthetic.hpp"
 
 using namespace shaketraj;
@@ -191,4 +191,3 @@ TEST(Feasibility, UnconvergedTrialsReportNoFigures) {
   EXPECT_NE(json.find("line_search_failed"), std::string::npos) << json;
   EXPECT_NE(json.find("null"), std::string::npos) << json;
 }
-

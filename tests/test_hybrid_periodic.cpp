@@ -11,7 +11,7 @@
 
 #include "derivative_check.hpp"
 #include "shaketraj/models/hybrid_pressure.hpp"
-#include "shaketraj/ocp/hybrid.hpp"
+#include "shaketraj/problems/hybrid.hpp"
 #include "shaketraj/solvers/periodic_fixed_point.hpp"
 
 using namespace shaketraj;

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "shaketraj/ocp/hybrid.hpp"
+#include "shaketraj/problems/hybrid.hpp"
 #include "shaketraj/solvers/periodic_fixed_point.hpp"
 #include "shaketraj/solvers/shooting.hpp"
 #include "shaketraj/solvers/transcription.hpp"

@@ -9,7 +9,7 @@
 
 #include "shaketraj/models/building.hpp"
 #include "shaketraj/models/shaketable.hpp"
-#include "shaketraj/ocp/weights_design.hpp"
+#include "shaketraj/problems/weights_design.hpp"
 #include "shaketraj/solvers/periodic_fixed_point.hpp"
 
 using namespace shaketraj;

@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <sstream>
 
-#include "shaketraj/ocp/hybrid.hpp"
+#include "shaketraj/problems/hybrid.hpp"
 #include "shaketraj/solvers/periodic_fixed_point.hpp"
 #include "shaketraj/solvers/periodic_optimum.hpp"
 #include "shaketraj/solvers/transcription.hpp"

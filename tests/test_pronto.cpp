@@ -3,10 +3,10 @@
 
 #include <cmath>
 
+#include "shaketraj/core/riccati.hpp"
 #include "shaketraj/models/building.hpp"
 #include "shaketraj/models/linearization.hpp"
 #include "shaketraj/models/shaketable.hpp"
-#include "shaketraj/ocp/riccati.hpp"
 #include "shaketraj/solvers/pronto.hpp"
 
 using namespace shaketraj;

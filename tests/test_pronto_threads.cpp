@@ -5,9 +5,9 @@
 #include <cmath>
 #include <thread>
 
+#include "shaketraj/core/riccati.hpp"
 #include "shaketraj/models/linearization.hpp"
 #include "shaketraj/models/shaketable.hpp"
-#include "shaketraj/ocp/riccati.hpp"
 #include "shaketraj/solvers/pronto.hpp"
 
 using namespace shaketraj;

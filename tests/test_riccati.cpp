@@ -3,8 +3,8 @@
 
 #include <Eigen/Dense>
 
+#include "shaketraj/core/riccati.hpp"
 #include "shaketraj/models/linearization.hpp"
-#include "shaketraj/ocp/riccati.hpp"
 
 using namespace shaketraj;
 

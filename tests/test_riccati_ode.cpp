@@ -4,9 +4,9 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "shaketraj/core/riccati.hpp"
 #include "shaketraj/models/linearization.hpp"
 #include "shaketraj/models/shaketable.hpp"
-#include "shaketraj/ocp/riccati.hpp"
 #include "shaketraj/solvers/riccati_ode.hpp"
 
 using namespace shaketraj;

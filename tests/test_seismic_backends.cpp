@@ -9,8 +9,8 @@
 #include <cmath>
 
 #include "shaketraj/io/record.hpp"
-#include "shaketraj/ocp/seismic.hpp"
-#include "shaketraj/ocp/weights_design.hpp"
+#include "shaketraj/problems/seismic.hpp"
+#include "shaketraj/problems/weights_design.hpp"
 
 using namespace shaketraj;
 

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <random>
 
+#include "shaketraj/core/riccati.hpp"
 #include "shaketraj/models/linearization.hpp"
 #include "shaketraj/models/shaketable.hpp"
-#include "shaketraj/ocp/riccati.hpp"
 #include "shaketraj/solvers/pronto.hpp"
 #include "shaketraj/solvers/transcription.hpp"
 

@@ -1,17 +1,16 @@
 // The `weights:` config block (weights_config): explicit and designed weights, and errors.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <complex>
 #include <numbers>
 #include <string>
 
-#include <Eigen/Dense>
-
+#include "io/weights_config.hpp"
 #include "io/yaml_node.hpp"
-#include "ocp/weights_config.hpp"
+#include "shaketraj/core/riccati.hpp"
 #include "shaketraj/models/linearization.hpp"
-#include "shaketraj/ocp/riccati.hpp"
-#include "shaketraj/ocp/weights_design.hpp"
+#include "shaketraj/problems/weights_design.hpp"
 
 using namespace shaketraj;
 using detail::ConfigNode;

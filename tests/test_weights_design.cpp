@@ -1,17 +1,16 @@
 // Pole placement on the controllable subspace and inverse optimal control (weights_design).
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <complex>
 #include <limits>
 #include <numbers>
 #include <thread>
 
-#include <Eigen/Dense>
-
+#include "shaketraj/core/riccati.hpp"
 #include "shaketraj/models/linearization.hpp"
-#include "shaketraj/ocp/riccati.hpp"
-#include "shaketraj/ocp/weights_design.hpp"
+#include "shaketraj/problems/weights_design.hpp"
 
 using namespace shaketraj;
 using Cplx = std::complex<double>;

@@ -14,20 +14,19 @@
 // Exit code 0 when both solves converge and the loop tracks the reference within 1 mm.
 // Built and run by the tests (ctest -R example_lab_loop); also builds against an installed
 // shaketraj with find_package (examples/lab_loop/CMakeLists.txt).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <shaketraj/control/fixed_rate.hpp>
 #include <shaketraj/io/atomic_file.hpp>
 #include <shaketraj/io/drive_file.hpp>
 #include <shaketraj/io/errors.hpp>
 #include <shaketraj/io/record.hpp>
 #include <shaketraj/io/table_config.hpp>
-#include <shaketraj/ocp/seismic.hpp>
-#include <shaketraj/ocp/weights_design.hpp>
-
-#include <algorithm>
-#include <chrono>
-#include <cstdio>
-#include <cstdlib>
-#include <filesystem>
+#include <shaketraj/problems/seismic.hpp>
+#include <shaketraj/problems/weights_design.hpp>
 #include <string>
 #include <vector>
 
@@ -59,15 +58,21 @@ Args parse(int argc, char** argv) {
       if (i + 1 >= argc) usage(("missing the value of " + k).c_str());
       return argv[++i];
     };
-    if (k == "--drive") a.drive = value();
-    else if (k == "--record") a.record = value();
-    else if (k == "--out") a.out = value();
-    else if (k == "--rate") a.rate = std::atof(value().c_str());
-    else if (k == "--scale") a.scale = std::atof(value().c_str());
+    if (k == "--drive")
+      a.drive = value();
+    else if (k == "--record")
+      a.record = value();
+    else if (k == "--out")
+      a.out = value();
+    else if (k == "--rate")
+      a.rate = std::atof(value().c_str());
+    else if (k == "--scale")
+      a.scale = std::atof(value().c_str());
     else if (k == "--window") {
       a.t0 = std::atof(value().c_str());
       a.t1 = std::atof(value().c_str());
-    } else usage(("unknown option " + k).c_str());
+    } else
+      usage(("unknown option " + k).c_str());
   }
   if (a.drive.empty() == a.record.empty()) usage("give either --drive or --record");
   if (!(a.rate > 0) || !(a.t1 > a.t0) || !(a.scale > 0)) usage("rate, window and scale must be positive");
@@ -128,7 +133,8 @@ int main(int argc, char** argv) {
       first = compatibleTrajectory(record, table.params, a, nullptr);
       const ProntoSummary& s = first.solution.summary;
       std::printf("solve       [%g, %g] s: %s, %zu iterations, %.2f s; max |u| %.3f mm, rms accel error %.4f m/s^2\n",
-                  a.t0, a.t1, toString(s.status), s.iterations.size(), s.time_s, 1e3 * first.max_abs_u, first.rms_accel_error);
+                  a.t0, a.t1, toString(s.status), s.iterations.size(), s.time_s, 1e3 * first.max_abs_u,
+                  first.rms_accel_error);
       if (s.status != ProntoStatus::Converged) return 3;
       exportDrive(first, a.rate, a.t0, out);
       drive_path = (out / "drive.json").string();
@@ -173,9 +179,10 @@ int main(int argc, char** argv) {
       for (auto& u : warm.u) u *= a.scale;
       const SeismicResult again = compatibleTrajectory(scaled, table.params, a, &warm);
       const ProntoSummary& s = again.solution.summary;
-      std::printf("recompute   scale %g: %s, %zu iterations (warm start), %.2f s; max |u| %.3f mm (%.0f%% of the spool)\n",
-                  a.scale, toString(s.status), s.iterations.size(), s.time_s, 1e3 * again.max_abs_u,
-                  100.0 * again.max_abs_u / table.params.u_max);
+      std::printf(
+          "recompute   scale %g: %s, %zu iterations (warm start), %.2f s; max |u| %.3f mm (%.0f%% of the spool)\n",
+          a.scale, toString(s.status), s.iterations.size(), s.time_s, 1e3 * again.max_abs_u,
+          100.0 * again.max_abs_u / table.params.u_max);
       ok = ok && s.status == ProntoStatus::Converged;
     }
     std::printf("%s\n", ok ? "ok" : "FAILED: a solve did not converge or the loop did not track within 1 mm");

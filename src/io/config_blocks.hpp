@@ -20,7 +20,7 @@
 
 #include "io/yaml_node.hpp"
 #include "shaketraj/io/table_config.hpp"
-#include "shaketraj/ocp/seismic.hpp"
+#include "shaketraj/problems/seismic.hpp"
 #include "shaketraj/signal/consistent_motion.hpp"
 #include "shaketraj/solvers/pronto_types.hpp"
 

@@ -399,26 +399,11 @@ std::optional<RecordFormat> parseRecordFormat(const std::string& name) {
 }
 
 Accelerogram applyWindow(const Accelerogram& record, double t_begin, double t_end, const std::string& origin) {
-  if (!(t_end > t_begin))
-    throw InputError(
-        origin, 0, "window",
-        "the window end must be after its start, got [" + formatNumber(t_begin) + ", " + formatNumber(t_end) + "]");
-  // Window ends that fall on a sample up to rounding keep that sample.
-  const double eps = 1e-9 * record.dt;
-  if (t_begin < record.t0 - eps || t_end > record.endTime() + eps)
-    throw InputError(origin, 0, "window",
-                     "the window [" + formatNumber(t_begin) + ", " + formatNumber(t_end) +
-                         "] s is outside the record, which spans [" + formatNumber(record.t0) + ", " +
-                         formatNumber(record.endTime()) + "] s");
-  const auto first = static_cast<std::size_t>(std::ceil((t_begin - record.t0 - eps) / record.dt));
-  const auto last = static_cast<std::size_t>(std::floor((t_end - record.t0 + eps) / record.dt));
-  if (last <= first || last >= record.size())
-    throw InputError(origin, 0, "window", "the window holds fewer than two samples");
-  Accelerogram w = record;
-  w.a.assign(record.a.begin() + static_cast<std::ptrdiff_t>(first),
-             record.a.begin() + static_cast<std::ptrdiff_t>(last) + 1);
-  w.t0 = record.t0 + record.dt * static_cast<double>(first);
-  return w;
+  try {
+    return windowOf(record, t_begin, t_end);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(origin, 0, "window", e.what());
+  }
 }
 
 Accelerogram parseRecordText(const std::string& text, const RecordSpec& spec, const RecordReadOptions& options) {

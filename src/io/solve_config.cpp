@@ -8,8 +8,8 @@
 #include "io/config_blocks.hpp"
 #include "io/record_config.hpp"
 #include "io/solve_config_node.hpp"
+#include "io/weights_config.hpp"
 #include "io/yaml_node.hpp"
-#include "ocp/weights_config.hpp"
 
 namespace shaketraj {
 
@@ -28,7 +28,8 @@ namespace detail {
 
 SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const char*>& extra_keys,
                                 const ConfigNode* record) {
-  std::vector<const char*> keys = {"table", "prepare", "weights", "bounds", "initial_state", "solver", "output", "drive"};
+  std::vector<const char*> keys = {"table",         "prepare", "weights", "bounds",
+                                   "initial_state", "solver",  "output",  "drive"};
   if (!record) keys.push_back("record");
   keys.insert(keys.end(), extra_keys.begin(), extra_keys.end());
   root.requireMapWithKeys(keys);
@@ -45,8 +46,8 @@ SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const 
     std::error_code ec;
     if (!std::filesystem::is_regular_file(c.record.path, ec))
       record_node.child("path").fail("no such record file: '" + c.record.path +
-                                              "' (relative paths are looked up beside the config, then in the "
-                                              "working directory)");
+                                     "' (relative paths are looked up beside the config, then in the "
+                                     "working directory)");
   }
   c.window = c.record.window;
   if (c.window) c.window_line = record_node.child("window").line();

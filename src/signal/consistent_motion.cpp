@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "shaketraj/ocp/riccati.hpp"
+#include "shaketraj/core/riccati.hpp"
 #include "signal/matrix_exponential.hpp"
 
 namespace shaketraj {

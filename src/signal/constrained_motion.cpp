@@ -11,7 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "shaketraj/ocp/riccati.hpp"
+#include "shaketraj/core/riccati.hpp"
 #include "signal/matrix_exponential.hpp"
 
 namespace shaketraj {

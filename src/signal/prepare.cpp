@@ -30,7 +30,7 @@ void ratios(const ResponseSpectrum& a, const ResponseSpectrum& b, double& lo, do
 }
 }  // namespace
 
-PreparedMotion prepareMotion(const Accelerogram& input, const PrepareConfig& config) {
+PreparedMotion prepareMotion(const Accelerogram& input, const PrepareOptions& config) {
   PreparedMotion p;
   p.weights = config.motion;
   p.limits = config.limits;

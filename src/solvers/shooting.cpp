@@ -9,7 +9,7 @@
 #include <memory>
 #include <stdexcept>
 
-#include "shaketraj/ocp/riccati.hpp"
+#include "shaketraj/core/riccati.hpp"
 #include "shaketraj/solvers/simulation.hpp"
 #include "shaketraj/solvers/transcription.hpp"
 

@@ -14,7 +14,7 @@
 #include <cstddef>
 #include <stdexcept>
 
-#include "shaketraj/io/drive_file.hpp"
+#include "shaketraj/control/drive_signal.hpp"
 #include "shaketraj/models/model.hpp"
 
 namespace shaketraj {
@@ -149,8 +149,8 @@ class FixedRateLoop {
   const FixedStepPlant<Model>& plant() const { return plant_; }
   /// The spool command of the last tick [m].
   double lastCommand() const { return u_(0); }
-  double lastError() const { return last_error_; }        ///< x_ref - x before the last step [m]
-  double maxAbsError() const { return max_abs_error_; }   ///< over all ticks [m]
+  double lastError() const { return last_error_; }       ///< x_ref - x before the last step [m]
+  double maxAbsError() const { return max_abs_error_; }  ///< over all ticks [m]
   /// Ticks run.
   std::size_t ticks() const { return ticks_; }
 

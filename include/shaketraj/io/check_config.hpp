@@ -13,7 +13,7 @@
 
 #include "shaketraj/io/json.hpp"
 #include "shaketraj/io/solve_config.hpp"
-#include "shaketraj/ocp/feasibility.hpp"
+#include "shaketraj/problems/feasibility.hpp"
 
 namespace shaketraj {
 

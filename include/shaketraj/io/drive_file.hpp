@@ -13,35 +13,16 @@
 ///    (["m", "m"]), `layout` ("interleaved float64 little-endian"), `file` (the .f64 name),
 ///    `bytes`, `crc32` (of the .f64 bytes, IEEE 802.3 polynomial as zlib's crc32, hex).
 ///
-/// Resampling: cubic Hermite on the solution grid with the slopes of local parabolas
-/// (centred inside, one-sided at the ends), exact for quadratics; the solution grid (1 ms by default) is finer than
-/// any controller's need, so the resampling error is far below the trajectory's accuracy.
+/// The signal itself, and its resampling from a solution grid, are control/drive_signal.hpp.
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "shaketraj/control/drive_signal.hpp"
 #include "shaketraj/io/json.hpp"
 
 namespace shaketraj {
-
-/// A drive signal at a fixed rate.
-struct DriveSignal {
-  double rate_hz = 0.0;       ///< controller rate
-  double t0 = 0.0;            ///< time of the first sample [s] (record time)
-  std::vector<double> u;      ///< spool drive [m]
-  std::vector<double> x_ref;  ///< table displacement reference [m]
-  /// Number of samples per channel.
-  std::size_t size() const { return u.size(); }
-  /// Sample period [s].
-  double dt() const { return 1.0 / rate_hz; }
-};
-
-/// Resamples (t, u, x) (a solution grid, t increasing, at least two points) at `rate_hz`
-/// from t.front() up to t.back(); `t_offset` is added to the sample times (record time).
-/// Throws std::invalid_argument for a non-positive rate or mismatched sizes.
-DriveSignal resampleDrive(const std::vector<double>& t, const std::vector<double>& u, const std::vector<double>& x,
-                          double rate_hz, double t_offset = 0.0);
 
 /// The CSV text (`t,u,x_ref`, 12 significant digits).
 std::string driveCsv(const DriveSignal& d);

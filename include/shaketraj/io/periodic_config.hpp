@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "shaketraj/io/table_config.hpp"
-#include "shaketraj/ocp/hybrid.hpp"
+#include "shaketraj/problems/hybrid.hpp"
 #include "shaketraj/solvers/periodic_fixed_point.hpp"
 
 namespace shaketraj {

@@ -16,7 +16,7 @@
 
 #include "shaketraj/io/json.hpp"
 #include "shaketraj/io/periodic_config.hpp"
-#include "shaketraj/ocp/hybrid.hpp"
+#include "shaketraj/problems/hybrid.hpp"
 
 namespace shaketraj {
 

@@ -15,20 +15,13 @@
 #include <string>
 
 #include "shaketraj/io/record.hpp"
-#include "shaketraj/signal/butterworth.hpp"
-#include "shaketraj/signal/consistent_motion.hpp"
-#include "shaketraj/signal/constrained_motion.hpp"
-#include "shaketraj/signal/response_spectrum.hpp"
+#include "shaketraj/signal/prepare.hpp"
 
 namespace shaketraj {
 
-/// Everything `prepare` needs besides the record itself.
-struct PrepareConfig {
+/// A prepare job: the library's options (signal/prepare.hpp) and the record it names.
+struct PrepareConfig : PrepareOptions {
   std::optional<RecordSpec> record;  ///< the record, when the config names one
-  ConsistentMotionOptions motion;    ///< weights of eq. 13 (defaults: 0.1 Hz Butterworth-shaped corner)
-  MotionLimits limits;               ///< hard limits; none by default (then the exact filter is used)
-  ResponseSpectrumOptions spectrum;  ///< spectra of a and a_c
-  ButterworthOptions baseline;       ///< the conventional baseline correction shown for comparison
 };
 
 /// Reads a prepare configuration file.

@@ -11,25 +11,9 @@
 #include <vector>
 
 #include "shaketraj/io/errors.hpp"
+#include "shaketraj/signal/accelerogram.hpp"
 
 namespace shaketraj {
-
-/// Standard gravity [m/s^2], the factor of records given in g.
-inline constexpr double kStandardGravity = 9.80665;
-
-/// A uniformly sampled ground acceleration, SI units.
-struct Accelerogram {
-  std::vector<double> a;    ///< ground acceleration samples [m/s^2], a[i] at t0 + i*dt
-  double dt = 0.0;          ///< sampling step [s]
-  double t0 = 0.0;          ///< time of the first sample [s] (the window start when windowed)
-  std::string source;       ///< file it was read from (or the origin of generated data)
-  std::string description;  ///< free text: event, station, component (AT2 line 2), or column name
-
-  /// Number of samples.
-  std::size_t size() const { return a.size(); }
-  /// Time of the last sample [s].
-  double endTime() const { return a.empty() ? t0 : t0 + dt * static_cast<double>(a.size() - 1); }
-};
 
 /// File layouts understood by the readers.
 enum class RecordFormat {
@@ -79,8 +63,8 @@ Accelerogram readRecord(const RecordSpec& spec, const RecordReadOptions& options
 /// Parses record text; `spec.path` names it in messages and decides the format when Auto.
 Accelerogram parseRecordText(const std::string& text, const RecordSpec& spec, const RecordReadOptions& options = {});
 
-/// Applies the window [t0, t1] of record time (samples t0 - eps <= t <= t1 + eps are kept).
-/// A window outside the record, or with t1 <= t0, is an InputError naming `origin`.
+/// windowOf (signal/accelerogram.hpp) with its errors as an InputError naming `origin` and
+/// the key `window`.
 Accelerogram applyWindow(const Accelerogram& record, double t_begin, double t_end, const std::string& origin);
 
 /// The record as CSV text with header `time_s,accel_g` (readable back by the CSV reader),

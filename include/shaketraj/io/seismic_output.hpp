@@ -12,7 +12,7 @@
 
 #include "shaketraj/io/json.hpp"
 #include "shaketraj/io/solve_config.hpp"
-#include "shaketraj/ocp/seismic.hpp"
+#include "shaketraj/problems/seismic.hpp"
 
 namespace shaketraj {
 

@@ -27,8 +27,8 @@
 
 #include "shaketraj/io/record.hpp"
 #include "shaketraj/io/table_config.hpp"
-#include "shaketraj/ocp/seismic.hpp"
-#include "shaketraj/ocp/weights_design.hpp"
+#include "shaketraj/problems/seismic.hpp"
+#include "shaketraj/problems/weights_design.hpp"
 #include "shaketraj/signal/consistent_motion.hpp"
 #include "shaketraj/solvers/pronto_types.hpp"
 

@@ -27,7 +27,7 @@
 #include <numbers>
 #include <vector>
 
-#include "shaketraj/io/record.hpp"
+#include "shaketraj/signal/accelerogram.hpp"
 
 namespace shaketraj {
 

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "shaketraj/io/record.hpp"
+#include "shaketraj/signal/accelerogram.hpp"
 #include "shaketraj/signal/consistent_motion.hpp"
 
 namespace shaketraj {

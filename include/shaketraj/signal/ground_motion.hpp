@@ -6,7 +6,7 @@
 
 #include <vector>
 
-#include "shaketraj/io/record.hpp"
+#include "shaketraj/signal/accelerogram.hpp"
 
 namespace shaketraj {
 

@@ -9,12 +9,20 @@
 #include <string>
 #include <vector>
 
-#include "shaketraj/io/prepare_config.hpp"
+#include "shaketraj/signal/butterworth.hpp"
 #include "shaketraj/signal/constrained_motion.hpp"
 #include "shaketraj/signal/ground_motion.hpp"
 #include "shaketraj/signal/response_spectrum.hpp"
 
 namespace shaketraj {
+
+/// Everything prepareMotion needs besides the record.
+struct PrepareOptions {
+  ConsistentMotionOptions motion;    ///< weights of eq. 13 (defaults: 0.1 Hz Butterworth-shaped corner)
+  MotionLimits limits;               ///< hard limits; none by default (then the exact filter is used)
+  ResponseSpectrumOptions spectrum;  ///< spectra of a and a_c
+  ButterworthOptions baseline;       ///< the conventional baseline correction shown for comparison
+};
 
 /// The desired motion of one record and the figures that judge it.
 struct PreparedMotion {
@@ -42,7 +50,7 @@ struct PreparedMotion {
 
 /// Runs the preparation. Throws std::invalid_argument for bad options and
 /// std::runtime_error when the constrained QP does not converge (its report in the message).
-PreparedMotion prepareMotion(const Accelerogram& record, const PrepareConfig& config);
+PreparedMotion prepareMotion(const Accelerogram& record, const PrepareOptions& options);
 
 /// CSV `t,a,a_c,v_d,x_d` (SI units, 12 significant digits).
 std::string preparedMotionCsv(const PreparedMotion& p);

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "shaketraj/io/record.hpp"
+#include "shaketraj/signal/accelerogram.hpp"
 
 namespace shaketraj {
 

@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <numbers>
 
-#include "shaketraj/io/record.hpp"
+#include "shaketraj/signal/accelerogram.hpp"
 
 namespace shaketraj {
 

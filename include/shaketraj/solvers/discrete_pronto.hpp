@@ -66,8 +66,8 @@
 #include <string>
 #include <vector>
 
-#include "shaketraj/ocp/riccati.hpp"
-#include "shaketraj/ocp/tracking_problem.hpp"
+#include "shaketraj/core/riccati.hpp"
+#include "shaketraj/core/tracking_problem.hpp"
 #include "shaketraj/solvers/pronto.hpp"
 #include "shaketraj/solvers/pronto_types.hpp"
 

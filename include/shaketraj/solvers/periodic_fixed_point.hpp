@@ -28,7 +28,7 @@
 #include <string>
 #include <vector>
 
-#include "shaketraj/ocp/tracking_problem.hpp"
+#include "shaketraj/core/tracking_problem.hpp"
 #include "shaketraj/solvers/dynamics.hpp"
 #include "shaketraj/solvers/pronto.hpp"
 #include "shaketraj/solvers/sensitivity.hpp"

@@ -51,7 +51,7 @@
 #include <string>
 #include <vector>
 
-#include "shaketraj/ocp/tracking_problem.hpp"
+#include "shaketraj/core/tracking_problem.hpp"
 #include "shaketraj/solvers/integrator.hpp"
 #include "shaketraj/solvers/periodic_fixed_point.hpp"
 #include "shaketraj/solvers/pronto.hpp"

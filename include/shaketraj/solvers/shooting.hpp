@@ -39,9 +39,9 @@
 #include <string>
 #include <vector>
 
+#include "shaketraj/core/tracking_problem.hpp"
 #include "shaketraj/models/hybrid_pressure.hpp"
 #include "shaketraj/models/shaketable.hpp"
-#include "shaketraj/ocp/tracking_problem.hpp"
 #include "shaketraj/solvers/adjoint.hpp"
 #include "shaketraj/solvers/pronto.hpp"
 #include "shaketraj/solvers/pronto_types.hpp"

@@ -1,4 +1,4 @@
-#include "ocp/weights_config.hpp"
+#include "io/weights_config.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "shaketraj/ocp/feasibility.hpp"
+#include "shaketraj/problems/feasibility.hpp"
 
 #include <algorithm>
 #include <chrono>

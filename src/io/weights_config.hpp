@@ -25,7 +25,7 @@
 
 #include "io/yaml_node.hpp"
 #include "shaketraj/models/table_params.hpp"
-#include "shaketraj/ocp/weights_design.hpp"
+#include "shaketraj/problems/weights_design.hpp"
 
 namespace shaketraj::detail {
 

@@ -14,8 +14,8 @@
 #include <optional>
 #include <string>
 
+#include "shaketraj/core/tracking_problem.hpp"
 #include "shaketraj/models/hybrid_pressure.hpp"
-#include "shaketraj/ocp/tracking_problem.hpp"
 #include "shaketraj/solvers/periodic_fixed_point.hpp"
 #include "shaketraj/solvers/periodic_optimum.hpp"
 

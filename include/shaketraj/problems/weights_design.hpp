@@ -9,11 +9,10 @@
 /// x = D x_s, u = s_u u_s (SystemScaling; for the table D = tableStateScale, s_u = u_max),
 /// because the table's matrices mix entries from 1e-6 to 1e12.
 
+#include <Eigen/Core>
 #include <complex>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "shaketraj/models/table_params.hpp"
 

@@ -1,4 +1,4 @@
-#include "ocp/csdp_lmi.hpp"
+#include "problems/csdp_lmi.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "shaketraj/ocp/seismic.hpp"
+#include "shaketraj/problems/seismic.hpp"
 
 #include <cmath>
 #include <stdexcept>

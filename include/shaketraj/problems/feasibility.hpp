@@ -25,7 +25,7 @@
 
 #include "shaketraj/io/record.hpp"
 #include "shaketraj/io/solve_config.hpp"
-#include "shaketraj/ocp/seismic.hpp"
+#include "shaketraj/problems/seismic.hpp"
 #include "shaketraj/signal/response_spectrum.hpp"
 
 namespace shaketraj {

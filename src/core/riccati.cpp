@@ -1,10 +1,9 @@
-#include "shaketraj/ocp/riccati.hpp"
-
-#include <stdexcept>
-#include <vector>
+#include "shaketraj/core/riccati.hpp"
 
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
+#include <stdexcept>
+#include <vector>
 
 namespace shaketraj {
 
@@ -57,8 +56,7 @@ Eigen::MatrixXd solveLyapunov(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C
   // vec(A'X + XA) = (I kron A' + A' kron I) vec(X)
   Eigen::MatrixXd K(n * n, n * n);
   for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index j = 0; j < n; ++j)
-      K.block(i * n, j * n, n, n) = I(i, j) * A.transpose() + A(j, i) * I;
+    for (Eigen::Index j = 0; j < n; ++j) K.block(i * n, j * n, n, n) = I(i, j) * A.transpose() + A(j, i) * I;
   const Eigen::VectorXd c = Eigen::Map<const Eigen::VectorXd>(C.data(), n * n);
   Eigen::FullPivLU<Eigen::MatrixXd> lu(K);
   if (!lu.isInvertible()) throw std::runtime_error("solveLyapunov: A and -A share an eigenvalue");
@@ -93,8 +91,9 @@ Eigen::MatrixXd solveContinuousAre(const Eigen::MatrixXd& A, const Eigen::Matrix
   for (Eigen::Index i = 0; i < 2 * n; ++i) {
     const double re = es.eigenvalues()(i).real();
     if (std::abs(re) <= 1e-12 * hscale)
-      throw std::runtime_error("solveContinuousAre: the Hamiltonian has an eigenvalue on the imaginary axis "
-                               "(an unstabilisable or undetectable mode)");
+      throw std::runtime_error(
+          "solveContinuousAre: the Hamiltonian has an eigenvalue on the imaginary axis "
+          "(an unstabilisable or undetectable mode)");
     if (re < 0 && k < n) V.col(k++) = d.cast<std::complex<double>>().asDiagonal() * es.eigenvectors().col(i);
   }
   if (k != n) throw std::runtime_error("solveContinuousAre: no stabilising solution");

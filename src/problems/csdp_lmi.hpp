@@ -11,10 +11,9 @@
 // level 1; here the parameters are ours, the print level is 0 unless asked for, and
 // the result does not depend on the working directory.
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace shaketraj::detail {
 

@@ -1,6 +1,6 @@
-#include "shaketraj/ocp/hybrid.hpp"
+#include "shaketraj/problems/hybrid.hpp"
 
-#include "shaketraj/ocp/riccati.hpp"
+#include "shaketraj/core/riccati.hpp"
 
 namespace shaketraj {
 

@@ -1,5 +1,7 @@
-#include "shaketraj/ocp/weights_design.hpp"
+#include "shaketraj/problems/weights_design.hpp"
 
+#include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -7,13 +9,10 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <Eigen/Dense>
-#include <Eigen/Eigenvalues>
-
-#include "ocp/csdp_lmi.hpp"
+#include "problems/csdp_lmi.hpp"
+#include "shaketraj/core/riccati.hpp"
 #include "shaketraj/models/linearization.hpp"
 #include "shaketraj/models/shaketable.hpp"
-#include "shaketraj/ocp/riccati.hpp"
 
 namespace shaketraj {
 
