@@ -1,7 +1,16 @@
 find_package(CLI11 REQUIRED)
+
+# The runners: what the CLI runs beyond one library call (the batch pool, the frequency
+# sweep); a static library the CLI and the tests link.
+file(GLOB SHAKETRAJ_RUNNER_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/runners/*.cpp")
+add_library(shaketraj_runners STATIC ${SHAKETRAJ_RUNNER_SOURCES})
+target_compile_options(shaketraj_runners PRIVATE ${SHAKETRAJ_WARNINGS})
+target_include_directories(shaketraj_runners PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(shaketraj_runners PUBLIC shaketraj::shaketraj)
+
 file(GLOB SHAKETRAJ_APP_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/shaketraj/*.cpp")
 add_executable(shaketraj_cli ${SHAKETRAJ_APP_SOURCES})
 set_target_properties(shaketraj_cli PROPERTIES OUTPUT_NAME shaketraj RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_compile_options(shaketraj_cli PRIVATE ${SHAKETRAJ_WARNINGS})
-target_link_libraries(shaketraj_cli PRIVATE shaketraj::shaketraj CLI11::CLI11)
+target_link_libraries(shaketraj_cli PRIVATE shaketraj_runners CLI11::CLI11)
 install(TARGETS shaketraj_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -133,11 +133,11 @@ void dump(const char* name, const SeismicResult& r) {
 
 void row(const char* name, const SeismicResult& r, const SeismicResult* ref) {
   dump(name, r);
-  const ProntoSummary& s = r.solution.summary;
+  const SolverSummary& s = r.solution.summary;
   const double rel = ref ? (s.objective - ref->solution.summary.objective) / ref->solution.summary.objective : 0.0;
   const double du = ref ? relativeRmsDifference(r, *ref) : 0.0;
-  std::printf("%-26s %-10s %16.10g %11.3e %11.3e %6zu %9.2f %9.3g mm\n", name, toString(s.status), s.objective, rel, du,
-              s.iterations.size(), s.time_s, 1e3 * r.max_abs_u);
+  std::printf("%-26s %-10s %16.10g %11.3e %11.3e %6d %9.2f %9.3g mm\n", name, toString(s.status), s.objective, rel, du,
+              s.iterations, s.time_s, 1e3 * r.max_abs_u);
   std::fflush(stdout);
 }
 
@@ -167,13 +167,13 @@ int main(int argc, char** argv) {
               "iters", "time [s]", "max|u|");
 
   SeismicSolverOptions po;  // PRONTO on CVODES, defaults (grid 1 ms)
-  po.discretization = SeismicSolverOptions::Discretization::Continuous;
+  po.pronto.backend = ProntoBackend::Continuous;
   const SeismicResult pronto = solveSeismic(motion, spec, po);
   row("pronto CVODES (grid 1 ms)", pronto, nullptr);
   for (double h : args.steps) {
     SeismicSolverOptions dop;  // discrete-time PRONTO, RK4
-    dop.discretization = SeismicSolverOptions::Discretization::FixedStep;
-    dop.discrete.step = h;
+    dop.pronto.backend = ProntoBackend::Discrete;
+    dop.pronto.discrete.step = h;
     const SeismicResult r = solveSeismic(motion, spec, dop);
     char name[64];
     std::snprintf(name, sizeof name, "pronto-discrete h = %g ms", 1e3 * h);

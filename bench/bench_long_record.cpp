@@ -53,15 +53,14 @@ struct Args {
   spec.t_begin = motion.t0();
   spec.t_end = motion.endTime();
   SeismicSolverOptions o;
-  o.discretization =
-      a.discrete ? SeismicSolverOptions::Discretization::FixedStep : SeismicSolverOptions::Discretization::Continuous;
-  o.discrete.step = a.step;
+  o.pronto.backend = a.discrete ? ProntoBackend::Discrete : ProntoBackend::Continuous;
+  o.pronto.discrete.step = a.step;
   const auto c0 = std::chrono::steady_clock::now();
   const SeismicResult r = solveSeismic(motion, spec, o);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
-  const ProntoSummary& s = r.solution.summary;
-  std::printf("%8.0f %9zu %9zu %-10s %5zu %9.2f %14.8g %10.4f", duration, rec.size(), r.solution.t.size(),
-              toString(s.status), s.iterations.size(), wall, s.objective, r.rms_accel_error);
+  const SolverSummary& s = r.solution.summary;
+  std::printf("%8.0f %9zu %9zu %-10s %5d %9.2f %14.8g %10.4f", duration, rec.size(), r.solution.t.size(),
+              toString(s.status), s.iterations, wall, s.objective, r.rms_accel_error);
   std::fflush(stdout);
   std::_Exit(s.converged() ? 0 : 3);
 }

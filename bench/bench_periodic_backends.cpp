@@ -32,7 +32,7 @@
 
 using namespace shaketraj;
 using Model = HybridPeriodicProblem::Model;
-using Solution = Pronto<Model>::Solution;
+using PeriodSolution = shaketraj::Solution<Model>;
 
 namespace {
 
@@ -109,7 +109,7 @@ Args parse(int argc, char** argv) {
 // (exact where the grids coincide).
 // With `margin` > 0, only the times of b at least `margin` from either end count (the
 // interior, without the boundary layers of the fixed-start problem).
-double relativeRmsDifference(const Solution& a, const Solution& b, double margin = 0.0) {
+double relativeRmsDifference(const PeriodSolution& a, const PeriodSolution& b, double margin = 0.0) {
   double du = 0, uu = 0;
   std::size_t j = 0;
   for (std::size_t k = 0; k < b.t.size(); ++k) {
@@ -128,22 +128,24 @@ double relativeRmsDifference(const Solution& a, const Solution& b, double margin
 // layers of u at the fixed start and under the terminal term.
 constexpr double kInteriorMargin = 5e-3;
 
-void row(const char* name, const char* status, double objective, const Solution& s, const Solution* ref,
+void row(const char* name, const char* status, double objective, const PeriodSolution& sol, const PeriodSolution* ref,
          double ref_objective, std::size_t iterations, double time_s) {
   const double rel = ref ? (objective - ref_objective) / ref_objective : 0.0;
-  const double du = ref ? relativeRmsDifference(s, *ref) : 0.0;
-  const double di = ref ? relativeRmsDifference(s, *ref, kInteriorMargin) : 0.0;
+  const double du = ref ? relativeRmsDifference(sol, *ref) : 0.0;
+  const double di = ref ? relativeRmsDifference(sol, *ref, kInteriorMargin) : 0.0;
   std::printf("%-28s %-14s %16.10e %11.3e %11.3e %11.3e %6zu %9.2f\n", name, status, objective, rel, du, di, iterations,
               time_s);
   std::fflush(stdout);
 }
 
 // The tests' PRONTO settings for Example II: the fixed point's (tight integration, a
-// relative stop), the barrier started at its last weight (the bounds are far from active).
-ProntoOptions periodPronto() {
-  ProntoOptions o = FixedPointOptions::defaultPronto();
-  o.barrier.epsilon0 = o.barrier.epsilon_min;
-  o.solution_lq = true;
+// relative stop) on the continuous back end, the reference of these cross-checks, the
+// barrier started at its last weight (the bounds are far from active).
+ProntoSolverOptions periodPronto() {
+  ProntoSolverOptions o = FixedPointOptions::defaultPronto();
+  o.backend = ProntoBackend::Continuous;
+  o.driver.barrier.epsilon0 = o.driver.barrier.epsilon_min;
+  o.driver.sensitivity = true;
   return o;
 }
 
@@ -178,26 +180,26 @@ int main(int argc, char** argv) {
   std::printf("%-28s %-14s %16s %11s %11s %11s %6s %9s\n", "method", "status", "objective", "rel.diff", "u rms diff",
               "interior", "iters", "time [s]");
 
-  const Solution pronto = Pronto<Model>(periodPronto()).solve(pr);
+  const PeriodSolution pronto = solvePronto(pr, periodPronto());
   const double J = pronto.summary.objective;
-  row("pronto (grid 1 ms)", toString(pronto.summary.status), J, pronto, nullptr, J, pronto.summary.iterations.size(),
-      pronto.summary.time_s);
+  row("pronto (grid 1 ms)", toString(pronto.summary.status), J, pronto, nullptr, J,
+      static_cast<std::size_t>(pronto.summary.iterations), pronto.summary.time_s);
 
   for (double h : args.grids) {
     TranscriptionOptions to;
     to.grid_dt = h;
-    const Solution r = solveByTranscription(pr, to);
+    const PeriodSolution r = solveByTranscription(pr, to);
     char name[64];
     std::snprintf(name, sizeof name, "ipopt HS h = %g ms", 1e3 * h);
-    row(name, toString(r.summary.status), r.summary.objective, r, &pronto, J, r.summary.iterations.size(),
-        r.summary.time_s);
+    row(name, toString(r.summary.status), r.summary.objective, r, &pronto, J,
+        static_cast<std::size_t>(r.summary.iterations), r.summary.time_s);
   }
   if (args.nlopt) {
-    const Solution r = solveByShooting(pr, args.shooting);
+    const PeriodSolution r = solveByShooting(pr, args.shooting);
     char name[64];
     std::snprintf(name, sizeof name, "nlopt L-BFGS nodes %g ms", 1e3 * args.shooting.node_dt);
-    row(name, toString(r.summary.status), r.summary.objective, r, &pronto, J, r.summary.iterations.size(),
-        r.summary.time_s);
+    row(name, toString(r.summary.status), r.summary.objective, r, &pronto, J,
+        static_cast<std::size_t>(r.summary.iterations), r.summary.time_s);
     std::printf("  %s\n", r.summary.message.c_str());
   }
   std::printf(
@@ -223,11 +225,11 @@ int main(int argc, char** argv) {
     TranscriptionOptions to;
     to.periodic = true;
     to.grid_dt = h;
-    const Solution r = solveByTranscription(prp, to);
+    const PeriodSolution r = solveByTranscription(prp, to);
     char name[64];
     std::snprintf(name, sizeof name, "ipopt periodic h = %g ms", 1e3 * h);
-    row(name, toString(r.summary.status), r.summary.objective, r, &opt.solution, Jo, r.summary.iterations.size(),
-        r.summary.time_s);
+    row(name, toString(r.summary.status), r.summary.objective, r, &opt.solution, Jo,
+        static_cast<std::size_t>(r.summary.iterations), r.summary.time_s);
     const Eigen::Vector2d x0 = r.x.front();
     std::printf("%-28s x0 = [%.4f, %.5f] Pa, ||(x0 - x0_PRONTO) ./ s|| = %.2e\n", "", x0(0), x0(1),
                 (x0 - opt.x0).cwiseQuotient(s).norm());

@@ -47,22 +47,30 @@ SeismicProblemSpec elCentroSpec(const ConsistentMotion& m, long t_end) {
   return spec;
 }
 
+// PRONTO on its continuous back end (CVODES) at its defaults.
+SeismicSolverOptions continuousPronto() {
+  SeismicSolverOptions o;
+  o.pronto.backend = ProntoBackend::Continuous;
+  return o;
+}
+
 // The objectives of the CVODES PRONTO at its defaults (docs/performance.md), to compare with.
 double cvodesObjective(long t_end) { return t_end == 10 ? 0.24445408 : t_end == 0 ? 0.36924584 : 0.0; }
 
 void reportCounters(benchmark::State& state, const SeismicProblemSpec& spec, const SeismicResult& r) {
-  const ProntoSummary& s = r.solution.summary;
+  const SolverSummary& sum = r.solution.summary;
+  const ProntoDetails& s = *sum.pronto;
   int newton_iterations = 0;
-  for (const auto& it : s.iterations) newton_iterations += it.step > 0 ? 1 : 0;
-  const double n_it = static_cast<double>(s.iterations.size());
+  for (const auto& it : s.log) newton_iterations += it.step > 0 ? 1 : 0;
+  const double n_it = static_cast<double>(sum.iterations);
   state.counters["horizon_s"] = spec.t_end - spec.t_begin;
   state.counters["iterations"] = n_it;
   state.counters["steps_taken"] = newton_iterations;
   state.counters["simulations"] = s.simulations;
   state.counters["sims_per_iter"] = s.simulations / n_it;
   state.counters["backward_sweeps"] = s.backward_sweeps;
-  state.counters["solve_s"] = s.time_s;
-  state.counters["s_per_iter"] = s.time_s / n_it;
+  state.counters["solve_s"] = sum.time_s;
+  state.counters["s_per_iter"] = sum.time_s / n_it;
   state.counters["forward_s"] = s.time_forward_s;
   state.counters["backward_s"] = s.time_backward_s;
   state.counters["fwd_steps"] = static_cast<double>(s.forward_stats.steps);
@@ -71,7 +79,7 @@ void reportCounters(benchmark::State& state, const SeismicProblemSpec& spec, con
   state.counters["bwd_steps"] = static_cast<double>(s.backward_stats.steps);
   state.counters["bwd_rhs"] = static_cast<double>(s.backward_stats.rhs_evals + s.backward_stats.jac_rhs_evals);
   state.counters["bwd_jacs"] = static_cast<double>(s.backward_stats.jac_evals);
-  state.counters["objective"] = s.objective;
+  state.counters["objective"] = sum.objective;
   state.counters["rms_accel_err"] = r.rms_accel_error;
 }
 
@@ -85,10 +93,10 @@ void BM_SeismicElCentro(benchmark::State& state) {
   const SeismicProblemSpec spec = elCentroSpec(*m, state.range(0));
   SeismicResult r;
   for (auto _ : state) {
-    r = solveSeismic(*m, spec, ProntoOptions{});
+    r = solveSeismic(*m, spec, continuousPronto());
     benchmark::DoNotOptimize(r.solution.x.data());
   }
-  const ProntoSummary& s = r.solution.summary;
+  const SolverSummary& s = r.solution.summary;
   if (!s.converged()) {
     state.SkipWithError(("PRONTO did not converge: " + s.briefReport()).c_str());
     return;
@@ -108,16 +116,15 @@ void BM_SeismicElCentroDiscrete(benchmark::State& state) {
   }
   const SeismicProblemSpec spec = elCentroSpec(*m, state.range(0));
   SeismicSolverOptions o;
-  o.discretization = SeismicSolverOptions::Discretization::FixedStep;
-  o.discrete.step = 1e-6 * static_cast<double>(state.range(1));
+  o.pronto.discrete.step = 1e-6 * static_cast<double>(state.range(1));
   if (std::getenv("SHAKETRAJ_BENCH_PROGRESS"))
-    o.discrete.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+    o.pronto.driver.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
   SeismicResult r;
   for (auto _ : state) {
     r = solveSeismic(*m, spec, o);
     benchmark::DoNotOptimize(r.solution.x.data());
   }
-  const ProntoSummary& s = r.solution.summary;
+  const SolverSummary& s = r.solution.summary;
   if (!s.converged()) {
     state.SkipWithError(("discrete PRONTO did not converge: " + s.briefReport()).c_str());
     return;
@@ -148,12 +155,11 @@ void BM_SeismicElCentroCompare(benchmark::State& state) {
   }
   const SeismicProblemSpec spec = elCentroSpec(*m, state.range(0));
   SeismicSolverOptions o;
-  o.discretization = SeismicSolverOptions::Discretization::FixedStep;
-  o.discrete.step = 1e-6 * static_cast<double>(state.range(1));
+  o.pronto.discrete.step = 1e-6 * static_cast<double>(state.range(1));
   SeismicResult rd, rc;
   for (auto _ : state) {
     rd = solveSeismic(*m, spec, o);
-    rc = solveSeismic(*m, spec, ProntoOptions{});
+    rc = solveSeismic(*m, spec, continuousPronto());
   }
   const auto& sd = rd.solution;
   const auto& sc = rc.solution;

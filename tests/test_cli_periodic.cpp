@@ -23,7 +23,7 @@ TEST_F(CliPeriodic, WritesThePeriodTheSummaryAndFig5) {
   // The shipped job with a looser tolerance, to keep the test short.
   const fs::path cfg = dir_ / "job.yaml";
   std::ofstream(cfg) << slurp(fs::path(SHAKETRAJ_SOURCE_DIR) / "data/hybrid.yaml")
-                     << "solver: {grid_dt: 1.0e-3}\n";  // the shared solver block parses too
+                     << "solver: {discretization: {step: 1.0e-3}}\n";  // the shared solver block parses too
   std::string text = slurp(cfg);
   const std::string from = "tolerance: 1.0e-8", to = "tolerance: 1.0e-6";
   text.replace(text.find(from), from.size(), to);

@@ -1,6 +1,7 @@
-// Discrete-time PRONTO (discrete_pronto.hpp): the RK4 step map's derivatives, the discrete
-// adjoint gradient and the directional derivative of the projected cost against finite
-// differences, quadratic convergence, and grid convergence to the CVODES PRONTO optimum.
+// PRONTO on its discrete back end (solvers/pronto_discrete.hpp): the RK4 step map's
+// derivatives, the discrete adjoint gradient and the directional derivative of the projected
+// cost against finite differences, quadratic convergence, grid convergence to the continuous
+// back end's optimum, and the barrier continuation.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -12,16 +13,26 @@
 #include "shaketraj/core/riccati.hpp"
 #include "shaketraj/models/linearization.hpp"
 #include "shaketraj/models/shaketable.hpp"
-#include "shaketraj/solvers/discrete_pronto.hpp"
 #include "shaketraj/solvers/pronto.hpp"
+#include "shaketraj/solvers/pronto_discrete.hpp"
 
 using namespace shaketraj;
 using Model = ShaketableModel<double>;
-using DP = DiscretePronto<Model>;
-using Problem = ScaledDiscreteProblem<Model>;
+using DP = DiscreteBackend<Model>;
+using Problem = DiscreteProblem<Model>;
 using StepMap = Rk4StepMap<Model>;
 
 namespace {
+
+// The driver's and the discrete back end's settings together.
+struct DiscreteSettings {
+  ProntoOptions pronto;
+  DiscreteBackendOptions discrete;
+};
+Solution<Model> solveDiscrete(const TrackingProblem<Model>& pr, const DiscreteSettings& o,
+                              const Solution<Model>* warm = nullptr) {
+  return solveProntoDiscrete(pr, o.pronto, o.discrete, warm);
+}
 
 // The smooth desired motion of tests/test_pronto.cpp: a windowed 2 Hz + 7 Hz displacement
 // with the differential pressure its inertia needs.
@@ -297,21 +308,23 @@ TEST(DiscretePronto, AdjointGradientAndDecrementMatchFiniteDifferences) {
     StepMap phi(S);
     it.x.assign(static_cast<std::size_t>(N) + 1, Model::State::Zero());
     it.u = u;
-    it.cost = 0;
+    it.c.cost = 0;
     double ms = 1e300;
     for (int k = 0; k < N; ++k) {
       StepMap::StepCost c;
       phi.advance(k, it.x[static_cast<std::size_t>(k)], u[static_cast<std::size_t>(k)],
                   it.x[static_cast<std::size_t>(k) + 1], c, ms);
-      it.cost += c.cost;
+      it.c.cost += c.cost;
     }
-    it.cost += S.terminal(it.x.back());
+    it.c.cost += S.terminal(it.x.back());
   };
   std::vector<Model::Input> u(static_cast<std::size_t>(N));
   for (int k = 0; k < N; ++k) u[static_cast<std::size_t>(k)] << 0.3 * std::sin(60.0 * S.h * k) + 0.05;
   DP::Iterate xi;
   openLoop(u, xi);
-  DP solver;
+  const ProntoOptions po;
+  const DiscreteBackendOptions dbo;
+  DP solver(po, dbo);
   std::vector<Model::Input> g;
   solver.openLoopGradient(S, xi, g);
   for (int trial = 0; trial < 3; ++trial) {
@@ -327,21 +340,21 @@ TEST(DiscretePronto, AdjointGradientAndDecrementMatchFiniteDifferences) {
     DP::Iterate ip, im;
     openLoop(up, ip);
     openLoop(um, im);
-    const double fd = (ip.cost - im.cost) / (2 * eps);
+    const double fd = (ip.c.cost - im.c.cost) / (2 * eps);
     EXPECT_LT(std::abs(dj - fd), 1e-6 * std::abs(fd)) << "trial " << trial << ": adjoint " << dj << ", FD " << fd;
   }
   // Dh(xi) zeta of the Newton and of the first-order direction against the projected cost
   for (bool newton : {true, false}) {
     std::string why;
     ASSERT_TRUE(solver.backward(S, xi, false, newton, &why)) << why;
-    const double dh = solver.direction(S, xi);
+    const double dh = solver.direction(S);
     DP::Iterate p0, pp, pm;
     ASSERT_TRUE(solver.rollout(S, xi, 0.0, true, p0));
-    EXPECT_NEAR(p0.cost, xi.cost, 1e-14 * xi.cost);  // a trajectory is its own projection
+    EXPECT_NEAR(p0.c.cost, xi.c.cost, 1e-14 * xi.c.cost);  // a trajectory is its own projection
     const double gam = 1e-5;
     ASSERT_TRUE(solver.rollout(S, xi, gam, true, pp));
     ASSERT_TRUE(solver.rollout(S, xi, -gam, true, pm));
-    const double fd = (pp.cost - pm.cost) / (2 * gam);
+    const double fd = (pp.c.cost - pm.c.cost) / (2 * gam);
     EXPECT_LT(dh, 0.0);
     EXPECT_LT(std::abs(dh - fd), 1e-6 * std::abs(fd)) << "newton " << newton << ": Dh " << dh << ", FD " << fd;
   }
@@ -350,15 +363,15 @@ TEST(DiscretePronto, AdjointGradientAndDecrementMatchFiniteDifferences) {
 TEST(DiscretePronto, ConvergesQuadraticallyOnASmoothMotion) {
   const Model m(referenceTableA());
   const TrackingProblem<Model> pr = makeProblem(m, 1.0, false);
-  DiscreteProntoOptions o;
-  o.tolerance = 1e-12;
-  o.relative_tolerance = 1e-14;
-  const auto sol = DP(o).solve(pr);
-  const ProntoSummary& s = sol.summary;
+  DiscreteSettings o;
+  o.pronto.tolerance = 1e-12;
+  o.pronto.relative_tolerance = 1e-14;
+  const auto sol = solveDiscrete(pr, o);
+  const SolverSummary& s = sol.summary;
   RecordProperty("report", s.fullReport());
-  ASSERT_EQ(s.status, ProntoStatus::Converged) << s.fullReport();
-  for (std::size_t i = 1; i < s.iterations.size(); ++i) EXPECT_LE(s.iterations[i].cost, s.iterations[i - 1].cost);
-  const auto& it = s.iterations;
+  ASSERT_EQ(s.status, SolverStatus::Converged) << s.fullReport();
+  const auto& it = s.pronto->log;
+  for (std::size_t i = 1; i < it.size(); ++i) EXPECT_LE(it[i].cost, it[i - 1].cost);
   ASSERT_GE(it.size(), 3u) << s.fullReport();
   const std::size_t n = it.size();
   // every Newton step near the optimum takes at least two orders off the decrement, and
@@ -367,7 +380,7 @@ TEST(DiscretePronto, ConvergesQuadraticallyOnASmoothMotion) {
     EXPECT_TRUE(it[i].newton) << s.fullReport();
     EXPECT_LT(it[i].decrement, 1e-2 * it[i - 1].decrement) << s.fullReport();
   }
-  EXPECT_LT(s.decrement, 1e-12 * s.cost) << s.fullReport();
+  EXPECT_LT(s.pronto->decrement, 1e-12 * s.pronto->cost) << s.fullReport();
   ASSERT_EQ(sol.t.size(), 1001u);
   EXPECT_DOUBLE_EQ(sol.t.back(), 1.0);
 }
@@ -381,18 +394,19 @@ TEST(DiscretePronto, ConvergesQuadraticallyOnASmoothMotion) {
 TEST(DiscretePronto, GridConvergesToTheCvodesOptimum) {
   const Model m(referenceTableA());
   const TrackingProblem<Model> pr = makeProblem(m, 0.3, true);
-  ProntoOptions po;
-  po.tolerance = 1e-12;
-  const auto ref = Pronto<Model>(po).solve(pr);
+  ProntoSolverOptions po;
+  po.backend = ProntoBackend::Continuous;
+  po.driver.tolerance = 1e-12;
+  const auto ref = solvePronto(pr, po);
   ASSERT_TRUE(ref.summary.converged()) << ref.summary.fullReport();
   const double J = ref.summary.objective;
   std::vector<double> err;
   std::string table;
   for (double h : {4e-3, 2e-3, 1e-3, 5e-4}) {
-    DiscreteProntoOptions o;
-    o.step = h;
-    o.tolerance = 1e-13;
-    const auto sol = DP(o).solve(pr);
+    DiscreteSettings o;
+    o.discrete.step = h;
+    o.pronto.tolerance = 1e-13;
+    const auto sol = solveDiscrete(pr, o);
     ASSERT_TRUE(sol.summary.converged()) << sol.summary.fullReport();
     err.push_back(std::abs(sol.summary.objective - J) / J);
     table += "h " + std::to_string(h) + "  J " + std::to_string(sol.summary.objective) + "  rel.err " +
@@ -415,7 +429,7 @@ TEST(DiscretePronto, Rk4StabilityAcrossTheAdmissibleStates) {
   const TableParams p = referenceTableA();
   const Model m(p);
   Model::Data d;
-  const double h = DiscreteProntoOptions{}.step;
+  const double h = DiscreteBackendOptions{}.step;
   const double span = p.Ps - p.Pr;
   const Eigen::Vector4d sx = m.stateScale();
   // worst amplification and h|lambda| over a scan of states at stroke position x and
@@ -454,43 +468,65 @@ TEST(DiscretePronto, Rk4StabilityAcrossTheAdmissibleStates) {
 TEST(DiscretePronto, UnstableStepIsAnErrorNotASolution) {
   const Model m(referenceTableA());
   const TrackingProblem<Model> pr = makeProblem(m, 0.4, true);
-  DiscreteProntoOptions o;
-  o.step = 0.02;
-  const auto sol = DP(o).solve(pr);
+  DiscreteSettings o;
+  o.discrete.step = 0.02;
+  const auto sol = solveDiscrete(pr, o);
   EXPECT_FALSE(sol.summary.converged()) << sol.summary.fullReport();
   EXPECT_TRUE(sol.summary.message.find("stability region") != std::string::npos ||
               sol.summary.message.find("not finite") != std::string::npos)
       << sol.summary.message;
 }
 
-// The barrier continuation (pronto_types.hpp): it starts at its last stage only when the
-// first curve keeps every slack above inactive_slack, and moves to the last stage as soon as a
-// converged stage does; without constraints there is one stage with no barrier.
+// The barrier continuation (core/barrier.hpp): it starts at its last weight only when the
+// first curve keeps every slack above inactive_slack; a stage that ends strictly inside
+// moves epsilon on with the exact barrier (delta 0), to the last weight at once when it
+// ends far inside; a stage that ends outside a bound is solved again with a steeper
+// extension, until delta is too small (infeasible); without constraints there is one
+// stage with no barrier.
 TEST(DiscretePronto, BarrierContinuationStagesFollowTheSlacks) {
-  BarrierOptions o;  // epsilon 1e-3 -> 1e-6 by 0.1, delta 0.1 -> 1e-4 by 0.1, inactive 0.25
+  BarrierOptions o;  // epsilon 1e-3 -> 1e-6 by 0.1, delta 0.1, inactive 0.25
+  double delta_old = 0.0;
+  using Next = BarrierContinuation::Next;
   {
     BarrierContinuation bc(o, true);
     EXPECT_DOUBLE_EQ(bc.epsilon(), o.epsilon0);
-    EXPECT_FALSE(bc.last());
+    EXPECT_FALSE(bc.lastWeight());
     EXPECT_FALSE(bc.start(0.2));  // near a bound: every stage
     EXPECT_DOUBLE_EQ(bc.epsilon(), o.epsilon0);
-    EXPECT_DOUBLE_EQ(bc.next(0.2), o.delta0);  // returns the old delta
+    EXPECT_EQ(bc.next(0.2, delta_old), Next::Stage);
+    EXPECT_DOUBLE_EQ(delta_old, o.delta0);
     EXPECT_DOUBLE_EQ(bc.epsilon(), o.epsilon0 * o.epsilon_factor);
-    EXPECT_DOUBLE_EQ(bc.delta(), o.delta0 * o.delta_factor);
+    EXPECT_TRUE(bc.exact());  // strictly inside: the exact barrier from here on
     EXPECT_EQ(bc.stage(), 1);
     EXPECT_FALSE(bc.barrierUnchanged(0.05, o.delta0));  // 0.05 < old delta: barrier changed
     EXPECT_TRUE(bc.barrierUnchanged(0.2, o.delta0));
-    bc.next(0.3);  // a converged stage far from the bounds: straight to the last
+    EXPECT_EQ(bc.next(0.3, delta_old), Next::Stage);  // converged far from the bounds: the last weight
     EXPECT_DOUBLE_EQ(bc.epsilon(), o.epsilon_min);
-    EXPECT_DOUBLE_EQ(bc.delta(), o.delta_min);
-    EXPECT_TRUE(bc.last());
+    EXPECT_TRUE(bc.lastWeight());
+    EXPECT_EQ(bc.next(0.3, delta_old), Next::Done);
   }
   {
     BarrierContinuation bc(o, true);
     EXPECT_TRUE(bc.start(0.3));
     EXPECT_DOUBLE_EQ(bc.epsilon(), o.epsilon_min);
+    EXPECT_DOUBLE_EQ(bc.delta(), o.delta_min);
     EXPECT_EQ(bc.stage(), 0);
-    EXPECT_TRUE(bc.last());
+    EXPECT_TRUE(bc.lastWeight());
+    EXPECT_EQ(bc.next(0.01, delta_old), Next::Done);  // inside, in the extension: feasible, done
+  }
+  {
+    // ended outside a bound: the same weight again, a steeper extension, until infeasible
+    BarrierContinuation bc(o, true);
+    int resolves = 0;
+    Next n;
+    while ((n = bc.next(-0.01, delta_old)) == Next::Stage) {
+      EXPECT_DOUBLE_EQ(bc.epsilon(), o.epsilon0);
+      EXPECT_DOUBLE_EQ(bc.delta(), delta_old * o.infeasible_delta_factor);
+      EXPECT_FALSE(bc.exact());
+      ++resolves;
+    }
+    EXPECT_EQ(n, Next::Infeasible);
+    EXPECT_EQ(resolves, 4);  // delta 1e-3, 1e-5, 1e-7, 1e-9; 1e-11 would be below infeasible_delta
   }
   {
     BarrierOptions keep = o;
@@ -498,16 +534,14 @@ TEST(DiscretePronto, BarrierContinuationStagesFollowTheSlacks) {
     BarrierContinuation bc(keep, true);
     EXPECT_FALSE(bc.start(0.9));
     int stages = 1;
-    while (!bc.last()) {
-      bc.next(0.9);
-      ++stages;
-    }
+    while (bc.next(0.9, delta_old) == Next::Stage) ++stages;
     EXPECT_EQ(stages, 4);  // 1e-3, 1e-4, 1e-5, 1e-6
   }
   BarrierContinuation none(o, false);
   EXPECT_DOUBLE_EQ(none.epsilon(), 0.0);
-  EXPECT_TRUE(none.last());
+  EXPECT_TRUE(none.lastWeight());
   EXPECT_FALSE(none.start(1.0));
+  EXPECT_EQ(none.next(1.0, delta_old), Next::Done);
 }
 
 // Starting at the last barrier stage solves the same problem: on the smooth motion, whose
@@ -517,15 +551,15 @@ TEST(DiscretePronto, BarrierContinuationStagesFollowTheSlacks) {
 // keeps clear of; a first curve near the bound (a warm start from that optimum) runs every stage.
 TEST(DiscretePronto, StartingAtTheLastBarrierStageSolvesTheSameProblem) {
   const Model m(referenceTableA());
-  DiscreteProntoOptions o;
-  o.tolerance = 1e-13;
-  o.relative_tolerance = 1e-14;
-  DiscreteProntoOptions all = o;
-  all.barrier.inactive_slack = 0.0;
-  auto expectSame = [](const DP::Solution& x, const DP::Solution& y) {
+  DiscreteSettings o;
+  o.pronto.tolerance = 1e-13;
+  o.pronto.relative_tolerance = 1e-14;
+  DiscreteSettings all = o;
+  all.pronto.barrier.inactive_slack = 0.0;
+  auto expectSame = [](const Solution<Model>& x, const Solution<Model>& y) {
     ASSERT_TRUE(x.summary.converged()) << x.summary.fullReport();
     ASSERT_TRUE(y.summary.converged()) << y.summary.fullReport();
-    EXPECT_NEAR(x.summary.cost, y.summary.cost, 1e-10 * y.summary.cost);
+    EXPECT_NEAR(x.summary.pronto->cost, y.summary.pronto->cost, 1e-10 * y.summary.pronto->cost);
     double du = 0.0, u2 = 0.0;
     for (std::size_t k = 0; k < x.u.size(); ++k) {
       du = std::max(du, std::abs(x.u[k](0) - y.u[k](0)));
@@ -534,27 +568,27 @@ TEST(DiscretePronto, StartingAtTheLastBarrierStageSolvesTheSameProblem) {
     EXPECT_LT(du, 1e-6 * u2);
   };
   const TrackingProblem<Model> pr = makeProblem(m, 0.5, true);
-  const auto a = DP(o).solve(pr);
-  const auto b = DP(all).solve(pr);
+  const auto a = solveDiscrete(pr, o);
+  const auto b = solveDiscrete(pr, all);
   expectSame(a, b);
-  EXPECT_DOUBLE_EQ(a.summary.iterations.front().epsilon, o.barrier.epsilon_min) << a.summary.fullReport();
-  EXPECT_DOUBLE_EQ(b.summary.iterations.front().epsilon, o.barrier.epsilon0) << b.summary.fullReport();
-  EXPECT_LT(a.summary.iterations.size(), b.summary.iterations.size());
+  EXPECT_DOUBLE_EQ(a.summary.pronto->log.front().epsilon, o.pronto.barrier.epsilon_min) << a.summary.fullReport();
+  EXPECT_DOUBLE_EQ(b.summary.pronto->log.front().epsilon, o.pronto.barrier.epsilon0) << b.summary.fullReport();
+  EXPECT_LT(a.summary.iterations, b.summary.iterations);
   // a stroke bound 5 % above the optimum's peak (normalised slack about 0.05 there)
   double peak = 0.0;
   for (const auto& x : b.x) peak = std::max(peak, std::abs(x(0)));
   ASSERT_GT(peak, 1e-3);
   TrackingProblem<Model> near = makeProblem(m, 0.5, false);
   near.addBounds(0, -1.05 * peak, 1.05 * peak, "table x");
-  const auto c = DP(o).solve(near);
-  const auto d = DP(all).solve(near);
+  const auto c = solveDiscrete(near, o);
+  const auto d = solveDiscrete(near, all);
   expectSame(c, d);
   double min_slack = 1.0;
   for (const auto& x : c.x) min_slack = std::min(min_slack, 1.0 - std::abs(x(0)) / (1.05 * peak));
-  EXPECT_LT(min_slack, o.barrier.inactive_slack);
-  const auto e = DP(o).solve(near, &d);
+  EXPECT_LT(min_slack, o.pronto.barrier.inactive_slack);
+  const auto e = solveDiscrete(near, o, &d);
   expectSame(e, d);
-  EXPECT_DOUBLE_EQ(e.summary.iterations.front().epsilon, o.barrier.epsilon0) << e.summary.fullReport();
+  EXPECT_DOUBLE_EQ(e.summary.pronto->log.front().epsilon, o.pronto.barrier.epsilon0) << e.summary.fullReport();
 }
 
 // The first curve's regulator from the second-order Taylor step (the default) or from the
@@ -563,31 +597,32 @@ TEST(DiscretePronto, StartingAtTheLastBarrierStageSolvesTheSameProblem) {
 // bound that the optimum comes near.
 TEST(DiscretePronto, TaylorFirstRegulatorReachesTheSameOptimum) {
   const Model m(referenceTableA());
-  DiscreteProntoOptions taylor;
-  taylor.tolerance = 1e-13;
-  taylor.relative_tolerance = 1e-14;
-  ASSERT_TRUE(taylor.taylor_first_regulator);  // the default
-  DiscreteProntoOptions exact = taylor;
-  exact.taylor_first_regulator = false;
+  DiscreteSettings taylor;
+  taylor.pronto.tolerance = 1e-13;
+  taylor.pronto.relative_tolerance = 1e-14;
+  ASSERT_TRUE(taylor.discrete.taylor_first_regulator);  // the default
+  DiscreteSettings exact = taylor;
+  exact.discrete.taylor_first_regulator = false;
   double peak = 0.0;  // of the optimum's stroke, from the first (bounded, inactive) case
   for (const bool near_bound : {false, true}) {
     TrackingProblem<Model> pr = makeProblem(m, 0.5, !near_bound);
     if (near_bound) pr.addBounds(0, -1.05 * peak, 1.05 * peak, "table x");
-    const auto a = DP(taylor).solve(pr);
-    const auto b = DP(exact).solve(pr);
+    const auto a = solveDiscrete(pr, taylor);
+    const auto b = solveDiscrete(pr, exact);
     ASSERT_TRUE(a.summary.converged()) << a.summary.fullReport();
     ASSERT_TRUE(b.summary.converged()) << b.summary.fullReport();
     // different first projections ...
-    EXPECT_NE(a.summary.initial_cost, b.summary.initial_cost);
+    EXPECT_NE(a.summary.pronto->initial_cost, b.summary.pronto->initial_cost);
     // ... the same optimum
-    EXPECT_NEAR(a.summary.cost, b.summary.cost, 1e-10 * b.summary.cost) << "near bound " << near_bound;
+    EXPECT_NEAR(a.summary.pronto->cost, b.summary.pronto->cost, 1e-10 * b.summary.pronto->cost)
+        << "near bound " << near_bound;
     double du = 0.0, u2 = 0.0;
     for (std::size_t k = 0; k < a.u.size(); ++k) {
       du = std::max(du, std::abs(a.u[k](0) - b.u[k](0)));
       u2 = std::max(u2, std::abs(b.u[k](0)));
     }
     EXPECT_LT(du, 1e-6 * u2) << "near bound " << near_bound;
-    EXPECT_LE(a.summary.iterations.size(), b.summary.iterations.size() + 1) << a.summary.fullReport();
+    EXPECT_LE(a.summary.iterations, b.summary.iterations + 1) << a.summary.fullReport();
     for (const auto& x : b.x) peak = std::max(peak, std::abs(x(0)));
     ASSERT_GT(peak, 1e-3);
   }

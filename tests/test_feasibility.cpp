@@ -27,7 +27,7 @@ struct Fixture {
     spec.table = referenceTableA();
     spec.t_end = record.endTime();
     auto& sol = result.solution;
-    sol.summary.status = ProntoStatus::Converged;
+    sol.summary.status = SolverStatus::Converged;
     // achieved on a 1 ms grid: the two components with their gains
     for (int i = 0; i <= 9990; ++i) {
       const double t = 1e-3 * i;
@@ -73,9 +73,9 @@ TEST(Feasibility, ShortPeriodShortfallIsBandwidthLongPeriodIsBaseline) {
 
 TEST(Feasibility, ActiveOrNearlyUsedBoundsNameTheLimit) {
   Fixture f(0.7, 1.0);
-  f.result.solution.active.push_back(ActiveConstraint{"spool u <= 0.0015", 1.0, 1.2, 0.004});
+  f.result.solution.summary.active.push_back(ActiveConstraint{"spool u <= 0.0015", 1.0, 1.2, 0.004});
   EXPECT_EQ(judgeSeismic(f.result, f.record, f.spec, FeasibilityOptions{}).factor, LimitingFactor::Velocity);
-  f.result.solution.active.push_back(ActiveConstraint{"table x >= -0.245", 2.0, 2.5, 0.001});
+  f.result.solution.summary.active.push_back(ActiveConstraint{"table x >= -0.245", 2.0, 2.5, 0.001});
   const Verdict v = judgeSeismic(f.result, f.record, f.spec, FeasibilityOptions{});
   EXPECT_EQ(v.factor, LimitingFactor::Stroke) << "the tightest bound wins: " << v.reason;
   EXPECT_EQ(v.active.front().t_begin, 1.0 + f.spec.t_begin);
@@ -85,13 +85,13 @@ TEST(Feasibility, ActiveOrNearlyUsedBoundsNameTheLimit) {
   EXPECT_EQ(judgeSeismic(n.result, n.record, n.spec, FeasibilityOptions{}).factor, LimitingFactor::Velocity);
 
   Fixture c(1.0, 1.0);  // a crossed bound fails even when the spectra match
-  c.result.solution.active.push_back(ActiveConstraint{"P1 <= Ps", 3.0, 3.01, -0.002});
+  c.result.solution.summary.active.push_back(ActiveConstraint{"P1 <= Ps", 3.0, 3.01, -0.002});
   const Verdict vc = judgeSeismic(c.result, c.record, c.spec, FeasibilityOptions{});
   EXPECT_FALSE(vc.pass);
   EXPECT_EQ(vc.factor, LimitingFactor::Force);
 
   Fixture s(1.0, 1.0);
-  s.result.solution.summary.status = ProntoStatus::MaxIterations;
+  s.result.solution.summary.status = SolverStatus::MaxIterations;
   const Verdict vs = judgeSeismic(s.result, s.record, s.spec, FeasibilityOptions{});
   EXPECT_FALSE(vs.pass);
   EXPECT_EQ(vs.factor, LimitingFactor::Solver);
@@ -142,7 +142,7 @@ TEST(Feasibility, CheckOfAShortWindowGivesAVerdict) {
   const FeasibilityReport r = checkFeasibility(rec, c.job, c.check);
   ASSERT_EQ(r.trials.size(), 1u);
   EXPECT_EQ(r.search_skipped_reason, "disabled");
-  EXPECT_EQ(r.verdict.status, ProntoStatus::Converged);
+  EXPECT_EQ(r.verdict.status, SolverStatus::Converged);
   EXPECT_TRUE(r.verdict.pass) << r.verdict.reason;
   EXPECT_EQ(r.verdict.spectra.period.size(), 60u);
   const std::string js = checkSummaryJson(r, c).dump();
@@ -173,10 +173,10 @@ TEST(Feasibility, CheckConfigErrorsNameTheKey) {
 TEST(Feasibility, UnconvergedTrialsReportNoFigures) {
   FeasibilityReport r;
   Verdict ok;
-  ok.status = ProntoStatus::Converged;
+  ok.status = SolverStatus::Converged;
   ok.max_abs_u = 1.2e-3;
   Verdict bad;
-  bad.status = ProntoStatus::LineSearchFailed;
+  bad.status = SolverStatus::LineSearchFailed;
   bad.factor = LimitingFactor::Solver;
   bad.scale = 4.0;
   bad.max_abs_u = 2.2e14;

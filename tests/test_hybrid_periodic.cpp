@@ -90,63 +90,69 @@ namespace {
 // The period map's settings for these tests: the library defaults, with the barrier
 // started at its last weight (the bounds are far from active on this problem, so the
 // continuation stages only cost iterations).
-FixedPointOptions testOptions(FixedPointMethod method) {
+FixedPointOptions testOptions(FixedPointMethod method, ProntoBackend backend = ProntoBackend::Discrete) {
   FixedPointOptions o;
   o.method = method;
-  o.pronto.barrier.epsilon0 = o.pronto.barrier.epsilon_min;
+  o.pronto.backend = backend;
+  o.pronto.driver.barrier.epsilon0 = o.pronto.driver.barrier.epsilon_min;
   return o;
 }
 
 }  // namespace
 
+// d pi/d x0 and the optimal cost's gradient and Hessian in x0 (Solution::sensitivity) on
+// both back ends against central differences of re-solved optima.
 TEST(HybridPeriodic, PeriodMapJacobianMatchesCentralDifferences) {
   using M = HybridPeriodicProblem::Model;
-  const HybridPeriodicProblem hp(exampleSpec());
-  const auto pr = hp.problem(Eigen::Vector2d(-3.9e4, -770.0));
-  FixedPointOptions o = testOptions(FixedPointMethod::Newton);
-  o.pronto.solution_lq = true;  // also the co-state and Riccati matrix at 0 of the re-solved optima
-  const auto v = evaluatePeriodMap<M>(pr, pr.x0, true, o);
-  ASSERT_TRUE(v.ok) << v.message << "\n" << v.solution.summary.fullReport();
-  ASSERT_TRUE(v.solution.lq.newton);
-  // Central differences of re-solved optima (cold starts, so each solve is independent).
-  const Eigen::Vector2d s = hp.model().stateScale();
-  const double rel_step = 1e-3;  // of the pressure scale: above PRONTO's x(T) noise, below the curvature
-  Eigen::Matrix2d fd, fd_riccati;
-  Eigen::Vector2d fd_costate;
-  for (int j = 0; j < 2; ++j) {
-    Eigen::Vector2d xp = pr.x0, xm = pr.x0;
-    xp(j) += rel_step * s(j);
-    xm(j) -= rel_step * s(j);
-    const auto vp = evaluatePeriodMap<M>(pr, xp, false, o), vm = evaluatePeriodMap<M>(pr, xm, false, o);
-    ASSERT_TRUE(vp.ok && vm.ok) << vp.message << vm.message;
-    fd.col(j) = (vp.xT - vm.xT) / (2 * rel_step * s(j));
-    fd_costate(j) = (vp.solution.summary.cost - vm.solution.summary.cost) / (2 * rel_step * s(j));
-    ASSERT_TRUE(vp.solution.lq.available && vm.solution.lq.available);
-    fd_riccati.col(j) = (vp.solution.lq.costate0 - vm.solution.lq.costate0) / (2 * rel_step * s(j));
+  for (const ProntoBackend backend : {ProntoBackend::Discrete, ProntoBackend::Continuous}) {
+    SCOPED_TRACE(toString(backend));
+    const HybridPeriodicProblem hp(exampleSpec());
+    const auto pr = hp.problem(Eigen::Vector2d(-3.9e4, -770.0));
+    FixedPointOptions o = testOptions(FixedPointMethod::Newton, backend);
+    o.pronto.driver.sensitivity = true;  // also the co-state and Riccati matrix at 0 of the re-solved optima
+    const auto v = evaluatePeriodMap<M>(pr, pr.x0, true, o);
+    ASSERT_TRUE(v.ok) << v.message << "\n" << v.solution.summary.fullReport();
+    ASSERT_TRUE(v.solution.sensitivity.newton);
+    // Central differences of re-solved optima (cold starts, so each solve is independent).
+    const Eigen::Vector2d s = hp.model().stateScale();
+    const double rel_step = 1e-3;  // of the pressure scale: above PRONTO's x(T) noise, below the curvature
+    Eigen::Matrix2d fd, fd_riccati;
+    Eigen::Vector2d fd_costate;
+    for (int j = 0; j < 2; ++j) {
+      Eigen::Vector2d xp = pr.x0, xm = pr.x0;
+      xp(j) += rel_step * s(j);
+      xm(j) -= rel_step * s(j);
+      const auto vp = evaluatePeriodMap<M>(pr, xp, false, o), vm = evaluatePeriodMap<M>(pr, xm, false, o);
+      ASSERT_TRUE(vp.ok && vm.ok) << vp.message << vm.message;
+      fd.col(j) = (vp.xT - vm.xT) / (2 * rel_step * s(j));
+      fd_costate(j) = (vp.solution.summary.pronto->cost - vm.solution.summary.pronto->cost) / (2 * rel_step * s(j));
+      ASSERT_TRUE(vp.solution.sensitivity.available && vm.solution.sensitivity.available);
+      fd_riccati.col(j) = (vp.solution.sensitivity.costate0 - vm.solution.sensitivity.costate0) / (2 * rel_step * s(j));
+    }
+    // Envelope theorem: the optimal cost's gradient and Hessian in x0 are the co-state and
+    // the Riccati matrix of the LQ problem at t = 0.
+    const Eigen::Vector2d lam = v.solution.sensitivity.costate0;
+    const Eigen::Matrix2d P0 = v.solution.sensitivity.riccati0;
+    const double scaled_lam_err = (lam - fd_costate).cwiseProduct(s).norm() / fd_costate.cwiseProduct(s).norm();
+    const Eigen::Matrix2d Ps = s.asDiagonal() * P0 * s.asDiagonal(), Pfd = s.asDiagonal() * fd_riccati * s.asDiagonal();
+    const double scaled_P_err = (Ps - Pfd).cwiseAbs().maxCoeff() / Pfd.cwiseAbs().maxCoeff();
+    std::printf("costate0 %.6e %.6e vs FD %.6e %.6e (err %.2e); riccati0 err %.2e\n", lam(0), lam(1), fd_costate(0),
+                fd_costate(1), scaled_lam_err, scaled_P_err);
+    EXPECT_LT(scaled_lam_err, 1e-3);
+    EXPECT_LT(scaled_P_err, 1e-2);
+    const Eigen::Matrix2d J = v.jacobian;
+    const double err = (J - fd).cwiseAbs().maxCoeff() / J.cwiseAbs().maxCoeff();
+    std::ostringstream rep;
+    rep << "sensitivity\n" << J << "\ncentral differences\n" << fd << "\nmax error / max |J| = " << err;
+    RecordProperty(std::string("jacobian_") + toString(backend), rep.str());
+    std::printf("%s\n", rep.str().c_str());
+    EXPECT_LT(err, 1e-3);
+    // sP is barely controllable: its entry is the open-loop decay over the period, a
+    // contraction; the dP error is regulated away well within the period.
+    EXPECT_GT(J(1, 1), 0.0);
+    EXPECT_LT(J(1, 1), 1.0);
+    EXPECT_LT(std::abs(J(0, 0)), 1e-2 * std::abs(J(1, 1)));
   }
-  // Envelope theorem: the optimal cost's gradient and Hessian in x0 are the co-state and
-  // the Riccati matrix of the LQ problem at t = 0.
-  const Eigen::Vector2d lam = v.solution.lq.costate0;
-  const Eigen::Matrix2d P0 = v.solution.lq.riccati0;
-  const double scaled_lam_err = (lam - fd_costate).cwiseProduct(s).norm() / fd_costate.cwiseProduct(s).norm();
-  const Eigen::Matrix2d Ps = s.asDiagonal() * P0 * s.asDiagonal(), Pfd = s.asDiagonal() * fd_riccati * s.asDiagonal();
-  const double scaled_P_err = (Ps - Pfd).cwiseAbs().maxCoeff() / Pfd.cwiseAbs().maxCoeff();
-  std::printf("costate0 %.6e %.6e vs FD %.6e %.6e (err %.2e); riccati0 err %.2e\n", lam(0), lam(1), fd_costate(0),
-              fd_costate(1), scaled_lam_err, scaled_P_err);
-  EXPECT_LT(scaled_lam_err, 1e-3);
-  EXPECT_LT(scaled_P_err, 1e-2);
-  const Eigen::Matrix2d J = v.jacobian;
-  const double err = (J - fd).cwiseAbs().maxCoeff() / J.cwiseAbs().maxCoeff();
-  std::ostringstream rep;
-  rep << "sensitivity\n" << J << "\ncentral differences\n" << fd << "\nmax error / max |J| = " << err;
-  RecordProperty("jacobian", rep.str());
-  std::printf("%s\n", rep.str().c_str());
-  EXPECT_LT(err, 1e-3);
-  // sP is barely controllable: its entry is the open-loop decay over the period, a
-  // contraction; the dP error is regulated away well within the period.
-  EXPECT_GT(J(1, 1), 0.0);
-  EXPECT_LT(J(1, 1), 1.0);
-  EXPECT_LT(std::abs(J(0, 0)), 1e-2 * std::abs(J(1, 1)));
 }
 
 TEST(HybridPeriodic, PicardAndNewtonReachTheSameFixedPoint) {

@@ -21,7 +21,7 @@
 
 using namespace shaketraj;
 using M = HybridPeriodicProblem::Model;
-using Solution = Pronto<M>::Solution;
+using PeriodSolution = shaketraj::Solution<M>;
 
 namespace {
 
@@ -31,11 +31,13 @@ HybridProblemSpec exampleSpec() {
   return s;  // SPEC §4: the building and the 2 Hz shaker force are the defaults
 }
 
-// The fixed-point tests' PRONTO settings: the barrier started at its last weight (the
-// bounds are far from active on this problem).
-ProntoOptions testPronto() {
-  ProntoOptions o = FixedPointOptions::defaultPronto();
-  o.barrier.epsilon0 = o.barrier.epsilon_min;
+// The fixed-point tests' PRONTO settings on the continuous back end (CVODES), the reference
+// of these cross-checks: the barrier started at its last weight (the bounds are far from
+// active on this problem).
+ProntoSolverOptions testPronto() {
+  ProntoSolverOptions o = FixedPointOptions::defaultPronto();
+  o.backend = ProntoBackend::Continuous;
+  o.driver.barrier.epsilon0 = o.driver.barrier.epsilon_min;
   return o;
 }
 
@@ -44,7 +46,7 @@ const Eigen::Vector2d kFixedPoint(-38981.416, -769.7528);
 
 // RMS(u_a - u_b)/RMS(u_b) at the times of b, u_a linearly interpolated (exact where the
 // grids coincide); with margin > 0 only at the times of b at least margin from either end.
-double relativeRmsDifference(const Solution& a, const Solution& b, double margin = 0.0) {
+double relativeRmsDifference(const PeriodSolution& a, const PeriodSolution& b, double margin = 0.0) {
   double du = 0, uu = 0;
   std::size_t j = 0;
   for (std::size_t k = 0; k < b.t.size(); ++k) {
@@ -66,7 +68,7 @@ TEST(PeriodicBackends, IpoptAgreesWithProntoFromTheFixedPoint) {
   const auto pr = hp.problem(kFixedPoint);
   const Eigen::Vector2d s = hp.model().stateScale();
 
-  const Solution pronto = Pronto<M>(testPronto()).solve(pr);
+  const PeriodSolution pronto = solvePronto(pr, testPronto());
   ASSERT_TRUE(pronto.summary.converged()) << pronto.summary.fullReport();
   const double J = pronto.summary.objective;
   // the problem the fixed point solves: the period returns to its start
@@ -76,12 +78,12 @@ TEST(PeriodicBackends, IpoptAgreesWithProntoFromTheFixedPoint) {
   for (double h : {2e-3, 5e-4}) {
     TranscriptionOptions to;
     to.grid_dt = h;
-    const Solution r = solveByTranscription(pr, to);
+    const PeriodSolution r = solveByTranscription(pr, to);
     ASSERT_TRUE(r.summary.converged()) << r.summary.message;
     diff.push_back(std::abs(r.summary.objective - J) / J);
     const double du = relativeRmsDifference(r, pronto);
-    std::printf("ipopt h = %g ms: objective %.10e (PRONTO %.10e), rel. diff %.3e, u rms diff %.3e, %zu iterations\n",
-                1e3 * h, r.summary.objective, J, diff.back(), du, r.summary.iterations.size());
+    std::printf("ipopt h = %g ms: objective %.10e (PRONTO %.10e), rel. diff %.3e, u rms diff %.3e, %d iterations\n",
+                1e3 * h, r.summary.objective, J, diff.back(), du, r.summary.iterations);
     RecordProperty("ipopt_h" + std::to_string(static_cast<int>(std::lround(h * 1e4))) + "e-4",
                    std::to_string(r.summary.objective));
     EXPECT_LT(diff.back(), 1e-3) << "ipopt " << r.summary.objective << " pronto " << J;
@@ -103,19 +105,19 @@ TEST(PeriodicBackends, IpoptAgreesWithProntoFromTheFixedPoint) {
 TEST(PeriodicBackends, NloptShootingAgreesWithProntoOnThePeriod) {
   const HybridPeriodicProblem hp(exampleSpec());
   const auto pr = hp.problem(kFixedPoint);
-  const Solution pronto = Pronto<M>(testPronto()).solve(pr);
+  const PeriodSolution pronto = solvePronto(pr, testPronto());
   ASSERT_TRUE(pronto.summary.converged()) << pronto.summary.fullReport();
   const double J = pronto.summary.objective;
-  const Solution nl = solveByShooting(pr, ShootingOptions{});
+  const PeriodSolution nl = solveByShooting(pr, ShootingOptions{});
   EXPECT_TRUE(nl.summary.converged()) << nl.summary.message;
   ASSERT_EQ(nl.t.size(), pronto.t.size()) << nl.summary.message;
   const double dJ = std::abs(nl.summary.objective - J) / J;
   const double du = relativeRmsDifference(nl, pronto);
   std::printf(
-      "nlopt (period): %s, objective %.10e (PRONTO %.10e), rel. diff %.3e, u rms diff %.3e, interior %.3e, %zu "
+      "nlopt (period): %s, objective %.10e (PRONTO %.10e), rel. diff %.3e, u rms diff %.3e, interior %.3e, %d "
       "evaluations, %.2f s\n",
       toString(nl.summary.status), nl.summary.objective, J, dJ, du, relativeRmsDifference(nl, pronto, 5e-3),
-      nl.summary.iterations.size(), nl.summary.time_s);
+      nl.summary.iterations, nl.summary.time_s);
   EXPECT_LT(dJ, 1e-3) << "nlopt " << nl.summary.objective << " pronto " << J;
   EXPECT_LT(du, 0.01);
 }

@@ -60,7 +60,7 @@ excitation: {frequency_hz: 3}
 weights: {Q: [[2.0e-12, 1.0e-13], [1.0e-13, 1.0e-12]], R: 1.0e5, P1: [[1.0e-15, 0], [0, 1.0e-13]]}
 periodic: {method: picard, initial: [1.0e5, -2.0e4], max_iterations: 7}
 sweep: {from_hz: 0.5, to_hz: 8, count: 5}
-solver: {grid_dt: 2.0e-3}
+solver: {discretization: continuous, grid_dt: 2.0e-3}
 )",
                                                kRootOrigin);
   EXPECT_EQ(c.method, PeriodicMethod::Picard);
@@ -70,9 +70,12 @@ solver: {grid_dt: 2.0e-3}
   EXPECT_EQ((*c.problem.P1)(1, 1), 1.0e-13);
   EXPECT_EQ(c.fixed_point.max_iterations, 7);
   // the solver block overrides only the keys it gives, on the period map's tighter defaults
-  EXPECT_EQ(c.fixed_point.pronto.grid_dt, 2.0e-3);
-  EXPECT_EQ(c.fixed_point.pronto.integrator.rtol, FixedPointOptions::defaultPronto().integrator.rtol);
-  EXPECT_EQ(c.fixed_point.pronto.relative_tolerance, FixedPointOptions::defaultPronto().relative_tolerance);
+  EXPECT_EQ(c.fixed_point.pronto.backend, ProntoBackend::Continuous);
+  EXPECT_EQ(c.fixed_point.pronto.continuous.grid_dt, 2.0e-3);
+  EXPECT_EQ(c.fixed_point.pronto.continuous.integrator.rtol,
+            FixedPointOptions::defaultPronto().continuous.integrator.rtol);
+  EXPECT_EQ(c.fixed_point.pronto.driver.relative_tolerance,
+            FixedPointOptions::defaultPronto().driver.relative_tolerance);
   ASSERT_TRUE(c.sweep.has_value());
   ASSERT_EQ(c.sweep->frequencies_hz.size(), 5u);
   EXPECT_NEAR(c.sweep->frequencies_hz.front(), 0.5, 1e-12);

@@ -11,6 +11,7 @@
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/problems/weights_design.hpp"
 #include "shaketraj/solvers/periodic_fixed_point.hpp"
+#include "shaketraj/solvers/pronto_solve.hpp"
 
 using namespace shaketraj;
 

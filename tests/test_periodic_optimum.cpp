@@ -23,12 +23,13 @@ HybridProblemSpec exampleSpec() {
   return s;  // SPEC §4: the building and the 2 Hz shaker force are the defaults
 }
 
-// The fixed-point tests' PRONTO settings: the barrier started at its last weight (the
-// bounds are far from active on this problem).
-ProntoOptions testPronto() {
-  ProntoOptions o = FixedPointOptions::defaultPronto();
-  o.barrier.epsilon0 = o.barrier.epsilon_min;
-  o.solution_lq = true;
+// The fixed-point tests' PRONTO settings on `backend`: the barrier started at its last
+// weight (the bounds are far from active on this problem), the sensitivities computed.
+ProntoSolverOptions testPronto(ProntoBackend backend) {
+  ProntoSolverOptions o = FixedPointOptions::defaultPronto();
+  o.backend = backend;
+  o.driver.barrier.epsilon0 = o.driver.barrier.epsilon_min;
+  o.driver.sensitivity = true;
   return o;
 }
 
@@ -37,59 +38,55 @@ const Eigen::Vector2d kNearFixedPoint(-3.9e4, -770.0);
 
 }  // namespace
 
+// The sensitivities of an optimum to its terminal data, on both back ends: d x(T)/d c = G W
+// and d lambda(0)/d c = -Phi' W against central differences of re-solved optima.
 TEST(PeriodicOptimum, EndSensitivitiesMatchCentralDifferences) {
-  const HybridPeriodicProblem hp(exampleSpec());
-  auto pr = hp.problem(kNearFixedPoint);
-  const Eigen::Vector2d s = hp.model().stateScale();
-  // a terminal target away from x_d(T), so that the terminal co-state is not small
-  const Eigen::Vector2d c0 = pr.terminalTarget() + Eigen::Vector2d(2e-3, -1e-3).cwiseProduct(s);
-  pr.terminal_target = c0;
-  const auto sol = Pronto<M>(testPronto()).solve(pr);
-  ASSERT_TRUE(sol.summary.converged()) << sol.summary.fullReport();
-  ASSERT_TRUE(sol.lq.available && sol.lq.newton);
-  const PeriodLinearisation lin = linearisePeriod(hp.model(), sol, PeriodicOptimumOptions{}.linearisation);
-  const Eigen::Matrix2d W = pr.P1;
-
-  // Phi against d pi/d x0 of the fixed-point code (CVODES sensitivities of the nonlinear
-  // closed loop, itself checked against differences in test_hybrid_periodic.cpp).
-  FixedPointOptions fo;
-  fo.pronto = testPronto();
-  const auto v = evaluatePeriodMap<M>(pr, pr.x0, true, fo);
-  ASSERT_TRUE(v.ok) << v.message;
-  const double phi_err = (lin.Phi - v.jacobian).cwiseAbs().maxCoeff() / v.jacobian.cwiseAbs().maxCoeff();
-  EXPECT_LT(phi_err, 1e-4) << lin.Phi << "\nvs\n" << v.jacobian;
-
-  // Central differences in the terminal target c (cold starts: each solve independent).
-  const double rel_step = 1e-3;  // of the pressure scale, as the period-map test
-  Eigen::Matrix2d fd_xT, fd_lam0;
-  for (int j = 0; j < 2; ++j) {
-    auto pp = pr, pm = pr;
-    (*pp.terminal_target)(j) += rel_step * s(j);
-    (*pm.terminal_target)(j) -= rel_step * s(j);
-    const auto sp = Pronto<M>(testPronto()).solve(pp), sm = Pronto<M>(testPronto()).solve(pm);
-    ASSERT_TRUE(sp.summary.converged() && sm.summary.converged());
-    ASSERT_TRUE(sp.lq.available && sm.lq.available);
-    fd_xT.col(j) = (sp.x.back() - sm.x.back()) / (2 * rel_step * s(j));
-    fd_lam0.col(j) = (sp.lq.costate0 - sm.lq.costate0) / (2 * rel_step * s(j));
+  for (const ProntoBackend backend : {ProntoBackend::Discrete, ProntoBackend::Continuous}) {
+    SCOPED_TRACE(toString(backend));
+    const HybridPeriodicProblem hp(exampleSpec());
+    auto pr = hp.problem(kNearFixedPoint);
+    const Eigen::Vector2d s = hp.model().stateScale();
+    // a terminal target away from x_d(T), so that the terminal co-state is not small
+    const Eigen::Vector2d c0 = pr.terminalTarget() + Eigen::Vector2d(2e-3, -1e-3).cwiseProduct(s);
+    pr.terminal_target = c0;
+    const ProntoSolverOptions po = testPronto(backend);
+    const auto sol = solvePronto(pr, po);
+    ASSERT_TRUE(sol.summary.converged()) << sol.summary.fullReport();
+    ASSERT_TRUE(sol.sensitivity.available && sol.sensitivity.newton);
+    const Eigen::Matrix2d Phi = sol.sensitivity.transition, G = sol.sensitivity.gramian;
+    const Eigen::Matrix2d W = pr.P1;
+    // Central differences in the terminal target c (cold starts: each solve independent).
+    const double rel_step = 1e-3;  // of the pressure scale, as the period-map test
+    Eigen::Matrix2d fd_xT, fd_lam0;
+    for (int j = 0; j < 2; ++j) {
+      auto pp = pr, pm = pr;
+      (*pp.terminal_target)(j) += rel_step * s(j);
+      (*pm.terminal_target)(j) -= rel_step * s(j);
+      const auto sp = solvePronto(pp, po), sm = solvePronto(pm, po);
+      ASSERT_TRUE(sp.summary.converged() && sm.summary.converged());
+      ASSERT_TRUE(sp.sensitivity.available && sm.sensitivity.available);
+      fd_xT.col(j) = (sp.x.back() - sm.x.back()) / (2 * rel_step * s(j));
+      fd_lam0.col(j) = (sp.sensitivity.costate0 - sm.sensitivity.costate0) / (2 * rel_step * s(j));
+    }
+    // compared in scaled units (pressures in the state scale, co-states times it)
+    const Eigen::Matrix2d S = s.asDiagonal(), Si = s.cwiseInverse().asDiagonal();
+    const Eigen::Matrix2d dxT = Si * G * W * S, dxT_fd = Si * fd_xT * S;
+    const Eigen::Matrix2d dlam = S * (-Phi.transpose() * W) * S, dlam_fd = S * fd_lam0 * S;
+    const double xT_err = (dxT - dxT_fd).cwiseAbs().maxCoeff() / dxT_fd.cwiseAbs().maxCoeff();
+    const double lam_err = (dlam - dlam_fd).cwiseAbs().maxCoeff() / dlam_fd.cwiseAbs().maxCoeff();
+    std::ostringstream rep;
+    rep << toString(backend) << ": d x(T)/d c (scaled): G W\n"
+        << dxT << "\ncentral differences\n"
+        << dxT_fd << "\nerror " << xT_err << "\nd lambda(0)/d c (scaled): -Phi' W\n"
+        << dlam << "\ncentral differences\n"
+        << dlam_fd << "\nerror " << lam_err;
+    RecordProperty(std::string("end_sensitivities_") + toString(backend), rep.str());
+    std::printf("%s\n", rep.str().c_str());
+    EXPECT_LT(xT_err, 1e-3);
+    EXPECT_LT(lam_err, 1e-3);
+    // G is a Gramian: symmetric positive semidefinite
+    EXPECT_GE(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(Si * G * Si).eigenvalues().minCoeff(), -1e-12);
   }
-  // compared in scaled units (pressures in the state scale, co-states times it)
-  const Eigen::Matrix2d S = s.asDiagonal(), Si = s.cwiseInverse().asDiagonal();
-  const Eigen::Matrix2d dxT = Si * lin.G * W * S, dxT_fd = Si * fd_xT * S;
-  const Eigen::Matrix2d dlam = S * (-lin.Phi.transpose() * W) * S, dlam_fd = S * fd_lam0 * S;
-  const double xT_err = (dxT - dxT_fd).cwiseAbs().maxCoeff() / dxT_fd.cwiseAbs().maxCoeff();
-  const double lam_err = (dlam - dlam_fd).cwiseAbs().maxCoeff() / dlam_fd.cwiseAbs().maxCoeff();
-  std::ostringstream rep;
-  rep << "d x(T)/d c (scaled): G W\n"
-      << dxT << "\ncentral differences\n"
-      << dxT_fd << "\nerror " << xT_err << "\nd lambda(0)/d c (scaled): -Phi' W\n"
-      << dlam << "\ncentral differences\n"
-      << dlam_fd << "\nerror " << lam_err << "\nPhi error vs sensitivities " << phi_err;
-  RecordProperty("end_sensitivities", rep.str());
-  std::printf("%s\n", rep.str().c_str());
-  EXPECT_LT(xT_err, 1e-3);
-  EXPECT_LT(lam_err, 1e-3);
-  // G is a Gramian: symmetric positive semidefinite
-  EXPECT_GE(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(Si * lin.G * Si).eigenvalues().minCoeff(), -1e-12);
 }
 
 TEST(PeriodicOptimum, AgreesWithTheIpoptTranscriptionAndDiffersFromTheFixedPoint) {
@@ -97,8 +94,9 @@ TEST(PeriodicOptimum, AgreesWithTheIpoptTranscriptionAndDiffersFromTheFixedPoint
   const auto pr = hp.problem(kNearFixedPoint);
   const Eigen::Vector2d s = hp.model().stateScale();
 
+  // against Ipopt: PRONTO on the continuous back end, as exact as the transcription
   PeriodicOptimumOptions o;
-  o.pronto = testPronto();
+  o.pronto = testPronto(ProntoBackend::Continuous);
   const auto opt = solvePeriodicOptimum(pr, o);
   RecordProperty("optimum", opt.summary.fullReport());
   std::printf("%s\n", opt.summary.fullReport().c_str());
@@ -126,9 +124,9 @@ TEST(PeriodicOptimum, AgreesWithTheIpoptTranscriptionAndDiffersFromTheFixedPoint
   const double dx0 = (opt.x0 - x0_ip).cwiseQuotient(s).norm();
   std::printf(
       "periodic optimum: PRONTO x0 [%.6f, %.6f] Pa objective %.10e (%.2f s); Ipopt x0 [%.6f, %.6f] Pa objective "
-      "%.10e (%zu iterations, %.2f s)\nrelative objective difference %.3e, ||dx0 ./ s|| %.3e\n",
+      "%.10e (%d iterations, %.2f s)\nrelative objective difference %.3e, ||dx0 ./ s|| %.3e\n",
       opt.x0(0), opt.x0(1), opt.summary.objective, opt.summary.time_s, x0_ip(0), x0_ip(1), ip.summary.objective,
-      ip.summary.iterations.size(), ip.summary.time_s, dJ, dx0);
+      ip.summary.iterations, ip.summary.time_s, dJ, dx0);
   // Measured: 1e-10 both (the bounds are inactive, so barrier and hard bounds agree).
   EXPECT_LT(dJ, 1e-6);   // the issue asks for 1e-3
   EXPECT_LT(dx0, 1e-8);  // of the pressure scale (Ps - Pr): 0.2 Pa; the fixed point is 1.9e-3 away
@@ -143,7 +141,7 @@ TEST(PeriodicOptimum, AgreesWithTheIpoptTranscriptionAndDiffersFromTheFixedPoint
 
   // The fixed point of pi is periodic too, so feasible here: its running cost is no lower.
   FixedPointOptions fo;
-  fo.pronto = testPronto();
+  fo.pronto = testPronto(ProntoBackend::Continuous);
   const auto fp = solvePeriodicFixedPoint(pr, fo);
   ASSERT_TRUE(fp.summary.converged()) << fp.summary.fullReport();
   const double fp_running = fp.solution.summary.objective - terminalCost(pr, Eigen::Vector2d(fp.solution.x.back()));

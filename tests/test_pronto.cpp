@@ -1,4 +1,5 @@
-// PRONTO on the table (SPEC §3): convergence, descent, Newton vs first order.
+// PRONTO on its continuous back end (CVODES), on the table: the decrement and the
+// projection Jacobian against finite differences, convergence, Newton vs first order.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,7 +8,8 @@
 #include "shaketraj/models/building.hpp"
 #include "shaketraj/models/linearization.hpp"
 #include "shaketraj/models/shaketable.hpp"
-#include "shaketraj/solvers/pronto.hpp"
+#include "shaketraj/solvers/pronto_continuous.hpp"
+#include "shaketraj/solvers/pronto_solve.hpp"
 
 using namespace shaketraj;
 using Model = ShaketableModel<double>;
@@ -48,106 +50,88 @@ TrackingProblem<Model> makeProblem(const Model& m, double T) {
 
 }  // namespace
 
-namespace shaketraj {
-// Builds one projection's closed-loop system on made-up (smooth, non-trivial) iterate,
-// gains and direction, and compares its analytic Jacobian with central differences of
-// its right-hand side.
-template <>
-struct ProntoTestAccess<Model> {
-  using P = Pronto<Model>;
-  static double forwardJacobianError(const TrackingProblem<Model>& pr, double gamma, bool with_direction) {
-    typename P::Scaled S;
-    S.p = &pr;
-    S.sx = pr.model->stateScale();
-    S.su = pr.model->inputScale();
-    S.sy << S.sx, S.su;
-    S.Q = S.sx.asDiagonal() * pr.Q * S.sx.asDiagonal();
-    S.R = S.su.asDiagonal() * pr.R * S.su.asDiagonal();
-    typename P::Iterate xi;
-    typename P::Direction dir;
-    for (int k = 0; k <= 10; ++k) {
-      const double t = 0.01 * k;
-      Model::State xd;
-      Model::Input ud;
-      pr.reference(t, xd, ud);
-      xi.x.push(t, xd.cwiseQuotient(S.sx) + Eigen::Vector4d(0.01, -0.02, 0.03, 0.01) * std::sin(40 * t));
-      xi.u.push(t, Model::Input(0.3 * std::cos(30 * t)));
-      dir.Kr.push(t, Eigen::RowVector4d(2.0 + t, 0.5, -0.3 * t, 0.1));
-      dir.Ko.push(t, Eigen::RowVector4d(1.5, 0.7 - t, 0.2, -0.05));
-      dir.vo.push(t, Model::Input(0.1 * std::sin(20 * t)));
-    }
-    xi.x.finalize();
-    xi.u.finalize();
-    dir.Kr.finalize();
-    dir.Ko.finalize();
-    dir.vo.finalize();
-    typename P::ForwardTrial trial(S, xi, dir, gamma, with_direction);
-    const int n = trial.dimension();
-    double worst = 0.0;
-    for (double t : {0.013, 0.047, 0.081}) {
-      Eigen::VectorXd y(n);
-      y.head<4>() = xi.x(t) + Eigen::Vector4d(0.02, 0.01, -0.04, 0.02);
-      if (with_direction) y.tail<4>() = Eigen::Vector4d(0.3, -0.2, 0.5, 0.1);
-      Eigen::MatrixXd J(n, n), Jfd(n, n);
-      if (!trial.jacobian(t, y, J)) return 1e300;
-      Eigen::VectorXd fp(n), fm(n);
-      for (int j = 0; j < n; ++j) {
-        const double h = 1e-6;
-        Eigen::VectorXd yp = y, ym = y;
-        yp(j) += h;
-        ym(j) -= h;
-        trial.rhs(t, yp, fp);
-        trial.rhs(t, ym, fm);
-        Jfd.col(j) = (fp - fm) / (2 * h);
-      }
-      for (int i = 0; i < n; ++i) {
-        const double row = std::max(Jfd.row(i).cwiseAbs().maxCoeff(), 1e-12);
-        worst = std::max(worst, (J.row(i) - Jfd.row(i)).cwiseAbs().maxCoeff() / row);
-      }
-    }
-    return worst;
-  }
+using Backend = ContinuousBackend<Model>;
 
-  // On the first curve xi of `pr` (the projection of its desired curve, barrier weight
-  // epsilon0): the solver's direction zeta (Newton if asked and the LQ problem allows it),
-  // its decrement Dh(xi) zeta from the projection's quadrature, and h(P(xi + gamma zeta)).
-  struct DirectionCheck {
-    double dh = 0.0;
-    bool newton = false;
-    std::vector<double> costs;
-  };
-  static DirectionCheck direction(const TrackingProblem<Model>& pr, const ProntoOptions& o, bool newton,
-                                  const std::vector<double>& gammas) {
-    P solver(o);
-    ProntoSummary sum;
-    typename P::Solution sol;
-    typename P::Scaled S = solver.scale(pr);
-    S.epsilon = S.cb.empty() ? 0.0 : o.barrier.epsilon0;
-    S.barrier.delta = o.barrier.delta0;
-    typename P::Iterate xi = solver.firstCurve(S, sol, nullptr);
-    typename P::Direction dir;
-    typename P::NewtonBreakdown nb;
-    solver.backward(S, xi, /*regulator_only=*/true, false, dir, nb, sum);
-    xi = solver.forward(S, xi, dir, 0.0, false, sum).next;
-    DirectionCheck out;
-    out.newton = newton;
-    if (newton) {
-      try {
-        solver.backward(S, xi, false, true, dir, nb, sum);
-      } catch (const NewtonBreakdownError&) {
-      }
-      out.newton = !nb.happened;
-    }
-    if (!out.newton) solver.backward(S, xi, false, false, dir, nb, sum);
-    for (std::size_t i = 0; i < gammas.size(); ++i) {
-      const auto tr = solver.forward(S, xi, dir, gammas[i], true, sum);
-      if (i == 0) out.dh = tr.decrement_dh;
-      out.costs.push_back(tr.next.cost);
-    }
-    return out;
+// Builds one projection's closed-loop system on a made-up (smooth, non-trivial) iterate,
+// gains and direction, and compares its analytic Jacobian with central differences of its
+// right-hand side.
+double forwardJacobianError(const TrackingProblem<Model>& pr, double gamma, bool with_direction) {
+  const ScaledProblem<Model> S(pr);
+  Backend::Iterate xi;
+  Backend::Direction dir;
+  for (int k = 0; k <= 10; ++k) {
+    const double t = 0.01 * k;
+    Model::State xd;
+    Model::Input ud;
+    pr.reference(t, xd, ud);
+    xi.x.push(t, xd.cwiseQuotient(S.sx) + Eigen::Vector4d(0.01, -0.02, 0.03, 0.01) * std::sin(40 * t));
+    xi.u.push(t, Model::Input(0.3 * std::cos(30 * t)));
+    dir.Kr.push(t, Eigen::RowVector4d(2.0 + t, 0.5, -0.3 * t, 0.1));
+    dir.Ko.push(t, Eigen::RowVector4d(1.5, 0.7 - t, 0.2, -0.05));
+    dir.vo.push(t, Model::Input(0.1 * std::sin(20 * t)));
   }
+  xi.x.finalize();
+  xi.u.finalize();
+  dir.Kr.finalize();
+  dir.Ko.finalize();
+  dir.vo.finalize();
+  Backend::ForwardTrial trial(S, xi, dir, gamma, with_direction);
+  const int n = trial.dimension();
+  double worst = 0.0;
+  for (double t : {0.013, 0.047, 0.081}) {
+    Eigen::VectorXd y(n);
+    y.head<4>() = xi.x(t) + Eigen::Vector4d(0.02, 0.01, -0.04, 0.02);
+    if (with_direction) y.tail<4>() = Eigen::Vector4d(0.3, -0.2, 0.5, 0.1);
+    Eigen::MatrixXd J(n, n), Jfd(n, n);
+    if (!trial.jacobian(t, y, J)) return 1e300;
+    Eigen::VectorXd fp(n), fm(n);
+    for (int j = 0; j < n; ++j) {
+      const double h = 1e-6;
+      Eigen::VectorXd yp = y, ym = y;
+      yp(j) += h;
+      ym(j) -= h;
+      trial.rhs(t, yp, fp);
+      trial.rhs(t, ym, fm);
+      Jfd.col(j) = (fp - fm) / (2 * h);
+    }
+    for (int i = 0; i < n; ++i) {
+      const double row = std::max(Jfd.row(i).cwiseAbs().maxCoeff(), 1e-12);
+      worst = std::max(worst, (J.row(i) - Jfd.row(i)).cwiseAbs().maxCoeff() / row);
+    }
+  }
+  return worst;
+}
+
+// On the first curve xi of `pr` (the projection of its desired curve, barrier weight
+// epsilon0): the back end's direction zeta (Newton if asked and the LQ problem allows it),
+// its decrement Dh(xi) zeta from the projection's quadrature, and h(P(xi + gamma zeta)).
+struct DirectionCheck {
+  double dh = 0.0;
+  bool newton = false;
+  std::vector<double> costs;
 };
-}  // namespace shaketraj
+DirectionCheck direction(const TrackingProblem<Model>& pr, const ProntoOptions& o, bool newton,
+                         const std::vector<double>& gammas) {
+  const ContinuousBackendOptions co;
+  Backend b(o, co);
+  ProntoDetails det;
+  EXPECT_EQ(b.setup(pr, det), "");
+  ScaledProblem<Model>& S = b.scaled();
+  S.epsilon = S.constraints() == 0 ? 0.0 : o.barrier.epsilon0;
+  S.barrier.delta = o.barrier.delta0;
+  b.firstCurve(nullptr);
+  b.regulate();
+  b.project();
+  b.accept();
+  DirectionCheck out;
+  ProntoDirection d;
+  if (newton) d = b.direction(ProntoOrder::Newton);
+  out.newton = newton && d.ok;
+  if (!out.newton) d = b.direction(ProntoOrder::FirstOrder);
+  out.dh = d.dh;
+  for (const double g : gammas) out.costs.push_back(b.tryStep(g).cost);
+  return out;
+}
 
 // Dh(xi) zeta, the decrement PRONTO stops on (a quadrature of the projection), against
 // central differences of the projected cost h(P(xi + gamma zeta)) in gamma, for the first-
@@ -158,10 +142,9 @@ TEST(Pronto, DecrementMatchesCentralDifferencesOfTheProjectedCost) {
   pr.addBounds(4, -m.params().u_max, m.params().u_max, "spool u");
   pr.addBounds(0, -0.245, 0.245, "table x");
   ProntoOptions o;
-  o.grid_dt = 1e-3;
   for (const bool newton : {false, true}) {
     const double g = 1e-3;
-    const auto c = ProntoTestAccess<Model>::direction(pr, o, newton, {g, -g, 0.5 * g, -0.5 * g});
+    const auto c = direction(pr, o, newton, {g, -g, 0.5 * g, -0.5 * g});
     ASSERT_EQ(c.costs.size(), 4u);
     EXPECT_EQ(c.newton, newton);
     ASSERT_LT(c.dh, 0.0) << "not a descent direction";
@@ -181,27 +164,27 @@ TEST(Pronto, ProjectionJacobianMatchesFiniteDifferences) {
   const TrackingProblem<Model> pr = makeProblem(m, 0.1);
   for (bool with_direction : {false, true})
     for (double gamma : {1.0, 0.49})
-      EXPECT_LT(ProntoTestAccess<Model>::forwardJacobianError(pr, gamma, with_direction), 1e-6)
+      EXPECT_LT(forwardJacobianError(pr, gamma, with_direction), 1e-6)
           << "with_direction " << with_direction << ", gamma " << gamma;
 }
 
 TEST(Pronto, ConvergesQuadraticallyOnASmoothMotion) {
   const Model m(referenceTableA());
   const TrackingProblem<Model> pr = makeProblem(m, 1.0);
-  ProntoOptions o;
-  o.grid_dt = 1e-3;
-  o.tolerance = 1e-10;
-  Pronto<Model> solver(o);
-  const auto sol = solver.solve(pr);
-  const ProntoSummary& s = sol.summary;
+  ProntoSolverOptions o;
+  o.backend = ProntoBackend::Continuous;
+  o.driver.tolerance = 1e-10;
+  const auto sol = solvePronto(pr, o);
+  const SolverSummary& s = sol.summary;
   RecordProperty("report", s.fullReport());
-  ASSERT_EQ(s.status, ProntoStatus::Converged) << s.message;
-  EXPECT_LT(s.cost, s.initial_cost);
+  ASSERT_EQ(s.status, SolverStatus::Converged) << s.message;
+  const ProntoDetails& d = *s.pronto;
+  EXPECT_LT(d.cost, d.initial_cost);
   // cost decreases monotonically
-  for (std::size_t i = 1; i < s.iterations.size(); ++i) EXPECT_LE(s.iterations[i].cost, s.iterations[i - 1].cost);
+  for (std::size_t i = 1; i < d.log.size(); ++i) EXPECT_LE(d.log[i].cost, d.log[i - 1].cost);
   // Quadratic convergence: near the optimum every Newton step takes at least two orders
-  // of magnitude off the decrement (over the last three iterations, as the issue asks).
-  const auto& it = s.iterations;
+  // of magnitude off the decrement (over the last three iterations).
+  const auto& it = d.log;
   ASSERT_GE(it.size(), 3u);
   const std::size_t n = it.size();
   for (std::size_t i = n - 2; i < n; ++i) {
@@ -209,21 +192,22 @@ TEST(Pronto, ConvergesQuadraticallyOnASmoothMotion) {
     EXPECT_TRUE(it[i].newton);
     EXPECT_LT(it[i].decrement, 1e-2 * it[i - 1].decrement) << "iteration " << it[i].index;
   }
-  EXPECT_LT(s.decrement, 1e-8 * s.cost);
+  EXPECT_LT(d.decrement, 1e-8 * d.cost);
 }
 
 TEST(Pronto, FirstOrderReachesTheSameOptimum) {
   const Model m(referenceTableA());
   const TrackingProblem<Model> pr = makeProblem(m, 0.5);
-  ProntoOptions on, of;
-  on.tolerance = of.tolerance = 1e-9;  // 1e-7 of the cost: above the projection accuracy
-  of.newton = false;
-  of.max_iterations = 200;
-  const auto sn = Pronto<Model>(on).solve(pr);
-  const auto sf = Pronto<Model>(of).solve(pr);
+  ProntoSolverOptions on, of;
+  on.backend = of.backend = ProntoBackend::Continuous;
+  on.driver.tolerance = of.driver.tolerance = 1e-9;  // 1e-7 of the cost: above the projection accuracy
+  of.driver.newton = false;
+  of.driver.max_iterations = 200;
+  const auto sn = solvePronto(pr, on);
+  const auto sf = solvePronto(pr, of);
   ASSERT_TRUE(sn.summary.converged()) << sn.summary.message;
   ASSERT_TRUE(sf.summary.converged()) << sf.summary.message;
-  EXPECT_NEAR(sn.summary.cost, sf.summary.cost, 1e-6 * sn.summary.cost);
+  EXPECT_NEAR(sn.summary.pronto->cost, sf.summary.pronto->cost, 1e-6 * sn.summary.pronto->cost);
   // the cost is flat near the optimum: compare the drives in the RMS sense (issue 6: 1%)
   double du2 = 0, u2 = 0;
   for (std::size_t k = 0; k < sn.u.size(); ++k) {
@@ -252,8 +236,8 @@ TEST(Pronto, LinearQuadraticProblemSolvedInOneStep) {
   ProntoOptions o;
   o.tolerance = 1e-10;
   o.max_iterations = 3;
-  const auto sol = Pronto<BModel>(o).solve(pr);
-  const auto& it = sol.summary.iterations;
+  const auto sol = solveProntoContinuous(pr, o, ContinuousBackendOptions{});
+  const auto& it = sol.summary.pronto->log;
   ASSERT_GE(it.size(), 2u) << sol.summary.fullReport();
   RecordProperty("report", sol.summary.fullReport());
   EXPECT_TRUE(sol.summary.converged()) << sol.summary.fullReport();

@@ -43,23 +43,24 @@ TrackingProblem<Model> sineProblem(const Model& m, double amplitude) {
 TEST(ProntoThreads, TwoSolvesOnTwoThreadsReproduceSerialResults) {
   const Model m(referenceTableA());
   const TrackingProblem<Model> p1 = sineProblem(m, 0.01), p2 = sineProblem(m, 0.02);
-  const ProntoOptions o;
-  const auto s1 = Pronto<Model>(o).solve(p1);
-  const auto s2 = Pronto<Model>(o).solve(p2);
+  ProntoSolverOptions o;
+  o.backend = ProntoBackend::Continuous;
+  const auto s1 = solvePronto(p1, o);
+  const auto s2 = solvePronto(p2, o);
   ASSERT_TRUE(s1.summary.converged()) << s1.summary.fullReport();
   ASSERT_TRUE(s2.summary.converged()) << s2.summary.fullReport();
 
-  Pronto<Model>::Solution t1, t2;
-  std::thread a([&] { t1 = Pronto<Model>(o).solve(p1); });
-  std::thread b([&] { t2 = Pronto<Model>(o).solve(p2); });
+  Solution<Model> t1, t2;
+  std::thread a([&] { t1 = solvePronto(p1, o); });
+  std::thread b([&] { t2 = solvePronto(p2, o); });
   a.join();
   b.join();
-  EXPECT_EQ(t1.summary.cost, s1.summary.cost);
-  EXPECT_EQ(t2.summary.cost, s2.summary.cost);
-  EXPECT_EQ(t1.summary.iterations.size(), s1.summary.iterations.size());
+  EXPECT_EQ(t1.summary.objective, s1.summary.objective);
+  EXPECT_EQ(t2.summary.objective, s2.summary.objective);
+  EXPECT_EQ(t1.summary.iterations, s1.summary.iterations);
   ASSERT_EQ(t1.u.size(), s1.u.size());
   ASSERT_EQ(t2.u.size(), s2.u.size());
   for (std::size_t k = 0; k < s1.u.size(); ++k) ASSERT_EQ(t1.u[k](0), s1.u[k](0)) << "sample " << k;
   for (std::size_t k = 0; k < s2.u.size(); ++k) ASSERT_EQ(t2.u[k](0), s2.u[k](0)) << "sample " << k;
-  EXPECT_NE(s1.summary.cost, s2.summary.cost) << "the two problems differ";
+  EXPECT_NE(s1.summary.objective, s2.summary.objective) << "the two problems differ";
 }

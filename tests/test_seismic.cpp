@@ -12,6 +12,13 @@
 using namespace shaketraj;
 
 namespace {
+
+// PRONTO on its continuous back end (CVODES).
+SeismicSolverOptions continuousPronto() {
+  SeismicSolverOptions o;
+  o.pronto.backend = ProntoBackend::Continuous;
+  return o;
+}
 std::string elCentro() { return std::string(SHAKETRAJ_SHARED_DATA_DIR) + "/elcentro_1940_ns/elcentro_1940_ns.csv"; }
 
 // El Centro prepared as in the example: prepare {Q: [0.156, 0.395], R: 1}.
@@ -44,13 +51,13 @@ TEST(Seismic, ElCentroFirstTenSecondsConvergesQuadratically) {
   spec.table = referenceTableA();
   spec.t_end = 10.0;
   spec.P1 = areTerminalWeight(spec.table, spec.Q, spec.R);
-  const SeismicResult r = solveSeismic(motion, spec, ProntoOptions{});
-  const ProntoSummary& s = r.solution.summary;
+  const SeismicResult r = solveSeismic(motion, spec, continuousPronto());
+  const SolverSummary& s = r.solution.summary;
   RecordProperty("report", s.fullReport());
   ASSERT_TRUE(s.converged()) << s.fullReport();
   // Stage 0 (the first barrier weight): Newton steps, each two orders down.
   std::vector<double> d;
-  for (const auto& it : s.iterations)
+  for (const auto& it : s.pronto->log)
     if (it.stage == 0 && it.step > 0) d.push_back(it.decrement);
   ASSERT_GE(d.size(), 3u) << s.fullReport();
   for (std::size_t i = 1; i < d.size(); ++i) EXPECT_LT(d[i], 1e-2 * d[i - 1]) << s.fullReport();
@@ -59,7 +66,7 @@ TEST(Seismic, ElCentroFirstTenSecondsConvergesQuadratically) {
   EXPECT_LT(r.max_abs_x, spec.stroke);
   EXPECT_LT(r.rms_accel_error, 0.02 * 9.80665 * 0.35);
   EXPECT_LT(r.rms_position_error, 1e-3);
-  EXPECT_LT(s.objective, s.initial_cost);
+  EXPECT_LT(s.objective, s.pronto->initial_cost);
 }
 
 // The discrete-time PRONTO (the default of solve) against PRONTO on CVODES on the first 10 s:
@@ -72,9 +79,9 @@ TEST(Seismic, ElCentroFirstTenSecondsDiscreteAgreesWithCvodes) {
   spec.table = referenceTableA();
   spec.t_end = 10.0;
   spec.P1 = areTerminalWeight(spec.table, spec.Q, spec.R);
-  const SeismicResult rc = solveSeismic(motion, spec, ProntoOptions{});
+  const SeismicResult rc = solveSeismic(motion, spec, continuousPronto());
   const SeismicResult rd = solveSeismic(motion, spec, SeismicSolverOptions{});
-  const ProntoSummary& s = rd.solution.summary;
+  const SolverSummary& s = rd.solution.summary;
   RecordProperty("report", s.fullReport());
   ASSERT_TRUE(rc.solution.summary.converged()) << rc.solution.summary.fullReport();
   ASSERT_TRUE(s.converged()) << s.fullReport();
@@ -91,11 +98,11 @@ TEST(Seismic, ElCentroFirstTenSecondsDiscreteAgreesWithCvodes) {
   EXPECT_LT(std::sqrt(du2 / u2), 1e-2);
   // stage 0 (the first barrier weight): each step at least two orders down, the last ones Newton
   std::vector<double> d;
-  for (const auto& it : s.iterations)
+  for (const auto& it : s.pronto->log)
     if (it.stage == 0 && it.step > 0) d.push_back(it.decrement);
   ASSERT_GE(d.size(), 3u) << s.fullReport();
   for (std::size_t i = 1; i < d.size(); ++i) EXPECT_LT(d[i], 1e-2 * d[i - 1]) << s.fullReport();
-  EXPECT_TRUE(s.iterations.back().newton);
+  EXPECT_TRUE(s.pronto->log.back().newton);
   EXPECT_LT(rd.max_abs_u, spec.u_max);
   EXPECT_LT(rd.max_abs_x, spec.stroke);
   EXPECT_LT(rd.rms_accel_error, 0.02 * 9.80665 * 0.35);

@@ -16,6 +16,13 @@ using namespace shaketraj;
 
 namespace {
 
+// PRONTO on its continuous back end (CVODES).
+SeismicSolverOptions continuousPronto() {
+  SeismicSolverOptions o;
+  o.pronto.backend = ProntoBackend::Continuous;
+  return o;
+}
+
 // RMS(u_a - u_b)/RMS(u_b) at the times of b, u_a linearly interpolated (exact where the
 // grids coincide).
 double relativeRmsDifference(const SeismicResult& a, const SeismicResult& b) {
@@ -59,7 +66,7 @@ SeismicProblemSpec firstTenSeconds() {
 struct Reference {
   ConsistentMotion motion = syntheticMotion();
   SeismicProblemSpec spec = firstTenSeconds();
-  SeismicResult pronto = solveSeismic(motion, spec, ProntoOptions{});
+  SeismicResult pronto = solveSeismic(motion, spec, continuousPronto());
 };
 
 }  // namespace
@@ -105,12 +112,12 @@ TEST(SeismicBackends, NloptAgreesWithProntoOnTheSyntheticRecord) {
   SeismicSolverOptions o;
   o.method = SeismicSolverOptions::Method::Nlopt;  // its defaults: LQR-prestabilised L-BFGS
   const SeismicResult r = solveSeismic(ref.motion, spec, o);
-  const ProntoSummary& s = r.solution.summary;
+  const SolverSummary& s = r.solution.summary;
   ASSERT_TRUE(s.converged()) << s.briefReport() << "\n" << s.message;
   RecordProperty("nlopt_objective", std::to_string(s.objective));
-  RecordProperty("nlopt_evaluations", std::to_string(s.iterations.size()));
+  RecordProperty("nlopt_evaluations", std::to_string(s.iterations));
   EXPECT_LT(std::abs(s.objective - J) / J, 1e-3) << "nlopt " << s.objective << " pronto " << J;
   EXPECT_LT(relativeRmsDifference(r, pronto), 0.01);
   EXPECT_LT(r.max_abs_u, spec.u_max);
-  EXPECT_TRUE(r.solution.active.empty()) << "no bound is near on this window";
+  EXPECT_TRUE(s.active.empty()) << "no bound is near on this window";
 }

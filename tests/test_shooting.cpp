@@ -128,27 +128,29 @@ TEST(Shooting, InvalidNodeOptionsAreReported) {
   ShootingOptions so;
   so.grading_ratio = 1.0;  // refined ends need a ratio > 1
   auto sol = solveByShooting(pr, so);
-  EXPECT_EQ(sol.summary.status, ProntoStatus::InvalidProblem);
+  EXPECT_EQ(sol.summary.status, SolverStatus::InvalidProblem);
   EXPECT_NE(sol.summary.message.find("grading_ratio"), std::string::npos) << sol.summary.message;
   so = ShootingOptions{};
   so.end_node_dt = 0.0;
-  EXPECT_EQ(solveByShooting(pr, so).summary.status, ProntoStatus::InvalidProblem);
+  EXPECT_EQ(solveByShooting(pr, so).summary.status, SolverStatus::InvalidProblem);
   so = ShootingOptions{};
   so.continuation_levels = -1;
-  EXPECT_EQ(solveByShooting(pr, so).summary.status, ProntoStatus::InvalidProblem);
+  EXPECT_EQ(solveByShooting(pr, so).summary.status, SolverStatus::InvalidProblem);
   EXPECT_TRUE(sol.t.empty());
 }
 
 TEST(Shooting, NloptAgreesWithProntoOnASmoothMotion) {
   const Model m(referenceTableA());
   const TrackingProblem<Model> pr = smoothProblem(m, 0.3);
-  ProntoOptions po;
-  po.grid_dt = 1e-3;
-  po.tolerance = 1e-12;
-  const auto ref = Pronto<Model>(po).solve(pr);
+  ProntoSolverOptions po;
+  po.backend = ProntoBackend::Continuous;
+  ContinuousBackendOptions& pc = po.continuous;
+  pc.grid_dt = 1e-3;
+  po.driver.tolerance = 1e-12;
+  const auto ref = solvePronto(pr, po);
   ASSERT_TRUE(ref.summary.converged()) << ref.summary.fullReport();
   ShootingOptions so;
-  so.output_dt = po.grid_dt;  // nodes every 2 ms (C1 cubic), output on PRONTO's grid
+  so.output_dt = pc.grid_dt;  // nodes every 2 ms (C1 cubic), output on PRONTO's grid
   const auto sol = solveByShooting(pr, so);
   RecordProperty("report", sol.summary.fullReport());
   ASSERT_TRUE(sol.summary.converged()) << sol.summary.briefReport() << "\n" << sol.summary.message;
@@ -161,6 +163,6 @@ TEST(Shooting, NloptAgreesWithProntoOnASmoothMotion) {
     uu += std::pow(ref.u[k](0), 2);
   }
   EXPECT_LT(std::sqrt(du / uu), 0.01);
-  EXPECT_TRUE(sol.active.empty()) << "no bound is near here";
-  EXPECT_GT(sol.summary.backward_sweeps, 0);
+  EXPECT_TRUE(sol.summary.active.empty()) << "no bound is near here";
+  EXPECT_GT(sol.summary.nlopt->gradient_evaluations, 0);
 }

@@ -75,8 +75,8 @@ output: {directory: out/elcentro}
   EXPECT_DOUBLE_EQ(c.problem.u_max, 1.5e-3);
   EXPECT_DOUBLE_EQ(c.problem.stroke, 0.245);
   EXPECT_EQ(c.problem.x0, Eigen::Vector4d::Zero()) << "equilibrium at rest unless given";
-  EXPECT_DOUBLE_EQ(c.solver.tolerance, 1e-8);
-  EXPECT_EQ(c.solver.max_iterations, 100);
+  EXPECT_DOUBLE_EQ(c.solver.pronto.driver.tolerance, 1e-8);
+  EXPECT_EQ(c.solver.pronto.driver.max_iterations, 100);
   EXPECT_EQ(c.output_directory, "out/elcentro");
 }
 
@@ -107,7 +107,7 @@ TEST(SolveConfig, InlineTableAndDefaults) {
   EXPECT_DOUBLE_EQ(c.problem.u_max, c.table.params.u_max) << "the bound defaults to the table's spool limit";
   EXPECT_DOUBLE_EQ(c.problem.stroke, 0.98 * c.table.params.x0);
   EXPECT_TRUE(c.problem.pressure_bounds);
-  EXPECT_EQ(c.method, "pronto");
+  EXPECT_EQ(c.solver.method, SeismicSolverOptions::Method::Pronto);
   EXPECT_EQ(c.output_directory, "out/solve");
 }
 
@@ -117,63 +117,60 @@ TEST(SolveConfig, BackEndMethodsAndTheirKeys) {
       head +
           "solver: {method: ipopt, grid_dt: 0.004, tolerance: 1.0e-7, max_iterations: 50, hessian: limited-memory}\n",
       kRootOrigin);
-  EXPECT_EQ(a.method, "ipopt");
-  EXPECT_EQ(a.solverOptions().method, SeismicSolverOptions::Method::Ipopt);
-  EXPECT_DOUBLE_EQ(a.ipopt.grid_dt, 0.004);
-  EXPECT_DOUBLE_EQ(a.ipopt.tolerance, 1e-7);
-  EXPECT_EQ(a.ipopt.max_iterations, 50);
-  EXPECT_FALSE(a.ipopt.exact_hessian);
+  EXPECT_EQ(a.solver.method, SeismicSolverOptions::Method::Ipopt);
+  EXPECT_DOUBLE_EQ(a.solver.ipopt.grid_dt, 0.004);
+  EXPECT_DOUBLE_EQ(a.solver.ipopt.tolerance, 1e-7);
+  EXPECT_EQ(a.solver.ipopt.max_iterations, 50);
+  EXPECT_FALSE(a.solver.ipopt.exact_hessian);
   const SolveConfig b = parseSolveConfig(
       head +
           "solver: {method: nlopt, node_dt: 0.002, grid_dt: 0.005, tolerance: 1.0e-9, max_iterations: 40, "
           "rtol: 1.0e-8, algorithm: mma, checkpoint_steps: 200, end_node_dt: 0.0005, lbfgs_memory: 50, "
           "feedback: none}\n",
       kRootOrigin);
-  EXPECT_EQ(b.solverOptions().method, SeismicSolverOptions::Method::Nlopt);
-  EXPECT_DOUBLE_EQ(b.nlopt.node_dt, 0.002);
-  EXPECT_DOUBLE_EQ(b.nlopt.output_dt, 0.005);
-  EXPECT_DOUBLE_EQ(b.nlopt.relative_tolerance, 1e-9);
-  EXPECT_EQ(b.nlopt.max_evaluations, 40);
-  EXPECT_DOUBLE_EQ(b.nlopt.adjoint.rtol, 1e-8);
-  EXPECT_EQ(b.nlopt.algorithm, ShootingOptions::Algorithm::MMA);
-  EXPECT_EQ(b.nlopt.adjoint.checkpoint_steps, 200);
-  EXPECT_DOUBLE_EQ(b.nlopt.end_node_dt, 5e-4);
-  EXPECT_EQ(b.nlopt.lbfgs_memory, 50);
-  EXPECT_EQ(b.nlopt.feedback, ShootingOptions::Feedback::None);
-  EXPECT_EQ(parseSolveConfig(head + "solver: {method: nlopt}\n", kRootOrigin).nlopt.feedback,
+  EXPECT_EQ(b.solver.method, SeismicSolverOptions::Method::Nlopt);
+  EXPECT_DOUBLE_EQ(b.solver.nlopt.node_dt, 0.002);
+  EXPECT_DOUBLE_EQ(b.solver.nlopt.output_dt, 0.005);
+  EXPECT_DOUBLE_EQ(b.solver.nlopt.relative_tolerance, 1e-9);
+  EXPECT_EQ(b.solver.nlopt.max_evaluations, 40);
+  EXPECT_DOUBLE_EQ(b.solver.nlopt.adjoint.rtol, 1e-8);
+  EXPECT_EQ(b.solver.nlopt.algorithm, ShootingOptions::Algorithm::MMA);
+  EXPECT_EQ(b.solver.nlopt.adjoint.checkpoint_steps, 200);
+  EXPECT_DOUBLE_EQ(b.solver.nlopt.end_node_dt, 5e-4);
+  EXPECT_EQ(b.solver.nlopt.lbfgs_memory, 50);
+  EXPECT_EQ(b.solver.nlopt.feedback, ShootingOptions::Feedback::None);
+  EXPECT_EQ(parseSolveConfig(head + "solver: {method: nlopt}\n", kRootOrigin).solver.nlopt.feedback,
             ShootingOptions::Feedback::Lqr);
-  EXPECT_EQ(parseSolveConfig(head, kRootOrigin).solverOptions().method, SeismicSolverOptions::Method::Pronto);
+  EXPECT_EQ(parseSolveConfig(head, kRootOrigin).solver.method, SeismicSolverOptions::Method::Pronto);
 }
 
 TEST(SolveConfig, ProntoDiscretization) {
   const std::string head = "table: data/table_a.yaml\nrecord: {path: data/synthetic_default.csv}\n";
-  using D = SeismicSolverOptions::Discretization;
-  // the default: discrete-time PRONTO, RK4 at 1 ms
+  // the default: PRONTO on its discrete back end at its default step
   const SolveConfig a = parseSolveConfig(head, kRootOrigin);
-  EXPECT_EQ(a.solverOptions().discretization, D::FixedStep);
-  EXPECT_DOUBLE_EQ(a.solverOptions().discrete.step, 1e-3);
+  EXPECT_EQ(a.solver.pronto.backend, ProntoBackend::Discrete);
+  EXPECT_DOUBLE_EQ(a.solver.pronto.discrete.step, DiscreteBackendOptions{}.step);
   const SolveConfig b =
       parseSolveConfig(head +
                            "solver: {method: pronto, tolerance: 1.0e-9, max_iterations: 7, newton: false, "
                            "discretization: {scheme: rk4, step: 5.0e-4}}\n",
                        kRootOrigin);
-  const SeismicSolverOptions bo = b.solverOptions();
+  const SeismicSolverOptions& bo = b.solver;
   EXPECT_EQ(bo.method, SeismicSolverOptions::Method::Pronto);
-  EXPECT_EQ(bo.discretization, D::FixedStep);
-  EXPECT_EQ(bo.discrete.scheme, DiscreteProntoOptions::Scheme::RK4);
-  EXPECT_DOUBLE_EQ(bo.discrete.step, 5e-4);
-  EXPECT_DOUBLE_EQ(bo.discrete.tolerance, 1e-9);
-  EXPECT_EQ(bo.discrete.max_iterations, 7);
-  EXPECT_FALSE(bo.discrete.newton);
+  EXPECT_EQ(bo.pronto.backend, ProntoBackend::Discrete);
+  EXPECT_DOUBLE_EQ(bo.pronto.discrete.step, 5e-4);
+  EXPECT_DOUBLE_EQ(bo.pronto.driver.tolerance, 1e-9);
+  EXPECT_EQ(bo.pronto.driver.max_iterations, 7);
+  EXPECT_FALSE(bo.pronto.driver.newton);
   // CVODES, with its own keys
   for (const char* word : {"continuous", "none"}) {
     const SolveConfig c = parseSolveConfig(
         head + "solver: {discretization: " + word + ", rtol: 1.0e-9, grid_dt: 2.0e-3, tolerance: 1.0e-7}\n",
         kRootOrigin);
-    EXPECT_EQ(c.solverOptions().discretization, D::Continuous) << word;
-    EXPECT_DOUBLE_EQ(c.solverOptions().pronto.integrator.rtol, 1e-9);
-    EXPECT_DOUBLE_EQ(c.solverOptions().pronto.grid_dt, 2e-3);
-    EXPECT_DOUBLE_EQ(c.solverOptions().pronto.tolerance, 1e-7);
+    EXPECT_EQ(c.solver.pronto.backend, ProntoBackend::Continuous) << word;
+    EXPECT_DOUBLE_EQ(c.solver.pronto.continuous.integrator.rtol, 1e-9);
+    EXPECT_DOUBLE_EQ(c.solver.pronto.continuous.grid_dt, 2e-3);
+    EXPECT_DOUBLE_EQ(c.solver.pronto.driver.tolerance, 1e-7);
   }
   {
     const InputError e = errorOf(head + "solver: {rtol: 1.0e-9}\n");

@@ -171,10 +171,12 @@ TEST(Transcription, DefectsVanishOnAnExactCubic) {
 TEST(Transcription, IpoptAgreesWithProntoOnASmoothMotion) {
   const Model m(referenceTableA());
   const TrackingProblem<Model> pr = smoothProblem(m, 0.5, true);
-  ProntoOptions po;
-  po.grid_dt = 5e-4;
-  po.tolerance = 1e-12;
-  const auto ref = Pronto<Model>(po).solve(pr);
+  ProntoSolverOptions po;
+  po.backend = ProntoBackend::Continuous;
+  ContinuousBackendOptions& pc = po.continuous;
+  pc.grid_dt = 5e-4;
+  po.driver.tolerance = 1e-12;
+  const auto ref = solvePronto(pr, po);
   ASSERT_TRUE(ref.summary.converged()) << ref.summary.fullReport();
   TranscriptionOptions to;
   to.grid_dt = 1e-3;  // points every 0.5 ms: PRONTO's grid
@@ -192,5 +194,5 @@ TEST(Transcription, IpoptAgreesWithProntoOnASmoothMotion) {
   }
   EXPECT_LT(std::sqrt(du / uu), 0.01);
   EXPECT_EQ(sol.summary.solver.rfind("Ipopt", 0), 0u);
-  EXPECT_FALSE(sol.summary.iterations.empty());
+  EXPECT_GT(sol.summary.iterations, 0);
 }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "runners/periodic_sweep.hpp"
 #include "shaketraj/io/atomic_file.hpp"
 #include "shaketraj/io/periodic_config.hpp"
 #include "shaketraj/io/periodic_output.hpp"
@@ -43,7 +44,7 @@ void registerPeriodic(CLI::App& app, int& exit_code) {
     std::function<void(const std::string&)> progress;
     if (!args->quiet) progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
 
-    const PeriodicRun run = runPeriodic(problem, config, progress);
+    const PeriodicRun run = solvePeriodic(problem, config, progress);
 
     const std::filesystem::path dir(config.output_directory);
     std::error_code ec;
@@ -63,14 +64,14 @@ void registerPeriodic(CLI::App& app, int& exit_code) {
     else if (!args->no_plot)
       std::printf("no figure   (gnuplot is not available)\n");
     if (config.sweep) {
-      const auto sweep = runPeriodicSweep(config, progress);
+      const auto sweep = runPeriodicSweep(config.problem, config.sweep->frequencies_hz, config, progress);
       const std::string scsv = (dir / "sweep.csv").string(), spng = (dir / "sweep.png").string();
       writeFileAtomically(scsv, periodicSweepCsv(sweep));
       std::printf("wrote       %s\n", scsv.c_str());
       if (!args->no_plot && plotPeriodicSweep(spng, sweep, config.problem.u_max))
         std::printf("wrote       %s\n", spng.c_str());
     }
-    if (!run.converged) {
+    if (!run.converged()) {
       std::fprintf(stderr, "shaketraj: numerical failure: no periodic trajectory: %s%s%s\n", run.status.c_str(),
                    run.message.empty() ? "" : ": ", run.message.c_str());
       exit_code = kNumericalFailure;

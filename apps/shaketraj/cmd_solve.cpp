@@ -41,15 +41,11 @@ void registerSolve(CLI::App& app, int& exit_code) {
     windowProblem(config, *motion);
     std::fprintf(stderr, "solve: %s, window [%g, %g] s, table %s\n", rec.source.c_str(), config.problem.t_begin,
                  config.problem.t_end, config.table.name.empty() ? "(unnamed)" : config.table.name.c_str());
-    if (!args->quiet) {
-      auto print = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
-      config.solver.progress = print;
-      config.discrete.progress = print;
-      config.ipopt.progress = print;
-      config.nlopt.progress = print;
-    }
+    if (!args->quiet)
+      config.solver.setProgress([](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
 
-    const SeismicResult result = solveSeismic(*motion, config.problem, config.solverOptions());
+    const SeismicResult result = solveSeismic(*motion, config.problem, config.solver);
+    const SolverSummary& s = result.solution.summary;
 
     const std::filesystem::path dir(config.output_directory);
     std::error_code ec;
@@ -60,7 +56,9 @@ void registerSolve(CLI::App& app, int& exit_code) {
     writeFileAtomically(csv, seismicTrajectoryCsv(result, config.problem.t_begin));
     const bool plotted = !args->no_plot && plotSeismicFigure(png, result, config);
     std::vector<std::string> drive_files;
-    if (config.drive_rate_hz) {
+    // A drive is written only for a solution that converged within every bound: a lab sends
+    // it to the valve.
+    if (config.drive_rate_hz && s.converged()) {
       const auto& sol = result.solution;
       std::vector<double> u(sol.t.size()), x(sol.t.size());
       for (std::size_t i = 0; i < sol.t.size(); ++i) {
@@ -84,7 +82,14 @@ void registerSolve(CLI::App& app, int& exit_code) {
       std::printf("wrote       %s\n", png.c_str());
     else if (!args->no_plot)
       std::printf("no figure   (gnuplot is not available)\n");
-    const ProntoSummary& s = result.solution.summary;
+    if (config.drive_rate_hz && !s.converged()) std::printf("no drive    (the solve did not converge)\n");
+    if (s.status == SolverStatus::Infeasible) {
+      std::fprintf(stderr,
+                   "shaketraj: infeasible: no trajectory of this table follows the record within its bounds%s%s\n",
+                   s.message.empty() ? "" : ": ", s.message.c_str());
+      exit_code = kNumericalFailure;
+      return;
+    }
     if (!s.converged()) {
       std::fprintf(stderr, "shaketraj: numerical failure: %s stopped without converging: %s%s%s\n", s.solver.c_str(),
                    toString(s.status), s.message.empty() ? "" : ": ", s.message.c_str());

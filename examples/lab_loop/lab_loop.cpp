@@ -82,7 +82,7 @@ Args parse(int argc, char** argv) {
 /// Example I on [t0, t1] of `record` (starting at rest: choose t0 where the record is
 /// quiet), with the paper's weights; `warm` is a previous solution to start from.
 SeismicResult compatibleTrajectory(const Accelerogram& record, const TableParams& table, const Args& a,
-                                   const SeismicResult::Solver::Solution* warm) {
+                                   const Solution<SeismicResult::Model>* warm) {
   ConsistentMotionOptions mo;  // eq. 13 weights of the paper's example
   mo.q_p = 0.156;
   mo.q_v = 0.395;
@@ -95,7 +95,7 @@ SeismicResult compatibleTrajectory(const Accelerogram& record, const TableParams
   spec.stroke = 0.98 * table.x0;
   spec.t_begin = a.t0;
   spec.t_end = std::min(a.t1, motion.endTime());
-  return solveSeismic(motion, spec, ProntoOptions{}, warm);
+  return solveSeismic(motion, spec, SeismicSolverOptions{}, warm);
 }
 
 DriveSignal exportDrive(const SeismicResult& r, double rate, double t_offset, const fs::path& dir) {
@@ -131,11 +131,10 @@ int main(int argc, char** argv) {
       rs.units = AccelUnits::G;
       record = readRecord(rs);
       first = compatibleTrajectory(record, table.params, a, nullptr);
-      const ProntoSummary& s = first.solution.summary;
-      std::printf("solve       [%g, %g] s: %s, %zu iterations, %.2f s; max |u| %.3f mm, rms accel error %.4f m/s^2\n",
-                  a.t0, a.t1, toString(s.status), s.iterations.size(), s.time_s, 1e3 * first.max_abs_u,
-                  first.rms_accel_error);
-      if (s.status != ProntoStatus::Converged) return 3;
+      const SolverSummary& s = first.solution.summary;
+      std::printf("solve       [%g, %g] s: %s, %d iterations, %.2f s; max |u| %.3f mm, rms accel error %.4f m/s^2\n",
+                  a.t0, a.t1, toString(s.status), s.iterations, s.time_s, 1e3 * first.max_abs_u, first.rms_accel_error);
+      if (s.status != SolverStatus::Converged) return 3;
       exportDrive(first, a.rate, a.t0, out);
       drive_path = (out / "drive.json").string();
     }
@@ -174,16 +173,16 @@ int main(int argc, char** argv) {
       for (double& v : scaled.a) v *= a.scale;
       // The previous optimum scaled by the same factor is a close first curve (the table is
       // nearly linear at these amplitudes).
-      SeismicResult::Solver::Solution warm = first.solution;
+      Solution<SeismicResult::Model> warm = first.solution;
       for (auto& x : warm.x) x *= a.scale;
       for (auto& u : warm.u) u *= a.scale;
       const SeismicResult again = compatibleTrajectory(scaled, table.params, a, &warm);
-      const ProntoSummary& s = again.solution.summary;
+      const SolverSummary& s = again.solution.summary;
       std::printf(
-          "recompute   scale %g: %s, %zu iterations (warm start), %.2f s; max |u| %.3f mm (%.0f%% of the spool)\n",
-          a.scale, toString(s.status), s.iterations.size(), s.time_s, 1e3 * again.max_abs_u,
+          "recompute   scale %g: %s, %d iterations (warm start), %.2f s; max |u| %.3f mm (%.0f%% of the spool)\n",
+          a.scale, toString(s.status), s.iterations, s.time_s, 1e3 * again.max_abs_u,
           100.0 * again.max_abs_u / table.params.u_max);
-      ok = ok && s.status == ProntoStatus::Converged;
+      ok = ok && s.status == SolverStatus::Converged;
     }
     std::printf("%s\n", ok ? "ok" : "FAILED: a solve did not converge or the loop did not track within 1 mm");
     return ok ? 0 : 1;

@@ -108,12 +108,15 @@ Json verdictJson(const Verdict& v) {
       .set("time_s", v.time_s);
   // A solve that did not converge leaves its last iterate, which can be far from any
   // motion of the table: its figures are not the table's, so none are reported.
-  const bool converged = v.status == ProntoStatus::Converged;
-  const std::pair<const char*, double> figures[] = {
-      {"objective", v.objective},           {"rms_accel_error", v.rms_accel_error},
-      {"max_accel_error", v.max_accel_error}, {"rms_position_error", v.rms_position_error},
-      {"max_abs_u", v.max_abs_u},           {"max_abs_x", v.max_abs_x},
-      {"worst_spectral_ratio", v.spectra.worst_ratio}, {"worst_period_s", v.spectra.worst_period}};
+  const bool converged = v.status == SolverStatus::Converged;
+  const std::pair<const char*, double> figures[] = {{"objective", v.objective},
+                                                    {"rms_accel_error", v.rms_accel_error},
+                                                    {"max_accel_error", v.max_accel_error},
+                                                    {"rms_position_error", v.rms_position_error},
+                                                    {"max_abs_u", v.max_abs_u},
+                                                    {"max_abs_x", v.max_abs_x},
+                                                    {"worst_spectral_ratio", v.spectra.worst_ratio},
+                                                    {"worst_period_s", v.spectra.worst_period}};
   for (const auto& [name, value] : figures) j.set(name, converged ? Json(value) : Json(nullptr));
   j.set("active_constraints", std::move(active));
   return j;

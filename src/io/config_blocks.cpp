@@ -29,34 +29,15 @@ TableConfig parseTableBlock(const ConfigNode& n) {
 
 namespace {
 
-ProntoOptions prontoSettings(const ConfigNode& n) {
-  ProntoOptions o;
-  if (n.has("tolerance")) o.tolerance = positive(n, "tolerance");
-  if (n.has("relative_tolerance")) o.relative_tolerance = positive(n, "relative_tolerance");
-  if (n.has("max_iterations")) {
-    const ConfigNode c = n.child("max_iterations");
-    o.max_iterations = c.asInt();
-    if (o.max_iterations < 1) c.fail("must be at least 1");
-  }
-  if (n.has("newton")) o.newton = n.child("newton").asBool();
-  if (n.has("grid_dt")) o.grid_dt = positive(n, "grid_dt");
-  if (n.has("rtol")) {
-    o.integrator.rtol = positive(n, "rtol");
-    if (o.integrator.rtol >= 1e-3) n.child("rtol").fail("must be below 1e-3 (the projections set the cost's accuracy)");
-  }
-  if (n.has("backward_rtol")) {
-    o.backward_integrator.rtol = positive(n, "backward_rtol");
-    if (o.backward_integrator.rtol >= 1e-2) n.child("backward_rtol").fail("must be below 1e-2");
-  }
-  return o;
-}
-
-// solver.discretization: `continuous` / `none` (PRONTO on CVODES) or a mapping
-// {scheme: rk4, step: 1.0e-3} (discrete-time PRONTO); absent keys keep the defaults.
-SeismicSolverOptions::Discretization parseDiscretization(const ConfigNode& n, DiscreteProntoOptions& d) {
+// solver.discretization: `continuous` / `none` (the continuous back end, CVODES) or a
+// mapping {scheme: rk4, step: 1.0e-3} (the discrete back end); absent keys keep `o`'s.
+void parseDiscretization(const ConfigNode& n, ProntoSolverOptions& o) {
   if (n.isScalar()) {
     const std::string v = n.asString();
-    if (v == "continuous" || v == "none") return SeismicSolverOptions::Discretization::Continuous;
+    if (v == "continuous" || v == "none") {
+      o.backend = ProntoBackend::Continuous;
+      return;
+    }
     n.fail("expected continuous | none, or a mapping {scheme: rk4, step: 1.0e-3}; got '" + v + "'");
   }
   n.requireMapWithKeys({"scheme", "step"});
@@ -64,10 +45,41 @@ SeismicSolverOptions::Discretization parseDiscretization(const ConfigNode& n, Di
     const ConfigNode c = n.child("scheme");
     const std::string v = c.asString();
     if (v != "rk4") c.fail("unknown scheme '" + v + "'; expected: rk4");
-    d.scheme = DiscreteProntoOptions::Scheme::RK4;
   }
-  if (n.has("step")) d.step = positive(n, "step");
-  return SeismicSolverOptions::Discretization::FixedStep;
+  if (n.has("step")) o.discrete.step = positive(n, "step");
+  o.backend = ProntoBackend::Discrete;
+}
+
+// PRONTO's keys of a solver block, over `o` (the keys given replace its values).
+void prontoSettings(const ConfigNode& n, ProntoSolverOptions& o) {
+  ProntoOptions& d = o.driver;
+  if (n.has("tolerance")) d.tolerance = positive(n, "tolerance");
+  if (n.has("relative_tolerance")) d.relative_tolerance = positive(n, "relative_tolerance");
+  if (n.has("max_iterations")) {
+    const ConfigNode c = n.child("max_iterations");
+    d.max_iterations = c.asInt();
+    if (d.max_iterations < 1) c.fail("must be at least 1");
+  }
+  if (n.has("newton")) d.newton = n.child("newton").asBool();
+  if (n.has("discretization")) parseDiscretization(n.child("discretization"), o);
+  if (o.backend == ProntoBackend::Discrete) {
+    // the CVODES settings have no meaning on a fixed grid (its output grid is the step)
+    for (const char* k : {"grid_dt", "rtol", "backward_rtol"})
+      if (n.has(k))
+        n.child(k).fail(
+            "applies to the continuous back end (solver.discretization: continuous), not to the fixed-step "
+            "discretization");
+  }
+  ContinuousBackendOptions& c = o.continuous;
+  if (n.has("grid_dt")) c.grid_dt = positive(n, "grid_dt");
+  if (n.has("rtol")) {
+    c.integrator.rtol = c.integrator.atol = positive(n, "rtol");
+    if (c.integrator.rtol >= 1e-3) n.child("rtol").fail("must be below 1e-3 (the projections set the cost's accuracy)");
+  }
+  if (n.has("backward_rtol")) {
+    c.backward_integrator.rtol = c.backward_integrator.atol = positive(n, "backward_rtol");
+    if (c.backward_integrator.rtol >= 1e-2) n.child("backward_rtol").fail("must be below 1e-2");
+  }
 }
 
 // The keys of each method; a key of another method is named as such.
@@ -106,11 +118,13 @@ void rejectForeignKeys(const ConfigNode& n, const std::string& method) {
 
 }  // namespace
 
-ProntoOptions parseSolverBlock(const ConfigNode& n, std::string& method) {
-  n.requireMapWithKeys(
-      {"method", "tolerance", "relative_tolerance", "max_iterations", "newton", "grid_dt", "rtol", "backward_rtol"});
-  method = readMethod(n, {"pronto"});
-  return prontoSettings(n);
+ProntoSolverOptions parseProntoSolverBlock(const ConfigNode& n, const ProntoSolverOptions& base) {
+  n.requireMapWithKeys({"method", "tolerance", "relative_tolerance", "max_iterations", "newton", "grid_dt", "rtol",
+                        "backward_rtol", "discretization"});
+  readMethod(n, {"pronto"});
+  ProntoSolverOptions o = base;
+  prontoSettings(n, o);
+  return o;
 }
 
 SeismicSolverOptions parseSeismicSolverBlock(const ConfigNode& n, std::string& method) {
@@ -122,22 +136,7 @@ SeismicSolverOptions parseSeismicSolverBlock(const ConfigNode& n, std::string& m
   SeismicSolverOptions o;
   if (method == "pronto") {
     o.method = SeismicSolverOptions::Method::Pronto;
-    if (n.has("discretization")) o.discretization = parseDiscretization(n.child("discretization"), o.discrete);
-    if (o.discretization == SeismicSolverOptions::Discretization::FixedStep) {
-      // the CVODES settings have no meaning on a fixed grid (its output grid is the step)
-      for (const char* k : {"grid_dt", "rtol", "backward_rtol"})
-        if (n.has(k))
-          n.child(k).fail(
-              "applies to PRONTO on CVODES (solver.discretization: continuous), not to the fixed-step "
-              "discretization");
-      const ProntoOptions common = prontoSettings(n);
-      o.discrete.tolerance = common.tolerance;
-      o.discrete.relative_tolerance = common.relative_tolerance;
-      o.discrete.max_iterations = common.max_iterations;
-      o.discrete.newton = common.newton;
-    } else {
-      o.pronto = prontoSettings(n);
-    }
+    prontoSettings(n, o.pronto);
   } else if (method == "ipopt") {
     o.method = SeismicSolverOptions::Method::Ipopt;
     if (n.has("grid_dt")) o.ipopt.grid_dt = positive(n, "grid_dt");

@@ -9,9 +9,11 @@
 //     relative_tolerance: 1.0e-12       # ... or relative to the cost
 //     max_iterations: 100               # Newton iterations per barrier stage
 //     newton: true                      # false: first-order (Gauss-Newton) directions only
-//     grid_dt: 1.0e-3                   # output grid [s]
-//     rtol: 1.0e-10                     # projections' relative tolerance (CVODES)
-//     backward_rtol: 1.0e-6             # backward sweeps' relative tolerance
+//     discretization: {scheme: rk4, step: 1.0e-3}   # the discrete back end (default), or
+//                                       # continuous (CVODES), which takes:
+//     grid_dt: 1.0e-3                   #   output grid [s]
+//     rtol: 1.0e-10                     #   projections' relative tolerance
+//     backward_rtol: 1.0e-6             #   backward sweeps' relative tolerance
 //   output: {directory: out/job}        # where the results go (relative to the working directory)
 //   bounds: {u_max: 1.5e-3, stroke: 0.245, pressures: true}
 
@@ -22,7 +24,7 @@
 #include "shaketraj/io/table_config.hpp"
 #include "shaketraj/problems/seismic.hpp"
 #include "shaketraj/signal/consistent_motion.hpp"
-#include "shaketraj/solvers/pronto_types.hpp"
+#include "shaketraj/solvers/pronto_options.hpp"
 
 namespace shaketraj::detail {
 
@@ -32,9 +34,9 @@ TableConfig tableFromNode(const ConfigNode& n);
 /// `table:` as a file name (resolved like every config path) or an inline mapping.
 TableConfig parseTableBlock(const ConfigNode& n);
 
-/// The `solver:` block for jobs that PRONTO alone solves; `method` receives the method name
-/// (only "pronto" is accepted).
-ProntoOptions parseSolverBlock(const ConfigNode& n, std::string& method);
+/// The `solver:` block for jobs that PRONTO alone solves (method: pronto, if given): the
+/// keys given replace the values of `base`.
+ProntoSolverOptions parseProntoSolverBlock(const ConfigNode& n, const ProntoSolverOptions& base);
 
 /// The `solver:` block of Example I (`solve`), where `method` is pronto, ipopt or nlopt:
 ///   method: ipopt   -> grid_dt (collocation interval h [s], default 2e-3), tolerance (Ipopt

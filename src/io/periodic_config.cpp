@@ -201,18 +201,7 @@ PeriodicConfig fromNode(const ConfigNode& root) {
   if (root.has("solver")) {
     // The keys given override the period map's defaults (FixedPointOptions::defaultPronto,
     // tighter than a single solve's), not PRONTO's.
-    const ConfigNode sn = root.child("solver");
-    std::string method;
-    const ProntoOptions given = detail::parseSolverBlock(sn, method);
-    ProntoOptions& o = c.fixed_point.pronto;
-    if (sn.has("tolerance")) o.tolerance = given.tolerance;
-    if (sn.has("relative_tolerance")) o.relative_tolerance = given.relative_tolerance;
-    if (sn.has("max_iterations")) o.max_iterations = given.max_iterations;
-    if (sn.has("newton")) o.newton = given.newton;
-    if (sn.has("grid_dt")) o.grid_dt = given.grid_dt;
-    if (sn.has("rtol")) o.integrator.rtol = o.integrator.atol = given.integrator.rtol;
-    if (sn.has("backward_rtol"))
-      o.backward_integrator.rtol = o.backward_integrator.atol = given.backward_integrator.rtol;
+    c.fixed_point.pronto = detail::parseProntoSolverBlock(root.child("solver"), c.fixed_point.pronto);
   }
   if (root.has("periodic")) parsePeriodic(root.child("periodic"), c);
   if (c.method == PeriodicMethod::Optimum) {

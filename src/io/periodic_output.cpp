@@ -9,81 +9,6 @@
 
 namespace shaketraj {
 
-namespace {
-
-// The periodic optimum from the Newton fixed point (or, when that failed, from the
-// configured start), compared with that fixed point.
-PeriodicRun runOptimum(const HybridPeriodicProblem& hp, const PeriodicConfig& c,
-                       const std::function<void(const std::string&)>& progress) {
-  PeriodicRun run;
-  run.method = PeriodicMethod::Optimum;
-  const auto pr = hp.problem(c.initial);
-  FixedPointOptions fo = c.fixed_point;
-  fo.method = FixedPointMethod::Newton;
-  fo.progress = progress;
-  const auto fp = solvePeriodicFixedPoint(pr, fo);
-  PeriodicFixedPointComparison& cmp = run.fixed_point;
-  cmp.available = true;
-  cmp.converged = fp.summary.converged();
-  cmp.status = toString(fp.summary.status);
-  cmp.x0 = fp.x0;
-  cmp.objective = fp.solution.summary.objective;
-  if (!fp.solution.x.empty())
-    cmp.running_objective = cmp.objective - terminalCost(pr, HybridPeriodicProblem::Model::State(fp.solution.x.back()));
-  cmp.iterations = static_cast<int>(fp.summary.iterations.size());
-  cmp.residual = fp.summary.residual;
-  cmp.time_s = fp.summary.time_s;
-  PeriodicOptimumOptions oo = c.optimum;
-  oo.pronto = c.fixed_point.pronto;
-  oo.progress = progress;
-  const auto opt = solvePeriodicOptimum(hp.problem(cmp.converged ? fp.x0 : c.initial), oo);
-  run.converged = opt.summary.converged();
-  run.status = toString(opt.summary.status);
-  run.message = opt.summary.message;
-  run.x0 = opt.x0;
-  run.first = fp.first;
-  run.periodic = opt.solution;
-  run.objective = opt.summary.objective;
-  run.iterations = static_cast<int>(opt.summary.iterations.size());
-  for (const auto& it : opt.summary.iterations) {
-    run.residuals.push_back(it.periodicity);
-    run.stationarity.push_back(it.stationarity);
-    run.starts.push_back(it.x0);
-  }
-  run.contraction = std::numeric_limits<double>::quiet_NaN();
-  run.time_s = opt.summary.time_s;
-  return run;
-}
-
-}  // namespace
-
-PeriodicRun runPeriodic(const HybridPeriodicProblem& hp, const PeriodicConfig& c,
-                        const std::function<void(const std::string&)>& progress) {
-  if (c.method == PeriodicMethod::Optimum) return runOptimum(hp, c, progress);
-  PeriodicRun run;
-  run.method = c.method;
-  const auto pr = hp.problem(c.initial);
-  FixedPointOptions o = c.fixed_point;
-  o.method = c.method == PeriodicMethod::Picard ? FixedPointMethod::Picard : FixedPointMethod::Newton;
-  o.progress = progress;
-  const auto r = solvePeriodicFixedPoint(pr, o);
-  run.converged = r.summary.converged();
-  run.status = toString(r.summary.status);
-  run.message = r.summary.message;
-  run.x0 = r.x0;
-  run.first = r.first;
-  run.periodic = r.solution;
-  run.objective = r.solution.summary.objective;
-  run.iterations = static_cast<int>(r.summary.iterations.size());
-  for (const auto& it : r.summary.iterations) {
-    run.residuals.push_back(it.residual);
-    run.starts.push_back(it.x0);
-  }
-  run.contraction = r.summary.contractionEstimate();
-  run.time_s = r.summary.time_s;
-  return run;
-}
-
 std::string periodicTrajectoryCsv(const HybridPeriodicProblem& hp, const PeriodicRun& run) {
   const auto& s = run.periodic;
   const auto& f = run.first;
@@ -125,7 +50,7 @@ Json periodicSummaryJson(const HybridPeriodicProblem& hp, const PeriodicRun& run
   for (const auto& x : run.periodic.x) max_dP = std::max(max_dP, std::abs(x(0)));
   Json j = Json::object();
   j.set("status", run.status)
-      .set("converged", run.converged)
+      .set("converged", run.converged())
       .set("message", run.message)
       .set("method", toString(run.method))
       .set("initial_condition", Json::numbers({run.x0(0), run.x0(1)}))
@@ -217,47 +142,6 @@ std::string formatPeriodicSummary(const HybridPeriodicProblem& hp, const Periodi
   return o.str();
 }
 
-std::vector<PeriodicSweepPoint> runPeriodicSweep(const PeriodicConfig& config,
-                                                 const std::function<void(const std::string&)>& progress) {
-  std::vector<PeriodicSweepPoint> out;
-  if (!config.sweep) return out;
-  for (const double f : config.sweep->frequencies_hz) {
-    PeriodicSweepPoint pt;
-    pt.frequency_hz = f;
-    PeriodicConfig c = config;
-    c.problem.excitation.Omega = 2.0 * 3.14159265358979323846 * f;
-    const HybridDesiredMotion motion(c.problem.table, c.problem.building, c.problem.excitation);
-    pt.table_amplitude = std::abs(motion.floor1Amplitude());
-    pt.within_stroke = pt.table_amplitude < c.problem.table.x0;
-    if (!pt.within_stroke) {
-      pt.status = "stroke";
-    } else {
-      const HybridPeriodicProblem hp(c.problem);
-      const PeriodicRun run = runPeriodic(hp, c);
-      pt.converged = run.converged;
-      pt.status = run.status;
-      pt.x0 = run.x0;
-      pt.max_abs_u = maxAbs(run.periodic.u);
-      for (std::size_t i = 0; i < run.periodic.x.size(); ++i) {
-        pt.max_abs_dP = std::max(pt.max_abs_dP, std::abs(run.periodic.x[i](0)));
-        pt.max_abs_dP_desired = std::max(pt.max_abs_dP_desired, std::abs(run.periodic.x_desired[i](0)));
-      }
-      pt.iterations = run.iterations;
-      pt.time_s = run.time_s;
-    }
-    if (progress) {
-      char b[300];
-      std::snprintf(b, sizeof b,
-                    "sweep: %.4g Hz  table amplitude %.4g mm  %s  max|u| %.4g mm  max|dP| %.4g MPa  %d it  %.1fs", f,
-                    1e3 * pt.table_amplitude, pt.status.c_str(), 1e3 * pt.max_abs_u, 1e-6 * pt.max_abs_dP,
-                    pt.iterations, pt.time_s);
-      progress(b);
-    }
-    out.push_back(pt);
-  }
-  return out;
-}
-
 std::string periodicSweepCsv(const std::vector<PeriodicSweepPoint>& sweep) {
   std::string out =
       "frequency_hz,table_amplitude_m,status,dP0,sP0,max_abs_u,max_abs_dP,max_abs_dP_desired,iterations,time_s\n";
@@ -302,7 +186,7 @@ bool plotPeriodicSweep(const std::string& png_path, const std::vector<PeriodicSw
 }
 
 bool plotPeriodicFigure(const std::string& png_path, const HybridPeriodicProblem&, const PeriodicRun& run) {
-  auto pressures = [](const PeriodicRun::Solution& s, const std::string& tag) {
+  auto pressures = [](const Solution<HybridPressureModel<double>>& s, const std::string& tag) {
     PlotPanel p;
     p.ylabel = "pressure [MPa] (" + tag + ")";
     PlotSeries dP{"dP", s.t, {}}, sP{"sP", s.t, {}}, dPd{"dP desired", s.t, {}, true};
@@ -314,7 +198,7 @@ bool plotPeriodicFigure(const std::string& png_path, const HybridPeriodicProblem
     p.series = {std::move(dP), std::move(sP), std::move(dPd)};
     return p;
   };
-  auto input = [](const PeriodicRun::Solution& s, const std::string& tag) {
+  auto input = [](const Solution<HybridPressureModel<double>>& s, const std::string& tag) {
     PlotPanel p;
     p.ylabel = "u [mm] (" + tag + ")";
     PlotSeries u{"u", s.t, {}};

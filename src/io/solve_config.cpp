@@ -88,7 +88,7 @@ SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const 
     const detail::ConfigNode x0 = root.child("initial_state");
     if (!x0.isSequence() || x0.size() != 4) x0.fail("expected [x, v, dP, sP] in m, m/s, Pa, Pa");
     for (int i = 0; i < 4; ++i) pr.x0(i) = x0.at(static_cast<std::size_t>(i)).asNumber();
-    c.initial_state_given = true;
+    c.initial_state = pr.x0;
     if (std::abs(pr.x0(0)) >= pr.stroke) x0.at(0).fail("the initial position is outside the stroke bound");
     const double span = p.Ps - p.Pr;
     if (std::abs(pr.x0(2) + pr.x0(3)) > span || std::abs(pr.x0(3) - pr.x0(2)) > span)
@@ -96,12 +96,8 @@ SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const 
   }
 
   if (root.has("solver")) {
-    const SeismicSolverOptions so = detail::parseSeismicSolverBlock(root.child("solver"), c.method);
-    c.solver = so.pronto;
-    c.discretization = so.discretization;
-    c.discrete = so.discrete;
-    c.ipopt = so.ipopt;
-    c.nlopt = so.nlopt;
+    std::string method;
+    c.solver = detail::parseSeismicSolverBlock(root.child("solver"), method);
   }
   if (root.has("output")) c.output_directory = detail::parseOutputBlock(root.child("output"));
   if (root.has("drive")) {
@@ -126,29 +122,10 @@ SolveConfig parseSolveConfig(const std::string& yaml_text, const std::string& or
 }
 
 void windowProblem(SolveConfig& config, const ConsistentMotion& motion) {
-  const double record_t0 = motion.t0(), record_t_end = motion.endTime();
-  const double slack = 1e-9 * std::max(1.0, std::abs(record_t_end));
-  double t0 = record_t0, t1 = record_t_end;
-  if (config.window) {
-    t0 = (*config.window)[0];
-    t1 = (*config.window)[1];
-    if (t0 < record_t0 - slack || t1 > record_t_end + slack)
-      throw InputError(config.origin, config.window_line, "record.window",
-                       "the window [" + num(t0) + ", " + num(t1) + "] s is not inside the record [" + num(record_t0) +
-                           ", " + num(record_t_end) + "] s");
-    t0 = std::max(t0, record_t0);
-    t1 = std::min(t1, record_t_end);
-  }
-  SeismicProblemSpec& pr = config.problem;
-  pr.t_begin = t0;
-  pr.t_end = t1;
-  if (!config.initial_state_given) {
-    if (t0 > record_t0 + slack) {
-      const ConsistentMotion::Point q = motion.eval(t0);
-      pr.x0 << q.x, q.v, pr.table.Mt / pr.table.Ap * q.a_c, 0.0;
-    } else {
-      pr.x0.setZero();
-    }
+  try {
+    windowSeismic(config, motion);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(config.origin, config.window_line, "record.window", e.what());
   }
 }
 

@@ -50,9 +50,9 @@ std::string fmt(const char* f, double a, double b = 0, double c = 0) {
 Verdict judgeSeismic(const SeismicResult& r, const Accelerogram& record, const SeismicProblemSpec& spec,
                      const FeasibilityOptions& o) {
   Verdict v;
-  const ProntoSummary& s = r.solution.summary;
+  const SolverSummary& s = r.solution.summary;
   v.status = s.status;
-  v.iterations = static_cast<int>(s.iterations.size());
+  v.iterations = s.iterations;
   v.time_s = s.time_s;
   v.objective = s.objective;
   v.rms_accel_error = r.rms_accel_error;
@@ -60,7 +60,7 @@ Verdict judgeSeismic(const SeismicResult& r, const Accelerogram& record, const S
   v.rms_position_error = r.rms_position_error;
   v.max_abs_u = r.max_abs_u;
   v.max_abs_x = r.max_abs_x;
-  v.active = r.solution.active;
+  v.active = s.active;
   for (ActiveConstraint& a : v.active) {
     a.t_begin += spec.t_begin;
     a.t_end += spec.t_begin;
@@ -96,6 +96,13 @@ Verdict judgeSeismic(const SeismicResult& r, const Accelerogram& record, const S
   bool violated = false;
   for (const ActiveConstraint& a : v.active) violated = violated || a.violated();
 
+  if (s.status == SolverStatus::Infeasible && s.violation) {
+    // no trajectory within the bounds: the table cannot do it; the crossed bound limits
+    v.factor = factorOf(ActiveConstraint{s.violation->name, 0, 0, 0});
+    v.reason = std::string("no trajectory within the bounds: ") + s.violation->name +
+               fmt(" crossed by %.3g at t = %.3f s", s.violation->amount, s.violation->t + spec.t_begin);
+    return v;
+  }
   if (!s.converged()) {
     v.factor = LimitingFactor::Solver;
     v.reason = std::string("the optimisation stopped without converging (") + toString(s.status) +
@@ -189,7 +196,7 @@ ScaleBracket bracketScale(const std::function<bool(double)>& passes, const Scale
   return br;
 }
 
-FeasibilityReport checkFeasibility(const Accelerogram& record, SolveConfig config, const FeasibilityOptions& o,
+FeasibilityReport checkFeasibility(const Accelerogram& record, SeismicJob job, const FeasibilityOptions& o,
                                    const std::function<void(const std::string&)>& progress) {
   const auto t_start = std::chrono::steady_clock::now();
   FeasibilityReport rep;
@@ -198,31 +205,30 @@ FeasibilityReport checkFeasibility(const Accelerogram& record, SolveConfig confi
     SeismicResult result;
   };
   std::vector<std::unique_ptr<Solved>> solved;
-  config.solver.progress = nullptr;
-  config.discrete.progress = nullptr;
+  job.solver.setProgress(nullptr);
 
   auto solveAt = [&](double k) -> const Verdict& {
     Accelerogram r = record;
     for (double& a : r.a) a *= k;
-    const ConsistentMotion motion(r, config.motion);
-    SolveConfig c = config;
-    windowProblem(c, motion);
+    const ConsistentMotion motion(r, job.motion);
+    SeismicJob c = job;
+    windowSeismic(c, motion);
     // Warm start: the nearest scale solved so far, scaled (the response is nearly linear).
     const Solved* near = nullptr;
     for (const auto& s : solved)
       if (!near || std::abs(std::log(s->k / k)) < std::abs(std::log(near->k / k))) near = s.get();
-    std::unique_ptr<SeismicResult::Solver::Solution> warm;
+    std::unique_ptr<Solution<SeismicResult::Model>> warm;
     if (near) {
-      warm = std::make_unique<SeismicResult::Solver::Solution>(near->result.solution);
+      warm = std::make_unique<Solution<SeismicResult::Model>>(near->result.solution);
       const double f = k / near->k;
       for (auto& x : warm->x) x *= f;
       for (auto& u : warm->u) u *= f;
     }
-    auto s = std::make_unique<Solved>(Solved{k, solveSeismic(motion, c.problem, c.solverOptions(), warm.get())});
+    auto s = std::make_unique<Solved>(Solved{k, solveSeismic(motion, c.problem, c.solver, warm.get())});
     // A scaled warm start can be a poor first curve (e.g. far outside the bounds): retry cold.
     if (warm && !s->result.solution.summary.converged())
-      s = std::make_unique<Solved>(Solved{k, solveSeismic(motion, c.problem, c.solverOptions())});
-    const Accelerogram target = applyWindow(r, c.problem.t_begin, c.problem.t_end, record.source);
+      s = std::make_unique<Solved>(Solved{k, solveSeismic(motion, c.problem, c.solver)});
+    const Accelerogram target = windowOf(r, c.problem.t_begin, c.problem.t_end);
     Verdict v = judgeSeismic(s->result, target, c.problem, o);
     v.scale = k;
     if (progress) {

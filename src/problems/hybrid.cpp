@@ -1,5 +1,9 @@
 #include "shaketraj/problems/hybrid.hpp"
 
+#include <cmath>
+#include <limits>
+#include <numbers>
+
 #include "shaketraj/core/riccati.hpp"
 
 namespace shaketraj {
@@ -76,6 +80,109 @@ std::optional<PeriodicMethod> periodicMethodFromString(const std::string& name) 
   if (name == "newton") return PeriodicMethod::Newton;
   if (name == "optimum") return PeriodicMethod::Optimum;
   return std::nullopt;
+}
+
+namespace {
+
+// The periodic optimum from the Newton fixed point (or, when that failed, from the
+// configured start), compared with that fixed point.
+PeriodicRun solveOptimum(const HybridPeriodicProblem& hp, const PeriodicSolveOptions& c,
+                         const std::function<void(const std::string&)>& progress) {
+  PeriodicRun run;
+  run.method = PeriodicMethod::Optimum;
+  const auto pr = hp.problem(c.initial);
+  FixedPointOptions fo = c.fixed_point;
+  fo.method = FixedPointMethod::Newton;
+  fo.progress = progress;
+  const auto fp = solvePeriodicFixedPoint(pr, fo);
+  PeriodicFixedPointComparison& cmp = run.fixed_point;
+  cmp.available = true;
+  cmp.converged = fp.summary.converged();
+  cmp.status = toString(fp.summary.status);
+  cmp.x0 = fp.x0;
+  cmp.objective = fp.solution.summary.objective;
+  if (!fp.solution.x.empty())
+    cmp.running_objective = cmp.objective - terminalCost(pr, HybridPeriodicProblem::Model::State(fp.solution.x.back()));
+  cmp.iterations = static_cast<int>(fp.summary.iterations.size());
+  cmp.residual = fp.summary.residual;
+  cmp.time_s = fp.summary.time_s;
+  PeriodicOptimumOptions oo = c.optimum;
+  oo.pronto = c.fixed_point.pronto;
+  oo.progress = progress;
+  const auto opt = solvePeriodicOptimum(hp.problem(cmp.converged ? fp.x0 : c.initial), oo);
+  run.ok = opt.summary.converged();
+  run.status = toString(opt.summary.status);
+  run.message = opt.summary.message;
+  run.x0 = opt.x0;
+  run.first = fp.first;
+  run.periodic = opt.solution;
+  run.objective = opt.summary.objective;
+  run.iterations = static_cast<int>(opt.summary.iterations.size());
+  for (const auto& it : opt.summary.iterations) {
+    run.residuals.push_back(it.periodicity);
+    run.stationarity.push_back(it.stationarity);
+    run.starts.push_back(it.x0);
+  }
+  run.contraction = std::numeric_limits<double>::quiet_NaN();
+  run.time_s = opt.summary.time_s;
+  return run;
+}
+
+}  // namespace
+
+PeriodicRun solvePeriodic(const HybridPeriodicProblem& hp, const PeriodicSolveOptions& c,
+                          const std::function<void(const std::string&)>& progress) {
+  if (c.method == PeriodicMethod::Optimum) return solveOptimum(hp, c, progress);
+  PeriodicRun run;
+  run.method = c.method;
+  const auto pr = hp.problem(c.initial);
+  FixedPointOptions o = c.fixed_point;
+  o.method = c.method == PeriodicMethod::Picard ? FixedPointMethod::Picard : FixedPointMethod::Newton;
+  o.progress = progress;
+  const auto r = solvePeriodicFixedPoint(pr, o);
+  run.ok = r.summary.converged();
+  run.status = toString(r.summary.status);
+  run.message = r.summary.message;
+  run.x0 = r.x0;
+  run.first = r.first;
+  run.periodic = r.solution;
+  run.objective = r.solution.summary.objective;
+  run.iterations = static_cast<int>(r.summary.iterations.size());
+  for (const auto& it : r.summary.iterations) {
+    run.residuals.push_back(it.residual);
+    run.starts.push_back(it.x0);
+  }
+  run.contraction = r.summary.contractionEstimate();
+  run.time_s = r.summary.time_s;
+  return run;
+}
+
+PeriodicSweepPoint solvePeriodicAt(const HybridProblemSpec& spec, double frequency_hz,
+                                   const PeriodicSolveOptions& options) {
+  PeriodicSweepPoint pt;
+  pt.frequency_hz = frequency_hz;
+  HybridProblemSpec s = spec;
+  s.excitation.Omega = 2.0 * std::numbers::pi * frequency_hz;
+  const HybridDesiredMotion motion(s.table, s.building, s.excitation);
+  pt.table_amplitude = std::abs(motion.floor1Amplitude());
+  pt.within_stroke = pt.table_amplitude < s.table.x0;
+  if (!pt.within_stroke) {
+    pt.status = "stroke";
+    return pt;
+  }
+  const HybridPeriodicProblem hp(s);
+  const PeriodicRun run = solvePeriodic(hp, options);
+  pt.converged = run.converged();
+  pt.status = run.status;
+  pt.x0 = run.x0;
+  for (std::size_t i = 0; i < run.periodic.x.size(); ++i) {
+    pt.max_abs_u = std::max(pt.max_abs_u, std::abs(run.periodic.u[i](0)));
+    pt.max_abs_dP = std::max(pt.max_abs_dP, std::abs(run.periodic.x[i](0)));
+    pt.max_abs_dP_desired = std::max(pt.max_abs_dP_desired, std::abs(run.periodic.x_desired[i](0)));
+  }
+  pt.iterations = run.iterations;
+  pt.time_s = run.time_s;
+  return pt;
 }
 
 }  // namespace shaketraj

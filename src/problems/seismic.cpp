@@ -1,6 +1,8 @@
 #include "shaketraj/problems/seismic.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace shaketraj {
@@ -45,16 +47,49 @@ TrackingProblem<ShaketableModel<double>> seismicProblem(const ConsistentMotion& 
   return pr;
 }
 
-SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec, const ProntoOptions& options,
-                           const SeismicResult::Solver::Solution* warm_start) {
-  SeismicSolverOptions o;
-  o.discretization = SeismicSolverOptions::Discretization::Continuous;
-  o.pronto = options;
-  return solveSeismic(motion, spec, o, warm_start);
+const char* toString(SeismicSolverOptions::Method m) {
+  switch (m) {
+    case SeismicSolverOptions::Method::Pronto:
+      return "pronto";
+    case SeismicSolverOptions::Method::Ipopt:
+      return "ipopt";
+    case SeismicSolverOptions::Method::Nlopt:
+      return "nlopt";
+  }
+  return "unknown";
+}
+
+void windowSeismic(SeismicJob& job, const ConsistentMotion& motion) {
+  const double record_t0 = motion.t0(), record_t_end = motion.endTime();
+  const double slack = 1e-9 * std::max(1.0, std::abs(record_t_end));
+  double t0 = record_t0, t1 = record_t_end;
+  if (job.window) {
+    t0 = (*job.window)[0];
+    t1 = (*job.window)[1];
+    if (t0 < record_t0 - slack || t1 > record_t_end + slack) {
+      char b[200];
+      std::snprintf(b, sizeof b, "the window [%.10g, %.10g] s is not inside the record [%.10g, %.10g] s", t0, t1,
+                    record_t0, record_t_end);
+      throw std::invalid_argument(b);
+    }
+    t0 = std::max(t0, record_t0);
+    t1 = std::min(t1, record_t_end);
+  }
+  SeismicProblemSpec& pr = job.problem;
+  pr.t_begin = t0;
+  pr.t_end = t1;
+  if (job.initial_state) {
+    pr.x0 = *job.initial_state;
+  } else if (t0 > record_t0 + slack) {
+    const ConsistentMotion::Point q = motion.eval(t0);
+    pr.x0 << q.x, q.v, pr.table.Mt / pr.table.Ap * q.a_c, 0.0;
+  } else {
+    pr.x0.setZero();
+  }
 }
 
 SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
-                           const SeismicSolverOptions& options, const SeismicResult::Solver::Solution* warm_start) {
+                           const SeismicSolverOptions& options, const Solution<ShaketableModel<double>>* warm_start) {
   using Model = ShaketableModel<double>;
   const Model model(spec.table);
   const TrackingProblem<Model> pr = seismicProblem(motion, spec, model);
@@ -62,10 +97,7 @@ SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemS
   SeismicResult out;
   switch (options.method) {
     case SeismicSolverOptions::Method::Pronto:
-      if (options.discretization == SeismicSolverOptions::Discretization::FixedStep)
-        out.solution = DiscretePronto<Model>(options.discrete).solve(pr, warm_start);
-      else
-        out.solution = Pronto<Model>(options.pronto).solve(pr, warm_start);
+      out.solution = solvePronto(pr, options.pronto, warm_start);
       break;
     case SeismicSolverOptions::Method::Ipopt:
       out.solution = solveByTranscription(pr, options.ipopt);

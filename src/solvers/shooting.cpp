@@ -2,6 +2,7 @@
 
 #include <nlopt.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -23,7 +24,8 @@ struct ShootingProblem {
   static constexpr int NU = Model::nu;
   const TrackingProblem<Model>& problem;
   const ShootingOptions& o;
-  ProntoSummary& sum;
+  SolverSummary& sum;
+  NloptDetails& det;
   Eigen::VectorXd su;      // input scale
   Eigen::VectorXd lo, hi;  // bounds on the nodes over the input scale (per input component)
   // The feedback of ShootingOptions::Feedback::Lqr (use_feedback false: open loop).
@@ -107,10 +109,11 @@ struct ShootingProblem {
   CostFunction& penalized() { return use_feedback ? static_cast<CostFunction&>(closed_cost) : cost; }
   CostFunction& objective() { return use_feedback ? static_cast<CostFunction&>(closed_tracking) : tracking; }
 
-  ShootingProblem(const TrackingProblem<Model>& p, const ShootingOptions& opt, ProntoSummary& s)
+  ShootingProblem(const TrackingProblem<Model>& p, const ShootingOptions& opt, SolverSummary& s)
       : problem(p),
         o(opt),
         sum(s),
+        det(*s.nlopt),
         su(p.model->inputScale()),
         fb(makeFeedback(p, opt, feedback_note)),
         use_feedback(fb.K.size() > 0),
@@ -206,12 +209,12 @@ struct ShootingProblem {
       if (o.progress) o.progress("nlopt: CVODES failed at this trial point; reported as a high cost: " + error);
       return o.failure_cost_factor * adjoint.cost_scale;
     }
-    sum.simulations += 1;
-    sum.forward_stats += g.stats.forward;
+    det.evaluations += 1;
+    det.forward_stats += g.stats.forward;
     double pg = 0.0;
     if (grad) {
-      sum.backward_sweeps += 1;
-      sum.backward_stats += g.stats.backward;
+      det.gradient_evaluations += 1;
+      det.backward_stats += g.stats.backward;
       const std::size_t n = variables();
       for (std::size_t i = 0; i < n; ++i) {
         const auto r = static_cast<Eigen::Index>(i % NU), k = static_cast<Eigen::Index>(i / NU);
@@ -223,14 +226,10 @@ struct ShootingProblem {
       }
     }
     const auto now = std::chrono::steady_clock::now();
-    ProntoIteration it;
-    it.index = static_cast<int>(sum.iterations.size()) + 1;
-    it.cost = g.cost;
-    it.decrement = pg;
-    it.projections = 1;
-    it.time_s = std::chrono::duration<double>(now - last).count();
+    const double time_s = std::chrono::duration<double>(now - last).count();
     last = now;
-    sum.iterations.push_back(it);
+    det.costs.push_back(g.cost);
+    const int index = static_cast<int>(det.costs.size());
     if (grad && g.cost < best) {
       best = g.cost;
       best_pg = pg;
@@ -238,8 +237,8 @@ struct ShootingProblem {
     }
     if (o.progress) {
       char b[200];
-      std::snprintf(b, sizeof b, "nlopt: level %d eval %4d  cost %.12g  |proj. grad| %.3e  %.2fs", level, it.index,
-                    g.cost, pg, it.time_s);
+      std::snprintf(b, sizeof b, "nlopt: level %d eval %4d  cost %.12g  |proj. grad| %.3e  %.2fs", level, index, g.cost,
+                    pg, time_s);
       o.progress(b);
     }
     return g.cost;
@@ -255,35 +254,35 @@ struct NloptHandle {
   ~NloptHandle() { nlopt_destroy(p); }
 };
 
-ProntoStatus statusOf(nlopt_result r, std::string& message) {
+SolverStatus statusOf(nlopt_result r, std::string& message) {
   switch (r) {
     case NLOPT_SUCCESS:
       message = "NLopt: success";
-      return ProntoStatus::Converged;
+      return SolverStatus::Converged;
     case NLOPT_STOPVAL_REACHED:
       message = "NLopt: stopval reached";
-      return ProntoStatus::Converged;
+      return SolverStatus::Converged;
     case NLOPT_FTOL_REACHED:
       message = "NLopt: relative change of the cost below ftol_rel";
-      return ProntoStatus::Converged;
+      return SolverStatus::Converged;
     case NLOPT_XTOL_REACHED:
       message = "NLopt: relative change of the nodes below xtol_rel";
-      return ProntoStatus::Converged;
+      return SolverStatus::Converged;
     case NLOPT_MAXEVAL_REACHED:
       message = "NLopt: evaluation limit reached";
-      return ProntoStatus::MaxIterations;
+      return SolverStatus::MaxIterations;
     case NLOPT_MAXTIME_REACHED:
       message = "NLopt: time limit reached";
-      return ProntoStatus::MaxIterations;
+      return SolverStatus::MaxIterations;
     case NLOPT_ROUNDOFF_LIMITED:
       message = "NLopt: roundoff limited (the cost noise of the integrations was reached)";
-      return ProntoStatus::Converged;
+      return SolverStatus::Converged;
     case NLOPT_FAILURE:
       message = "NLopt: generic failure (the line search found no decrease; the cost noise of the integrations?)";
-      return ProntoStatus::LineSearchFailed;
+      return SolverStatus::LineSearchFailed;
     default:
       message = std::string("NLopt failure: ") + nlopt_result_to_string(r);
-      return ProntoStatus::InvalidProblem;
+      return SolverStatus::InvalidProblem;
   }
 }
 
@@ -327,19 +326,20 @@ using StartCurve = std::function<void(double, Eigen::Ref<Eigen::VectorXd>)>;
 /// One shooting solve (continuation levels included) from u = 0, or from `start` (the node
 /// values at their times) if given; `used_feedback` says whether the LQR feedback was on.
 template <DynamicsModel Model>
-typename Pronto<Model>::Solution shoot(const TrackingProblem<Model>& problem, const ShootingOptions& o,
-                                       const StartCurve* start_curve, bool& used_feedback) {
+Solution<Model> shoot(const TrackingProblem<Model>& problem, const ShootingOptions& o, const StartCurve* start_curve,
+                      bool& used_feedback) {
   constexpr int NU = Model::nu;
   used_feedback = false;
   const auto t_start = std::chrono::steady_clock::now();
-  typename Pronto<Model>::Solution sol;
-  ProntoSummary& sum = sol.summary;
+  Solution<Model> sol;
+  SolverSummary& sum = sol.summary;
+  NloptDetails& det = sum.nlopt.emplace();
   sum.solver = o.algorithm == ShootingOptions::Algorithm::MMA ? "NLopt (MMA, shooting)" : "NLopt (L-BFGS, shooting)";
   if (!problem.model || !problem.reference || !(problem.T > 0) || !(o.node_dt > 0) || !(o.output_dt > 0) ||
       !(o.end_node_dt > 0) || o.continuation_levels < 0 || o.continuation_levels > 30 ||
       !(o.end_node_dt >= o.node_dt * std::ldexp(1.0, o.continuation_levels) || o.grading_ratio > 1.0) ||
       !(o.continuation_rtol > 0)) {
-    sum.status = ProntoStatus::InvalidProblem;
+    sum.status = SolverStatus::InvalidProblem;
     sum.message =
         "the problem needs a model, a reference, T > 0, node_dt > 0, end_node_dt > 0, grading_ratio > 1 (where "
         "end_node_dt < node_dt 2^continuation_levels), continuation_levels in [0, 30], continuation_rtol > 0 and "
@@ -347,7 +347,7 @@ typename Pronto<Model>::Solution shoot(const TrackingProblem<Model>& problem, co
     return sol;
   }
   if (problem.terminal_target) {
-    sum.status = ProntoStatus::InvalidProblem;
+    sum.status = SolverStatus::InvalidProblem;
     sum.message = "the shooting back end has no terminal target other than x_d(T) (TrackingProblem::terminal_target)";
     return sol;
   }
@@ -361,7 +361,7 @@ typename Pronto<Model>::Solution shoot(const TrackingProblem<Model>& problem, co
     const double dt = o.node_dt * std::ldexp(1.0, l);
     std::vector<double> times = shootingNodeGrid(problem.T, dt, o.end_node_dt, o.grading_ratio);
     if (l > 0 && times.size() < 4) continue;  // too coarse to be a level of its own
-    const int remaining = o.max_evaluations - static_cast<int>(sum.iterations.size());
+    const int remaining = o.max_evaluations - static_cast<int>(det.costs.size());
     if (remaining < 1) break;
     Eigen::MatrixXd start = Eigen::MatrixXd::Zero(NU, static_cast<Eigen::Index>(times.size()));
     if (nodes.size() == 0 && start_curve) {
@@ -391,7 +391,7 @@ typename Pronto<Model>::Solution shoot(const TrackingProblem<Model>& problem, co
       hi[i] = sp.upperBound(i);
     }
     std::vector<double> z = sp.variablesOf(start);
-    const std::size_t before = sum.iterations.size();
+    const std::size_t before = det.costs.size();
     // L-BFGS runs until the cost falls below rescale_factor x the cost its integration
     // tolerances were set for, then restarts there with the tolerances of the new cost
     for (;;) {
@@ -400,12 +400,12 @@ typename Pronto<Model>::Solution shoot(const TrackingProblem<Model>& problem, co
         const CostGradient g0 = evaluateCost(sp.dynamics(), sp.penalized(), *sp.input, problem.x0, sp.adjoint);
         if (std::abs(g0.cost) > 0) sp.adjoint.cost_scale = std::abs(g0.cost);
       } catch (const IntegrationError& e) {
-        sum.status = ProntoStatus::IntegratorFailed;
+        sum.status = SolverStatus::IntegratorFailed;
         sum.message = e.what();
         return sol;
       }
-      const int remaining = o.max_evaluations - static_cast<int>(sum.iterations.size());
-      if (remaining < 1 || (sp.use_feedback && static_cast<int>(sum.iterations.size()) >= o.feedback_max_evaluations)) {
+      const int remaining = o.max_evaluations - static_cast<int>(det.costs.size());
+      if (remaining < 1 || (sp.use_feedback && static_cast<int>(det.costs.size()) >= o.feedback_max_evaluations)) {
         r = NLOPT_MAXEVAL_REACHED;
         break;
       }
@@ -417,7 +417,7 @@ typename Pronto<Model>::Solution shoot(const TrackingProblem<Model>& problem, co
       nlopt_set_min_objective(h.p, &ShootingProblem<Model>::callback, &sp);
       nlopt_set_ftol_rel(h.p, l > 0 ? o.continuation_relative_tolerance : o.relative_tolerance);
       int cap = remaining;  // the closed-loop phase stops after feedback_max_evaluations
-      if (sp.use_feedback) cap = std::min(cap, o.feedback_max_evaluations - static_cast<int>(sum.iterations.size()));
+      if (sp.use_feedback) cap = std::min(cap, o.feedback_max_evaluations - static_cast<int>(det.costs.size()));
       nlopt_set_maxeval(h.p, cap);
       nlopt_set_vector_storage(h.p, static_cast<unsigned>(o.lbfgs_memory));
       if (o.rescale_factor > 0) nlopt_set_stopval(h.p, o.rescale_factor * sp.adjoint.cost_scale);
@@ -429,7 +429,7 @@ typename Pronto<Model>::Solution shoot(const TrackingProblem<Model>& problem, co
     }
     char b[80];
     std::snprintf(b, sizeof b, "%s%zu nodes (%.4g ms): %zu", levels.empty() ? "" : ", ", sp.grid.size(), 1e3 * dt,
-                  sum.iterations.size() - before);
+                  det.costs.size() - before);
     levels += b;
     if (sp.integrator_failed || sp.best_z.size() != static_cast<Eigen::Index>(n)) break;
     sp.setNodes(sp.best_z.data());  // the level's best point: the next level's start
@@ -438,24 +438,24 @@ typename Pronto<Model>::Solution shoot(const TrackingProblem<Model>& problem, co
   }
   sum.status = statusOf(r, sum.message);
   if (sp.integrator_failed) {
-    sum.status = ProntoStatus::IntegratorFailed;
+    sum.status = SolverStatus::IntegratorFailed;
     sum.message = sp.error;
   }
-  if (!sum.iterations.empty()) sum.initial_cost = sum.iterations.front().cost;
+  if (!det.costs.empty()) det.initial_cost = det.costs.front();
+  sum.iterations = static_cast<int>(det.costs.size());
   if (sp.best_z.size() == static_cast<Eigen::Index>(sp.variables())) {
     sp.setNodes(sp.best_z.data());
-    sum.cost = sp.best;
-    sum.decrement = sp.best_pg;
+    det.projected_gradient = sp.best_pg;
     if (sp.level == 0 && stalled(r) && !sp.integrator_failed) {
       if (sp.best_pg <= o.accuracy_floor * std::abs(sp.best)) {
-        sum.status = ProntoStatus::Converged;
+        sum.status = SolverStatus::Converged;
         sum.message += "; projected gradient below accuracy_floor |J|";
       } else {
-        sum.status = ProntoStatus::LineSearchFailed;
+        sum.status = SolverStatus::LineSearchFailed;
         sum.message += "; projected gradient above accuracy_floor |J|";
       }
     } else if (sp.level > 0 && !sp.integrator_failed) {
-      sum.status = ProntoStatus::MaxIterations;
+      sum.status = SolverStatus::MaxIterations;
       sum.message += "; stopped on a coarse continuation level";
     }
     const std::vector<double>& g = sp.grid;
@@ -497,9 +497,9 @@ typename Pronto<Model>::Solution shoot(const TrackingProblem<Model>& problem, co
         sol.x_desired.push_back(xd);
         sol.u_desired.push_back(ud);
       }
-      sol.active = activeConstraintsOf(problem, sol.t, sol.x, sol.u, o.active_threshold);
+      checkBoundsOf(problem, sol, o.active_threshold, o.violation_tolerance);
     } catch (const IntegrationError& e) {
-      sum.status = ProntoStatus::IntegratorFailed;
+      sum.status = SolverStatus::IntegratorFailed;
       sum.message = e.what();
     }
   }
@@ -510,8 +510,7 @@ typename Pronto<Model>::Solution shoot(const TrackingProblem<Model>& problem, co
 /// Whether a bound on the input alone is within `threshold` (normalised slack) of active
 /// anywhere on the solution's grid.
 template <DynamicsModel Model>
-bool inputBoundActive(const TrackingProblem<Model>& problem, const typename Pronto<Model>::Solution& sol,
-                      double threshold) {
+bool inputBoundActive(const TrackingProblem<Model>& problem, const Solution<Model>& sol, double threshold) {
   constexpr int NX = Model::nx, NU = Model::nu;
   for (const auto& c : problem.constraints) {
     if (c.a.template head<NX>().cwiseAbs().maxCoeff() > 0.0) continue;
@@ -524,13 +523,13 @@ bool inputBoundActive(const TrackingProblem<Model>& problem, const typename Pron
 }  // namespace
 
 template <DynamicsModel Model>
-typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& problem, const ShootingOptions& o) {
+Solution<Model> solveByShooting(const TrackingProblem<Model>& problem, const ShootingOptions& o) {
   const auto t_start = std::chrono::steady_clock::now();
   bool feedback = false;
-  typename Pronto<Model>::Solution closed = shoot(problem, o, nullptr, feedback);
-  const int used = static_cast<int>(closed.summary.iterations.size());
+  Solution<Model> closed = shoot(problem, o, nullptr, feedback);
+  const int used = closed.summary.iterations;
   const bool bound = !closed.u.empty() && inputBoundActive(problem, closed, o.active_threshold);
-  if (!feedback || closed.u.empty() || closed.summary.status == ProntoStatus::IntegratorFailed ||
+  if (!feedback || closed.u.empty() || closed.summary.status == SolverStatus::IntegratorFailed ||
       (closed.summary.converged() && !bound) || used >= o.max_evaluations)
     return closed;
   // An input bound is active (the penalty on u only approximates it, and slows L-BFGS down
@@ -548,20 +547,20 @@ typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& p
     const double s = std::clamp((t - ts[j]) / (ts[j + 1] - ts[j]), 0.0, 1.0);
     u = (1 - s) * closed.u[j] + s * closed.u[j + 1];
   };
-  typename Pronto<Model>::Solution sol = shoot(problem, open, &start, feedback);
-  ProntoSummary& sum = sol.summary;
-  const ProntoSummary& first = closed.summary;
-  std::vector<ProntoIteration> all = first.iterations;
-  for (ProntoIteration it : sum.iterations) {
-    it.index = static_cast<int>(all.size()) + 1;
-    all.push_back(it);
-  }
-  sum.iterations = std::move(all);
-  sum.initial_cost = first.initial_cost;
-  sum.simulations += first.simulations;
-  sum.backward_sweeps += first.backward_sweeps;
-  sum.forward_stats += first.forward_stats;
-  sum.backward_stats += first.backward_stats;
+  Solution<Model> sol = shoot(problem, open, &start, feedback);
+  SolverSummary& sum = sol.summary;
+  const SolverSummary& first = closed.summary;
+  NloptDetails& det = *sum.nlopt;
+  const NloptDetails& det1 = *first.nlopt;
+  std::vector<double> costs = det1.costs;
+  costs.insert(costs.end(), det.costs.begin(), det.costs.end());
+  det.costs = std::move(costs);
+  det.initial_cost = det1.initial_cost;
+  det.evaluations += det1.evaluations;
+  det.gradient_evaluations += det1.gradient_evaluations;
+  det.forward_stats += det1.forward_stats;
+  det.backward_stats += det1.backward_stats;
+  sum.iterations = static_cast<int>(det.costs.size());
   sum.message = "LQR-prestabilised: " + std::to_string(used) + " evaluations (" + std::string(toString(first.status)) +
                 (bound ? "; an input bound active" : "") +
                 "), then open loop with the bounds on the nodes: " + sum.message;
@@ -569,9 +568,9 @@ typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& p
   return sol;
 }
 
-template Pronto<ShaketableModel<double>>::Solution solveByShooting<ShaketableModel<double>>(
+template Solution<ShaketableModel<double>> solveByShooting<ShaketableModel<double>>(
     const TrackingProblem<ShaketableModel<double>>&, const ShootingOptions&);
-template Pronto<HybridPressureModel<double>>::Solution solveByShooting<HybridPressureModel<double>>(
+template Solution<HybridPressureModel<double>> solveByShooting<HybridPressureModel<double>>(
     const TrackingProblem<HybridPressureModel<double>>&, const ShootingOptions&);
 
 }  // namespace shaketraj

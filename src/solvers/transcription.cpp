@@ -21,7 +21,7 @@ template <class Model>
 class TranscriptionNlp final : public Ipopt::TNLP {
  public:
   using Transcription = HermiteSimpsonTranscription<Model>;
-  TranscriptionNlp(Transcription& tr, const TranscriptionOptions& o, ProntoSummary& s)
+  TranscriptionNlp(Transcription& tr, const TranscriptionOptions& o, SolverSummary& s)
       : tr_(tr), o_(o), sum_(s), clock_(std::chrono::steady_clock::now()), last_(clock_) {}
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac, Ipopt::Index& nnz_h,
@@ -92,23 +92,18 @@ class TranscriptionNlp final : public Ipopt::TNLP {
                              Ipopt::Number alpha_pr, Ipopt::Index ls_trials, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
     const auto now = std::chrono::steady_clock::now();
-    ProntoIteration it;
-    it.index = iter;
-    it.epsilon = mu;
-    it.cost = obj;
-    it.decrement = std::max(inf_pr, inf_du);
-    it.step = alpha_pr;
-    it.newton = o_.exact_hessian;
-    it.projections = ls_trials;
-    it.time_s = std::chrono::duration<double>(now - last_).count();
+    const double time_s = std::chrono::duration<double>(now - last_).count();
     last_ = now;
-    if (iter == 0) sum_.initial_cost = obj;
-    sum_.iterations.push_back(it);
+    IpoptDetails& d = *sum_.ipopt;
+    if (iter == 0) d.initial_objective = obj;
+    d.mu = mu;
+    d.line_search_trials += ls_trials;
+    sum_.iterations = iter;
     if (o_.progress) {
       char b[200];
       std::snprintf(b, sizeof b,
                     "ipopt: iter %3d  objective %.12g  inf_pr %.2e  inf_du %.2e  mu %.1e  step %.4f  %.2fs", iter, obj,
-                    inf_pr, inf_du, mu, alpha_pr, it.time_s);
+                    inf_pr, inf_du, mu, alpha_pr, time_s);
       o_.progress(b);
     }
     return true;
@@ -126,53 +121,53 @@ class TranscriptionNlp final : public Ipopt::TNLP {
  private:
   Transcription& tr_;
   const TranscriptionOptions& o_;
-  ProntoSummary& sum_;
+  SolverSummary& sum_;
   std::chrono::steady_clock::time_point clock_, last_;
 };
 
-ProntoStatus statusOf(Ipopt::ApplicationReturnStatus s, std::string& message) {
+SolverStatus statusOf(Ipopt::ApplicationReturnStatus s, std::string& message) {
   switch (s) {
     case Ipopt::Solve_Succeeded:
       message = "Ipopt: optimal solution found";
-      return ProntoStatus::Converged;
+      return SolverStatus::Converged;
     case Ipopt::Solved_To_Acceptable_Level:
       message = "Ipopt: solved to acceptable level";
-      return ProntoStatus::Converged;
+      return SolverStatus::Converged;
     case Ipopt::Maximum_Iterations_Exceeded:
       message = "Ipopt: maximum number of iterations exceeded";
-      return ProntoStatus::MaxIterations;
+      return SolverStatus::MaxIterations;
     case Ipopt::Maximum_CpuTime_Exceeded:
       message = "Ipopt: maximum CPU time exceeded";
-      return ProntoStatus::MaxIterations;
+      return SolverStatus::MaxIterations;
     case Ipopt::Restoration_Failed:
       message = "Ipopt: restoration phase failed";
-      return ProntoStatus::LineSearchFailed;
+      return SolverStatus::LineSearchFailed;
     case Ipopt::Error_In_Step_Computation:
       message = "Ipopt: error in step computation";
-      return ProntoStatus::LineSearchFailed;
+      return SolverStatus::LineSearchFailed;
     case Ipopt::Infeasible_Problem_Detected:
       message = "Ipopt: converged to a point of local infeasibility (the bounds cannot all be met)";
-      return ProntoStatus::NoDescent;
+      return SolverStatus::Infeasible;
     case Ipopt::Invalid_Number_Detected:
       message = "Ipopt: the model returned a non-finite value";
-      return ProntoStatus::IntegratorFailed;
+      return SolverStatus::IntegratorFailed;
     default:
       message = "Ipopt failure (status " + std::to_string(static_cast<int>(s)) + ")";
-      return ProntoStatus::InvalidProblem;
+      return SolverStatus::InvalidProblem;
   }
 }
 
 }  // namespace
 
 template <DynamicsModel Model>
-typename Pronto<Model>::Solution solveByTranscription(const TrackingProblem<Model>& problem,
-                                                      const TranscriptionOptions& o) {
+Solution<Model> solveByTranscription(const TrackingProblem<Model>& problem, const TranscriptionOptions& o) {
   const auto t_start = std::chrono::steady_clock::now();
-  typename Pronto<Model>::Solution sol;
-  ProntoSummary& sum = sol.summary;
+  Solution<Model> sol;
+  SolverSummary& sum = sol.summary;
+  IpoptDetails& det = sum.ipopt.emplace();
   sum.solver = "Ipopt (Hermite-Simpson)";
   if (!problem.model || !problem.reference || !(problem.T > 0) || !(o.grid_dt > 0)) {
-    sum.status = ProntoStatus::InvalidProblem;
+    sum.status = SolverStatus::InvalidProblem;
     sum.message = "the problem needs a model, a reference, T > 0 and grid_dt > 0";
     return sol;
   }
@@ -194,11 +189,14 @@ typename Pronto<Model>::Solution solveByTranscription(const TrackingProblem<Mode
   if (Ipopt::IsValid(app->Statistics())) {
     double dual = 0, primal = 0, compl_ = 0, kkt = 0;
     app->Statistics()->Infeasibilities(dual, primal, compl_, kkt);
-    sum.decrement = kkt;
+    det.kkt_error = kkt;
+    det.primal_infeasibility = primal;
+    det.dual_infeasibility = dual;
     Ipopt::Index nf = 0, ng = 0, ngf = 0, nj = 0, nh = 0;
     app->Statistics()->NumberOfEvaluations(nf, ng, ngf, nj, nh);
-    sum.simulations = ng;
-    sum.backward_sweeps = nh;
+    det.gradient_evaluations = ngf;
+    det.hessian_evaluations = nh;
+    det.intervals = tr.intervals();
     char b[160];
     std::snprintf(b, sizeof b, "; %d intervals of %.4g ms, final primal infeasibility %.2e, dual %.2e", tr.intervals(),
                   1e3 * tr.step(), primal, dual);
@@ -219,16 +217,16 @@ typename Pronto<Model>::Solution solveByTranscription(const TrackingProblem<Mode
       sol.x_desired[js] = tr.desiredState(j);
       sol.u_desired[js] = tr.desiredInput(j);
     }
-    sum.cost = sum.objective = nlp->objective_;
-    sol.active = activeConstraintsOf(problem, sol.t, sol.x, sol.u, o.active_threshold);
+    sum.objective = nlp->objective_;
+    checkBoundsOf(problem, sol, o.active_threshold, o.violation_tolerance);
   }
   sum.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return sol;
 }
 
-template Pronto<ShaketableModel<double>>::Solution solveByTranscription<ShaketableModel<double>>(
+template Solution<ShaketableModel<double>> solveByTranscription<ShaketableModel<double>>(
     const TrackingProblem<ShaketableModel<double>>&, const TranscriptionOptions&);
-template Pronto<HybridPressureModel<double>>::Solution solveByTranscription<HybridPressureModel<double>>(
+template Solution<HybridPressureModel<double>> solveByTranscription<HybridPressureModel<double>>(
     const TrackingProblem<HybridPressureModel<double>>&, const TranscriptionOptions&);
 
 }  // namespace shaketraj

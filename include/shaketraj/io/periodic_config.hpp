@@ -33,18 +33,13 @@ struct PeriodicSweepSpec {
   std::vector<double> frequencies_hz;  ///< excitation frequencies Omega / (2 pi) [Hz], increasing
 };
 
-/// A parsed and validated periodic job.
-struct PeriodicConfig {
-  std::string origin;                                 ///< the config file
-  TableConfig table;                                  ///< the table (also in problem.table)
-  HybridProblemSpec problem;                          ///< building, excitation, weights (P1 unset: are), bounds
-  bool P1_are = true;                                 ///< weights.P1 was `are` (or absent)
-  PeriodicMethod method = PeriodicMethod::Newton;     ///< periodic.method
-  Eigen::Vector2d initial = Eigen::Vector2d::Zero();  ///< periodic.initial [dP0, sP0] [Pa]
-  FixedPointOptions fixed_point;                      ///< tolerance, max_iterations, PRONTO settings
-  /// method optimum: tolerance and max_iterations as the fixed point's (periodic.*),
-  /// stationarity_tolerance; PRONTO settings are fixed_point.pronto's.
-  PeriodicOptimumOptions optimum;
+/// A parsed and validated periodic job: the library's options for solvePeriodic
+/// (problems/hybrid.hpp: method, initial, fixed_point, optimum) and the rest of the job.
+struct PeriodicConfig : PeriodicSolveOptions {
+  std::string origin;                             ///< the config file
+  TableConfig table;                              ///< the table (also in problem.table)
+  HybridProblemSpec problem;                      ///< building, excitation, weights (P1 unset: are), bounds
+  bool P1_are = true;                             ///< weights.P1 was `are` (or absent)
   std::optional<PeriodicSweepSpec> sweep;         ///< sweep:, when given
   std::string output_directory = "out/periodic";  ///< output.directory
 };

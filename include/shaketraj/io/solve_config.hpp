@@ -30,46 +30,20 @@
 #include "shaketraj/problems/seismic.hpp"
 #include "shaketraj/problems/weights_design.hpp"
 #include "shaketraj/signal/consistent_motion.hpp"
-#include "shaketraj/solvers/pronto_types.hpp"
 
 namespace shaketraj {
 
-/// A parsed and validated solve job.
-struct SolveConfig {
-  std::string origin;                           ///< the config file
-  TableConfig table;                            ///< the table (also in problem.table)
-  RecordSpec record;                            ///< the record, read whole (no window)
-  std::optional<std::array<double, 2>> window;  ///< [t_begin, t_end] of record time, if given
-  int window_line = 0;                          ///< its line in the config, for messages
-  bool initial_state_given = false;             ///< initial_state was in the config
-  ConsistentMotionOptions motion;               ///< eq. 13 weights
-  /// Weights (resolved for the table), bounds and initial state; t_begin/t_end are set
-  /// from the window once the record is read (see windowProblem()).
-  SeismicProblemSpec problem;
+/// A parsed and validated solve job: the library's SeismicJob (problems/seismic.hpp: the
+/// eq. 13 weights, the problem, the window, the initial state and the solver) and what only
+/// the command needs (where the table and record came from, where the results go).
+struct SolveConfig : SeismicJob {
+  std::string origin;                              ///< the config file
+  TableConfig table;                               ///< the table (also in problem.table)
+  RecordSpec record;                               ///< the record, read whole (no window)
+  int window_line = 0;                             ///< the window's line in the config, for messages
   std::optional<TableWeightDesign> weight_design;  ///< the pole placement report, when designed
-  std::string method = "pronto";                   ///< solver.method: pronto | ipopt | nlopt
-  ProntoOptions solver;                            ///< PRONTO on CVODES settings (discretization continuous)
-  /// PRONTO's time discretisation (solver.discretization; fixed step unless `continuous`).
-  SeismicSolverOptions::Discretization discretization = SeismicSolverOptions{}.discretization;
-  DiscreteProntoOptions discrete;  ///< discrete-time PRONTO settings (fixed step)
-  TranscriptionOptions ipopt;      ///< Ipopt back end settings (method ipopt)
-  ShootingOptions nlopt;           ///< NLopt back end settings (method nlopt)
-
-  /// The method and settings as solveSeismic takes them.
-  SeismicSolverOptions solverOptions() const {
-    SeismicSolverOptions o;
-    o.method = method == "ipopt"   ? SeismicSolverOptions::Method::Ipopt
-               : method == "nlopt" ? SeismicSolverOptions::Method::Nlopt
-                                   : SeismicSolverOptions::Method::Pronto;
-    o.pronto = solver;
-    o.discretization = discretization;
-    o.discrete = discrete;
-    o.ipopt = ipopt;
-    o.nlopt = nlopt;
-    return o;
-  }
-  std::string output_directory = "out/solve";  ///< output.directory
-  std::optional<double> drive_rate_hz;         ///< drive.rate: write drive files at this rate [Hz]
+  std::string output_directory = "out/solve";      ///< output.directory
+  std::optional<double> drive_rate_hz;             ///< drive.rate: write drive files at this rate [Hz]
 };
 
 /// Reads and validates a solve configuration file (including the table file it names).
@@ -77,12 +51,8 @@ SolveConfig loadSolveConfig(const std::string& path);
 /// Parses configuration text; `origin` names it in messages and anchors relative paths.
 SolveConfig parseSolveConfig(const std::string& yaml_text, const std::string& origin);
 
-/// Sets problem.t_begin / t_end from the window, or to the whole span of the desired
-/// `motion` (the record plus any rest tail); a window not inside that span is an
-/// InputError at record.window. Unless `initial_state` was given, the initial state is
-/// the equilibrium at rest when the window starts with the record, and the desired state
-/// (x_d, v_d, Mt/Ap a_c, 0) at t_begin when it starts later (the table is then already
-/// moving; starting it from rest would make the first instants an impossible jump).
+/// windowSeismic (problems/seismic.hpp) with a window outside the record as an InputError
+/// at record.window.
 void windowProblem(SolveConfig& config, const ConsistentMotion& motion);
 
 }  // namespace shaketraj

@@ -23,9 +23,8 @@
 #include <string>
 #include <vector>
 
-#include "shaketraj/io/record.hpp"
-#include "shaketraj/io/solve_config.hpp"
 #include "shaketraj/problems/seismic.hpp"
+#include "shaketraj/signal/accelerogram.hpp"
 #include "shaketraj/signal/response_spectrum.hpp"
 
 namespace shaketraj {
@@ -87,7 +86,7 @@ struct Verdict {
   double scale = 1.0;  ///< record scale of this solve (relative to the configured scale)
   double rms_accel_error = 0, max_accel_error = 0, rms_position_error = 0, max_abs_u = 0, max_abs_x = 0;
   double objective = 0;
-  ProntoStatus status = ProntoStatus::InvalidProblem;
+  SolverStatus status = SolverStatus::InvalidProblem;
   int iterations = 0;
   double time_s = 0;
   std::vector<ActiveConstraint> active;  ///< record time
@@ -122,9 +121,9 @@ struct FeasibilityReport {
   double time_s = 0;
 };
 
-/// Runs the check for `config` on `record` (read whole, at the configured scale).
-/// `progress`, if set, receives one line per solve.
-FeasibilityReport checkFeasibility(const Accelerogram& record, SolveConfig config, const FeasibilityOptions& options,
+/// Runs the check of `job` on `record` (read whole, at the configured scale): the window,
+/// the weights and the solver are the job's. `progress`, if set, receives one line per solve.
+FeasibilityReport checkFeasibility(const Accelerogram& record, SeismicJob job, const FeasibilityOptions& options,
                                    const std::function<void(const std::string&)>& progress = {});
 
 }  // namespace shaketraj

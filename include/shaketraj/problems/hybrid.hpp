@@ -11,9 +11,12 @@
 /// jointly, without the terminal term (periodic_optimum.hpp).
 
 #include <Eigen/Core>
+#include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "shaketraj/core/solution.hpp"
 #include "shaketraj/core/tracking_problem.hpp"
 #include "shaketraj/models/hybrid_pressure.hpp"
 #include "shaketraj/solvers/periodic_fixed_point.hpp"
@@ -77,5 +80,79 @@ enum class PeriodicMethod {
 const char* toString(PeriodicMethod m);
 /// "picard", "newton", "optimum"; nullopt otherwise.
 std::optional<PeriodicMethod> periodicMethodFromString(const std::string& name);
+
+/// How solvePeriodic makes the period periodic.
+struct PeriodicSolveOptions {
+  PeriodicMethod method = PeriodicMethod::Newton;     ///< the method
+  Eigen::Vector2d initial = Eigen::Vector2d::Zero();  ///< the first start [dP0, sP0] [Pa]
+  /// The fixed point's settings (tolerance, max_iterations, PRONTO and its back end); the
+  /// periodic optimum uses its PRONTO settings too.
+  FixedPointOptions fixed_point;
+  /// Method Optimum: its own tolerances (stationarity_tolerance, max_newton_step).
+  PeriodicOptimumOptions optimum;
+};
+
+/// The fixed point of pi (Newton) that a periodic-optimum run is compared with.
+struct PeriodicFixedPointComparison {
+  bool available = false;  ///< the run was `optimum` (the fixed point was computed)
+  bool converged = false;
+  std::string status;
+  Eigen::Vector2d x0 = Eigen::Vector2d::Zero();  ///< its periodic start [Pa]
+  double objective = 0;          ///< eq. 17 with the terminal term (the fixed-start problem's objective)
+  double running_objective = 0;  ///< the same without the terminal term: the periodic optimum's functional
+  int iterations = 0;            ///< period-map evaluations
+  double residual = 0;           ///< ||pi(x0) - x0|| / scale
+  double time_s = 0;
+};
+
+/// A periodic compatible trajectory of Example II, whichever the method.
+struct PeriodicRun {
+  PeriodicMethod method = PeriodicMethod::Newton;
+  std::string status;  ///< "converged", or why it stopped
+  std::string message;
+  Eigen::Vector2d x0 = Eigen::Vector2d::Zero();    ///< periodic start [Pa]
+  Solution<HybridPressureModel<double>> first;     ///< the optimal period from the configured initial state
+  Solution<HybridPressureModel<double>> periodic;  ///< the optimal period from x0
+  /// objective of the periodic period: eq. 17 (fixed point), the running cost without the
+  /// terminal term (optimum, periodic_optimum.hpp)
+  double objective = 0;
+  int iterations = 0;                        ///< period-map evaluations (fixed point) or PRONTO solves (optimum)
+  std::vector<double> residuals;             ///< ||x(T) - x0|| / scale per iteration
+  std::vector<double> stationarity;          ///< optimum only: ||s .* (lambda(T) - lambda(0))|| / objective
+  std::vector<Eigen::Vector2d> starts;       ///< x0 per iteration [Pa]
+  double contraction = 0;                    ///< observed linear rate (Picard), NaN if undefined
+  double time_s = 0;                         ///< the method's wall time (optimum: without the fixed point)
+  PeriodicFixedPointComparison fixed_point;  ///< optimum only
+  bool ok = false;                           ///< the method converged
+  /// The method converged.
+  bool converged() const { return ok; }
+};
+
+/// Solves Example II on `problem` from options.initial with options.method; the optimum
+/// starts from the Newton fixed point (or, when that fails, from options.initial) and is
+/// compared with it. `progress`, if set, receives one line per period-map evaluation.
+PeriodicRun solvePeriodic(const HybridPeriodicProblem& problem, const PeriodicSolveOptions& options,
+                          const std::function<void(const std::string&)>& progress = {});
+
+/// One frequency of an excitation sweep.
+struct PeriodicSweepPoint {
+  double frequency_hz = 0;
+  double table_amplitude = 0;                    ///< |X1|, the desired table displacement amplitude [m]
+  bool within_stroke = true;                     ///< |X1| below the table's half stroke (else not solved)
+  bool converged = false;                        ///< the periodic trajectory was found
+  std::string status;                            ///< "converged", "stroke", or why the method failed
+  Eigen::Vector2d x0 = Eigen::Vector2d::Zero();  ///< periodic start [Pa]
+  double max_abs_u = 0;                          ///< spool amplitude of the periodic period [m]
+  double max_abs_dP = 0;                         ///< differential pressure amplitude [Pa]
+  double max_abs_dP_desired = 0;                 ///< of the desired dP [Pa]
+  int iterations = 0;                            ///< period-map evaluations
+  double time_s = 0;
+};
+
+/// Example II at excitation frequency `frequency_hz` (the rest of `spec` as given): the
+/// desired table amplitude and, when it is within the stroke, the periodic trajectory's
+/// valve and pressure demand.
+PeriodicSweepPoint solvePeriodicAt(const HybridProblemSpec& spec, double frequency_hz,
+                                   const PeriodicSolveOptions& options);
 
 }  // namespace shaketraj

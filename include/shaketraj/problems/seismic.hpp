@@ -10,12 +10,14 @@
 /// 1/Pa^2 and R in 1/m^2 the objective is in seconds (an integral of dimensionless squares).
 
 #include <Eigen/Core>
+#include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "shaketraj/core/solution.hpp"
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/signal/consistent_motion.hpp"
-#include "shaketraj/solvers/discrete_pronto.hpp"
 #include "shaketraj/solvers/pronto.hpp"
 #include "shaketraj/solvers/shooting.hpp"
 #include "shaketraj/solvers/transcription.hpp"
@@ -42,8 +44,8 @@ struct SeismicProblemSpec {
 
 /// Example I solved: the trajectory and the figures a lab looks at.
 struct SeismicResult {
-  using Solver = Pronto<ShaketableModel<double>>;
-  Solver::Solution solution;
+  using Model = ShaketableModel<double>;
+  Solution<Model> solution;
   std::vector<double> accel_desired;                      ///< a_c on the grid [m/s^2]
   std::vector<double> accel_achieved;                     ///< Ap dP/Mt on the grid [m/s^2]
   double rms_accel_error = 0, max_accel_error = 0;        ///< [m/s^2]
@@ -52,23 +54,45 @@ struct SeismicResult {
   double max_abs_x = 0;                                   ///< [m]
 };
 
-/// The solver of Example I and its settings: PRONTO (the default), or one of the
-/// independent back ends, Ipopt on a Hermite–Simpson transcription (transcription.hpp) or
-/// NLopt single shooting with the adjoint gradient (shooting.hpp).
+/// The solver of Example I and its settings: PRONTO (the default, on its discrete back end
+/// unless pronto.backend says otherwise), or one of the independent methods, Ipopt on a
+/// Hermite-Simpson transcription (solvers/transcription.hpp) or NLopt single shooting with
+/// the adjoint gradient (solvers/shooting.hpp).
 struct SeismicSolverOptions {
-  /// Which solver: PRONTO (default), the Ipopt transcription, or NLopt single shooting.
+  /// Which method solves the problem.
   enum class Method { Pronto, Ipopt, Nlopt };
-  /// How PRONTO treats time: the problem discretised on a fixed grid first (RK4 step map,
-  /// discrete_pronto.hpp: no integration noise, about 50x faster on Example I), or the
-  /// continuous-time problem integrated by CVODES (pronto.hpp).
-  enum class Discretization { FixedStep, Continuous };
   Method method = Method::Pronto;
-  Discretization discretization = Discretization::FixedStep;
-  ProntoOptions pronto;            ///< PRONTO on CVODES (Discretization::Continuous)
-  DiscreteProntoOptions discrete;  ///< discrete-time PRONTO (Discretization::FixedStep)
-  TranscriptionOptions ipopt;
-  ShootingOptions nlopt;
+  ProntoSolverOptions pronto;  ///< PRONTO: the driver and its back end
+  TranscriptionOptions ipopt;  ///< Method::Ipopt
+  ShootingOptions nlopt;       ///< Method::Nlopt
+  /// Sends every solver's progress lines to `progress` (none: silent).
+  void setProgress(const std::function<void(const std::string&)>& progress) {
+    pronto.driver.progress = progress;
+    ipopt.progress = progress;
+    nlopt.progress = progress;
+  }
 };
+/// "pronto", "ipopt", "nlopt".
+const char* toString(SeismicSolverOptions::Method m);
+
+/// A seismic job as the library takes it: the consistent motion's weights (eq. 13), the
+/// problem (table, weights, bounds; its window and initial state set by windowSeismic), the
+/// window of record time, and the solver.
+struct SeismicJob {
+  ConsistentMotionOptions motion;                ///< eq. 13 weights
+  SeismicProblemSpec problem;                    ///< t_begin, t_end, x0 set by windowSeismic()
+  std::optional<std::array<double, 2>> window;   ///< [t_begin, t_end] of record time; none: all of it
+  std::optional<Eigen::Vector4d> initial_state;  ///< x0 [m, m/s, Pa, Pa]; none: see windowSeismic()
+  SeismicSolverOptions solver;                   ///< the method and its settings
+};
+
+/// Sets job.problem.t_begin / t_end from the window, or to the whole span of the desired
+/// `motion` (the record plus any rest tail). The initial state is job.initial_state when
+/// given; else the equilibrium at rest when the window starts with the record, and the
+/// desired state (x_d, v_d, Mt/Ap a_c, 0) at t_begin when it starts later (the table is then
+/// already moving; starting it from rest would make the first instants an impossible jump).
+/// Throws std::invalid_argument when the window is not inside the span.
+void windowSeismic(SeismicJob& job, const ConsistentMotion& motion);
 
 /// The tracking problem of Example I for `motion` on `model` (both must outlive it): the
 /// window [t_begin, t_end] of the record mapped to [0, T], the weights, x0 and the bounds
@@ -76,15 +100,11 @@ struct SeismicSolverOptions {
 TrackingProblem<ShaketableModel<double>> seismicProblem(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
                                                         const ShaketableModel<double>& model);
 
-/// Builds the tracking problem of Example I for `motion` and solves it with PRONTO on CVODES;
-/// `warm_start` (e.g. the solution for the same record at another scale) seeds the first
-/// projection instead of the desired curve.
-SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec, const ProntoOptions& options,
-                           const SeismicResult::Solver::Solution* warm_start = nullptr);
-
-/// The same with the method chosen in `options` (`warm_start` is used by PRONTO only).
+/// Builds the tracking problem of Example I for `motion` and solves it with the method
+/// `options` selects; `warm_start` (e.g. the solution for the same record at another
+/// scale) seeds PRONTO's first projection instead of the desired curve.
 SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
-                           const SeismicSolverOptions& options,
-                           const SeismicResult::Solver::Solution* warm_start = nullptr);
+                           const SeismicSolverOptions& options = {},
+                           const Solution<ShaketableModel<double>>* warm_start = nullptr);
 
 }  // namespace shaketraj

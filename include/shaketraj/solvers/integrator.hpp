@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "shaketraj/core/step_counters.hpp"
+
 namespace shaketraj {
 
 /// Integrator settings.
@@ -24,27 +26,6 @@ struct IntegratorOptions {
   double atol = 1e-9;           ///< absolute tolerance relative to each state's nominal scale
   long max_steps = 1000000;     ///< steps allowed per advance() call
   double max_step = 0.0;        ///< largest step [s]; 0 = no limit
-};
-
-/// Counters of the last integration.
-struct IntegratorStats {
-  long steps = 0;
-  long rhs_evals = 0;
-  long jac_evals = 0;
-  long error_test_failures = 0;
-  long nonlinear_failures = 0;
-  /// Right-hand-side evaluations of the difference-quotient Jacobians (not in rhs_evals).
-  long jac_rhs_evals = 0;
-
-  IntegratorStats& operator+=(const IntegratorStats& o) {
-    steps += o.steps;
-    rhs_evals += o.rhs_evals;
-    jac_evals += o.jac_evals;
-    error_test_failures += o.error_test_failures;
-    nonlinear_failures += o.nonlinear_failures;
-    jac_rhs_evals += o.jac_rhs_evals;
-    return *this;
-  }
 };
 
 /// A CVODES failure, with where and why.

@@ -13,9 +13,9 @@
 /// d pi / d x0 comes from the sensitivities of the *optimal* solution, not from finite
 /// differences: perturbing x0 by dx0 moves the optimum, to first order, along the solution
 /// of the second-order LQ problem at the optimum, dx' = (A - B K_o(t)) dx with K_o the LQ
-/// feedback of PRONTO's Newton sweep there (Pronto::Solution::lq), so d pi / d x0 is the
-/// state-transition matrix Phi(T, 0) of that closed loop, computed by CVODES forward
-/// sensitivities (computeStateTransition).
+/// feedback of PRONTO's Newton sweep there, so d pi / d x0 is the state-transition matrix
+/// Phi(T, 0) of that closed loop (Solution::sensitivity, from either PRONTO back end: the
+/// exact product of the discrete closed-loop steps, or CVODES along the continuous one).
 ///
 /// Residuals and steps are measured in the model's state scale: ||(pi(x0) - x0) ./ s||_2.
 
@@ -28,11 +28,10 @@
 #include <string>
 #include <vector>
 
+#include "shaketraj/core/solution.hpp"
 #include "shaketraj/core/tracking_problem.hpp"
-#include "shaketraj/solvers/dynamics.hpp"
+#include "shaketraj/models/hybrid_pressure.hpp"
 #include "shaketraj/solvers/pronto.hpp"
-#include "shaketraj/solvers/sensitivity.hpp"
-#include "shaketraj/solvers/trajectory.hpp"
 
 namespace shaketraj {
 
@@ -51,39 +50,27 @@ struct FixedPointOptions {
   /// Largest Newton step in scaled units; longer steps are shortened to it (a safeguard far
   /// from the fixed point, where the linearisation may not hold) [-].
   double max_newton_step = 0.5;
-  /// PRONTO for each period. Its defaults, with a tighter relative stop: the period map
-  /// must be resolved well below `tolerance`.
-  ProntoOptions pronto = defaultPronto();
-  /// Forward sensitivities for d pi / d x0 (Newton only).
-  SensitivityOptions sensitivity = defaultSensitivity();
+  /// PRONTO for each period (back end and settings): defaultPronto().
+  ProntoSolverOptions pronto = defaultPronto();
   bool warm_start = true;  ///< seed each PRONTO solve with the previous period's solution
   /// Called after every period-map evaluation with a one-line report (e.g. print to stderr).
   std::function<void(const std::string&)> progress;
 
-  /// PRONTO's defaults with a relative stop only, tighter integration, and the last Newton
-  /// step always taken: the period map must be resolved far below `tolerance`. On Example
-  /// II the cost is flat in dP(T) (scaled curvature ~0.1), so x(T) is only as good as the
-  /// optimum: with the single-solve defaults (backward sweeps at rtol 1e-6) the decrement
-  /// stalls near 1e-8 of the cost, and a rejected last step (cost noise) leaves dP(T)
-  /// uncertain by ~1e-7 of the pressure scale, above the 1e-8 target.
-  static ProntoOptions defaultPronto() {
-    ProntoOptions o;
-    o.tolerance = 0.0;
-    o.relative_tolerance = 1e-10;
-    o.accuracy_floor = 1e-10;
-    o.integrator.rtol = 1e-12;
-    o.integrator.atol = 1e-12;
-    o.backward_integrator.rtol = 1e-10;
-    o.backward_integrator.atol = 1e-10;
-    o.accept_final_newton_step = true;
+  /// PRONTO's defaults (the discrete back end) with a relative stop only, the last Newton
+  /// step always taken, and for the continuous back end tighter integration: the period map
+  /// must be resolved far below `tolerance`. On Example II the cost is flat in dP(T)
+  /// (scaled curvature ~0.1), so x(T) is only as good as the optimum.
+  static ProntoSolverOptions defaultPronto() {
+    ProntoSolverOptions o;
+    o.driver.tolerance = 0.0;
+    o.driver.relative_tolerance = 1e-10;
+    o.driver.accept_final_newton_step = true;
+    o.continuous.accuracy_floor = 1e-10;
+    o.continuous.integrator.rtol = 1e-12;
+    o.continuous.integrator.atol = 1e-12;
+    o.continuous.backward_integrator.rtol = 1e-10;
+    o.continuous.backward_integrator.atol = 1e-10;
     return o;
-  }
-  /// The sensitivity integration settings used by default (tight: d pi/d x0 feeds Newton).
-  static SensitivityOptions defaultSensitivity() {
-    SensitivityOptions s;
-    s.integrator.rtol = 1e-10;
-    s.integrator.atol = 1e-10;
-    return s;
   }
 };
 
@@ -129,81 +116,34 @@ struct FixedPointSummary {
 /// The period map at one x0: the optimal period and, when asked, d pi / d x0.
 template <DynamicsModel Model>
 struct PeriodMapValue {
-  using Solution = typename Pronto<Model>::Solution;
-  Solution solution;         ///< the optimal period from x0
+  Solution<Model> solution;  ///< the optimal period from x0
   Eigen::VectorXd xT;        ///< pi(x0) = x(T) [SI]
   Eigen::MatrixXd jacobian;  ///< d pi / d x0 (empty unless asked) [SI]
-  bool ok = false;           ///< PRONTO converged (and the sensitivities, if asked, succeeded)
+  bool ok = false;           ///< PRONTO converged (and the sensitivities, if asked, are available)
   std::string message;       ///< why not
-};
-
-/// u = u*(t) + K(t) (x*(t) - x): the optimal trajectory with the LQ feedback of the
-/// second-order problem at the optimum, whose closed-loop Jacobian f_x - f_u K is what
-/// d pi/d x0 integrates. x* is stored with its exact slopes f(x*, u*, t).
-template <DynamicsModel Model>
-class OptimalFeedbackLaw final : public InputLaw {
- public:
-  using Solution = typename Pronto<Model>::Solution;
-  OptimalFeedbackLaw(const Model& model, const Solution& sol) : K_(sol.lq.K) {
-    // On the projection's own steps: the output grid is too coarse where the spool crosses
-    // the area blend (it moves d pi/d x0 by ~1e-3 relative on Example II at 1 ms).
-    const auto& q = sol.lq;
-    const std::size_t n = q.t.size();
-    Eigen::MatrixXd U(Model::nu, static_cast<Eigen::Index>(n));
-    xs_ = HermiteTrajectory(Model::nx);
-    xs_.reserve(n);
-    typename Model::Data d;
-    for (std::size_t k = 0; k < n; ++k) {
-      model.calc(d, q.x[k], q.u[k], q.t[k]);
-      xs_.append(q.t[k], q.x[k], d.f);
-      U.col(static_cast<Eigen::Index>(k)) = q.u[k];
-    }
-    us_ = HermiteTrajectory::fromSamples(q.t, U);
-    xt_.resize(Model::nx);
-  }
-  int inputDimension() const override { return Model::nu; }
-  void evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> u) override {
-    xs_.evaluate(t, xt_, &cx_);
-    us_.evaluate(t, u, &cu_);
-    u.noalias() += K_(t) * (xt_ - x);
-  }
-  bool stateJacobian(double t, const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Eigen::MatrixXd> dudx) override {
-    dudx = -K_(t);
-    return true;
-  }
-
- private:
-  HermiteTrajectory xs_, us_;
-  HermiteTrajectory::Cursor cx_, cu_;
-  KnotSeries<Eigen::Matrix<double, Model::nu, Model::nx>> K_;
-  Eigen::VectorXd xt_;
 };
 
 /// Evaluates pi(x0) for `problem` (its x0 is replaced) and, with `jacobian`, d pi/d x0.
 template <DynamicsModel Model>
 PeriodMapValue<Model> evaluatePeriodMap(TrackingProblem<Model> problem, const typename Model::State& x0, bool jacobian,
-                                        const FixedPointOptions& options,
-                                        const typename Pronto<Model>::Solution* warm_start = nullptr) {
+                                        const FixedPointOptions& options, const Solution<Model>* warm_start = nullptr) {
   PeriodMapValue<Model> v;
   problem.x0 = x0;
-  ProntoOptions po = options.pronto;
-  po.solution_lq = po.solution_lq || jacobian;
-  v.solution = Pronto<Model>(po).solve(problem, warm_start);
+  ProntoSolverOptions po = options.pronto;
+  po.driver.sensitivity = po.driver.sensitivity || jacobian;
+  v.solution = solvePronto(problem, po, warm_start);
   const auto& sol = v.solution;
-  v.xT = sol.x.back();
+  v.xT = sol.x.empty() ? Eigen::VectorXd(x0) : Eigen::VectorXd(sol.x.back());
   if (!sol.summary.converged()) {
     v.message = std::string("PRONTO did not converge: ") + toString(sol.summary.status) + ": " + sol.summary.message;
     return v;
   }
   if (jacobian) {
-    if (!sol.lq.available) {
+    if (!sol.sensitivity.available) {
       v.message = "the Newton LQ problem at the optimum broke down (no feedback gain for d pi/d x0)";
       return v;
     }
-    OptimalFeedbackLaw<Model> law(*problem.model, sol);
-    const StateTransition st =
-        computeStateTransition(*problem.model, law, sol.x.front(), sol.t.front(), sol.t.back(), options.sensitivity);
-    v.jacobian = st.sensitivity;
+    v.jacobian = sol.sensitivity.transition;
   }
   v.ok = true;
   return v;
@@ -212,10 +152,9 @@ PeriodMapValue<Model> evaluatePeriodMap(TrackingProblem<Model> problem, const ty
 /// The fixed point of the period map, its optimal period, and how it was found.
 template <DynamicsModel Model>
 struct FixedPointResult {
-  using Solution = typename Pronto<Model>::Solution;
   typename Model::State x0 = Model::State::Zero();  ///< the periodic initial state [SI]
-  Solution solution;                                ///< the optimal period from x0 (x(T) = x0 within the tolerance)
-  Solution first;                                   ///< the optimal period from the first x0 (paper Fig. 5 a, b)
+  Solution<Model> solution;                         ///< the optimal period from x0 (x(T) = x0 within the tolerance)
+  Solution<Model> first;                            ///< the optimal period from the first x0 (paper Fig. 5 a, b)
   Eigen::MatrixXd jacobian;                         ///< d pi/d x0 at the last Newton evaluation (empty for Picard)
   FixedPointSummary summary;
 };
@@ -247,7 +186,7 @@ FixedPointResult<Model> solvePeriodicFixedPoint(const TrackingProblem<Model>& pr
     const State r = v.xT - x0;
     it.residual = r.cwiseQuotient(s).norm();
     it.objective = v.solution.summary.objective;
-    it.pronto_iterations = static_cast<int>(v.solution.summary.iterations.size());
+    it.pronto_iterations = v.solution.summary.iterations;
     sum.pronto_iterations += it.pronto_iterations;
     if (k == 0) res.first = v.solution;
     auto finish = [&](FixedPointStatus st, std::string msg) {
@@ -318,13 +257,13 @@ FixedPointResult<Model> solvePeriodicFixedPoint(const TrackingProblem<Model>& pr
 
 }  // namespace shaketraj
 
-// Compiled once for the hybrid model, in src/solvers/instances_*.cpp (see pronto.hpp).
+// Compiled once for the hybrid model, in src/solvers/periodic_hybrid.cpp.
 #include "shaketraj/models/hybrid_pressure.hpp"
 
 namespace shaketraj {
 extern template PeriodMapValue<HybridPressureModel<double>> evaluatePeriodMap<HybridPressureModel<double>>(
     TrackingProblem<HybridPressureModel<double>>, const HybridPressureModel<double>::State&, bool,
-    const FixedPointOptions&, const Pronto<HybridPressureModel<double>>::Solution*);
+    const FixedPointOptions&, const Solution<HybridPressureModel<double>>*);
 extern template FixedPointResult<HybridPressureModel<double>> solvePeriodicFixedPoint<HybridPressureModel<double>>(
     const TrackingProblem<HybridPressureModel<double>>&, const FixedPointOptions&);
 }  // namespace shaketraj

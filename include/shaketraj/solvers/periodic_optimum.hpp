@@ -20,19 +20,18 @@
 /// The method: each PRONTO solve is the fixed-start problem with x(0) = x0 and a terminal
 /// term 1/2 ||x(T) - c||_W^2 (W = problem.P1, which must be positive definite; target c).
 /// Its solution satisfies every optimality condition but the two at the ends, and
-/// lambda(T) = W (x(T) - c), lambda(0) = PRONTO's co-state at t = 0 (Solution::lq). The
+/// lambda(T) = W (x(T) - c), lambda(0) = PRONTO's co-state at t = 0 (Solution::sensitivity). The
 /// ends are met by Newton on the 2 nx unknowns (x0, c):
 ///
 ///   g(x0, c) = [ x(T) - x0 ;  W (x(T) - c) - lambda(0) ] = 0.
 ///
 /// Its Jacobian is exact, from the second-order LQ problem at each optimum (the
-/// sensitivities of the optimal solution, as d pi/d x0 of the fixed point): with Phi the
-/// state transition of the closed loop dx' = (A - B K) dx and the Gramian
-/// G = int_0^T Phi(T, t) B R2^-1 B' Phi(T, t)' dt (R2 the LQ input Hessian, K = K_o),
+/// sensitivities of the optimal solution, Solution::sensitivity, as d pi/d x0 of the fixed
+/// point): with Phi the state transition of the closed loop dx' = (A - B K) dx and the
+/// Gramian G = int_0^T Phi(T, t) B R2^-1 B' Phi(T, t)' dt (R2 the LQ input Hessian, K = K_o),
 ///   d x(T)/d x0 = Phi,  d x(T)/d c = G W,  d lambda(0)/d x0 = P(0),  d lambda(0)/d c = -Phi' W
 /// (a terminal-target move dc is a terminal co-state change -W dc, which reaches t by
-/// Phi(T, t)' and the input through -R2^-1 B'). linearisePeriod integrates Phi and G by
-/// CVODES along the optimum. Steps and residuals are in the model's state scale s:
+/// Phi(T, t)' and the input through -R2^-1 B'). Steps and residuals are in the model's state scale s:
 /// periodicity ||(x(T) - x0) ./ s||_2, stationarity ||s .* (lambda(T) - lambda(0))||_2
 /// relative to the objective.
 ///
@@ -47,15 +46,13 @@
 #include <cstdio>
 #include <functional>
 #include <sstream>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "shaketraj/core/solution.hpp"
 #include "shaketraj/core/tracking_problem.hpp"
-#include "shaketraj/solvers/integrator.hpp"
 #include "shaketraj/solvers/periodic_fixed_point.hpp"
 #include "shaketraj/solvers/pronto.hpp"
-#include "shaketraj/solvers/trajectory.hpp"
 
 namespace shaketraj {
 
@@ -68,11 +65,9 @@ struct PeriodicOptimumOptions {
   int max_iterations = 30;  ///< PRONTO solves (Newton iterations) at most
   /// Largest Newton step on (x0, c) in scaled units; longer steps are shortened [-].
   double max_newton_step = 0.5;
-  /// PRONTO for each solve: the fixed point's settings (tight: the ends must be resolved far
-  /// below `tolerance`).
-  ProntoOptions pronto = FixedPointOptions::defaultPronto();
-  /// Integration of Phi and G along each optimum (scaled; relative and absolute tolerance).
-  IntegratorOptions linearisation{IntegratorOptions::Method::BDF, 1e-10, 1e-10, 1000000, 0.0};
+  /// PRONTO for each solve (back end and settings): the fixed point's defaults (tight: the
+  /// ends must be resolved far below `tolerance`).
+  ProntoSolverOptions pronto = FixedPointOptions::defaultPronto();
   bool warm_start = true;  ///< seed each PRONTO solve with the previous solution
   /// Called after every PRONTO solve with a one-line report (e.g. print to stderr).
   std::function<void(const std::string&)> progress;
@@ -120,13 +115,6 @@ struct PeriodicOptimumSummary {
   std::string fullReport() const;
 };
 
-/// The closed loop at an optimum and its response to terminal data (see the file comment).
-struct PeriodLinearisation {
-  Eigen::MatrixXd Phi;  ///< Phi(T, 0) = d x(T)/d x0 at fixed terminal data [SI]
-  Eigen::MatrixXd G;    ///< int Phi(T,t) B R2^-1 B' Phi(T,t)' dt: d x(T)/d c = G W [state units^2 per cost unit]
-  IntegratorStats stats;
-};
-
 /// The terminal term 1/2 ||xT - problem.terminalTarget()||_P1^2 of `problem` at xT.
 template <DynamicsModel Model>
 double terminalCost(const TrackingProblem<Model>& problem, const typename Model::State& xT) {
@@ -134,87 +122,14 @@ double terminalCost(const TrackingProblem<Model>& problem, const typename Model:
   return 0.5 * e.dot(problem.P1 * e);
 }
 
-/// dz' = (A - B K) dz and G' = (A - B K) G + G (A - B K)' + M along the optimum, scaled by
-/// the state scale (z = dx ./ s); w = [Phi_s | G_s], column-major.
-template <DynamicsModel Model>
-class PeriodLinearisationRhs final : public OdeRhs {
- public:
-  static constexpr int NX = Model::nx;
-  using Solution = typename Pronto<Model>::Solution;
-  using MatX = Eigen::Matrix<double, NX, NX>;
-  PeriodLinearisationRhs(const Model& model, const Solution& sol) : model_(model), lq_(sol.lq) {
-    // On the projection's own steps, as OptimalFeedbackLaw (the output grid is too coarse
-    // where the spool crosses the area blend).
-    const std::size_t n = lq_.t.size();
-    Eigen::MatrixXd U(Model::nu, static_cast<Eigen::Index>(n));
-    xs_ = HermiteTrajectory(NX);
-    xs_.reserve(n);
-    typename Model::Data d;
-    for (std::size_t k = 0; k < n; ++k) {
-      model.calc(d, lq_.x[k], lq_.u[k], lq_.t[k]);
-      xs_.append(lq_.t[k], lq_.x[k], d.f);
-      U.col(static_cast<Eigen::Index>(k)) = lq_.u[k];
-    }
-    us_ = HermiteTrajectory::fromSamples(lq_.t, U);
-    s_ = model.stateScale();
-    x_.resize(NX);
-    u_.resize(Model::nu);
-  }
-  bool rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> wdot) override {
-    xs_.evaluate(t, x_, &cx_);
-    us_.evaluate(t, u_, &cu_);
-    model_.calcDiff(d_, x_, u_, t);
-    const MatX Acl = d_.Fx - d_.Fu * lq_.K(t);
-    const MatX As = s_.cwiseInverse().asDiagonal() * Acl * s_.asDiagonal();
-    const MatX Ms = s_.cwiseInverse().asDiagonal() * lq_.M(t) * s_.cwiseInverse().asDiagonal();
-    const MatX Phi = Eigen::Map<const MatX>(w.data()), G = Eigen::Map<const MatX>(w.data() + NX * NX);
-    Eigen::Map<MatX>(wdot.data()) = As * Phi;
-    Eigen::Map<MatX>(wdot.data() + NX * NX) = As * G + G * As.transpose() + Ms;
-    return wdot.allFinite();
-  }
-
- private:
-  const Model& model_;
-  const typename Solution::LqAtSolution& lq_;
-  HermiteTrajectory xs_, us_;
-  HermiteTrajectory::Cursor cx_, cu_;
-  Eigen::Matrix<double, NX, 1> s_;
-  Eigen::VectorXd x_, u_;
-  typename Model::Data d_;
-};
-
-/// Phi and G along `sol` (which needs sol.lq, ProntoOptions::solution_lq). Throws
-/// IntegrationError when CVODES fails, std::invalid_argument without sol.lq.
-template <DynamicsModel Model>
-PeriodLinearisation linearisePeriod(const Model& model, const typename Pronto<Model>::Solution& sol,
-                                    const IntegratorOptions& options) {
-  constexpr int NX = Model::nx;
-  using MatX = Eigen::Matrix<double, NX, NX>;
-  if (!sol.lq.available) throw std::invalid_argument("linearisePeriod: the solution has no LQ problem (solution_lq)");
-  PeriodLinearisationRhs<Model> rhs(model, sol);
-  Eigen::VectorXd w = Eigen::VectorXd::Zero(2 * NX * NX);
-  Eigen::Map<MatX>(w.data()).setIdentity();
-  Integrator integ(Eigen::VectorXd::Ones(2 * NX * NX), options);
-  integ.reset(rhs, sol.t.front(), w);
-  integ.advance(sol.t.back(), w);
-  const Eigen::Matrix<double, NX, 1> s = model.stateScale();
-  PeriodLinearisation out;
-  out.Phi = s.asDiagonal() * Eigen::Map<const MatX>(w.data()) * s.cwiseInverse().asDiagonal();
-  const MatX Gs = Eigen::Map<const MatX>(w.data() + NX * NX);
-  out.G = s.asDiagonal() * (0.5 * (Gs + Gs.transpose())) * s.asDiagonal();
-  out.stats = integ.stats();
-  return out;
-}
-
 /// The periodic optimum, its period, and how it was found.
 template <DynamicsModel Model>
 struct PeriodicOptimumResult {
-  using Solution = typename Pronto<Model>::Solution;
   typename Model::State x0 = Model::State::Zero();      ///< the periodic start [SI]
   typename Model::State target = Model::State::Zero();  ///< the terminal target c of the last solve [SI]
-  Solution solution;         ///< the period from x0 (x(T) = x0 within the tolerance); its summary.objective includes
+  Solution<Model> solution;  ///< the period from x0 (x(T) = x0 within the tolerance); its summary.objective includes
                              ///< the auxiliary terminal term, PeriodicOptimumSummary::objective does not
-  Solution first;            ///< the period of the first solve (the fixed-start problem from problem.x0)
+  Solution<Model> first;     ///< the period of the first solve (the fixed-start problem from problem.x0)
   Eigen::MatrixXd jacobian;  ///< d g/d (x0, c) at the last linearisation, SI (empty if none)
   PeriodicOptimumSummary summary;
 };
@@ -245,28 +160,27 @@ PeriodicOptimumResult<Model> solvePeriodicOptimum(const TrackingProblem<Model>& 
   }
   TrackingProblem<Model> pr = problem;
   State x0 = problem.x0, c = problem.terminalTarget();
-  ProntoOptions po = options.pronto;
-  po.solution_lq = true;
-  Pronto<Model> pronto(po);
-  typename Pronto<Model>::Solution sol;
+  ProntoSolverOptions po = options.pronto;
+  po.driver.sensitivity = true;
+  Solution<Model> sol;
   for (int k = 0;; ++k) {
     const auto tk = std::chrono::steady_clock::now();
     pr.x0 = x0;
     pr.terminal_target = c;
     const bool warm = options.warm_start && k > 0;
-    sol = pronto.solve(pr, warm ? &sol : nullptr);
+    sol = solvePronto(pr, po, warm ? &sol : nullptr);
     PeriodicOptimumIteration it;
     it.index = k;
     it.x0 = x0;
     it.target = c;
     const State xT = sol.x.back();
     it.xT = xT;
-    it.pronto_iterations = static_cast<int>(sol.summary.iterations.size());
+    it.pronto_iterations = sol.summary.iterations;
     sum.pronto_iterations += it.pronto_iterations;
     it.objective = sol.summary.objective - terminalCost(pr, xT);
     const State r1 = xT - x0;
     const State lamT = W * (xT - c);
-    const State r2 = lamT - sol.lq.costate0;
+    const State r2 = lamT - sol.sensitivity.costate0;
     it.periodicity = r1.cwiseQuotient(s).norm();
     it.stationarity = r2.cwiseProduct(s).norm() / std::max(std::abs(it.objective), 1e-300);
     if (k == 0) res.first = sol;
@@ -299,7 +213,7 @@ PeriodicOptimumResult<Model> solvePeriodicOptimum(const TrackingProblem<Model>& 
       report();
       break;
     }
-    if (!sol.lq.available) {
+    if (!sol.sensitivity.available) {
       finish(PeriodicOptimumStatus::LinearisationFailed,
              "the Newton LQ problem at the optimum broke down (no co-state or feedback gain)");
       report();
@@ -316,15 +230,8 @@ PeriodicOptimumResult<Model> solvePeriodicOptimum(const TrackingProblem<Model>& 
       report();
       break;
     }
-    PeriodLinearisation lin;
-    try {
-      lin = linearisePeriod(*problem.model, sol, options.linearisation);
-    } catch (const std::exception& e) {
-      finish(PeriodicOptimumStatus::LinearisationFailed, std::string("integrating Phi and G failed: ") + e.what());
-      report();
-      break;
-    }
-    const MatX Phi = lin.Phi, G = lin.G, P0 = sol.lq.riccati0, I = MatX::Identity();
+    const MatX Phi = sol.sensitivity.transition, G = sol.sensitivity.gramian, P0 = sol.sensitivity.riccati0,
+               I = MatX::Identity();
     Eigen::MatrixXd J(2 * NX, 2 * NX);
     J.topLeftCorner(NX, NX) = Phi - I;
     J.topRightCorner(NX, NX) = G * W;
@@ -360,7 +267,7 @@ PeriodicOptimumResult<Model> solvePeriodicOptimum(const TrackingProblem<Model>& 
 
 }  // namespace shaketraj
 
-// Compiled once for the hybrid model, in src/solvers/instances_*.cpp (see pronto.hpp).
+// Compiled once for the hybrid model, in src/solvers/periodic_hybrid.cpp.
 namespace shaketraj {
 extern template PeriodicOptimumResult<HybridPressureModel<double>> solvePeriodicOptimum<HybridPressureModel<double>>(
     const TrackingProblem<HybridPressureModel<double>>&, const PeriodicOptimumOptions&);

@@ -39,12 +39,11 @@
 #include <string>
 #include <vector>
 
+#include "shaketraj/core/solution.hpp"
 #include "shaketraj/core/tracking_problem.hpp"
 #include "shaketraj/models/hybrid_pressure.hpp"
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/solvers/adjoint.hpp"
-#include "shaketraj/solvers/pronto.hpp"
-#include "shaketraj/solvers/pronto_types.hpp"
 
 namespace shaketraj {
 
@@ -154,6 +153,9 @@ struct ShootingOptions {
   /// cost that ftol_rel compares.
   AdjointOptions adjoint{IntegratorOptions::Method::BDF, 1e-9, 1e-11, 1000000, 500, 1.0};
   double active_threshold = 1e-2;  ///< as TranscriptionOptions::active_threshold
+  /// A bound counts as crossed where its normalised slack is below -violation_tolerance
+  /// (the state bounds are exterior penalties here, met only approximately).
+  double violation_tolerance = 1e-7;
   /// Called after every evaluation with a one-line progress report.
   std::function<void(const std::string&)> progress;
 };
@@ -322,12 +324,11 @@ std::vector<double> shootingNodeGrid(double T, double node_dt, double end_node_d
 /// otherwise; maxeval or maxtime -> MaxIterations; a CVODES failure -> IntegratorFailed; any
 /// other failure -> InvalidProblem.
 template <DynamicsModel Model>
-typename Pronto<Model>::Solution solveByShooting(const TrackingProblem<Model>& problem,
-                                                 const ShootingOptions& options = {});
+Solution<Model> solveByShooting(const TrackingProblem<Model>& problem, const ShootingOptions& options = {});
 
-extern template Pronto<ShaketableModel<double>>::Solution solveByShooting<ShaketableModel<double>>(
+extern template Solution<ShaketableModel<double>> solveByShooting<ShaketableModel<double>>(
     const TrackingProblem<ShaketableModel<double>>&, const ShootingOptions&);
-extern template Pronto<HybridPressureModel<double>>::Solution solveByShooting<HybridPressureModel<double>>(
+extern template Solution<HybridPressureModel<double>> solveByShooting<HybridPressureModel<double>>(
     const TrackingProblem<HybridPressureModel<double>>&, const ShootingOptions&);
 
 }  // namespace shaketraj

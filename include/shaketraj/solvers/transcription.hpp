@@ -30,12 +30,11 @@
 #include <string>
 #include <vector>
 
+#include "shaketraj/core/solution.hpp"
 #include "shaketraj/core/tracking_problem.hpp"
 #include "shaketraj/models/hybrid_pressure.hpp"
 #include "shaketraj/models/model.hpp"
 #include "shaketraj/models/shaketable.hpp"
-#include "shaketraj/solvers/pronto.hpp"
-#include "shaketraj/solvers/pronto_types.hpp"
 
 namespace shaketraj {
 
@@ -54,6 +53,9 @@ struct TranscriptionOptions {
   /// A constraint is reported active where its normalised slack (b - a'y)/scale is below this
   /// (as BarrierOptions::active_threshold of PRONTO).
   double active_threshold = 1e-2;
+  /// A bound counts as crossed where the normalised slack is below -violation_tolerance
+  /// (Ipopt relaxes its bounds by its bound_relax_factor, 1e-8 relative, by default).
+  double violation_tolerance = 1e-7;
   /// Called after every Ipopt iteration with a one-line progress report.
   std::function<void(const std::string&)> progress;
   /// x(0) free (problem.x0 only seeds it) and x(T) = x(0) as equality constraints: the
@@ -376,31 +378,37 @@ class HermiteSimpsonTranscription {
 /// MaxIterations; restoration failure or error in the step -> LineSearchFailed; a local
 /// infeasibility -> NoDescent (message says so); a failed evaluation -> IntegratorFailed.
 template <DynamicsModel Model>
-typename Pronto<Model>::Solution solveByTranscription(const TrackingProblem<Model>& problem,
-                                                      const TranscriptionOptions& options = {});
+Solution<Model> solveByTranscription(const TrackingProblem<Model>& problem, const TranscriptionOptions& options = {});
 
-extern template Pronto<ShaketableModel<double>>::Solution solveByTranscription<ShaketableModel<double>>(
+extern template Solution<ShaketableModel<double>> solveByTranscription<ShaketableModel<double>>(
     const TrackingProblem<ShaketableModel<double>>&, const TranscriptionOptions&);
-extern template Pronto<HybridPressureModel<double>>::Solution solveByTranscription<HybridPressureModel<double>>(
+extern template Solution<HybridPressureModel<double>> solveByTranscription<HybridPressureModel<double>>(
     const TrackingProblem<HybridPressureModel<double>>&, const TranscriptionOptions&);
 
-/// The stretches where the constraints of `problem` are (nearly) active on a sampled
-/// trajectory (SI): normalised slack (b - a'y)/scale below `threshold`.
+/// The stretches where the constraints of `problem` are (nearly) active on the solution's
+/// grid (normalised slack (b - a'y)/scale below `threshold`), and the worst crossing of a
+/// bound by more than `tolerance` (normalised), into sol.summary (active, violation). A
+/// converged solution that crosses a bound is Infeasible.
 template <class Model>
-std::vector<ActiveConstraint> activeConstraintsOf(const TrackingProblem<Model>& problem, const std::vector<double>& t,
-                                                  const std::vector<typename TrackingProblem<Model>::State>& x,
-                                                  const std::vector<typename TrackingProblem<Model>::Input>& u,
-                                                  double threshold) {
+void checkBoundsOf(const TrackingProblem<Model>& problem, Solution<Model>& sol, double threshold, double tolerance) {
   constexpr int NX = Model::nx;
-  std::vector<ActiveConstraint> out;
-  for (const auto& c : problem.constraints)
+  SolverSummary& sum = sol.summary;
+  for (const auto& c : problem.constraints) {
+    auto slack = [&](std::size_t k) {
+      return (c.b - c.a.template head<NX>().dot(sol.x[k]) - c.a.template tail<Model::nu>().dot(sol.u[k])) / c.scale;
+    };
     appendActiveStretches(
-        c.name, t.size(),
-        [&](std::size_t k) {
-          return (c.b - c.a.template head<NX>().dot(x[k]) - c.a.template tail<Model::nu>().dot(u[k])) / c.scale;
-        },
-        [&](std::size_t k) { return t[k]; }, threshold, out);
-  return out;
+        c.name, sol.t.size(), slack, [&](std::size_t k) { return sol.t[k]; }, threshold, sum.active);
+    for (std::size_t k = 0; k < sol.t.size(); ++k) {
+      const double s = slack(k);
+      if (s < -tolerance && (!sum.violation || s < sum.violation->slack))
+        sum.violation = BoundViolation{c.name, sol.t[k], s, -s * c.scale};
+    }
+  }
+  if (sum.violation && sum.converged()) {
+    sum.status = SolverStatus::Infeasible;
+    sum.message += "; the solution crosses " + sum.violation->name;
+  }
 }
 
 }  // namespace shaketraj

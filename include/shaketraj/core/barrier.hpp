@@ -1,0 +1,131 @@
+#pragma once
+/// \file barrier.hpp
+/// Bounds a'(x, u) <= b enter the tracking cost as a barrier on their normalised slack
+/// s = (b - a'y)/scale (docs/algorithms.md#bounds):
+///
+///   h(xi) = tracking cost + epsilon * sum_j int beta_delta(s_j) dt.
+///
+/// beta_delta is the approximate log barrier of Hauser & Saccon (2006): -log s above the
+/// threshold delta, a quadratic below it (C2 at delta, finite for s <= 0, so a solver may
+/// start from, and pass through, trajectories that cross a bound). With delta = 0 it is the
+/// exact log barrier, +infinity for s <= 0: no trajectory that crosses a bound can lower
+/// the cost, and an iterate that starts strictly inside stays inside.
+///
+/// BarrierContinuation drives a solve to a trajectory that satisfies every bound: stages
+/// of decreasing weight epsilon; a stage that ends outside a bound is solved again with a
+/// smaller delta (the quadratic extension steepens: an exterior penalty of weight
+/// epsilon/delta^2) until it ends strictly inside; from then on every stage uses the exact
+/// barrier. When delta falls below BarrierOptions::infeasible_delta with the stage still
+/// outside, no feasible trajectory was found.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace shaketraj {
+
+/// The approximate log barrier beta_delta(s) (Hauser & Saccon 2006, k = 2); delta = 0 is
+/// the exact log barrier.
+struct ApproximateBarrier {
+  double delta = 0.1;  ///< threshold of the quadratic extension (0: none, exact barrier)
+  /// beta_delta(s).
+  double value(double s) const {
+    if (s >= delta || delta <= 0.0) return s > 0.0 ? -std::log(s) : std::numeric_limits<double>::infinity();
+    const double q = (s - 2 * delta) / delta;
+    return 0.5 * (q * q - 1.0) - std::log(delta);
+  }
+  /// d beta_delta / ds.
+  double d1(double s) const { return s >= delta || delta <= 0.0 ? -1.0 / s : (s - 2 * delta) / (delta * delta); }
+  /// d^2 beta_delta / ds^2.
+  double d2(double s) const { return s >= delta || delta <= 0.0 ? 1.0 / (s * s) : 1.0 / (delta * delta); }
+  /// The barrier is exact (no quadratic extension).
+  bool exact() const { return delta <= 0.0; }
+};
+
+/// The barrier continuation. Units: epsilon in cost units per second (the barrier is
+/// integrated over time), delta and the slacks normalised (dimensionless).
+struct BarrierOptions {
+  double epsilon0 = 1e-3;       ///< first barrier weight
+  double epsilon_factor = 0.1;  ///< epsilon <- factor * epsilon between stages
+  double epsilon_min = 1e-6;    ///< last barrier weight
+  double delta0 = 0.1;          ///< first quadratic-extension threshold
+  double delta_factor = 0.1;    ///< delta <- factor * delta between stages
+  double delta_min = 1e-4;      ///< smallest delta of the stages that move epsilon on
+  /// delta <- factor * delta for the re-solve of a stage that ended outside a bound
+  double infeasible_delta_factor = 0.01;
+  double infeasible_delta = 1e-9;  ///< a stage still outside a bound with delta below this: no feasible trajectory
+  /// A stage before the last weight ends when the decrement is below this fraction of the
+  /// cost (the last stage stops on ProntoOptions' tolerances) [-].
+  double stage_relative_tolerance = 1e-6;
+  double active_threshold = 1e-2;  ///< a bound is reported active where its normalised slack is below this
+  /// When every normalised slack of the first projected curve, or of the trajectory a stage
+  /// converged to, is at least this, the barrier is a small smooth term there and the
+  /// continuation goes straight to its last weight (epsilon_min): the intermediate stages
+  /// would only confirm convergence. 0 or less keeps every stage.
+  double inactive_slack = 0.25;
+};
+
+/// The stages of the barrier (see the file comment): the weight epsilon and threshold
+/// delta of the current stage, and the rules that start it and move it on. Without
+/// constraints there is one stage, with epsilon = 0.
+class BarrierContinuation {
+ public:
+  /// What the next stage is.
+  enum class Next {
+    Stage,       ///< a new stage: solve again with the new epsilon and delta
+    Done,        ///< the last stage ended strictly inside every bound: solved
+    Infeasible,  ///< a stage ended outside a bound and delta cannot shrink further
+  };
+
+  BarrierContinuation(const BarrierOptions& o, bool constrained)
+      : o_(o), constrained_(constrained), epsilon_(constrained ? o.epsilon0 : 0.0), delta_(o.delta0) {}
+  double epsilon() const { return epsilon_; }  ///< barrier weight of the current stage
+  double delta() const { return delta_; }      ///< quadratic-extension threshold of the current stage (0: exact)
+  int stage() const { return stage_; }         ///< index of the current stage, from 0
+  /// The current stage has the last weight (epsilon_min), or there are no constraints.
+  bool lastWeight() const { return !constrained_ || epsilon_ <= o_.epsilon_min * (1 + 1e-12); }
+  bool exact() const { return delta_ <= 0.0; }  ///< the current stage uses the exact log barrier
+  /// Given the smallest normalised slack of the first projected curve: when it is at least
+  /// inactive_slack, the continuation starts at its last weight (still stage 0). Returns
+  /// true when the weight changed, so that the first curve's cost must be re-evaluated.
+  bool start(double min_slack) {
+    if (!constrained_ || lastWeight() || !inactive(min_slack)) return false;
+    epsilon_ = o_.epsilon_min;
+    delta_ = o_.delta_min;
+    return true;
+  }
+  /// After a stage converged on a trajectory whose smallest normalised slack is
+  /// `min_slack`: moves to the next stage (returning Stage), or says the solve is Done or
+  /// Infeasible. `delta_old` receives the threshold of the stage that ended.
+  Next next(double min_slack, double& delta_old) {
+    delta_old = delta_;
+    if (!constrained_) return Next::Done;
+    if (!(min_slack > 0.0)) {  // ended outside a bound (or on it): steepen the extension
+      if (exact() || delta_ * o_.infeasible_delta_factor < o_.infeasible_delta * (1 - 1e-9)) return Next::Infeasible;
+      delta_ *= o_.infeasible_delta_factor;
+      ++stage_;
+      return Next::Stage;
+    }
+    if (lastWeight()) return Next::Done;
+    epsilon_ = inactive(min_slack) ? o_.epsilon_min : std::max(o_.epsilon_min, epsilon_ * o_.epsilon_factor);
+    // Strictly inside: from here on the exact barrier, which keeps every later iterate inside.
+    delta_ = 0.0;
+    ++stage_;
+    return Next::Stage;
+  }
+  /// Every slack of a trajectory (smallest `min_slack`) is at or above both thresholds,
+  /// `delta_old` and the current one: its barrier is -log s everywhere under both, and its
+  /// cost under the new weight is its tracking part + epsilon x the same barrier sum.
+  bool barrierUnchanged(double min_slack, double delta_old) const {
+    return min_slack > 0.0 && min_slack >= std::max(delta_old, delta_);
+  }
+
+ private:
+  bool inactive(double min_slack) const { return o_.inactive_slack > 0 && min_slack >= o_.inactive_slack; }
+  BarrierOptions o_;
+  bool constrained_;
+  double epsilon_, delta_;
+  int stage_ = 0;
+};
+
+}  // namespace shaketraj

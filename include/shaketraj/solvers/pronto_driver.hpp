@@ -1,0 +1,335 @@
+#pragma once
+/// \file pronto_driver.hpp
+/// The PRONTO loop (projection operator Newton method, Hauser 2002; docs/algorithms.md),
+/// written once over an integrator back end, in the manner of Crocoddyl's solver base:
+/// the driver owns the barrier continuation (core/barrier.hpp), Newton with the
+/// first-order fallback, Armijo backtracking on the projected curve, the stopping test,
+/// the progress lines, the bound check of the result and the summary; the back end
+/// supplies the projection, the backward sweep (regulator and LQ direction) and the trial
+/// steps.
+///
+/// A back end B (solvers/pronto_discrete.hpp, solvers/pronto_continuous.hpp) provides:
+///
+///     using Model = ...;
+///     std::string name() const;                         // e.g. "PRONTO (discrete, rk4, h = 0.001 s)"
+///     std::string setup(const TrackingProblem<Model>&, ProntoDetails&);  // "" or why the problem is unusable
+///     ScaledProblem<Model>& scaled();                   // the driver sets the barrier weights on it
+///     void firstCurve(const Solution<Model>* warm);     // eta_0: the desired curve or the warm start
+///     void regulate();                                  // the projection's regulator along the curve
+///     ProntoCost project();                             // P(current curve) into the trial
+///     ProntoDirection direction(ProntoOrder);           // backward sweep, direction zeta, Dh(xi) zeta
+///     ProntoCost tryStep(double gamma);                 // P(xi + gamma zeta) into the trial
+///     void accept();                                    // the trial becomes the iterate
+///     ProntoCost& current();                            // the iterate's cost figures
+///     double accuracyFloor() const;                     // relative accuracy of its costs
+///     void output(Solution<Model>&);                    // the iterate on the output grid, SI
+///     std::size_t points() const;                       // the points the bounds are checked on ...
+///     double pointTime(std::size_t k) const;            // ... its times [s] ...
+///     double pointSlack(std::size_t j, std::size_t k) const;  // ... and normalised slacks
+///     std::string verify();                             // "" or why the result is not valid (e.g. unstable)
+///     bool sensitivity(OptimumSensitivity<NX>&);        // at the iterate (ProntoOptions::sensitivity)
+///
+/// A back end throws IntegrationError only where no iteration can go on (the first
+/// projection, a first-order sweep); a trial that fails is a non-finite cost.
+
+#include <chrono>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <limits>
+#include <string>
+
+#include "shaketraj/core/barrier.hpp"
+#include "shaketraj/core/scaled_problem.hpp"
+#include "shaketraj/core/solution.hpp"
+#include "shaketraj/core/tracking_problem.hpp"
+#include "shaketraj/solvers/integrator.hpp"
+#include "shaketraj/solvers/pronto_options.hpp"
+
+namespace shaketraj {
+
+/// The cost figures of a trajectory (scaled problem).
+struct ProntoCost {
+  double cost = std::numeric_limits<double>::infinity();  ///< h(xi) with the barrier
+  double tracking = 0.0;                                  ///< without it
+  double barrier = 0.0;  ///< integral of the unweighted barrier sum (cost = tracking + epsilon barrier)
+  double min_slack = std::numeric_limits<double>::infinity();  ///< smallest normalised slack the cost saw
+  /// The trajectory and its cost are finite.
+  bool finite() const { return std::isfinite(cost); }
+};
+
+/// Which LQ problem the backward sweep solves.
+enum class ProntoOrder {
+  Newton,      ///< with the second-order terms of the dynamics (co-state x Hessians)
+  FirstOrder,  ///< cost Hessians only (Gauss-Newton): always well posed for R > 0
+};
+
+/// A search direction from a backward sweep.
+struct ProntoDirection {
+  bool ok = false;   ///< false: the LQ problem broke down (not positive definite, escape); `why` says where
+  double dh = 0.0;   ///< Dh(xi) zeta (negative for a descent direction)
+  std::string why;   ///< the breakdown, when not ok
+  std::string note;  ///< where the second-order terms were faded, if anywhere
+};
+
+/// The PRONTO loop over back end `Backend` (see the file comment).
+template <class Backend>
+class ProntoDriver {
+ public:
+  using Model = typename Backend::Model;
+
+  /// The driver with `options`, on `backend` (which must outlive it).
+  ProntoDriver(const ProntoOptions& options, Backend& backend) : o_(options), b_(backend) {}
+
+  /// Solves `problem`; `warm_start` (a previous solution on any grid) seeds the first
+  /// projection instead of the desired curve.
+  Solution<Model> solve(const TrackingProblem<Model>& problem, const Solution<Model>* warm_start = nullptr);
+
+ private:
+  enum class StageEnd { Converged, MaxIterations, LineSearchFailed, NoDescent };
+  StageEnd iterateStage(const BarrierContinuation& bc, int& index, SolverSummary& sum);
+  void restage(const BarrierContinuation& bc, double delta_old);
+  void say(const char* fmt, ...) const;
+
+  const ProntoOptions& o_;
+  Backend& b_;
+};
+
+// ======================= implementation =======================
+
+template <class Backend>
+void ProntoDriver<Backend>::restage(const BarrierContinuation& bc, double delta_old) {
+  ScaledProblem<Model>& S = b_.scaled();
+  S.epsilon = bc.epsilon();
+  S.barrier.delta = bc.delta();
+  ProntoCost& c = b_.current();
+  if (bc.barrierUnchanged(c.min_slack, delta_old)) {
+    // Re-projecting would only reproduce the iterate and this figure.
+    c.cost = c.tracking + S.epsilon * c.barrier;
+  } else {
+    // the same trajectory under the new barrier; a back end with integration noise can
+    // land a hair outside a bound the iterate touches: it then keeps the iterate, with the
+    // barrier sum of the old threshold
+    if (b_.project().finite())
+      b_.accept();
+    else
+      c.cost = c.tracking + S.epsilon * c.barrier;
+  }
+}
+
+template <class Backend>
+typename ProntoDriver<Backend>::StageEnd ProntoDriver<Backend>::iterateStage(const BarrierContinuation& bc, int& index,
+                                                                             SolverSummary& sum) {
+  ProntoDetails& det = *sum.pronto;
+  for (int it = 0; it < o_.max_iterations; ++it) {
+    const auto t_it = std::chrono::steady_clock::now();
+    const double cost0 = b_.current().cost;
+    ProntoIteration log;
+    log.index = ++index;
+    log.stage = bc.stage();
+    log.epsilon = bc.epsilon();
+    log.delta = bc.delta();
+    bool newton = o_.newton;
+    ProntoDirection d;
+    if (newton) {
+      d = b_.direction(ProntoOrder::Newton);
+      if (!d.ok) {
+        newton = false;
+        log.fallback = d.why;
+      }
+    }
+    if (!newton) d = b_.direction(ProntoOrder::FirstOrder);
+    if (newton && d.dh >= 0.0) {
+      // not a descent direction: the Hessian is indefinite somewhere; take first order
+      log.fallback = "Newton direction is not a descent direction";
+      newton = false;
+      d = b_.direction(ProntoOrder::FirstOrder);
+    }
+    if (newton && log.fallback.empty()) log.fallback = d.note;
+    log.newton = newton;
+    const double dh = d.dh;
+    log.decrement = -dh;
+    det.decrement = -dh;
+    auto finishLog = [&](double step) {
+      log.step = step;
+      log.cost = b_.current().cost;
+      log.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_it).count();
+      det.log.push_back(log);
+    };
+    if (!d.ok || !std::isfinite(dh) || (dh >= 0.0 && -dh > o_.tolerance)) {
+      finishLog(0.0);
+      sum.message = !d.ok ? "the first-order LQ problem broke down: " + d.why
+                          : "the first-order direction is not a descent direction (Dh = " + std::to_string(dh) + ")";
+      return StageEnd::NoDescent;
+    }
+    const bool small = -dh < o_.tolerance || -dh < o_.relative_tolerance * std::abs(cost0) ||
+                       (!bc.lastWeight() && -dh < o_.barrier.stage_relative_tolerance * std::abs(cost0));
+    double gamma = 1.0;
+    ProntoCost trial = b_.tryStep(gamma);
+    log.projections = 1;
+    int ls = 0;
+    while (!(trial.cost <= cost0 + o_.armijo_alpha * gamma * dh) && !small) {
+      if (++ls > o_.armijo_max) break;
+      gamma *= o_.armijo_beta;
+      trial = b_.tryStep(gamma);
+      log.projections += 1;
+    }
+    if (ls > o_.armijo_max) {
+      finishLog(0.0);
+      if (-dh <= b_.accuracyFloor() * std::abs(cost0)) {
+        // The decrement is below what the back end resolves: the cost differences that
+        // Armijo compares are at its accuracy. Converged to that accuracy.
+        sum.message = "decrement " + std::to_string(-dh) + " at the accuracy of the back end";
+        return StageEnd::Converged;
+      }
+      sum.message = "no sufficient decrease after " + std::to_string(o_.armijo_max) + " step reductions";
+      return StageEnd::LineSearchFailed;
+    }
+    if (trial.cost <= cost0 || (small && newton && o_.accept_final_newton_step && trial.finite())) b_.accept();
+    finishLog(gamma);
+    say("pronto: iter %3d  cost %.12g  decrement %.3e  step %.4f  %s  sims %d  %.3fs%s%s%s", log.index, log.cost,
+        log.decrement, log.step, log.newton ? "newton" : "first-order", log.projections, log.time_s,
+        log.fallback.empty() ? "" : "  (", log.fallback.c_str(), log.fallback.empty() ? "" : ")");
+    if (small) return StageEnd::Converged;
+  }
+  sum.message = "no convergence within " + std::to_string(o_.max_iterations) + " iterations";
+  return StageEnd::MaxIterations;
+}
+
+template <class Backend>
+void ProntoDriver<Backend>::say(const char* fmt, ...) const {
+  if (!o_.progress) return;
+  char b[512];
+  va_list args;
+  va_start(args, fmt);
+  std::vsnprintf(b, sizeof b, fmt, args);
+  va_end(args);
+  o_.progress(b);
+}
+
+template <class Backend>
+Solution<typename Backend::Model> ProntoDriver<Backend>::solve(const TrackingProblem<Model>& problem,
+                                                               const Solution<Model>* warm_start) {
+  const auto t_start = std::chrono::steady_clock::now();
+  Solution<Model> sol;
+  SolverSummary& sum = sol.summary;
+  ProntoDetails& det = sum.pronto.emplace();
+  sum.solver = b_.name();
+  auto finish = [&] {
+    sum.iterations = static_cast<int>(det.log.size());
+    sum.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  };
+  if (!problem.model || !problem.reference || !(problem.T > 0)) {
+    sum.status = SolverStatus::InvalidProblem;
+    sum.message = "the problem needs a model, a reference and T > 0";
+    finish();
+    return sol;
+  }
+  if (const std::string why = b_.setup(problem, det); !why.empty()) {
+    sum.status = SolverStatus::InvalidProblem;
+    sum.message = why;
+    finish();
+    return sol;
+  }
+  ScaledProblem<Model>& S = b_.scaled();
+  BarrierContinuation bc(o_.barrier, S.constraints() > 0);
+  S.epsilon = bc.epsilon();
+  S.barrier.delta = bc.delta();
+  int index = 0;
+  bool have_iterate = false;
+  try {
+    b_.firstCurve(warm_start);
+    b_.regulate();
+    if (!b_.project().finite()) {
+      sum.status = SolverStatus::IntegratorFailed;
+      sum.message =
+          "the first projection is not finite (for the discrete back end: the step may be too large for "
+          "the scheme's stability)";
+      finish();
+      return sol;
+    }
+    b_.accept();
+    have_iterate = true;
+    {
+      const double delta0 = bc.delta();
+      if (bc.start(b_.current().min_slack)) restage(bc, delta0);
+    }
+    det.initial_cost = b_.current().cost;
+    say("pronto: %s, initial projection, cost %.10g", sum.solver.c_str(), det.initial_cost);
+    for (;;) {  // barrier continuation stages
+      const StageEnd end = iterateStage(bc, index, sum);
+      det.stages = bc.stage() + 1;
+      if (end != StageEnd::Converged) {
+        sum.status = end == StageEnd::MaxIterations      ? SolverStatus::MaxIterations
+                     : end == StageEnd::LineSearchFailed ? SolverStatus::LineSearchFailed
+                                                         : SolverStatus::NoDescent;
+        break;
+      }
+      double delta_old = 0.0;
+      const BarrierContinuation::Next next = bc.next(b_.current().min_slack, delta_old);
+      if (next == BarrierContinuation::Next::Done) {
+        sum.status = SolverStatus::Converged;
+        break;
+      }
+      if (next == BarrierContinuation::Next::Infeasible) {
+        sum.status = SolverStatus::Infeasible;
+        sum.message =
+            "no trajectory within every bound found: the last stage, with the steepest barrier "
+            "extension, still crosses a bound";
+        break;
+      }
+      say("pronto: barrier stage %d: epsilon %.3g, delta %.3g%s (the last one ended with smallest slack %.3g)",
+          bc.stage(), bc.epsilon(), bc.delta(), bc.exact() ? ", exact" : "", b_.current().min_slack);
+      restage(bc, delta_old);
+    }
+  } catch (const IntegrationError& e) {
+    sum.status = SolverStatus::IntegratorFailed;
+    sum.message = e.what();
+  }
+  det.epsilon = bc.epsilon();
+  det.delta = bc.delta();
+  if (!have_iterate) {
+    finish();
+    return sol;
+  }
+  b_.output(sol);
+  // ---- the hard bounds on the result's grid ----
+  const std::size_t np = b_.points();
+  for (std::size_t j = 0; j < S.constraints(); ++j) {
+    const auto& c = problem.constraints[j];
+    for (std::size_t k = 0; k < np; ++k) {
+      const double s = b_.pointSlack(j, k);
+      if (s < 0.0 && (!sum.violation || s < sum.violation->slack))
+        sum.violation = BoundViolation{c.name, b_.pointTime(k), s, -s * c.scale};
+    }
+    appendActiveStretches(
+        c.name, np, [&](std::size_t k) { return b_.pointSlack(j, k); }, [&](std::size_t k) { return b_.pointTime(k); },
+        o_.barrier.active_threshold, sum.active);
+  }
+  if (sum.violation && sum.converged()) {
+    sum.status = SolverStatus::Infeasible;
+    sum.message = "the optimum crosses a bound on the grid";
+  }
+  if (sum.violation) {
+    char b[256];
+    std::snprintf(b, sizeof b, "%s%s crossed by %.4g at t = %.4f s", sum.message.empty() ? "" : "; ",
+                  sum.violation->name.c_str(), sum.violation->amount, sum.violation->t);
+    sum.message += b;
+  }
+  // ---- the back end's own verdict (e.g. the explicit scheme's stability) ----
+  if (const std::string bad = b_.verify(); !bad.empty()) {
+    if (sum.converged()) {
+      sum.status = SolverStatus::IntegratorFailed;
+      sum.message = bad;
+    } else {
+      sum.message += (sum.message.empty() ? "" : "; ") + bad;
+    }
+  }
+  if (o_.sensitivity && sum.converged()) b_.sensitivity(sol.sensitivity);
+  sum.objective = b_.current().tracking;
+  det.cost = b_.current().cost;
+  finish();
+  return sol;
+}
+
+}  // namespace shaketraj

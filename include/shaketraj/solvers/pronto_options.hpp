@@ -1,0 +1,103 @@
+#pragma once
+/// \file pronto_options.hpp
+/// Settings of PRONTO (docs/algorithms.md#pronto): the driver's, shared by both back ends,
+/// and each back end's own. Defaults suit the table problems of docs/problems.md.
+
+#include <functional>
+#include <string>
+
+#include "shaketraj/core/barrier.hpp"
+#include "shaketraj/solvers/integrator.hpp"
+
+namespace shaketraj {
+
+/// The PRONTO driver: the barrier continuation, Newton with the first-order fallback,
+/// Armijo on the projected curve and the stopping test (solvers/pronto_driver.hpp).
+struct ProntoOptions {
+  int max_iterations = 100;           ///< Newton iterations per barrier stage
+  double tolerance = 1e-8;            ///< stop when the decrement -Dh(xi) zeta is below this [cost units]
+  double relative_tolerance = 1e-12;  ///< ... or below this times the cost [-]
+  /// Use the second-order terms (cost + co-state x dynamics Hessians); off: Gauss-Newton
+  /// (first-order) directions only.
+  bool newton = true;
+  double armijo_alpha = 0.4;            ///< sufficient-decrease fraction of Armijo's test
+  double armijo_beta = 0.7;             ///< step reduction factor of the backtracking
+  int armijo_max = 25;                  ///< backtracking steps at most
+  double regulator_weight_scale = 1.0;  ///< projection regulator weights = scale x (Q, R) of the problem
+  /// Where the input Hessian of the LQ problem, R + lambda f_uu, falls below
+  /// newton_blend_high x R, the second-order terms of the dynamics are faded out
+  /// continuously, entirely below newton_blend_low x R (the spool crossing the orifice
+  /// area blend near u = 0, where f_uu is large).
+  double newton_blend_low = 0.1;
+  double newton_blend_high = 0.5;  ///< see newton_blend_low
+  /// Take the last Newton step (the one whose decrement is below the tolerance) even when
+  /// the projected cost does not decrease: that far down the cost difference is the
+  /// back end's accuracy, and rejecting the step leaves the iterate a full step less
+  /// accurate in directions where the cost is flat. Off by default.
+  bool accept_final_newton_step = false;
+  BarrierOptions barrier;  ///< the bounds' barrier and its continuation
+  /// After convergence, compute the sensitivities of the optimum to its initial state and
+  /// terminal data (Solution::sensitivity; the periodic drivers need them). Off by default.
+  bool sensitivity = false;
+  /// Called after every iteration with a one-line progress report (e.g. print to stderr).
+  std::function<void(const std::string&)> progress;
+};
+
+/// The back end that integrates the problem for the driver.
+enum class ProntoBackend {
+  Discrete,    ///< the problem discretised on a fixed grid first, then optimised exactly (the default)
+  Continuous,  ///< the continuous-time problem, integrated by CVODES
+};
+/// "discrete", "continuous".
+const char* toString(ProntoBackend b);
+
+/// The discrete back end (solvers/pronto_discrete.hpp): a fixed grid, one step of a
+/// Runge-Kutta scheme per interval.
+struct DiscreteBackendOptions {
+  /// How the input varies over a step.
+  enum class Hold {
+    Zero,  ///< held at the value of the step's start (zero-order hold)
+  };
+  Hold hold = Hold::Zero;
+  /// Target step [s]; the horizon T is split into N = ceil(T / step) equal steps.
+  double step = 1e-3;
+  /// A decrement below this fraction of the cost that no step can realise is taken as
+  /// converged to rounding (sums of N step costs carry about N x 1e-16 relative error).
+  double accuracy_floor = 1e-11;
+  /// The regulator that projects the first curve from the Jacobians of a second-order
+  /// Taylor step, A = I + hF + (hF)^2/2, B = hG + h^2 F G/2 (F, G = f_x, f_u at the step's
+  /// start), instead of the step's own Jacobians: any stabilising gain defines a
+  /// projection, and the later regulators are exact. On by default.
+  bool taylor_first_regulator = true;
+};
+/// "zero".
+const char* toString(DiscreteBackendOptions::Hold h);
+
+/// The continuous back end (solvers/pronto_continuous.hpp): CVODES projections (forward)
+/// and Riccati / co-state sweeps (backward).
+struct ContinuousBackendOptions {
+  double grid_dt = 1e-3;  ///< output grid of the solution, and first-curve sampling [s]
+  /// Projections (the nonlinear simulations): their accuracy sets the noise floor of the
+  /// cost and of the decrement, so it must be well below the stopping tolerance.
+  IntegratorOptions integrator{IntegratorOptions::Method::BDF, 1e-10, 1e-10, 1000000, 0.0};
+  /// Backward sweeps (Riccati, co-state): they shape the direction, whose decrement the
+  /// projection measures; near an active bound (where the barrier's curvature is large) a
+  /// looser sweep gives directions the line search cannot follow.
+  IntegratorOptions backward_integrator{IntegratorOptions::Method::BDF, 1e-8, 1e-8, 1000000, 0.0};
+  double quadrature_scale = 1e-6;  ///< nominal magnitude of the cost quadratures for their absolute tolerance
+  /// A decrement below this fraction of the cost that no step can realise is taken as
+  /// converged to the accuracy of the projections (about 10 x their rtol).
+  double accuracy_floor = 1e-9;
+  /// The sensitivities of the optimum (ProntoOptions::sensitivity) are integrated with these.
+  IntegratorOptions sensitivity_integrator{IntegratorOptions::Method::BDF, 1e-10, 1e-10, 1000000, 0.0};
+};
+
+/// PRONTO with its back end: what solvePronto (solvers/pronto.hpp) takes.
+struct ProntoSolverOptions {
+  ProntoOptions driver;                             ///< the driver
+  ProntoBackend backend = ProntoBackend::Discrete;  ///< which back end integrates
+  DiscreteBackendOptions discrete;                  ///< its settings, when Discrete
+  ContinuousBackendOptions continuous;              ///< its settings, when Continuous
+};
+
+}  // namespace shaketraj

@@ -1,0 +1,23 @@
+#include "shaketraj/solvers/pronto_options.hpp"
+
+namespace shaketraj {
+
+const char* toString(ProntoBackend b) {
+  switch (b) {
+    case ProntoBackend::Discrete:
+      return "discrete";
+    case ProntoBackend::Continuous:
+      return "continuous";
+  }
+  return "unknown";
+}
+
+const char* toString(DiscreteBackendOptions::Hold h) {
+  switch (h) {
+    case DiscreteBackendOptions::Hold::Zero:
+      return "zero";
+  }
+  return "unknown";
+}
+
+}  // namespace shaketraj
