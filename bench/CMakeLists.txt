@@ -6,6 +6,5 @@ foreach(src ${SHAKETRAJ_BENCH_SOURCES})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
   target_compile_options(${name} PRIVATE ${SHAKETRAJ_WARNINGS})
   target_link_libraries(${name} PRIVATE shaketraj::shaketraj benchmark::benchmark)
-  target_compile_definitions(${name} PRIVATE SHAKETRAJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                               SHAKETRAJ_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+  target_compile_definitions(${name} PRIVATE SHAKETRAJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

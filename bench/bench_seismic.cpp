@@ -19,7 +19,7 @@ using namespace shaketraj;
 
 namespace {
 
-std::string elCentro() { return std::string(SHAKETRAJ_SHARED_DATA_DIR) + "/elcentro_1940_ns/elcentro_1940_ns.csv"; }
+std::string elCentro() { return std::string(SHAKETRAJ_SOURCE_DIR) + "/data/records/elcentro_1940_ns.csv"; }
 
 // The record and its consistent motion, read once for all cases.
 const ConsistentMotion* motion() {

@@ -2,8 +2,6 @@
 // the 5 % response spectrum of El Centro at 200 periods (target < 50 ms).
 #include <benchmark/benchmark.h>
 
-#include <filesystem>
-
 #include "shaketraj/io/record.hpp"
 #include "shaketraj/signal/consistent_motion.hpp"
 #include "shaketraj/signal/response_spectrum.hpp"
@@ -25,13 +23,8 @@ Accelerogram millionSamples() {
 
 Accelerogram elCentro() {
   RecordSpec s;
-  s.path = std::string(SHAKETRAJ_SOURCE_DIR) + "/../shared/data/elcentro_1940_ns/elcentro_1940_ns.csv";
-  if (std::filesystem::exists(s.path)) return readRecord(s);
-  // Same length and step as El Centro (2688 samples at 0.02 s) when the shared data are absent.
-  SyntheticRecordOptions o;
-  o.dt = 0.02;
-  o.duration = 53.74;
-  return synthesizeRecord(o);
+  s.path = std::string(SHAKETRAJ_SOURCE_DIR) + "/data/records/elcentro_1940_ns.csv";
+  return readRecord(s);
 }
 
 void BM_ConsistentMotionFilter1e6(benchmark::State& state) {

@@ -1,10 +1,9 @@
-# Paper Example I: El Centro 1940 NS, first 10 s, on table A (SPEC §2.2).
+# Paper Example I (eq. 14, docs/problems.md): El Centro 1940 NS, first 10 s, on table A.
 # Run from the project root:  build/bin/shaketraj solve data/elcentro.yaml
-# The record is not shipped with the project: it lives in ../shared/data/ next to the
-# repository (see data/README.md); without it, solve stops with an error at record.path.
-table: data/table_a.yaml          # a file, or an inline mapping of the SPEC §4 symbols
+# Paths are relative to this file; the record and its provenance are in data/records/.
+table: table_a.yaml               # a file, or an inline mapping of the table keys (docs/models.md)
 record:
-  path: ../shared/data/elcentro_1940_ns/elcentro_1940_ns.csv
+  path: records/elcentro_1940_ns.csv
   format: csv                      # csv | at2 | column
   units: g                         # g | m/s^2 | cm/s^2
   scale: 1.0

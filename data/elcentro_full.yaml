@@ -1,9 +1,9 @@
-# Paper Example I on the whole El Centro 1940 NS record, table A (SPEC §2.2).
+# Paper Example I (eq. 14, docs/problems.md) on the whole El Centro 1940 NS record, table A.
 # Run from the project root:  build/bin/shaketraj solve data/elcentro_full.yaml
-# The record lives in ../shared/data/ next to the repository (see data/README.md).
+# Paths are relative to this file; the record and its provenance are in data/records/.
 table: table_a.yaml
 record:
-  path: ../../shared/data/elcentro_1940_ns/elcentro_1940_ns.csv
+  path: records/elcentro_1940_ns.csv
   format: csv
   units: g
 prepare: {Q: [0.156, 0.395], R: 1.0}

@@ -95,7 +95,7 @@ TEST_F(CliSolve, BadInputWritesNothingAndNamesTheKey) {
 
   const fs::path missing = dir_ / "missing.yaml";
   std::ofstream(missing) << "table: " << SHAKETRAJ_SOURCE_DIR << "/data/table_a.yaml\n"
-                         << "record: {path: ../shared/data/nowhere/elcentro.csv, units: g}\n";
+                         << "record: {path: ../nowhere/elcentro.csv, units: g}\n";
   EXPECT_EQ(run("solve " + missing.string()), 2);
   EXPECT_TRUE(contains(err_, "'record.path': no such record file")) << err_;
 

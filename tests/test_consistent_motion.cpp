@@ -6,7 +6,6 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <numbers>
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -251,8 +250,7 @@ TEST(ConsistentMotion, SteadyStateIsZeroPhaseHighPassWithTheCorner) {
 }
 
 TEST(ConsistentMotion, ElCentroFiguresAndEndValues) {
-  const std::string path = std::string(SHAKETRAJ_SHARED_DATA_DIR) + "/elcentro_1940_ns/elcentro_1940_ns.csv";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data absent: " << path;
+  const std::string path = std::string(SHAKETRAJ_SOURCE_DIR) + "/data/records/elcentro_1940_ns.csv";
   RecordSpec s;
   s.path = path;
   const Accelerogram rec = readRecord(s);

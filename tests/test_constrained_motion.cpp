@@ -3,7 +3,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 
 #include "shaketraj/io/record.hpp"
 #include "shaketraj/signal/consistent_motion.hpp"
@@ -75,8 +74,7 @@ TEST(ConstrainedMotion, InactiveLimitsReproduceTheExactFilter) {
 }
 
 TEST(ConstrainedMotion, ElCentroTimesThreeStaysInsideTheStrokeOptimally) {
-  const std::string path = std::string(SHAKETRAJ_SHARED_DATA_DIR) + "/elcentro_1940_ns/elcentro_1940_ns.csv";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data absent: " << path;
+  const std::string path = std::string(SHAKETRAJ_SOURCE_DIR) + "/data/records/elcentro_1940_ns.csv";
   RecordSpec s;
   s.path = path;
   s.scale = 3.0;

@@ -1,10 +1,15 @@
 // Record readers: PEER AT2, CSV, plain text; units, scale, window; every error names file and line.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <sstream>
+#include <vector>
 
 #include "io/record_config.hpp"
 #include "shaketraj/io/record.hpp"
@@ -13,7 +18,49 @@ using namespace shaketraj;
 
 namespace {
 
-std::string sharedData(const std::string& rel) { return std::string(SHAKETRAJ_SHARED_DATA_DIR) + "/" + rel; }
+std::string records(const std::string& name) { return std::string(SHAKETRAJ_SOURCE_DIR) + "/data/records/" + name; }
+
+// A PEER NGA-West2 file as PEER lays it out, and a CSV of the same values: four header
+// lines (the fourth padded with blanks), values written `.dddddddE-xx` (no leading zero),
+// right-aligned in 15-character fields, five to a line, the short last line padded to 75
+// characters. Every value is below 0.1 g in magnitude but the one at `peak`, -0.2807955 g.
+struct PeerFixture {
+  std::string at2, csv;
+  std::vector<double> g;  // the values [g]
+};
+
+PeerFixture peerWest2Fixture(std::size_t n, std::size_t peak) {
+  PeerFixture f;
+  std::ostringstream at2, csv, line;
+  char head[64];
+  std::snprintf(head, sizeof head, "NPTS=%7zu, DT=   .0100 SEC,", n);
+  at2 << "PEER NGA STRONG MOTION DATABASE RECORD\n"
+      << "Fixture event, 5/19/1940, Fixture station, 180\n"
+      << "ACCELERATION TIME SERIES IN UNITS OF G\n"
+      << std::left << std::setw(75) << head << "\n";
+  csv << "time_s,accel_g\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    char token[32];
+    if (i == peak) {
+      std::snprintf(token, sizeof token, "-.2807955E+00");
+    } else {
+      const unsigned long mantissa = 1000000ul + (i * 7919ul * 104729ul) % 9000000ul;
+      std::snprintf(token, sizeof token, "%s.%07luE-%02zu", i % 3 == 1 ? "-" : "", mantissa, 1 + i % 4);
+    }
+    f.g.push_back(std::strtod(token, nullptr));
+    line << std::right << std::setw(15) << token;
+    if (i % 5 == 4 || i + 1 == n) {
+      at2 << std::left << std::setw(75) << line.str() << "\n";
+      line.str("");
+    }
+    char row[64];
+    std::snprintf(row, sizeof row, "%.2f,%.17g\n", 0.01 * static_cast<double>(i), f.g.back());
+    csv << row;
+  }
+  f.at2 = at2.str();
+  f.csv = csv.str();
+  return f;
+}
 
 RecordSpec specFor(const std::string& origin, RecordFormat f) {
   RecordSpec s;
@@ -111,36 +158,43 @@ TEST(RecordAt2, BadTokenNamesItsLine) {
   EXPECT_EQ(expectInputError([&] { parseRecordText(text, specFor("t.at2", RecordFormat::At2)); }).line(), 6);
 }
 
-TEST(RecordAt2, ReadsPeerSampleMatchingItsReadme) {
-  const std::string path = sharedData("peer_at2_sample/RSN6_IMPVALL.I_I-ELC180-hor1.AT2");
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data absent: " << path;
-  RecordSpec s;
-  s.path = path;
-  const Accelerogram r = readRecord(s);
-  ASSERT_EQ(r.size(), 5372u);
-  EXPECT_DOUBLE_EQ(r.dt, 0.01);
-  EXPECT_NEAR(r.endTime(), 53.71, 1e-9);
-  std::size_t imax = 0;
-  for (std::size_t i = 0; i < r.size(); ++i)
-    if (std::abs(r.a[i]) > std::abs(r.a[imax])) imax = i;
-  EXPECT_EQ(imax, 218u);
-  EXPECT_DOUBLE_EQ(r.a[imax], -0.2807955 * kStandardGravity);
-  EXPECT_DOUBLE_EQ(r.a.front(), 0.9984852e-3 * kStandardGravity);
-  EXPECT_DOUBLE_EQ(r.a.back(), -0.1790158e-3 * kStandardGravity);
+TEST(RecordAt2, ReadsAPeerWest2FileAndItsCsvTwin) {
+  const std::size_t n = 23, peak = 17;
+  const PeerFixture f = peerWest2Fixture(n, peak);
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("shaketraj_record_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "fixture.AT2") << f.at2;
+  std::ofstream(dir / "fixture.csv") << f.csv;
 
-  // The derived CSV of the same folder holds the same values.
+  RecordSpec s;
+  s.path = (dir / "fixture.AT2").string();  // format and units from the file
+  const Accelerogram r = readRecord(s);
+  ASSERT_EQ(r.size(), n);
+  EXPECT_DOUBLE_EQ(r.dt, 0.01);
+  EXPECT_NEAR(r.endTime(), 0.22, 1e-12);
+  EXPECT_EQ(r.description, "Fixture event, 5/19/1940, Fixture station, 180");
+  std::size_t imax = 0;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    ASSERT_DOUBLE_EQ(r.a[i], f.g[i] * kStandardGravity) << i;
+    if (std::abs(r.a[i]) > std::abs(r.a[imax])) imax = i;
+  }
+  EXPECT_EQ(imax, peak);
+  EXPECT_DOUBLE_EQ(r.a[imax], -0.2807955 * kStandardGravity);
+
+  // The CSV of the same values gives the same record.
   RecordSpec c;
-  c.path = sharedData("peer_at2_sample/rsn6_impvall_elc180.csv");
+  c.path = (dir / "fixture.csv").string();
   const Accelerogram rc = readRecord(c);
   ASSERT_EQ(rc.size(), r.size());
+  EXPECT_NEAR(rc.dt, r.dt, 1e-15);
   for (std::size_t i = 0; i < r.size(); ++i) ASSERT_NEAR(rc.a[i], r.a[i], 1e-15 * kStandardGravity) << i;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(RecordCsv, ReadsElCentroMatchingItsReadme) {
-  const std::string path = sharedData("elcentro_1940_ns/elcentro_1940_ns.csv");
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data absent: " << path;
   RecordSpec s;
-  s.path = path;  // units from the header name accel_g
+  s.path = records("elcentro_1940_ns.csv");  // units from the header name accel_g
   const Accelerogram r = readRecord(s);
   ASSERT_EQ(r.size(), 2688u);
   EXPECT_DOUBLE_EQ(r.dt, 0.02);
@@ -152,9 +206,9 @@ TEST(RecordCsv, ReadsElCentroMatchingItsReadme) {
   EXPECT_NEAR(r.t0 + r.dt * static_cast<double>(imax), 2.12, 1e-12);
   EXPECT_DOUBLE_EQ(r.a[imax], 0.34873739 * kStandardGravity);
 
-  // The original two-column text gives the same record.
+  // The published two-column text gives the same record.
   RecordSpec t;
-  t.path = sharedData("elcentro_1940_ns/elcentro_NS_full.dat");
+  t.path = records("elcentro_NS_full.dat");
   t.units = AccelUnits::G;
   const Accelerogram rt = readRecord(t);
   ASSERT_EQ(rt.size(), r.size());

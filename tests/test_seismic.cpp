@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
 
 #include "shaketraj/io/record.hpp"
 #include "shaketraj/problems/seismic.hpp"
@@ -12,7 +11,7 @@
 using namespace shaketraj;
 
 namespace {
-std::string elCentro() { return std::string(SHAKETRAJ_SHARED_DATA_DIR) + "/elcentro_1940_ns/elcentro_1940_ns.csv"; }
+std::string elCentro() { return std::string(SHAKETRAJ_SOURCE_DIR) + "/data/records/elcentro_1940_ns.csv"; }
 
 // El Centro prepared as in the issue's example: prepare {Q: [0.156, 0.395], R: 1}.
 ConsistentMotion elCentroMotion() {
@@ -29,7 +28,6 @@ ConsistentMotion elCentroMotion() {
 }  // namespace
 
 TEST(Seismic, ElCentroFirstTenSecondsConvergesQuadratically) {
-  if (!std::filesystem::exists(elCentro())) GTEST_SKIP() << "El Centro record not present";
   RecordSpec rs;
   rs.path = elCentro();
   rs.format = RecordFormat::Csv;
@@ -66,7 +64,6 @@ TEST(Seismic, ElCentroFirstTenSecondsConvergesQuadratically) {
 // the objective within 1e-4 relative and the drive within 1 % RMS (the criteria of issue 6
 // for making it the default), quadratic convergence to a rounding-level decrement.
 TEST(Seismic, ElCentroFirstTenSecondsDiscreteAgreesWithCvodes) {
-  if (!std::filesystem::exists(elCentro())) GTEST_SKIP() << "El Centro record not present";
   const ConsistentMotion motion = elCentroMotion();
   SeismicProblemSpec spec;
   spec.table = referenceTableA();

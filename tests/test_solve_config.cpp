@@ -38,11 +38,9 @@ bool contains(const std::string& s, const std::string& part) { return s.find(par
 }  // namespace
 
 TEST(SolveConfig, TheIssueExampleAsWritten) {
-  const std::string elcentro = kSource + "/../shared/data/elcentro_1940_ns/elcentro_1940_ns.csv";
-  if (!std::filesystem::exists(elcentro)) GTEST_SKIP() << "El Centro record not present";
-  const std::string yaml = R"(table: data/table_a.yaml          # a file, or an inline mapping of the SPEC §4 symbols
+  const std::string yaml = R"(table: data/table_a.yaml          # a file, or an inline mapping of the table keys
 record:
-  path: ../shared/data/elcentro_1940_ns/elcentro_1940_ns.csv
+  path: data/records/elcentro_1940_ns.csv
   format: csv                      # csv | at2 | column
   units: g                         # g | m/s^2 | cm/s^2
   scale: 1.0
@@ -64,6 +62,7 @@ output: {directory: out/elcentro}
   EXPECT_EQ((*c.window)[1], 10.0);
   EXPECT_FALSE(c.record.window.has_value()) << "the record is read whole";
   EXPECT_EQ(c.record.units, AccelUnits::G);
+  EXPECT_EQ(c.record.path, kSource + "/data/records/elcentro_1940_ns.csv");
   EXPECT_DOUBLE_EQ(c.motion.q_p, 0.156);
   EXPECT_DOUBLE_EQ(c.motion.q_v, 0.395);
   EXPECT_DOUBLE_EQ(c.motion.r, 1.0);
@@ -84,15 +83,17 @@ TEST(SolveConfig, ShippedConfigsLoad) {
   const SolveConfig s = loadSolveConfig(kSource + "/data/synthetic.yaml");
   EXPECT_EQ(s.record.path, kSource + "/data/synthetic_default.csv");
   EXPECT_FALSE(s.window.has_value());
-  const std::string elcentro = kSource + "/../shared/data/elcentro_1940_ns/elcentro_1940_ns.csv";
-  if (std::filesystem::exists(elcentro)) {
-    // Run from the project root, as the file says (its paths are written for it).
-    const auto cwd = std::filesystem::current_path();
-    std::filesystem::current_path(kSource);
-    const SolveConfig e = loadSolveConfig("data/elcentro.yaml");
-    std::filesystem::current_path(cwd);
-    EXPECT_TRUE(e.window.has_value());
-  }
+  // The El Centro jobs name the shipped record relative to themselves: they load from any
+  // working directory.
+  const std::string elcentro = kSource + "/data/records/elcentro_1940_ns.csv";
+  ASSERT_TRUE(std::filesystem::exists(elcentro));
+  const SolveConfig e = loadSolveConfig(kSource + "/data/elcentro.yaml");
+  EXPECT_EQ(e.record.path, elcentro);
+  EXPECT_EQ(e.table.params.Mt, referenceTableA().Mt);
+  EXPECT_TRUE(e.window.has_value());
+  const SolveConfig full = loadSolveConfig(kSource + "/data/elcentro_full.yaml");
+  EXPECT_EQ(full.record.path, elcentro);
+  EXPECT_FALSE(full.window.has_value());
 }
 
 TEST(SolveConfig, InlineTableAndDefaults) {

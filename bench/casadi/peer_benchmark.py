@@ -10,7 +10,7 @@ with CasADi's IPOPT (exact Hessian by CasADi's AD); prints the times and the rat
 
 Usage (after bench/casadi/setup.sh and a Release build of bench_backends):
   bench/casadi/.venv/bin/python bench/casadi/peer_benchmark.py [--T 10] [--h 0.002] [--no-nlopt]
-      [--record ../shared/data/elcentro_1940_ns/elcentro_1940_ns.csv] [--steps 0.001,0.0005]
+      [--record data/records/elcentro_1940_ns.csv] [--steps 0.001,0.0005]
 """
 import argparse
 import csv

@@ -9,7 +9,7 @@
 /// `name:`) or a folder:
 ///
 ///     records:
-///       - {path: ../shared/data/elcentro_1940_ns/elcentro_1940_ns.csv, units: g, window: [0, 10]}
+///       - {path: records/elcentro_1940_ns.csv, units: g, window: [0, 10]}
 ///       - {path: data/synthetic_default.csv, units: g, name: synthetic}
 ///     # or
 ///     records: {folder: records/, pattern: "*.AT2", format: at2, units: g, window: [0, 20]}
