@@ -1,5 +1,5 @@
-// Cross-check of the three solvers on paper Example II (data/hybrid.yaml: table A, the SPEC
-// building, 2 Hz): the fixed-start period from the Newton fixed point x0 of the period map
+// Cross-check of the three solvers on paper Example II (data/hybrid.yaml: table A, the
+// building of docs/models.md, 2 Hz): the fixed-start period from the Newton fixed point x0 of the period map
 // (eq. 17 with P1 from the ARE) by PRONTO, the Ipopt Hermite–Simpson transcription on a few
 // grids (its grid convergence) and NLopt single shooting; then the periodic optimum by
 // PRONTO (solvePeriodicOptimum) and by the periodic Ipopt transcription. Figures, not

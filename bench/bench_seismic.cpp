@@ -1,4 +1,4 @@
-// Paper Example I (SPEC §2.2) end to end: PRONTO (on CVODES, and discrete-time) on El Centro 1940 NS, table A, the
+// Paper Example I (eq. 14) end to end: PRONTO (on CVODES, and discrete-time) on El Centro 1940 NS, table A, the
 // set-up of tests/test_seismic.cpp (prepare q_p = 0.156, q_v = 0.395, r = 1; Q = diag(1e4, 1e2, 1e-12, 1e-12), R = 1e6,
 // P1 from the ARE, |u| <= 1.5 mm, |x| <= 0.245 m). One solve per benchmark iteration, one core. Skipped when the record
 // is absent.

@@ -1,4 +1,4 @@
-# Paper Example II (SPEC §2.3, §4): periodic compatible trajectory of table A's pressures
+# Paper Example II (eq. 17, docs/problems.md): periodic compatible trajectory of table A's pressures
 # for hybrid simulation of the two-story building driven at 2 Hz. `shaketraj periodic
 # data/hybrid.yaml`; schema in docs/hybrid.md.
 table: data/table_a.yaml

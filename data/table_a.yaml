@@ -1,4 +1,4 @@
-# Reference table A (SPEC §4): a representative medium uniaxial shaketable. SI units.
+# Reference table A (docs/models.md#table-a): a representative medium uniaxial shaketable. SI units.
 name: "table A (reference medium uniaxial table)"
 Mt: 1500          # moving mass, platen + specimen [kg]
 Ap: 0.01          # piston area [m^2]

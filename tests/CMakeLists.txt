@@ -23,6 +23,12 @@ target_compile_definitions(shaketraj_tests PRIVATE
 add_dependencies(shaketraj_tests shaketraj_cli)
 gtest_discover_tests(shaketraj_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
+# Nothing refers to a document outside the repository (tests/references.cmake; no build
+# needed).
+add_test(NAME references COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                               -P ${CMAKE_CURRENT_SOURCE_DIR}/references.cmake)
+set_tests_properties(references PROPERTIES LABELS unit TIMEOUT 60)
+
 # Every public header compiles on its own.
 file(GLOB_RECURSE SHAKETRAJ_PUBLIC_HEADERS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
      ${PROJECT_SOURCE_DIR}/include/shaketraj/*.hpp)

@@ -1,4 +1,4 @@
-// The two-story building (paper eq. 15) and its frequency response (SPEC §2.3).
+// The two-story building (paper eq. 15) and its frequency response (docs/models.md#the-two-story-building).
 #include <gtest/gtest.h>
 
 #include "shaketraj/models/building.hpp"

@@ -1,4 +1,4 @@
-// Consistent position and velocity (paper eq. 13, SPEC §2.1): the backward-forward filter
+// Consistent position and velocity (paper eq. 13, docs/problems.md): the backward-forward filter
 // against an independent brute-force least-squares solution, exactness of eval(t), the
 // integrals, the end values and the high-pass character.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Paper Example II (SPEC §2.3): the pressure model of eq. 17, the period map, its
+// Paper Example II (docs/problems.md): the pressure model of eq. 17, the period map, its
 // Jacobian from the optimal solution's sensitivities, and the fixed point by Picard and
 // Newton.
 #include <gtest/gtest.h>
@@ -21,7 +21,7 @@ namespace {
 HybridProblemSpec exampleSpec() {
   HybridProblemSpec s;
   s.table = referenceTableA();
-  return s;  // SPEC §4: the building and the 2 Hz shaker force are the defaults
+  return s;  // docs/models.md#table-a: the building and the 2 Hz shaker force are the defaults
 }
 
 }  // namespace

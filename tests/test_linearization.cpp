@@ -1,4 +1,5 @@
-// Mid-stroke linearisation (paper eq. 11, SPEC §1.5) and the table-A derived figures.
+// Mid-stroke linearisation (paper eq. 11, docs/models.md#linearisation-about-mid-stroke) and the table-A derived
+// figures.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -14,7 +15,8 @@ namespace {
 const TableParams kTable = referenceTableA();
 
 std::vector<std::complex<double>> sorted(std::vector<std::complex<double>> v) {
-  std::sort(v.begin(), v.end(), [](auto a, auto b) { return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag(); });
+  std::sort(v.begin(), v.end(),
+            [](auto a, auto b) { return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag(); });
   return v;
 }
 }  // namespace

@@ -1,4 +1,4 @@
-// Orifice area and flow law (SPEC §1.1, §1.2).
+// Orifice area and flow law (paper Fig. 2 and eq. 10, docs/models.md#orifice-flow).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -91,9 +91,7 @@ TEST(OrificeFlow, DerivativesMatchComplexStep) {
   const OrificeFlow q(kP);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> uP(-kPs, kPs), ux(-kUmax, kUmax), un(-3 * kP.delta, 3 * kP.delta);
-  auto rel = [](double a, double b, double scale) {
-    return std::abs(a - b) / std::max({std::abs(b), scale, 1e-300});
-  };
+  auto rel = [](double a, double b, double scale) { return std::abs(a - b) / std::max({std::abs(b), scale, 1e-300}); };
   for (int k = 0; k < 1000; ++k) {
     const double P = (k % 5 == 0) ? uP(rng) * 1e-5 : uP(rng);  // some points in the laminar range
     const double xv = (k % 3 == 0) ? un(rng) : ux(rng);        // a third within delta of u = 0
@@ -107,9 +105,11 @@ TEST(OrificeFlow, DerivativesMatchComplexStep) {
     EXPECT_LT(rel(J.Q_P, JP.Q.imag() / hP, 1e-12 * sQP), 1e-6) << P << " " << xv;
     EXPECT_LT(rel(J.Q_x, Jx.Q.imag() / hx, 1e-12 * sQx), 1e-6) << P << " " << xv;
     // Second derivatives from complex step of the analytic first derivatives.
-    EXPECT_LT(rel(J.Q_PP, JP.Q_P.imag() / hP, 1e-9 * std::abs(J.Q_P) / std::max(1.0, std::abs(P))), 1e-6) << P << " " << xv;
+    EXPECT_LT(rel(J.Q_PP, JP.Q_P.imag() / hP, 1e-9 * std::abs(J.Q_P) / std::max(1.0, std::abs(P))), 1e-6)
+        << P << " " << xv;
     EXPECT_LT(rel(J.Q_Px, Jx.Q_P.imag() / hx, 1e-9 * std::abs(J.Q_P) / kUmax), 1e-6) << P << " " << xv;
-    EXPECT_LT(rel(J.Q_Px, JP.Q_x.imag() / hP, 1e-9 * std::abs(J.Q_x) / std::max(1.0, std::abs(P))), 1e-6) << P << " " << xv;
+    EXPECT_LT(rel(J.Q_Px, JP.Q_x.imag() / hP, 1e-9 * std::abs(J.Q_x) / std::max(1.0, std::abs(P))), 1e-6)
+        << P << " " << xv;
     EXPECT_LT(rel(J.Q_xx, Jx.Q_x.imag() / hx, 1e-9 * std::abs(J.Q_x) / kUmax), 1e-6) << P << " " << xv;
   }
 }

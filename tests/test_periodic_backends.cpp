@@ -28,7 +28,7 @@ namespace {
 HybridProblemSpec exampleSpec() {
   HybridProblemSpec s;
   s.table = referenceTableA();
-  return s;  // SPEC §4: the building and the 2 Hz shaker force are the defaults
+  return s;  // docs/models.md#table-a: the building and the 2 Hz shaker force are the defaults
 }
 
 // The fixed-point tests' PRONTO settings: the barrier started at its last weight (the

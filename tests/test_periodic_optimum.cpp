@@ -1,4 +1,4 @@
-// The periodic optimum of paper Example II (SPEC §2.3 note): the end sensitivities its
+// The periodic optimum of paper Example II (eq. 17, docs/problems.md): the end sensitivities its
 // Newton step uses against central differences of re-solved optima, and the optimum
 // against the Ipopt transcription with x(0) free and x(T) = x(0).
 #include <gtest/gtest.h>
@@ -20,7 +20,7 @@ namespace {
 HybridProblemSpec exampleSpec() {
   HybridProblemSpec s;
   s.table = referenceTableA();
-  return s;  // SPEC §4: the building and the 2 Hz shaker force are the defaults
+  return s;  // docs/models.md#table-a: the building and the 2 Hz shaker force are the defaults
 }
 
 // The fixed-point tests' PRONTO settings: the barrier started at its last weight (the

@@ -66,8 +66,8 @@ TEST(Prepare, FiguresOfTheSyntheticRecord) {
   EXPECT_NEAR(p.min_ratio_period, 10.0, 2.0);
   EXPECT_GE(p.max_ratio, p.min_ratio);
   EXPECT_LT(p.peak_x, 0.5 * p.record_measures.pgd);
-  // The conventional filter at the same corner lands in the same place (RESEARCH §7.2: the
-  // LQ filter is a zero-phase high-pass); its PGD within 20 % of ours.
+  // The conventional filter at the same corner lands in the same place (docs/problems.md: the
+  // LQ filter of eq. 13 is a zero-phase high-pass); its PGD within 20 % of ours.
   EXPECT_NEAR(p.baseline_measures.pgd, p.peak_x, 0.2 * p.peak_x);
   const std::string summary = formatPrepareSummary(p);
   EXPECT_NE(summary.find("max|x_d|"), std::string::npos);

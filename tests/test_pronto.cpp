@@ -1,4 +1,4 @@
-// PRONTO on the table (SPEC §3): convergence, descent, Newton vs first order.
+// PRONTO on the table (paper eq. 14, docs/problems.md#solvers): convergence, descent, Newton vs first order.
 #include <gtest/gtest.h>
 
 #include <cmath>

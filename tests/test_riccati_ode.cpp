@@ -70,7 +70,7 @@ TEST(RiccatiOde, DoubleIntegratorConvergesToAre) {
 }
 
 TEST(RiccatiOde, TableLinearisationConvergesToAreInScaledCoordinates) {
-  // SPEC §1.5 linearisation with the eq. 14 weights: the entries of P span ~3e-16 (dP, dP)
+  // The eq. 11 linearisation with the eq. 14 weights: the entries of P span ~3e-16 (dP, dP)
   // to ~1e3 (x, x) in SI, nineteen decades.
   const TableParams p = referenceTableA();
   const TableLinearization L = linearizeAtMidStroke(p);

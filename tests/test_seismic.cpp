@@ -1,4 +1,4 @@
-// Paper Example I (SPEC §2.2) on El Centro 1940 NS, table A: PRONTO converges, with
+// Paper Example I (eq. 14, docs/problems.md) on El Centro 1940 NS, table A: PRONTO converges, with
 // quadratic convergence visible, and the table tracks the consistent motion.
 #include <gtest/gtest.h>
 

@@ -46,7 +46,7 @@ ConsistentMotion syntheticMotion() {
   return ConsistentMotion(readRecord(rs), mo);
 }
 
-// Table A on the first 10 s, the weights of the SPEC.
+// Table A on the first 10 s, the weights of the shipped jobs (data/synthetic.yaml).
 SeismicProblemSpec firstTenSeconds() {
   SeismicProblemSpec spec;
   spec.table = referenceTableA();

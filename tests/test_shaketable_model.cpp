@@ -1,4 +1,4 @@
-// Table models (SPEC §1.3, §1.4), the hybrid model (§1.6): derivatives and consistency.
+// Table models (paper eqs. 9, 12), the hybrid model (eq. 16; docs/models.md): derivatives and consistency.
 #include <gtest/gtest.h>
 
 #include <complex>

@@ -11,7 +11,7 @@ namespace shaketraj::cli {
 void registerDescribe(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("describe", "Parameters and derived quantities of a table (oil column, capacities)");
   auto path = std::make_shared<std::string>();
-  cmd->add_option("table", *path, "table YAML file (keys: the SPEC table symbols, SI units)")->required();
+  cmd->add_option("table", *path, "table YAML file (keys: the model symbols of docs/models.md, SI units)")->required();
   cmd->callback([path, &exit_code]() {
     const TableConfig t = loadTableConfig(*path);
     const TableSummary s = summarizeTable(t.params);

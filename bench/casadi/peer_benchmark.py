@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
-"""Peer benchmark: Example I (SPEC 2.2) solved by CasADi + IPOPT, against our three solvers.
+"""Peer benchmark: Example I (paper eq. 14) solved by CasADi + IPOPT, against our three solvers.
 
 One run: calls build/bench/bench_backends (PRONTO, our Ipopt transcription, our NLopt
 shooting) on a window of data/synthetic_default.csv and exports the reference curve, the
-weights and some model evaluations; checks this file's port of the table model (SPEC
-1.2-1.4) against the C++ model on those points; transcribes the same problem on the same
+weights and some model evaluations; checks this file's port of the table model (paper
+eqs. 10 and 12, docs/models.md) against the C++ model on those points; transcribes the same problem on the same
 grid (Hermite-Simpson, Simpson cost, same bounds, same scaling) with CasADi and solves it
 with CasADi's IPOPT (exact Hessian by CasADi's AD); prints the times and the ratios.
 
@@ -27,13 +27,13 @@ import numpy as np
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 
-# Table A (SPEC 4; data/table_a.yaml). Checked against the C++ model below.
+# Table A (docs/models.md#table-a; data/table_a.yaml). Checked against the C++ model below.
 P = dict(Mt=1500.0, Ap=0.01, x0=0.25, kappa=1.0e9, Kl=1.5e-11, Ps=21.0e6, Pr=0.0, Cd=0.61, rho=870.0, nu=4.0e-5,
          Rtr=12.0, w=0.05, A_leak=1.0e-7, delta=1.0e-5, alpha=1.0e-4, u_max=1.5e-3)
 
 
 def area(xv, np_=ca):
-    """Orifice area (SPEC 1.1): leakage, port opening, C2 Hermite blend (smoothstep integral)."""
+    """Orifice area (paper Fig. 2): leakage, port opening, C2 Hermite blend (smoothstep integral)."""
     d, w, leak = P["delta"], P["w"], P["A_leak"]
     s = (xv + d) / (2 * d)
     blend = leak + w * 2 * d * (s ** 3 - 0.5 * s ** 4)
@@ -41,7 +41,7 @@ def area(xv, np_=ca):
 
 
 def flow(p, xv):
-    """Orifice flow Q(P, xv) (SPEC 1.2, with the erratum's factor P in the laminar term)."""
+    """Orifice flow Q(P, xv) (paper eq. 10, with the erratum's factor P in the laminar term)."""
     A = area(xv)
     k1 = 2 * P["Cd"] ** 2 / P["rho"] * A ** 2
     k2 = P["nu"] * P["Rtr"] / (4 * P["w"]) * (P["w"] ** 2 + A)
@@ -50,7 +50,7 @@ def flow(p, xv):
 
 
 def table_rhs(x, u):
-    """The table in (x, v, dP, sP) (SPEC 1.3-1.4, paper eq. 12)."""
+    """The table in (x, v, dP, sP) (paper eqs. 9 and 12)."""
     x1, x2, x3, x4 = x[0], x[1], x[2], x[3]
     Ps, Pr = P["Ps"], P["Pr"]
     tot = x4 + Ps + Pr

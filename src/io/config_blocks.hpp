@@ -2,7 +2,7 @@
 // Internal: the blocks that the job configurations (`solve`, `periodic`, ...) share, read
 // strictly with ConfigNode. Every error is an InputError naming the file, line and key.
 //
-//   table: data/table_a.yaml            # a table file, or an inline mapping of the SPEC §4 keys
+//   table: data/table_a.yaml            # a table file, or an inline mapping of the table keys
 //   solver:                             # PRONTO settings (all optional)
 //     method: pronto
 //     tolerance: 1.0e-8                 # absolute stop on the decrement [cost units]
@@ -26,7 +26,7 @@
 
 namespace shaketraj::detail {
 
-/// Validates a table mapping (the SPEC §4 keys).
+/// Validates a table mapping (the keys of docs/models.md#table-a).
 TableConfig tableFromNode(const ConfigNode& n);
 
 /// `table:` as a file name (resolved like every config path) or an inline mapping.

@@ -1,5 +1,5 @@
 #pragma once
-// Internal: the `weights:` block of a solve config (paper eq. 14, SPEC §2.2), SI units,
+// Internal: the `weights:` block of a solve config (paper eq. 14, docs/problems.md), SI units,
 // states (x, v, dP, sP) in that order.
 //
 //   weights:

@@ -319,7 +319,8 @@ CostGradient run(DynamicsFunction& f, CostFunction& cost, NodalInput& input,
     d.checkSolve(CVodeB(mem, grid[k], CV_NORMAL), "CVodeB", memB, grid[k]);
     realtype tb = 0;
     d.check(CVodeGetQuadB(mem, which, &tb, P.qB.get()), "CVodeGetQuadB", grid[k]);
-    // CVODES issues with backward output times are known (RESEARCH §5.4): check them.
+    // CVODES has returned backward solutions at times other than the requested output time
+    // (with stop times, SUNDIALS 6.6): check them.
     const double tol = 4.0 * std::numeric_limits<double>::epsilon() * std::max(std::abs(t0), std::abs(T));
     if (std::abs(tb - grid[k]) > tol) {
       std::ostringstream s;

@@ -353,7 +353,7 @@ typename Pronto<Model>::Solution shoot(const TrackingProblem<Model>& problem, co
   }
   ShootingProblem<Model> sp(problem, o, sum);
   used_feedback = sp.use_feedback;
-  // the first guess: the desired input u_d = 0 of the SPEC problems (clamped to the bounds)
+  // the first guess: the desired input u_d = 0 of the paper's problems, eqs. 14 and 17 (clamped to the bounds)
   Eigen::MatrixXd nodes;
   nlopt_result r = NLOPT_FAILURE;
   std::string levels;  // "level: evaluations" of each solve, for the message

@@ -1,6 +1,6 @@
 #pragma once
 /// \file table_config.hpp
-/// Table parameters from YAML. The keys are the SPEC §4 symbols (Mt, Ap, x0, kappa, Kl,
+/// Table parameters from YAML. The keys are the model's symbols (Mt, Ap, x0, kappa, Kl,
 /// Ps, Pr, Cd, rho, nu, Rtr, w, A_leak, delta, alpha, u_max), all required, SI units;
 /// optional: `name` (text) and `blend_order` (orifice-area smoothness, default 2).
 /// Unknown keys, missing keys and impossible values raise InputError naming the key,
@@ -15,8 +15,8 @@ namespace shaketraj {
 
 /// A table read from YAML.
 struct TableConfig {
-  std::string name;     ///< free text; empty when not given
-  TableParams params;   ///< validated parameters
+  std::string name;    ///< free text; empty when not given
+  TableParams params;  ///< validated parameters
 };
 
 /// Reads and validates a table file.
@@ -25,7 +25,7 @@ TableConfig loadTableConfig(const std::string& path);
 /// Parses and validates table YAML text; `origin` names it in error messages.
 TableConfig parseTableConfig(const std::string& yaml_text, const std::string& origin);
 
-/// Writes a table as YAML text with the SPEC §4 keys and units in comments.
+/// Writes a table as YAML text with the table keys (docs/models.md#table-a) and units in comments.
 std::string tableConfigToYaml(const TableConfig& t);
 
 }  // namespace shaketraj

@@ -1,14 +1,13 @@
 #pragma once
 /// \file building.hpp
-/// The two-story building that hybrid simulation emulates (paper eq. 15, SPEC §1.6),
+/// The two-story building that hybrid simulation emulates (paper eq. 15, docs/models.md),
 /// and the hybrid system in which a shaketable carries the physical top story and
 /// plays floor 1 (paper eq. 16, with its force balance corrected).
 
+#include <Eigen/Core>
 #include <array>
 #include <cmath>
 #include <complex>
-
-#include <Eigen/Core>
 
 #include "shaketraj/models/model.hpp"
 #include "shaketraj/models/shaketable.hpp"
@@ -35,7 +34,7 @@ struct SineForce {
 };
 
 /// Complex amplitudes X = [(K - Omega^2 M) + j Omega C]^{-1} [0; w0] of the floors'
-/// steady state under the shaker force (SPEC §2.3; the paper writes omega for Omega).
+/// steady state under the shaker force (docs/models.md#the-two-story-building; the paper writes omega for Omega).
 std::array<std::complex<double>, 2> buildingFrequencyResponse(const BuildingParams& b, const SineForce& w);
 
 /// The emulated building, states (x1, x2, x5, x6) = floor 1 displacement/velocity,
@@ -98,7 +97,7 @@ class BuildingModel {
 /// displacement and velocity; input: spool position; the shaker force w(t) acts on
 /// floor 2. The table line is the force balance of the platen with the story's reaction,
 ///   x2' = (Ap x3 - c2 (x2 - x6) - k2 (x1 - x5)) / Mt,
-/// where the paper's printed eq. 16 mixes Mt and m1 (SPEC §1.6).
+/// where the paper's printed eq. 16 mixes Mt and m1 (docs/models.md#the-hybrid-system).
 template <class S = double>
 class HybridModel {
  public:
@@ -111,8 +110,7 @@ class HybridModel {
   static constexpr std::array<const char*, 6> state_names{"x", "v", "dP", "sP", "x2", "v2"};
 
   /// The table carrying the building's top story, driven by the shaker force `w`.
-  HybridModel(const TableParams& table, const BuildingParams& b, const SineForce& w)
-      : table_(table), b_(b), w_(w) {}
+  HybridModel(const TableParams& table, const BuildingParams& b, const SineForce& w) : table_(table), b_(b), w_(w) {}
 
   /// f(x, u, t) into d.f (the DynamicsModel concept of model.hpp).
   void calc(Data& d, const State& x, const Input& u, double t) const { eval<0>(d, x, u, t); }

@@ -1,6 +1,6 @@
 #pragma once
 /// \file hybrid_pressure.hpp
-/// Paper Example II (SPEC §2.3): the desired periodic motion of the emulated two-story
+/// Paper Example II (docs/problems.md): the desired periodic motion of the emulated two-story
 /// building, and the reduced model of paper eq. 17 — the table's pressure states
 /// (dP, sP) with the table's displacement and velocity fixed to the desired floor-1 motion.
 ///
@@ -8,7 +8,7 @@
 ///   x1d = |X1| sin(Omega t + arg X1), x2d = x1d', x5d = |X2| sin(Omega t + arg X2), x6d = x5d',
 /// with X = [(K - Omega^2 M) + j Omega C]^-1 [0; w0] (buildingFrequencyResponse). The
 /// desired dP is the one the table's force balance needs to move the platen along x1d
-/// while it carries the physical top story (SPEC §1.6, the corrected eq. 16 line):
+/// while it carries the physical top story (the corrected eq. 16 line, docs/models.md#the-hybrid-system):
 ///   Mt x1d'' = Ap dP_d - c2 (x2d - x6d) - k2 (x1d - x5d),
 /// and the desired sP is 0 (its equilibrium).
 

@@ -1,6 +1,6 @@
 #pragma once
 /// \file linearization.hpp
-/// Linearisation of the table about mid-stroke (paper eq. 11, SPEC §1.5).
+/// Linearisation of the table about mid-stroke (paper eq. 11, docs/models.md#linearisation-about-mid-stroke).
 ///
 /// About x = 0, v = 0, u = 0, P1 = P2 = (Ps + Pr)/2 in chamber coordinates:
 ///   A = [0 1 0 0; 0 0 a -a; 0 -b -(c+d) d; 0 b d -(c+d)],  B = [0 0 e -e]'
@@ -12,9 +12,8 @@
 /// polynomial gives (c+2d)^2 (consistent with the paper's own alpha_2).
 /// Oil-column frequency omega = sqrt(2 kappa Ap/(x0 Mt)), damping xi = (c+2d)/(2 omega).
 
-#include <complex>
-
 #include <Eigen/Core>
+#include <complex>
 
 #include "shaketraj/models/table_params.hpp"
 

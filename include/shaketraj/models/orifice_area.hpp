@@ -1,6 +1,6 @@
 #pragma once
 /// \file orifice_area.hpp
-/// Orifice area of a servovalve port as a function of spool position (paper Fig. 2, SPEC §1.1).
+/// Orifice area of a servovalve port as a function of spool position (paper Fig. 2, docs/models.md#orifice-area).
 ///
 ///   A(xv) = A_leak                 for xv <= -delta   (port closed: clearance leakage)
 ///   A(xv) = A_leak + w xv          for xv >=  delta   (port open, area gradient w)
@@ -36,8 +36,7 @@ class OrificeArea {
 
   /// The area law of one land with the orifice parameters `p`.
   explicit OrificeArea(const OrificeParams& p) : w_(p.w), leak_(p.A_leak), delta_(p.delta), order_(p.blend_order) {
-    if (order_ < 1 || order_ > kMaxOrder)
-      throw std::invalid_argument("OrificeArea: blend_order must be in [1, 6]");
+    if (order_ < 1 || order_ > kMaxOrder) throw std::invalid_argument("OrificeArea: blend_order must be in [1, 6]");
     if (!(delta_ > 0.0)) throw std::invalid_argument("OrificeArea: delta must be > 0");
     // S_N(s) = s^(N+1) sum_{n=0}^{N} C(N+n,n) C(2N+1,N-n) (-s)^n,  N = order-1.
     // G(s) = int_0^s S_N = sum_n c_n s^(N+2+n)/(N+2+n);  g(xv) = 2 delta G(s).

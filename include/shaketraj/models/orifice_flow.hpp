@@ -1,6 +1,6 @@
 #pragma once
 /// \file orifice_flow.hpp
-/// Laminar-turbulent orifice flow law Q(P, xv) (paper eq. 10, corrected; SPEC §1.2).
+/// Laminar-turbulent orifice flow law Q(P, xv) (paper eq. 10, corrected; docs/models.md#orifice-flow).
 ///
 ///   t  = tanh(alpha P)
 ///   k1 = Cd^2 A(xv)^2 2/rho,   b = 2 w/(w^2 + A(xv)),   k2 = nu Rtr/(2 b)
@@ -36,8 +36,13 @@ class OrificeFlow {
  public:
   /// The flow law of one land with the orifice parameters `p`.
   explicit OrificeFlow(const OrificeParams& p)
-      : area_(p), K1_(2.0 * p.Cd * p.Cd / p.rho), c2_(p.nu * p.Rtr / (4.0 * p.w)), w2_(p.w * p.w), alpha_(p.alpha),
-        Cd_(p.Cd), rho_(p.rho) {}
+      : area_(p),
+        K1_(2.0 * p.Cd * p.Cd / p.rho),
+        c2_(p.nu * p.Rtr / (4.0 * p.w)),
+        w2_(p.w * p.w),
+        alpha_(p.alpha),
+        Cd_(p.Cd),
+        rho_(p.rho) {}
 
   /// Flow and its derivatives up to `Order` (0, 1 or 2) at pressure drop P and spool xv.
   template <int Order, class S>

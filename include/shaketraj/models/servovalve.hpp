@@ -1,6 +1,6 @@
 #pragma once
 /// \file servovalve.hpp
-/// The four-port servovalve feeding the two actuator chambers (SPEC §1.3).
+/// The four-port servovalve feeding the two actuator chambers (paper eq. 9, docs/models.md).
 ///
 /// Port flows: supply->chamber 1 Q(Ps-P1, u), chamber 1->return Q(P1-Pr, -u),
 /// supply->chamber 2 Q(Ps-P2, -u), chamber 2->return Q(P2-Pr, u). The net flows into

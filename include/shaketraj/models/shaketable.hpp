@@ -1,6 +1,6 @@
 #pragma once
 /// \file shaketable.hpp
-/// The uniaxial servo-hydraulic shaketable (paper eqs. 7-9 and 12; SPEC §1.3, §1.4).
+/// The uniaxial servo-hydraulic shaketable (paper eqs. 7-9 and 12; docs/models.md).
 ///
 /// Two state coordinates, both with the spool position u [m] as the only input:
 ///  - ShaketableChamberModel: chi = (x, v, P1, P2) [m, m/s, Pa, Pa] (paper eq. 9);
@@ -12,11 +12,10 @@
 /// +Kl(chi4 - chi3); mass conservation (paper eq. 8) and eq. 12 give +Kl(P1 - P2),
 /// which is what both models implement.
 
+#include <Eigen/Core>
 #include <array>
 #include <stdexcept>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "shaketraj/models/model.hpp"
 #include "shaketraj/models/servovalve.hpp"
@@ -104,8 +103,8 @@ class ShaketableModel {
     d.f(3) = c * N4;
     if constexpr (Order >= 1) {
       using Vec5 = Eigen::Matrix<S, 5, 1>;
-      const S c1 = c * 2.0 * x1 / D;                                // dc/dx1
-      Vec5 g3, g4;                                                  // gradients of N3, N4 over (x, u)
+      const S c1 = c * 2.0 * x1 / D;  // dc/dx1
+      Vec5 g3, g4;                    // gradients of N3, N4 over (x, u)
       g3 << -QII.Q, S(-2.0 * Ap * x0), x0 * QI.g(0) - x1 * QII.g(0) - 2.0 * Kl * x0, x0 * QI.g(1) - x1 * QII.g(1),
           x0 * QI.g(2) - x1 * QII.g(2);
       g4 << -QI.Q + 2.0 * Kl * x3 + 2.0 * Ap * x2, 2.0 * Ap * x1, x0 * QII.g(0) - x1 * QI.g(0) + 2.0 * Kl * x1,
@@ -122,7 +121,7 @@ class ShaketableModel {
       if constexpr (Order >= 2) {
         using Mat5 = Eigen::Matrix<S, 5, 5>;
         const S c2 = c * (2.0 / D + 8.0 * x1 * x1 / (D * D));  // d2c/dx1^2
-        Mat5 H3 = Mat5::Zero(), H4 = Mat5::Zero();               // Hessians of N3, N4
+        Mat5 H3 = Mat5::Zero(), H4 = Mat5::Zero();             // Hessians of N3, N4
         H3.template block<3, 3>(2, 2) = x0 * QI.H - x1 * QII.H;
         H4.template block<3, 3>(2, 2) = x0 * QII.H - x1 * QI.H;
         for (int j = 0; j < 3; ++j) {
@@ -217,8 +216,8 @@ class ShaketableChamberModel {
       d.Fu << S(0.0), S(0.0), df3(4), df4(4);
       if constexpr (Order >= 2) {
         using Mat5 = Eigen::Matrix<S, 5, 5>;
-        auto assemble = [](const ChamberFlow<S>& Qc, const Vec5& g, const S& N, const S& c, const S& cx,
-                           const S& cxx, Mat5& out) {
+        auto assemble = [](const ChamberFlow<S>& Qc, const Vec5& g, const S& N, const S& c, const S& cx, const S& cxx,
+                           Mat5& out) {
           out.setZero();
           out.template block<3, 3>(2, 2) = c * Qc.H;
           out.row(0) += cx * g.transpose();

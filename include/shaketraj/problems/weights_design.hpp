@@ -1,6 +1,6 @@
 #pragma once
 /// \file weights_design.hpp
-/// Cost weights designed as in the paper (§IV.B, SPEC §2.2): a state feedback by pole
+/// Cost weights designed as in the paper (§V.B, docs/problems.md): a state feedback by pole
 /// placement on the eq. 11 linearisation, then the inverse optimal control problem — find
 /// Q >= 0, R > 0, P > 0 for which that gain is the LQR gain — as an LMI solved with CSDP.
 ///
@@ -69,7 +69,7 @@ PolePlacementResult placePoles(const Eigen::MatrixXd& A, const Eigen::VectorXd& 
 
 /// Default closed-loop poles of a table (the paper gives none). A control engineer's
 /// choice for a position-controlled hydraulic actuator: a real position-loop pole at
-/// -2 pi f_pos, and the oil-column pair moved, at its natural frequency omega (SPEC §1.5),
+/// -2 pi f_pos, and the oil-column pair moved, at its natural frequency omega (paper eq. 11),
 /// to a well-damped ratio: omega (-zeta +- i sqrt(1 - zeta^2)).
 struct TablePoleOptions {
   double position_bandwidth_hz = 3.0;       ///< position-loop pole frequency f_pos [Hz]
@@ -141,8 +141,8 @@ struct InverseOptimalResult {
 
 /// Finds Q >= 0, R > 0, P > 0 with K = R^-1 B'P the LQR gain of (A, B, Q, R), u = -Kx.
 ///
-/// With A_cl = A - BK, the ARE with B'P = RK is  Q = -(A_cl'P + P A_cl) - K'RK  (RESEARCH
-/// §6), linear in (P, R). In the coordinates of the Kalman controllable decomposition of
+/// With A_cl = A - BK, the ARE with B'P = RK is  Q = -(A_cl'P + P A_cl) - K'RK  (substitute
+/// PB = K'R in the ARE), linear in (P, R). In the coordinates of the Kalman controllable decomposition of
 /// the scaled system, A_cl is block triangular and the controllable block Q_cc depends on
 /// P_cc alone, while Q_uu can be given any value through P_uu (the uncontrollable modes
 /// are stable). So the LMI runs on the controllable part, with CSDP:

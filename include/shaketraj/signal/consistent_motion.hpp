@@ -1,7 +1,7 @@
 #pragma once
 /// \file consistent_motion.hpp
 /// Position and velocity consistent with an accelerogram: the LQ problem of paper eq. 13
-/// (SPEC §2.1),
+/// (docs/problems.md),
 ///
 ///     min 1/2 int_0^T q_p x^2 + q_v v^2 + r u^2 dt + 1/2 [x v](T) P1 [x v](T)'
 ///     x' = v,  v' = a(t) + u,  x(0) = v(0) = 0,

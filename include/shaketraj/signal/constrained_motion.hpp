@@ -1,6 +1,6 @@
 #pragma once
 /// \file constrained_motion.hpp
-/// Paper eq. 13 with the table's hard limits (the extension the paper suggests, SPEC §2.1):
+/// Paper eq. 13 with the table's hard limits (the extension the paper suggests, docs/problems.md):
 /// |x_d| <= stroke, |v_d| <= velocity, |a_c| <= acceleration. With inequality constraints
 /// the backward-forward filter no longer applies; the problem is discretised with the
 /// corrected acceleration a_c piecewise linear between samples (so v_d and x_d are its exact

@@ -22,7 +22,7 @@
 /// over k = f mod F of psi_k (l_u' + f_u' lambda). Basis functions of one family have
 /// disjoint supports [t_{k-r}, t_{k+r}], so dJ/du_k = Q_f(t_{k-r}) - Q_f(t_{k+r}), read at
 /// every grid time; the backward work is independent of the number of nodes.
-/// Sign convention (the trap of RESEARCH §5.3): CVODES integrates qB' = rhs from T down
+/// Sign convention (easy to get wrong: the CVODES examples read two ways): CVODES integrates qB' = rhs from T down
 /// to t, so qB(t) = -integral_t^T rhs; the quadrature rhs here is -(psi g), giving
 /// qB(t) = +integral_t^T psi g.
 ///
@@ -61,7 +61,7 @@ class CostFunction {
 ///   l = 1/2 (x - x_d)' Q (x - x_d) + 1/2 (u - u_d)' R (u - u_d),
 ///   m = 1/2 (x(T) - x_d(T))' P1 (x(T) - x_d(T)).
 /// The desired curves are functions of t (evaluated exactly where the integrator asks,
-/// SPEC §2.1); an empty function means zero.
+/// docs/problems.md); an empty function means zero.
 class QuadraticTrackingCost final : public CostFunction {
  public:
   using Curve = std::function<void(double, Eigen::Ref<Eigen::VectorXd>)>;
@@ -89,7 +89,7 @@ struct AdjointOptions {
   /// quadratures) per unit of the cost scale max(|J|, |D m_x|), because the scaled co-state
   /// is a cost per unit of scaled state and the library knows no other unit of J.
   double atol = 1e-10;
-  long max_steps = 1000000;     ///< steps allowed: forward over the whole horizon, backward per grid interval
+  long max_steps = 1000000;  ///< steps allowed: forward over the whole horizon, backward per grid interval
   /// Forward steps between checkpoints (CVodeAdjInit Nd). The backward pass replays the
   /// forward pass once per checkpoint interval and holds y, y' of one interval's steps:
   /// 500 keeps that storage small (n = 4..6) while checkpoints stay a small overhead.

@@ -206,7 +206,8 @@ class NodalInput : public InputLaw {
 };
 
 /// Piecewise-linear input: psi_k the hat functions of the grid (support radius 1).
-/// Its kinks at every node cost the integrators steps (RESEARCH §9); prefer
+/// Its kinks at every node cost the integrators steps (on the table, about twice those
+/// of a C1 cubic through the same nodes); prefer
 /// CubicHermiteInput when the input need not be piecewise linear.
 class PiecewiseLinearInput final : public NodalInput {
  public:

@@ -309,7 +309,7 @@ class FeedbackLaw final : public InputLaw {
 std::vector<double> shootingNodeGrid(double T, double node_dt, double end_node_dt, double grading_ratio);
 
 /// Solves `problem` by single shooting with NLopt. The solution is a simulation of the
-/// optimal input on the output grid, SI; its summary has PRONTO's shape (STYLE.md), with
+/// optimal input on the output grid, SI; its summary has PRONTO's shape, with
 /// one `iterations` entry per NLopt evaluation (cost + adjoint gradient): `cost` the
 /// penalised cost, `decrement` the infinity norm of the projected gradient over the scaled
 /// nodes, `step` 0; `simulations` = evaluations, `backward_sweeps` = adjoint passes;

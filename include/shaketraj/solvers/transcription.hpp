@@ -39,7 +39,7 @@
 
 namespace shaketraj {
 
-/// Settings of the Ipopt back end. Defaults suit the table problems of the SPEC.
+/// Settings of the Ipopt back end. Defaults suit the table problems (paper eqs. 14, 17).
 struct TranscriptionOptions {
   /// Largest collocation interval h [s]; h = T/N with N = ceil(T/grid_dt). The solution is
   /// reported at the nodes and midpoints, every h/2. With the default 2 ms the output grid
@@ -365,7 +365,7 @@ class HermiteSimpsonTranscription {
 };
 
 /// Solves `problem` by Hermite–Simpson transcription and Ipopt (MUMPS). The solution is on
-/// the 2N + 1 collocation points (every h/2), SI; its summary has PRONTO's shape (STYLE.md):
+/// the 2N + 1 collocation points (every h/2), SI; its summary has PRONTO's shape:
 /// `iterations[i]` are Ipopt's iterations with `cost` the objective, `epsilon` the barrier
 /// parameter mu, `decrement` max(primal, dual infeasibility), `step` the primal step alpha_pr
 /// and `projections` the line-search trials; `decrement` of the summary is Ipopt's final
