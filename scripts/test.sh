@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Set-up, build, and every test: the Release suite (unit + integration), and, built with
-# clang in build-san/, the unit tests again (but for the long numerical ones) under AddressSanitizer +
-# UndefinedBehaviorSanitizer and the libFuzzer targets on their fixed-seed corpora.
+# Set-up, build, and every test: the Release suite (every ctest label: unit, slow, and the
+# end-to-end runs), and, built with clang in build-san/, the unit tests again under
+# AddressSanitizer + UndefinedBehaviorSanitizer with the libFuzzer targets on their
+# fixed-seed corpora (labels unit and fuzz).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh build --test-tools
@@ -15,18 +16,12 @@ trap 'kill "$release_pid" 2>/dev/null || true' EXIT
 
 # -O1 without debug info: enough for the sanitizers, and quicker to compile than -O2 -g
 # (-O0 compiles twice as fast but runs the solver tests 10-30 times slower).
-# Left out of the sanitizer build, as long numerical runs of code the other tests cover
-# under the sanitizers too (the solvers, through their unit tests and the CLI tests): the
-# El Centro solves, the discrete PRONTO's convergence studies, the hybrid / periodic
-# solves, the two-thread reproductions and the back-end cross-checks. They run in the
-# Release suite above. Under ASan at -O1 they took about 6 of the 13 minutes of the
-# sanitizer build and 7 of the 9 CPU minutes of its tests.
-SAN_EXCLUDE="test_seismic;test_seismic_backends;test_discrete_pronto;test_hybrid_periodic;test_periodic_optimum"
-SAN_EXCLUDE+=";test_periodic_fixed_point;test_periodic_backends;test_pronto_threads"
+# The sanitizer build compiles the unit tests, the CLI and the fuzzers only: the long
+# numerical studies (tests/slow/, label slow) run code the unit tests and the CLI tests
+# cover under the sanitizers too, and run in the Release suite above.
 CC=clang CXX=clang++ cmake -S . -B build-san -G Ninja -DCMAKE_BUILD_TYPE=Debug \
       -DCMAKE_CXX_FLAGS_DEBUG=-O1 -DCMAKE_C_FLAGS_DEBUG=-O1 \
-      -DSHAKETRAJ_SANITIZE=ON -DSHAKETRAJ_FUZZ=ON -DSHAKETRAJ_BUILD_BENCH=OFF \
-      -DSHAKETRAJ_TEST_EXCLUDE="$SAN_EXCLUDE"
+      -DSHAKETRAJ_SANITIZE=ON -DSHAKETRAJ_FUZZ=ON -DSHAKETRAJ_BUILD_BENCH=OFF
 cmake --build build-san -j"$(nproc)" --target shaketraj_tests shaketraj_cli fuzz_record fuzz_config
 release_rc=0
 wait "$release_pid" || release_rc=$?

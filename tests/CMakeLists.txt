@@ -1,27 +1,28 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Unit tests: one file per unit, tests/test_<unit>.cpp, all in one executable.
-file(GLOB SHAKETRAJ_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
-# Test files (names without .cpp) to leave out; scripts/test.sh leaves the long numerical
-# ones out of its sanitizer build (they run in the Release suite).
-set(SHAKETRAJ_TEST_EXCLUDE "" CACHE STRING "Test files (names without .cpp) left out of shaketraj_tests")
-foreach(_x ${SHAKETRAJ_TEST_EXCLUDE})
-  if(NOT EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${_x}.cpp")
-    message(FATAL_ERROR "SHAKETRAJ_TEST_EXCLUDE: no test file tests/${_x}.cpp")
-  endif()
-  list(FILTER SHAKETRAJ_TEST_SOURCES EXCLUDE REGEX "/${_x}\\.cpp$")
-endforeach()
-add_executable(shaketraj_tests ${SHAKETRAJ_TEST_SOURCES})
-target_compile_options(shaketraj_tests PRIVATE ${SHAKETRAJ_WARNINGS})
-target_include_directories(shaketraj_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(shaketraj_tests PRIVATE shaketraj::shaketraj GTest::gtest_main
-  SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared yaml-cpp Ipopt::Ipopt NLopt::nlopt CSDP::CSDP)
-target_compile_definitions(shaketraj_tests PRIVATE
-  SHAKETRAJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SHAKETRAJ_CLI="$<TARGET_FILE:shaketraj_cli>")
-add_dependencies(shaketraj_tests shaketraj_cli)
-gtest_discover_tests(shaketraj_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+# Two test executables, one file per unit in each:
+#  - shaketraj_tests, tests/test_<unit>.cpp, ctest label `unit`: fast (a few seconds at most);
+#  - shaketraj_slow_tests, tests/slow/test_<unit>.cpp, label `slow`: the long numerical
+#    studies (the El Centro solves, the discrete PRONTO's convergence studies, the periodic
+#    solves, the two-thread reproductions, the back-end cross-checks).
+# `ctest -L unit` is the quick loop; scripts/test.sh runs every label in the Release build.
+function(shaketraj_test_executable name label)
+  add_executable(${name} ${ARGN})
+  target_compile_options(${name} PRIVATE ${SHAKETRAJ_WARNINGS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE shaketraj::shaketraj GTest::gtest_main
+    SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared yaml-cpp Ipopt::Ipopt NLopt::nlopt CSDP::CSDP)
+  target_compile_definitions(${name} PRIVATE
+    SHAKETRAJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SHAKETRAJ_CLI="$<TARGET_FILE:shaketraj_cli>")
+  add_dependencies(${name} shaketraj_cli)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
+endfunction()
+file(GLOB SHAKETRAJ_UNIT_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
+file(GLOB SHAKETRAJ_SLOW_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/slow/test_*.cpp")
+shaketraj_test_executable(shaketraj_tests unit ${SHAKETRAJ_UNIT_TEST_SOURCES})
+shaketraj_test_executable(shaketraj_slow_tests slow ${SHAKETRAJ_SLOW_TEST_SOURCES})
 
 # Nothing refers to a document outside the repository (tests/references.cmake; no build
 # needed).
@@ -50,7 +51,7 @@ if(NOT SHAKETRAJ_SANITIZE)
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_test -DGENERATOR=${CMAKE_GENERATOR}
                    -DDATA_FILE=${PROJECT_SOURCE_DIR}/data/table_a.yaml
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
-  set_tests_properties(install_and_consume PROPERTIES LABELS integration TIMEOUT 600)
+  set_tests_properties(install_and_consume PROPERTIES LABELS slow TIMEOUT 600)
 endif()
 
 # The fixed-rate loop allocates nothing: a counting hook on the process's allocator (not
@@ -68,6 +69,6 @@ if(SHAKETRAJ_BUILD_EXAMPLES)
   add_test(NAME example_lab_loop
            COMMAND lab_loop ${PROJECT_SOURCE_DIR}/data/table_a.yaml --record ${PROJECT_SOURCE_DIR}/data/synthetic_default.csv
                    --window 0 3 --out ${CMAKE_CURRENT_BINARY_DIR}/lab_loop_out)
-  set_tests_properties(example_lab_loop PROPERTIES LABELS integration TIMEOUT 600
+  set_tests_properties(example_lab_loop PROPERTIES LABELS slow TIMEOUT 600
                        PASS_REGULAR_EXPRESSION "tracking +max \\|x_ref - x\\| [0-9.]+ mm.*\nok")
 endif()
