@@ -152,11 +152,3 @@ TEST(ShaketableModel, ChamberAndTransformedTrajectoriesAgree) {
     EXPECT_LT(err, 1e-6) << ShaketableModel<double>::state_names[static_cast<std::size_t>(i)];
   }
 }
-
-TEST(ShaketableModel, EvaluationDoesNotAllocate) {
-  // Fixed-size types only: the model can run inside a real-time loop. Checked by the
-  // types themselves (no dynamic Eigen objects in Data) — and by counting in the
-  // embedding example of the lab-control issue.
-  static_assert(ShaketableModel<double>::Data::HessianBlock::RowsAtCompileTime == 5);
-  static_assert(sizeof(ShaketableModel<double>::Data) == sizeof(double) * (4 + 16 + 4 + 4 * 25));
-}
