@@ -1,19 +1,25 @@
 #!/usr/bin/env bash
 # Installs the Debian packages shaketraj needs (idempotent: quick when all are there),
 # then configures and builds in build/ (Release).
-# Usage: scripts/setup.sh [build-dir] [--test-tools]
+# Usage: scripts/setup.sh [build-dir] [--test-tools] [--target T]
 #   --test-tools  also installs what only the test command needs: clang with its
 #                 sanitizer and libFuzzer runtimes (the sanitizer + fuzz build).
+#   --target T    builds target T only (e.g. shaketraj_cli); default: every target.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=build
 TEST_TOOLS=0
-for arg in "$@"; do
-  case "$arg" in
+TARGETS=()
+while [ $# -gt 0 ]; do
+  case "$1" in
     --test-tools) TEST_TOOLS=1 ;;
-    -*) echo "setup: unknown option $arg" >&2; exit 2 ;;
-    *) BUILD_DIR=$arg ;;
+    --target)
+      [ $# -ge 2 ] || { echo "setup: --target needs a target name" >&2; exit 2; }
+      TARGETS+=(--target "$2"); shift ;;
+    -*) echo "setup: unknown option $1" >&2; exit 2 ;;
+    *) BUILD_DIR=$1 ;;
   esac
+  shift
 done
 
 PACKAGES=(build-essential cmake ninja-build pkg-config
@@ -34,4 +40,4 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release
-cmake --build "$BUILD_DIR" -j"$(nproc)"
+cmake --build "$BUILD_DIR" -j"$(nproc)" "${TARGETS[@]}"
