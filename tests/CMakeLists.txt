@@ -24,11 +24,13 @@ file(GLOB SHAKETRAJ_SLOW_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_
 shaketraj_test_executable(shaketraj_tests unit ${SHAKETRAJ_UNIT_TEST_SOURCES})
 shaketraj_test_executable(shaketraj_slow_tests slow ${SHAKETRAJ_SLOW_TEST_SOURCES})
 
-# Nothing refers to a document outside the repository (tests/references.cmake; no build
-# needed).
-add_test(NAME references COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-                               -P ${CMAKE_CURRENT_SOURCE_DIR}/references.cmake)
-set_tests_properties(references PROPERTIES LABELS unit TIMEOUT 60)
+# Source checks, no build needed: layers depend one way (tests/layers.cmake), and nothing
+# refers to a document outside the repository (tests/references.cmake).
+foreach(check layers references)
+  add_test(NAME ${check} COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                                 -P ${CMAKE_CURRENT_SOURCE_DIR}/${check}.cmake)
+  set_tests_properties(${check} PROPERTIES LABELS unit TIMEOUT 60)
+endforeach()
 
 # Every public header compiles on its own.
 file(GLOB_RECURSE SHAKETRAJ_PUBLIC_HEADERS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/include
