@@ -51,7 +51,7 @@ TEST(ConstrainedMotion, InactiveLimitsReproduceTheExactFilter) {
   o.limits.stroke = 10.0 * maxAbs(exact.position());
   o.limits.velocity = 10.0 * maxAbs(exact.velocity());
   const ConstrainedMotion m = solveConstrainedMotion(rec, o);
-  ASSERT_TRUE(m.summary().converged) << m.summary().FullReport();
+  ASSERT_TRUE(m.summary().converged()) << m.summary().fullReport();
   EXPECT_TRUE(m.summary().active.empty());
   // The QP's a_c is piecewise linear, the exact optimum's is a + u* with u* smooth: they differ
   // only by the interpolation error of u*, about (w_c dt)^2/12 = 3e-6 of u*, itself a few % of
@@ -90,8 +90,8 @@ TEST(ConstrainedMotion, ElCentroTimesThreeStaysInsideTheStrokeOptimally) {
   o.weights = w;
   o.limits.stroke = stroke_limit;
   const ConstrainedMotion m = solveConstrainedMotion(rec, o);
-  std::printf("%s", m.summary().FullReport().c_str());
-  ASSERT_TRUE(m.summary().converged) << m.summary().FullReport();
+  std::printf("%s", m.summary().fullReport().c_str());
+  ASSERT_TRUE(m.summary().converged()) << m.summary().fullReport();
   const double peak = maxAbs(m.position());
   EXPECT_LE(peak, stroke_limit * (1.0 + 1e-9));
   ASSERT_FALSE(m.summary().active.empty());
@@ -116,7 +116,7 @@ TEST(ConstrainedMotion, ElCentroTimesThreeStaysInsideTheStrokeOptimally) {
   ConstrainedMotionOptions free = o;
   free.limits = {};
   const ConstrainedMotion mf = solveConstrainedMotion(rec, free);
-  ASSERT_TRUE(mf.summary().converged);
+  ASSERT_TRUE(mf.summary().converged());
   const double cost = m.summary().cost;
   EXPECT_GT(cost, mf.summary().cost);
   EXPECT_NEAR(costOf(rec, m.correctedAcceleration(), w, nullptr), cost, 1e-9 * cost);
@@ -154,7 +154,7 @@ TEST(ConstrainedMotion, VelocityAndAccelerationLimitsAreReportedWhereActive) {
   o.limits.velocity = 0.8 * maxAbs(exact.velocity());
   o.limits.acceleration = 0.9 * maxAbs(exact.correctedAcceleration());
   const ConstrainedMotion m = solveConstrainedMotion(rec, o);
-  ASSERT_TRUE(m.summary().converged) << m.summary().FullReport();
+  ASSERT_TRUE(m.summary().converged()) << m.summary().fullReport();
   EXPECT_LE(maxAbs(m.velocity()), *o.limits.velocity * (1.0 + 1e-9));
   EXPECT_LE(maxAbs(m.correctedAcceleration()), *o.limits.acceleration * (1.0 + 1e-9));
   bool velocity_active = false, acceleration_active = false;

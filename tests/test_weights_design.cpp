@@ -58,8 +58,8 @@ TEST(WeightsDesign, DoubleIntegratorKnownAnswer) {
   EXPECT_LT(pp.max_relative_pole_error, 1e-12);
 
   const InverseOptimalResult io = solveInverseOptimalControl(s.A, s.B, pp.K);
-  ASSERT_EQ(io.status, InverseOptimalStatus::kOptimal) << io.BriefReport();
-  EXPECT_TRUE(io.ok());
+  ASSERT_EQ(io.status, InverseOptimalStatus::kOptimal) << io.briefReport();
+  EXPECT_TRUE(io.converged());
   EXPECT_EQ(io.csdp_return_code, 0);
   EXPECT_GT(io.margin, 0.0);
   ASSERT_DOUBLE_EQ(io.R, 1.0);  // no scaling: R_s = R = 1
@@ -88,8 +88,8 @@ TEST(WeightsDesign, DoubleIntegratorUnderdampedGainIsInfeasible) {
   EXPECT_NEAR(returnDifference(s.A, s.B, pp.K, std::sqrt(5.0)), 2.0 / std::sqrt(5.0), 1e-12);
   InverseOptimalResult io;
   ASSERT_NO_THROW(io = solveInverseOptimalControl(s.A, s.B, pp.K));
-  EXPECT_EQ(io.status, InverseOptimalStatus::kInfeasible) << io.BriefReport();
-  EXPECT_FALSE(io.ok());
+  EXPECT_EQ(io.status, InverseOptimalStatus::kInfeasible) << io.briefReport();
+  EXPECT_FALSE(io.converged());
   EXPECT_LT(io.margin, 0.0);
   EXPECT_NE(io.message.find("return-difference"), std::string::npos) << io.message;
 }
@@ -101,8 +101,8 @@ TEST(WeightsDesign, DoubleIntegratorCriticalDampingNeedsSingularQ) {
   const double w = 2.0, a = w / std::numbers::sqrt2;
   const PolePlacementResult pp = placePoles(s.A, s.B, {Cplx(-a, a), Cplx(-a, -a)});
   const InverseOptimalResult io = solveInverseOptimalControl(s.A, s.B, pp.K);
-  EXPECT_EQ(io.status, InverseOptimalStatus::kSingularQ) << io.BriefReport();
-  EXPECT_TRUE(io.ok());
+  EXPECT_EQ(io.status, InverseOptimalStatus::kSingularQ) << io.briefReport();
+  EXPECT_TRUE(io.converged());
   EXPECT_NEAR(io.Q(0, 0), w * w * w * w, 1e-9 * w * w * w * w);
   EXPECT_NEAR(io.Q(1, 1), 0.0, 1e-6 * io.Q.norm());
 }
@@ -137,7 +137,7 @@ TEST(WeightsDesign, TableRecoveredWeightsReproduceThePlacedGain) {
   const TableLinearization L = linearizeAtMidStroke(p);
   const SystemScaling sc = tableScaling(p);
   const TableWeightDesign d = designTableWeights(p);
-  ASSERT_EQ(d.inverse.status, InverseOptimalStatus::kOptimal) << d.inverse.FullReport();
+  ASSERT_EQ(d.inverse.status, InverseOptimalStatus::kOptimal) << d.inverse.fullReport();
   EXPECT_EQ(d.inverse.csdp_return_code, 0);
   EXPECT_GT(d.inverse.margin, 0.0);
   EXPECT_GT(d.R, 0.0);
@@ -169,8 +169,8 @@ TEST(WeightsDesign, TableGainViolatingReturnDifferenceIsReportedInfeasible) {
   ASSERT_LT(minReturnDifference(L.A, L.B, pp.K, sc), 0.5);
   InverseOptimalResult io;
   ASSERT_NO_THROW(io = solveInverseOptimalControl(L.A, L.B, pp.K, sc));
-  EXPECT_EQ(io.status, InverseOptimalStatus::kInfeasible) << io.BriefReport();
-  EXPECT_FALSE(io.ok());
+  EXPECT_EQ(io.status, InverseOptimalStatus::kInfeasible) << io.briefReport();
+  EXPECT_FALSE(io.converged());
   EXPECT_LT(io.margin, 0.0);
   EXPECT_EQ(io.csdp_return_code, 0);  // CSDP solved the LMI; its optimum proves infeasibility
 }
@@ -219,7 +219,7 @@ TEST(WeightsDesign, CsdpIsSilent) {
   testing::internal::CaptureStdout();
   const InverseOptimalResult io = solveInverseOptimalControl(s.A, s.B, Eigen::RowVectorXd{{6.0, 5.0}});
   const std::string out = testing::internal::GetCapturedStdout();
-  EXPECT_TRUE(io.ok());
+  EXPECT_TRUE(io.converged());
   EXPECT_EQ(out, "");
 }
 
@@ -237,7 +237,7 @@ TEST(WeightsDesign, CoupledUncontrollableModeIsExtendedConsistently) {
     Eigen::RowVectorXd K = pp.K;
     K(2) = ku;
     const InverseOptimalResult io = solveInverseOptimalControl(A, B, K);
-    ASSERT_EQ(io.status, InverseOptimalStatus::kOptimal) << "K_u = " << ku << ": " << io.BriefReport();
+    ASSERT_EQ(io.status, InverseOptimalStatus::kOptimal) << "K_u = " << ku << ": " << io.briefReport();
     EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(io.Q).eigenvalues().minCoeff(), 0.0);
     EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(io.P).eigenvalues().minCoeff(), 0.0);
     const Eigen::MatrixXd Pare = solveContinuousAre(A, B, io.Q, Eigen::MatrixXd::Constant(1, 1, io.R));

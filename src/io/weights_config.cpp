@@ -190,7 +190,7 @@ ResolvedWeights resolveWeights(const WeightSpec& spec, const TableParams& p, con
     } catch (const std::invalid_argument& e) {
       spec.design_at.fail(std::string("pole placement failed: ") + e.what());
     }
-    if (!d.inverse.ok())
+    if (!d.inverse.converged())
       spec.design_at.fail("these poles give a gain that is not LQR-optimal for any weights (" +
                           std::string(toString(d.inverse.status)) + "): " + d.inverse.message);
     out.Q = d.Q;

@@ -161,7 +161,7 @@ SystemScaling tableScaling(const TableParams& p) {
 
 // ---------------------------------------------------------------------------------------
 
-std::string PolePlacementResult::BriefReport() const {
+std::string PolePlacementResult::briefReport() const {
   std::ostringstream s;
   s << "pole placement: placed " << formatPoles(closed_loop_poles) << " on the " << controllable_dimension
     << "-dimensional controllable subspace (max relative pole error " << max_relative_pole_error << ")";
@@ -284,7 +284,7 @@ const char* toString(InverseOptimalStatus s) {
   return "unknown";
 }
 
-std::string InverseOptimalResult::BriefReport() const {
+std::string InverseOptimalResult::briefReport() const {
   std::ostringstream s;
   s << "inverse optimal control: " << toString(status) << " (margin " << margin << ", min eig Q_s " << min_eigenvalue_Q
     << ", min eig P_s " << min_eigenvalue_P << ", gain mismatch " << gain_mismatch << ", CSDP code " << csdp_return_code
@@ -292,10 +292,10 @@ std::string InverseOptimalResult::BriefReport() const {
   return s.str();
 }
 
-std::string InverseOptimalResult::FullReport() const {
+std::string InverseOptimalResult::fullReport() const {
   std::ostringstream s;
   s.precision(10);
-  s << BriefReport() << "\n";
+  s << briefReport() << "\n";
   if (csdp_return_code >= 0)
     s << "CSDP: " << detail::csdpReturnCodeText(csdp_return_code) << ", primal objective " << primal_objective
       << ", dual objective " << dual_objective << ", relative gap " << relative_gap << "\n";
@@ -487,7 +487,7 @@ InverseOptimalResult solveInverseOptimalControl(const Eigen::MatrixXd& A, const 
     const Eigen::MatrixXd Pcu = Eigen::Map<const Eigen::MatrixXd>(x.data(), nc, nu);
     const Eigen::MatrixXd Qcu = -(Acc.transpose() * Pcu + Pcc * Acu + Pcu * Auu) - Kc.transpose() * Ku;
     Eigen::MatrixXd Quu = std::max(t, 0.0) * Iu;
-    if (Qcu.norm() > 0 && res.ok()) {
+    if (Qcu.norm() > 0 && res.converged()) {
       const Eigen::MatrixXd Mcc = Qcc - (0.5 * std::max(t, 0.0) - qtol) * Ic;
       Quu += Qcu.transpose() * Mcc.ldlt().solve(Qcu);
     }
@@ -536,7 +536,7 @@ TableWeightDesign designTableWeights(const TableParams& p, const std::vector<std
   d.placement =
       placePoles(L.A, L.B, poles.empty() ? defaultTablePoles(p, options.poles) : poles, sc, options.placement);
   d.inverse = solveInverseOptimalControl(L.A, L.B, d.placement.K, sc, options.inverse);
-  if (d.inverse.ok()) {
+  if (d.inverse.converged()) {
     d.Q = d.inverse.Q;
     d.R = d.inverse.R;
     d.P1 = areTerminalWeight(p, d.Q, d.R);

@@ -321,8 +321,8 @@ ConstrainedMotion solveConstrainedMotion(const Accelerogram& record, const Const
   ConstrainedMotionSummary& s = out.summary_;
   Ipopt::ApplicationReturnStatus st = app->Initialize();
   if (st == Ipopt::Solve_Succeeded) st = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(qp)));
-  s.status = statusText(st);
-  s.converged = st == Ipopt::Solve_Succeeded;
+  s.message = statusText(st);
+  s.status = st == Ipopt::Solve_Succeeded ? ConstrainedMotionStatus::Optimal : ConstrainedMotionStatus::Failed;
   if (Ipopt::IsValid(app->Statistics())) s.iterations = app->Statistics()->IterationCount();
   const std::size_t n = record.size();
   if (qp->z_.size() != 3 * n) return out;
@@ -377,16 +377,16 @@ ConstrainedMotion::Point ConstrainedMotion::eval(double t) const {
           ac_[k] + tau * slope};
 }
 
-std::string ConstrainedMotionSummary::BriefReport() const {
+std::string ConstrainedMotionSummary::briefReport() const {
   std::ostringstream s;
-  s << "constrained motion: " << status << ", " << iterations << " iterations, cost " << cost << ", " << active.size()
+  s << "constrained motion: " << message << ", " << iterations << " iterations, cost " << cost << ", " << active.size()
     << " active span" << (active.size() == 1 ? "" : "s");
   return s.str();
 }
 
-std::string ConstrainedMotionSummary::FullReport() const {
+std::string ConstrainedMotionSummary::fullReport() const {
   std::ostringstream s;
-  s << BriefReport() << "\n  KKT stationarity (recomputed) " << max_kkt_stationarity << "\n";
+  s << briefReport() << "\n  KKT stationarity (recomputed) " << max_kkt_stationarity << "\n";
   for (const ActiveLimit& a : active) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "  %-12s at %+.4g  from %8.3f s to %8.3f s\n", a.limit.c_str(), a.bound, a.t_begin,

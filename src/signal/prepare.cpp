@@ -46,7 +46,7 @@ PreparedMotion prepareMotion(const Accelerogram& input, const PrepareOptions& co
     co.weights = w;
     co.limits = config.limits;
     const ConstrainedMotion m = solveConstrainedMotion(p.record, co);
-    if (!m.summary().converged) throw std::runtime_error(m.summary().FullReport());
+    if (!m.summary().converged()) throw std::runtime_error(m.summary().fullReport());
     p.constrained = m.summary();
     p.a_c = m.correctedAcceleration();
     p.v_d = m.velocity();
@@ -110,7 +110,7 @@ std::string formatPrepareSummary(const PreparedMotion& p) {
   std::snprintf(buf, sizeof buf, "end        x_d %.3e m, v_d %.3e m/s\n", p.end_x, p.end_v);
   s << buf;
   if (p.constrained) {
-    s << "limits     " << p.constrained->BriefReport() << "\n";
+    s << "limits     " << p.constrained->briefReport() << "\n";
     for (const ActiveLimit& a : p.constrained->active) {
       std::snprintf(buf, sizeof buf, "  active   %-12s at %+.4g from %8.3f s to %8.3f s\n", a.limit.c_str(), a.bound,
                     a.t_begin, a.t_end);

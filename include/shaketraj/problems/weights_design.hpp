@@ -48,7 +48,7 @@ struct PolePlacementResult {
   Eigen::VectorXcd uncontrollable_poles;  ///< the modes left as they are (all stable) [1/s]
   double max_relative_pole_error = 0;     ///< max over requested p of min |lambda - p| / |p|
   /// One line: the poles placed, the modes left, the accuracy.
-  std::string BriefReport() const;
+  std::string briefReport() const;
 };
 
 /// Places the poles of the controllable part of (A, B): Kalman controllable decomposition
@@ -115,9 +115,9 @@ struct InverseOptimalOptions {
 struct InverseOptimalResult {
   InverseOptimalStatus status = InverseOptimalStatus::kSolverFailure;
   std::string message;             ///< why it stopped, in words
-  Eigen::MatrixXd Q;               ///< state weight, SI (symmetric, >= 0 when ok())
+  Eigen::MatrixXd Q;               ///< state weight, SI (symmetric, >= 0 when converged())
   double R = 0;                    ///< input weight, SI: R = 1 / s_u^2 (unit weight on the scaled input)
-  Eigen::MatrixXd P;               ///< the LQR Riccati solution, SI (> 0 when ok())
+  Eigen::MatrixXd P;               ///< the LQR Riccati solution, SI (> 0 when converged())
   Eigen::RowVectorXd K_recovered;  ///< R^-1 B'P, SI
   double gain_mismatch = 0;        ///< ||K_recovered - K|| / ||K||
   /// The optimal t of the LMI: lambda_min(Q_cc) / (trace P_cc + R_s) on the controllable
@@ -132,11 +132,13 @@ struct InverseOptimalResult {
   double dual_objective = 0;    ///< CSDP dual objective (= -margin at the solution)
   double relative_gap = 0;      ///< CSDP relative duality gap
   /// True for kOptimal and kSingularQ: K is the LQR gain of (Q, R).
-  bool ok() const { return status == InverseOptimalStatus::kOptimal || status == InverseOptimalStatus::kSingularQ; }
+  bool converged() const {
+    return status == InverseOptimalStatus::kOptimal || status == InverseOptimalStatus::kSingularQ;
+  }
   /// One line: status, margin, eigenvalue bounds, CSDP's return code.
-  std::string BriefReport() const;
+  std::string briefReport() const;
   /// Several lines: the above plus Q, R, P and the CSDP figures.
-  std::string FullReport() const;
+  std::string fullReport() const;
 };
 
 /// Finds Q >= 0, R > 0, P > 0 with K = R^-1 B'P the LQR gain of (A, B, Q, R), u = -Kx.
@@ -181,9 +183,9 @@ struct TableWeightDesignOptions {
 struct TableWeightDesign {
   PolePlacementResult placement;                 ///< the placed gain
   InverseOptimalResult inverse;                  ///< the weights that explain it
-  Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();   ///< state weight, SI (valid when inverse.ok())
-  double R = 0;                                  ///< input weight [1/m^2] (valid when inverse.ok())
-  Eigen::Matrix4d P1 = Eigen::Matrix4d::Zero();  ///< areTerminalWeight(Q, R) (valid when inverse.ok())
+  Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();   ///< state weight, SI (valid when inverse.converged())
+  double R = 0;                                  ///< input weight [1/m^2] (valid when inverse.converged())
+  Eigen::Matrix4d P1 = Eigen::Matrix4d::Zero();  ///< areTerminalWeight(Q, R) (valid when inverse.converged())
 };
 
 /// Designs (Q, R, P1) for the table `p` from closed-loop `poles` on the eq. 11

@@ -49,16 +49,24 @@ struct ActiveLimit {
   double bound = 0.0;    ///< the signed bound reached (+limit or -limit)
 };
 
+/// How the constrained solve ended.
+enum class ConstrainedMotionStatus {
+  Optimal,  ///< Ipopt reported an optimal solution
+  Failed,   ///< Ipopt stopped otherwise (the summary's `message` says how)
+};
+
 /// Why the solver stopped and what it found.
 struct ConstrainedMotionSummary {
-  bool converged = false;  ///< Ipopt reported an optimal solution
-  std::string status;      ///< Ipopt's return status in words
+  ConstrainedMotionStatus status = ConstrainedMotionStatus::Failed;
+  std::string message;  ///< Ipopt's return status in words
   int iterations = 0;
   double cost = 0.0;                  ///< discretised cost of eq. 13 at the solution
   std::vector<ActiveLimit> active;    ///< where the limits bind, in time order per limit
   double max_kkt_stationarity = 0.0;  ///< max |grad f + J'lambda - z_L + z_U| recomputed here
-  std::string BriefReport() const;    ///< one line
-  std::string FullReport() const;     ///< the line plus every active span
+  /// Ipopt reported an optimal solution.
+  bool converged() const { return status == ConstrainedMotionStatus::Optimal; }
+  std::string briefReport() const;  ///< one line
+  std::string fullReport() const;   ///< the line plus every active span
 };
 
 /// Solution of the constrained problem on the record grid, evaluable at any t.
