@@ -19,8 +19,11 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// Whether a test problem carries the table's bounds.
+enum class Bounds { None, Table };
+
 // A windowed 3 Hz table motion with the differential pressure its inertia needs.
-TrackingProblem<Model> smoothProblem(const Model& m, double T, bool constraints) {
+TrackingProblem<Model> smoothProblem(const Model& m, double T, Bounds bounds) {
   TrackingProblem<Model> pr;
   pr.model = &m;
   pr.T = T;
@@ -37,7 +40,7 @@ TrackingProblem<Model> smoothProblem(const Model& m, double T, bool constraints)
   pr.R(0, 0) = 1e6;
   const TableLinearization L = linearizeAtMidStroke(p);
   pr.P1 = solveContinuousAre(L.A, L.B, pr.Q, pr.R);
-  if (constraints) {
+  if (bounds == Bounds::Table) {
     pr.addBounds(4, -p.u_max, p.u_max, "spool u");
     pr.addBounds(0, -0.245, 0.245, "table x");
     LinearConstraint<4, 1> c;  // P1 <= Ps: (dP + sP)/2 <= (Ps - Pr)/2
@@ -69,7 +72,7 @@ namespace {
 // frees x(0) and appends x(T) = x(0), with a terminal target other than x_d(T).
 void checkTranscriptionDerivatives(bool periodic) {
   const Model m(referenceTableA());
-  TrackingProblem<Model> pr = smoothProblem(m, 0.04, true);
+  TrackingProblem<Model> pr = smoothProblem(m, 0.04, Bounds::Table);
   if (periodic) pr.terminal_target = Model::State(0.01, -0.02, 3e5, -2e5);
   HermiteSimpsonTranscription<Model> tr(pr, 4, periodic);
   ASSERT_EQ(tr.points(), 9);
@@ -149,7 +152,7 @@ TEST(Transcription, DefectsVanishOnAnExactCubic) {
   // (a cubic state is represented exactly): check on the table model's first two states,
   // which are linear, along a constant-acceleration motion with dP = Mt/Ap a.
   const Model m(referenceTableA());
-  TrackingProblem<Model> pr = smoothProblem(m, 0.1, false);
+  TrackingProblem<Model> pr = smoothProblem(m, 0.1, Bounds::None);
   HermiteSimpsonTranscription<Model> tr(pr, 5);
   const Eigen::Vector4d D = m.stateScale();
   const double a = 0.5, dP = m.params().Mt / m.params().Ap * a;
@@ -170,7 +173,7 @@ TEST(Transcription, DefectsVanishOnAnExactCubic) {
 
 TEST(Transcription, IpoptAgreesWithProntoOnASmoothMotion) {
   const Model m(referenceTableA());
-  const TrackingProblem<Model> pr = smoothProblem(m, 0.5, true);
+  const TrackingProblem<Model> pr = smoothProblem(m, 0.5, Bounds::Table);
   ProntoOptions po;
   po.grid_dt = 5e-4;
   po.tolerance = 1e-12;

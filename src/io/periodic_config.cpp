@@ -55,7 +55,7 @@ SineForce parseExcitation(const ConfigNode& n) {
 }
 
 // A 2x2 symmetric positive semidefinite matrix given as 2 rows of 2 numbers.
-Eigen::Matrix2d readMatrix2(const ConfigNode& n, bool definite) {
+Eigen::Matrix2d readMatrix2(const ConfigNode& n) {
   if (!n.isSequence() || n.size() != 2) n.fail("expected a 2x2 matrix: 2 rows of 2 numbers (states dP, sP)");
   Eigen::Matrix2d M;
   for (std::size_t i = 0; i < 2; ++i) {
@@ -70,7 +70,6 @@ Eigen::Matrix2d readMatrix2(const ConfigNode& n, bool definite) {
   const Eigen::Matrix2d C = d.cwiseInverse().asDiagonal() * M * d.cwiseInverse().asDiagonal();
   const double lmin = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(C).eigenvalues().minCoeff();
   if (M(0, 0) < 0 || M(1, 1) < 0 || lmin < -1e-12) n.fail("must be positive semidefinite");
-  if (definite && !(lmin > 1e-12)) n.fail("must be positive definite");
   return M;
 }
 
@@ -88,7 +87,7 @@ void parseWeights(const ConfigNode& w, PeriodicConfig& c) {
       }
       p.Q = Eigen::Vector2d(q.at(0).asNumber(), q.at(1).asNumber()).asDiagonal();
     } else {
-      p.Q = readMatrix2(q, false);
+      p.Q = readMatrix2(q);
     }
   }
   if (w.has("R")) p.R = positive(w, "R");
@@ -98,7 +97,7 @@ void parseWeights(const ConfigNode& w, PeriodicConfig& c) {
       if (p1.asString() != "are") p1.fail("expected 'are' or a 2x2 matrix, got '" + p1.asString() + "'");
     } else {
       c.P1_are = false;
-      p.P1 = readMatrix2(p1, false);
+      p.P1 = readMatrix2(p1);
     }
   }
   if (c.P1_are) {

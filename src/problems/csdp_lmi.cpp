@@ -147,7 +147,7 @@ LmiSolution solveLmi(const LmiProblem& problem, const LmiSolverOptions& options)
     const Eigen::MatrixXd F0 = 0.5 * (problem.F0[b - 1] + problem.F0[b - 1].transpose());
     blockrec& r = run.c_blocks[b];
     r.blocksize = shape.size;
-    if (shape.diagonal) {
+    if (shape.diagonal()) {
       r.blockcategory = DIAG;
       run.c_data[b].assign(shape.size + 1, 0.0);
       for (int i = 1; i <= shape.size; ++i) run.c_data[b][i] = -F0(i - 1, i - 1);
@@ -185,7 +185,7 @@ LmiSolution solveLmi(const LmiProblem& problem, const LmiSolverOptions& options)
       s->i.push_back(0);
       s->j.push_back(0);
       for (int col = 1; col <= shape.size; ++col)
-        for (int row = shape.diagonal ? col : 1; row <= col; ++row) {
+        for (int row = shape.diagonal() ? col : 1; row <= col; ++row) {
           const double v = M(row - 1, col - 1);
           if (v == 0.0) continue;
           s->entries.push_back(v);
@@ -193,7 +193,7 @@ LmiSolution solveLmi(const LmiProblem& problem, const LmiSolverOptions& options)
           s->j.push_back(col);
         }
       if (s->entries.size() == 1) continue;  // this variable does not enter block b
-      if (shape.diagonal) {
+      if (shape.diagonal()) {
         for (int r = 0; r < shape.size; ++r)
           for (int c = 0; c < shape.size; ++c)
             if (r != c && M(r, c) != 0.0)

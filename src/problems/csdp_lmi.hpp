@@ -17,11 +17,15 @@
 
 namespace shaketraj::detail {
 
-/// One diagonal block of the LMI: a dense symmetric matrix, or a diagonal one (a vector
-/// of scalar inequalities).
+/// The structure of a block: a dense symmetric matrix, or a diagonal one (a vector of
+/// scalar inequalities).
+enum class LmiBlockKind { Dense, Diagonal };
+
+/// One diagonal block of the LMI.
 struct LmiBlockShape {
   int size = 0;
-  bool diagonal = false;
+  LmiBlockKind kind = LmiBlockKind::Dense;
+  bool diagonal() const { return kind == LmiBlockKind::Diagonal; }
 };
 
 /// min c'y s.t. F0 + sum_i y_i F_i >= 0, each matrix block diagonal with `blocks` shapes.

@@ -352,7 +352,10 @@ ControllableLmiResult solveControllableLmi(const Eigen::MatrixXd& Acl, const Eig
     return std::vector<Eigen::MatrixXd>{lyapunovQ(Acl, P, K, w(N)), P, Eigen::MatrixXd::Constant(1, 1, w(N))};
   };
   detail::LmiProblem lmi;
-  lmi.blocks = {{static_cast<int>(n), false}, {static_cast<int>(n), false}, {1, true}};
+  using detail::LmiBlockKind;
+  lmi.blocks = {{static_cast<int>(n), LmiBlockKind::Dense},
+                {static_cast<int>(n), LmiBlockKind::Dense},
+                {1, LmiBlockKind::Diagonal}};
   lmi.F0 = blocksOf(w0);
   for (Eigen::Index j = 0; j < m; ++j) lmi.F.push_back(blocksOf(Nul.col(j)));
   lmi.F.push_back({-Eigen::MatrixXd::Identity(n, n), Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(1, 1)});

@@ -29,7 +29,10 @@ std::vector<Biquad> butterworthHighPass(double corner_hz, int order, double dt) 
 }
 
 namespace {
-void runSections(const std::vector<Biquad>& sections, std::vector<double>& x, bool backward) {
+enum class Direction { Forward, Backward };
+
+void runSections(const std::vector<Biquad>& sections, std::vector<double>& x, Direction direction) {
+  const bool backward = direction == Direction::Backward;
   for (const Biquad& s : sections) {
     double z1 = 0.0, z2 = 0.0;  // transposed direct form II, starting at rest (the pad is zeros)
     const std::size_t n = x.size();
@@ -50,8 +53,8 @@ Accelerogram zeroPhaseHighPass(const Accelerogram& record, const ButterworthOpti
   const auto pad = static_cast<std::size_t>(std::ceil(pad_s / record.dt));
   std::vector<double> x(record.size() + 2 * pad, 0.0);
   std::copy(record.a.begin(), record.a.end(), x.begin() + static_cast<std::ptrdiff_t>(pad));
-  runSections(sections, x, false);
-  runSections(sections, x, true);
+  runSections(sections, x, Direction::Forward);
+  runSections(sections, x, Direction::Backward);
   Accelerogram out = record;
   out.description = record.description.empty() ? "zero-phase Butterworth high-pass"
                                                : record.description + " (zero-phase Butterworth high-pass)";

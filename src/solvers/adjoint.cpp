@@ -203,8 +203,12 @@ struct AdjointProblem {
   }
 };
 
+// What one run computes: the cost alone, or the cost and its adjoint gradient.
+enum class Passes { CostOnly, CostAndGradient };
+
 CostGradient run(DynamicsFunction& f, CostFunction& cost, NodalInput& input,
-                 const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& opt, bool gradient) {
+                 const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& opt, Passes passes) {
+  const bool gradient = passes == Passes::CostAndGradient;
   const int nx = f.stateDimension(), nu = f.inputDimension();
   if (x0.size() != nx) throw std::invalid_argument("computeCostGradient: x0 has the wrong dimension");
   if (input.inputDimension() != nu) throw std::invalid_argument("computeCostGradient: input and model disagree on nu");
@@ -357,12 +361,12 @@ CostGradient run(DynamicsFunction& f, CostFunction& cost, NodalInput& input,
 
 CostGradient computeCostGradient(DynamicsFunction& f, CostFunction& cost, NodalInput& input,
                                  const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& options) {
-  return run(f, cost, input, x0, options, true);
+  return run(f, cost, input, x0, options, Passes::CostAndGradient);
 }
 
 CostGradient evaluateCost(DynamicsFunction& f, CostFunction& cost, NodalInput& input,
                           const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& options) {
-  return run(f, cost, input, x0, options, false);
+  return run(f, cost, input, x0, options, Passes::CostOnly);
 }
 
 }  // namespace shaketraj

@@ -42,7 +42,10 @@ struct SmoothMotion {
   }
 };
 
-TrackingProblem<Model> makeProblem(const Model& m, double T, bool bounds) {
+// Whether a test problem carries the table's spool and stroke bounds.
+enum class Bounds { None, Table };
+
+TrackingProblem<Model> makeProblem(const Model& m, double T, Bounds bounds) {
   TrackingProblem<Model> pr;
   pr.model = &m;
   pr.T = T;
@@ -51,7 +54,7 @@ TrackingProblem<Model> makeProblem(const Model& m, double T, bool bounds) {
   pr.R(0, 0) = 1e6;
   const TableLinearization L = linearizeAtMidStroke(m.params());
   pr.P1 = solveContinuousAre(L.A, L.B, pr.Q, pr.R);
-  if (bounds) {
+  if (bounds == Bounds::Table) {
     pr.addBounds(4, -m.params().u_max, m.params().u_max, "spool u");
     pr.addBounds(0, -0.245, 0.245, "table x");
   }
@@ -73,7 +76,7 @@ double relErr(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 // Phi_y and c_y (forward tangents of the stages) against central differences of the step.
 TEST(DiscretePronto, StepMapJacobianMatchesCentralDifferences) {
   const Model m(referenceTableA());
-  const TrackingProblem<Model> pr = makeProblem(m, 0.01, true);
+  const TrackingProblem<Model> pr = makeProblem(m, 0.01, Bounds::Table);
   Problem S(pr, 1e-3);
   S.epsilon = 1e-3;
   S.barrier.delta = 0.5;  // puts the spool slack (0.6) in the -log part, x's in the quadratic
@@ -131,7 +134,7 @@ TEST(DiscretePronto, StepMapJacobianMatchesCentralDifferences) {
 // differences of the gradient lambda' Phi_y + c_y.
 TEST(DiscretePronto, ContractedHessianMatchesCentralDifferences) {
   const Model m(referenceTableA());
-  const TrackingProblem<Model> pr = makeProblem(m, 0.01, true);
+  const TrackingProblem<Model> pr = makeProblem(m, 0.01, Bounds::Table);
   Problem S(pr, 1e-3);
   S.epsilon = 1e-3;
   S.barrier.delta = 0.5;
@@ -234,7 +237,7 @@ TEST(DiscretePronto, DeclaredAffineRowsHaveNoHessian) {
   checkDeclaredAffineRows<ShaketableChamberModel<double>>();
   // the contraction that skips them against the full sum
   const Model m(referenceTableA());
-  const TrackingProblem<Model> pr = makeProblem(m, 0.01, true);
+  const TrackingProblem<Model> pr = makeProblem(m, 0.01, Bounds::Table);
   const Problem S(pr, 1e-3);
   Model::State x;
   Model::Input u;
@@ -255,7 +258,7 @@ TEST(DiscretePronto, DeclaredAffineRowsHaveNoHessian) {
 // on both sides of delta, and its minimum slack.
 TEST(DiscretePronto, BarrierSumMatchesTheSumOfTheConstraintBarriers) {
   const Model m(referenceTableA());
-  const TrackingProblem<Model> pr = makeProblem(m, 0.01, true);
+  const TrackingProblem<Model> pr = makeProblem(m, 0.01, Bounds::Table);
   Problem S(pr, 1e-3);
   S.epsilon = 1e-3;
   S.barrier.delta = 0.5;
@@ -284,7 +287,7 @@ TEST(DiscretePronto, BarrierSumMatchesTheSumOfTheConstraintBarriers) {
 // cost, against central differences in random directions.
 TEST(DiscretePronto, AdjointGradientAndDecrementMatchFiniteDifferences) {
   const Model m(referenceTableA());
-  const TrackingProblem<Model> pr = makeProblem(m, 0.05, true);
+  const TrackingProblem<Model> pr = makeProblem(m, 0.05, Bounds::Table);
   Problem S(pr, 1e-3);
   S.epsilon = 1e-3;
   S.barrier.delta = 0.1;
@@ -349,7 +352,7 @@ TEST(DiscretePronto, AdjointGradientAndDecrementMatchFiniteDifferences) {
 
 TEST(DiscretePronto, ConvergesQuadraticallyOnASmoothMotion) {
   const Model m(referenceTableA());
-  const TrackingProblem<Model> pr = makeProblem(m, 1.0, false);
+  const TrackingProblem<Model> pr = makeProblem(m, 1.0, Bounds::None);
   DiscreteProntoOptions o;
   o.tolerance = 1e-12;
   o.relative_tolerance = 1e-14;
@@ -380,7 +383,7 @@ TEST(DiscretePronto, ConvergesQuadraticallyOnASmoothMotion) {
 // (docs/performance.md).
 TEST(DiscretePronto, GridConvergesToTheCvodesOptimum) {
   const Model m(referenceTableA());
-  const TrackingProblem<Model> pr = makeProblem(m, 0.3, true);
+  const TrackingProblem<Model> pr = makeProblem(m, 0.3, Bounds::Table);
   ProntoOptions po;
   po.tolerance = 1e-12;
   const auto ref = Pronto<Model>(po).solve(pr);
@@ -453,7 +456,7 @@ TEST(DiscretePronto, Rk4StabilityAcrossTheAdmissibleStates) {
 // converged trajectory, and the message says why.
 TEST(DiscretePronto, UnstableStepIsAnErrorNotASolution) {
   const Model m(referenceTableA());
-  const TrackingProblem<Model> pr = makeProblem(m, 0.4, true);
+  const TrackingProblem<Model> pr = makeProblem(m, 0.4, Bounds::Table);
   DiscreteProntoOptions o;
   o.step = 0.02;
   const auto sol = DP(o).solve(pr);
@@ -533,7 +536,7 @@ TEST(DiscretePronto, StartingAtTheLastBarrierStageSolvesTheSameProblem) {
     }
     EXPECT_LT(du, 1e-6 * u2);
   };
-  const TrackingProblem<Model> pr = makeProblem(m, 0.5, true);
+  const TrackingProblem<Model> pr = makeProblem(m, 0.5, Bounds::Table);
   const auto a = DP(o).solve(pr);
   const auto b = DP(all).solve(pr);
   expectSame(a, b);
@@ -544,7 +547,7 @@ TEST(DiscretePronto, StartingAtTheLastBarrierStageSolvesTheSameProblem) {
   double peak = 0.0;
   for (const auto& x : b.x) peak = std::max(peak, std::abs(x(0)));
   ASSERT_GT(peak, 1e-3);
-  TrackingProblem<Model> near = makeProblem(m, 0.5, false);
+  TrackingProblem<Model> near = makeProblem(m, 0.5, Bounds::None);
   near.addBounds(0, -1.05 * peak, 1.05 * peak, "table x");
   const auto c = DP(o).solve(near);
   const auto d = DP(all).solve(near);
@@ -571,7 +574,7 @@ TEST(DiscretePronto, TaylorFirstRegulatorReachesTheSameOptimum) {
   exact.taylor_first_regulator = false;
   double peak = 0.0;  // of the optimum's stroke, from the first (bounded, inactive) case
   for (const bool near_bound : {false, true}) {
-    TrackingProblem<Model> pr = makeProblem(m, 0.5, !near_bound);
+    TrackingProblem<Model> pr = makeProblem(m, 0.5, near_bound ? Bounds::None : Bounds::Table);
     if (near_bound) pr.addBounds(0, -1.05 * peak, 1.05 * peak, "table x");
     const auto a = DP(taylor).solve(pr);
     const auto b = DP(exact).solve(pr);
