@@ -40,7 +40,7 @@ ProntoOptions parseSolverBlock(const ConfigNode& n, std::string& method);
 ///   method: ipopt   -> grid_dt (collocation interval h [s], default 2e-3), tolerance (Ipopt
 ///                      tol, default 1e-9), max_iterations (default 1000),
 ///                      hessian: exact | limited-memory;
-///   method: nlopt   -> grid_dt (output grid [s]), node_dt (input nodes [s], default 1e-3),
+///   method: nlopt   -> grid_dt (output grid [s]), node_dt (input nodes [s], default 2e-3),
 ///                      tolerance (ftol_rel, default 1e-10), max_iterations (evaluations,
 ///                      default 3000), rtol (CVODES of cost and gradient, default 1e-9),
 ///                      algorithm: lbfgs | mma;

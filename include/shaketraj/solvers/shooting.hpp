@@ -65,8 +65,7 @@ struct ShootingOptions {
   };
   /// How the node values are scaled into the optimisation variables.
   enum class NodeScaling {
-    /// u_k / s_u, s_u the model's input scale (the default; on the periodic problem of
-    /// docs/hybrid.md it converged in fewer evaluations than Spacing, 375 against 481)
+    /// u_k / s_u, s_u the model's input scale (the default)
     InputScale,
     /// u_k / (s_u sqrt(w_k / node_dt)), w_k = (t_{k+1} - t_{k-1})/2 the node's share of the
     /// horizon: the Euclidean norm of the variables approximates the L2 norm of u / s_u
@@ -91,11 +90,10 @@ struct ShootingOptions {
     Lqr
   };
   Feedback feedback = Feedback::Lqr;
-  /// Evaluations of the closed-loop phase at most (Feedback::Lqr). Without an active input
-  /// bound it converged in 24-25 (first 10 s of the synthetic record, the periodic problem
-  /// of docs/hybrid.md); with one the penalty slows it down (763 evaluations on the first
-  /// 1 s with |u| <= 0.04 mm, where the open loop from its input needed 37 to come within
-  /// 1e-3 of the optimum), so it is cut short and the open loop finishes.
+  /// Evaluations of the closed-loop phase at most (Feedback::Lqr), default 100. An active
+  /// input bound goes to the penalty in the closed loop, which slows L-BFGS down; after this
+  /// many evaluations the open loop finishes from the closed loop's input, with the bounds
+  /// on the nodes (docs/performance.md has the figures).
   int feedback_max_evaluations = 100;
   double node_dt = 2e-3;  ///< largest spacing of the input nodes [s]
   /// Smallest spacing of the nodes, at t = 0 and at t = T [s]: from there the spacing grows
@@ -110,9 +108,8 @@ struct ShootingOptions {
   NodeScaling node_scaling = NodeScaling::InputScale;
   /// Coarse solves before the final one: level l = L, ..., 1 on the grid of node_dt 2^l
   /// (end_node_dt and grading_ratio unchanged), each started from the previous level's
-  /// input evaluated at its nodes (the first from u = 0). 0 (the default): a single solve;
-  /// on the periodic problem of docs/hybrid.md two levels took more evaluations in all than
-  /// none, the final level restarting L-BFGS without its memory.
+  /// input evaluated at its nodes (the first from u = 0). Each level restarts L-BFGS
+  /// without its memory. Default 0: a single solve.
   int continuation_levels = 0;
   /// Relative tolerance of the integrations on the coarse levels (their absolute
   /// tolerances scaled by continuation_rtol / adjoint.rtol): they need only a start.
@@ -121,12 +118,10 @@ struct ShootingOptions {
   double continuation_relative_tolerance = 1e-7;
   int max_evaluations = 3000;         ///< cost + gradient evaluations at most, all levels (NLopt maxeval)
   double relative_tolerance = 1e-10;  ///< NLopt ftol_rel of the final level: stop when a step changes the cost by less
-  /// Stored correction pairs of L-BFGS. The problem is ill-conditioned (as far as seen, the
-  /// weak curvature R of the fast, boundary-layer components of u against the strong
-  /// curvature of the pressure tracking), and one evaluation costs far more than the O(m n)
-  /// work of the update: on the periodic problem of docs/hybrid.md (261 nodes) memory 20 was
-  /// 6.0e-4 above the optimum after 3000 evaluations, 100 still 3e-4 to 6e-4 after 643-1077,
-  /// 400 converged in 375-481.
+  /// Stored correction pairs of L-BFGS, default 400. The tracking problems are
+  /// ill-conditioned (the weak curvature R of the fast, boundary-layer components of u
+  /// against the strong curvature of the pressure tracking), and one evaluation costs far
+  /// more than the O(m n) work of the update, so a long memory pays (docs/performance.md).
   int lbfgs_memory = 400;
   /// The absolute tolerances of the cost quadrature and of the co-state are relative to the
   /// cost (AdjointOptions::cost_scale, set to the cost of a solve's start). When the cost
