@@ -39,5 +39,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release
+# The test executables share one precompiled GoogleTest + Eigen header (this build does not
+# use ccache, which would not cache them; docs/performance.md#build-and-ci).
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSHAKETRAJ_TEST_PCH=ON
 cmake --build "$BUILD_DIR" -j"$(nproc)" "${TARGETS[@]}"

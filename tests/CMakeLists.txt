@@ -23,6 +23,13 @@ file(GLOB SHAKETRAJ_UNIT_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_
 file(GLOB SHAKETRAJ_SLOW_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/slow/test_*.cpp")
 shaketraj_test_executable(shaketraj_tests unit ${SHAKETRAJ_UNIT_TEST_SOURCES})
 shaketraj_test_executable(shaketraj_slow_tests slow ${SHAKETRAJ_SLOW_TEST_SOURCES})
+# GoogleTest and Eigen, which every test file includes, parsed once for both executables
+# (the slow one then builds after the unit one).
+option(SHAKETRAJ_TEST_PCH "Precompile the GoogleTest and Eigen headers of the test executables" OFF)
+if(SHAKETRAJ_TEST_PCH)
+  target_precompile_headers(shaketraj_tests PRIVATE <gtest/gtest.h> <Eigen/Dense> <cmath> <string> <vector>)
+  target_precompile_headers(shaketraj_slow_tests REUSE_FROM shaketraj_tests)
+endif()
 
 # Source checks, no build needed: layers depend one way (tests/layers.cmake), and nothing
 # refers to a document outside the repository (tests/references.cmake).
