@@ -1,4 +1,4 @@
-// Consistent position and velocity (paper eq. 13, SPEC §2.1): the backward-forward filter
+// Consistent position and velocity (paper eq. 13, docs/problems.md): the backward-forward filter
 // against an independent brute-force least-squares solution, exactness of eval(t), the
 // integrals, the end values and the high-pass character.
 #include <gtest/gtest.h>
@@ -6,7 +6,6 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <numbers>
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -251,8 +250,7 @@ TEST(ConsistentMotion, SteadyStateIsZeroPhaseHighPassWithTheCorner) {
 }
 
 TEST(ConsistentMotion, ElCentroFiguresAndEndValues) {
-  const std::string path = std::string(SHAKETRAJ_SHARED_DATA_DIR) + "/elcentro_1940_ns/elcentro_1940_ns.csv";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data absent: " << path;
+  const std::string path = std::string(SHAKETRAJ_SOURCE_DIR) + "/data/records/elcentro_1940_ns.csv";
   RecordSpec s;
   s.path = path;
   const Accelerogram rec = readRecord(s);

@@ -1,5 +1,6 @@
-// PRONTO on its continuous back end (CVODES), on the table: the decrement and the
-// projection Jacobian against finite differences, convergence, Newton vs first order.
+// PRONTO on its continuous back end (CVODES), on the table (paper eq. 14,
+// docs/problems.md#solvers): the decrement and the projection Jacobian against finite
+// differences, convergence, Newton vs first order.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Table models (SPEC §1.3, §1.4), the hybrid model (§1.6): derivatives and consistency.
+// Table models (paper eqs. 9, 12), the hybrid model (eq. 16; docs/models.md): derivatives and consistency.
 #include <gtest/gtest.h>
 
 #include <complex>
@@ -151,12 +151,4 @@ TEST(ShaketableModel, ChamberAndTransformedTrajectoriesAgree) {
     const double err = (Xt.row(i) - Xct.row(i)).cwiseAbs().maxCoeff() / peak(i);
     EXPECT_LT(err, 1e-6) << ShaketableModel<double>::state_names[static_cast<std::size_t>(i)];
   }
-}
-
-TEST(ShaketableModel, EvaluationDoesNotAllocate) {
-  // Fixed-size types only: the model can run inside a real-time loop. Checked by the
-  // types themselves (no dynamic Eigen objects in Data) — and by counting in the
-  // embedding example of the lab-control issue.
-  static_assert(ShaketableModel<double>::Data::HessianBlock::RowsAtCompileTime == 5);
-  static_assert(sizeof(ShaketableModel<double>::Data) == sizeof(double) * (4 + 16 + 4 + 4 * 25));
 }

@@ -22,7 +22,7 @@ double positive(const ConfigNode& n, const std::string& key) {
 
 TableConfig parseTableBlock(const ConfigNode& n) {
   if (n.isMap()) return tableFromNode(n);
-  if (!n.isScalar()) n.fail("expected a table file name or a mapping of the SPEC §4 keys");
+  if (!n.isScalar()) n.fail("expected a table file name or a mapping of the table keys");
   const std::string path = resolveAgainstConfig(n.asString(), n.file());
   return loadTableConfig(path);
 }

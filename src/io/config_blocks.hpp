@@ -2,7 +2,7 @@
 // Internal: the blocks that the job configurations (`solve`, `periodic`, ...) share, read
 // strictly with ConfigNode. Every error is an InputError naming the file, line and key.
 //
-//   table: data/table_a.yaml            # a table file, or an inline mapping of the SPEC §4 keys
+//   table: data/table_a.yaml            # a table file, or an inline mapping of the table keys
 //   solver:                             # PRONTO settings (all optional)
 //     method: pronto
 //     tolerance: 1.0e-8                 # absolute stop on the decrement [cost units]
@@ -28,7 +28,7 @@
 
 namespace shaketraj::detail {
 
-/// Validates a table mapping (the SPEC §4 keys).
+/// Validates a table mapping (the keys of docs/models.md#table-a).
 TableConfig tableFromNode(const ConfigNode& n);
 
 /// `table:` as a file name (resolved like every config path) or an inline mapping.
@@ -42,7 +42,7 @@ ProntoSolverOptions parseProntoSolverBlock(const ConfigNode& n, const ProntoSolv
 ///   method: ipopt   -> grid_dt (collocation interval h [s], default 2e-3), tolerance (Ipopt
 ///                      tol, default 1e-9), max_iterations (default 1000),
 ///                      hessian: exact | limited-memory;
-///   method: nlopt   -> grid_dt (output grid [s]), node_dt (input nodes [s], default 1e-3),
+///   method: nlopt   -> grid_dt (output grid [s]), node_dt (input nodes [s], default 2e-3),
 ///                      tolerance (ftol_rel, default 1e-10), max_iterations (evaluations,
 ///                      default 3000), rtol (CVODES of cost and gradient, default 1e-9),
 ///                      algorithm: lbfgs | mma;

@@ -161,7 +161,7 @@ SystemScaling tableScaling(const TableParams& p) {
 
 // ---------------------------------------------------------------------------------------
 
-std::string PolePlacementResult::BriefReport() const {
+std::string PolePlacementResult::briefReport() const {
   std::ostringstream s;
   s << "pole placement: placed " << formatPoles(closed_loop_poles) << " on the " << controllable_dimension
     << "-dimensional controllable subspace (max relative pole error " << max_relative_pole_error << ")";
@@ -284,7 +284,7 @@ const char* toString(InverseOptimalStatus s) {
   return "unknown";
 }
 
-std::string InverseOptimalResult::BriefReport() const {
+std::string InverseOptimalResult::briefReport() const {
   std::ostringstream s;
   s << "inverse optimal control: " << toString(status) << " (margin " << margin << ", min eig Q_s " << min_eigenvalue_Q
     << ", min eig P_s " << min_eigenvalue_P << ", gain mismatch " << gain_mismatch << ", CSDP code " << csdp_return_code
@@ -292,10 +292,10 @@ std::string InverseOptimalResult::BriefReport() const {
   return s.str();
 }
 
-std::string InverseOptimalResult::FullReport() const {
+std::string InverseOptimalResult::fullReport() const {
   std::ostringstream s;
   s.precision(10);
-  s << BriefReport() << "\n";
+  s << briefReport() << "\n";
   if (csdp_return_code >= 0)
     s << "CSDP: " << detail::csdpReturnCodeText(csdp_return_code) << ", primal objective " << primal_objective
       << ", dual objective " << dual_objective << ", relative gap " << relative_gap << "\n";
@@ -352,7 +352,10 @@ ControllableLmiResult solveControllableLmi(const Eigen::MatrixXd& Acl, const Eig
     return std::vector<Eigen::MatrixXd>{lyapunovQ(Acl, P, K, w(N)), P, Eigen::MatrixXd::Constant(1, 1, w(N))};
   };
   detail::LmiProblem lmi;
-  lmi.blocks = {{static_cast<int>(n), false}, {static_cast<int>(n), false}, {1, true}};
+  using detail::LmiBlockKind;
+  lmi.blocks = {{static_cast<int>(n), LmiBlockKind::Dense},
+                {static_cast<int>(n), LmiBlockKind::Dense},
+                {1, LmiBlockKind::Diagonal}};
   lmi.F0 = blocksOf(w0);
   for (Eigen::Index j = 0; j < m; ++j) lmi.F.push_back(blocksOf(Nul.col(j)));
   lmi.F.push_back({-Eigen::MatrixXd::Identity(n, n), Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(1, 1)});
@@ -487,7 +490,7 @@ InverseOptimalResult solveInverseOptimalControl(const Eigen::MatrixXd& A, const 
     const Eigen::MatrixXd Pcu = Eigen::Map<const Eigen::MatrixXd>(x.data(), nc, nu);
     const Eigen::MatrixXd Qcu = -(Acc.transpose() * Pcu + Pcc * Acu + Pcu * Auu) - Kc.transpose() * Ku;
     Eigen::MatrixXd Quu = std::max(t, 0.0) * Iu;
-    if (Qcu.norm() > 0 && res.ok()) {
+    if (Qcu.norm() > 0 && res.converged()) {
       const Eigen::MatrixXd Mcc = Qcc - (0.5 * std::max(t, 0.0) - qtol) * Ic;
       Quu += Qcu.transpose() * Mcc.ldlt().solve(Qcu);
     }
@@ -536,7 +539,7 @@ TableWeightDesign designTableWeights(const TableParams& p, const std::vector<std
   d.placement =
       placePoles(L.A, L.B, poles.empty() ? defaultTablePoles(p, options.poles) : poles, sc, options.placement);
   d.inverse = solveInverseOptimalControl(L.A, L.B, d.placement.K, sc, options.inverse);
-  if (d.inverse.ok()) {
+  if (d.inverse.converged()) {
     d.Q = d.inverse.Q;
     d.R = d.inverse.R;
     d.P1 = areTerminalWeight(p, d.Q, d.R);

@@ -203,8 +203,12 @@ struct AdjointProblem {
   }
 };
 
+// What one run computes: the cost alone, or the cost and its adjoint gradient.
+enum class Passes { CostOnly, CostAndGradient };
+
 CostGradient run(DynamicsFunction& f, CostFunction& cost, NodalInput& input,
-                 const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& opt, bool gradient) {
+                 const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& opt, Passes passes) {
+  const bool gradient = passes == Passes::CostAndGradient;
   const int nx = f.stateDimension(), nu = f.inputDimension();
   if (x0.size() != nx) throw std::invalid_argument("computeCostGradient: x0 has the wrong dimension");
   if (input.inputDimension() != nu) throw std::invalid_argument("computeCostGradient: input and model disagree on nu");
@@ -319,7 +323,8 @@ CostGradient run(DynamicsFunction& f, CostFunction& cost, NodalInput& input,
     d.checkSolve(CVodeB(mem, grid[k], CV_NORMAL), "CVodeB", memB, grid[k]);
     realtype tb = 0;
     d.check(CVodeGetQuadB(mem, which, &tb, P.qB.get()), "CVodeGetQuadB", grid[k]);
-    // CVODES issues with backward output times are known (RESEARCH §5.4): check them.
+    // CVODES has returned backward solutions at times other than the requested output time
+    // (with stop times, SUNDIALS 6.6): check them.
     const double tol = 4.0 * std::numeric_limits<double>::epsilon() * std::max(std::abs(t0), std::abs(T));
     if (std::abs(tb - grid[k]) > tol) {
       std::ostringstream s;
@@ -356,12 +361,12 @@ CostGradient run(DynamicsFunction& f, CostFunction& cost, NodalInput& input,
 
 CostGradient computeCostGradient(DynamicsFunction& f, CostFunction& cost, NodalInput& input,
                                  const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& options) {
-  return run(f, cost, input, x0, options, true);
+  return run(f, cost, input, x0, options, Passes::CostAndGradient);
 }
 
 CostGradient evaluateCost(DynamicsFunction& f, CostFunction& cost, NodalInput& input,
                           const Eigen::Ref<const Eigen::VectorXd>& x0, const AdjointOptions& options) {
-  return run(f, cost, input, x0, options, false);
+  return run(f, cost, input, x0, options, Passes::CostOnly);
 }
 
 }  // namespace shaketraj

@@ -6,7 +6,7 @@
 ///   s.t. x' = f(x, u, t), x(0) = x0,  a_j' (x, u) <= b_j  (linear constraints, by barrier)
 ///
 /// for any model satisfying the DynamicsModel concept. SI units throughout; the cost has
-/// the units the weights give it (with the SPEC's table weights: m^-2 for Q_x, ...; the
+/// the units the weights give it (with the table weights: m^-2 for Q_x, ...; the
 /// objective is reported as the number this formula gives). The terminal target x_T is
 /// x_d(T) unless TrackingProblem::terminal_target says otherwise (the periodic optimum,
 /// periodic_optimum.hpp, moves it).

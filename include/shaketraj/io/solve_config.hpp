@@ -3,7 +3,7 @@
 /// The configuration of `shaketraj solve` (paper Example I) from YAML; the schema is in
 /// docs/config.md. In short:
 ///
-///     table: data/table_a.yaml          # a file, or an inline mapping of the SPEC §4 symbols
+///     table: data/table_a.yaml          # a file, or an inline mapping of the table keys (docs/models.md#table-a)
 ///     record: {path: ..., format: csv, units: g, scale: 1.0, window: [0, 10]}
 ///     prepare: {Q: [0.156, 0.395], R: 1.0}         # eq. 13 weights (or corner_frequency)
 ///     weights: {Q: [1e4, 1e2, 1e-12, 1e-12], R: 1e6, P1: are}   # eq. 14, SI

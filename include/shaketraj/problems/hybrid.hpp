@@ -1,6 +1,6 @@
 #pragma once
 /// \file hybrid.hpp
-/// Paper Example II (SPEC §2.3, eq. 17): periodic compatible trajectories of the table's
+/// Paper Example II (eq. 17; docs/problems.md): periodic compatible trajectories of the table's
 /// pressure states for hybrid simulation of the two-story building.
 ///
 ///   min 1/2 int_0^T ||x - x_d||_Q^2 + ||u||_R^2 dt + 1/2 ||x(T) - x_d(T)||_P1^2
@@ -75,7 +75,7 @@ class HybridPeriodicProblem {
 enum class PeriodicMethod {
   Picard,   ///< fixed point of pi by x0 <- pi(x0)
   Newton,   ///< fixed point of pi by Newton on pi(x0) - x0
-  Optimum,  ///< the periodic optimum (a different problem: SPEC §2.3 note)
+  Optimum,  ///< the periodic optimum (a different problem: docs/problems.md)
 };
 const char* toString(PeriodicMethod m);
 /// "picard", "newton", "optimum"; nullopt otherwise.

@@ -1,6 +1,7 @@
 #pragma once
 /// \file seismic.hpp
-/// Paper Example I (SPEC §2.2): the table trajectory compatible with an accelerogram.
+/// Paper Example I (eq. 14; docs/problems.md): the table trajectory compatible with an
+/// accelerogram.
 ///
 ///   min 1/2 int ||x - x_d||_Q^2 + ||u - u_d||_R^2 dt + 1/2 ||x(T) - x_d(T)||_P1^2
 ///   s.t. the table model in (x, v, dP, sP) (paper eq. 12), |u| <= u_max, |x| <= stroke,

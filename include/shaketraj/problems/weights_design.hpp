@@ -1,6 +1,6 @@
 #pragma once
 /// \file weights_design.hpp
-/// Cost weights designed as in the paper (§IV.B, SPEC §2.2): a state feedback by pole
+/// Cost weights designed as in the paper (§V.B, docs/problems.md): a state feedback by pole
 /// placement on the eq. 11 linearisation, then the inverse optimal control problem — find
 /// Q >= 0, R > 0, P > 0 for which that gain is the LQR gain — as an LMI solved with CSDP.
 ///
@@ -48,7 +48,7 @@ struct PolePlacementResult {
   Eigen::VectorXcd uncontrollable_poles;  ///< the modes left as they are (all stable) [1/s]
   double max_relative_pole_error = 0;     ///< max over requested p of min |lambda - p| / |p|
   /// One line: the poles placed, the modes left, the accuracy.
-  std::string BriefReport() const;
+  std::string briefReport() const;
 };
 
 /// Places the poles of the controllable part of (A, B): Kalman controllable decomposition
@@ -69,7 +69,7 @@ PolePlacementResult placePoles(const Eigen::MatrixXd& A, const Eigen::VectorXd& 
 
 /// Default closed-loop poles of a table (the paper gives none). A control engineer's
 /// choice for a position-controlled hydraulic actuator: a real position-loop pole at
-/// -2 pi f_pos, and the oil-column pair moved, at its natural frequency omega (SPEC §1.5),
+/// -2 pi f_pos, and the oil-column pair moved, at its natural frequency omega (paper eq. 11),
 /// to a well-damped ratio: omega (-zeta +- i sqrt(1 - zeta^2)).
 struct TablePoleOptions {
   double position_bandwidth_hz = 3.0;       ///< position-loop pole frequency f_pos [Hz]
@@ -115,9 +115,9 @@ struct InverseOptimalOptions {
 struct InverseOptimalResult {
   InverseOptimalStatus status = InverseOptimalStatus::kSolverFailure;
   std::string message;             ///< why it stopped, in words
-  Eigen::MatrixXd Q;               ///< state weight, SI (symmetric, >= 0 when ok())
+  Eigen::MatrixXd Q;               ///< state weight, SI (symmetric, >= 0 when converged())
   double R = 0;                    ///< input weight, SI: R = 1 / s_u^2 (unit weight on the scaled input)
-  Eigen::MatrixXd P;               ///< the LQR Riccati solution, SI (> 0 when ok())
+  Eigen::MatrixXd P;               ///< the LQR Riccati solution, SI (> 0 when converged())
   Eigen::RowVectorXd K_recovered;  ///< R^-1 B'P, SI
   double gain_mismatch = 0;        ///< ||K_recovered - K|| / ||K||
   /// The optimal t of the LMI: lambda_min(Q_cc) / (trace P_cc + R_s) on the controllable
@@ -132,17 +132,19 @@ struct InverseOptimalResult {
   double dual_objective = 0;    ///< CSDP dual objective (= -margin at the solution)
   double relative_gap = 0;      ///< CSDP relative duality gap
   /// True for kOptimal and kSingularQ: K is the LQR gain of (Q, R).
-  bool ok() const { return status == InverseOptimalStatus::kOptimal || status == InverseOptimalStatus::kSingularQ; }
+  bool converged() const {
+    return status == InverseOptimalStatus::kOptimal || status == InverseOptimalStatus::kSingularQ;
+  }
   /// One line: status, margin, eigenvalue bounds, CSDP's return code.
-  std::string BriefReport() const;
+  std::string briefReport() const;
   /// Several lines: the above plus Q, R, P and the CSDP figures.
-  std::string FullReport() const;
+  std::string fullReport() const;
 };
 
 /// Finds Q >= 0, R > 0, P > 0 with K = R^-1 B'P the LQR gain of (A, B, Q, R), u = -Kx.
 ///
-/// With A_cl = A - BK, the ARE with B'P = RK is  Q = -(A_cl'P + P A_cl) - K'RK  (RESEARCH
-/// §6), linear in (P, R). In the coordinates of the Kalman controllable decomposition of
+/// With A_cl = A - BK, the ARE with B'P = RK is  Q = -(A_cl'P + P A_cl) - K'RK  (substitute
+/// PB = K'R in the ARE), linear in (P, R). In the coordinates of the Kalman controllable decomposition of
 /// the scaled system, A_cl is block triangular and the controllable block Q_cc depends on
 /// P_cc alone, while Q_uu can be given any value through P_uu (the uncontrollable modes
 /// are stable). So the LMI runs on the controllable part, with CSDP:
@@ -181,9 +183,9 @@ struct TableWeightDesignOptions {
 struct TableWeightDesign {
   PolePlacementResult placement;                 ///< the placed gain
   InverseOptimalResult inverse;                  ///< the weights that explain it
-  Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();   ///< state weight, SI (valid when inverse.ok())
-  double R = 0;                                  ///< input weight [1/m^2] (valid when inverse.ok())
-  Eigen::Matrix4d P1 = Eigen::Matrix4d::Zero();  ///< areTerminalWeight(Q, R) (valid when inverse.ok())
+  Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();   ///< state weight, SI (valid when inverse.converged())
+  double R = 0;                                  ///< input weight [1/m^2] (valid when inverse.converged())
+  Eigen::Matrix4d P1 = Eigen::Matrix4d::Zero();  ///< areTerminalWeight(Q, R) (valid when inverse.converged())
 };
 
 /// Designs (Q, R, P1) for the table `p` from closed-loop `poles` on the eq. 11

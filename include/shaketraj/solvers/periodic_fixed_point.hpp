@@ -1,14 +1,14 @@
 #pragma once
 /// \file periodic_fixed_point.hpp
 /// Periodic optimal trajectories of a tracking problem over one period T (paper §VI.D,
-/// SPEC §2.3), for any model satisfying the DynamicsModel concept:
+/// docs/problems.md), for any model satisfying the DynamicsModel concept:
 ///
 ///  - the period map pi: x0 -> x(T), where x(.) is the optimal trajectory of the problem
 ///    with x(0) = x0 (free end, terminal weight P1), and its Jacobian d pi / d x0;
 ///  - the fixed point pi(x0) = x0, by the paper's plain (Picard) iteration x0 <- pi(x0) or
 ///    by Newton on pi(x0) - x0 (solvePeriodicFixedPoint);
 /// The periodic optimum (start and end optimised jointly under x(T) = x(0)) is a different
-/// problem (SPEC §2.3 note): periodic_optimum.hpp.
+/// problem (docs/problems.md): periodic_optimum.hpp.
 ///
 /// d pi / d x0 comes from the sensitivities of the *optimal* solution, not from finite
 /// differences: perturbing x0 by dx0 moves the optimum, to first order, along the solution
@@ -90,7 +90,7 @@ struct FixedPointIteration {
 enum class FixedPointStatus { Converged, MaxIterations, SolverFailed, SensitivityFailed, SingularJacobian };
 const char* toString(FixedPointStatus s);
 
-/// Why the fixed-point iteration stopped, and how it got there (STYLE.md Options/Summary).
+/// Why the fixed-point iteration stopped, and how it got there.
 struct FixedPointSummary {
   FixedPointStatus status = FixedPointStatus::MaxIterations;
   FixedPointMethod method = FixedPointMethod::Newton;

@@ -1,6 +1,6 @@
 #pragma once
 /// \file periodic_optimum.hpp
-/// The *periodic optimum* of a tracking problem over one period T (SPEC §2.3 note): start
+/// The *periodic optimum* of a tracking problem over one period T (docs/problems.md): start
 /// and end optimised jointly under x(T) = x(0),
 ///
 ///   min_{x0, u} 1/2 int_0^T ||x - x_d||_Q^2 + ||u - u_d||_R^2 dt   s.t. x' = f(x, u, t),
@@ -98,7 +98,7 @@ enum class PeriodicOptimumStatus {
 };
 const char* toString(PeriodicOptimumStatus s);
 
-/// Why the periodic optimum stopped, and how it got there (STYLE.md Options/Summary).
+/// Why the periodic optimum stopped, and how it got there.
 struct PeriodicOptimumSummary {
   PeriodicOptimumStatus status = PeriodicOptimumStatus::MaxIterations;
   std::string message;
