@@ -4,7 +4,16 @@
 /// freedom oscillators u'' + 2 zeta w u' + w^2 u = -a(t), computed by the exact recurrence
 /// for piecewise-linear a(t) (Nigam & Jennings 1969). The recurrence matrices come from the
 /// matrix exponential of the oscillator augmented with a and its slope, which is the same
-/// closed form without its long formulas. Peaks are taken at the samples.
+/// closed form without its long formulas.
+///
+/// The peak of an oscillator falls between samples: on a record sampled at 0.02 s a 0.05 s
+/// oscillator has 2.5 samples per cycle, and a peak taken at the samples can be as much as
+/// 1 - cos(pi dt / T) = 69 % low. By default (ResponseSpectrumOptions::Peak::Exact) a record
+/// step longer than `max_step_fraction` T is divided into equal sub-steps of the same
+/// piecewise-linear input (the recurrence is exact at any step), and on every sub-step where
+/// the response turns, the peak is that of the cubic Hermite interpolant of the exact end
+/// values and slopes (relative error at most (2 pi max_step_fraction)^4 / 384, 4e-4 at the
+/// default 0.1). `Peak::Samples` takes the peaks at the record's samples only.
 
 #include <string>
 #include <vector>
@@ -21,6 +30,17 @@ struct ResponseSpectrumOptions {
   int count = 200;           ///< number of periods, logarithmically spaced
   /// Explicit periods [s]; when non-empty they replace period_min/period_max/count.
   std::vector<double> periods;
+
+  /// Where the peak response is looked for.
+  enum class Peak {
+    Exact,    ///< between samples too: sub-steps and the turning points of each step (the default)
+    Samples,  ///< at the record's samples only (low at periods below about 10 dt)
+  };
+  Peak peak = Peak::Exact;  ///< default Exact
+  /// With Peak::Exact, the longest step of the recurrence relative to the oscillator period
+  /// [-]: a record step dt > max_step_fraction T is divided into ceil(dt / (max_step_fraction
+  /// T)) sub-steps. Default 0.1 (PSA within 4e-4 of the exact peak); must be in (0, 1].
+  double max_step_fraction = 0.1;
 };
 
 /// Peak responses per period (SI units).
