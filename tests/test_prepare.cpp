@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "shaketraj/io/prepare_config.hpp"
 #include "shaketraj/signal/prepare.hpp"
@@ -50,6 +51,31 @@ TEST(PrepareConfig, RejectsBadKeysAndValuesWithTheirLine) {
   EXPECT_EQ(err("spectrum: {damping: 1.2}\n").key(), "spectrum.damping");
   EXPECT_EQ(err("baseline: {order: 0}\n").key(), "baseline.order");
   EXPECT_EQ(err("plot: yes\n").key(), "plot");
+  EXPECT_EQ(err("intensity: {arias: simpson}\n").key(), "intensity.arias");
+  EXPECT_EQ(err("intensity: {husid: 1}\n").key(), "intensity.husid");
+}
+
+TEST(PrepareConfig, AriasRuleIsTrapezoidalUnlessAsked) {
+  EXPECT_EQ(parsePrepareConfig("spectrum: {count: 3}\n", "p.yaml").measures.arias, AriasIntegral::Trapezoidal);
+  EXPECT_EQ(parsePrepareConfig("intensity: {arias: piecewise_linear}\n", "p.yaml").measures.arias,
+            AriasIntegral::PiecewiseLinear);
+}
+
+TEST(Prepare, SummarySaysWhichAriasRule) {
+  const Accelerogram rec = synthesizeRecord();
+  PrepareConfig c;
+  c.spectrum.count = 4;
+  const PreparedMotion trap = prepareMotion(rec, c);
+  EXPECT_NE(formatPrepareSummary(trap).find("m/s (trapezoidal)"), std::string::npos) << formatPrepareSummary(trap);
+  c.measures.arias = AriasIntegral::PiecewiseLinear;
+  const PreparedMotion exact = prepareMotion(rec, c);
+  EXPECT_NE(formatPrepareSummary(exact).find("m/s (piecewise_linear)"), std::string::npos);
+  // The exact integral is the smaller by dt/6 sum (a_{k+1} - a_k)^2.
+  double d = 0.0;
+  for (std::size_t k = 0; k + 1 < rec.size(); ++k) d += std::pow(rec.a[k + 1] - rec.a[k], 2);
+  EXPECT_NEAR(trap.record_measures.arias_intensity - exact.record_measures.arias_intensity,
+              std::numbers::pi / (2.0 * kStandardGravity) * rec.dt / 6.0 * d,
+              1e-12 * trap.record_measures.arias_intensity);
 }
 
 TEST(Prepare, FiguresOfTheSyntheticRecord) {

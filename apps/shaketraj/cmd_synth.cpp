@@ -59,9 +59,9 @@ void registerSynth(CLI::App& app, int& exit_code) {
             << r.description << ", deterministic (std::mt19937_64 + Box-Muller)";
     writeFileAtomically(a.output, recordToCsv(r, cmdline.str()));
     const GroundMotionParameters g = groundMotionParameters(r);
-    std::printf("wrote %s: %zu samples at %g s, PGA %.4f g, PGV %.4f m/s, Arias %.4f m/s, D5-95 %.2f s\n",
+    std::printf("wrote %s: %zu samples at %g s, PGA %.4f g, PGV %.4f m/s, Arias %.4f m/s (%s), D5-95 %.2f s\n",
                 a.output.c_str(), r.size(), r.dt, g.pga / kStandardGravity, g.pgv, g.arias_intensity,
-                g.significant_duration);
+                toString(g.arias_integral), g.significant_duration);
     exit_code = kOk;
   });
 }

@@ -19,7 +19,7 @@ double positive(const detail::ConfigNode& n, const std::string& key) {
 }
 
 PrepareConfig fromNode(const detail::ConfigNode& root) {
-  root.requireMapWithKeys({"record", "motion", "limits", "spectrum", "baseline"});
+  root.requireMapWithKeys({"record", "motion", "limits", "spectrum", "baseline", "intensity"});
   PrepareConfig c;
   if (root.has("record")) c.record = detail::parseRecordSpec(root.child("record"));
   if (root.has("motion")) c.motion = detail::parseMotionWeights(root.child("motion"));
@@ -52,6 +52,20 @@ PrepareConfig fromNode(const detail::ConfigNode& root) {
     if (b.has("order")) {
       c.baseline.order = b.child("order").asInt();
       if (c.baseline.order < 1 || c.baseline.order > 16) b.child("order").fail("must be between 1 and 16");
+    }
+  }
+  if (root.has("intensity")) {
+    const detail::ConfigNode m = root.child("intensity");
+    m.requireMapWithKeys({"arias"});
+    if (m.has("arias")) {
+      const detail::ConfigNode a = m.child("arias");
+      const std::string rule = a.asString();
+      if (rule == toString(AriasIntegral::Trapezoidal))
+        c.measures.arias = AriasIntegral::Trapezoidal;
+      else if (rule == toString(AriasIntegral::PiecewiseLinear))
+        c.measures.arias = AriasIntegral::PiecewiseLinear;
+      else
+        a.fail("unknown rule '" + rule + "'; expected trapezoidal or piecewise_linear");
     }
   }
   return c;

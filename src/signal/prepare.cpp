@@ -57,8 +57,8 @@ PreparedMotion prepareMotion(const Accelerogram& input, const PrepareOptions& co
     p.v_d = m.velocity();
     p.x_d = m.position();
   }
-  p.record_measures = groundMotionParameters(p.record);
-  p.corrected_measures = groundMotionParameters(p.a_c, p.record.dt);
+  p.record_measures = groundMotionParameters(p.record, config.measures);
+  p.corrected_measures = groundMotionParameters(p.a_c, p.record.dt, config.measures);
   p.peak_x = maxAbs(p.x_d);
   p.peak_v = maxAbs(p.v_d);
   p.peak_ac = maxAbs(p.a_c);
@@ -71,7 +71,7 @@ PreparedMotion prepareMotion(const Accelerogram& input, const PrepareOptions& co
   ButterworthOptions bopt = config.baseline;
   bopt.keep_padding = true;
   const Accelerogram bw = zeroPhaseHighPass(p.record, bopt);
-  p.baseline_measures = groundMotionParameters(bw);
+  p.baseline_measures = groundMotionParameters(bw, config.measures);
   double hi = 0, hi_T = 0, lo_T = 0;
   ratios(p.spectrum_a, responseSpectrum(bw, config.spectrum), p.baseline_min_ratio, lo_T, hi, hi_T);
   return p;
@@ -101,8 +101,10 @@ std::string formatPrepareSummary(const PreparedMotion& p) {
   s << buf;
   const GroundMotionParameters& g = p.record_measures;
   std::snprintf(buf, sizeof buf,
-                "record     PGA %.4f m/s^2 (%.4f g), raw PGV %.4f m/s, raw PGD %.4f m, Arias %.4f m/s, D5-95 %.2f s\n",
-                g.pga, g.pga / kStandardGravity, g.pgv, g.pgd, g.arias_intensity, g.significant_duration);
+                "record     PGA %.4f m/s^2 (%.4f g), raw PGV %.4f m/s, raw PGD %.4f m, Arias %.4f m/s (%s), D5-95 "
+                "%.2f s\n",
+                g.pga, g.pga / kStandardGravity, g.pgv, g.pgd, g.arias_intensity, toString(g.arias_integral),
+                g.significant_duration);
   s << buf;
   std::snprintf(buf, sizeof buf, "desired    max|x_d| %.4f m, max|v_d| %.4f m/s, max|a_c| %.4f m/s^2\n", p.peak_x,
                 p.peak_v, p.peak_ac);

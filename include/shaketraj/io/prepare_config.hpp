@@ -8,6 +8,7 @@
 ///     limits:   {stroke: 0.245, velocity: 0.7, acceleration: 10.0}               # SI, symmetric
 ///     spectrum: {damping: 0.05, period_min: 0.02, period_max: 10, count: 200}
 ///     baseline: {corner_frequency: 0.1, order: 2}                                 # Butterworth comparison
+///     intensity: {arias: trapezoidal}   # or piecewise_linear (the exact integral of a(t)^2)
 ///
 /// Relative record paths are resolved against the directory of the config file.
 

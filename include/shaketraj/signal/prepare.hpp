@@ -22,6 +22,7 @@ struct PrepareOptions {
   MotionLimits limits;               ///< hard limits; none by default (then the exact filter is used)
   ResponseSpectrumOptions spectrum;  ///< spectra of a and a_c
   ButterworthOptions baseline;       ///< the conventional baseline correction shown for comparison
+  GroundMotionOptions measures;      ///< how the intensity measures are computed (Arias: trapezoidal by default)
 };
 
 /// The desired motion of one record and the figures that judge it.
