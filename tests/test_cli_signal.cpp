@@ -102,3 +102,11 @@ TEST_F(CliSignal, SpectrumWritesCsvAndPlotWhenPossible) {
   EXPECT_EQ(std::count(out_.begin(), out_.end(), '\n'), 4);
   EXPECT_EQ(run("spectrum " + kShipped + " --damping 1.5"), 2);
 }
+
+TEST_F(CliSignal, DevicesAreRefusedAtOnce) {
+  // /dev/urandom would never end: refused before it is opened, exit code 2.
+  EXPECT_EQ(run("prepare /dev/urandom --dt 0.01 --units g"), 2);
+  EXPECT_NE(err_.find("/dev/urandom: not a regular file (a character device)"), std::string::npos) << err_;
+  EXPECT_EQ(run("spectrum " + kShipped + " --max-bytes 1000"), 2);
+  EXPECT_NE(err_.find("above the limit of 1000 bytes"), std::string::npos) << err_;
+}

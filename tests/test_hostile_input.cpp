@@ -2,7 +2,12 @@
 // typos. Each is rejected with an InputError that names the problem; nothing crashes,
 // hangs or allocates without bound.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <filesystem>
+#include <fstream>
+#include <random>
 #include <string>
 
 #include "shaketraj/io/prepare_config.hpp"
@@ -146,4 +151,99 @@ TEST(HostileInput, At2WithAnNptsBeyondAnyIntegerIsAnInputError) {
   const std::string text = kAt2Head + "NPTS= 99999999999999999999999, DT=   .0100 SEC,\n  .1E-01\n";
   const std::string e = errorOf([&] { parseRecordText(text, specFor("big.at2", RecordFormat::At2)); });
   EXPECT_TRUE(contains(e, "big.at2:4: 'NPTS'")) << e;
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A scratch directory for the tests that need files, removed afterwards.
+class HostileFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("shaketraj_hostile_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+const std::string kShippedRecord = std::string(SHAKETRAJ_SOURCE_DIR) + "/data/synthetic_default.csv";
+
+}  // namespace
+
+TEST_F(HostileFiles, AFifoIsRefusedWithoutOpeningIt) {
+  // Opening a FIFO for reading blocks until a writer comes: the check must come first.
+  const fs::path fifo = dir_ / "record.csv";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  RecordSpec s = specFor(fifo.string(), RecordFormat::Csv);
+  const std::string e = errorOf([&] { readRecord(s); });
+  EXPECT_TRUE(contains(e, fifo.string() + ": not a regular file (a FIFO)")) << e;
+  // The config readers too.
+  const std::string c = errorOf([&] { loadSolveConfig(fifo.string()); });
+  EXPECT_TRUE(contains(c, "not a regular file")) << c;
+  EXPECT_TRUE(contains(errorOf([&] { loadTableConfig(fifo.string()); }), "not a regular file"));
+  EXPECT_TRUE(contains(errorOf([&] { loadPrepareConfig(dir_.string()); }), "is a directory"));
+}
+
+TEST_F(HostileFiles, DevicesAreRefused) {
+  for (const char* dev : {"/dev/zero", "/dev/urandom"}) {
+    if (!fs::exists(dev)) continue;
+    RecordSpec s = specFor(dev, RecordFormat::Column);
+    s.units = AccelUnits::G;
+    s.dt = 0.01;
+    const std::string e = errorOf([&] { readRecord(s); });
+    EXPECT_TRUE(contains(e, std::string(dev) + ": not a regular file (a character device)")) << e;
+  }
+}
+
+TEST_F(HostileFiles, AFileAboveTheSizeLimitIsRefusedWithItsSize) {
+  RecordSpec s = specFor(kShippedRecord, RecordFormat::Csv);
+  const auto size = fs::file_size(kShippedRecord);
+  s.max_bytes = size - 1;
+  const std::string e = errorOf([&] { readRecord(s); });
+  EXPECT_TRUE(contains(
+      e, "the file is " + std::to_string(size) + " bytes, above the limit of " + std::to_string(size - 1) + " bytes"))
+      << e;
+  s.max_bytes = size;
+  EXPECT_EQ(readRecord(s).size(), 2001u);
+  EXPECT_EQ(RecordSpec{}.max_bytes, std::uint64_t{1} << 30) << "the default is 1 GiB";
+}
+
+TEST_F(HostileFiles, BinaryContentStopsTheReaderAtItsFirstLine) {
+  // 8 MB of random bytes, alone and after a valid CSV header and a sample.
+  std::mt19937 gen(7);
+  std::string junk(8u << 20, '\0');
+  for (char& c : junk) c = static_cast<char>(gen() & 0xffu);
+  const fs::path raw = dir_ / "random.bin", csv = dir_ / "random.csv";
+  std::ofstream(raw, std::ios::binary) << junk;
+  std::ofstream(csv, std::ios::binary) << "time_s,accel_g\n0,0.1\n" << junk;
+  for (RecordFormat f : {RecordFormat::Csv, RecordFormat::At2, RecordFormat::Column}) {
+    RecordSpec s = specFor(raw.string(), f);
+    s.units = AccelUnits::G;
+    s.dt = 0.01;
+    const std::string e = errorOf([&] { readRecord(s); });
+    EXPECT_TRUE(contains(e, raw.string() + ":1: ")) << e;
+  }
+  const std::string e = errorOf([&] { readRecord(specFor(csv.string(), RecordFormat::Csv)); });
+  EXPECT_TRUE(contains(e, csv.string() + ":3: not a text record: byte 0x")) << e;
+  EXPECT_TRUE(contains(e, "(a binary file?)")) << e;
+  // A text line without end is not a record line either.
+  const fs::path wide = dir_ / "wide.txt";
+  std::ofstream(wide) << "0.1\n" << std::string(100000, '1');
+  RecordSpec w = specFor(wide.string(), RecordFormat::Column);
+  w.units = AccelUnits::G;
+  w.dt = 0.01;
+  EXPECT_TRUE(contains(errorOf([&] { readRecord(w); }), "wide.txt:2: line longer than 65536 characters")) << e;
+}
+
+TEST(HostileInput, RecordMaxBytesIsAConfigKey) {
+  const std::string head = "table: " + std::string(SHAKETRAJ_SOURCE_DIR) +
+                           "/data/table_a.yaml\nrecord: {path: " + kShippedRecord + ", units: g";
+  EXPECT_EQ(parseSolveConfig(head + ", max_bytes: 4096}\n", "s.yaml").record.max_bytes, 4096u);
+  EXPECT_EQ(parseSolveConfig(head + "}\n", "s.yaml").record.max_bytes, kDefaultMaxRecordBytes);
+  EXPECT_TRUE(contains(errorOf([&] { parseSolveConfig(head + ", max_bytes: 0.5}\n", "s.yaml"); }),
+                       "'record.max_bytes': expected a whole number of bytes"));
 }

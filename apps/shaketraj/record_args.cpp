@@ -10,6 +10,8 @@ void RecordArgs::add(CLI::App* cmd) {
   cmd->add_option("--dt", dt, "sampling step [s] (one-column text)");
   cmd->add_option("--scale", scale, "scale factor applied to the record");
   cmd->add_option("--window", window, "time window t_begin t_end [s]")->expected(2);
+  cmd->add_option("--max-bytes", max_bytes, "refuse a record file larger than this [bytes] (default 1 GiB)")
+      ->check(CLI::PositiveNumber);
 }
 
 RecordSpec RecordArgs::spec(const std::optional<RecordSpec>& from_config) const {
@@ -32,6 +34,7 @@ RecordSpec RecordArgs::spec(const std::optional<RecordSpec>& from_config) const 
   }
   if (scale) s.scale = *scale;
   if (window.size() == 2) s.window = std::array<double, 2>{window[0], window[1]};
+  if (max_bytes) s.max_bytes = *max_bytes;
   return s;
 }
 

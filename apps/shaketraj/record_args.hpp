@@ -13,8 +13,9 @@ namespace shaketraj::cli {
 struct RecordArgs {
   std::string path, format, units, config;
   std::optional<double> dt, scale;
+  std::optional<std::uint64_t> max_bytes;
   std::vector<double> window;
-  /// Adds `record` (positional), --config, --format, --units, --dt, --scale, --window.
+  /// Adds `record` (positional), --config, --format, --units, --dt, --scale, --window, --max-bytes.
   void add(CLI::App* cmd);
   /// The spec from the config's record block (if any) overridden by the command line.
   RecordSpec spec(const std::optional<RecordSpec>& from_config) const;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -19,20 +20,77 @@ struct Line {
   std::string text;
 };
 
-std::vector<Line> splitLines(const std::string& text) {
-  std::vector<Line> out;
-  std::size_t pos = 0;
-  int number = 1;
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    std::string s = text.substr(pos, end - pos);
-    if (!s.empty() && s.back() == '\r') s.pop_back();  // CRLF files exist (PEER, Windows exports)
-    out.push_back({number++, std::move(s)});
-    pos = end + 1;
-  }
-  return out;
+std::string hexByte(unsigned char c) {
+  char b[8];
+  std::snprintf(b, sizeof b, "0x%02x", c);
+  return b;
 }
+
+// The lines of a record, read from a stream in blocks, one at a time: a reader holds one
+// block and one line, never the whole input. A byte that no text record holds (a control
+// character other than tab, CR, form feed) or a line longer than the limit stops the
+// reading at that line with an InputError: binary data is refused within its first block.
+class LineSource {
+ public:
+  LineSource(std::istream& in, std::string file, const RecordReadOptions& options, std::uintmax_t size_hint)
+      : in_(in), file_(std::move(file)), max_line_(options.max_line_length), size_hint_(size_hint), buf_(kBlock) {}
+
+  // The next line (without its '\n' and a trailing '\r'); false at the end of the input.
+  bool next(Line& line) {
+    std::string text;
+    bool any = false;
+    while (true) {
+      if (pos_ == len_) {
+        if (eof_) break;
+        in_.read(buf_.data(), static_cast<std::streamsize>(buf_.size()));
+        len_ = static_cast<std::size_t>(in_.gcount());
+        pos_ = 0;
+        if (len_ == 0) {
+          eof_ = true;
+          if (in_.bad()) throw InputError(file_, number_ + 1, "", "read error");
+          break;
+        }
+      }
+      any = true;
+      const std::size_t start = pos_;
+      while (pos_ < len_ && buf_[pos_] != '\n') {
+        const auto c = static_cast<unsigned char>(buf_[pos_]);
+        if ((c < 0x20 && c != '\t' && c != '\r' && c != '\f') || c == 0x7f)
+          throw InputError(file_, number_ + 1, "",
+                           "not a text record: byte " + hexByte(c) + " at column " +
+                               std::to_string(text.size() + (pos_ - start) + 1) + " (a binary file?)");
+        ++pos_;
+      }
+      text.append(buf_.data() + start, pos_ - start);
+      if (text.size() > max_line_)
+        throw InputError(file_, number_ + 1, "",
+                         "line longer than " + std::to_string(max_line_) + " characters: not a record line");
+      if (pos_ < len_) {  // at the '\n'
+        ++pos_;
+        break;
+      }
+    }
+    if (!any) return false;
+    if (!text.empty() && text.back() == '\r') text.pop_back();  // CRLF files exist (PEER, Windows exports)
+    line.number = ++number_;
+    line.text = std::move(text);
+    return true;
+  }
+
+  // The size of the whole input in bytes, when known (0 otherwise).
+  std::uintmax_t sizeHint() const { return size_hint_; }
+
+ private:
+  static constexpr std::size_t kBlock = 1 << 16;  // bytes read at a time
+  std::istream& in_;
+  std::string file_;
+  std::size_t max_line_;
+  std::uintmax_t size_hint_;
+  std::vector<char> buf_;
+  std::size_t pos_ = 0, len_ = 0;
+  bool eof_ = false;
+  int number_ = 0;
+};
 
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
@@ -143,7 +201,7 @@ void checkGivenDt(const std::optional<double>& given, double found, const std::s
         "the configured dt " + formatNumber(*given) + " s contradicts the file's " + formatNumber(found) + " s");
 }
 
-Accelerogram parseCsv(const std::vector<Line>& lines, const RecordSpec& spec, const RecordReadOptions& opt) {
+Accelerogram parseCsv(LineSource& lines, const RecordSpec& spec, const RecordReadOptions& opt) {
   const std::string& file = spec.path;
   auto splitCsv = [](const std::string& s) {
     std::vector<std::string> cells;
@@ -158,10 +216,11 @@ Accelerogram parseCsv(const std::vector<Line>& lines, const RecordSpec& spec, co
     }
     return cells;
   };
-  std::size_t i = 0;
-  while (i < lines.size() && isBlankOrComment(lines[i].text)) ++i;
-  if (i == lines.size()) throw InputError(file, 0, "", "the file is empty: expected a header row and samples");
-  const Line& header_line = lines[i++];
+  Line header_line{0, {}};
+  bool found = false;
+  while ((found = lines.next(header_line)) && isBlankOrComment(header_line.text)) {
+  }
+  if (!found) throw InputError(file, 0, "", "the file is empty: expected a header row and samples");
   const std::vector<std::string> header = splitCsv(header_line.text);
   int time_col = -1, acc_col = -1;
   for (std::size_t c = 0; c < header.size(); ++c) {
@@ -185,18 +244,18 @@ Accelerogram parseCsv(const std::vector<Line>& lines, const RecordSpec& spec, co
       resolveUnits(spec.units, header_units, file, header_line.number, header[static_cast<std::size_t>(acc_col)]);
 
   TimedSamples s;
-  for (; i < lines.size(); ++i) {
-    if (isBlankOrComment(lines[i].text)) continue;
-    const std::vector<std::string> cells = splitCsv(lines[i].text);
+  for (Line l; lines.next(l);) {
+    if (isBlankOrComment(l.text)) continue;
+    const std::vector<std::string> cells = splitCsv(l.text);
     if (cells.size() != header.size())
-      throw InputError(file, lines[i].number, "",
+      throw InputError(file, l.number, "",
                        "wrong column count: " + std::to_string(cells.size()) + " values, the header has " +
                            std::to_string(header.size()));
-    s.t.push_back(parseNumber(cells[static_cast<std::size_t>(time_col)], file, lines[i].number,
+    s.t.push_back(parseNumber(cells[static_cast<std::size_t>(time_col)], file, l.number,
                               header[static_cast<std::size_t>(time_col)]));
-    s.a.push_back(parseNumber(cells[static_cast<std::size_t>(acc_col)], file, lines[i].number,
+    s.a.push_back(parseNumber(cells[static_cast<std::size_t>(acc_col)], file, l.number,
                               header[static_cast<std::size_t>(acc_col)]));
-    s.lines.push_back(lines[i].number);
+    s.lines.push_back(l.number);
   }
   if (s.a.empty()) throw InputError(file, header_line.number, "", "no samples after the header");
   const double dt = uniformStep(s, file, opt.time_step_tolerance);
@@ -211,12 +270,12 @@ Accelerogram parseCsv(const std::vector<Line>& lines, const RecordSpec& spec, co
   return r;
 }
 
-Accelerogram parseColumn(const std::vector<Line>& lines, const RecordSpec& spec, const RecordReadOptions& opt) {
+Accelerogram parseColumn(LineSource& lines, const RecordSpec& spec, const RecordReadOptions& opt) {
   const std::string& file = spec.path;
   TimedSamples s;
   std::size_t columns = 0;
   int first_line = 0;
-  for (const Line& l : lines) {
+  for (Line l; lines.next(l);) {
     if (isBlankOrComment(l.text)) continue;
     const std::vector<std::string> tok = whitespaceTokens(l.text);
     if (columns == 0) {
@@ -262,12 +321,20 @@ long long parseCount(const std::string& digits, const std::string& file, int lin
   return std::stoll(digits);
 }
 
-Accelerogram parseAt2(const std::vector<Line>& lines, const RecordSpec& spec, const RecordReadOptions& opt) {
+Accelerogram parseAt2(LineSource& source, const RecordSpec& spec, const RecordReadOptions& opt) {
   const std::string& file = spec.path;
-  if (lines.empty() || std::all_of(lines.begin(), lines.end(), [](const Line& l) { return trim(l.text).empty(); }))
-    throw InputError(file, 0, "", "the file is empty: expected a PEER AT2 header and values");
   // The NPTS/DT line is line 4 in PEER files; search a few more in case of extra title lines.
   constexpr std::size_t kHeaderSearchLines = 10;
+  std::vector<Line> lines;  // the header lines only; the values are read line by line
+  for (Line l; lines.size() < kHeaderSearchLines && source.next(l);) lines.push_back(std::move(l));
+  if (lines.empty() || std::all_of(lines.begin(), lines.end(), [](const Line& l) { return trim(l.text).empty(); })) {
+    Line more{0, {}};
+    bool found = false;
+    while ((found = source.next(more)) && trim(more.text).empty()) {
+    }
+    if (!found) throw InputError(file, 0, "", "the file is empty: expected a PEER AT2 header and values");
+    lines.push_back(std::move(more));
+  }
   static const std::regex npts_re(R"(NPTS\s*=\s*([0-9]+))", std::regex::icase);
   static const std::regex dt_re(R"(DT\s*=\s*([-+0-9.EeDd]+))", std::regex::icase);
   static const std::regex old_re(R"(^\s*([0-9]+)\s+([-+0-9.EeDd]+)\s+NPTS\s*,?\s*DT)", std::regex::icase);
@@ -325,19 +392,21 @@ Accelerogram parseAt2(const std::vector<Line>& lines, const RecordSpec& spec, co
   }
   const AccelUnits units = resolveUnits(spec.units, file_units, file, units_line, units_text);
 
-  // Reserve what the header announces, but never more than the file can hold (a value
+  // Reserve what the header announces, but never more than the input can hold (a value
   // takes at least two characters with its separator): a huge NPTS must not allocate.
-  std::size_t room = 0;
-  for (std::size_t i = header_idx + 1; i < lines.size(); ++i) room += lines[i].text.size() / 2 + 1;
+  std::uintmax_t room = source.sizeHint() / 2 + 1;
   std::vector<double> values;
-  values.reserve(std::min(npts > 0 ? static_cast<std::size_t>(npts) : 0, room));
+  values.reserve(
+      static_cast<std::size_t>(std::min<std::uintmax_t>(npts > 0 ? static_cast<std::uintmax_t>(npts) : 0, room)));
   int last_line = lines[header_idx].number;
-  for (std::size_t i = header_idx + 1; i < lines.size(); ++i) {
-    const std::vector<std::string> tok = whitespaceTokens(lines[i].text);
-    if (tok.empty()) continue;
-    for (const std::string& t : tok) values.push_back(parseNumber(t, file, lines[i].number, "value"));
-    last_line = lines[i].number;
-  }
+  auto take = [&](const Line& l) {
+    const std::vector<std::string> tok = whitespaceTokens(l.text);
+    if (tok.empty()) return;
+    for (const std::string& t : tok) values.push_back(parseNumber(t, file, l.number, "value"));
+    last_line = l.number;
+  };
+  for (std::size_t i = header_idx + 1; i < lines.size(); ++i) take(lines[i]);
+  for (Line l; source.next(l);) take(l);
   if (values.empty()) throw InputError(file, last_line, "", "no values after the NPTS line");
   if (static_cast<long long>(values.size()) != npts)
     throw InputError(file, last_line, "NPTS",
@@ -406,10 +475,13 @@ Accelerogram applyWindow(const Accelerogram& record, double t_begin, double t_en
   }
 }
 
-Accelerogram parseRecordText(const std::string& text, const RecordSpec& spec, const RecordReadOptions& options) {
+namespace {
+
+Accelerogram parseRecordStream(std::istream& in, std::uintmax_t size, const RecordSpec& spec,
+                               const RecordReadOptions& options) {
   if (!std::isfinite(spec.scale) || spec.scale == 0.0)
     throw InputError(spec.path, 0, "scale", "the scale factor must be a finite nonzero number");
-  const std::vector<Line> lines = splitLines(text);
+  LineSource lines(in, spec.path, options, size);
   Accelerogram r;
   switch (resolveFormat(spec)) {
     case RecordFormat::Csv:
@@ -429,6 +501,13 @@ Accelerogram parseRecordText(const std::string& text, const RecordSpec& spec, co
   return r;
 }
 
+}  // namespace
+
+Accelerogram parseRecordText(const std::string& text, const RecordSpec& spec, const RecordReadOptions& options) {
+  std::istringstream in(text);
+  return parseRecordStream(in, text.size(), spec, options);
+}
+
 std::string recordToCsv(const Accelerogram& record, const std::string& comment) {
   std::string out;
   std::istringstream lines(comment);
@@ -443,12 +522,36 @@ std::string recordToCsv(const Accelerogram& record, const std::string& comment) 
   return out;
 }
 
+std::uintmax_t checkRecordFile(const std::string& path, std::uint64_t max_bytes) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st))
+    throw InputError(path, 0, "", "cannot open the record file (does it exist and is it readable?)");
+  if (!fs::is_regular_file(st))
+    throw InputError(path, 0, "",
+                     std::string("not a regular file (") +
+                         (fs::is_directory(st)        ? "a directory"
+                          : fs::is_fifo(st)           ? "a FIFO"
+                          : fs::is_character_file(st) ? "a character device"
+                          : fs::is_block_file(st)     ? "a block device"
+                          : fs::is_socket(st)         ? "a socket"
+                                                      : "not a plain file") +
+                         "): a record is read from a file");
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec) throw InputError(path, 0, "", "cannot read the size of the record file: " + ec.message());
+  if (size > max_bytes)
+    throw InputError(path, 0, "max_bytes",
+                     "the file is " + std::to_string(size) + " bytes, above the limit of " + std::to_string(max_bytes) +
+                         " bytes (raise record.max_bytes if it really is a record)");
+  return size;
+}
+
 Accelerogram readRecord(const RecordSpec& spec, const RecordReadOptions& options) {
+  const std::uintmax_t size = checkRecordFile(spec.path, spec.max_bytes);
   std::ifstream in(spec.path, std::ios::binary);
   if (!in) throw InputError(spec.path, 0, "", "cannot open the record file (does it exist and is it readable?)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parseRecordText(ss.str(), spec, options);
+  return parseRecordStream(in, size, spec, options);
 }
 
 }  // namespace shaketraj

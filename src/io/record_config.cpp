@@ -1,5 +1,6 @@
 #include "io/record_config.hpp"
 
+#include <cmath>
 #include <filesystem>
 
 namespace shaketraj::detail {
@@ -20,7 +21,7 @@ std::string resolveAgainstConfig(const std::string& path, const std::string& con
 RecordSpec parseRecordSpec(const ConfigNode& node) { return parseRecordSpec(node, {}); }
 
 RecordSpec parseRecordSpec(const ConfigNode& node, const std::vector<const char*>& extra_keys) {
-  std::vector<const char*> keys = {"path", "format", "units", "scale", "window", "dt"};
+  std::vector<const char*> keys = {"path", "format", "units", "scale", "window", "dt", "max_bytes"};
   keys.insert(keys.end(), extra_keys.begin(), extra_keys.end());
   node.requireMapWithKeys(keys);
   RecordSpec spec;
@@ -53,6 +54,14 @@ RecordSpec parseRecordSpec(const ConfigNode& node, const std::vector<const char*
     const ConfigNode d = node.child("dt");
     spec.dt = d.asNumber();
     if (!(*spec.dt > 0.0)) d.fail("dt must be positive [s]");
+  }
+  if (node.has("max_bytes")) {
+    const ConfigNode m = node.child("max_bytes");
+    const double v = m.asNumber();
+    // Whole bytes, at least one, and exactly representable (2^53).
+    constexpr double kLargest = 9007199254740992.0;
+    if (!(v >= 1.0) || v != std::floor(v) || v > kLargest) m.fail("expected a whole number of bytes >= 1");
+    spec.max_bytes = static_cast<std::uint64_t>(v);
   }
   return spec;
 }

@@ -1,5 +1,6 @@
 #include "io/yaml_node.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <utility>
@@ -19,6 +20,14 @@ std::string joinKeys(const std::vector<const char*>& keys) {
 }  // namespace
 
 ConfigNode ConfigNode::loadFile(const std::string& path) {
+  // A device or a FIFO would be read without end (or block): only regular files are configs.
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
+    throw InputError(path, 0, "",
+                     std::filesystem::is_directory(st) ? "is a directory, not a configuration file"
+                                                       : "not a regular file (a device or a FIFO?): a configuration is "
+                                                         "read from a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "", "cannot open the file (does it exist and is it readable?)");
   std::stringstream ss;

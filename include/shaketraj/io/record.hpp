@@ -4,8 +4,16 @@
 /// PEER NGA `.AT2`, CSV with a header, and plain whitespace-separated text.
 /// Everything returned is in SI units (m/s^2, s); every malformed input raises an
 /// InputError that names the file and the line.
+///
+/// Input is bounded: a path that is not a regular file (a device, a FIFO, a directory) is
+/// refused before it is opened, a file above `RecordSpec::max_bytes` is refused with its
+/// size, and the readers take the file a block and a line at a time, stopping at the first
+/// line that cannot be a record line (a control byte, a line longer than
+/// `RecordReadOptions::max_line_length`, a value that is not a number): a binary file is an
+/// error after its first block (64 KiB).
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,14 +48,19 @@ std::optional<AccelUnits> parseAccelUnits(const std::string& name);
 /// Parses a format name: `auto`, `csv`, `at2`, `column`. Returns nullopt for anything else.
 std::optional<RecordFormat> parseRecordFormat(const std::string& name);
 
+/// Default largest record file [bytes]: 1 GiB (El Centro at 0.02 s in CSV is 60 kB; a
+/// day of 200 Hz samples about 0.3 GB).
+inline constexpr std::uint64_t kDefaultMaxRecordBytes = std::uint64_t{1} << 30;
+
 /// What to read and how: the `record:` block of a configuration.
 struct RecordSpec {
-  std::string path;                             ///< the file (relative paths are the caller's business)
-  RecordFormat format = RecordFormat::Auto;     ///< layout; Auto decides by the file extension
-  std::optional<AccelUnits> units;              ///< units of the values; when absent, from the file header
-  double scale = 1.0;                           ///< factor applied after the unit conversion [-]
-  std::optional<std::array<double, 2>> window;  ///< keep only samples with t0 <= t <= t1 [s] (record time)
-  std::optional<double> dt;                     ///< sampling step [s]; required for one-column text
+  std::string path;                                  ///< the file (relative paths are the caller's business)
+  RecordFormat format = RecordFormat::Auto;          ///< layout; Auto decides by the file extension
+  std::optional<AccelUnits> units;                   ///< units of the values; when absent, from the file header
+  double scale = 1.0;                                ///< factor applied after the unit conversion [-]
+  std::optional<std::array<double, 2>> window;       ///< keep only samples with t0 <= t <= t1 [s] (record time)
+  std::optional<double> dt;                          ///< sampling step [s]; required for one-column text
+  std::uint64_t max_bytes = kDefaultMaxRecordBytes;  ///< larger files are refused [bytes]; default 1 GiB
 };
 
 /// Tolerances of the readers.
@@ -55,9 +68,17 @@ struct RecordReadOptions {
   /// Largest accepted deviation of a time step from the mean step, relative to the mean step.
   /// Times printed with a few decimals deviate by ~1e-12; a dropped or repeated sample by 1.
   double time_step_tolerance = 1e-6;
+  /// Longest line accepted [characters]; a longer one is not a record line (PEER and CSV
+  /// lines are under 200). Default 65536.
+  std::size_t max_line_length = 65536;
 };
 
-/// Reads the record described by `spec` from its file.
+/// Checks that `path` is a regular file of at most `max_bytes` bytes, without opening it,
+/// and returns its size; otherwise an InputError naming the file (what it is instead, or its
+/// size and the limit).
+std::uintmax_t checkRecordFile(const std::string& path, std::uint64_t max_bytes = kDefaultMaxRecordBytes);
+
+/// Reads the record described by `spec` from its file (checked by checkRecordFile first).
 Accelerogram readRecord(const RecordSpec& spec, const RecordReadOptions& options = {});
 
 /// Parses record text; `spec.path` names it in messages and decides the format when Auto.
