@@ -3,5 +3,7 @@ file(GLOB SHAKETRAJ_APP_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/s
 add_executable(shaketraj_cli ${SHAKETRAJ_APP_SOURCES})
 set_target_properties(shaketraj_cli PROPERTIES OUTPUT_NAME shaketraj RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_compile_options(shaketraj_cli PRIVATE ${SHAKETRAJ_WARNINGS})
+# `shaketraj --version` prints the project version of the top-level CMakeLists.txt.
+target_compile_definitions(shaketraj_cli PRIVATE SHAKETRAJ_VERSION="${PROJECT_VERSION}")
 target_link_libraries(shaketraj_cli PRIVATE shaketraj::shaketraj CLI11::CLI11)
 install(TARGETS shaketraj_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

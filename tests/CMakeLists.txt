@@ -20,7 +20,8 @@ target_link_libraries(shaketraj_tests PRIVATE shaketraj::shaketraj GTest::gtest_
 target_compile_definitions(shaketraj_tests PRIVATE
   SHAKETRAJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SHAKETRAJ_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
-  SHAKETRAJ_CLI="$<TARGET_FILE:shaketraj_cli>")
+  SHAKETRAJ_CLI="$<TARGET_FILE:shaketraj_cli>"
+  SHAKETRAJ_VERSION="${PROJECT_VERSION}")
 add_dependencies(shaketraj_tests shaketraj_cli)
 gtest_discover_tests(shaketraj_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 

@@ -110,3 +110,8 @@ TEST_F(CliSignal, DevicesAreRefusedAtOnce) {
   EXPECT_EQ(run("spectrum " + kShipped + " --max-bytes 1000"), 2);
   EXPECT_NE(err_.find("above the limit of 1000 bytes"), std::string::npos) << err_;
 }
+
+TEST_F(CliSignal, VersionIsTheProjectVersion) {
+  ASSERT_EQ(run("--version"), 0) << err_;
+  EXPECT_EQ(out_, std::string("shaketraj ") + SHAKETRAJ_VERSION + "\n");
+}

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "commands.hpp"
 #include "shaketraj/io/errors.hpp"
@@ -10,6 +11,7 @@
 int main(int argc, char** argv) {
   using namespace shaketraj;
   CLI::App app{"shaketraj: compatible trajectories for servo-hydraulic shaketables"};
+  app.set_version_flag("--version", std::string("shaketraj ") + SHAKETRAJ_VERSION, "Print the version and exit");
   app.require_subcommand(1);
   int exit_code = cli::kOk;
   cli::registerDescribe(app, exit_code);
