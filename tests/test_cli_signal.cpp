@@ -97,10 +97,40 @@ TEST_F(CliSignal, SpectrumWritesCsvAndPlotWhenPossible) {
   if (have_gnuplot) {
     EXPECT_EQ(slurp(dir_ / "spec.png").substr(1, 3), "PNG");
   }
-  // To standard output when no file is named.
-  ASSERT_EQ(run("spectrum " + kShipped + " --count 3"), 0) << err_;
+  // To standard output when no file is named (and no PNG beside the shipped record).
+  ASSERT_EQ(run("spectrum " + kShipped + " --count 3 --no-plot"), 0) << err_;
   EXPECT_EQ(std::count(out_.begin(), out_.end(), '\n'), 4);
   EXPECT_EQ(run("spectrum " + kShipped + " --damping 1.5"), 2);
+}
+
+TEST_F(CliSignal, SpectrumWithoutOutputPlotsBesideTheRecordOrSaysWhyNot) {
+  const fs::path rec = dir_ / "quake.csv";
+  fs::copy_file(kShipped, rec);
+  ASSERT_EQ(run("spectrum " + rec.string() + " --count 5"), 0) << err_;
+  EXPECT_EQ(std::count(out_.begin(), out_.end(), '\n'), 6) << "the CSV still goes to standard output";
+  const bool have_gnuplot = std::system("command -v gnuplot >/dev/null 2>&1") == 0;
+  if (have_gnuplot) {
+    EXPECT_NE(err_.find("wrote " + (dir_ / "quake.spectrum.png").string()), std::string::npos) << err_;
+    EXPECT_EQ(slurp(dir_ / "quake.spectrum.png").substr(1, 3), "PNG");
+  } else {
+    EXPECT_NE(err_.find("no plot written (gnuplot is not on the PATH)"), std::string::npos) << err_;
+  }
+  // Where it cannot write, it says so, and the CSV is still there.
+  ASSERT_EQ(run("spectrum " + rec.string() + " --count 5 --plot " + (dir_ / "no_such_dir" / "p.png").string()), 0);
+  if (have_gnuplot) {
+    EXPECT_NE(err_.find("no plot written (cannot write in '" + (dir_ / "no_such_dir").string() + "'"),
+              std::string::npos)
+        << err_;
+  }
+  EXPECT_EQ(std::count(out_.begin(), out_.end(), '\n'), 6);
+  // Without gnuplot on the PATH: the reason.
+  const std::string cmd = "PATH=/nonexistent " + std::string(SHAKETRAJ_CLI) + " spectrum " + rec.string() +
+                          " --count 5 --plot " + (dir_ / "x.png").string() + " >/dev/null 2>" +
+                          (dir_ / "err2.txt").string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_NE(slurp(dir_ / "err2.txt").find("no plot written (gnuplot is not on the PATH)"), std::string::npos)
+      << slurp(dir_ / "err2.txt");
+  EXPECT_FALSE(fs::exists(dir_ / "x.png"));
 }
 
 TEST_F(CliSignal, DevicesAreRefusedAtOnce) {

@@ -1,5 +1,8 @@
 // shaketraj spectrum <record>: elastic response spectrum as CSV, and a PNG plot if gnuplot is there.
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -9,6 +12,7 @@
 #include "shaketraj/io/atomic_file.hpp"
 #include "shaketraj/io/plot.hpp"
 #include "shaketraj/io/prepare_config.hpp"
+#include "shaketraj/io/spectrum_plot.hpp"
 #include "shaketraj/signal/response_spectrum.hpp"
 
 namespace shaketraj::cli {
@@ -18,13 +22,17 @@ void registerSpectrum(CLI::App& app, int& exit_code) {
   struct Args {
     RecordArgs record;
     std::string output, plot;
+    bool no_plot = false;
     std::optional<double> damping, period_min, period_max;
     std::optional<int> count;
   };
   auto args = std::make_shared<Args>();
   args->record.add(cmd);
-  cmd->add_option("-o,--output", args->output, "CSV of period_s, psa, psv, sd (default: standard output)");
-  cmd->add_option("--plot", args->plot, "PNG plot (default: the CSV name with .png; needs gnuplot)");
+  cmd->add_option("-o,--output", args->output, "CSV of period_s, psa_m_s2, psv_m_s, sd_m (default: standard output)");
+  cmd->add_option("--plot", args->plot,
+                  "PNG plot, PSA in m/s^2 as the CSV (default: the CSV name with .png; without -o, the record's "
+                  "name with .spectrum.png beside it; needs gnuplot)");
+  cmd->add_flag("--no-plot", args->no_plot, "Write no PNG");
   cmd->add_option("--damping", args->damping, "damping ratio (default 0.05)");
   cmd->add_option("--period-min", args->period_min, "shortest period [s] (default 0.02)");
   cmd->add_option("--period-max", args->period_max, "longest period [s] (default 10)");
@@ -49,28 +57,34 @@ void registerSpectrum(CLI::App& app, int& exit_code) {
       writeFileAtomically(args->output, csv);
       std::fprintf(stderr, "wrote %s\n", args->output.c_str());
     }
-    std::string png = args->plot;
-    if (png.empty() && !args->output.empty()) {
-      const std::size_t dot = args->output.find_last_of('.');
-      const std::size_t slash = args->output.find_last_of('/');
-      png = (dot != std::string::npos && (slash == std::string::npos || dot > slash) ? args->output.substr(0, dot)
-                                                                                     : args->output) +
-            ".png";
+    if (args->no_plot) {
+      exit_code = kOk;
+      return;
     }
-    if (!png.empty()) {
-      PlotOptions po;
-      po.title = "Pseudo-acceleration spectrum, " + std::to_string(static_cast<int>(100 * o.damping + 0.5)) +
-                 "% damping: " + rec.source;
-      po.xlabel = "period [s]";
-      po.ylabel = "PSA [g]";
-      po.log_x = true;
-      PlotSeries ps{"PSA", s.period, s.psa};
-      for (double& y : ps.y) y /= kStandardGravity;
-      if (plotLinesPng(png, {ps}, po))
-        std::fprintf(stderr, "wrote %s\n", png.c_str());
+    // The PNG: --plot; else beside the CSV; else beside the record.
+    namespace fs = std::filesystem;
+    fs::path png = args->plot;
+    if (png.empty()) {
+      if (!args->output.empty()) {
+        png = fs::path(args->output).replace_extension(".png");
+      } else {
+        png = fs::path(rec.source).replace_extension(".spectrum.png");
+      }
+    }
+    const fs::path dir = png.parent_path().empty() ? fs::path(".") : png.parent_path();
+    std::string why_not;
+    if (!gnuplotAvailable())
+      why_not = "gnuplot is not on the PATH";
+    else if (::access(dir.c_str(), W_OK) != 0)
+      why_not = "cannot write in '" + dir.string() + "'; give --plot FILE";
+    if (why_not.empty()) {
+      const SpectrumFigure fig = spectrumFigure(s, rec.source);
+      if (plotLinesPng(png.string(), {fig.series}, fig.options))
+        std::fprintf(stderr, "wrote %s\n", png.string().c_str());
       else
-        std::fprintf(stderr, "note: no plot written (gnuplot not available or failed)\n");
+        why_not = "gnuplot failed";
     }
+    if (!why_not.empty()) std::fprintf(stderr, "note: no plot written (%s)\n", why_not.c_str());
     exit_code = kOk;
   });
 }
