@@ -145,3 +145,14 @@ TEST_F(CliSignal, VersionIsTheProjectVersion) {
   ASSERT_EQ(run("--version"), 0) << err_;
   EXPECT_EQ(out_, std::string("shaketraj ") + SHAKETRAJ_VERSION + "\n");
 }
+
+TEST_F(CliSignal, AnImplausiblePgaWarnsThatTheUnitsMayBeWrong) {
+  // A CSV labelled g holding cm/s^2.
+  const fs::path rec = dir_ / "cm_as_g.csv";
+  std::ofstream(rec) << "time_s,accel_g\n0,0\n0.01,302.5\n0.02,-120\n0.03,0\n";
+  ASSERT_EQ(run("spectrum " + rec.string() + " --count 3 --no-plot"), 0) << err_;
+  EXPECT_NE(err_.find("shaketraj: warning: " + rec.string() + ": PGA 302.5 g"), std::string::npos) << err_;
+  EXPECT_NE(err_.find("are the units right?"), std::string::npos) << err_;
+  ASSERT_EQ(run("spectrum " + kShipped + " --count 3 --no-plot"), 0) << err_;
+  EXPECT_EQ(err_.find("warning"), std::string::npos) << err_;
+}

@@ -175,6 +175,50 @@ TEST(RecordCsv, UnitsFromHeaderOrSpec) {
   EXPECT_NEAR(m.dt, 0.1, 1e-15);
 }
 
+TEST(RecordCsv, UnitNamesInTheAccelerationColumnHeader) {
+  const struct {
+    const char* header;
+    double factor;  // m/s^2 per unit
+  } cases[] = {
+      {"accel_g", kStandardGravity}, {"accel_m_s2", 1.0}, {"accel_cm_s2", 0.01},    {"acc [g]", kStandardGravity},
+      {"acc [cm/s^2]", 0.01},        {"a (m/s2)", 1.0},   {"a [m/s\xc2\xb2]", 1.0}, {"accel (gal)", 0.01},
+      {"a [m / s^2]", 1.0},          {"accel_mps2", 1.0}, {"acc [cm s^-2]", 0.01},  {"ACCEL_G", kStandardGravity},
+  };
+  for (const auto& c : cases) {
+    const std::string text = std::string("time_s,") + c.header + "\n0,2\n0.01,1\n";
+    const Accelerogram r = parseRecordText(text, specFor("u.csv", RecordFormat::Csv));
+    EXPECT_DOUBLE_EQ(r.a[0], 2.0 * c.factor) << c.header;
+  }
+  // A name that says nothing, or something else, is an error at the header.
+  for (const char* header : {"accel", "accel_mm_s2", "acc [furlong]"}) {
+    const InputError e = expectInputError(
+        [&] { parseRecordText(std::string("t,") + header + "\n0,1\n0.1,2\n", specFor("u.csv", RecordFormat::Csv)); });
+    EXPECT_EQ(e.key(), "units") << header;
+    EXPECT_EQ(e.line(), 1) << header;
+  }
+}
+
+TEST(RecordUnits, APgaOutsideTheUsualRangeWarns) {
+  Accelerogram r;
+  r.source = "cm_as_g.csv";
+  r.dt = 0.01;
+  r.a = {0.0, 302.0 * kStandardGravity, -10.0};  // cm/s^2 values read as g
+  const std::string high = recordUnitsWarning(r);
+  EXPECT_NE(high.find("cm_as_g.csv: PGA 302 g"), std::string::npos) << high;
+  EXPECT_NE(high.find("above 5 g"), std::string::npos) << high;
+  EXPECT_NE(high.find("units"), std::string::npos) << high;
+  r.a = {0.0, 0.3 * kStandardGravity};
+  EXPECT_EQ(recordUnitsWarning(r), "");
+  r.a = {0.0, 5.0 * kStandardGravity};  // at the bound: no warning
+  EXPECT_EQ(recordUnitsWarning(r), "");
+  r.a = {0.0, 3e-3 * 0.01};  // a record in g read as cm/s^2
+  const std::string low = recordUnitsWarning(r);
+  EXPECT_NE(low.find("below 0.0001 g"), std::string::npos) << low;
+  RecordPlausibility loose;
+  loose.min_pga_g = 1e-7;
+  EXPECT_EQ(recordUnitsWarning(r, loose), "");
+}
+
 TEST(RecordCsv, EachBadInputIsAnErrorWithFileAndLine) {
   const RecordSpec s = specFor("bad.csv", RecordFormat::Csv);
   struct Case {

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "record_args.hpp"
 #include "shaketraj/io/atomic_file.hpp"
 #include "shaketraj/io/check_config.hpp"
 
@@ -27,6 +28,7 @@ void registerCheck(CLI::App& app, int& exit_code) {
     if (!args->output_dir.empty()) config.job.output_directory = args->output_dir;
     if (args->no_search) config.check.scale.enabled = false;
     const Accelerogram rec = readRecord(config.job.record);
+    warnAboutUnits(rec);
     if (rec.size() < 2) throw InputError(rec.source, 0, "", "the record needs at least two samples");
     {
       // Validate the window before any solve (checkFeasibility would find it later).

@@ -25,6 +25,7 @@ void registerPrepare(CLI::App& app, int& exit_code) {
   cmd->callback([args, &exit_code]() {
     const PrepareConfig config = args->record.config.empty() ? PrepareConfig{} : loadPrepareConfig(args->record.config);
     const Accelerogram rec = readRecord(args->record.spec(config.record));
+    warnAboutUnits(rec);
     if (rec.size() < 2) throw InputError(rec.source, 0, "", "the record needs at least two samples");
     PreparedMotion p;
     try {

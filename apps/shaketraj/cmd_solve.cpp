@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "record_args.hpp"
 #include "shaketraj/io/atomic_file.hpp"
 #include "shaketraj/io/drive_file.hpp"
 #include "shaketraj/io/seismic_output.hpp"
@@ -31,6 +32,7 @@ void registerSolve(CLI::App& app, int& exit_code) {
     SolveConfig config = loadSolveConfig(args->config);
     if (!args->output_dir.empty()) config.output_directory = args->output_dir;
     const Accelerogram rec = readRecord(config.record);
+    warnAboutUnits(rec);
     if (rec.size() < 2) throw InputError(rec.source, 0, "", "the record needs at least two samples");
     std::unique_ptr<ConsistentMotion> motion;
     try {

@@ -40,6 +40,7 @@ void registerSpectrum(CLI::App& app, int& exit_code) {
   cmd->callback([args, &exit_code]() {
     const PrepareConfig config = args->record.config.empty() ? PrepareConfig{} : loadPrepareConfig(args->record.config);
     const Accelerogram rec = readRecord(args->record.spec(config.record));
+    warnAboutUnits(rec);
     ResponseSpectrumOptions o = config.spectrum;
     if (args->damping) o.damping = *args->damping;
     if (args->period_min) o.period_min = *args->period_min;

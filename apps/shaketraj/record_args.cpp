@@ -1,6 +1,13 @@
 #include "record_args.hpp"
 
+#include <cstdio>
+
 namespace shaketraj::cli {
+
+void warnAboutUnits(const Accelerogram& record) {
+  const std::string w = recordUnitsWarning(record);
+  if (!w.empty()) std::fprintf(stderr, "shaketraj: warning: %s\n", w.c_str());
+}
 
 void RecordArgs::add(CLI::App* cmd) {
   cmd->add_option("record", path, "record file (.AT2, .csv, or text); or give it in the config");

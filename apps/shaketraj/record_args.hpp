@@ -10,6 +10,9 @@
 
 namespace shaketraj::cli {
 
+/// Prints recordUnitsWarning(record) to stderr, if any ("shaketraj: warning: ...").
+void warnAboutUnits(const Accelerogram& record);
+
 struct RecordArgs {
   std::string path, format, units, config;
   std::optional<double> dt, scale;

@@ -139,9 +139,12 @@ std::string formatNumber(double v) {
   return s.str();
 }
 
-// Units hinted by a column name: "accel_g", "acc [cm/s^2]", "a (m/s2)".
+// Units hinted by a column name: "accel_g", "accel_m_s2", "accel_cm_s2", "acc [cm/s^2]",
+// "a (m/s2)", "a [m/s²]". Inside brackets the name is taken whole; after the quantity's
+// name, an underscore stands for '/' ("m_s2" is m/s2).
 std::optional<AccelUnits> unitsFromColumnName(const std::string& name) {
-  const std::string n = lower(trim(name));
+  std::string n = lower(trim(name));
+  for (std::size_t p; (p = n.find("\xc2\xb2")) != std::string::npos;) n.replace(p, 2, "^2");  // U+00B2 superscript two
   std::vector<std::string> candidates;
   for (auto [open, close] : {std::pair{'[', ']'}, std::pair{'(', ')'}}) {
     const std::size_t b = n.find(open), e = n.rfind(close);
@@ -149,9 +152,19 @@ std::optional<AccelUnits> unitsFromColumnName(const std::string& name) {
       candidates.push_back(trim(n.substr(b + 1, e - b - 1)));
   }
   const std::size_t us = n.find('_');
-  if (us != std::string::npos) candidates.push_back(n.substr(us + 1));
-  for (const std::string& c : candidates)
+  if (us != std::string::npos) {
+    std::string tail = n.substr(us + 1);
+    candidates.push_back(tail);
+    std::replace(tail.begin(), tail.end(), '_', '/');
+    candidates.push_back(tail);
+  }
+  for (const std::string& c : candidates) {
     if (auto u = parseAccelUnits(c)) return u;
+    std::string compact;  // "m / s^2", "cm s^-2"
+    for (char ch : c)
+      if (!std::isspace(static_cast<unsigned char>(ch))) compact.push_back(ch);
+    if (auto u = parseAccelUnits(compact)) return u;
+  }
   return std::nullopt;
 }
 
@@ -451,11 +464,30 @@ double toMetersPerSecondSquared(AccelUnits units) {
 std::optional<AccelUnits> parseAccelUnits(const std::string& name) {
   std::string n = lower(trim(name));
   if (n == "g") return AccelUnits::G;
-  if (n == "m/s^2" || n == "m/s2" || n == "m/s/s" || n == "mps2" || n == "m/s**2" || n == "ms2")
+  if (n == "m/s^2" || n == "m/s2" || n == "m/s/s" || n == "mps2" || n == "m/s**2" || n == "ms2" || n == "ms^-2" ||
+      n == "m*s^-2" || n == "m.s^-2" || n == "ms-2")
     return AccelUnits::MPerS2;
-  if (n == "cm/s^2" || n == "cm/s2" || n == "cm/s/s" || n == "cmps2" || n == "gal" || n == "cm/s**2" || n == "cms2")
+  if (n == "cm/s^2" || n == "cm/s2" || n == "cm/s/s" || n == "cmps2" || n == "gal" || n == "cm/s**2" || n == "cms2" ||
+      n == "cms^-2" || n == "cm*s^-2" || n == "cm.s^-2" || n == "cms-2")
     return AccelUnits::CmPerS2;
   return std::nullopt;
+}
+
+std::string recordUnitsWarning(const Accelerogram& record, const RecordPlausibility& limits) {
+  double pga = 0.0;
+  for (double v : record.a) pga = std::max(pga, std::abs(v));
+  const double pga_g = pga / kStandardGravity;
+  char b[96];
+  std::snprintf(b, sizeof b, "PGA %.4g g", pga_g);
+  const std::string what = std::string(b) + " (after the unit conversion and scale)";
+  std::snprintf(b, sizeof b, "%g g", pga_g > limits.max_pga_g ? limits.max_pga_g : limits.min_pga_g);
+  if (pga_g > limits.max_pga_g)
+    return record.source + ": " + what + " is above " + b +
+           ": are the units right? (a file in cm/s^2 read as g, or in m/s^2 read as g?)";
+  if (pga_g < limits.min_pga_g)
+    return record.source + ": " + what + " is below " + b +
+           ": are the units right? (a file in g read as cm/s^2 or m/s^2?)";
+  return {};
 }
 
 std::optional<RecordFormat> parseRecordFormat(const std::string& name) {

@@ -268,6 +268,7 @@ SuiteRow runEntry(const SuiteEntry& e, bool plots, const std::function<void(cons
   CheckConfig config = e.config;
   try {
     const Accelerogram rec = readRecord(config.job.record);
+    if (const std::string w = recordUnitsWarning(rec); !w.empty()) say("warning: " + w);
     if (rec.size() < 2) throw InputError(rec.source, 0, "", "the record needs at least two samples");
     {
       const ConsistentMotion motion(rec, config.job.motion);

@@ -41,9 +41,21 @@ enum class AccelUnits {
 /// Factor from the given units to m/s^2.
 double toMetersPerSecondSquared(AccelUnits units);
 
-/// Parses a units name: `g`; `m/s^2`, `m/s2`, `m/s/s`, `mps2`; `cm/s^2`, `cm/s2`, `cm/s/s`, `gal`, `cmps2`
-/// (case-insensitive). Returns nullopt for anything else.
+/// Parses a units name: `g`; `m/s^2`, `m/s2`, `m/s/s`, `mps2`, `ms^-2`; `cm/s^2`, `cm/s2`, `cm/s/s`, `gal`,
+/// `cmps2`, `cms^-2` (case-insensitive). Returns nullopt for anything else. CSV column names
+/// carry them after an underscore or in brackets: `accel_g`, `accel_m_s2`, `accel_cm_s2`,
+/// `acc [g]`, `a [cm/s^2]`, `a (m/s2)`.
 std::optional<AccelUnits> parseAccelUnits(const std::string& name);
+
+/// A record whose PGA is outside these bounds was probably read in the wrong units.
+struct RecordPlausibility {
+  double max_pga_g = 5.0;   ///< above this PGA [g] (the largest recorded are about 3 to 4 g); default 5
+  double min_pga_g = 1e-4;  ///< below this PGA [g] (below the noise of strong-motion instruments); default 1e-4
+};
+
+/// A warning naming the record's file and its PGA when it is outside `limits` (the units
+/// may be wrong); empty when the PGA is plausible. The CLI prints it; nothing stops.
+std::string recordUnitsWarning(const Accelerogram& record, const RecordPlausibility& limits = {});
 
 /// Parses a format name: `auto`, `csv`, `at2`, `column`. Returns nullopt for anything else.
 std::optional<RecordFormat> parseRecordFormat(const std::string& name);
