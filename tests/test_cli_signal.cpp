@@ -133,14 +133,6 @@ TEST_F(CliSignal, SpectrumWithoutOutputPlotsBesideTheRecordOrSaysWhyNot) {
   EXPECT_FALSE(fs::exists(dir_ / "x.png"));
 }
 
-TEST_F(CliSignal, DevicesAreRefusedAtOnce) {
-  // /dev/urandom would never end: refused before it is opened, exit code 2.
-  EXPECT_EQ(run("prepare /dev/urandom --dt 0.01 --units g"), 2);
-  EXPECT_NE(err_.find("/dev/urandom: not a regular file (a character device)"), std::string::npos) << err_;
-  EXPECT_EQ(run("spectrum " + kShipped + " --max-bytes 1000"), 2);
-  EXPECT_NE(err_.find("above the limit of 1000 bytes"), std::string::npos) << err_;
-}
-
 TEST_F(CliSignal, VersionIsTheProjectVersion) {
   ASSERT_EQ(run("--version"), 0) << err_;
   EXPECT_EQ(out_, std::string("shaketraj ") + SHAKETRAJ_VERSION + "\n");
@@ -155,4 +147,30 @@ TEST_F(CliSignal, AnImplausiblePgaWarnsThatTheUnitsMayBeWrong) {
   EXPECT_NE(err_.find("are the units right?"), std::string::npos) << err_;
   ASSERT_EQ(run("spectrum " + kShipped + " --count 3 --no-plot"), 0) << err_;
   EXPECT_EQ(err_.find("warning"), std::string::npos) << err_;
+}
+
+TEST_F(CliSignal, DevicesAreRefusedAtOnce) {
+  // /dev/urandom would never end: refused before it is opened, exit code 2.
+  EXPECT_EQ(run("prepare /dev/urandom --dt 0.01 --units g"), 2);
+  EXPECT_NE(err_.find("/dev/urandom: not a regular file (a character device)"), std::string::npos) << err_;
+  EXPECT_EQ(run("spectrum " + kShipped + " --max-bytes 1000"), 2);
+  EXPECT_NE(err_.find("above the limit of 1000 bytes"), std::string::npos) << err_;
+}
+
+TEST_F(CliSignal, PrepareReadsASolveJob) {
+  const fs::path job = dir_ / "job.yaml";
+  std::ofstream(job) << "table: " << SHAKETRAJ_SOURCE_DIR << "/data/table_a.yaml\nrecord: {path: " << kShipped
+                     << ", units: g, window: [2, 8]}\nprepare: {Q: [0.156, 0.395], R: 1.0}\n"
+                        "weights: {R: 1.0e6}\nbounds: {u_max: 1.5e-3}\nsolver: {method: pronto}\n"
+                        "output: {directory: "
+                     << (dir_ / "never").string() << "}\n";
+  ASSERT_EQ(run("prepare -c " + job.string()), 0) << err_;
+  EXPECT_NE(out_.find("weights    q_p 0.156, q_v 0.395, r 1"), std::string::npos) << out_;
+  EXPECT_NE(out_.find("2001 samples"), std::string::npos) << "eq. 13 on the whole record, as solve does\n" << out_;
+  EXPECT_NE(err_.find("is a solve job"), std::string::npos) << err_;
+  EXPECT_FALSE(fs::exists(dir_ / "never")) << "prepare writes nothing of the solve";
+  // motion: is not the eq. 13 block's name.
+  std::ofstream(dir_ / "old.yaml") << "motion: {q_p: 0.1}\n";
+  EXPECT_EQ(run("prepare " + kShipped + " -c " + (dir_ / "old.yaml").string()), 2);
+  EXPECT_NE(err_.find("'motion': the eq. 13 weights are the 'prepare:' block"), std::string::npos) << err_;
 }

@@ -124,8 +124,8 @@ TEST(HostileInput, RecordLongerThanTheWindowKeepsOnlyTheWindow) {
 }
 
 TEST(HostileInput, ConfigTyposNameTheKey) {
-  const std::string e1 = errorOf([&] { parsePrepareConfig("motion: {q_p: 0.1, qv: 0.3}\n", "p.yaml"); });
-  EXPECT_TRUE(contains(e1, "p.yaml:1: 'motion.qv': unknown key")) << e1;
+  const std::string e1 = errorOf([&] { parsePrepareConfig("prepare: {q_p: 0.1, qv: 0.3}\n", "p.yaml"); });
+  EXPECT_TRUE(contains(e1, "p.yaml:1: 'prepare.qv': unknown key")) << e1;
   const std::string e2 = errorOf([&] { parseTableConfig("Mt: 1500\nAp: 0.01\nkapa: 1.0e9\n", "t.yaml"); });
   EXPECT_TRUE(contains(e2, "t.yaml:3: 'kapa': unknown key")) << e2;
   const std::string e3 = errorOf([&] { parseSolveConfig("tabel: data/table_a.yaml\n", "s.yaml"); });

@@ -3,8 +3,10 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include "shaketraj/io/prepare_config.hpp"
+#include "shaketraj/io/solve_config.hpp"
 #include "shaketraj/signal/prepare.hpp"
 #include "shaketraj/signal/synthetic.hpp"
 
@@ -13,7 +15,7 @@ using namespace shaketraj;
 TEST(PrepareConfig, ParsesAllBlocks) {
   const PrepareConfig c = parsePrepareConfig(
       "record: {path: r.at2, units: g}\n"
-      "motion: {corner_frequency: 0.2, damping: 0.8, r: 2.0, rest_tail: 5}\n"
+      "prepare: {corner_frequency: 0.2, damping: 0.8, r: 2.0, rest_tail: 5}\n"
       "limits: {stroke: 0.245, velocity: 0.7, acceleration: 12}\n"
       "spectrum: {damping: 0.02, period_min: 0.05, period_max: 4, count: 30}\n"
       "baseline: {corner_frequency: 0.05, order: 4}\n",
@@ -44,15 +46,56 @@ TEST(PrepareConfig, RejectsBadKeysAndValuesWithTheirLine) {
     ADD_FAILURE() << "accepted: " << yaml;
     return InputError("", 0, "", "");
   };
-  EXPECT_EQ(err("motion: {q_p: 1, damping: 0.8}\n").key(), "motion");
-  EXPECT_EQ(err("motion:\n  damping: 0.5\n").key(), "motion.damping");
-  EXPECT_EQ(err("motion:\n  damping: 0.5\n").line(), 2);
+  EXPECT_EQ(err("prepare: {q_p: 1, damping: 0.8}\n").key(), "prepare");
+  EXPECT_EQ(err("prepare:\n  damping: 0.5\n").key(), "prepare.damping");
+  EXPECT_EQ(err("prepare:\n  damping: 0.5\n").line(), 2);
   EXPECT_EQ(err("limits: {stroke: -0.1}\n").key(), "limits.stroke");
   EXPECT_EQ(err("spectrum: {damping: 1.2}\n").key(), "spectrum.damping");
   EXPECT_EQ(err("baseline: {order: 0}\n").key(), "baseline.order");
   EXPECT_EQ(err("plot: yes\n").key(), "plot");
   EXPECT_EQ(err("intensity: {arias: simpson}\n").key(), "intensity.arias");
   EXPECT_EQ(err("intensity: {husid: 1}\n").key(), "intensity.husid");
+}
+
+TEST(PrepareConfig, TheEq13BlockIsPrepareInEveryJob) {
+  try {
+    parsePrepareConfig("motion: {q_p: 0.1}\n", "p.yaml");
+    ADD_FAILURE() << "motion: accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "motion");
+    EXPECT_NE(std::string(e.what()).find("the eq. 13 weights are the 'prepare:' block"), std::string::npos) << e.what();
+  }
+  const std::string table = std::string(SHAKETRAJ_SOURCE_DIR) + "/data/table_a.yaml";
+  const std::string rec = std::string(SHAKETRAJ_SOURCE_DIR) + "/data/synthetic_default.csv";
+  try {
+    parseSolveConfig("table: " + table + "\nrecord: {path: " + rec + ", units: g}\nmotion: {q_p: 0.1}\n", "s.yaml");
+    ADD_FAILURE() << "motion: accepted in a solve job";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "motion");
+    EXPECT_NE(std::string(e.what()).find("'prepare:' block"), std::string::npos) << e.what();
+  }
+}
+
+TEST(PrepareConfig, ReadsASolveJobsRecordAndWeightsAndIgnoresTheRest) {
+  // data/synthetic.yaml as it ships: record, prepare, and solve-only blocks.
+  const PrepareConfig c = loadPrepareConfig(std::string(SHAKETRAJ_SOURCE_DIR) + "/data/synthetic.yaml");
+  EXPECT_TRUE(c.solve_job);
+  ASSERT_TRUE(c.record.has_value());
+  EXPECT_NE(c.record->path.find("synthetic_default.csv"), std::string::npos);
+  const SolveConfig solve = loadSolveConfig(std::string(SHAKETRAJ_SOURCE_DIR) + "/data/synthetic.yaml");
+  EXPECT_DOUBLE_EQ(c.motion.q_p, solve.motion.q_p);
+  EXPECT_DOUBLE_EQ(c.motion.q_v, solve.motion.q_v);
+  EXPECT_DOUBLE_EQ(c.motion.r, solve.motion.r);
+  // The window is the solve's: eq. 13 runs on the whole record.
+  const PrepareConfig w = parsePrepareConfig(
+      "table: t.yaml\nrecord: {path: r.csv, window: [2, 5]}\nweights: {R: 1.0e6}\nsolver: {method: pronto}\n"
+      "check: {band: [-0.1, 0.3]}\n",
+      "job.yaml");
+  EXPECT_FALSE(w.record->window.has_value());
+  ASSERT_TRUE(w.solve_window.has_value());
+  EXPECT_EQ((*w.solve_window)[1], 5.0);
+  // A prepare job keeps its window.
+  EXPECT_TRUE(parsePrepareConfig("record: {path: r.csv, window: [2, 5]}\n", "p.yaml").record->window.has_value());
 }
 
 TEST(PrepareConfig, AriasRuleIsTrapezoidalUnlessAsked) {

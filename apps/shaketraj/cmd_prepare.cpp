@@ -26,6 +26,11 @@ void registerPrepare(CLI::App& app, int& exit_code) {
     const PrepareConfig config = args->record.config.empty() ? PrepareConfig{} : loadPrepareConfig(args->record.config);
     const Accelerogram rec = readRecord(args->record.spec(config.record));
     warnAboutUnits(rec);
+    if (config.solve_window && args->record.window.empty())
+      std::fprintf(stderr,
+                   "note: %s is a solve job: eq. 13 runs on the whole record, as the solve does (its window [%g, %g] s "
+                   "is the solve's; --window restricts the record)\n",
+                   args->record.config.c_str(), (*config.solve_window)[0], (*config.solve_window)[1]);
     if (rec.size() < 2) throw InputError(rec.source, 0, "", "the record needs at least two samples");
     PreparedMotion p;
     try {

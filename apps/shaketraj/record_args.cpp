@@ -11,7 +11,8 @@ void warnAboutUnits(const Accelerogram& record) {
 
 void RecordArgs::add(CLI::App* cmd) {
   cmd->add_option("record", path, "record file (.AT2, .csv, or text); or give it in the config");
-  cmd->add_option("-c,--config", config, "YAML configuration (record, motion, limits, spectrum, baseline blocks)");
+  cmd->add_option("-c,--config", config,
+                  "YAML configuration (record, prepare, limits, spectrum, baseline, intensity blocks), or a solve job");
   cmd->add_option("--format", format, "record format: auto, csv, at2, column");
   cmd->add_option("--units", units, "acceleration units of the file: g, m/s^2, cm/s^2");
   cmd->add_option("--dt", dt, "sampling step [s] (one-column text)");

@@ -1,7 +1,9 @@
 #include "shaketraj/io/prepare_config.hpp"
 
 #include <cmath>
+#include <iterator>
 #include <stdexcept>
+#include <vector>
 
 #include "io/config_blocks.hpp"
 #include "io/record_config.hpp"
@@ -18,11 +20,27 @@ double positive(const detail::ConfigNode& n, const std::string& key) {
   return v;
 }
 
+/// The blocks of a solve or check job that prepare does not use (docs/config.md, docs/check.md).
+constexpr const char* kSolveOnlyKeys[] = {"table",  "weights", "bounds", "initial_state",
+                                          "solver", "output",  "drive",  "check"};
+
 PrepareConfig fromNode(const detail::ConfigNode& root) {
-  root.requireMapWithKeys({"record", "motion", "limits", "spectrum", "baseline", "intensity"});
+  if (root.has("motion"))
+    root.child("motion").fail("the eq. 13 weights are the 'prepare:' block, in every job (docs/config.md)");
+  std::vector<const char*> keys = {"record", "prepare", "limits", "spectrum", "baseline", "intensity"};
+  keys.insert(keys.end(), std::begin(kSolveOnlyKeys), std::end(kSolveOnlyKeys));
+  root.requireMapWithKeys(keys);
   PrepareConfig c;
-  if (root.has("record")) c.record = detail::parseRecordSpec(root.child("record"));
-  if (root.has("motion")) c.motion = detail::parseMotionWeights(root.child("motion"));
+  c.solve_job = root.has("table");
+  if (root.has("record")) {
+    c.record = detail::parseRecordSpec(root.child("record"));
+    // A solve runs eq. 13 on the whole record and solves the window: prepare does the same.
+    if (c.solve_job && c.record->window) {
+      c.solve_window = c.record->window;
+      c.record->window.reset();
+    }
+  }
+  if (root.has("prepare")) c.motion = detail::parseMotionWeights(root.child("prepare"));
   if (root.has("limits")) {
     const detail::ConfigNode l = root.child("limits");
     l.requireMapWithKeys({"stroke", "velocity", "acceleration"});

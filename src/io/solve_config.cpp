@@ -32,6 +32,8 @@ SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const 
                                    "initial_state", "solver",  "output",  "drive"};
   if (!record) keys.push_back("record");
   keys.insert(keys.end(), extra_keys.begin(), extra_keys.end());
+  if (root.has("motion"))  // one name for the eq. 13 block in every job (docs/config.md)
+    root.child("motion").fail("the eq. 13 weights are the 'prepare:' block, in every job (docs/config.md)");
   root.requireMapWithKeys(keys);
   SolveConfig c;
   c.origin = root.file();
