@@ -84,6 +84,58 @@ TEST_F(Suite, ReadsAFolderWithAPattern) {
                        "no such folder"));
 }
 
+TEST_F(Suite, FoldersRecurseWhenAskedAndListEntriesCarryTheirOwnWindowAndScale) {
+  const fs::path recs = dir_ / "recs";
+  fs::create_directories(recs / "near" / "deep");
+  fs::create_directories(dir_ / "far");
+  fs::copy_file(kSrc + "/data/synthetic_default.csv", recs / "top.csv");
+  fs::copy_file(kSrc + "/data/synthetic_default.csv", recs / "near" / "mid.csv");
+  fs::copy_file(kSrc + "/data/synthetic_default.csv", recs / "near" / "deep" / "low.csv");
+  fs::copy_file(kSrc + "/data/synthetic_default.csv", dir_ / "far" / "other.csv");
+  // Without recursive: the folder's own files only.
+  SuiteConfig flat = parseSuiteConfig(
+      suiteText(dir_ / "out", "records: {folder: " + recs.string() + ", pattern: \"*.csv\", units: g}\n"),
+      "suite.yaml");
+  ASSERT_EQ(flat.entries.size(), 1u);
+  EXPECT_EQ(flat.entries[0].name, "top");
+  // recursive: true: the sub-folders too, sorted by path.
+  SuiteConfig deep = parseSuiteConfig(suiteText(dir_ / "out", "records: {folder: " + recs.string() +
+                                                                  ", pattern: \"*.csv\", recursive: true, units: g}\n"),
+                                      "suite.yaml");
+  ASSERT_EQ(deep.entries.size(), 3u);
+  EXPECT_EQ(deep.entries[0].name, "low");  // recs/near/deep/low.csv < recs/near/mid.csv < recs/top.csv
+  EXPECT_EQ(deep.entries[1].name, "mid");
+  EXPECT_EQ(deep.entries[2].name, "top");
+  // A list of folder and record entries, each with its own window and scale.
+  const SuiteConfig mixed = parseSuiteConfig(
+      suiteText(dir_ / "out", "records:\n  - {folder: " + recs.string() +
+                                  ", pattern: \"*.csv\", recursive: true, units: g, window: [1, 3], scale: 0.5}\n"
+                                  "  - {folder: " +
+                                  (dir_ / "far").string() +
+                                  ", units: g, window: [2, 6]}\n"
+                                  "  - {path: " +
+                                  kSrc +
+                                  "/data/synthetic_default.csv, units: g, window: [4, 5], scale: 2, name: own}\n"),
+      "suite.yaml");
+  ASSERT_EQ(mixed.entries.size(), 5u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ((*mixed.entries[i].config.job.window)[0], 1.0) << i;
+    EXPECT_EQ(mixed.entries[i].config.job.record.scale, 0.5) << i;
+  }
+  EXPECT_EQ(mixed.entries[3].name, "other");
+  EXPECT_EQ((*mixed.entries[3].config.job.window)[1], 6.0);
+  EXPECT_EQ(mixed.entries[3].config.job.record.scale, 1.0);
+  EXPECT_EQ(mixed.entries[4].name, "own");
+  EXPECT_EQ((*mixed.entries[4].config.job.window)[0], 4.0);
+  EXPECT_EQ(mixed.entries[4].config.job.record.scale, 2.0);
+  EXPECT_EQ(mixed.entries[4].index, 4u);
+  EXPECT_TRUE(contains(errorOf(suiteText(dir_ / "out", "records: {folder: " + recs.string() + ", recursive: maybe}\n")),
+                       "records.recursive"));
+  EXPECT_TRUE(contains(errorOf(suiteText(dir_ / "out", "records:\n  - {folder: " + recs.string() +
+                                                           ", pattern: \"*.at2\", recursive: true}\n")),
+                       "or its sub-folders"));
+}
+
 TEST_F(Suite, BadSuitesNameTheKeyAndLine) {
   const std::string rec = kSrc + "/data/synthetic_default.csv";
   // A typo in an entry's key: the entry's line and key.

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <set>
@@ -33,6 +34,7 @@ using detail::ConfigNode;
 /// Keys of a folder entry besides the record keys.
 constexpr const char* kFolderKey = "folder";
 constexpr const char* kPatternKey = "pattern";
+constexpr const char* kRecursiveKey = "recursive";
 /// The completion marker of a record and its first line's tag.
 constexpr const char* kRowFile = "row.csv";
 constexpr const char* kRowTag = "# shaketraj suite row v1";
@@ -85,29 +87,43 @@ std::string fingerprintOf(const std::string& shared, const YAML::Node& record_no
   return hex32(crc32(shared + "\n--record--\n" + e.c_str() + "\n--bytes--\n" + readBytes(record_path)));
 }
 
-/// The record nodes of a folder entry: one per matching file, sorted by name, each a
-/// mapping with `path` and the entry's record keys.
+/// The record keys a folder entry passes on to each of its files.
+constexpr const char* kFolderRecordKeys[] = {"format", "units", "scale", "window", "dt", "max_bytes"};
+
+/// The record nodes of a folder entry: one per matching file (with `recursive: true` in
+/// its sub-folders too), sorted by path, each a mapping with `path` and the entry's record
+/// keys.
 std::vector<ConfigNode> folderRecords(const ConfigNode& recs) {
-  recs.requireMapWithKeys({kFolderKey, kPatternKey, "format", "units", "scale", "window", "dt"});
+  std::vector<const char*> keys = {kFolderKey, kPatternKey, kRecursiveKey};
+  keys.insert(keys.end(), std::begin(kFolderRecordKeys), std::end(kFolderRecordKeys));
+  recs.requireMapWithKeys(keys);
   const ConfigNode folder_node = recs.child(kFolderKey);
   const std::string folder = detail::resolveAgainstConfig(folder_node.asString(), recs.file());
   std::error_code ec;
   if (!fs::is_directory(folder, ec)) folder_node.fail("no such folder: '" + folder + "'");
   const std::string pattern = recs.has(kPatternKey) ? recs.string(kPatternKey) : std::string("*");
+  const bool recursive = recs.has(kRecursiveKey) && recs.child(kRecursiveKey).asBool();
   std::vector<std::string> files;
-  for (const fs::directory_entry& d : fs::directory_iterator(folder, ec)) {
-    if (!d.is_regular_file(ec)) continue;
+  auto consider = [&](const fs::directory_entry& d) {
+    if (!d.is_regular_file(ec)) return;
     const std::string leaf = d.path().filename().string();
     if (::fnmatch(pattern.c_str(), leaf.c_str(), FNM_CASEFOLD) == 0) files.push_back(d.path().string());
+  };
+  if (recursive) {
+    for (const fs::directory_entry& d : fs::recursive_directory_iterator(folder, ec)) consider(d);
+  } else {
+    for (const fs::directory_entry& d : fs::directory_iterator(folder, ec)) consider(d);
   }
   if (ec) folder_node.fail("cannot list the folder '" + folder + "': " + ec.message());
-  if (files.empty()) folder_node.fail("no file in '" + folder + "' matches the pattern '" + pattern + "'");
+  if (files.empty())
+    folder_node.fail("no file in '" + folder + "'" + (recursive ? " or its sub-folders" : "") +
+                     " matches the pattern '" + pattern + "'");
   std::sort(files.begin(), files.end());
   std::vector<ConfigNode> out;
   for (const std::string& f : files) {
     YAML::Node n(YAML::NodeType::Map);
     n["path"] = f;
-    for (const char* k : {"format", "units", "scale", "window", "dt"})
+    for (const char* k : kFolderRecordKeys)
       if (recs.has(k)) n[k] = recs.raw()[k];
     out.emplace_back(n, recs.file(), recs.path());
   }
@@ -132,12 +148,23 @@ SuiteConfig fromNode(const ConfigNode& root) {
   const ConfigNode recs = root.child("records");
   std::vector<ConfigNode> nodes;
   if (recs.isSequence()) {
+    // Record entries and folder entries, each with its own record keys (window, scale, ...).
     if (recs.size() == 0) recs.fail("the suite has no records");
-    for (std::size_t i = 0; i < recs.size(); ++i) nodes.push_back(recs.at(i));
+    for (std::size_t i = 0; i < recs.size(); ++i) {
+      const ConfigNode entry = recs.at(i);
+      if (entry.isMap() && entry.has(kFolderKey)) {
+        const std::vector<ConfigNode> found = folderRecords(entry);
+        nodes.insert(nodes.end(), found.begin(), found.end());
+      } else {
+        nodes.push_back(entry);
+      }
+    }
   } else if (recs.isMap() && recs.has(kFolderKey)) {
     nodes = folderRecords(recs);
   } else {
-    recs.fail("expected a list of record entries ({path: ..., units: ...}) or {folder: ..., pattern: ...}");
+    recs.fail(
+        "expected a list of record entries ({path: ..., units: ...} or {folder: ..., pattern: ...}) or one "
+        "{folder: ..., pattern: ...}");
   }
   std::set<std::string> names;
   std::string shared;  // after the first entry's check of the top-level keys

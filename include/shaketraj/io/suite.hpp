@@ -12,7 +12,11 @@
 ///       - {path: ../shared/data/elcentro_1940_ns/elcentro_1940_ns.csv, units: g, window: [0, 10]}
 ///       - {path: data/synthetic_default.csv, units: g, name: synthetic}
 ///     # or
-///     records: {folder: records/, pattern: "*.AT2", format: at2, units: g, window: [0, 20]}
+///     records: {folder: records/, pattern: "*.AT2", recursive: true, format: at2, units: g, window: [0, 20]}
+///     # or a list mixing both, each entry with its own record keys (window, scale, ...)
+///     records:
+///       - {folder: near_field/, pattern: "*.AT2", units: g, window: [0, 20], scale: 1.5}
+///       - {path: data/synthetic_default.csv, units: g, window: [2, 8]}
 ///     batch: {threads: 0, plots: false}    # 0 threads: one per core
 ///
 /// Every record is an independent job with its own output directory
