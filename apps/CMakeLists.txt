@@ -1,9 +1,17 @@
 find_package(CLI11 REQUIRED)
+
+# The runners of the CLI commands that run many jobs (the batch thread pool): linked by the
+# CLI, the tests and the benchmarks; the library's io layer only parses and writes.
+add_library(shaketraj_runners STATIC runners/batch.cpp)
+target_compile_options(shaketraj_runners PRIVATE ${SHAKETRAJ_WARNINGS})
+target_include_directories(shaketraj_runners PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runners)
+target_link_libraries(shaketraj_runners PUBLIC shaketraj::shaketraj)
+
 file(GLOB SHAKETRAJ_APP_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/shaketraj/*.cpp")
 add_executable(shaketraj_cli ${SHAKETRAJ_APP_SOURCES})
 set_target_properties(shaketraj_cli PROPERTIES OUTPUT_NAME shaketraj RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_compile_options(shaketraj_cli PRIVATE ${SHAKETRAJ_WARNINGS})
 # `shaketraj --version` prints the project version of the top-level CMakeLists.txt.
 target_compile_definitions(shaketraj_cli PRIVATE SHAKETRAJ_VERSION="${PROJECT_VERSION}")
-target_link_libraries(shaketraj_cli PRIVATE shaketraj::shaketraj CLI11::CLI11)
+target_link_libraries(shaketraj_cli PRIVATE shaketraj::shaketraj shaketraj_runners CLI11::CLI11)
 install(TARGETS shaketraj_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

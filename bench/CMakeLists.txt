@@ -9,3 +9,9 @@ foreach(src ${SHAKETRAJ_BENCH_SOURCES})
   target_compile_definitions(${name} PRIVATE SHAKETRAJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                SHAKETRAJ_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 endforeach()
+# The batch benchmark runs the batch runner of the apps (apps/runners/batch.hpp).
+if(TARGET shaketraj_runners)
+  target_link_libraries(bench_batch PRIVATE shaketraj_runners)
+else()
+  set_target_properties(bench_batch PROPERTIES EXCLUDE_FROM_ALL ON)
+endif()

@@ -1,4 +1,4 @@
-// Throughput of `shaketraj batch` (suite.hpp): the same suite on 1 thread and on N threads
+// Throughput of `shaketraj batch` (apps/runners/batch.hpp): the same suite on 1 thread and on N threads
 // (default: the machine's cores), wall time, records per minute and the speed-up. The
 // suite: K windows of the shipped synthetic record (default 8 records, 4 s windows, the
 // four windows inside the record repeated) on table A, each checked with its scale search
@@ -8,6 +8,8 @@
 //
 // The target: throughput on 2 cores within 10% of twice one core (speed-up >= 1.8).
 // A timing app rather than Google Benchmark: one run of each, figures printed.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -15,9 +17,7 @@
 #include <string>
 #include <thread>
 
-#include <unistd.h>
-
-#include "shaketraj/io/suite.hpp"
+#include "batch.hpp"
 
 using namespace shaketraj;
 namespace fs = std::filesystem;
@@ -28,10 +28,14 @@ int main(int argc, char** argv) {
   bool search = true;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--records") records = std::atoi(argv[i + 1]);
-    else if (a == "--window") window = std::atof(argv[i + 1]);
-    else if (a == "--threads") threads = std::atoi(argv[i + 1]);
-    else if (a == "--search") search = std::atoi(argv[i + 1]) != 0;
+    if (a == "--records")
+      records = std::atoi(argv[i + 1]);
+    else if (a == "--window")
+      window = std::atof(argv[i + 1]);
+    else if (a == "--threads")
+      threads = std::atoi(argv[i + 1]);
+    else if (a == "--search")
+      search = std::atoi(argv[i + 1]) != 0;
     else {
       std::fprintf(stderr, "usage: bench_batch [--records K] [--window S] [--threads N] [--search 0|1]\n");
       return 2;
@@ -46,11 +50,15 @@ int main(int argc, char** argv) {
     text += "  - {path: " + src + "/data/synthetic_default.csv, units: g, window: [" + std::to_string(t0) + ", " +
             std::to_string(t0 + window) + "], name: w" + std::to_string(k) + "}\n";
   }
-  text += "prepare: {Q: [0.156, 0.395], R: 1.0}\n"
-          "weights: {Q: [1.0e4, 1.0e2, 1.0e-12, 1.0e-12], R: 1.0e6, P1: are}\n"
-          "bounds: {u_max: 1.5e-3, stroke: 0.245}\n"
-          "check: {scale_search: {enabled: " + std::string(search ? "true, relative_width: 0.05" : "false") + "}}\n"
-          "output: {directory: " + out.string() + "}\n";
+  text +=
+      "prepare: {Q: [0.156, 0.395], R: 1.0}\n"
+      "weights: {Q: [1.0e4, 1.0e2, 1.0e-12, 1.0e-12], R: 1.0e6, P1: are}\n"
+      "bounds: {u_max: 1.5e-3, stroke: 0.245}\n"
+      "check: {scale_search: {enabled: " +
+      std::string(search ? "true, relative_width: 0.05" : "false") +
+      "}}\n"
+      "output: {directory: " +
+      out.string() + "}\n";
   const SuiteConfig suite = parseSuiteConfig(text, "bench_batch");
   double wall[2] = {0, 0}, sum[2] = {0, 0};
   const int counts[2] = {1, threads};
@@ -62,7 +70,8 @@ int main(int argc, char** argv) {
     wall[r] = rep.wall_s;
     sum[r] = rep.cpu_sum_s;
     for (const SuiteRow& row : rep.rows)
-      if (row.status != SuiteRowStatus::Done) std::fprintf(stderr, "record %s: %s\n", row.name.c_str(), row.csv.c_str());
+      if (row.status != SuiteRowStatus::Done)
+        std::fprintf(stderr, "record %s: %s\n", row.name.c_str(), row.csv.c_str());
     std::printf("%d thread(s): %d records in %.2f s wall (sum of record times %.2f s), %.2f records/min\n", rep.threads,
                 records, wall[r], sum[r], 60.0 * records / wall[r]);
   }

@@ -15,7 +15,7 @@ endforeach()
 add_executable(shaketraj_tests ${SHAKETRAJ_TEST_SOURCES})
 target_compile_options(shaketraj_tests PRIVATE ${SHAKETRAJ_WARNINGS})
 target_include_directories(shaketraj_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(shaketraj_tests PRIVATE shaketraj::shaketraj GTest::gtest_main
+target_link_libraries(shaketraj_tests PRIVATE shaketraj::shaketraj shaketraj_runners GTest::gtest_main
   SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared yaml-cpp Ipopt::Ipopt NLopt::nlopt CSDP::CSDP)
 target_compile_definitions(shaketraj_tests PRIVATE
   SHAKETRAJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -4,8 +4,8 @@
 #include <fstream>
 #include <string>
 
+#include "batch.hpp"
 #include "cli_support.hpp"
-#include "shaketraj/io/suite.hpp"
 
 namespace fs = std::filesystem;
 using namespace shaketraj;
@@ -44,7 +44,8 @@ class Suite : public shaketraj::testing::CliTest {};
 }  // namespace
 
 TEST_F(Suite, ParsesAListAndGivesEachRecordItsDirectory) {
-  const SuiteConfig s = parseSuiteConfig(suiteText(dir_ / "out", {}, "batch: {threads: 2, plots: true}\n"), "suite.yaml");
+  const SuiteConfig s =
+      parseSuiteConfig(suiteText(dir_ / "out", {}, "batch: {threads: 2, plots: true}\n"), "suite.yaml");
   ASSERT_EQ(s.entries.size(), 2u);
   EXPECT_EQ(s.entries[0].name, "first");
   EXPECT_EQ(s.entries[1].name, "second");
@@ -60,8 +61,8 @@ TEST_F(Suite, ParsesAListAndGivesEachRecordItsDirectory) {
   EXPECT_NE(s.entries[0].fingerprint, s.entries[1].fingerprint);
   const SuiteConfig again = parseSuiteConfig(suiteText(dir_ / "elsewhere"), "suite.yaml");
   EXPECT_EQ(again.entries[0].fingerprint, s.entries[0].fingerprint) << "output and batch do not change a result";
-  const SuiteConfig heavier =
-      parseSuiteConfig(suiteText(dir_ / "out", {}, "weights: {Q: [2.0e4, 1.0e2, 1.0e-12, 1.0e-12], R: 1.0e6, P1: are}\n"), "suite.yaml");
+  const SuiteConfig heavier = parseSuiteConfig(
+      suiteText(dir_ / "out", {}, "weights: {Q: [2.0e4, 1.0e2, 1.0e-12, 1.0e-12], R: 1.0e6, P1: are}\n"), "suite.yaml");
   EXPECT_NE(heavier.entries[0].fingerprint, s.entries[0].fingerprint) << "a weight changes every result";
 }
 
@@ -71,15 +72,17 @@ TEST_F(Suite, ReadsAFolderWithAPattern) {
   fs::copy_file(kSrc + "/data/synthetic_default.csv", recs / "b_quake.csv");
   fs::copy_file(kSrc + "/data/synthetic_default.csv", recs / "a_quake.CSV");
   std::ofstream(recs / "notes.txt") << "not a record\n";
-  const SuiteConfig s = parseSuiteConfig(
-      suiteText(dir_ / "out", "records: {folder: " + recs.string() + ", pattern: \"*.csv\", units: g, window: [0, 1]}\n"),
-      "suite.yaml");
+  const SuiteConfig s =
+      parseSuiteConfig(suiteText(dir_ / "out", "records: {folder: " + recs.string() +
+                                                   ", pattern: \"*.csv\", units: g, window: [0, 1]}\n"),
+                       "suite.yaml");
   ASSERT_EQ(s.entries.size(), 2u);
   EXPECT_EQ(s.entries[0].name, "a_quake");  // sorted, the pattern case-insensitive
   EXPECT_EQ(s.entries[1].name, "b_quake");
   EXPECT_EQ(s.entries[0].config.job.record.units, AccelUnits::G);
-  EXPECT_TRUE(contains(errorOf(suiteText(dir_ / "out", "records: {folder: " + recs.string() + ", pattern: \"*.at2\"}\n")),
-                       "matches the pattern '*.at2'"));
+  EXPECT_TRUE(
+      contains(errorOf(suiteText(dir_ / "out", "records: {folder: " + recs.string() + ", pattern: \"*.at2\"}\n")),
+               "matches the pattern '*.at2'"));
   EXPECT_TRUE(contains(errorOf(suiteText(dir_ / "out", "records: {folder: " + (dir_ / "nope").string() + "}\n")),
                        "no such folder"));
 }

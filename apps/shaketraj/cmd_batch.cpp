@@ -5,8 +5,8 @@
 #include <memory>
 #include <string>
 
+#include "batch.hpp"
 #include "commands.hpp"
-#include "shaketraj/io/suite.hpp"
 
 namespace shaketraj::cli {
 
@@ -34,8 +34,7 @@ void registerBatch(CLI::App& app, int& exit_code) {
   cmd->callback([args, &exit_code]() {
     SuiteConfig suite = loadSuiteConfig(args->config);
     if (!args->output_dir.empty()) {
-      for (SuiteEntry& e : suite.entries)
-        e.config.job.output_directory = args->output_dir + "/" + e.name;
+      for (SuiteEntry& e : suite.entries) e.config.job.output_directory = args->output_dir + "/" + e.name;
       suite.output_directory = args->output_dir;
     }
     if (args->plots) suite.batch.plots = true;
@@ -58,9 +57,9 @@ void registerBatch(CLI::App& app, int& exit_code) {
     const SuiteReport rep = runSuite(suite, run);
     std::printf("%-24s %-15s %-8s %-10s %-10s %s\n", "record", "status", "verdict", "limit", "max scale", "time [s]");
     for (const SuiteRow& r : rep.rows) {
-      std::printf("%-24s %-15s %-8s %-10s %-10s %s%s\n", r.name.c_str(), toString(r.status),
-                  r.field("verdict").c_str(), r.field("limiting_factor").c_str(), r.field("max_scale").c_str(),
-                  r.field("time_s").c_str(), r.reused ? " (done before)" : "");
+      std::printf("%-24s %-15s %-8s %-10s %-10s %s%s\n", r.name.c_str(), toString(r.status), r.field("verdict").c_str(),
+                  r.field("limiting_factor").c_str(), r.field("max_scale").c_str(), r.field("time_s").c_str(),
+                  r.reused ? " (done before)" : "");
     }
     std::printf("records     %zu computed, %zu done before, %zu pending; %zu solver failures, %zu input errors\n",
                 rep.computed, rep.reused, rep.pending, rep.failed, rep.input_errors);

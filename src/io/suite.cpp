@@ -3,26 +3,18 @@
 #include <fnmatch.h>
 
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <map>
-#include <mutex>
 #include <set>
 #include <sstream>
-#include <thread>
 
 #include "io/check_config_node.hpp"
 #include "io/record_config.hpp"
 #include "io/yaml_node.hpp"
-#include "shaketraj/io/atomic_file.hpp"
 #include "shaketraj/io/drive_file.hpp"
 #include "shaketraj/io/record.hpp"
-#include "shaketraj/signal/consistent_motion.hpp"
-#include "shaketraj/solvers/integrator.hpp"
 
 namespace shaketraj {
 
@@ -35,8 +27,7 @@ using detail::ConfigNode;
 constexpr const char* kFolderKey = "folder";
 constexpr const char* kPatternKey = "pattern";
 constexpr const char* kRecursiveKey = "recursive";
-/// The completion marker of a record and its first line's tag.
-constexpr const char* kRowFile = "row.csv";
+/// The first line's tag of a record's completion marker (kSuiteRowFile).
 constexpr const char* kRowTag = "# shaketraj suite row v1";
 
 std::string readBytes(const std::string& path) {
@@ -55,7 +46,8 @@ std::string hex32(std::uint32_t v) {
 /// A name usable as a directory: letters, digits, '.', '-', '_'; others become '_'.
 std::string sanitizeName(const std::string& s) {
   std::string out;
-  for (char c : s) out.push_back((std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_') ? c : '_');
+  for (char c : s)
+    out.push_back((std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_') ? c : '_');
   if (out.empty() || out == "." || out == "..") out = "record";
   return out;
 }
@@ -208,10 +200,10 @@ std::string num(double v) {
   return b;
 }
 
-/// The row of one record; `rep` is null when there is no report (input error).
-/// `j` is the record's job after windowProblem when there is a report.
-std::string rowCsv(const SuiteEntry& e, const SolveConfig& j, SuiteRowStatus status, const FeasibilityReport* rep,
-                   const std::string& message) {
+}  // namespace
+
+std::string suiteRowCsv(const SuiteEntry& e, const SolveConfig& j, SuiteRowStatus status, const FeasibilityReport* rep,
+                        const std::string& message) {
   std::vector<std::string> f;
   f.push_back(std::to_string(e.index));
   f.push_back(e.name);
@@ -248,21 +240,30 @@ std::string rowCsv(const SuiteEntry& e, const SolveConfig& j, SuiteRowStatus sta
   return line;
 }
 
-struct StoredRow {
-  std::string fingerprint;
-  SuiteRowStatus status = SuiteRowStatus::Pending;
-  std::string csv;
-};
+namespace {
 
 std::optional<SuiteRowStatus> statusFromString(const std::string& s) {
-  for (SuiteRowStatus v : {SuiteRowStatus::Done, SuiteRowStatus::SolverFailure, SuiteRowStatus::InputError,
-                           SuiteRowStatus::Pending})
+  for (SuiteRowStatus v :
+       {SuiteRowStatus::Done, SuiteRowStatus::SolverFailure, SuiteRowStatus::InputError, SuiteRowStatus::Pending})
     if (s == toString(v)) return v;
   return std::nullopt;
 }
 
+}  // namespace
+
+std::string suiteRowFile(const SuiteEntry& e, const SuiteRow& row) {
+  return std::string(kRowTag) + " fingerprint=" + e.fingerprint + " status=" + toString(row.status) + "\n" + row.csv +
+         "\n";
+}
+
+std::string suiteCsv(const std::vector<SuiteRow>& rows) {
+  std::string csv = suiteCsvHeader() + "\n";
+  for (const SuiteRow& r : rows) csv += r.csv + "\n";
+  return csv;
+}
+
 /// A previous run's row.csv: "<tag> fingerprint=<hex> status=<status>", then the row.
-std::optional<StoredRow> readStoredRow(const fs::path& file) {
+std::optional<StoredSuiteRow> readSuiteRowFile(const std::string& file) {
   std::ifstream in(file);
   if (!in) return std::nullopt;
   std::string head, row;
@@ -271,7 +272,7 @@ std::optional<StoredRow> readStoredRow(const fs::path& file) {
   if (head.rfind(tag, 0) != 0) return std::nullopt;
   const std::size_t sp = head.find(" status=", tag.size());
   if (sp == std::string::npos) return std::nullopt;
-  StoredRow r;
+  StoredSuiteRow r;
   r.fingerprint = head.substr(tag.size(), sp - tag.size());
   const auto st = statusFromString(head.substr(sp + 8));
   if (!st) return std::nullopt;
@@ -280,67 +281,16 @@ std::optional<StoredRow> readStoredRow(const fs::path& file) {
   return r;
 }
 
-/// Runs one record and writes its files; returns its row. Never throws.
-SuiteRow runEntry(const SuiteEntry& e, bool plots, const std::function<void(const std::string&)>& progress,
-                  double& time_s) {
-  SuiteRow row;
-  row.index = e.index;
-  row.name = e.name;
-  auto say = [&](const std::string& line) {
-    if (progress) progress("[" + e.name + "] " + line);
-  };
-  FeasibilityReport rep;
-  bool have_report = false;
-  std::string message;
-  CheckConfig config = e.config;
-  try {
-    const Accelerogram rec = readRecord(config.job.record);
-    if (const std::string w = recordUnitsWarning(rec); !w.empty()) say("warning: " + w);
-    if (rec.size() < 2) throw InputError(rec.source, 0, "", "the record needs at least two samples");
-    {
-      const ConsistentMotion motion(rec, config.job.motion);
-      windowProblem(config.job, motion);
-    }
-    rep = checkFeasibility(rec, config.job, config.check, say);
-    have_report = true;
-    row.status = rep.verdict.factor == LimitingFactor::Solver ? SuiteRowStatus::SolverFailure : SuiteRowStatus::Done;
-    if (row.status == SuiteRowStatus::SolverFailure) message = rep.verdict.reason;
-    const fs::path dir(config.job.output_directory);
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw std::runtime_error("cannot create the output directory '" + dir.string() + "': " + ec.message());
-    writeFileAtomically((dir / "spectra.csv").string(), checkSpectraCsv(rep, config));
-    writeFileAtomically((dir / "report.txt").string(), formatCheckReport(rep, config));
-    if (plots) plotCheckSpectra((dir / "spectra.png").string(), rep, config);
-    writeFileAtomically((dir / "summary.json").string(), checkSummaryJson(rep, config).dump());
-    row.csv = rowCsv(e, config.job, row.status, &rep, message);
-    // Written last: a record is done when this file is there with its fingerprint.
-    writeFileAtomically((dir / kRowFile).string(), std::string(kRowTag) + " fingerprint=" + e.fingerprint +
-                                                       " status=" + toString(row.status) + "\n" + row.csv + "\n");
-    time_s = rep.time_s;
-    say(std::string("done: ") + (row.status == SuiteRowStatus::Done ? (rep.verdict.pass ? "pass" : "fail") : "solver failure"));
-    return row;
-  } catch (const InputError& ex) {
-    row.status = SuiteRowStatus::InputError;
-    message = ex.what();
-  } catch (const std::exception& ex) {
-    // An integrator failure or an I/O error: the record has no verdict; it is rerun next time.
-    row.status = SuiteRowStatus::SolverFailure;
-    message = ex.what();
-  }
-  row.csv = rowCsv(e, config.job, row.status, have_report ? &rep : nullptr, message);
-  say(std::string(toString(row.status)) + ": " + message);
-  return row;
-}
-
-}  // namespace
-
 const char* toString(SuiteRowStatus s) {
   switch (s) {
-    case SuiteRowStatus::Done: return "done";
-    case SuiteRowStatus::SolverFailure: return "solver_failure";
-    case SuiteRowStatus::InputError: return "input_error";
-    case SuiteRowStatus::Pending: return "pending";
+    case SuiteRowStatus::Done:
+      return "done";
+    case SuiteRowStatus::SolverFailure:
+      return "solver_failure";
+    case SuiteRowStatus::InputError:
+      return "input_error";
+    case SuiteRowStatus::Pending:
+      return "pending";
   }
   return "?";
 }
@@ -388,91 +338,6 @@ std::string SuiteRow::field(const std::string& column) const {
 SuiteConfig loadSuiteConfig(const std::string& path) { return fromNode(ConfigNode::loadFile(path)); }
 SuiteConfig parseSuiteConfig(const std::string& yaml_text, const std::string& origin) {
   return fromNode(ConfigNode::loadText(yaml_text, origin));
-}
-
-SuiteReport runSuite(const SuiteConfig& suite, const SuiteRunOptions& o) {
-  const auto clock0 = std::chrono::steady_clock::now();
-  SuiteReport report;
-  std::vector<std::size_t> selected;
-  if (o.index) {
-    if (*o.index >= suite.entries.size())
-      throw InputError(suite.origin, 0, "--index",
-                       "the suite has " + std::to_string(suite.entries.size()) + " records (indices 0 to " +
-                           std::to_string(suite.entries.size() == 0 ? 0 : suite.entries.size() - 1) + "); got " +
-                           std::to_string(*o.index));
-    selected.push_back(*o.index);
-  } else {
-    for (std::size_t i = 0; i < suite.entries.size(); ++i) selected.push_back(i);
-  }
-  report.rows.resize(selected.size());
-  std::vector<std::size_t> todo;  // positions in `selected`
-  for (std::size_t k = 0; k < selected.size(); ++k) {
-    const SuiteEntry& e = suite.entries[selected[k]];
-    SuiteRow& row = report.rows[k];
-    row.index = e.index;
-    row.name = e.name;
-    const auto stored = o.force ? std::nullopt : readStoredRow(fs::path(e.config.job.output_directory) / kRowFile);
-    if (stored && stored->fingerprint == e.fingerprint) {
-      row.status = stored->status;
-      row.csv = stored->csv;
-      row.reused = true;
-      ++report.reused;
-      if (o.progress) o.progress("[" + e.name + "] done before (fingerprint " + e.fingerprint + "): not recomputed");
-    } else if (o.collect_only) {
-      row.status = SuiteRowStatus::Pending;
-      row.csv = rowCsv(e, e.config.job, SuiteRowStatus::Pending, nullptr, stored ? "settings or record changed since its run" : "");
-      ++report.pending;
-    } else {
-      todo.push_back(k);
-    }
-  }
-
-  int threads = o.threads.value_or(suite.batch.threads);
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), std::max<std::size_t>(1, todo.size())));
-  report.threads = threads;
-  std::vector<double> times(todo.size(), 0.0);
-  std::atomic<std::size_t> next{0};
-  std::mutex progress_mutex;
-  const std::function<void(const std::string&)> progress = [&](const std::string& line) {
-    if (!o.progress) return;
-    std::lock_guard<std::mutex> lock(progress_mutex);
-    o.progress(line);
-  };
-  auto worker = [&]() {
-    for (std::size_t j = next.fetch_add(1); j < todo.size(); j = next.fetch_add(1)) {
-      const std::size_t k = todo[j];
-      const SuiteEntry& e = suite.entries[selected[k]];
-      progress("[" + e.name + "] start (record " + std::to_string(e.index + 1) + " of " +
-               std::to_string(suite.entries.size()) + ")");
-      report.rows[k] = runEntry(e, suite.batch.plots, progress, times[j]);
-    }
-  };
-  if (threads == 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-    for (std::thread& t : pool) t.join();
-  }
-  report.computed = todo.size();
-  for (double t : times) report.cpu_sum_s += t;
-  for (const SuiteRow& r : report.rows) {
-    if (r.status == SuiteRowStatus::SolverFailure) ++report.failed;
-    if (r.status == SuiteRowStatus::InputError) ++report.input_errors;
-  }
-  if (!o.index) {
-    std::error_code ec;
-    fs::create_directories(suite.output_directory, ec);
-    if (ec)
-      throw std::runtime_error("cannot create the output directory '" + suite.output_directory + "': " + ec.message());
-    std::string csv = suiteCsvHeader() + "\n";
-    for (const SuiteRow& r : report.rows) csv += r.csv + "\n";
-    writeFileAtomically((fs::path(suite.output_directory) / "suite.csv").string(), csv);
-    report.wrote_suite_csv = true;
-  }
-  report.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
-  return report;
 }
 
 }  // namespace shaketraj

@@ -2,7 +2,9 @@
 /// \file suite.hpp
 /// Record suites: `shaketraj batch <suite.yaml>` runs the check of `check_config.hpp`
 /// (the verdict, the limiting factor and the largest passing scale) for many records on
-/// one table, a thread per record, and gathers one row per record in `suite.csv`.
+/// one table, a thread per record, and gathers one row per record in `suite.csv`. This
+/// header parses the suite and formats and reads its rows; the runner (the thread pool) is
+/// `apps/runners/batch.hpp`.
 ///
 /// The suite file is a check job (docs/check.md) whose `record:` is replaced by
 /// `records:`, either a list of record entries (the keys of `record:` plus an optional
@@ -26,7 +28,6 @@
 /// records that are not done; `suite.csv` is assembled from the `row.csv` files.
 
 #include <cstdint>
-#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -87,29 +88,31 @@ struct SuiteRow {
 /// The header line of suite.csv (without the newline).
 std::string suiteCsvHeader();
 
-/// What to run.
-struct SuiteRunOptions {
-  std::optional<std::size_t> index;  ///< only this record (0-based); none: every record
-  bool collect_only = false;         ///< run nothing: gather the finished rows (others pending)
-  bool force = false;                ///< recompute records even when done
-  std::optional<int> threads;        ///< overrides batch.threads
-  /// One line per event (record started, finished, each solve), prefixed by the record name.
-  std::function<void(const std::string&)> progress;
+/// The suite.csv row of one record (without the newline). `report` is null when there is
+/// none (an input error, or a pending record); `job` is the record's job (after
+/// windowProblem when there is a report: its window is the solved one).
+std::string suiteRowCsv(const SuiteEntry& entry, const SolveConfig& job, SuiteRowStatus status,
+                        const FeasibilityReport* report, const std::string& message);
+
+/// The file in a record's directory whose presence, with the record's fingerprint, marks
+/// it done.
+inline constexpr const char* kSuiteRowFile = "row.csv";
+
+/// The text of a record's kSuiteRowFile: a tag line with the fingerprint and the status,
+/// then the row.
+std::string suiteRowFile(const SuiteEntry& entry, const SuiteRow& row);
+
+/// What a previous run's kSuiteRowFile says.
+struct StoredSuiteRow {
+  std::string fingerprint;                          ///< the entry's fingerprint when it ran
+  SuiteRowStatus status = SuiteRowStatus::Pending;  ///< its status
+  std::string csv;                                  ///< its row
 };
 
-/// The result of a run.
-struct SuiteReport {
-  std::vector<SuiteRow> rows;  ///< in suite order (only the selected record with `index`)
-  std::size_t computed = 0, reused = 0, pending = 0, failed = 0, input_errors = 0;
-  int threads = 1;      ///< threads used
-  double wall_s = 0.0;  ///< wall time of the run
-  double cpu_sum_s = 0.0;  ///< sum of the records' own solve times (computed rows)
-  bool wrote_suite_csv = false;
-};
+/// Reads a kSuiteRowFile; nullopt when it is absent or not one.
+std::optional<StoredSuiteRow> readSuiteRowFile(const std::string& path);
 
-/// Runs (or resumes, or collects) a suite; writes every record's files and, unless
-/// `index` is set, `<output_directory>/suite.csv` (atomically). A record that fails
-/// (bad record content, solver failure) gets its row and does not stop the others.
-SuiteReport runSuite(const SuiteConfig& suite, const SuiteRunOptions& options = {});
+/// The text of suite.csv: the header and the rows, in the given order.
+std::string suiteCsv(const std::vector<SuiteRow>& rows);
 
 }  // namespace shaketraj
