@@ -29,6 +29,7 @@ find_package(NLopt REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Ipopt REQUIRED)
 find_package(CSDP REQUIRED)
+find_package(ZLIB REQUIRED)  # crc32 of the drive files and of the batch fingerprints
 
 set(SHAKETRAJ_WARNINGS -Wall -Wextra -Wpedantic)
 if(SHAKETRAJ_SANITIZE)
@@ -58,7 +59,7 @@ target_link_libraries(shaketraj
   PUBLIC Eigen3::Eigen
   PRIVATE SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
           SUNDIALS::sunmatrixdense_shared
-          NLopt::nlopt yaml-cpp Ipopt::Ipopt CSDP::CSDP)
+          NLopt::nlopt yaml-cpp Ipopt::Ipopt CSDP::CSDP ZLIB::ZLIB)
 set_target_properties(shaketraj PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0
                                            EXPORT_NAME shaketraj POSITION_INDEPENDENT_CODE ON)
 

@@ -9,6 +9,7 @@
 #include "cli_support.hpp"
 #include "shaketraj/io/drive_file.hpp"
 
+using shaketraj::CommandUnit;
 using shaketraj::DriveSignal;
 using shaketraj::readDriveFile;
 using shaketraj::testing::slurp;
@@ -74,6 +75,27 @@ TEST_F(CliSolve, WritesTrajectorySummaryFigureAndDriveFiles) {
   EXPECT_EQ(d.rate_hz, 1024.0);
   const std::string row1 = csv.substr(csv.find('\n') + 1);
   EXPECT_NEAR(d.u[0], std::stod(row1.substr(nthComma(row1, 9) + 1)), 1e-12);
+  // The command in volts, +-10 V = +-u_max of table A (1.5 mm); the references are the
+  // desired motion (x_d, v_d, a_desired of the trajectory), not the achieved one.
+  EXPECT_EQ(d.scaling.unit, CommandUnit::Volt);
+  EXPECT_NEAR(d.command[0], 10.0 * d.u[0] / 1.5e-3, 1e-12);
+  // Row k of trajectory.csv (1 ms grid from 2 s); column n.
+  auto cell = [&](std::size_t k, int n) {
+    std::size_t p = csv.find('\n');
+    for (std::size_t i = 0; i < k; ++i) p = csv.find('\n', p + 1);
+    const std::string row = csv.substr(p + 1, csv.find('\n', p + 1) - p - 1);
+    return std::stod(row.substr(nthComma(row, n) + 1));
+  };
+  constexpr double kDigits = 1e-9;  // trajectory.csv has 10 significant digits
+  // Drive sample 1024 is t = 3 s, row 1000 of the trajectory.
+  EXPECT_NEAR(d.x_ref[1024], cell(1000, 1), kDigits * std::abs(cell(1000, 1)));
+  EXPECT_NEAR(d.v_ref[1024], cell(1000, 2), kDigits * std::abs(cell(1000, 2)));
+  EXPECT_NEAR(d.a_ref[1024], cell(1000, 10), kDigits * std::abs(cell(1000, 10)));
+  EXPECT_GT(std::abs(d.x_ref[1024] - cell(1000, 5)), 100 * kDigits * std::abs(cell(1000, 1)))
+      << "x_ref is the desired x_d, not the achieved x";
+  const std::string dcsv = slurp(dir_ / "out" / "drive.csv");
+  EXPECT_EQ(dcsv.substr(0, dcsv.find('\n')), "t_s,command_V,u_m,x_ref_m,v_ref_m_s,a_ref_m_s2");
+  EXPECT_TRUE(contains(slurp(dir_ / "out" / "drive.json"), "\"unit\": \"V\"")) << slurp(dir_ / "out" / "drive.json");
   // Result files are readable like any other file (not mkstemp's 0600).
   const auto perms = fs::status(dir_ / "out" / "summary.json").permissions();
   EXPECT_NE(perms & fs::perms::others_read, fs::perms::none);

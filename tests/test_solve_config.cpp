@@ -244,6 +244,34 @@ TEST(SolveConfig, WindowIsCheckedAgainstTheRecordAndSetsTheStart) {
   }
 }
 
+TEST(SolveConfig, DriveBlockCommandUnits) {
+  const std::string head(kSyntheticJob);
+  const SolveConfig d = parseSolveConfig(head + "drive: {rate: 1024}\n", kRootOrigin);
+  ASSERT_TRUE(d.drive_rate_hz.has_value());
+  EXPECT_EQ(*d.drive_rate_hz, 1024.0);
+  EXPECT_EQ(d.drive_scaling.unit, CommandUnit::Volt) << "default +-10 V = +-the table's u_max";
+  EXPECT_EQ(d.drive_scaling.full_scale, 10.0);
+  EXPECT_EQ(d.drive_scaling.offset, 0.0);
+  EXPECT_EQ(d.drive_scaling.u_max, d.table.params.u_max);
+  const SolveConfig p = parseSolveConfig(head + "drive: {rate: 500, command: {unit: \"%\"}}\n", kRootOrigin);
+  EXPECT_EQ(p.drive_scaling.unit, CommandUnit::Percent);
+  EXPECT_EQ(p.drive_scaling.full_scale, 100.0);
+  const SolveConfig ma = parseSolveConfig(
+      head + "drive: {rate: 500, command: {unit: mA, full_scale: 8, offset: 12, u_max: 1.0e-3}}\n", kRootOrigin);
+  EXPECT_EQ(ma.drive_scaling.unit, CommandUnit::MilliAmpere);
+  EXPECT_EQ(ma.drive_scaling.full_scale, 8.0);
+  EXPECT_EQ(ma.drive_scaling.offset, 12.0);
+  EXPECT_EQ(ma.drive_scaling.u_max, 1.0e-3);
+  EXPECT_EQ(parseSolveConfig(head + "drive: {rate: 500, command: {unit: m}}\n", kRootOrigin).drive_scaling.unit,
+            CommandUnit::Metre);
+  EXPECT_EQ(errorOf(head + "drive: {rate: 500, command: {unit: furlong}}\n").key(), "drive.command.unit");
+  EXPECT_EQ(errorOf(head + "drive: {rate: 500, command: {unit: V, full_scale: 0}}\n").key(),
+            "drive.command.full_scale");
+  EXPECT_EQ(errorOf(head + "drive: {rate: 500, command: {u_max: -1}}\n").key(), "drive.command.u_max");
+  EXPECT_EQ(errorOf(head + "drive: {rate: 500, command: {unit: m, offset: 1}}\n").key(), "drive.command");
+  EXPECT_EQ(errorOf(head + "drive: {rate: 500, command: {volts: 10}}\n").key(), "drive.command.volts");
+}
+
 TEST(SolveConfig, ErrorsNameTheKeyAndLine) {
   const std::string head(kSyntheticJob);
   {

@@ -63,13 +63,7 @@ void registerSolve(CLI::App& app, int& exit_code) {
     const bool plotted = !args->no_plot && plotSeismicFigure(png, result, config);
     std::vector<std::string> drive_files;
     if (config.drive_rate_hz) {
-      const auto& sol = result.solution;
-      std::vector<double> u(sol.t.size()), x(sol.t.size());
-      for (std::size_t i = 0; i < sol.t.size(); ++i) {
-        u[i] = sol.u[i](0);
-        x[i] = sol.x[i](0);
-      }
-      const DriveSignal d = resampleDrive(sol.t, u, x, *config.drive_rate_hz, config.problem.t_begin);
+      const DriveSignal d = seismicDrive(result, *config.drive_rate_hz, config.problem.t_begin, config.drive_scaling);
       const std::string bin = driveBinary(d);
       drive_files = {(dir / "drive.csv").string(), (dir / "drive.f64").string(), (dir / "drive.json").string()};
       writeFileAtomically(drive_files[0], driveCsv(d));

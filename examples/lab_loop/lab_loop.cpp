@@ -98,14 +98,15 @@ SeismicResult compatibleTrajectory(const Accelerogram& record, const TableParams
   return solveSeismic(motion, spec, ProntoOptions{}, warm);
 }
 
-DriveSignal exportDrive(const SeismicResult& r, double rate, double t_offset, const fs::path& dir) {
-  const auto& sol = r.solution;
-  std::vector<double> u, x;
-  for (std::size_t k = 0; k < sol.t.size(); ++k) {
-    u.push_back(sol.u[k](0));
-    x.push_back(sol.x[k](0));
-  }
-  const DriveSignal d = resampleDrive(sol.t, u, x, rate, t_offset);
+/// The drive as `shaketraj solve` writes it: the command in volts (+-10 V = +-the valve's
+/// u_max) and the spool, with the desired x_d, v_d, a_c as the reference channels.
+DriveSignal exportDrive(const SeismicResult& r, const TableParams& table, double rate, double t_offset,
+                        const fs::path& dir) {
+  DriveScaling volts;
+  volts.unit = CommandUnit::Volt;
+  volts.full_scale = 10.0;
+  volts.u_max = table.u_max;
+  const DriveSignal d = seismicDrive(r, rate, t_offset, volts);
   const std::string bin = driveBinary(d);
   fs::create_directories(dir);
   writeFileAtomically((dir / "drive.f64").string(), bin);
@@ -136,14 +137,14 @@ int main(int argc, char** argv) {
                   a.t0, a.t1, toString(s.status), s.iterations.size(), s.time_s, 1e3 * first.max_abs_u,
                   first.rms_accel_error);
       if (s.status != ProntoStatus::Converged) return 3;
-      exportDrive(first, a.rate, a.t0, out);
+      exportDrive(first, table.params, a.rate, a.t0, out);
       drive_path = (out / "drive.json").string();
     }
 
     // 2. The drive as the controller reads it.
     const DriveSignal drive = readDriveFile(drive_path);
-    std::printf("drive       %s: %zu samples at %g Hz from t = %g s\n", drive_path.c_str(), drive.size(), drive.rate_hz,
-                drive.t0);
+    std::printf("drive       %s: %zu samples at %g Hz from t = %g s, command in %s\n", drive_path.c_str(), drive.size(),
+                drive.rate_hz, drive.t0, unitSymbol(drive.scaling.unit));
 
     // 3. The fixed-rate loop: feed-forward drive + displacement servo on the emulated table.
     const ShaketableModel<double> model(table.params);

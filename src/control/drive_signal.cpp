@@ -47,25 +47,49 @@ class CatmullRom {
 
 }  // namespace
 
-DriveSignal resampleDrive(const std::vector<double>& t, const std::vector<double>& u, const std::vector<double>& x,
-                          double rate_hz, double t_offset) {
+const char* unitSymbol(CommandUnit unit) {
+  switch (unit) {
+    case CommandUnit::Metre:
+      return "m";
+    case CommandUnit::Volt:
+      return "V";
+    case CommandUnit::Percent:
+      return "%";
+    case CommandUnit::MilliAmpere:
+      return "mA";
+  }
+  return "?";
+}
+
+DriveSignal resampleDrive(const DriveSource& src, double rate_hz, double t_offset, const DriveScaling& scaling) {
   if (!(rate_hz > 0.0) || !std::isfinite(rate_hz))
     throw std::invalid_argument("resampleDrive: the rate must be positive [Hz]");
-  if (t.size() < 2 || u.size() != t.size() || x.size() != t.size())
-    throw std::invalid_argument("resampleDrive: t, u, x need the same size, at least 2");
+  const std::vector<double>& t = src.t;
+  if (t.size() < 2 || src.u.size() != t.size() || src.x_ref.size() != t.size() || src.v_ref.size() != t.size() ||
+      src.a_ref.size() != t.size())
+    throw std::invalid_argument("resampleDrive: t, u, x_ref, v_ref, a_ref need the same size, at least 2");
+  if (scaling.unit != CommandUnit::Metre && (!(scaling.u_max > 0.0) || !(std::abs(scaling.full_scale) > 0.0)))
+    throw std::invalid_argument("resampleDrive: the command scaling needs u_max > 0 and a nonzero full scale");
   DriveSignal d;
   d.rate_hz = rate_hz;
   d.t0 = t.front() + t_offset;
+  d.scaling = scaling;
   const double span = t.back() - t.front();
-  const auto n = static_cast<std::size_t>(std::floor(span * rate_hz * (1 + 1e-12))) + 1;
-  const CatmullRom iu(t, u), ix(t, x);
-  d.u.reserve(n);
-  d.x_ref.reserve(n);
-  std::size_t ku = 0, kx = 0;
+  // floor(span * rate) + 1 samples; a span that is a whole number of periods up to
+  // rounding keeps its last sample.
+  constexpr double kRounding = 1e-12;
+  const auto n = static_cast<std::size_t>(std::floor(span * rate_hz * (1 + kRounding))) + 1;
+  const CatmullRom iu(t, src.u), ix(t, src.x_ref), iv(t, src.v_ref), ia(t, src.a_ref);
+  for (std::vector<double>* c : {&d.command, &d.u, &d.x_ref, &d.v_ref, &d.a_ref}) c->reserve(n);
+  std::size_t ku = 0, kx = 0, kv = 0, ka = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double ti = std::min(t.back(), t.front() + static_cast<double>(i) / rate_hz);
-    d.u.push_back(iu(ti, ku));
+    const double u = iu(ti, ku);
+    d.u.push_back(u);
+    d.command.push_back(scaling.command(u));
     d.x_ref.push_back(ix(ti, kx));
+    d.v_ref.push_back(iv(ti, kv));
+    d.a_ref.push_back(ia(ti, ka));
   }
   return d;
 }

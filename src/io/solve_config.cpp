@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "io/config_blocks.hpp"
+#include "io/drive_config.hpp"
 #include "io/record_config.hpp"
 #include "io/solve_config_node.hpp"
 #include "io/weights_config.hpp"
@@ -107,12 +108,9 @@ SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const 
   }
   if (root.has("output")) c.output_directory = detail::parseOutputBlock(root.child("output"));
   if (root.has("drive")) {
-    const detail::ConfigNode d = root.child("drive");
-    d.requireMapWithKeys({"rate"});
-    const detail::ConfigNode r = d.child("rate");
-    const double rate = r.asNumber();
-    if (!(rate > 0.0)) r.fail("must be positive [Hz], e.g. 1024");
-    c.drive_rate_hz = rate;
+    const detail::DriveSpec d = detail::parseDriveBlock(root.child("drive"), p.u_max);
+    c.drive_rate_hz = d.rate_hz;
+    c.drive_scaling = d.scaling;
   }
   return c;
 }

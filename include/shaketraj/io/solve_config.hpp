@@ -14,7 +14,7 @@
 ///                                                  # discretization: {scheme: rk4, step: 1.0e-3}
 ///                                                  # (the default) or continuous (CVODES)
 ///     output: {directory: out/elcentro}
-///     drive: {rate: 1024}                          # optional: drive files at 1024 Hz
+///     drive: {rate: 1024, command: {unit: V, full_scale: 10}}   # optional: drive files at 1024 Hz
 ///
 /// `table` and `record` are required. The window is applied after eq. 13 has run on the
 /// whole record. Relative paths are taken beside the config file, or, when nothing is
@@ -25,6 +25,7 @@
 #include <optional>
 #include <string>
 
+#include "shaketraj/control/drive_signal.hpp"
 #include "shaketraj/io/record.hpp"
 #include "shaketraj/io/table_config.hpp"
 #include "shaketraj/problems/seismic.hpp"
@@ -70,6 +71,8 @@ struct SolveConfig {
   }
   std::string output_directory = "out/solve";  ///< output.directory
   std::optional<double> drive_rate_hz;         ///< drive.rate: write drive files at this rate [Hz]
+  /// drive.command: the command channel's unit and scaling (default +-10 V = +-the table's u_max).
+  DriveScaling drive_scaling{CommandUnit::Volt, 10.0, 0.0, 0.0};
 };
 
 /// Reads and validates a solve configuration file (including the table file it names).
