@@ -1,9 +1,12 @@
 #include "shaketraj/io/seismic_output.hpp"
 
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
+#include <vector>
 
 #include "shaketraj/io/plot.hpp"
+#include "shaketraj/signal/response_spectrum.hpp"
 
 namespace shaketraj {
 
@@ -136,34 +139,68 @@ std::string formatSeismicSummary(const SeismicResult& r, const SolveConfig& c) {
 }
 
 bool plotSeismicFigure(const std::string& png_path, const SeismicResult& r, const SolveConfig& c) {
+  // Panels: table acceleration [g]; x [mm] with the stroke bound; u [mm] with +-u_max; the
+  // pressure states dP, sP [MPa]; the 5 %-damped PSA [g] of desired and achieved.
   const auto& s = r.solution;
-  const double t0 = c.problem.t_begin;
-  std::vector<double> t(s.t.size());
-  for (std::size_t i = 0; i < t.size(); ++i) t[i] = t0 + s.t[i];
-  struct Row {
-    const char* label;
-    double scale;
+  const SeismicProblemSpec& p = c.problem;
+  const std::size_t n = s.t.size();
+  std::vector<double> t(n);
+  for (std::size_t i = 0; i < n; ++i) t[i] = p.t_begin + s.t[i];
+  auto series = [&](const char* title, bool dashed, const auto& value) {
+    PlotSeries out{title, t, std::vector<double>(n), dashed};
+    for (std::size_t i = 0; i < n; ++i) out.y[i] = value(i);
+    return out;
   };
-  const Row rows[4] = {{"x [mm]", 1e3}, {"v [m/s]", 1.0}, {"dP [MPa]", 1e-6}, {"sP [MPa]", 1e-6}};
+  constexpr double kMm = 1e3, kMPa = 1e-6;
   std::vector<PlotPanel> panels;
-  for (int k = 0; k < 4; ++k) {
-    PlotSeries desired{"desired", t, {}, true}, achieved{"achieved", t, {}};
-    desired.y.reserve(t.size());
-    achieved.y.reserve(t.size());
-    for (std::size_t i = 0; i < t.size(); ++i) {
-      desired.y.push_back(rows[k].scale * s.x_desired[i](k));
-      achieved.y.push_back(rows[k].scale * s.x[i](k));
+  panels.push_back({"a [g]",
+                    {series("achieved", false, [&](std::size_t i) { return r.accel_achieved[i] / kStandardGravity; }),
+                     series("desired", true, [&](std::size_t i) { return r.accel_desired[i] / kStandardGravity; })},
+                    {},
+                    "table acceleration"});
+  panels.push_back({"x [mm]",
+                    {series("achieved", false, [&](std::size_t i) { return kMm * s.x[i](0); }),
+                     series("desired", true, [&](std::size_t i) { return kMm * s.x_desired[i](0); })},
+                    {{kMm * p.stroke, "stroke bound"}, {-kMm * p.stroke, "stroke bound"}},
+                    "displacement"});
+  panels.push_back({"u [mm]",
+                    {series("u", false, [&](std::size_t i) { return kMm * s.u[i](0); })},
+                    {{kMm * p.u_max, "+-u_max"}, {-kMm * p.u_max, "+-u_max"}},
+                    "spool"});
+  panels.push_back({"dP, sP [MPa]",
+                    {series("dP", false, [&](std::size_t i) { return kMPa * s.x[i](2); }),
+                     series("dP desired", true, [&](std::size_t i) { return kMPa * s.x_desired[i](2); }),
+                     series("sP", false, [&](std::size_t i) { return kMPa * s.x[i](3); })},
+                    {},
+                    "pressures: difference dP = P1 - P2 and sum deviation sP = P1 + P2 - (Ps + Pr)"});
+  // The spectra of the desired and achieved table acceleration, on the solution grid.
+  if (n > 2) {
+    ResponseSpectrumOptions so;  // 5 % damped, 60 periods from 0.02 s (near the PGA) to 5 s
+    constexpr double kShortest = 0.02, kLongest = 5.0;
+    constexpr int kPeriods = 60;
+    so.period_min = kShortest;
+    so.period_max = kLongest;
+    so.count = kPeriods;
+    const double dt = s.t[1] - s.t[0];
+    const ResponseSpectrum want = responseSpectrum(r.accel_desired, dt, so);
+    const ResponseSpectrum got = responseSpectrum(r.accel_achieved, dt, so);
+    PlotSeries a{"achieved", want.period, {}}, d{"desired", want.period, {}, true};
+    for (std::size_t j = 0; j < want.period.size(); ++j) {
+      a.y.push_back(got.psa[j] / kStandardGravity);
+      d.y.push_back(want.psa[j] / kStandardGravity);
     }
-    panels.push_back({rows[k].label, {std::move(achieved), std::move(desired)}});
+    PlotPanel spectra{"PSA [g]", {std::move(a), std::move(d)}, {}, "response spectra, 5 % damped", "period [s]"};
+    spectra.log_x = true;
+    panels.push_back(std::move(spectra));
   }
-  PlotSeries u{"u", t, {}};
-  for (std::size_t i = 0; i < t.size(); ++i) u.y.push_back(1e3 * s.u[i](0));
-  panels.push_back({"u [mm]", {std::move(u)}});
   PlotOptions o;
-  o.title = "Compatible trajectory (" + std::string(toString(s.summary.status)) + ")";
+  const std::string record = std::filesystem::path(c.record.path).filename().string();
+  char window[96];
+  std::snprintf(window, sizeof window, "[%.4g, %.4g] s", p.t_begin, p.t_end);
+  o.title = record + ", window " + window + ": " + toString(s.summary.status);
   o.xlabel = "t [s]";
   o.width = 1000;
-  o.height = 1300;
+  o.height = 1500;
   return plotPanelsPng(png_path, panels, o);
 }
 
