@@ -11,11 +11,12 @@ function(shaketraj_test_executable name label)
   add_executable(${name} ${ARGN})
   target_compile_options(${name} PRIVATE ${SHAKETRAJ_WARNINGS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE shaketraj::shaketraj GTest::gtest_main
+  target_link_libraries(${name} PRIVATE shaketraj::shaketraj shaketraj_runners GTest::gtest_main
     SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared yaml-cpp Ipopt::Ipopt NLopt::nlopt CSDP::CSDP)
   target_compile_definitions(${name} PRIVATE
     SHAKETRAJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    SHAKETRAJ_CLI="$<TARGET_FILE:shaketraj_cli>")
+    SHAKETRAJ_CLI="$<TARGET_FILE:shaketraj_cli>"
+    SHAKETRAJ_VERSION="${PROJECT_VERSION}")
   add_dependencies(${name} shaketraj_cli)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
 endfunction()

@@ -97,8 +97,80 @@ TEST_F(CliSignal, SpectrumWritesCsvAndPlotWhenPossible) {
   if (have_gnuplot) {
     EXPECT_EQ(slurp(dir_ / "spec.png").substr(1, 3), "PNG");
   }
-  // To standard output when no file is named.
-  ASSERT_EQ(run("spectrum " + kShipped + " --count 3"), 0) << err_;
+  // To standard output when no file is named (and no PNG beside the shipped record).
+  ASSERT_EQ(run("spectrum " + kShipped + " --count 3 --no-plot"), 0) << err_;
   EXPECT_EQ(std::count(out_.begin(), out_.end(), '\n'), 4);
   EXPECT_EQ(run("spectrum " + kShipped + " --damping 1.5"), 2);
+}
+
+TEST_F(CliSignal, SpectrumWithoutOutputPlotsBesideTheRecordOrSaysWhyNot) {
+  const fs::path rec = dir_ / "quake.csv";
+  fs::copy_file(kShipped, rec);
+  ASSERT_EQ(run("spectrum " + rec.string() + " --count 5"), 0) << err_;
+  EXPECT_EQ(std::count(out_.begin(), out_.end(), '\n'), 6) << "the CSV still goes to standard output";
+  const bool have_gnuplot = std::system("command -v gnuplot >/dev/null 2>&1") == 0;
+  if (have_gnuplot) {
+    EXPECT_NE(err_.find("wrote " + (dir_ / "quake.spectrum.png").string()), std::string::npos) << err_;
+    EXPECT_EQ(slurp(dir_ / "quake.spectrum.png").substr(1, 3), "PNG");
+  } else {
+    EXPECT_NE(err_.find("no plot written (gnuplot is not on the PATH)"), std::string::npos) << err_;
+  }
+  // Where it cannot write, it says so, and the CSV is still there.
+  ASSERT_EQ(run("spectrum " + rec.string() + " --count 5 --plot " + (dir_ / "no_such_dir" / "p.png").string()), 0);
+  if (have_gnuplot) {
+    EXPECT_NE(err_.find("no plot written (cannot write in '" + (dir_ / "no_such_dir").string() + "'"),
+              std::string::npos)
+        << err_;
+  }
+  EXPECT_EQ(std::count(out_.begin(), out_.end(), '\n'), 6);
+  // Without gnuplot on the PATH: the reason.
+  const std::string cmd = "PATH=/nonexistent " + std::string(SHAKETRAJ_CLI) + " spectrum " + rec.string() +
+                          " --count 5 --plot " + (dir_ / "x.png").string() + " >/dev/null 2>" +
+                          (dir_ / "err2.txt").string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_NE(slurp(dir_ / "err2.txt").find("no plot written (gnuplot is not on the PATH)"), std::string::npos)
+      << slurp(dir_ / "err2.txt");
+  EXPECT_FALSE(fs::exists(dir_ / "x.png"));
+}
+
+TEST_F(CliSignal, VersionIsTheProjectVersion) {
+  ASSERT_EQ(run("--version"), 0) << err_;
+  EXPECT_EQ(out_, std::string("shaketraj ") + SHAKETRAJ_VERSION + "\n");
+}
+
+TEST_F(CliSignal, AnImplausiblePgaWarnsThatTheUnitsMayBeWrong) {
+  // A CSV labelled g holding cm/s^2.
+  const fs::path rec = dir_ / "cm_as_g.csv";
+  std::ofstream(rec) << "time_s,accel_g\n0,0\n0.01,302.5\n0.02,-120\n0.03,0\n";
+  ASSERT_EQ(run("spectrum " + rec.string() + " --count 3 --no-plot"), 0) << err_;
+  EXPECT_NE(err_.find("shaketraj: warning: " + rec.string() + ": PGA 302.5 g"), std::string::npos) << err_;
+  EXPECT_NE(err_.find("are the units right?"), std::string::npos) << err_;
+  ASSERT_EQ(run("spectrum " + kShipped + " --count 3 --no-plot"), 0) << err_;
+  EXPECT_EQ(err_.find("warning"), std::string::npos) << err_;
+}
+
+TEST_F(CliSignal, DevicesAreRefusedAtOnce) {
+  // /dev/urandom would never end: refused before it is opened, exit code 2.
+  EXPECT_EQ(run("prepare /dev/urandom --dt 0.01 --units g"), 2);
+  EXPECT_NE(err_.find("/dev/urandom: not a regular file (a character device)"), std::string::npos) << err_;
+  EXPECT_EQ(run("spectrum " + kShipped + " --max-bytes 1000"), 2);
+  EXPECT_NE(err_.find("above the limit of 1000 bytes"), std::string::npos) << err_;
+}
+
+TEST_F(CliSignal, PrepareReadsASolveJob) {
+  const fs::path job = dir_ / "job.yaml";
+  std::ofstream(job) << "table: " << SHAKETRAJ_SOURCE_DIR << "/data/table_a.yaml\nrecord: {path: " << kShipped
+                     << ", units: g, window: [2, 8]}\nprepare: {Q: [0.156, 0.395], R: 1.0}\n"
+                        "weights: {R: 1.0e6}\nbounds: {u_max: 1.5e-3}\nsolver: {method: pronto}\n"
+                        "output: {directory: "
+                     << (dir_ / "never").string() << "}\n";
+  ASSERT_EQ(run("prepare -c " + job.string()), 0) << err_;
+  EXPECT_NE(out_.find("weights    q_p 0.156, q_v 0.395, r 1"), std::string::npos) << out_;
+  EXPECT_NE(out_.find("2001 samples"), std::string::npos) << "eq. 13 on the whole record, as solve does\n" << out_;
+  EXPECT_NE(err_.find("is a solve job"), std::string::npos) << err_;
+  EXPECT_FALSE(fs::exists(dir_ / "never")) << "prepare writes nothing of the solve";
+  // motion: is not the eq. 13 block's name.
+  std::ofstream(dir_ / "old.yaml") << "motion: {q_p: 0.1}\n";
+  EXPECT_EQ(run("prepare " + kShipped + " -c " + (dir_ / "old.yaml").string()), 2);
+  EXPECT_NE(err_.find("'motion': the eq. 13 weights are the 'prepare:' block"), std::string::npos) << err_;
 }

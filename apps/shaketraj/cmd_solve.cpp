@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "record_args.hpp"
 #include "shaketraj/io/atomic_file.hpp"
 #include "shaketraj/io/drive_file.hpp"
 #include "shaketraj/io/seismic_output.hpp"
@@ -31,6 +32,7 @@ void registerSolve(CLI::App& app, int& exit_code) {
     SolveConfig config = loadSolveConfig(args->config);
     if (!args->output_dir.empty()) config.output_directory = args->output_dir;
     const Accelerogram rec = readRecord(config.record);
+    warnAboutUnits(rec);
     if (rec.size() < 2) throw InputError(rec.source, 0, "", "the record needs at least two samples");
     std::unique_ptr<ConsistentMotion> motion;
     try {
@@ -59,13 +61,7 @@ void registerSolve(CLI::App& app, int& exit_code) {
     // A drive is written only for a solution that converged within every bound: a lab sends
     // it to the valve.
     if (config.drive_rate_hz && s.converged()) {
-      const auto& sol = result.solution;
-      std::vector<double> u(sol.t.size()), x(sol.t.size());
-      for (std::size_t i = 0; i < sol.t.size(); ++i) {
-        u[i] = sol.u[i](0);
-        x[i] = sol.x[i](0);
-      }
-      const DriveSignal d = resampleDrive(sol.t, u, x, *config.drive_rate_hz, config.problem.t_begin);
+      const DriveSignal d = seismicDrive(result, *config.drive_rate_hz, config.problem.t_begin, config.drive_scaling);
       const std::string bin = driveBinary(d);
       drive_files = {(dir / "drive.csv").string(), (dir / "drive.f64").string(), (dir / "drive.json").string()};
       writeFileAtomically(drive_files[0], driveCsv(d));

@@ -1,15 +1,25 @@
 #include "record_args.hpp"
 
+#include <cstdio>
+
 namespace shaketraj::cli {
+
+void warnAboutUnits(const Accelerogram& record) {
+  const std::string w = recordUnitsWarning(record);
+  if (!w.empty()) std::fprintf(stderr, "shaketraj: warning: %s\n", w.c_str());
+}
 
 void RecordArgs::add(CLI::App* cmd) {
   cmd->add_option("record", path, "record file (.AT2, .csv, or text); or give it in the config");
-  cmd->add_option("-c,--config", config, "YAML configuration (record, motion, limits, spectrum, baseline blocks)");
+  cmd->add_option("-c,--config", config,
+                  "YAML configuration (record, prepare, limits, spectrum, baseline, intensity blocks), or a solve job");
   cmd->add_option("--format", format, "record format: auto, csv, at2, column");
   cmd->add_option("--units", units, "acceleration units of the file: g, m/s^2, cm/s^2");
   cmd->add_option("--dt", dt, "sampling step [s] (one-column text)");
   cmd->add_option("--scale", scale, "scale factor applied to the record");
   cmd->add_option("--window", window, "time window t_begin t_end [s]")->expected(2);
+  cmd->add_option("--max-bytes", max_bytes, "refuse a record file larger than this [bytes] (default 1 GiB)")
+      ->check(CLI::PositiveNumber);
 }
 
 RecordSpec RecordArgs::spec(const std::optional<RecordSpec>& from_config) const {
@@ -32,6 +42,7 @@ RecordSpec RecordArgs::spec(const std::optional<RecordSpec>& from_config) const 
   }
   if (scale) s.scale = *scale;
   if (window.size() == 2) s.window = std::array<double, 2>{window[0], window[1]};
+  if (max_bytes) s.max_bytes = *max_bytes;
   return s;
 }
 
