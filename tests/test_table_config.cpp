@@ -78,8 +78,8 @@ TEST(TableConfig, MissingKeyIsNamed) {
 
 TEST(TableConfig, ImpossibleValuesAreNamed) {
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"Mt", "Mt: -5"}, {"Ps", "Ps: -1"}, {"x0", "x0: 0"}, {"u_max", "u_max: 1.0e-6"}, {"Cd", "Cd: 1.5"},
-      {"kappa", "kappa: .nan"}, {"Ap", "Ap: abc"}};
+      {"Mt", "Mt: -5"},  {"Ps", "Ps: -1"},         {"x0", "x0: 0"},  {"u_max", "u_max: 1.0e-6"},
+      {"Cd", "Cd: 1.5"}, {"kappa", "kappa: .nan"}, {"Ap", "Ap: abc"}};
   for (const auto& [key, line] : cases) {
     const std::string text = replaceLine(tableAText(), key, line);
     const InputError e = expectError([&] { parseTableConfig(text, "t.yaml"); });
@@ -95,4 +95,23 @@ TEST(TableConfig, MalformedAndMissingFiles) {
   EXPECT_NE(std::string(e2.what()).find("/nonexistent/table.yaml"), std::string::npos);
   const InputError e3 = expectError([] { parseTableConfig("", "empty.yaml"); });
   EXPECT_NE(std::string(e3.what()).find("empty"), std::string::npos);
+}
+
+TEST(TableConfig, ValveDynamicsKeysAreOptionalAndChecked) {
+  // absent: no spool lag, no delay (table A)
+  const TableConfig a = parseTableConfig(tableAText(), "t.yaml");
+  EXPECT_EQ(a.params.valve_tau, 0.0);
+  EXPECT_EQ(a.params.valve_delay, 0.0);
+  const TableConfig b = parseTableConfig(tableAText() + "valve_tau: 5.0e-3\nvalve_delay: 2.0e-3\n", "t.yaml");
+  EXPECT_EQ(b.params.valve_tau, 5e-3);
+  EXPECT_EQ(b.params.valve_delay, 2e-3);
+  const TableConfig back = parseTableConfig(tableConfigToYaml(b), "roundtrip");
+  EXPECT_EQ(back.params.valve_tau, 5e-3);
+  EXPECT_EQ(back.params.valve_delay, 2e-3);
+  for (const char* key : {"valve_tau", "valve_delay"}) {
+    const InputError e = expectError([&] { parseTableConfig(tableAText() + key + ": -1.0e-3\n", "t.yaml"); });
+    EXPECT_EQ(e.key(), key) << e.what();
+    EXPECT_GT(e.line(), 15);
+    EXPECT_NE(std::string(e.what()).find("non-negative"), std::string::npos) << e.what();
+  }
 }

@@ -10,8 +10,9 @@ namespace shaketraj {
 namespace detail {
 
 TableConfig tableFromNode(const ConfigNode& n) {
-  n.requireMapWithKeys({"name", "Mt", "Ap", "x0", "kappa", "Kl", "Ps", "Pr", "Cd", "rho", "nu", "Rtr", "w", "A_leak",
-                        "delta", "alpha", "u_max", "blend_order"});
+  n.requireMapWithKeys({"name",  "Mt",    "Ap",    "x0",          "kappa",     "Kl",         "Ps",
+                        "Pr",    "Cd",    "rho",   "nu",          "Rtr",       "w",          "A_leak",
+                        "delta", "alpha", "u_max", "blend_order", "valve_tau", "valve_delay"});
   TableConfig t;
   if (n.has("name")) t.name = n.string("name");
   TableParams& p = t.params;
@@ -32,6 +33,8 @@ TableConfig tableFromNode(const ConfigNode& n) {
   p.orifice.delta = n.number("delta");
   p.orifice.alpha = n.number("alpha");
   if (n.has("blend_order")) p.orifice.blend_order = n.child("blend_order").asInt();
+  if (n.has("valve_tau")) p.valve_tau = n.number("valve_tau");
+  if (n.has("valve_delay")) p.valve_delay = n.number("valve_delay");
   const std::vector<std::string> problems = p.validate();
   if (!problems.empty()) {
     // Name the first offending key with its line; list the others in the message.
@@ -77,7 +80,9 @@ std::string tableConfigToYaml(const TableConfig& t) {
     << "delta: " << o.delta << "  # half width of the area transition [m]\n"
     << "alpha: " << o.alpha << "  # tanh sharpness [1/Pa]\n"
     << "u_max: " << p.u_max << "  # spool stroke [m]\n"
-    << "blend_order: " << o.blend_order << "  # derivatives matched by the area blend\n";
+    << "blend_order: " << o.blend_order << "  # derivatives matched by the area blend\n"
+    << "valve_tau: " << p.valve_tau << "  # spool lag time constant [s] (0: none)\n"
+    << "valve_delay: " << p.valve_delay << "  # command-to-spool delay [s] (0: none)\n";
   return s.str();
 }
 

@@ -34,8 +34,93 @@ std::vector<std::string> TableParams::validate() const {
   need(e, fin(o.delta) && o.delta > 0, "delta", "a positive transition half width [m]", o.delta);
   need(e, fin(o.alpha) && o.alpha > 0, "alpha", "a positive tanh sharpness [1/Pa]", o.alpha);
   need(e, fin(u_max) && u_max > o.delta, "u_max", "a spool stroke larger than delta [m]", u_max);
+  need(e, fin(valve_tau) && valve_tau >= 0, "valve_tau", "a non-negative spool time constant [s]", valve_tau);
+  need(e, fin(valve_delay) && valve_delay >= 0, "valve_delay", "a non-negative valve delay [s]", valve_delay);
   need(e, o.blend_order >= 1 && o.blend_order <= 6, "blend_order", "an integer in [1, 6]", o.blend_order);
   return e;
+}
+
+const char* toString(TableParameter q) {
+  switch (q) {
+    case TableParameter::Mt:
+      return "Mt";
+    case TableParameter::Kl:
+      return "Kl";
+    case TableParameter::Cd:
+      return "Cd";
+    case TableParameter::kappa:
+      return "kappa";
+    case TableParameter::Rtr:
+      return "Rtr";
+    case TableParameter::valve_tau:
+      return "valve_tau";
+  }
+  return "?";
+}
+
+const char* unitOf(TableParameter q) {
+  switch (q) {
+    case TableParameter::Mt:
+      return "kg";
+    case TableParameter::Kl:
+      return "m^3/(s Pa)";
+    case TableParameter::Cd:
+      return "-";
+    case TableParameter::kappa:
+      return "Pa";
+    case TableParameter::Rtr:
+      return "-";
+    case TableParameter::valve_tau:
+      return "s";
+  }
+  return "?";
+}
+
+std::optional<TableParameter> tableParameterFromString(std::string_view key) {
+  for (const TableParameter q : kTableParameters)
+    if (key == toString(q)) return q;
+  return std::nullopt;
+}
+
+double tableParameter(const TableParams& p, TableParameter q) {
+  switch (q) {
+    case TableParameter::Mt:
+      return p.Mt;
+    case TableParameter::Kl:
+      return p.Kl;
+    case TableParameter::Cd:
+      return p.orifice.Cd;
+    case TableParameter::kappa:
+      return p.kappa;
+    case TableParameter::Rtr:
+      return p.orifice.Rtr;
+    case TableParameter::valve_tau:
+      return p.valve_tau;
+  }
+  return 0.0;
+}
+
+void setTableParameter(TableParams& p, TableParameter q, double value) {
+  switch (q) {
+    case TableParameter::Mt:
+      p.Mt = value;
+      break;
+    case TableParameter::Kl:
+      p.Kl = value;
+      break;
+    case TableParameter::Cd:
+      p.orifice.Cd = value;
+      break;
+    case TableParameter::kappa:
+      p.kappa = value;
+      break;
+    case TableParameter::Rtr:
+      p.orifice.Rtr = value;
+      break;
+    case TableParameter::valve_tau:
+      p.valve_tau = value;
+      break;
+  }
 }
 
 }  // namespace shaketraj

@@ -52,6 +52,8 @@ std::string formatTableSummary(const TableParams& p, const TableSummary& s, cons
   line("clearance area A_leak", p.orifice.A_leak, "m^2");
   line("area blend half width delta", p.orifice.delta, "m");
   line("tanh sharpness alpha", p.orifice.alpha, "1/Pa");
+  line("spool lag valve_tau", p.valve_tau, "s", p.valve_tau > 0 ? "" : "(none: the spool follows its command)");
+  line("valve delay valve_delay", p.valve_delay, "s", p.valve_delay > 0 ? "" : "(none)");
   o << "Derived\n";
   line("oil-column frequency", s.oil_column_hz, "Hz", "(mid-stroke, paper eq. 11)");
   line("oil-column damping ratio", s.oil_column_damping, "-");
@@ -61,6 +63,8 @@ std::string formatTableSummary(const TableParams& p, const TableSummary& s, cons
   line("bare-table acceleration limit", s.max_bare_acceleration / 9.80665, "g");
   line("stroke (total)", s.stroke, "m");
   line("valve flow gain (eq. 11 e)", s.valve_gain, "Pa/(m s)");
+  if (p.valve_tau > 0)
+    line("spool corner frequency", 1.0 / (2.0 * 3.14159265358979323846 * p.valve_tau), "Hz", "(1/(2 pi valve_tau))");
   o << "Eigenvalues of the mid-stroke linearisation [1/s]\n";
   for (const auto& ev : s.eigenvalues) {
     std::snprintf(b, sizeof b, "  %14.6g %+14.6gi\n", ev.real(), ev.imag());

@@ -2,7 +2,9 @@
 /// \file table_config.hpp
 /// Table parameters from YAML. The keys are the SPEC §4 symbols (Mt, Ap, x0, kappa, Kl,
 /// Ps, Pr, Cd, rho, nu, Rtr, w, A_leak, delta, alpha, u_max), all required, SI units;
-/// optional: `name` (text) and `blend_order` (orifice-area smoothness, default 2).
+/// optional: `name` (text), `blend_order` (orifice-area smoothness, default 2),
+/// `valve_tau` (spool lag time constant [s], default 0) and `valve_delay` (command-to-spool
+/// delay [s], default 0).
 /// Unknown keys, missing keys and impossible values raise InputError naming the key,
 /// the file and the line.
 
@@ -15,8 +17,8 @@ namespace shaketraj {
 
 /// A table read from YAML.
 struct TableConfig {
-  std::string name;     ///< free text; empty when not given
-  TableParams params;   ///< validated parameters
+  std::string name;    ///< free text; empty when not given
+  TableParams params;  ///< validated parameters
 };
 
 /// Reads and validates a table file.
