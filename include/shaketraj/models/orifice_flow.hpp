@@ -31,13 +31,28 @@ struct FlowJet {
   S Q_PP{0.0}, Q_Px{0.0}, Q_xx{0.0};
 };
 
+/// Derivatives of Q over the two flow-law parameters a trial can calibrate: the discharge
+/// coefficient Cd (through k1 = 2 Cd^2 A^2/rho) and the transition Reynolds number Rtr
+/// (through k2 = nu Rtr (w^2 + A)/(4 w)).
+template <class S>
+struct FlowParamJet {
+  S Q_Cd{0.0};   ///< dQ/dCd [m^3/s]
+  S Q_Rtr{0.0};  ///< dQ/dRtr [m^3/s]
+};
+
 /// The orifice flow law of one servovalve port.
 class OrificeFlow {
  public:
   /// The flow law of one land with the orifice parameters `p`.
   explicit OrificeFlow(const OrificeParams& p)
-      : area_(p), K1_(2.0 * p.Cd * p.Cd / p.rho), c2_(p.nu * p.Rtr / (4.0 * p.w)), w2_(p.w * p.w), alpha_(p.alpha),
-        Cd_(p.Cd), rho_(p.rho) {}
+      : area_(p),
+        K1_(2.0 * p.Cd * p.Cd / p.rho),
+        c2_(p.nu * p.Rtr / (4.0 * p.w)),
+        w2_(p.w * p.w),
+        alpha_(p.alpha),
+        Cd_(p.Cd),
+        rho_(p.rho),
+        Rtr_(p.Rtr) {}
 
   /// Flow and its derivatives up to `Order` (0, 1 or 2) at pressure drop P and spool xv.
   template <int Order, class S>
@@ -125,6 +140,21 @@ class OrificeFlow {
     return J;
   }
 
+  /// dQ/dCd and dQ/dRtr at pressure drop P and the spool opening `o`: with
+  /// r = sqrt(k1 P t + k2^2), dQ/dk1 = t^2 P/(2 r) + P (1 - t^2)/(2 k2) and
+  /// dQ/dk2 = t (k2/r - 1) - k1 P (1 - t^2)/(2 k2^2); dk1/dCd = 2 k1/Cd, dk2/dRtr = k2/Rtr.
+  template <class S>
+  FlowParamJet<S> paramDerivatives(const S& P, const Opening<S>& o) const {
+    using std::sqrt;
+    using std::tanh;
+    const S t = tanh(alpha_ * P);
+    const S z = 1.0 - t * t;
+    const S r = sqrt(o.k1 * P * t + o.k2 * o.k2);
+    const S Q_k1 = t * t * P / (2.0 * r) + 0.5 * P * z / o.k2;
+    const S Q_k2 = t * (o.k2 / r - 1.0) - 0.5 * o.k1 * P * z / (o.k2 * o.k2);
+    return {Q_k1 * (2.0 * o.k1 / Cd_), Q_k2 * (o.k2 / Rtr_)};
+  }
+
   /// Flow only [m^3/s].
   template <class S>
   S operator()(const S& P, const S& xv) const {
@@ -147,7 +177,7 @@ class OrificeFlow {
 
  private:
   OrificeArea area_;
-  double K1_, c2_, w2_, alpha_, Cd_, rho_;
+  double K1_, c2_, w2_, alpha_, Cd_, rho_, Rtr_;
 };
 
 }  // namespace shaketraj

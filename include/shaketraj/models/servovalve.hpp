@@ -57,6 +57,18 @@ class Servovalve {
     addPort<Order>(QB, -1.0, P2 - Pr_, g2a, g2b, op, +1.0);
   }
 
+  /// dQ/dCd and dQ/dRtr of the net chamber flows QA (into `A`) and QB (into `B`) at chamber
+  /// pressures (P1, P2) and spool u.
+  template <class S>
+  void paramDerivatives(const S& P1, const S& P2, const S& u, FlowParamJet<S>& A, FlowParamJet<S>& B) const {
+    const Opening<S> op = flow_.template opening<0>(u);
+    const Opening<S> on = flow_.template opening<0>(S(-u));
+    const FlowParamJet<S> a1 = flow_.paramDerivatives(S(Ps_) - P1, op), a2 = flow_.paramDerivatives(P1 - Pr_, on);
+    const FlowParamJet<S> b1 = flow_.paramDerivatives(S(Ps_) - P2, on), b2 = flow_.paramDerivatives(P2 - Pr_, op);
+    A = {a1.Q_Cd - a2.Q_Cd, a1.Q_Rtr - a2.Q_Rtr};
+    B = {b1.Q_Cd - b2.Q_Cd, b1.Q_Rtr - b2.Q_Rtr};
+  }
+
   /// The flow law of one land.
   const OrificeFlow& flow() const { return flow_; }
   /// Supply pressure [Pa].

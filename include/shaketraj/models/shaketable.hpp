@@ -12,11 +12,10 @@
 /// +Kl(chi4 - chi3); mass conservation (paper eq. 8) and eq. 12 give +Kl(P1 - P2),
 /// which is what both models implement.
 
+#include <Eigen/Core>
 #include <array>
 #include <stdexcept>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "shaketraj/models/model.hpp"
 #include "shaketraj/models/servovalve.hpp"
@@ -79,6 +78,41 @@ class ShaketableModel {
     QII.H = QA.H + QB.H;
   }
 
+  /// Jacobian of f over the TableParameter values, column j for kTableParameters[j] [SI].
+  using ParamJacobian = Eigen::Matrix<S, 4, kTableParameterCount>;
+
+  /// df/dp at (x, u) into Fp (the valve_tau column is zero: this model has no spool lag).
+  /// With c = kappa/(Ap D): df2/dMt = -(Ap/Mt^2) dP; d(f3, f4)/dkappa = (f3, f4)/kappa;
+  /// d(f3, f4)/dKl = c (-2 x0 dP, 2 x dP); Cd and Rtr enter through Q_I and Q_II.
+  void calcParamDiff(ParamJacobian& Fp, const State& x, const Input& uin, double /*t*/ = 0.0) const {
+    const S x1 = x(0), x3 = x(2), u = uin(0);
+    const double x0 = p_.x0, Ap = p_.Ap, Kl = p_.Kl;
+    ChamberFlow<S> QI, QII;
+    portCombinations<0>(x3, x(3), u, QI, QII);
+    const S D = x0 * x0 - x1 * x1;
+    const S c = p_.kappa / (Ap * D);
+    const S N3 = x0 * QI.Q - x1 * QII.Q - 2.0 * Kl * x0 * x3 - 2.0 * Ap * x0 * x(1);
+    const S N4 = x0 * QII.Q - x1 * QI.Q + 2.0 * Kl * x1 * x3 + 2.0 * Ap * x1 * x(1);
+    const Eigen::Matrix<S, 2, 1> P = chamberPressures(x);
+    FlowParamJet<S> A, B;
+    valve_.paramDerivatives(P(0), P(1), u, A, B);
+    const S QI_Cd = A.Q_Cd - B.Q_Cd, QII_Cd = A.Q_Cd + B.Q_Cd;
+    const S QI_Rtr = A.Q_Rtr - B.Q_Rtr, QII_Rtr = A.Q_Rtr + B.Q_Rtr;
+    constexpr int jMt = static_cast<int>(TableParameter::Mt), jKl = static_cast<int>(TableParameter::Kl),
+                  jCd = static_cast<int>(TableParameter::Cd), jKappa = static_cast<int>(TableParameter::kappa),
+                  jRtr = static_cast<int>(TableParameter::Rtr);
+    Fp.setZero();
+    Fp(1, jMt) = -(Ap / (p_.Mt * p_.Mt)) * x3;
+    Fp(2, jKl) = c * (-2.0 * x0 * x3);
+    Fp(3, jKl) = c * (2.0 * x1 * x3);
+    Fp(2, jCd) = c * (x0 * QI_Cd - x1 * QII_Cd);
+    Fp(3, jCd) = c * (x0 * QII_Cd - x1 * QI_Cd);
+    Fp(2, jKappa) = c * N3 / p_.kappa;
+    Fp(3, jKappa) = c * N4 / p_.kappa;
+    Fp(2, jRtr) = c * (x0 * QI_Rtr - x1 * QII_Rtr);
+    Fp(3, jRtr) = c * (x0 * QII_Rtr - x1 * QI_Rtr);
+  }
+
   Eigen::Vector4d stateScale() const { return tableStateScale(p_); }
   Eigen::Matrix<double, 1, 1> inputScale() const { return Eigen::Matrix<double, 1, 1>(p_.u_max); }
   /// The table parameters (SI units).
@@ -104,8 +138,8 @@ class ShaketableModel {
     d.f(3) = c * N4;
     if constexpr (Order >= 1) {
       using Vec5 = Eigen::Matrix<S, 5, 1>;
-      const S c1 = c * 2.0 * x1 / D;                                // dc/dx1
-      Vec5 g3, g4;                                                  // gradients of N3, N4 over (x, u)
+      const S c1 = c * 2.0 * x1 / D;  // dc/dx1
+      Vec5 g3, g4;                    // gradients of N3, N4 over (x, u)
       g3 << -QII.Q, S(-2.0 * Ap * x0), x0 * QI.g(0) - x1 * QII.g(0) - 2.0 * Kl * x0, x0 * QI.g(1) - x1 * QII.g(1),
           x0 * QI.g(2) - x1 * QII.g(2);
       g4 << -QI.Q + 2.0 * Kl * x3 + 2.0 * Ap * x2, 2.0 * Ap * x1, x0 * QII.g(0) - x1 * QI.g(0) + 2.0 * Kl * x1,
@@ -122,7 +156,7 @@ class ShaketableModel {
       if constexpr (Order >= 2) {
         using Mat5 = Eigen::Matrix<S, 5, 5>;
         const S c2 = c * (2.0 / D + 8.0 * x1 * x1 / (D * D));  // d2c/dx1^2
-        Mat5 H3 = Mat5::Zero(), H4 = Mat5::Zero();               // Hessians of N3, N4
+        Mat5 H3 = Mat5::Zero(), H4 = Mat5::Zero();             // Hessians of N3, N4
         H3.template block<3, 3>(2, 2) = x0 * QI.H - x1 * QII.H;
         H4.template block<3, 3>(2, 2) = x0 * QII.H - x1 * QI.H;
         for (int j = 0; j < 3; ++j) {
@@ -217,8 +251,8 @@ class ShaketableChamberModel {
       d.Fu << S(0.0), S(0.0), df3(4), df4(4);
       if constexpr (Order >= 2) {
         using Mat5 = Eigen::Matrix<S, 5, 5>;
-        auto assemble = [](const ChamberFlow<S>& Qc, const Vec5& g, const S& N, const S& c, const S& cx,
-                           const S& cxx, Mat5& out) {
+        auto assemble = [](const ChamberFlow<S>& Qc, const Vec5& g, const S& N, const S& c, const S& cx, const S& cxx,
+                           Mat5& out) {
           out.setZero();
           out.template block<3, 3>(2, 2) = c * Qc.H;
           out.row(0) += cx * g.transpose();
