@@ -16,5 +16,7 @@ void registerSolve(CLI::App& app, int& exit_code);
 void registerCheck(CLI::App& app, int& exit_code);
 void registerPeriodic(CLI::App& app, int& exit_code);
 void registerBatch(CLI::App& app, int& exit_code);
+void registerIdentify(CLI::App& app, int& exit_code);
+void registerEmulate(CLI::App& app, int& exit_code);
 
 }  // namespace shaketraj::cli

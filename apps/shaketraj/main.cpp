@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   cli::registerCheck(app, exit_code);
   cli::registerPeriodic(app, exit_code);
   cli::registerBatch(app, exit_code);
+  cli::registerIdentify(app, exit_code);
+  cli::registerEmulate(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
