@@ -176,6 +176,29 @@ TEST_F(CliIdentify, TimeBaseMustBeTheDrives) {
   EXPECT_FALSE(outputWritten());
 }
 
+TEST_F(CliIdentify, TheCommandCanComeFromTheDriveFile) {
+  // The played drive file gives the command; the logger recorded only t, x, a, dP.
+  DriveSignal d;
+  d.rate_hz = 1.0 / trial_.dt;
+  d.t0 = trial_.t0;
+  d.u = trial_.u;
+  d.x_ref.assign(d.u.size(), 0.0);
+  const std::string bin = driveBinary(d);
+  write(dir_ / "drive.f64", bin);
+  write(dir_ / "drive.json", driveSidecar(d, bin, "drive.f64").dump());
+  MeasuredTrial t = trial_;
+  std::string csv = measuredTrialCsv(t), out, l;
+  std::istringstream in(csv);
+  while (std::getline(in, l)) {  // drop the u column
+    const auto a = l.find(','), b = l.find(',', a + 1);
+    out += l.substr(0, a) + l.substr(b) + "\n";
+  }
+  write(dir_ / "trial.csv", out);
+  ASSERT_EQ(run("identify -q --no-plot " + job("drive: drive.json\n")), 0) << err_;
+  const TableConfig r = loadTableConfig((dir_ / "out" / "identified.yaml").string());
+  EXPECT_NEAR(r.params.Mt, 1725, 0.02 * 1725);
+}
+
 TEST_F(CliIdentify, UnknownParameterIsNamed) {
   const std::string j = job();
   std::string text = slurp(j);

@@ -387,16 +387,20 @@ MeasuredTrial parseMeasuredCsv(const std::string& text, const MeasuredSpec& spec
   return trial;
 }
 
-MeasuredTrial loadMeasuredTrial(const IdentifyConfig& config) {
-  std::ifstream in(config.measured.path, std::ios::binary);
-  if (!in) throw InputError(config.measured.path, 0, "", "cannot open the measured trial");
+MeasuredTrial readMeasuredTrial(const MeasuredSpec& spec, const std::optional<std::string>& drive_sidecar) {
+  std::ifstream in(spec.path, std::ios::binary);
+  if (!in) throw InputError(spec.path, 0, "", "cannot open the measured trial");
   std::stringstream s;
   s << in.rdbuf();
-  if (config.drive) {
-    const DriveSignal d = readDriveFile(*config.drive);
-    return parseMeasuredCsv(s.str(), config.measured, &d, *config.drive);
+  if (drive_sidecar) {
+    const DriveSignal d = readDriveFile(*drive_sidecar);
+    return parseMeasuredCsv(s.str(), spec, &d, *drive_sidecar);
   }
-  return parseMeasuredCsv(s.str(), config.measured);
+  return parseMeasuredCsv(s.str(), spec);
+}
+
+MeasuredTrial loadMeasuredTrial(const IdentifyConfig& config) {
+  return readMeasuredTrial(config.measured, config.drive);
 }
 
 std::string measuredTrialCsv(const MeasuredTrial& trial) {

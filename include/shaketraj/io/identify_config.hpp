@@ -75,6 +75,9 @@ IdentifyConfig parseIdentifyConfig(const std::string& yaml_text, const std::stri
 /// name the file, the line and the column: a missing column, a value that is not a finite
 /// number, a non-uniform or decreasing time base, a time base that differs from the drive's.
 MeasuredTrial loadMeasuredTrial(const IdentifyConfig& config);
+/// The same for any job with a `measured:` block: the trial file of `spec`, the command from
+/// the drive file `drive_sidecar` (its .json) when given.
+MeasuredTrial readMeasuredTrial(const MeasuredSpec& spec, const std::optional<std::string>& drive_sidecar = {});
 /// Parses measured-trial CSV text; `spec.path` names it in messages. `drive`, when given,
 /// supplies the command (its time base must be the file's).
 MeasuredTrial parseMeasuredCsv(const std::string& text, const MeasuredSpec& spec, const DriveSignal* drive = nullptr,
