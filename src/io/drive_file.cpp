@@ -116,6 +116,10 @@ std::string driveBinary(const DriveSignal& d) {
   std::string out;
   out.reserve(d.size() * 8 * kChannelCount);
   const auto ch = channelsOf(d);
+  for (const std::vector<double>* c : ch)
+    if (c->size() != d.size())
+      throw std::invalid_argument("driveBinary: every channel needs " + std::to_string(d.size()) +
+                                  " samples (the spool drive's), one has " + std::to_string(c->size()));
   for (std::size_t i = 0; i < d.size(); ++i)
     for (const std::vector<double>* c : ch) putLittleEndian(out, (*c)[i]);
   return out;
