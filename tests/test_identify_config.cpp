@@ -68,7 +68,8 @@ TEST(IdentifyConfig, ErrorsNameTheirKeys) {
       {"estimate: [Mt]\nfit: {max_stepp: 1}\n", "fit.max_stepp"},
   };
   for (const auto& [rest, key] : cases) {
-    const InputError e = expectError([&] { parseIdentifyConfig(job(rest), "job.yaml"); });
+    const std::string& text = rest;  // a structured binding cannot be captured by clang 14
+    const InputError e = expectError([&] { parseIdentifyConfig(job(text), "job.yaml"); });
     EXPECT_EQ(e.key(), key) << rest << ": " << e.what();
     EXPECT_EQ(e.file(), "job.yaml");
   }
@@ -121,7 +122,8 @@ TEST(MeasuredCsv, ErrorsNameTheFileLineAndColumn) {
       {"t,u,x,a,x\n0,0,0,0,0\n0.001,0,0,0,0\n", 1, "appears twice"},
   };
   for (const auto& [text, line, what] : cases) {
-    const InputError e = expectError([&] { parseMeasuredCsv(text, spec()); });
+    const std::string& csv = text;  // a structured binding cannot be captured by clang 14
+    const InputError e = expectError([&] { parseMeasuredCsv(csv, spec()); });
     EXPECT_EQ(e.file(), "trial.csv");
     EXPECT_EQ(e.line(), line) << text;
     EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
