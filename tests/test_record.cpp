@@ -315,6 +315,20 @@ TEST(RecordColumn, OneColumnNeedsDtAndUnits) {
   EXPECT_EQ(expectInputError([&] { parseRecordText("0.1\n-inf\n", s); }).line(), 2);
 }
 
+// A sample finite as written can overflow on the way to m/s^2 (found by fuzz_record).
+TEST(RecordColumn, ASampleThatOverflowsInTheConversionIsAnError) {
+  RecordSpec s = specFor("big.txt", RecordFormat::Column);
+  s.units = AccelUnits::G;
+  s.dt = 0.01;
+  const InputError e = expectInputError([&] { parseRecordText("0.1\n0.21e308\n-0.3\n", s); });
+  EXPECT_EQ(e.file(), "big.txt");
+  EXPECT_NE(std::string(e.what()).find("sample 1 (t = 0.01 s) overflows"), std::string::npos) << e.what();
+  s.units = AccelUnits::MPerS2;
+  s.scale = 1e300;
+  EXPECT_NE(std::string(expectInputError([&] { parseRecordText("0.1\n1e10\n", s); }).what()).find("overflows"),
+            std::string::npos);
+}
+
 TEST(RecordWindowAndScale, KeepsTheWindowAndScales) {
   RecordSpec s = specFor("w.csv", RecordFormat::Csv);
   s.scale = 2.0;

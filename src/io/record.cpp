@@ -529,6 +529,14 @@ Accelerogram parseRecordStream(std::istream& in, std::uintmax_t size, const Reco
   }
   r.source = spec.path;
   for (double& v : r.a) v *= spec.scale;
+  // Every sample was finite as read; the conversion to m/s^2 and the scale can overflow.
+  for (std::size_t k = 0; k < r.a.size(); ++k)
+    if (!std::isfinite(r.a[k])) {
+      char b[160];
+      std::snprintf(b, sizeof b, "sample %zu (t = %g s) overflows after the unit conversion and scale (%g)", k,
+                    r.t0 + r.dt * static_cast<double>(k), spec.scale);
+      throw InputError(spec.path, 0, "", b);
+    }
   if (spec.window) r = applyWindow(r, (*spec.window)[0], (*spec.window)[1], spec.path);
   return r;
 }
