@@ -1,11 +1,28 @@
-# Fuzz targets (libFuzzer; needs clang, and the library built with
-# -fsanitize=fuzzer-no-link: configure the project with CXX=clang++ -DSHAKETRAJ_FUZZ=ON).
-#  - ctest label `fuzz`: each target replays its seed corpus and runs a fixed-seed bounded
-#    number of mutations (SHAKETRAJ_FUZZ_RUNS), quick enough for every test run;
-#  - `cmake --build <dir> --target fuzz`: each target for SHAKETRAJ_FUZZ_SECONDS seconds,
-#    new inputs kept in <build>/fuzz/corpus_<target>/.
+# Fuzz targets. Two drivers for the same targets:
+#  - with clang and -DSHAKETRAJ_FUZZ=ON (the library built with -fsanitize=fuzzer-no-link),
+#    libFuzzer: ctest label `fuzz` replays each seed corpus and runs a fixed-seed bounded
+#    number of coverage-guided mutations (SHAKETRAJ_FUZZ_RUNS); `cmake --build <dir>
+#    --target fuzz` runs each target for SHAKETRAJ_FUZZ_SECONDS seconds, new inputs kept
+#    in <build>/fuzz/corpus_<target>/;
+#  - otherwise (every test build), replay_main.cpp: the corpus and a fixed-seed sequence of
+#    SHAKETRAJ_FUZZ_RUNS blind mutants of it, label `fuzz`.
 set(SHAKETRAJ_FUZZ_RUNS 20000 CACHE STRING "mutations per fuzz target in the test run")
 set(SHAKETRAJ_FUZZ_SECONDS 300 CACHE STRING "seconds per fuzz target for the 'fuzz' target")
+if(NOT SHAKETRAJ_FUZZ)
+  foreach(name record config)
+    add_executable(fuzz_${name} fuzz_${name}.cpp replay_main.cpp)
+    target_compile_options(fuzz_${name} PRIVATE ${SHAKETRAJ_WARNINGS})
+    target_link_libraries(fuzz_${name} PRIVATE shaketraj::shaketraj)
+    set(scratch ${CMAKE_CURRENT_BINARY_DIR}/replay_${name})
+    file(MAKE_DIRECTORY ${scratch})
+    add_test(NAME fuzz_${name}
+             COMMAND fuzz_${name} -seed=1 -runs=${SHAKETRAJ_FUZZ_RUNS} -max_len=4096
+                     ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}
+             WORKING_DIRECTORY ${scratch})
+    set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz TIMEOUT 600)
+  endforeach()
+  return()
+endif()
 set(_fuzz_runs)
 foreach(name record config)
   add_executable(fuzz_${name} fuzz_${name}.cpp)
