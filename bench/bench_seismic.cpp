@@ -105,7 +105,7 @@ void BM_SeismicElCentro(benchmark::State& state) {
 }
 BENCHMARK(BM_SeismicElCentro)->Arg(0)->Arg(10)->ArgName("t_end")->Unit(benchmark::kSecond)->Iterations(1);
 
-// Discrete-time PRONTO (discrete_pronto.hpp). state.range(0): end of the window [s] (0: the
+// Discrete-time PRONTO (solvers/pronto_discrete.hpp; 2 ms is the default step). state.range(0): end of the window [s] (0: the
 // whole record); state.range(1): the step [us]. Reports the relative difference of the
 // objective to the CVODES PRONTO's (rel_diff_cvodes; 0 when no reference is known).
 void BM_SeismicElCentroDiscrete(benchmark::State& state) {
@@ -136,6 +136,8 @@ void BM_SeismicElCentroDiscrete(benchmark::State& state) {
   state.counters["rel_diff_cvodes"] = ref > 0 ? (s.objective - ref) / ref : 0.0;
 }
 BENCHMARK(BM_SeismicElCentroDiscrete)
+    ->Args({0, 2000})
+    ->Args({10, 2000})
     ->Args({0, 1000})
     ->Args({10, 1000})
     ->Args({0, 500})
@@ -189,6 +191,7 @@ void BM_SeismicElCentroCompare(benchmark::State& state) {
   state.counters["speedup"] = sc.summary.time_s / sd.summary.time_s;
 }
 BENCHMARK(BM_SeismicElCentroCompare)
+    ->Args({10, 2000})
     ->Args({10, 1000})
     ->Args({0, 1000})
     ->ArgNames({"t_end", "step_us"})

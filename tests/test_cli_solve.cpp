@@ -60,7 +60,7 @@ TEST_F(CliSolve, WritesTrajectorySummaryFigureAndDriveFiles) {
 
   const std::string csv = slurp(dir_ / "out" / "trajectory.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,x_d,v_d,dP_d,sP_d,x,v,dP,sP,u,a_desired,a_table");
-  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2001) << "2 s on the 1 ms grid";
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 1001) << "2 s on the 2 ms grid";
   EXPECT_TRUE(contains(csv, "\n2,")) << "time is record time: the window starts at 2 s";
 
   const std::string js = slurp(dir_ / "out" / "summary.json");
@@ -79,7 +79,7 @@ TEST_F(CliSolve, WritesTrajectorySummaryFigureAndDriveFiles) {
   // desired motion (x_d, v_d, a_desired of the trajectory), not the achieved one.
   EXPECT_EQ(d.scaling.unit, CommandUnit::Volt);
   EXPECT_NEAR(d.command[0], 10.0 * d.u[0] / 1.5e-3, 1e-12);
-  // Row k of trajectory.csv (1 ms grid from 2 s); column n.
+  // Row k of trajectory.csv (2 ms grid from 2 s); column n.
   auto cell = [&](std::size_t k, int n) {
     std::size_t p = csv.find('\n');
     for (std::size_t i = 0; i < k; ++i) p = csv.find('\n', p + 1);
@@ -87,11 +87,11 @@ TEST_F(CliSolve, WritesTrajectorySummaryFigureAndDriveFiles) {
     return std::stod(row.substr(nthComma(row, n) + 1));
   };
   constexpr double kDigits = 1e-9;  // trajectory.csv has 10 significant digits
-  // Drive sample 1024 is t = 3 s, row 1000 of the trajectory.
-  EXPECT_NEAR(d.x_ref[1024], cell(1000, 1), kDigits * std::abs(cell(1000, 1)));
-  EXPECT_NEAR(d.v_ref[1024], cell(1000, 2), kDigits * std::abs(cell(1000, 2)));
-  EXPECT_NEAR(d.a_ref[1024], cell(1000, 10), kDigits * std::abs(cell(1000, 10)));
-  EXPECT_GT(std::abs(d.x_ref[1024] - cell(1000, 5)), 100 * kDigits * std::abs(cell(1000, 1)))
+  // Drive sample 1024 is t = 3 s, row 500 of the trajectory.
+  EXPECT_NEAR(d.x_ref[1024], cell(500, 1), kDigits * std::abs(cell(500, 1)));
+  EXPECT_NEAR(d.v_ref[1024], cell(500, 2), kDigits * std::abs(cell(500, 2)));
+  EXPECT_NEAR(d.a_ref[1024], cell(500, 10), kDigits * std::abs(cell(500, 10)));
+  EXPECT_GT(std::abs(d.x_ref[1024] - cell(500, 5)), 100 * kDigits * std::abs(cell(500, 1)))
       << "x_ref is the desired x_d, not the achieved x";
   const std::string dcsv = slurp(dir_ / "out" / "drive.csv");
   EXPECT_EQ(dcsv.substr(0, dcsv.find('\n')), "t_s,command_V,u_m,x_ref_m,v_ref_m_s,a_ref_m_s2");

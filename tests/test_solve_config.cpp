@@ -147,10 +147,14 @@ TEST(SolveConfig, BackEndMethodsAndTheirKeys) {
 
 TEST(SolveConfig, ProntoDiscretization) {
   const std::string head = "table: data/table_a.yaml\nrecord: {path: data/synthetic_default.csv}\n";
-  // the default: PRONTO on its discrete back end at its default step
+  // the default: PRONTO on its discrete back end at Example I's step
   const SolveConfig a = parseSolveConfig(head, kRootOrigin);
   EXPECT_EQ(a.solver.pronto.backend, ProntoBackend::Discrete);
-  EXPECT_DOUBLE_EQ(a.solver.pronto.discrete.step, DiscreteBackendOptions{}.step);
+  EXPECT_DOUBLE_EQ(a.solver.pronto.discrete.step, kSeismicDiscreteStep);
+  EXPECT_EQ(a.solver.pronto.discrete.max_step_halvings, 2);
+  EXPECT_EQ(parseSolveConfig(head + "solver: {discretization: {max_step_halvings: 0}}\n", kRootOrigin)
+                .solver.pronto.discrete.max_step_halvings,
+            0);
   const SolveConfig b =
       parseSolveConfig(head +
                            "solver: {method: pronto, tolerance: 1.0e-9, max_iterations: 7, newton: false, "
@@ -186,6 +190,10 @@ TEST(SolveConfig, ProntoDiscretization) {
   {
     const InputError e = errorOf(head + "solver: {discretization: {step: -1.0e-3}}\n");
     EXPECT_EQ(e.key(), "solver.discretization.step");
+  }
+  {
+    const InputError e = errorOf(head + "solver: {discretization: {max_step_halvings: -1}}\n");
+    EXPECT_EQ(e.key(), "solver.discretization.max_step_halvings");
   }
   {
     const InputError e = errorOf(head + "solver: {discretization: {stepsize: 1.0e-3}}\n");

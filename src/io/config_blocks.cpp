@@ -30,7 +30,7 @@ TableConfig parseTableBlock(const ConfigNode& n) {
 namespace {
 
 // solver.discretization: `continuous` / `none` (the continuous back end, CVODES) or a
-// mapping {scheme: rk4, step: 1.0e-3} (the discrete back end); absent keys keep `o`'s.
+// mapping {scheme: rk4, step: 2.0e-3, max_step_halvings: 2} (the discrete back end); absent keys keep `o`'s.
 void parseDiscretization(const ConfigNode& n, ProntoSolverOptions& o) {
   if (n.isScalar()) {
     const std::string v = n.asString();
@@ -38,15 +38,21 @@ void parseDiscretization(const ConfigNode& n, ProntoSolverOptions& o) {
       o.backend = ProntoBackend::Continuous;
       return;
     }
-    n.fail("expected continuous | none, or a mapping {scheme: rk4, step: 1.0e-3}; got '" + v + "'");
+    n.fail("expected continuous | none, or a mapping {scheme: rk4, step: 2.0e-3}; got '" + v + "'");
   }
-  n.requireMapWithKeys({"scheme", "step"});
+  n.requireMapWithKeys({"scheme", "step", "max_step_halvings"});
   if (n.has("scheme")) {
     const ConfigNode c = n.child("scheme");
     const std::string v = c.asString();
     if (v != "rk4") c.fail("unknown scheme '" + v + "'; expected: rk4");
   }
   if (n.has("step")) o.discrete.step = positive(n, "step");
+  if (n.has("max_step_halvings")) {
+    const ConfigNode c = n.child("max_step_halvings");
+    o.discrete.max_step_halvings = c.asInt();
+    if (o.discrete.max_step_halvings < 0 || o.discrete.max_step_halvings > 10)
+      c.fail("expected an integer from 0 to 10 (times the step may be halved)");
+  }
   o.backend = ProntoBackend::Discrete;
 }
 

@@ -19,6 +19,11 @@ TrackingProblem<ShaketableModel<double>> seismicProblem(const ConsistentMotion& 
   pr.R(0, 0) = spec.R;
   pr.P1 = spec.P1;
   pr.x0 = spec.x0;
+  // The consistent acceleration is linear between the record's samples: the reference has
+  // a kink at each, at whole multiples of dt from the window's start when it starts on one.
+  const double offset = (spec.t_begin - motion.t0()) / motion.dt();
+  if (motion.dt() > 0.0 && std::abs(offset - std::round(offset)) <= 1e-9 * std::max(1.0, std::abs(offset)))
+    pr.reference_period = motion.dt();
   const double t0 = spec.t_begin, k = p.Mt / p.Ap;
   pr.reference = [&motion, t0, k](double t, Model::State& xd, Model::Input& ud) {
     const ConsistentMotion::Point q = motion.eval(t0 + t);

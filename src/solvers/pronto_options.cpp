@@ -12,12 +12,4 @@ const char* toString(ProntoBackend b) {
   return "unknown";
 }
 
-const char* toString(DiscreteBackendOptions::Hold h) {
-  switch (h) {
-    case DiscreteBackendOptions::Hold::Zero:
-      return "zero";
-  }
-  return "unknown";
-}
-
 }  // namespace shaketraj

@@ -84,6 +84,14 @@ double relErr(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 
 }  // namespace
 
+// The step's variables y = (x, u0, u1) as one vector, and back.
+using VecY = Eigen::Matrix<double, StepMap::NY, 1>;
+VecY stepVariables(const Model::State& x, const Model::Input& u0, const Model::Input& u1) {
+  VecY y;
+  y << x, u0, u1;
+  return y;
+}
+
 // Phi_y and c_y (forward tangents of the stages) against central differences of the step.
 TEST(DiscretePronto, StepMapJacobianMatchesCentralDifferences) {
   const Model m(referenceTableA());
@@ -93,51 +101,42 @@ TEST(DiscretePronto, StepMapJacobianMatchesCentralDifferences) {
   S.barrier.delta = 0.5;  // puts the spool slack (0.6) in the -log part, x's in the quadratic
   StepMap phi(S);
   Model::State x;
-  Model::Input u;
-  testPoint(x, u);
+  Model::Input u0, u1;
+  testPoint(x, u0);
+  u1 << -0.3;  // the input changes sign over the step
   const int k = 3;
-  Eigen::Matrix4d A;
-  Eigen::Vector4d B, cx;
-  Model::Input cu;
-  phi.linearize(k, x, u, false, A, B, cx, cu);
-  Eigen::Matrix<double, 4, 5> Jfd;
-  Eigen::Matrix<double, 1, 5> cfd;
+  StepMap::MatXY J;
+  StepMap::RowY c;
+  phi.linearize(k, x, u0, u1, false, J, c);
+  StepMap::MatXY Jfd;
+  StepMap::RowY cfd;
   const double eps = 1e-6;
-  for (int j = 0; j < 5; ++j) {
-    Model::State xp = x, xm = x;
-    Model::Input up = u, um = u;
-    if (j < 4) {
-      xp(j) += eps;
-      xm(j) -= eps;
-    } else {
-      up(0) += eps;
-      um(0) -= eps;
-    }
+  const VecY y = stepVariables(x, u0, u1);
+  for (int j = 0; j < StepMap::NY; ++j) {
+    VecY yp = y, ym = y;
+    yp(j) += eps;
+    ym(j) -= eps;
     Model::State np, nm;
     StepMap::StepCost cp, cm;
     double ms = 1e300;
-    ASSERT_TRUE(phi.advance(k, xp, up, np, cp, ms));
-    ASSERT_TRUE(phi.advance(k, xm, um, nm, cm, ms));
+    ASSERT_TRUE(phi.advance(k, yp.head<4>(), yp.segment<1>(4), yp.tail<1>(), np, cp, ms));
+    ASSERT_TRUE(phi.advance(k, ym.head<4>(), ym.segment<1>(4), ym.tail<1>(), nm, cm, ms));
     Jfd.col(j) = (np - nm) / (2 * eps);
     cfd(j) = (cp.cost - cm.cost) / (2 * eps);
   }
-  Eigen::Matrix<double, 4, 5> J;
-  J << A, B;
-  Eigen::Matrix<double, 1, 5> c;
-  c << cx.transpose(), cu.transpose();
   EXPECT_LT(relErr(J, Jfd), 1e-7) << J << "\n\n" << Jfd;
   EXPECT_LT(relErr(c, cfd), 1e-7) << c << "\n" << cfd;
-  // jacobians(), the regulator's sweep, gives linearize()'s A and B exactly
-  Eigen::Matrix4d A2;
-  Eigen::Vector4d B2;
-  phi.jacobians(k, x, u, A2, B2);
-  EXPECT_EQ(A2, A);
-  EXPECT_EQ(B2, B);
-  // the same point through advance() and linearize(): the same next state
+  // jacobian(), the regulator's sweep, gives linearize()'s Phi_y exactly
+  StepMap::MatXY J2;
+  phi.jacobian(k, x, u0, u1, J2);
+  EXPECT_EQ(J2, J);
+  // both inputs matter: the step is not a held input
+  EXPECT_GT(J.col(4).norm(), 0.1 * J.col(5).norm());
+  EXPECT_GT(J.col(5).norm(), 0.1 * J.col(4).norm());
   Model::State xn;
   StepMap::StepCost sc;
   double ms = 1e300;
-  phi.advance(k, x, u, xn, sc, ms);
+  phi.advance(k, x, u0, u1, xn, sc, ms);
   EXPECT_LT(ms, 1.0);
 }
 
@@ -151,39 +150,32 @@ TEST(DiscretePronto, ContractedHessianMatchesCentralDifferences) {
   S.barrier.delta = 0.5;
   StepMap phi(S);
   Model::State x;
-  Model::Input u;
-  testPoint(x, u);
+  Model::Input u0, u1;
+  testPoint(x, u0);
+  u1 << -0.3;
   const Model::State lambda(0.3, -1.2, 0.7, 0.25);
   const int k = 5;
-  auto gradient = [&](const Model::State& xx, const Model::Input& uu) {
-    Eigen::Matrix4d A;
-    Eigen::Vector4d B, cx;
-    Model::Input cu;
-    phi.linearize(k, xx, uu, false, A, B, cx, cu);
-    Eigen::Matrix<double, 5, 1> g;
-    g << A.transpose() * lambda + cx, B.transpose() * lambda + cu;
+  auto gradient = [&](const VecY& y) {
+    StepMap::MatXY J;
+    StepMap::RowY c;
+    phi.linearize(k, y.head<4>(), y.segment<1>(4), y.tail<1>(), false, J, c);
+    const VecY g = J.transpose() * lambda + c.transpose();
     return g;
   };
-  Eigen::Matrix<double, 5, 5> Hfd;
+  StepMap::MatY Hfd;
   const double eps = 1e-5;
-  for (int j = 0; j < 5; ++j) {
-    Model::State xp = x, xm = x;
-    Model::Input up = u, um = u;
-    if (j < 4) {
-      xp(j) += eps;
-      xm(j) -= eps;
-    } else {
-      up(0) += eps;
-      um(0) -= eps;
-    }
-    Hfd.col(j) = (gradient(xp, up) - gradient(xm, um)) / (2 * eps);
+  const VecY y = stepVariables(x, u0, u1);
+  for (int j = 0; j < StepMap::NY; ++j) {
+    VecY yp = y, ym = y;
+    yp(j) += eps;
+    ym(j) -= eps;
+    Hfd.col(j) = (gradient(yp) - gradient(ym)) / (2 * eps);
   }
-  Eigen::Matrix4d A;
-  Eigen::Vector4d B, cx;
-  Model::Input cu;
-  phi.linearize(k, x, u, true, A, B, cx, cu);
+  StepMap::MatXY J;
+  StepMap::RowY c;
+  phi.linearize(k, x, u0, u1, true, J, c);
   using MatU = Eigen::Matrix<double, 1, 1>;
-  Eigen::Matrix<double, 5, 5> W, Wgn;
+  StepMap::MatY W, Wgn;
   const auto full = [](const MatU&, const MatU&) { return 1.0; };
   const auto none = [](const MatU&, const MatU&) { return 0.0; };
   EXPECT_EQ(phi.contract(lambda, full, W), 1.0);
@@ -193,8 +185,8 @@ TEST(DiscretePronto, ContractedHessianMatchesCentralDifferences) {
   // the dynamics' part is not negligible here (else the test would not test it)
   EXPECT_GT((W - Wgn).norm(), 1e-3 * Wgn.norm());
   // without the stage Hessians only the Gauss-Newton part is formed
-  phi.linearize(k, x, u, false, A, B, cx, cu);
-  Eigen::Matrix<double, 5, 5> W0;
+  phi.linearize(k, x, u0, u1, false, J, c);
+  StepMap::MatY W0;
   EXPECT_EQ(phi.contract(lambda, full, W0), 0.0);
   EXPECT_LT(relErr(W0, Wgn), 1e-15);
 }
@@ -315,14 +307,14 @@ TEST(DiscretePronto, AdjointGradientAndDecrementMatchFiniteDifferences) {
     double ms = 1e300;
     for (int k = 0; k < N; ++k) {
       StepMap::StepCost c;
-      phi.advance(k, it.x[static_cast<std::size_t>(k)], u[static_cast<std::size_t>(k)],
-                  it.x[static_cast<std::size_t>(k) + 1], c, ms);
+      const std::size_t kk = static_cast<std::size_t>(k);
+      phi.advance(k, it.x[kk], u[kk], u[kk + 1], it.x[kk + 1], c, ms);
       it.c.cost += c.cost;
     }
     it.c.cost += S.terminal(it.x.back());
   };
-  std::vector<Model::Input> u(static_cast<std::size_t>(N));
-  for (int k = 0; k < N; ++k) u[static_cast<std::size_t>(k)] << 0.3 * std::sin(60.0 * S.h * k) + 0.05;
+  std::vector<Model::Input> u(static_cast<std::size_t>(N) + 1);  // at the grid points
+  for (int k = 0; k <= N; ++k) u[static_cast<std::size_t>(k)] << 0.3 * std::sin(60.0 * S.h * k) + 0.05;
   DP::Iterate xi;
   openLoop(u, xi);
   const ProntoOptions po;
@@ -367,7 +359,7 @@ TEST(DiscretePronto, ConvergesQuadraticallyOnASmoothMotion) {
   const Model m(referenceTableA());
   const TrackingProblem<Model> pr = makeProblem(m, 1.0, Bounds::None);
   DiscreteSettings o;
-  o.pronto.tolerance = 1e-12;
+  o.pronto.tolerance = 1e-14;
   o.pronto.relative_tolerance = 1e-14;
   const auto sol = solveDiscrete(pr, o);
   const SolverSummary& s = sol.summary;
@@ -389,11 +381,10 @@ TEST(DiscretePronto, ConvergesQuadraticallyOnASmoothMotion) {
 }
 
 // As h -> 0 the discrete optimum tends to the continuous one (CVODES PRONTO). Measured on
-// this 0.3 s window: relative errors 6.5e-2, 3.8e-3, 2.9e-4, 3.3e-5 at h = 4, 2, 1, 0.5 ms,
-// i.e. order 4.1, 3.7, 3.1 per halving, tending to 2 (the input held over each step costs
-// O(h^2); RK4's own error is O(h^4)). A short window is dominated by the start and end
-// transients; on 10 s and on the whole El Centro record h = 1 ms is within 2e-5
-// (docs/performance.md).
+// this 0.3 s window: relative errors 7.2e-4, 2.2e-5, 1.2e-6, 9.4e-8 at h = 4, 2, 1, 0.5 ms,
+// i.e. order 5.0, 4.2, 3.6 per halving (RK4 with the input linear over each step is
+// O(h^4); the last halving approaches the accuracy of the CVODES reference itself). A
+// zero-order hold of the input costs O(h^2): 6.5e-2 ... 3.3e-5 on the same grids.
 TEST(DiscretePronto, GridConvergesToTheCvodesOptimum) {
   const Model m(referenceTableA());
   const TrackingProblem<Model> pr = makeProblem(m, 0.3, Bounds::Table);
@@ -412,16 +403,18 @@ TEST(DiscretePronto, GridConvergesToTheCvodesOptimum) {
     const auto sol = solveDiscrete(pr, o);
     ASSERT_TRUE(sol.summary.converged()) << sol.summary.fullReport();
     err.push_back(std::abs(sol.summary.objective - J) / J);
-    table += "h " + std::to_string(h) + "  J " + std::to_string(sol.summary.objective) + "  rel.err " +
-             std::to_string(err.back()) + "\n";
+    char line[128];
+    std::snprintf(line, sizeof line, "h %.2g ms  J %.12g  rel.err %.3e\n", 1e3 * h, sol.summary.objective, err.back());
+    table += line;
   }
   RecordProperty("grid", table);
+  std::printf("continuous J %.12g\n%s", J, table.c_str());
   for (std::size_t i = 1; i < err.size(); ++i) {
     const double order = std::log2(err[i - 1] / err[i]);
-    EXPECT_GT(order, 2.5) << table;
+    EXPECT_GT(order, 3.3) << table;
   }
-  EXPECT_LT(err[2], 5e-4) << table;  // h = 1 ms
-  EXPECT_LT(err[3], 1e-4) << table;  // h = 0.5 ms
+  EXPECT_LT(err[2], 5e-6) << table;  // h = 1 ms
+  EXPECT_LT(err[3], 5e-7) << table;  // h = 0.5 ms
 }
 
 // Stability of explicit RK4 at the default 1 ms step on table A: inside its region at

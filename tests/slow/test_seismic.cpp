@@ -67,9 +67,9 @@ TEST(Seismic, ElCentroFirstTenSecondsConvergesQuadratically) {
   EXPECT_LT(s.objective, s.pronto->initial_cost);
 }
 
-// The discrete-time PRONTO (the default of solve) against PRONTO on CVODES on the first 10 s:
-// the objective within 1e-4 relative and the drive within 1 % RMS (the criteria of issue 6
-// for making it the default), quadratic convergence to a rounding-level decrement.
+// The discrete-time PRONTO (the default of solve, 2 ms) against PRONTO on CVODES on the first
+// 10 s: the objective within 1e-5 relative and the drive within 1 % RMS, quadratic convergence to a rounding-level
+// decrement.
 TEST(Seismic, ElCentroFirstTenSecondsDiscreteAgreesWithCvodes) {
   const ConsistentMotion motion = elCentroMotion();
   SeismicProblemSpec spec;
@@ -84,21 +84,30 @@ TEST(Seismic, ElCentroFirstTenSecondsDiscreteAgreesWithCvodes) {
   ASSERT_TRUE(s.converged()) << s.fullReport();
   EXPECT_NE(s.solver.find("discrete"), std::string::npos) << s.solver;
   const double J = rc.solution.summary.objective;
-  EXPECT_LT(std::abs(s.objective - J), 1e-4 * J) << s.fullReport();
-  ASSERT_EQ(rd.solution.t.size(), rc.solution.t.size()) << "both on the 1 ms grid";
+  EXPECT_LT(std::abs(s.objective - J), 1e-5 * J) << s.fullReport();
+  // The discrete solution on its 2 ms grid, every other point of CVODES's 1 ms output grid.
+  ASSERT_EQ(2 * (rd.solution.t.size() - 1), rc.solution.t.size() - 1) << "2 ms against the 1 ms grid";
   double du2 = 0, u2 = 0;
   for (std::size_t k = 0; k < rd.solution.t.size(); ++k) {
-    ASSERT_NEAR(rd.solution.t[k], rc.solution.t[k], 1e-9);
-    du2 += std::pow(rd.solution.u[k](0) - rc.solution.u[k](0), 2);
-    u2 += std::pow(rc.solution.u[k](0), 2);
+    ASSERT_NEAR(rd.solution.t[k], rc.solution.t[2 * k], 1e-9);
+    du2 += std::pow(rd.solution.u[k](0) - rc.solution.u[2 * k](0), 2);
+    u2 += std::pow(rc.solution.u[2 * k](0), 2);
   }
   EXPECT_LT(std::sqrt(du2 / u2), 1e-2);
-  // stage 0 (the first barrier weight): each step at least two orders down, the last ones Newton
+  // stage 0 (the first barrier weight): once the decrement is below 10 % of the cost (the
+  // quadratic region; the first steps from the record's start are not in it), each step
+  // takes at least two orders off it; the last ones are Newton steps
   std::vector<double> d;
   for (const auto& it : s.pronto->log)
     if (it.stage == 0 && it.step > 0) d.push_back(it.decrement);
   ASSERT_GE(d.size(), 3u) << s.fullReport();
-  for (std::size_t i = 1; i < d.size(); ++i) EXPECT_LT(d[i], 1e-2 * d[i - 1]) << s.fullReport();
+  int quadratic = 0;
+  for (std::size_t i = 1; i < d.size(); ++i)
+    if (d[i - 1] < 0.1 * s.objective) {
+      EXPECT_LT(d[i], 1e-2 * d[i - 1]) << s.fullReport();
+      ++quadratic;
+    }
+  EXPECT_GE(quadratic, 2) << s.fullReport();
   EXPECT_TRUE(s.pronto->log.back().newton);
   EXPECT_LT(rd.max_abs_u, spec.u_max);
   EXPECT_LT(rd.max_abs_x, spec.stroke);

@@ -48,6 +48,10 @@ struct TrackingProblem {
   Eigen::Matrix<double, NX, NX> P1 = Eigen::Matrix<double, NX, NX>::Zero();
   double T = 1.0;            ///< horizon [s]
   State x0 = State::Zero();  ///< initial state
+  /// The reference is smooth between whole multiples of this period [s] (e.g. the record's
+  /// sampling step: the desired pressure has a kink at every sample); 0: no such knots. A
+  /// fixed-step discretisation aligns its steps with them.
+  double reference_period = 0.0;
   /// x_T of the terminal term [SI]; none: the desired state x_d(T) (paper eq. 14). Only
   /// PRONTO and the transcription honour it (the shooting back end rejects it).
   std::optional<State> terminal_target;

@@ -59,11 +59,24 @@ struct SeismicResult {
 /// unless pronto.backend says otherwise), or one of the independent methods, Ipopt on a
 /// Hermite-Simpson transcription (solvers/transcription.hpp) or NLopt single shooting with
 /// the adjoint gradient (solvers/shooting.hpp).
+/// The default discrete step of Example I [s].
+inline constexpr double kSeismicDiscreteStep = 2e-3;
+/// PRONTO's defaults with the discrete step of Example I.
+inline ProntoSolverOptions seismicProntoDefaults() {
+  ProntoSolverOptions o;
+  o.discrete.step = kSeismicDiscreteStep;
+  return o;
+}
+
 struct SeismicSolverOptions {
   /// Which method solves the problem.
   enum class Method { Pronto, Ipopt, Nlopt };
   Method method = Method::Pronto;
-  ProntoSolverOptions pronto;  ///< PRONTO: the driver and its back end
+  /// PRONTO: the driver and its back end. The discrete step defaults to
+  /// kSeismicDiscreteStep: the steps divide the record's sampling step, and the reference
+  /// is linear between samples, so 2 ms keeps the objective within 5e-6 of the
+  /// grid-converged one on El Centro (docs/performance.md).
+  ProntoSolverOptions pronto = seismicProntoDefaults();
   TranscriptionOptions ipopt;  ///< Method::Ipopt
   ShootingOptions nlopt;       ///< Method::Nlopt
   /// Sends every solver's progress lines to `progress` (none: silent).

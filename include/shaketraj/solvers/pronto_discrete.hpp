@@ -3,45 +3,53 @@
 /// The discrete back end of PRONTO (docs/algorithms.md#discrete-back-end): the problem is
 /// discretised first, then optimised exactly by the driver (solvers/pronto_driver.hpp).
 ///
-/// On the grid t_k = k h (k = 0..N, h = T/N, N = ceil(T / step)) the input is held over
-/// each step (u_k on [t_k, t_k+1)) and one classical Runge-Kutta step (RK4) gives the step
-/// map x_k+1 = Phi_k(x_k, u_k) and, from the same four stages, the step cost
-/// c_k(x_k, u_k) = h/6 (l_1 + 2 l_2 + 2 l_3 + l_4), l_i the running cost (tracking +
+/// On the grid t_k = k h (k = 0..N) the input is linear over each step, from its value u_k
+/// at the step's start to u_k+1 at its end (a first-order hold: the drive is continuous and
+/// represented to O(h^2), so the optimum's cost is O(h^4) from the continuous one's for a
+/// smooth drive). One classical Runge-Kutta step (RK4, its stages at the inputs of their
+/// times) gives the step map x_k+1 = Phi_k(x_k, u_k, u_k+1) and, from the same four stages,
+/// the step cost c_k = h/6 (l_1 + 2 l_2 + 2 l_3 + l_4), l_i the running cost (tracking +
 /// barrier) at stage i. The discrete problem is
-///   min sum_k c_k(x_k, u_k) + 1/2 ||x_N - x_T||_P1^2,  x_0 given.
+///   min sum_k c_k(x_k, u_k, u_k+1) + 1/2 ||x_N - x_T||_P1^2  over u_0..u_N,  x_0 given.
 /// Every quantity the driver compares (costs, decrements) is a deterministic smooth
 /// function of the iterate: there is no integration noise, so Newton converges to
-/// rounding-level decrements, and a projection is N steps of four model evaluations.
+/// rounding-level decrements.
 ///
-/// What the back end does for the driver (everything in the model's scaled variables):
-///  - the backward sweep along the current trajectory: the linearisation A_k = Phi_x,
-///    B_k = Phi_u and the step-cost gradient; the discrete time-varying LQR Riccati
-///    recursion of the regulator (weights h Q_r, h R_r; its gain K_r,k defines the
-///    projection); the co-state lambda_k of h o P along the closed loop; and the Riccati
-///    recursion of the LQ problem on the tangent space with the second-order terms
-///    W_k = Hessian over (x_k, u_k) of c_k + lambda_k+1' Phi_k. W_k is exact: the model's
-///    calcHess at the four stages, carried through the stages by their forward tangents and
-///    a second-order adjoint (Rk4StepMap::contract). Where the input Hessian R h +
-///    lambda' Phi_uu of a step falls below newton_blend_high of R h, that step's
-///    second-order terms are faded out (entirely below newton_blend_low); when the LQ
-///    problem is still not positive definite, or its Riccati solution escapes, the sweep
-///    reports a breakdown and the driver asks for the first-order one;
+/// The optimisation runs on the augmented state xi_k = (x_k, u_k) with the input
+/// w_k = u_k+1: xi_k+1 = (Phi_k(x_k, u_k, w_k), w_k), a system of the form PRONTO takes, with
+/// one more step in front, xi_0 = (x_0, w_-1), that chooses u_0 (x_0 is fixed). What the back
+/// end does for the driver (everything in the model's scaled variables):
+///  - the backward sweep along the current trajectory: the step Jacobians and the step-cost
+///    gradient; the discrete time-varying LQR Riccati recursion of the regulator (weights
+///    h Q_r, h R_r; its gain K_r,k defines the projection); the co-state lambda_k of h o P
+///    along the closed loop; and the Riccati recursion of the LQ problem on the tangent
+///    space with the second-order terms W_k = Hessian of c_k + lambda_k+1' Phi_k over
+///    (x_k, u_k, u_k+1). W_k is exact: the model's calcHess at the four stages, carried
+///    through the stages by their forward tangents and a second-order adjoint
+///    (Rk4StepMap::contract). Where the input Hessian of a step falls below
+///    newton_blend_high of R h, that step's second-order terms of the dynamics fade out
+///    (entirely below newton_blend_low), and an LQ input Hessian that the second-order terms
+///    carried in from later steps make smaller than newton_blend_low x R h is raised to that
+///    floor; a Riccati escape is a breakdown the driver answers with a first-order sweep;
 ///  - the direction (z, v) and Dh(xi) zeta by one linear forward pass;
-///  - the trials: the closed-loop roll-out u_k = u_k^xi + gamma v_k + K_r,k (x_k^xi +
-///    gamma z_k - x_k), x_k+1 = Phi_k(x_k, u_k).
+///  - the trials: the closed-loop roll-out w_k = w_k^xi + gamma v_k + K_r,k (xi_k^xi +
+///    gamma z_k - xi_k), x_k+1 = Phi_k(x_k, u_k, w_k).
+///
+/// The grid: N = ceil(T / step) equal steps; when the problem gives a reference period (the
+/// record's sampling step, TrackingProblem::reference_period) and T is a whole number of
+/// periods, h divides the period (or is a whole number of periods, for periods shorter than
+/// the step), so that the reference's knots are step ends.
 ///
 /// Stability of the explicit scheme: RK4's stability region reaches h |lambda| = 2.8 on the
 /// imaginary and 2.79 on the negative real axis. Table A's oil column at mid-stroke
-/// (eigenvalues about -6 +- 231i rad/s) gives h |lambda| = 0.23 at h = 1 ms, and along the
-/// El Centro solution every step is inside the region. But with a chamber pressure within
-/// 1 % of the supply or return pressure the orifice law is steep (h |lambda| up to 1 at
-/// mid-stroke, 4.8 at |x| = 0.2 m, 48 at the 0.245 m stroke bound), and there explicit RK4
-/// at 1 ms is unstable. So the back end verifies the result: every step is checked
-/// (rk4Amplification, the eigenvalues of h f_x at the step's start, computed only where
-/// ||h f_x|| in scaled variables exceeds 1), and a step outside the region makes the
-/// status IntegratorFailed with the time and h |lambda| in the message: use a smaller step
-/// or the continuous back end (whose BDF is implicit). A roll-out that blows up during the
-/// iteration has a non-finite cost, which the line search rejects.
+/// (eigenvalues about -6 +- 231i rad/s) gives h |lambda| = 0.46 at h = 2 ms; with a chamber
+/// pressure near the supply or return pressure the orifice law is steep and a step can fall
+/// outside. So the back end verifies the result: every step is checked (rk4Amplification,
+/// the eigenvalues of h f_x at the step's start, computed only where ||h f_x|| in scaled
+/// variables exceeds 1), and a step outside the region makes the status IntegratorFailed
+/// with the time and h |lambda| in the message: use a smaller step or the continuous back
+/// end. A roll-out that blows up during the iteration has a non-finite cost, which the line
+/// search rejects.
 ///
 /// Storage: the trajectory, gains, linearisation and direction on the grid, preallocated
 /// once per solve; the inner loops allocate nothing.
@@ -68,8 +76,25 @@
 
 namespace shaketraj {
 
+/// The number of equal steps of `problem`'s horizon for a target step: ceil(T / step), or,
+/// when the problem has a reference period p and T is a whole number of periods, the count
+/// whose step divides p (p / ceil(p / step)) or is a whole number of periods
+/// (p floor(step / p), for p shorter than the step).
+template <class Model>
+int discreteSteps(const TrackingProblem<Model>& problem, double step) {
+  const double T = problem.T, p = problem.reference_period;
+  if (p > 0.0) {
+    const double periods = T / p;
+    if (std::abs(periods - std::round(periods)) <= 1e-9 * std::max(1.0, periods)) {
+      const double h = p >= step ? p / std::ceil(p / step - 1e-9) : p * std::floor(step / p + 1e-9);
+      return std::max(1, static_cast<int>(std::lround(T / h)));
+    }
+  }
+  return std::max(1, static_cast<int>(std::ceil(T / step - 1e-9)));
+}
+
 /// A tracking problem in the model's scaled variables (core/scaled_problem.hpp) with its
-/// grid: N = ceil(T / step) steps of h = T / N, and the reference sampled on the half-step
+/// grid: N steps of h = T / N (discreteSteps), and the reference sampled on the half-step
 /// grid (the RK4 stages are at the steps' ends and middles).
 template <class Model>
 struct DiscreteProblem : ScaledProblem<Model> {
@@ -83,10 +108,10 @@ struct DiscreteProblem : ScaledProblem<Model> {
   State target = State::Zero();  ///< scaled target of the terminal term
 
   DiscreteProblem() = default;
-  /// Scales `problem` (which must outlive this) and samples its reference for
-  /// N = ceil(T / step) steps.
+  /// Scales `problem` (which must outlive this) and samples its reference on the grid of
+  /// discreteSteps(problem, step).
   DiscreteProblem(const TrackingProblem<Model>& problem, double step) : Base(problem) {
-    steps = std::max(1, static_cast<int>(std::ceil(problem.T / step - 1e-9)));
+    steps = discreteSteps(problem, step);
     h = problem.T / steps;
     xd.resize(2 * static_cast<std::size_t>(steps) + 1);
     ud.resize(xd.size());
@@ -102,11 +127,13 @@ struct DiscreteProblem : ScaledProblem<Model> {
   double terminal(const State& x) const { return Base::terminal(x, target); }
 };
 
-/// One RK4 step of the scaled model with the input held, and the step cost from the same
-/// stages: x+ = Phi(x, u), c(x, u). Its derivatives: `linearize` gives Phi_y, c_y
-/// (y = (x, u)) by forward tangents of the stages; `contract` the Hessian over y of
-/// lambda' Phi + c by a second-order adjoint of the stages: with Y_i = (X_i, u) the stage
-/// points, J_i = dY_i/dy and rho_i the adjoint of the stage slope k_i,
+/// One RK4 step of the scaled model with the input linear over the step, and the step
+/// cost from the same stages: x+ = Phi(y), c(y) with y = (x, u0, u1), the state at the
+/// step's start and the input at its start and end; stage i is at time t + c_i h with the
+/// input (1 - c_i) u0 + c_i u1. Its derivatives: `linearize` gives Phi_y, c_y by forward
+/// tangents of the stages; `contract` the Hessian over y of lambda' Phi + c by a second-order
+/// adjoint of the stages: with Y_i = (X_i, u_i) the stage points, J_i = dY_i/dy and rho_i the
+/// adjoint of the stage slope k_i,
 ///   Hess(lambda' Phi + c) = sum_i J_i' (sum_j rho_i,j Hess f_j(Y_i) + h w_i Hess l(Y_i)) J_i,
 /// exact because every other operation of the step is linear.
 template <class Model>
@@ -115,14 +142,19 @@ class Rk4StepMap {
   using Problem = DiscreteProblem<Model>;
   static constexpr int NX = Model::nx;
   static constexpr int NU = Model::nu;
-  static constexpr int NY = NX + NU;
+  static constexpr int NP = NX + NU;      ///< a stage point (X_i, u_i)
+  static constexpr int NY = NX + 2 * NU;  ///< the step's variables (x, u0, u1)
   using State = typename Problem::State;
   using Input = typename Problem::Input;
   using MatX = typename Problem::MatX;
   using MatXU = typename Problem::MatXU;
   using MatU = typename Problem::MatU;
-  using MatY = typename Problem::MatY;
+  using MatP = Eigen::Matrix<double, NP, NP>;  // Hessian at a stage point
+  using MatY = Eigen::Matrix<double, NY, NY>;  // Hessian over the step's variables
   using MatXY = Eigen::Matrix<double, NX, NY>;
+  using MatPY = Eigen::Matrix<double, NP, NY>;
+  using RowY = Eigen::Matrix<double, 1, NY>;
+  using MatUUY = Eigen::Matrix<double, NU, NY>;
 
   /// Running-cost parts of one step.
   struct StepCost {
@@ -132,17 +164,25 @@ class Rk4StepMap {
   };
 
   /// The step map of the discretised `S` (which must outlive it).
-  explicit Rk4StepMap(const Problem& S) : S_(S) {}
+  explicit Rk4StepMap(const Problem& S) : S_(S) {
+    for (int i = 0; i < 4; ++i) {
+      MatUUY& du = du_[static_cast<std::size_t>(i)];
+      du.setZero();
+      du.template middleCols<NU>(NX) = (1.0 - kC[i]) * MatU::Identity();
+      du.template rightCols<NU>() = kC[i] * MatU::Identity();
+    }
+  }
 
-  /// x+ = Phi_k(x, u) and the step cost of step k; `min_slack` is lowered to the smallest
-  /// slack of the stages. Returns false when a stage is not finite.
-  bool advance(int k, const State& x, const Input& u, State& xn, StepCost& c, double& min_slack) {
+  /// x+ = Phi_k(x, u0, u1) and the step cost of step k; `min_slack` is lowered to the
+  /// smallest slack of the stages. Returns false when a stage is not finite.
+  bool advance(int k, const State& x, const Input& u0, const Input& u1, State& xn, StepCost& c, double& min_slack) {
     const double h = S_.h, t = S_.h * k;
     const std::size_t j = 2 * static_cast<std::size_t>(k);
     State X = x, f;
     c = StepCost{};
     xn = x;
     for (int i = 0; i < 4; ++i) {
+      const Input u = stageInput(i, u0, u1);
       S_.template model<0>(d_, X, u, t + kC[i] * h, f, nullptr, nullptr, nullptr);
       const std::size_t r = j + kRef[i];
       double tr = 0.0, br = 0.0;
@@ -156,23 +196,25 @@ class Rk4StepMap {
     return xn.allFinite() && std::isfinite(c.cost);
   }
 
-  /// Phi_k(x, u), its Jacobians A = Phi_x, B = Phi_u, and the step cost's gradient (cx, cu).
-  /// With `second_order` the stage Hessians are kept for contract().
-  void linearize(int k, const State& x, const Input& u, bool second_order, MatX& A, MatXU& B, State& cx, Input& cu) {
+  /// Phi_k(x, u0, u1)'s Jacobian Phi_y and the step cost's gradient c_y. With
+  /// `second_order` the stage Hessians are kept for contract().
+  void linearize(int k, const State& x, const Input& u0, const Input& u1, bool second_order, MatXY& dPhi, RowY& dc) {
     const double h = S_.h, t = S_.h * k;
     const std::size_t j = 2 * static_cast<std::size_t>(k);
     second_ = second_order;
     State X = x, f;
     MatXY dX = MatXY::Zero();  // dX_i / dy
     dX.template leftCols<NX>().setIdentity();
-    MatXY dPhi = dX;
-    Eigen::Matrix<double, 1, NY> dc = Eigen::Matrix<double, 1, NY>::Zero();
+    dPhi = dX;
+    dc.setZero();
     MatX fx;
     MatXU fu;
     State lx;
     Input lu;
     for (int i = 0; i < 4; ++i) {
-      Stage& s = st_[static_cast<std::size_t>(i)];
+      const std::size_t ii = static_cast<std::size_t>(i);
+      Stage& s = st_[ii];
+      const Input u = stageInput(i, u0, u1);
       const double ti = t + kC[i] * h;
       const std::size_t r = j + kRef[i];
       if (second_order) {
@@ -181,80 +223,60 @@ class Rk4StepMap {
         S_.template model<1>(s.d, X, u, ti, f, &fx, &fu, nullptr);
       }
       S_.costDiff(X, u, S_.xd[r], S_.ud[r], lx, lu, &s.lyy);
-      s.J.setZero();
       s.J.template topRows<NX>() = dX;
-      s.J.template bottomRightCorner<NU, NU>().setIdentity();
+      s.J.template bottomRows<NU>() = du_[ii];
       s.fx = fx;
       s.lx = lx;
-      MatXY dk;      // dk_i / dy
-      if (i == 0) {  // dX_1 = [I 0]: the tangents are f's Jacobians themselves
-        dk.template leftCols<NX>() = fx;
-        dk.template rightCols<NU>() = fu;
-        dc.template leftCols<NX>() += (kW[i] * h) * lx.transpose();
-        dc.template rightCols<NU>() += (kW[i] * h) * lu.transpose();
-      } else {
-        dk.noalias() = fx * dX;
-        dk.template rightCols<NU>() += fu;
-        dc.template leftCols<NX>() += (kW[i] * h) * (lx.transpose() * dX.template leftCols<NX>());
-        dc.template rightCols<NU>() += (kW[i] * h) * (lx.transpose() * dX.template rightCols<NU>() + lu.transpose());
-      }
+      MatXY dk;  // dk_i / dy
+      dk.noalias() = fx * dX;
+      dk.noalias() += fu * du_[ii];
+      dc.noalias() += (kW[i] * h) * (lx.transpose() * dX + lu.transpose() * du_[ii]);
       dPhi += (kW[i] * h) * dk;
       if (i < 3) {
+        dX.setZero();
         dX.template leftCols<NX>().setIdentity();
-        dX.template rightCols<NU>().setZero();
         dX += (kC[i + 1] * h) * dk;
         X = x + (kC[i + 1] * h) * f;
       }
     }
-    A = dPhi.template leftCols<NX>();
-    B = dPhi.template rightCols<NU>();
-    cx = dc.template leftCols<NX>().transpose();
-    cu = dc.template rightCols<NU>().transpose();
   }
 
-  /// Phi_k's Jacobians A = Phi_x and B = Phi_u only, as linearize() gives them (the same
-  /// operations), without the cost's derivatives and keeping nothing for contract(): what the
-  /// projection's regulator needs.
-  void jacobians(int k, const State& x, const Input& u, MatX& A, MatXU& B) {
+  /// Phi_k's Jacobian Phi_y only, as linearize() gives it (the same operations), without the
+  /// cost's derivatives and keeping nothing for contract(): what the regulator needs.
+  void jacobian(int k, const State& x, const Input& u0, const Input& u1, MatXY& dPhi) {
     const double h = S_.h, t = S_.h * k;
     State X = x, f;
     MatXY dX = MatXY::Zero();
     dX.template leftCols<NX>().setIdentity();
-    MatXY dPhi = dX;
+    dPhi = dX;
     MatX fx;
     MatXU fu;
     for (int i = 0; i < 4; ++i) {
-      S_.template model<1>(d_, X, u, t + kC[i] * h, f, &fx, &fu, nullptr);
+      const std::size_t ii = static_cast<std::size_t>(i);
+      S_.template model<1>(d_, X, stageInput(i, u0, u1), t + kC[i] * h, f, &fx, &fu, nullptr);
       MatXY dk;
-      if (i == 0) {
-        dk.template leftCols<NX>() = fx;
-        dk.template rightCols<NU>() = fu;
-      } else {
-        dk.noalias() = fx * dX;
-        dk.template rightCols<NU>() += fu;
-      }
+      dk.noalias() = fx * dX;
+      dk.noalias() += fu * du_[ii];
       dPhi += (kW[i] * h) * dk;
       if (i < 3) {
+        dX.setZero();
         dX.template leftCols<NX>().setIdentity();
-        dX.template rightCols<NU>().setZero();
         dX += (kC[i + 1] * h) * dk;
         X = x + (kC[i + 1] * h) * f;
       }
     }
-    A = dPhi.template leftCols<NX>();
-    B = dPhi.template rightCols<NU>();
   }
 
-  /// After linearize(): the Hessian W over y = (x, u) of lambda' Phi + c, as G + theta D:
-  /// G = sum_i J_i' (h w_i Hess l(Y_i)) J_i the Gauss–Newton part (cost Hessians only), D the
-  /// part with the dynamics' second derivatives (needs linearize(second_order = true); else
-  /// theta is 0). `theta(Guu, Duu)` picks the weight in [0, 1] from the input blocks of G and
-  /// D (cheap quadratic forms in the last columns of J_i); W is then formed with one product
-  /// per stage. Returns theta.
+  /// After linearize(): the Hessian W over y of lambda' Phi + c, as G + theta D: G =
+  /// sum_i J_i' (h w_i Hess l(Y_i)) J_i the Gauss-Newton part (cost Hessians only), D the part
+  /// with the dynamics' second derivatives (needs linearize(second_order = true); else theta
+  /// is 0). `theta(Guu, Duu)` picks the weight in [0, 1] from the blocks of G and D over the
+  /// step's last input (its end value, the input the LQ problem solves for); W is then formed
+  /// with one congruence per stage. Returns theta.
   template <class Theta>
   double contract(const State& lambda, Theta&& theta, MatY& W) const {
     const double h = S_.h;
-    std::array<MatY, 4> G, D;
+    std::array<MatP, 4> G, D;
     MatU Guu = MatU::Zero(), Duu = MatU::Zero();
     State sigma = State::Zero();  // adjoint of the next stage point X_i+1
     for (int i = 3; i >= 0; --i) {
@@ -274,38 +296,19 @@ class Rk4StepMap {
     const double th = second_ ? theta(Guu, Duu) : 0.0;
     W.setZero();
     for (std::size_t i = 0; i < 4; ++i) {
-      const MatY M = th > 0.0 ? MatY(G[i] + th * D[i]) : G[i];
-      if (i == 0)
-        W += M;  // J_1 = I: the first stage is at (x, u) itself
-      else
-        addCongruence(st_[i].J, M, W);
+      const MatP M = th > 0.0 ? MatP(G[i] + th * D[i]) : G[i];
+      W.noalias() += st_[i].J.transpose() * M * st_[i].J;
     }
     return th;
   }
 
  private:
-  /// W += J' M J for a stage Jacobian J = [X_x X_u; 0 I] (the input is held over the step)
-  /// and a symmetric M, with the zero and identity blocks of J skipped: with
-  /// T = M_xx [X_x X_u] + [0 M_xu], the (x, x) and (x, u) blocks are X_x' T, the (u, x)
-  /// block their transpose and the (u, u) block X_u' T_u + M_ux X_u + M_uu.
-  static void addCongruence(const MatY& J, const MatY& M, MatY& W) {
-    const auto X = J.template topRows<NX>();
-    MatXY T;
-    T.noalias() = M.template topLeftCorner<NX, NX>() * X;
-    T.template rightCols<NU>() += M.template topRightCorner<NX, NU>();
-    MatXY WT;
-    WT.noalias() = X.template leftCols<NX>().transpose() * T;
-    W.template topRows<NX>() += WT;
-    W.template bottomLeftCorner<NU, NX>() += WT.template rightCols<NU>().transpose();
-    W.template bottomRightCorner<NU, NU>() += X.template rightCols<NU>().transpose() * T.template rightCols<NU>() +
-                                              M.template bottomLeftCorner<NU, NX>() * X.template rightCols<NU>() +
-                                              M.template bottomRightCorner<NU, NU>();
-  }
+  static Input stageInput(int i, const Input& u0, const Input& u1) { return (1.0 - kC[i]) * u0 + kC[i] * u1; }
 
   struct Stage {
     typename Model::Data d;  // the model at the stage point, with its (unscaled) Hessians
-    MatY lyy;
-    MatY J;  // dY_i / dy
+    MatP lyy;
+    MatPY J;  // dY_i / dy
     MatX fx;
     State lx;
   };
@@ -315,6 +318,7 @@ class Rk4StepMap {
   const Problem& S_;
   typename Model::Data d_;
   std::array<Stage, 4> st_;
+  std::array<MatUUY, 4> du_;  // d u_i / dy
   bool second_ = false;
 };
 
@@ -349,7 +353,7 @@ class DiscreteBackend {
   using Model = Model_;
   static constexpr int NX = Model::nx;
   static constexpr int NU = Model::nu;
-  static constexpr int NY = NX + NU;
+  static constexpr int NS = NX + NU;  ///< the augmented state xi = (x, u)
   using Problem = DiscreteProblem<Model>;
   using StepMap = Rk4StepMap<Model>;
   using State = typename Problem::State;
@@ -357,11 +361,14 @@ class DiscreteBackend {
   using MatX = typename Problem::MatX;
   using MatU = typename Problem::MatU;
   using MatXU = typename Problem::MatXU;
-  using MatUX = Eigen::Matrix<double, NU, NX>;
-  using MatY = typename Problem::MatY;
+  using Aug = Eigen::Matrix<double, NS, 1>;
+  using MatS = Eigen::Matrix<double, NS, NS>;
+  using MatSU = Eigen::Matrix<double, NS, NU>;
+  using MatUS = Eigen::Matrix<double, NU, NS>;
+  using MatY = typename StepMap::MatY;
 
-  /// A trajectory of the discrete system (scaled): x_0..x_N, u_0..u_N-1 (u_k held over
-  /// [t_k, t_k+1)), and its cost. (Solution::u at t_k is the mean of u_k-1 and u_k.)
+  /// A trajectory of the discrete system (scaled): x_0..x_N and the inputs u_0..u_N at the
+  /// grid points (linear between them), and its cost.
   struct Iterate {
     std::vector<State> x;
     std::vector<Input> u;
@@ -373,17 +380,19 @@ class DiscreteBackend {
   DiscreteBackend(const ProntoOptions& driver, const DiscreteBackendOptions& options) : po_(driver), opt_(options) {}
 
   // ---- the building blocks ----
-  /// Roll-out of the discrete closed loop u_k = u_k^xi + gamma v_k + K_r,k (x_k^xi + gamma z_k - x_k)
-  /// from x_0 (gamma = 0 and no direction: the projection of xi itself). False if not finite.
+  /// Roll-out of the discrete closed loop from x_0: u_0 = u_0^xi + gamma v_-1 and
+  /// u_k+1 = u_k+1^xi + gamma v_k + K_r,k (xi_k^xi + gamma z_k - xi_k) (gamma = 0 and no
+  /// direction: the projection of xi itself). False if not finite.
   bool rollout(const Problem& S, const Iterate& xi, double gamma, bool with_direction, Iterate& out);
   /// Backward sweep: linearisation, regulator, co-state and (unless regulator_only) the LQ
   /// problem with (newton) or without the second-order terms. False on a Newton breakdown
-  /// (positive definiteness lost or the Riccati solution escapes), with the reason in `why`.
+  /// (its Riccati solution escapes, or its input Hessian is not positive definite), with the
+  /// reason in `why`.
   bool backward(const Problem& S, const Iterate& xi, bool regulator_only, bool newton, std::string* why);
-  /// The direction of the last backward sweep from z_0 = 0; returns Dh(xi) zeta.
+  /// The direction of the last backward sweep; returns Dh(xi) zeta.
   double direction(const Problem& S);
-  /// Gradient of the open-loop cost sum c_k + m(x_N) over u_0..u_N-1 along the trajectory xi
-  /// (discrete adjoint lambda_k = A_k' lambda_k+1 + c_x,k); g[k] = B_k' lambda_k+1 + c_u,k.
+  /// Gradient of the open-loop cost sum c_k + m(x_N) over u_0..u_N along the trajectory xi
+  /// (the discrete adjoint of the steps).
   void openLoopGradient(const Problem& S, const Iterate& xi, std::vector<Input>& g);
   /// Steps whose second-order terms were (partly) faded in the last Newton sweep.
   long fadedSteps() const { return faded_; }
@@ -410,28 +419,32 @@ class DiscreteBackend {
   void accept() { std::swap(xi_, trial_); }
   ProntoCost& current() { return xi_.c; }
   double accuracyFloor() const { return opt_.accuracy_floor; }
-  /// The bounds are checked at every grid point with the held input of its step (the last
-  /// point with the last step's).
+  /// The bounds are checked at every grid point (the input is linear between them).
   std::size_t points() const { return xi_.x.size(); }
   double pointTime(std::size_t k) const { return S_.time(static_cast<int>(k)); }
-  double pointSlack(std::size_t j, std::size_t k) const {
-    return S_.slack(j, xi_.x[k], xi_.u[std::min(k, xi_.u.size() - 1)]);
-  }
+  double pointSlack(std::size_t j, std::size_t k) const { return S_.slack(j, xi_.x[k], xi_.u[k]); }
   std::string verify() const;
   bool sensitivity(OptimumSensitivity<NX>& out);
   void output(Solution<Model>& sol) const;
 
  private:
+  // One step of the augmented system: xi_j+1 = A xi_j + B w (linearised), index j = k + 1
+  // for the step k of the grid, j = 0 for the step that chooses u_0.
   struct StepStore {
-    MatX A;
-    MatXU B;
-    MatUX Kr, Ko;
+    MatS A;
+    MatSU B;
+    MatUS Kr, Ko;
     Input vo;
-    State a;
+    Aug a;
     Input b;
     MatU Ruu_inv;  // inverse input Hessian of the LQ problem (for the sensitivities)
   };
   void allocate(const Problem& S);
+  static Aug aug(const State& x, const Input& u) {
+    Aug y;
+    y << x, u;
+    return y;
+  }
 
   static constexpr double kEscape = 1e12;               // |P| beyond this multiple of the weights is an escape
   static constexpr double kAmplificationSlack = 1e-12;  // rounding allowance on |R(z)| <= 1
@@ -439,12 +452,12 @@ class DiscreteBackend {
   const DiscreteBackendOptions& opt_;
   Problem S_;
   Iterate xi_, trial_;
-  std::vector<StepStore> store_;
-  std::vector<State> z_;
-  std::vector<Input> v_;
+  std::vector<StepStore> store_;  // N + 1 steps
+  std::vector<Aug> z_;            // z_j of xi_j-1, j = 0..N+1 (z_0 = 0: x_0 and the dummy u_-1 fixed)
+  std::vector<Input> v_;          // v_j, j = 0..N
   State mx_ = State::Zero();
-  State lambda0_ = State::Zero();  // co-state at k = 0 of the last full sweep
-  MatX P0_ = MatX::Zero();         // Riccati matrix of the LQ problem at k = 0 of the last full sweep
+  State lambda0_ = State::Zero();  // co-state of x_0 of the last full sweep
+  MatX P0_ = MatX::Zero();         // Riccati matrix of x_0 (u_0 optimised) of the last full sweep
   long faded_ = 0;                 // steps whose second-order terms were faded in the last Newton sweep
   long raised_ = 0;                // steps whose LQ input Hessian was raised to its floor in the last Newton sweep
   ProntoDetails* det_ = nullptr;   // counters of the running solve
@@ -455,15 +468,15 @@ class DiscreteBackend {
 template <class Model>
 void DiscreteBackend<Model>::allocate(const Problem& S) {
   const std::size_t N = static_cast<std::size_t>(S.steps);
-  store_.resize(N);
-  z_.resize(N + 1);
-  v_.resize(N);
+  store_.resize(N + 1);
+  z_.resize(N + 2);
+  v_.resize(N + 1);
 }
 
 template <class Model>
 std::string DiscreteBackend<Model>::name() const {
   char b[96];
-  std::snprintf(b, sizeof b, "PRONTO (discrete, rk4, %s hold, h = %g s)", toString(opt_.hold), opt_.step);
+  std::snprintf(b, sizeof b, "PRONTO (discrete, rk4, linear input, h = %g s)", S_.h > 0 ? S_.h : opt_.step);
   return b;
 }
 
@@ -481,18 +494,25 @@ template <class Model>
 void DiscreteBackend<Model>::firstCurve(const Solution<Model>* warm_start) {
   const std::size_t NN = static_cast<std::size_t>(S_.steps);
   xi_.x.resize(NN + 1);
-  xi_.u.resize(NN);
+  xi_.u.resize(NN + 1);
   for (std::size_t k = 0; k <= NN; ++k) {
     if (warm_start && !warm_start->t.empty()) {
-      // nearest earlier sample of the warm start (its grid may differ)
+      // the warm start linearly interpolated (its grid may differ)
       const double t = S_.time(static_cast<int>(k));
-      const auto it = std::upper_bound(warm_start->t.begin(), warm_start->t.end(), t);
-      const std::size_t j = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (it - warm_start->t.begin()) - 1));
-      xi_.x[k] = warm_start->x[j].cwiseQuotient(S_.sx);
-      if (k < NN) xi_.u[k] = warm_start->u[j].cwiseQuotient(S_.su);
+      const auto& ts = warm_start->t;
+      const auto it = std::upper_bound(ts.begin(), ts.end(), t);
+      const std::size_t j =
+          ts.size() < 2
+              ? 0
+              : std::min<std::size_t>(ts.size() - 2,
+                                      static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (it - ts.begin()) - 1)));
+      const double s = ts.size() < 2 ? 0.0 : std::clamp((t - ts[j]) / (ts[j + 1] - ts[j]), 0.0, 1.0);
+      const std::size_t j1 = ts.size() < 2 ? j : j + 1;
+      xi_.x[k] = ((1 - s) * warm_start->x[j] + s * warm_start->x[j1]).cwiseQuotient(S_.sx);
+      xi_.u[k] = ((1 - s) * warm_start->u[j] + s * warm_start->u[j1]).cwiseQuotient(S_.su);
     } else {
       xi_.x[k] = S_.xd[2 * k];
-      if (k < NN) xi_.u[k] = S_.ud[2 * k];
+      xi_.u[k] = S_.ud[2 * k];
     }
   }
 }
@@ -503,22 +523,25 @@ bool DiscreteBackend<Model>::rollout(const Problem& S, const Iterate& xi, double
   const auto clock0 = std::chrono::steady_clock::now();
   allocate(S);
   const int N = S.steps;
+  const std::size_t NN = static_cast<std::size_t>(N);
   StepMap phi(S);
-  out.x.resize(static_cast<std::size_t>(N) + 1);
-  out.u.resize(static_cast<std::size_t>(N));
+  out.x.resize(NN + 1);
+  out.u.resize(NN + 1);
   out.x[0] = S.p->x0.cwiseQuotient(S.sx);
+  out.u[0] = with_direction ? Input(xi.u[0] + gamma * v_[0]) : xi.u[0];
   out.c = ProntoCost{};
   out.c.cost = 0.0;
   bool ok = true;
   typename StepMap::StepCost c;
   for (int k = 0; k < N && ok; ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);
-    const StepStore& s = store_[kk];
+    const StepStore& s = store_[kk + 1];
+    const Aug dev = aug(xi.x[kk] - out.x[kk], xi.u[kk] - out.u[kk]);
     if (with_direction)
-      out.u[kk] = xi.u[kk] + gamma * v_[kk] + s.Kr * (xi.x[kk] + gamma * z_[kk] - out.x[kk]);
+      out.u[kk + 1] = xi.u[kk + 1] + gamma * v_[kk + 1] + s.Kr * (dev + gamma * z_[kk + 1]);
     else
-      out.u[kk] = xi.u[kk] + s.Kr * (xi.x[kk] - out.x[kk]);
-    ok = phi.advance(k, out.x[kk], out.u[kk], out.x[kk + 1], c, out.c.min_slack);
+      out.u[kk + 1] = xi.u[kk + 1] + s.Kr * dev;
+    ok = phi.advance(k, out.x[kk], out.u[kk], out.u[kk + 1], out.x[kk + 1], c, out.c.min_slack);
     out.c.cost += c.cost;
     out.c.tracking += c.tracking;
     out.c.barrier += c.barrier;
@@ -547,14 +570,17 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
   const int N = S.steps;
   const double h = S.h;
   StepMap phi(S);
-  const MatX Qr = (po_.regulator_weight_scale * h) * S.Q;
+  // regulator weights on the augmented state (the input state is not weighted: the
+  // regulator acts on it through w) and on w
+  MatS Qr = MatS::Zero();
+  Qr.template topLeftCorner<NX, NX>() = (po_.regulator_weight_scale * h) * S.Q;
   const MatU Rr = (po_.regulator_weight_scale * h) * S.R;
-  // Terminal conditions: lambda_N = r_N = m_x, P_N = P1; the regulator from the ARE of the
-  // linearisation at the final point (as pronto.hpp: any other P_r,N makes K_r change
-  // within the last steps, and the projection would turn that into a spike of the drive).
+  // Terminal conditions: lambda_N = r_N = (m_x, 0), P_N = (P1, 0); the regulator from the ARE
+  // of the linearisation at the final point (any other P_r,N makes K_r change within the
+  // last steps, and the projection would turn that into a spike of the drive).
   const State xN = xi.x.back();
   mx_ = S.P1 * (xN - S.target);
-  MatX Pr = S.P1;
+  MatS Pr = MatS::Zero();
   {
     typename Model::Data d;
     State f;
@@ -562,76 +588,97 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
     MatXU B;
     S.template model<1>(d, xN, xi.u.back(), S.p->T, f, &A, &B, nullptr);
     try {
-      Pr = solveContinuousAre(A, B, S.Q * po_.regulator_weight_scale, S.R * po_.regulator_weight_scale);
+      Pr.template topLeftCorner<NX, NX>() =
+          solveContinuousAre(A, B, S.Q * po_.regulator_weight_scale, S.R * po_.regulator_weight_scale);
     } catch (const std::runtime_error&) {
-      Pr = po_.regulator_weight_scale * S.Q;
+      Pr.template topLeftCorner<NX, NX>() = po_.regulator_weight_scale * S.Q;
     }
   }
-  State lambda = mx_, r = mx_;
-  MatX P = S.P1;
+  Aug lambda = aug(mx_, Input::Zero()), r = lambda;
+  MatS P = MatS::Zero();
+  P.template topLeftCorner<NX, NX>() = S.P1;
   const double escape = kEscape * (1.0 + S.P1.norm() + S.Q.norm());
   const double rmin = h * S.R.diagonal().minCoeff();
   const bool second = newton && !regulator_only;
   faded_ = 0;
   raised_ = 0;
   typename Model::Data dreg;  // the model workspace of the Taylor regulator
+  typename StepMap::MatXY dPhi;
+  typename StepMap::RowY dc;
   bool ok = true;
-  for (int k = N - 1; k >= 0; --k) {
-    const std::size_t kk = static_cast<std::size_t>(k);
-    StepStore& s = store_[kk];
-    if (regulator_only && opt_.taylor_first_regulator) {
-      State f;
-      MatX F;
-      MatXU G;
-      S.template model<1>(dreg, xi.x[kk], xi.u[kk], S.time(k), f, &F, &G, nullptr);
-      const MatX hF = h * F;
-      s.A = MatX::Identity() + hF + 0.5 * hF * hF;
-      s.B = h * G + (0.5 * h) * (hF * G);
-    } else if (regulator_only)
-      phi.jacobians(k, xi.x[kk], xi.u[kk], s.A, s.B);
-    else
-      phi.linearize(k, xi.x[kk], xi.u[kk], second, s.A, s.B, s.a, s.b);
-    const MatX& A = s.A;
-    const MatXU& B = s.B;
-    // discrete LQR of the regulator: weights h Q_r, h R_r
-    const MatXU PrB = Pr * B;
+  for (int j = N; j >= 0; --j) {  // step j: the grid's step k = j - 1; j = 0 chooses u_0
+    const std::size_t jj = static_cast<std::size_t>(j);
+    StepStore& s = store_[jj];
+    s.A.setZero();
+    s.B.setZero();
+    s.a.setZero();
+    s.b.setZero();
+    s.B.template bottomRows<NU>().setIdentity();  // the input state of xi_j+1 is w
+    MatY W = MatY::Zero();
+    if (j == 0) {
+      s.A.template topLeftCorner<NX, NX>().setIdentity();  // x_0 passes; u_0 = w
+    } else {
+      const std::size_t k = jj - 1;
+      if (regulator_only && opt_.taylor_first_regulator) {
+        // Taylor steps of the linearised dynamics with the input linear over the step
+        State f;
+        MatX F;
+        MatXU G;
+        S.template model<1>(dreg, xi.x[k], xi.u[k], S.time(static_cast<int>(k)), f, &F, &G, nullptr);
+        const MatX hF = h * F;
+        dPhi.template leftCols<NX>() = MatX::Identity() + hF + 0.5 * hF * hF;
+        dPhi.template middleCols<NU>(NX) = (0.5 * h) * G + (h * h / 3.0) * (F * G);
+        dPhi.template rightCols<NU>() = (0.5 * h) * G + (h * h / 6.0) * (F * G);
+      } else if (regulator_only) {
+        phi.jacobian(static_cast<int>(k), xi.x[k], xi.u[k], xi.u[k + 1], dPhi);
+      } else {
+        phi.linearize(static_cast<int>(k), xi.x[k], xi.u[k], xi.u[k + 1], second, dPhi, dc);
+        s.a = dc.template leftCols<NS>().transpose();
+        s.b = dc.template rightCols<NU>().transpose();
+      }
+      s.A.template topRows<NX>() = dPhi.template leftCols<NS>();
+      s.B.template topRows<NX>() = dPhi.template rightCols<NU>();
+    }
+    const MatS& A = s.A;
+    const MatSU& B = s.B;
+    // discrete LQR of the regulator
+    const MatSU PrB = Pr * B;
     const MatU Rr2 = Rr + B.transpose() * PrB;
-    // a 1 x 1 system is a division (Eigen's LDLT/LLT solve with a 1 x NX right-hand side
-    // goes through its blocked triangular solver: about 5 % of a solve's instructions)
     if constexpr (NU == 1)
       s.Kr = (PrB.transpose() * A) / Rr2(0, 0);
     else
       s.Kr = Rr2.ldlt().solve(PrB.transpose() * A);
     if (!regulator_only) {
       // the LQ problem on the tangent space with W = Hess(c_k + lambda_k+1' Phi_k)
-      MatY W;
-      const double theta = phi.contract(
-          lambda,
-          [&](const MatU& Guu, const MatU& Duu) {
-            const MatU Wuu = Guu + Duu;
-            double lmin;
-            if constexpr (NU == 1)
-              lmin = Wuu(0, 0);
-            else
-              lmin = Eigen::SelfAdjointEigenSolver<MatU>(0.5 * (Wuu + Wuu.transpose())).eigenvalues().minCoeff();
-            const double curv = lmin / rmin;
-            return std::clamp((curv - po_.newton_blend_low) / (po_.newton_blend_high - po_.newton_blend_low), 0.0, 1.0);
-          },
-          W);
-      if (second && theta < 1.0) ++faded_;
-      const MatXU PB = P * B;
-      MatU Ruu;
-      MatUX Rux;
+      double theta = 0.0;
+      if (j > 0) {
+        theta = phi.contract(
+            lambda.template head<NX>(),
+            [&](const MatU& Guu, const MatU& Duu) {
+              const MatU Wuu = Guu + Duu;
+              double lmin;
+              if constexpr (NU == 1)
+                lmin = Wuu(0, 0);
+              else
+                lmin = Eigen::SelfAdjointEigenSolver<MatU>(0.5 * (Wuu + Wuu.transpose())).eigenvalues().minCoeff();
+              const double curv = lmin / rmin;
+              return std::clamp((curv - po_.newton_blend_low) / (po_.newton_blend_high - po_.newton_blend_low), 0.0,
+                                1.0);
+            },
+            W);
+        if (second && theta < 1.0) ++faded_;
+      }
+      const MatSU PB = P * B;
+      MatU Ruu = W.template bottomRightCorner<NU, NU>() + B.transpose() * PB;
+      const MatUS Rux = W.template bottomLeftCorner<NU, NS>() + PB.transpose() * A;
       const Input g = s.b + B.transpose() * r;
+      // The LQ problem on the tangent space has a unique minimiser, a descent direction,
+      // when every step's input Hessian is positive definite; where the second-order terms
+      // (carried in P from the later steps) make it smaller than newton_blend_low x R h, it
+      // is raised to that floor: the direction then minimises a slightly stiffer quadratic
+      // model, and near a regular optimum (where the Newton model is positive definite) no
+      // step is raised.
       const double floor = po_.newton_blend_low * rmin;
-      // The step's LQ input system. The LQ problem on the tangent space has a unique
-      // minimiser, a descent direction, when every step's input Hessian Ruu is positive
-      // definite; where the second-order terms (carried in P from the later steps) make it
-      // smaller than newton_blend_low x R h, it is raised to that floor: the direction then
-      // minimises a slightly stiffer quadratic model, and near a regular optimum (where the
-      // Newton model is positive definite) no step is raised.
-      Ruu = W.template bottomRightCorner<NU, NU>() + B.transpose() * PB;
-      Rux = W.template bottomLeftCorner<NU, NX>() + PB.transpose() * A;
       bool pd = true;
       if constexpr (NU == 1) {
         if (second && Ruu(0, 0) < floor) {
@@ -650,7 +697,6 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
           const Eigen::SelfAdjointEigenSolver<MatU> es(Rs);
           if (es.eigenvalues().minCoeff() < floor) {
             Rs = es.eigenvectors() * es.eigenvalues().cwiseMax(floor).asDiagonal() * es.eigenvectors().transpose();
-            Ruu = Rs;
             ++raised_;
           }
         }
@@ -663,15 +709,18 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
         }
       }
       if (!pd) {
-        if (why) *why = "LQ input Hessian not positive definite at t = " + std::to_string(S.time(k)) + " s";
+        if (why)
+          *why = "LQ input Hessian not positive definite at t = " + std::to_string(S.time(std::max(0, j - 1))) + " s";
         ok = false;
         break;
       }
-      P = W.template topLeftCorner<NX, NX>() + A.transpose() * P * A - Rux.transpose() * s.Ko;
+      P = W.template topLeftCorner<NS, NS>() + A.transpose() * P * A - Rux.transpose() * s.Ko;
       P = 0.5 * (P + P.transpose()).eval();
       r = s.a + A.transpose() * r - s.Ko.transpose() * g;
       if (!s.Ko.allFinite() || P.norm() > escape) {
-        if (why) *why = "Riccati solution of the LQ problem escapes at t = " + std::to_string(S.time(k)) + " s";
+        if (why)
+          *why =
+              "Riccati solution of the LQ problem escapes at t = " + std::to_string(S.time(std::max(0, j - 1))) + " s";
         ok = false;
         break;
       }
@@ -682,8 +731,9 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
     Pr = 0.5 * (Pr + Pr.transpose()).eval();
   }
   if (ok && !regulator_only) {
-    lambda0_ = lambda;
-    P0_ = P;
+    // after the step that chooses u_0: the value function of x_0 alone
+    lambda0_ = lambda.template head<NX>();
+    P0_ = P.template topLeftCorner<NX, NX>();
   }
   if (det_) {
     det_->backward_sweeps += 1;
@@ -700,31 +750,31 @@ double DiscreteBackend<Model>::direction(const Problem& S) {
   const int N = S.steps;
   double dh = 0.0;
   z_[0].setZero();
-  for (int k = 0; k < N; ++k) {
-    const std::size_t kk = static_cast<std::size_t>(k);
-    const StepStore& s = store_[kk];
-    v_[kk] = s.vo - s.Ko * z_[kk];
-    dh += s.a.dot(z_[kk]) + s.b.dot(v_[kk]);
-    z_[kk + 1] = s.A * z_[kk] + s.B * v_[kk];
+  for (int j = 0; j <= N; ++j) {
+    const std::size_t jj = static_cast<std::size_t>(j);
+    const StepStore& s = store_[jj];
+    v_[jj] = s.vo - s.Ko * z_[jj];
+    dh += s.a.dot(z_[jj]) + s.b.dot(v_[jj]);
+    z_[jj + 1] = s.A * z_[jj] + s.B * v_[jj];
   }
-  return dh + mx_.dot(z_[static_cast<std::size_t>(N)]);
+  return dh + mx_.dot(z_[static_cast<std::size_t>(N) + 1].template head<NX>());
 }
 
 template <class Model>
 void DiscreteBackend<Model>::openLoopGradient(const Problem& S, const Iterate& xi, std::vector<Input>& g) {
   const int N = S.steps;
   StepMap phi(S);
-  g.resize(static_cast<std::size_t>(N));
+  g.assign(static_cast<std::size_t>(N) + 1, Input::Zero());
   State lambda = S.P1 * (xi.x.back() - S.target);
-  MatX A;
-  MatXU B;
-  State a;
-  Input b;
+  typename StepMap::MatXY dPhi;
+  typename StepMap::RowY dc;
   for (int k = N - 1; k >= 0; --k) {
     const std::size_t kk = static_cast<std::size_t>(k);
-    phi.linearize(k, xi.x[kk], xi.u[kk], false, A, B, a, b);
-    g[kk] = B.transpose() * lambda + b;
-    lambda = A.transpose() * lambda + a;
+    phi.linearize(k, xi.x[kk], xi.u[kk], xi.u[kk + 1], false, dPhi, dc);
+    const Eigen::Matrix<double, StepMap::NY, 1> gy = dPhi.transpose() * lambda + dc.transpose();
+    g[kk] += gy.template segment<NU>(NX);
+    g[kk + 1] += gy.template tail<NU>();
+    lambda = gy.template head<NX>();
   }
 }
 
@@ -769,19 +819,24 @@ bool DiscreteBackend<Model>::sensitivity(OptimumSensitivity<NX>& out) {
   out = OptimumSensitivity<NX>{};
   std::string why;
   if (!backward(S_, xi_, false, true, &why)) return false;
-  // the closed loop of the LQ feedback: dx_k+1 = (A_k - B_k K_o,k) dx_k; its response to a
-  // terminal co-state change ds: dx_N = -G ds, G = sum_k Phi(N, k+1) B_k Ruu_k^-1 B_k' Phi(N, k+1)'
-  MatX Phi = MatX::Identity(), G = MatX::Zero();
-  for (int k = 0; k < S_.steps; ++k) {
-    const StepStore& s = store_[static_cast<std::size_t>(k)];
-    const MatX Acl = s.A - s.B * s.Ko;
+  // the closed loop of the LQ feedback on the augmented state, from (dx_0, 0) through the
+  // step that chooses u_0: dxi_j+1 = (A_j - B_j K_o,j) dxi_j; its response to a terminal
+  // co-state change ds (in x): dx_N = -G ds, G the x block of
+  // sum_j Phi(N, j+1) B_j Ruu_j^-1 B_j' Phi(N, j+1)'
+  Eigen::Matrix<double, NS, NX> Phi = Eigen::Matrix<double, NS, NX>::Zero();
+  Phi.template topRows<NX>().setIdentity();
+  MatS G = MatS::Zero();
+  for (int j = 0; j <= S_.steps; ++j) {
+    const StepStore& s = store_[static_cast<std::size_t>(j)];
+    const MatS Acl = s.A - s.B * s.Ko;
     Phi = (Acl * Phi).eval();
     G = (Acl * G * Acl.transpose() + s.B * s.Ruu_inv * s.B.transpose()).eval();
   }
   // scaled x_s = x / sx: Phi = Sx Phi_s Sx^-1, G = Sx G_s Sx, lambda = lambda_s / sx, P = P_s / (sx sx')
   const MatX D = S_.sx.asDiagonal(), Dinv = S_.sx.cwiseInverse().asDiagonal();
-  out.transition = D * Phi * Dinv;
-  out.gramian = D * (0.5 * (G + G.transpose())) * D;
+  const MatX Gx = G.template topLeftCorner<NX, NX>();
+  out.transition = D * Phi.template topRows<NX>() * Dinv;
+  out.gramian = D * (0.5 * (Gx + Gx.transpose())) * D;
   out.costate0 = Dinv * lambda0_;
   out.riccati0 = Dinv * P0_ * Dinv;
   out.newton = faded_ == 0 && raised_ == 0;
@@ -791,10 +846,6 @@ bool DiscreteBackend<Model>::sensitivity(OptimumSensitivity<NX>& out) {
 
 template <class Model>
 void DiscreteBackend<Model>::output(Solution<Model>& sol) const {
-  // The held u_k approximates the continuous optimal input at the middle of its step,
-  // u*(t_k + h/2), to O(h^2); the input reported at the grid point t_k is therefore the mean
-  // of the two held values around it (u_0 and u_N-1 at the ends), a continuous drive without
-  // the half-step lag that sampling the held values at the step starts would give.
   const std::size_t NN = static_cast<std::size_t>(S_.steps);
   sol.t.resize(NN + 1);
   sol.x.resize(NN + 1);
@@ -806,8 +857,7 @@ void DiscreteBackend<Model>::output(Solution<Model>& sol) const {
     sol.x_desired[k] = S_.xd[2 * k].cwiseProduct(S_.sx);
     sol.u_desired[k] = S_.ud[2 * k].cwiseProduct(S_.su);
     sol.x[k] = xi_.x[k].cwiseProduct(S_.sx);
-    const Input ub = k == 0 ? xi_.u[0] : k == NN ? xi_.u[NN - 1] : Input(0.5 * (xi_.u[k - 1] + xi_.u[k]));
-    sol.u[k] = ub.cwiseProduct(S_.su);
+    sol.u[k] = xi_.u[k].cwiseProduct(S_.su);
   }
 }
 

@@ -225,6 +225,22 @@ Solution<typename Backend::Model> ProntoDriver<Backend>::solve(const TrackingPro
     finish();
     return sol;
   }
+  // A bound on the state alone that x(0) = x0 already crosses holds for no trajectory.
+  for (const auto& c : problem.constraints) {
+    if (!c.a.template tail<Model::nu>().isZero()) continue;
+    const double slack = (c.b - c.a.template head<Model::nx>().dot(problem.x0)) / c.scale;
+    if (slack < 0.0 && (!sum.violation || slack < sum.violation->slack))
+      sum.violation = BoundViolation{c.name, 0.0, slack, -slack * c.scale};
+  }
+  if (sum.violation) {
+    sum.status = SolverStatus::Infeasible;
+    char b[256];
+    std::snprintf(b, sizeof b, "the initial state is outside the bound %s by %.4g: no trajectory from it is feasible",
+                  sum.violation->name.c_str(), sum.violation->amount);
+    sum.message = b;
+    finish();
+    return sol;
+  }
   if (const std::string why = b_.setup(problem, det); !why.empty()) {
     sum.status = SolverStatus::InvalidProblem;
     sum.message = why;

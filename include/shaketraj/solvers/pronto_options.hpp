@@ -51,15 +51,12 @@ enum class ProntoBackend {
 /// "discrete", "continuous".
 const char* toString(ProntoBackend b);
 
-/// The discrete back end (solvers/pronto_discrete.hpp): a fixed grid, one step of a
-/// Runge-Kutta scheme per interval.
+/// The discrete back end (solvers/pronto_discrete.hpp): a fixed grid, one RK4 step per
+/// interval, the input linear over each step.
 struct DiscreteBackendOptions {
-  /// How the input varies over a step.
-  enum class Hold {
-    Zero,  ///< held at the value of the step's start (zero-order hold)
-  };
-  Hold hold = Hold::Zero;
-  /// Target step [s]; the horizon T is split into N = ceil(T / step) equal steps.
+  /// Target step [s]; the horizon is split into equal steps of about this length, aligned
+  /// with the reference's period when the problem gives one (discreteSteps). Example I
+  /// uses 2 ms (SeismicSolverOptions).
   double step = 1e-3;
   /// A decrement below this fraction of the cost that no step can realise is taken as
   /// converged to rounding (sums of N step costs carry about N x 1e-16 relative error).
@@ -69,9 +66,12 @@ struct DiscreteBackendOptions {
   /// start), instead of the step's own Jacobians: any stabilising gain defines a
   /// projection, and the later regulators are exact. On by default.
   bool taylor_first_regulator = true;
+  /// A solve that stops short of convergence for a reason a finer grid can remove (no
+  /// descent, a failed line search, an RK4 step outside its stability region; near a
+  /// chamber pressure limit the flow is stiff) is repeated with the step halved, at most
+  /// this many times; the summary's message says so. 0: never.
+  int max_step_halvings = 2;
 };
-/// "zero".
-const char* toString(DiscreteBackendOptions::Hold h);
 
 /// The continuous back end (solvers/pronto_continuous.hpp): CVODES projections (forward)
 /// and Riccati / co-state sweeps (backward).

@@ -1,0 +1,177 @@
+// Example I where the record asks more than the table has (docs/algorithms.md#bounds): PRONTO
+// with the barrier driven to exactness either ends strictly inside every hard bound at every
+// point of its grid, with the objective of the hard-bound transcription (Ipopt), or says
+// `infeasible` with the worst crossing; it never reports `converged` with a violation.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "shaketraj/io/record.hpp"
+#include "shaketraj/problems/seismic.hpp"
+#include "shaketraj/problems/weights_design.hpp"
+
+using namespace shaketraj;
+
+namespace {
+
+// El Centro 1940 NS prepared as data/elcentro.yaml does, at `scale`.
+ConsistentMotion elCentro(double scale) {
+  RecordSpec rs;
+  rs.path = std::string(SHAKETRAJ_SOURCE_DIR) + "/data/records/elcentro_1940_ns.csv";
+  rs.format = RecordFormat::Csv;
+  rs.units = AccelUnits::G;
+  rs.scale = scale;
+  ConsistentMotionOptions mo;
+  mo.q_p = 0.156;
+  mo.q_v = 0.395;
+  mo.r = 1.0;
+  return ConsistentMotion(readRecord(rs), mo);
+}
+
+// Table A on [t_begin, t_end], the weights of data/elcentro.yaml, starting on the consistent
+// motion at t_begin (as windowSeismic does).
+SeismicProblemSpec window(const ConsistentMotion& motion, double t_begin, double t_end) {
+  SeismicProblemSpec spec;
+  spec.table = referenceTableA();
+  spec.t_begin = t_begin;
+  spec.t_end = t_end;
+  spec.P1 = areTerminalWeight(spec.table, spec.Q, spec.R);
+  const ConsistentMotion::Point q = motion.eval(t_begin);
+  spec.x0 << q.x, q.v, spec.table.Mt / spec.table.Ap * q.a_c, 0.0;
+  return spec;
+}
+
+SeismicSolverOptions pronto(ProntoBackend backend) {
+  SeismicSolverOptions o;
+  o.pronto.backend = backend;
+  return o;
+}
+
+SeismicSolverOptions ipopt(double grid_dt) {
+  SeismicSolverOptions o;
+  o.method = SeismicSolverOptions::Method::Ipopt;
+  o.ipopt.grid_dt = grid_dt;
+  return o;
+}
+
+// Every point of the solution grid within the spool and stroke bounds.
+void expectInside(const SeismicResult& r, const SeismicProblemSpec& spec) {
+  const auto& sol = r.solution;
+  double u = 0, x = 0;
+  for (std::size_t k = 0; k < sol.t.size(); ++k) {
+    u = std::max(u, std::abs(sol.u[k](0)));
+    x = std::max(x, std::abs(sol.x[k](0)));
+  }
+  EXPECT_LE(u, spec.u_max) << sol.summary.fullReport();
+  EXPECT_LE(x, spec.stroke) << sol.summary.fullReport();
+  EXPECT_FALSE(sol.summary.violation.has_value()) << sol.summary.fullReport();
+}
+
+// The status says `converged` only with every bound held; otherwise `infeasible` with the
+// violation named.
+void expectHonest(const SeismicResult& r, const SeismicProblemSpec& spec) {
+  const SolverSummary& s = r.solution.summary;
+  if (s.converged()) {
+    expectInside(r, spec);
+  } else {
+    EXPECT_EQ(s.status, SolverStatus::Infeasible) << s.fullReport();
+    ASSERT_TRUE(s.violation.has_value()) << s.fullReport();
+    EXPECT_LT(s.violation->slack, 0.0);
+  }
+}
+
+}  // namespace
+
+// El Centro x 2.5, first 10 s: the spool bound is active on several stretches (the record
+// asks for up to 1.62 mm of a 1.5 mm valve). The default discrete back end converges inside
+// the bounds at every grid point.
+TEST(SeismicBounds, ElCentroTimesTwoAndAHalfHoldsTheSpool) {
+  const ConsistentMotion motion = elCentro(2.5);
+  const SeismicProblemSpec spec = window(motion, 0.0, 10.0);
+  const SeismicResult d = solveSeismic(motion, spec, pronto(ProntoBackend::Discrete));
+  ASSERT_TRUE(d.solution.summary.converged()) << d.solution.summary.fullReport();
+  expectInside(d, spec);
+  int spool = 0;
+  for (const ActiveConstraint& a : d.solution.summary.active)
+    spool += a.name.find(kSeismicBoundSpool) != std::string::npos;
+  EXPECT_GE(spool, 2) << d.solution.summary.fullReport();
+  EXPECT_GT(d.max_abs_u, 0.99 * spec.u_max);
+}
+
+// The stretch of El Centro x 2.5 where the spool bound is active first (2.15-2.20 s), on
+// 1.5-3.5 s: both PRONTO back ends converge inside the bounds with the objective of Ipopt's
+// hard bounds on a 1 ms Hermite-Simpson grid, within 1e-4 relative.
+TEST(SeismicBounds, BothBackEndsMatchIpoptWhereTheSpoolBoundIsActive) {
+  const ConsistentMotion motion = elCentro(2.5);
+  const SeismicProblemSpec spec = window(motion, 1.5, 3.5);
+  const SeismicResult i = solveSeismic(motion, spec, ipopt(1e-3));
+  ASSERT_TRUE(i.solution.summary.converged()) << i.solution.summary.fullReport();
+  const double Ji = i.solution.summary.objective;
+  for (const ProntoBackend b : {ProntoBackend::Discrete, ProntoBackend::Continuous}) {
+    SCOPED_TRACE(toString(b));
+    const SeismicResult r = solveSeismic(motion, spec, pronto(b));
+    ASSERT_TRUE(r.solution.summary.converged()) << r.solution.summary.fullReport();
+    expectInside(r, spec);
+    EXPECT_GT(r.max_abs_u, 0.99 * spec.u_max) << "the spool bound is active";
+    const double J = r.solution.summary.objective;
+    std::printf("%s: J %.10g  ipopt (1 ms) J %.10g  rel %.2e  %s\n", toString(b), J, Ji, std::abs(J - Ji) / Ji,
+                r.solution.summary.briefReport().c_str());
+    EXPECT_LT(std::abs(J - Ji), 1e-4 * Ji);
+  }
+}
+
+// El Centro x 3 on a table with 200 mm of stroke: the record's consistent motion leaves the
+// stroke; the optimum holds it.
+TEST(SeismicBounds, ElCentroTimesThreeHoldsTheStroke) {
+  const ConsistentMotion motion = elCentro(3.0);
+  SeismicProblemSpec spec = window(motion, 0.0, 10.0);
+  spec.stroke = 0.2;
+  double xd = 0;
+  for (double t = 0; t <= 10.0; t += 1e-3) xd = std::max(xd, std::abs(motion.eval(t).x));
+  ASSERT_GT(xd, spec.stroke) << "the desired motion must leave the stroke";
+  const SeismicResult d = solveSeismic(motion, spec, pronto(ProntoBackend::Discrete));
+  ASSERT_TRUE(d.solution.summary.converged()) << d.solution.summary.fullReport();
+  expectInside(d, spec);
+  EXPECT_GT(d.max_abs_x, 0.99 * spec.stroke) << "the stroke bound is active";
+}
+
+// A spool bound 10 % below the unconstrained optimum's largest spool: on either back end the
+// solve is either converged inside the bounds or infeasible, never converged with a violation
+// (and with an input bound a feasible trajectory exists, so it converges).
+TEST(SeismicBounds, ABoundTheUnconstrainedOptimumCrossesBy10PercentIsHeld) {
+  const ConsistentMotion motion = elCentro(1.0);
+  SeismicProblemSpec spec = window(motion, 1.0, 3.0);
+  spec.u_max = 1.0;  // no spool bound in effect
+  const SeismicResult free = solveSeismic(motion, spec, pronto(ProntoBackend::Discrete));
+  ASSERT_TRUE(free.solution.summary.converged()) << free.solution.summary.fullReport();
+  spec.u_max = free.max_abs_u / 1.1;
+  for (const ProntoBackend b : {ProntoBackend::Discrete, ProntoBackend::Continuous}) {
+    SCOPED_TRACE(toString(b));
+    const SeismicResult r = solveSeismic(motion, spec, pronto(b));
+    expectHonest(r, spec);
+    EXPECT_TRUE(r.solution.summary.converged()) << r.solution.summary.fullReport();
+    EXPECT_GT(r.solution.summary.objective, free.solution.summary.objective);
+  }
+}
+
+// A start outside the stroke: no trajectory within the bounds exists; both back ends say
+// `infeasible`, naming the stroke bound at the start.
+TEST(SeismicBounds, AStartOutsideTheStrokeIsInfeasible) {
+  const ConsistentMotion motion = elCentro(1.0);
+  SeismicProblemSpec spec = window(motion, 0.0, 1.0);
+  spec.stroke = 0.1;
+  spec.x0(0) = 0.11;
+  for (const ProntoBackend b : {ProntoBackend::Discrete, ProntoBackend::Continuous}) {
+    SCOPED_TRACE(toString(b));
+    const SeismicResult r = solveSeismic(motion, spec, pronto(b));
+    const SolverSummary& s = r.solution.summary;
+    EXPECT_EQ(s.status, SolverStatus::Infeasible) << s.fullReport();
+    ASSERT_TRUE(s.violation.has_value()) << s.fullReport();
+    EXPECT_NE(s.violation->name.find(kSeismicBoundStroke), std::string::npos) << s.violation->name;
+    EXPECT_LT(s.violation->t, 0.1);
+    EXPECT_NEAR(s.violation->amount, 0.01, 1e-3);
+  }
+}
