@@ -80,7 +80,7 @@ void reportCounters(benchmark::State& state, const SeismicProblemSpec& spec, con
   state.counters["bwd_rhs"] = static_cast<double>(s.backward_stats.rhs_evals + s.backward_stats.jac_rhs_evals);
   state.counters["bwd_jacs"] = static_cast<double>(s.backward_stats.jac_evals);
   state.counters["objective"] = sum.objective;
-  state.counters["rms_accel_err"] = r.rms_accel_error;
+  state.counters["rms_accel_err"] = r.window.rms_accel_error;
 }
 
 // state.range(0): end of the window [s]; 0 = the whole record. PRONTO on CVODES.

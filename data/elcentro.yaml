@@ -7,7 +7,7 @@ record:
   format: csv                      # csv | at2 | column
   units: g                         # g | m/s^2 | cm/s^2
   scale: 1.0
-  window: [0, 10]                  # optional; eq. 13 runs on the whole record first
+  window: [0, 10]                  # optional; played with the ground at rest around it (ends)
 prepare:                           # eq. 13 weights on position and velocity, and R
   Q: [0.156, 0.395]
   R: 1.0

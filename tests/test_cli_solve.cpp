@@ -1,6 +1,9 @@
 // `shaketraj solve`: the result files, the progress log, exit codes, and nothing written
 // on bad input.
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -60,18 +63,20 @@ TEST_F(CliSolve, WritesTrajectorySummaryFigureAndDriveFiles) {
 
   const std::string csv = slurp(dir_ / "out" / "trajectory.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,x_d,v_d,dP_d,sP_d,x,v,dP,sP,u,a_desired,a_table");
-  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2001) << "2 s on the 1 ms grid";
-  EXPECT_TRUE(contains(csv, "\n2,")) << "time is record time: the window starts at 2 s";
+  // The window [2, 4] s with the default 2 s of lead-in and 12 s of settle: [0, 16] s.
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 16001) << "16 s on the 1 ms grid";
+  EXPECT_EQ(csv.substr(csv.find('\n') + 1, 2), "0,") << "time is record time: the lead-in starts at 0 s";
 
   const std::string js = slurp(dir_ / "out" / "summary.json");
-  for (const char* key : {"\"status\": \"converged\"", "\"objective\":", "\"iterations\":", "\"time_s\":",
-                          "\"rms_accel_error\":", "\"max_accel_error\":", "\"rms_position_error\":", "\"max_abs_u\":",
-                          "\"active_constraints\":", "\"window\": [2, 4]"})
+  for (const char* key :
+       {"\"status\": \"converged\"", "\"objective\":", "\"iterations\":", "\"time_s\":", "\"rms_accel_error\":",
+        "\"max_accel_error\":", "\"rms_position_error\":", "\"max_abs_u\":", "\"active_constraints\":",
+        "\"window\": [2, 4]", "\"span\": [0, 16]", "\"errors_over\": [2, 4]"})
     EXPECT_TRUE(contains(js, key)) << key << "\n" << js;
-  // The drive file: 2 s at 1024 Hz from record time 2 s, u equal to the trajectory's.
+  // The drive file: 16 s at 1024 Hz from record time 0 s, u equal to the trajectory's.
   const DriveSignal d = readDriveFile((dir_ / "out" / "drive.json").string());
-  EXPECT_EQ(d.size(), 2049u);
-  EXPECT_EQ(d.t0, 2.0);
+  EXPECT_EQ(d.size(), 16385u);
+  EXPECT_EQ(d.t0, 0.0);
   EXPECT_EQ(d.rate_hz, 1024.0);
   const std::string row1 = csv.substr(csv.find('\n') + 1);
   EXPECT_NEAR(d.u[0], std::stod(row1.substr(nthComma(row1, 9) + 1)), 1e-12);
@@ -79,7 +84,7 @@ TEST_F(CliSolve, WritesTrajectorySummaryFigureAndDriveFiles) {
   // desired motion (x_d, v_d, a_desired of the trajectory), not the achieved one.
   EXPECT_EQ(d.scaling.unit, CommandUnit::Volt);
   EXPECT_NEAR(d.command[0], 10.0 * d.u[0] / 1.5e-3, 1e-12);
-  // Row k of trajectory.csv (1 ms grid from 2 s); column n.
+  // Row k of trajectory.csv (1 ms grid from 0 s); column n.
   auto cell = [&](std::size_t k, int n) {
     std::size_t p = csv.find('\n');
     for (std::size_t i = 0; i < k; ++i) p = csv.find('\n', p + 1);
@@ -87,11 +92,11 @@ TEST_F(CliSolve, WritesTrajectorySummaryFigureAndDriveFiles) {
     return std::stod(row.substr(nthComma(row, n) + 1));
   };
   constexpr double kDigits = 1e-9;  // trajectory.csv has 10 significant digits
-  // Drive sample 1024 is t = 3 s, row 1000 of the trajectory.
-  EXPECT_NEAR(d.x_ref[1024], cell(1000, 1), kDigits * std::abs(cell(1000, 1)));
-  EXPECT_NEAR(d.v_ref[1024], cell(1000, 2), kDigits * std::abs(cell(1000, 2)));
-  EXPECT_NEAR(d.a_ref[1024], cell(1000, 10), kDigits * std::abs(cell(1000, 10)));
-  EXPECT_GT(std::abs(d.x_ref[1024] - cell(1000, 5)), 100 * kDigits * std::abs(cell(1000, 1)))
+  // Drive sample 3072 is t = 3 s, row 3000 of the trajectory.
+  EXPECT_NEAR(d.x_ref[3072], cell(3000, 1), kDigits * std::abs(cell(3000, 1)));
+  EXPECT_NEAR(d.v_ref[3072], cell(3000, 2), kDigits * std::abs(cell(3000, 2)));
+  EXPECT_NEAR(d.a_ref[3072], cell(3000, 10), kDigits * std::abs(cell(3000, 10)));
+  EXPECT_GT(std::abs(d.x_ref[3072] - cell(3000, 5)), 100 * kDigits * std::abs(cell(3000, 1)))
       << "x_ref is the desired x_d, not the achieved x";
   const std::string dcsv = slurp(dir_ / "out" / "drive.csv");
   EXPECT_EQ(dcsv.substr(0, dcsv.find('\n')), "t_s,command_V,u_m,x_ref_m,v_ref_m_s,a_ref_m_s2");
@@ -145,4 +150,63 @@ TEST_F(CliSolve, StoppingEarlyIsANumericalFailureWithTheStatusRecorded) {
   const std::string js = slurp(dir_ / "out" / "summary.json");
   EXPECT_TRUE(contains(js, "\"status\": \"max_iterations\"")) << js;
   EXPECT_TRUE(contains(js, "\"converged\": false")) << js;
+}
+
+// Windows cut from the middle of the El Centro record play from rest to rest (docs/config.md,
+// `ends`): the first and last drive samples have the reference x within 0.1 mm of rest and
+// the command within 1 % of u_max of zero, and so has the achieved x of the trajectory.
+TEST_F(CliSolve, ElCentroWindowDrivesStartAndEndAtRest) {
+  const std::string src = SHAKETRAJ_SOURCE_DIR;
+  constexpr double kRestX = 1e-4, kFullScale = 10.0;  // [m]; the command in V at u = u_max
+  for (const char* window : {"[0, 15]", "[30, 45]"}) {
+    SCOPED_TRACE(window);
+    const fs::path p = dir_ / "elcentro.yaml";
+    std::ofstream(p) << "table: " << src << "/data/table_a.yaml\n"
+                     << "record: {path: " << src << "/data/records/elcentro_1940_ns.csv, units: g, window: " << window
+                     << "}\n"
+                     << "prepare: {Q: [0.156, 0.395], R: 1.0}\n"
+                     << "output: {directory: " << (dir_ / "out").string() << "}\n"
+                     << "drive: {rate: 1024}\n";
+    ASSERT_EQ(run("solve -q --no-plot " + p.string()), 0) << out_ << err_;
+    const DriveSignal d = readDriveFile((dir_ / "out" / "drive.json").string());
+    ASSERT_GT(d.size(), 2u);
+    for (const std::size_t i : {std::size_t{0}, d.size() - 1}) {
+      EXPECT_LT(std::abs(d.x_ref[i]), kRestX) << "sample " << i;
+      EXPECT_LT(std::abs(d.command[i]), 0.01 * kFullScale) << "sample " << i;
+    }
+    const std::string csv = slurp(dir_ / "out" / "trajectory.csv");
+    const std::size_t first = csv.find('\n') + 1, last = csv.rfind('\n', csv.size() - 2) + 1;
+    for (const std::size_t row : {first, last}) {
+      const std::string r = csv.substr(row, csv.find('\n', row) - row);
+      EXPECT_LT(std::abs(std::stod(r.substr(nthComma(r, 5) + 1))), kRestX) << "achieved x: " << r;
+    }
+    // The motion in the window is the record's: the table is not at rest in it.
+    double peak = 0.0;
+    for (const double x : d.x_ref) peak = std::max(peak, std::abs(x));
+    EXPECT_GT(peak, 100 * kRestX);
+  }
+}
+
+// The window's errors are its own: with no settle, the last 0.1 s of the problem (the end
+// layer, where the free end bends the optimum) is reported apart and sets none of them.
+TEST_F(CliSolve, WindowErrorsLeaveTheEndLayerOut) {
+  const std::string src = SHAKETRAJ_SOURCE_DIR;
+  const fs::path p = dir_ / "elcentro.yaml";
+  std::ofstream(p) << "table: " << src << "/data/table_a.yaml\n"
+                   << "record: {path: " << src << "/data/records/elcentro_1940_ns.csv, units: g, window: [0, 15]}\n"
+                   << "prepare: {Q: [0.156, 0.395], R: 1.0}\n"
+                   << "ends: {settle: 0, end_layer: 0.1}\n"
+                   << "output: {directory: " << (dir_ / "out").string() << "}\n";
+  ASSERT_EQ(run("solve -q --no-plot " + p.string()), 0) << out_ << err_;
+  const YAML::Node js = YAML::LoadFile((dir_ / "out" / "summary.json").string());
+  EXPECT_EQ(js["span"][1].as<double>(), 15.0);
+  EXPECT_EQ(js["errors_over"][0].as<double>(), 0.0);
+  EXPECT_LT(js["errors_over"][1].as<double>(), 14.9);
+  EXPECT_LT(js["max_accel_error_t"].as<double>(), 14.9) << "not at the last sample";
+  const YAML::Node layer = js["end_layer"];
+  EXPECT_NEAR(layer["t_begin"].as<double>(), 14.9, 1e-9);
+  EXPECT_EQ(layer["t_end"].as<double>(), 15.0);
+  EXPECT_EQ(layer["samples"].as<int>(), 101);
+  EXPECT_GT(layer["max_accel_error"].as<double>(), 0.0);
+  EXPECT_TRUE(contains(out_, "end layer   [14.9, 15] s")) << out_;
 }

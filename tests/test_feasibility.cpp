@@ -37,6 +37,7 @@ struct Fixture {
       result.accel_achieved.push_back(gain_short * std::sin(2 * M_PI * 5 * t) +
                                       gain_long * 0.5 * std::sin(2 * M_PI * 0.7 * t));
     }
+    result.window_last = sol.t.size() - 1;  // the record window is all of it
     result.max_abs_u = 0.3 * spec.u_max;
     result.max_abs_x = 0.3 * spec.stroke;
   }
@@ -180,7 +181,7 @@ TEST(Feasibility, UnconvergedTrialsReportNoFigures) {
   bad.factor = LimitingFactor::Solver;
   bad.scale = 4.0;
   bad.max_abs_u = 2.2e14;
-  bad.rms_accel_error = 6e10;
+  bad.errors.rms_accel_error = 6e10;
   r.verdict = ok;
   r.trials = {ok, bad};
   CheckConfig c;

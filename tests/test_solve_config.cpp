@@ -202,43 +202,95 @@ TEST(SolveConfig, ProntoDiscretization) {
   }
 }
 
-TEST(SolveConfig, WindowIsCheckedAgainstTheRecordAndSetsTheStart) {
+TEST(SolveConfig, TheProblemStartsAndEndsAtRestAroundTheWindow) {
   const SolveConfig base = parseSolveConfig(std::string(kSyntheticJob), kRootOrigin);
   const Accelerogram rec = readRecord(base.record);
-  const ConsistentMotion motion(rec, base.motion);
-  SolveConfig c = base;
-  windowProblem(c, motion);
-  EXPECT_EQ(c.problem.t_begin, 0.0);
-  EXPECT_DOUBLE_EQ(c.problem.t_end, rec.endTime());
-  EXPECT_EQ(c.problem.x0, Eigen::Vector4d::Zero()) << "at rest when the window starts with the record";
+  const double dt = rec.dt;
+  SolveConfig whole = base;
+  const Accelerogram g = windowProblem(whole, rec);
+  const RestEnds ends;  // the defaults
+  ASSERT_TRUE(whole.problem.record_window.has_value());
+  EXPECT_EQ((*whole.problem.record_window)[0], rec.t0);
+  EXPECT_DOUBLE_EQ((*whole.problem.record_window)[1], rec.endTime());
+  EXPECT_NEAR(whole.problem.t_begin, rec.t0 - ends.lead_in, 1e-9) << "the lead-in before the record";
+  EXPECT_NEAR(whole.problem.t_end, rec.endTime() + ends.settle, 1e-9) << "the settle after it";
+  EXPECT_EQ(g.t0, whole.problem.t_begin);
+  EXPECT_NEAR(g.endTime(), whole.problem.t_end, 1e-9);
+  EXPECT_EQ(whole.problem.x0, Eigen::Vector4d::Zero()) << "at rest";
+  const auto lead = static_cast<std::size_t>(std::llround(ends.lead_in / dt));
+  for (std::size_t k = 0; k < lead; ++k) ASSERT_EQ(g.a[k], 0.0) << k;
+  for (std::size_t k = 0; k < rec.size(); ++k) ASSERT_EQ(g.a[lead + k], rec.a[k]) << "the record itself, untapered";
+  for (std::size_t k = lead + rec.size(); k < g.size(); ++k) ASSERT_EQ(g.a[k], 0.0) << k;
 
+  // A window cut from the middle: the record's samples around it faded in and out over the
+  // taper, inside the lead-in and the settle; the window itself untouched.
   SolveConfig late = parseSolveConfig(
       "table: data/table_a.yaml\nrecord: {path: data/synthetic_default.csv, window: [5, 8]}\n", kRootOrigin);
-  windowProblem(late, motion);
-  const ConsistentMotion::Point q = motion.eval(5.0);
-  EXPECT_EQ(late.problem.t_begin, 5.0);
-  EXPECT_EQ(late.problem.t_end, 8.0);
-  EXPECT_DOUBLE_EQ(late.problem.x0(0), q.x) << "a later window starts on the desired motion";
-  EXPECT_DOUBLE_EQ(late.problem.x0(1), q.v);
-  EXPECT_DOUBLE_EQ(late.problem.x0(2), late.problem.table.Mt / late.problem.table.Ap * q.a_c);
-  EXPECT_NE(q.v, 0.0);
+  const Accelerogram gl = windowProblem(late, rec);
+  EXPECT_NEAR(late.problem.t_begin, 5.0 - ends.lead_in, 1e-9);
+  EXPECT_NEAR(late.problem.t_end, 8.0 + ends.settle, 1e-9);
+  EXPECT_EQ(late.problem.x0, Eigen::Vector4d::Zero()) << "a later window starts at rest too";
+  auto at = [&](const Accelerogram& a, double t) {
+    return a.a[static_cast<std::size_t>(std::llround((t - a.t0) / dt))];
+  };
+  auto record = [&](double t) { return rec.a[static_cast<std::size_t>(std::llround((t - rec.t0) / dt))]; };
+  for (double t = 5.0; t <= 8.0 + 1e-9; t += dt) ASSERT_EQ(at(gl, t), record(t)) << t;
+  EXPECT_EQ(at(gl, 5.0 - ends.taper - dt), 0.0) << "before the taper: at rest";
+  EXPECT_NEAR(at(gl, 5.0 - ends.taper / 2), 0.5 * record(5.0 - ends.taper / 2), 1e-12) << "half way up the taper";
+  EXPECT_NEAR(at(gl, 8.0 + ends.taper / 4), 0.5 * (1 + std::cos(M_PI / 4)) * record(8.0 + ends.taper / 4), 1e-12);
+  EXPECT_EQ(at(gl, 8.0 + ends.taper + dt), 0.0) << "after the taper: at rest";
+  EXPECT_NE(record(5.0 - ends.taper / 2), 0.0);
+
+  // A taper longer than the lead-in is shortened to it.
+  SolveConfig short_lead = parseSolveConfig(
+      "table: data/table_a.yaml\nrecord: {path: data/synthetic_default.csv, window: [5, 8]}\n"
+      "ends: {lead_in: 0.5, settle: 0, taper: 1, end_layer: 0.1}\n",
+      kRootOrigin);
+  const Accelerogram gs = windowProblem(short_lead, rec);
+  EXPECT_NEAR(short_lead.problem.t_begin, 4.5, 1e-9);
+  EXPECT_NEAR(short_lead.problem.t_end, 8.0, 1e-9);
+  EXPECT_EQ(short_lead.problem.end_layer, 0.1);
+  EXPECT_EQ(at(gs, 4.5), 0.0);
+  EXPECT_NEAR(at(gs, 4.75), 0.5 * record(4.75), 1e-12);
 
   SolveConfig given = parseSolveConfig(
       "table: data/table_a.yaml\nrecord: {path: data/synthetic_default.csv, window: [5, 8]}\n"
       "initial_state: [0.01, 0, 1.0e5, 0]\n",
       kRootOrigin);
-  windowProblem(given, motion);
+  windowProblem(given, rec);
   EXPECT_EQ(given.problem.x0, Eigen::Vector4d(0.01, 0, 1.0e5, 0)) << "a given initial state is kept";
 
   SolveConfig w = parseSolveConfig(
       "table: data/table_a.yaml\nrecord: {path: data/synthetic_default.csv, window: [5, 30]}\n", kRootOrigin);
   try {
-    windowProblem(w, motion);
+    windowProblem(w, rec);
     FAIL() << "a window past the record's end must be refused";
   } catch (const InputError& e) {
     EXPECT_EQ(e.key(), "record.window");
     EXPECT_EQ(e.line(), 2);
     EXPECT_TRUE(contains(e.what(), "not inside the record")) << e.what();
+  }
+}
+
+TEST(SolveConfig, EndsErrorsNameTheKey) {
+  const std::string head(kSyntheticJob);
+  {
+    const InputError e = errorOf(head + "ends: {settle: -1}\n");
+    EXPECT_EQ(e.key(), "ends.settle");
+    EXPECT_EQ(e.line(), 3);
+  }
+  {
+    const InputError e = errorOf(head + "ends: {lead_in: .nan}\n");
+    EXPECT_EQ(e.key(), "ends.lead_in");
+  }
+  {
+    const InputError e = errorOf(head + "ends: {lead: 1}\n");
+    EXPECT_EQ(e.key(), "ends.lead");
+  }
+  {
+    const InputError e = errorOf(head + "prepare: {rest_tail: 5}\n");
+    EXPECT_EQ(e.key(), "prepare.rest_tail");
+    EXPECT_TRUE(contains(e.what(), "ends.settle")) << e.what();
   }
 }
 

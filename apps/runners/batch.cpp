@@ -10,7 +10,6 @@
 
 #include "shaketraj/io/atomic_file.hpp"
 #include "shaketraj/io/record.hpp"
-#include "shaketraj/signal/consistent_motion.hpp"
 
 namespace shaketraj {
 
@@ -35,10 +34,7 @@ SuiteRow runEntry(const SuiteEntry& e, bool plots, const std::function<void(cons
     const Accelerogram rec = readRecord(config.job.record);
     if (const std::string w = recordUnitsWarning(rec); !w.empty()) say("warning: " + w);
     if (rec.size() < 2) throw InputError(rec.source, 0, "", "the record needs at least two samples");
-    {
-      const ConsistentMotion motion(rec, config.job.motion);
-      windowProblem(config.job, motion);
-    }
+    windowProblem(config.job, rec);  // the window checked before any solve
     rep = checkFeasibility(rec, config.job, config.check, say);
     have_report = true;
     row.status = rep.verdict.factor == LimitingFactor::Solver ? SuiteRowStatus::SolverFailure : SuiteRowStatus::Done;

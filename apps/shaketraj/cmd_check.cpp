@@ -30,11 +30,7 @@ void registerCheck(CLI::App& app, int& exit_code) {
     const Accelerogram rec = readRecord(config.job.record);
     warnAboutUnits(rec);
     if (rec.size() < 2) throw InputError(rec.source, 0, "", "the record needs at least two samples");
-    {
-      // Validate the window before any solve (checkFeasibility would find it later).
-      const ConsistentMotion motion(rec, config.job.motion);
-      windowProblem(config.job, motion);
-    }
+    windowProblem(config.job, rec);  // the window checked before any solve (checkFeasibility would find it later)
     const FeasibilityReport rep = checkFeasibility(
         rec, config.job, config.check, [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
     const std::filesystem::path dir(config.job.output_directory);

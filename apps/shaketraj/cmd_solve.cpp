@@ -34,15 +34,17 @@ void registerSolve(CLI::App& app, int& exit_code) {
     const Accelerogram rec = readRecord(config.record);
     warnAboutUnits(rec);
     if (rec.size() < 2) throw InputError(rec.source, 0, "", "the record needs at least two samples");
+    const Accelerogram ground = windowProblem(config, rec);
     std::unique_ptr<ConsistentMotion> motion;
     try {
-      motion = std::make_unique<ConsistentMotion>(rec, config.motion);
+      motion = std::make_unique<ConsistentMotion>(ground, config.motion);
     } catch (const std::invalid_argument& e) {
       throw InputError(config.origin, 0, "prepare", e.what());
     }
-    windowProblem(config, *motion);
-    std::fprintf(stderr, "solve: %s, window [%g, %g] s, table %s\n", rec.source.c_str(), config.problem.t_begin,
-                 config.problem.t_end, config.table.name.empty() ? "(unnamed)" : config.table.name.c_str());
+    const auto& w = *config.problem.record_window;
+    std::fprintf(stderr, "solve: %s, window [%g, %g] s (from rest at %g s to %g s), table %s\n", rec.source.c_str(),
+                 w[0], w[1], config.problem.t_begin, config.problem.t_end,
+                 config.table.name.empty() ? "(unnamed)" : config.table.name.c_str());
     if (!args->quiet)
       config.solver.setProgress([](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
 

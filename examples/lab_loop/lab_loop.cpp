@@ -134,7 +134,8 @@ int main(int argc, char** argv) {
       first = compatibleTrajectory(record, table.params, a, nullptr);
       const SolverSummary& s = first.solution.summary;
       std::printf("solve       [%g, %g] s: %s, %d iterations, %.2f s; max |u| %.3f mm, rms accel error %.4f m/s^2\n",
-                  a.t0, a.t1, toString(s.status), s.iterations, s.time_s, 1e3 * first.max_abs_u, first.rms_accel_error);
+                  a.t0, a.t1, toString(s.status), s.iterations, s.time_s, 1e3 * first.max_abs_u,
+                  first.window.rms_accel_error);
       if (s.status != SolverStatus::Converged) return 3;
       exportDrive(first, table.params, a.rate, a.t0, out);
       drive_path = (out / "drive.json").string();

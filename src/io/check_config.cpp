@@ -6,6 +6,7 @@
 #include "io/check_config_node.hpp"
 #include "io/solve_config_node.hpp"
 #include "shaketraj/io/plot.hpp"
+#include "shaketraj/io/seismic_output.hpp"
 
 namespace shaketraj {
 
@@ -110,14 +111,16 @@ Json verdictJson(const Verdict& v) {
   // motion of the table: its figures are not the table's, so none are reported.
   const bool converged = v.status == SolverStatus::Converged;
   const std::pair<const char*, double> figures[] = {{"objective", v.objective},
-                                                    {"rms_accel_error", v.rms_accel_error},
-                                                    {"max_accel_error", v.max_accel_error},
-                                                    {"rms_position_error", v.rms_position_error},
+                                                    {"rms_accel_error", v.errors.rms_accel_error},
+                                                    {"max_accel_error", v.errors.max_accel_error},
+                                                    {"rms_position_error", v.errors.rms_position_error},
+                                                    {"max_position_error", v.errors.max_position_error},
                                                     {"max_abs_u", v.max_abs_u},
                                                     {"max_abs_x", v.max_abs_x},
                                                     {"worst_spectral_ratio", v.spectra.worst_ratio},
                                                     {"worst_period_s", v.spectra.worst_period}};
   for (const auto& [name, value] : figures) j.set(name, converged ? Json(value) : Json(nullptr));
+  j.set("end_layer", converged ? trackingErrorsJson(v.end_layer) : Json(nullptr));
   j.set("active_constraints", std::move(active));
   return j;
 }
@@ -136,7 +139,8 @@ Json checkSummaryJson(const FeasibilityReport& r, const CheckConfig& c) {
   Json j = Json::object();
   j.set("record", c.job.record.path)
       .set("table", c.job.table.name)
-      .set("window", Json::numbers({c.job.problem.t_begin, c.job.problem.t_end}))
+      .set("window", Json::numbers({recordWindow(c.job.problem)[0], recordWindow(c.job.problem)[1]}))
+      .set("span", Json::numbers({c.job.problem.t_begin, c.job.problem.t_end}))
       .set("verdict", r.verdict.pass ? "pass" : "fail")
       .set("limiting_factor", toString(r.verdict.factor))
       .set("reason", r.verdict.reason)
@@ -162,7 +166,7 @@ std::string formatCheckReport(const FeasibilityReport& r, const CheckConfig& c) 
   char b[512];
   const Verdict& v = r.verdict;
   std::snprintf(b, sizeof b, "record      %s, window [%.4g, %.4g] s, scale %.4g\n", c.job.record.path.c_str(),
-                c.job.problem.t_begin, c.job.problem.t_end, c.job.record.scale);
+                recordWindow(c.job.problem)[0], recordWindow(c.job.problem)[1], c.job.record.scale);
   o << b;
   std::snprintf(b, sizeof b, "verdict     %s%s%s\n", v.pass ? "PASS" : "FAIL", v.pass ? "" : ", limited by ",
                 v.pass ? "" : toString(v.factor));
@@ -175,8 +179,15 @@ std::string formatCheckReport(const FeasibilityReport& r, const CheckConfig& c) 
   o << b;
   std::snprintf(b, sizeof b,
                 "errors      accel rms %.4g, max %.4g m/s^2; position rms %.4g mm; max |u| %.4g mm, max |x| %.4g mm\n",
-                v.rms_accel_error, v.max_accel_error, 1e3 * v.rms_position_error, 1e3 * v.max_abs_u, 1e3 * v.max_abs_x);
+                v.errors.rms_accel_error, v.errors.max_accel_error, 1e3 * v.errors.rms_position_error,
+                1e3 * v.max_abs_u, 1e3 * v.max_abs_x);
   o << b;
+  if (v.end_layer.samples > 0) {
+    std::snprintf(b, sizeof b, "end layer   [%.4g, %.4g] s: accel max %.4g m/s^2, position max %.4g mm\n",
+                  v.end_layer.t_begin, v.end_layer.t_end, v.end_layer.max_accel_error,
+                  1e3 * v.end_layer.max_position_error);
+    o << b;
+  }
   if (!r.search_skipped_reason.empty()) {
     o << "max scale   not searched: " << r.search_skipped_reason << "\n";
   } else {

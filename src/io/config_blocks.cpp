@@ -211,6 +211,20 @@ BoundsSpec parseBoundsBlock(const ConfigNode& n) {
   return b;
 }
 
+void parseEndsBlock(const ConfigNode& n, RestEnds& ends, double& end_layer) {
+  n.requireMapWithKeys({"lead_in", "settle", "taper", "end_layer"});
+  auto length = [&n](const char* key, double& into) {
+    if (!n.has(key)) return;
+    const ConfigNode v = n.child(key);
+    into = v.asNumber();
+    if (!(into >= 0.0) || !std::isfinite(into)) v.fail("must be a length of time >= 0 [s]");
+  };
+  length("lead_in", ends.lead_in);
+  length("settle", ends.settle);
+  length("taper", ends.taper);
+  length("end_layer", end_layer);
+}
+
 ConsistentMotionOptions parseMotionWeights(const ConfigNode& m) {
   m.requireMapWithKeys({"Q", "R", "q_p", "q_v", "r", "corner_frequency", "damping", "rest_tail"});
   const bool corner = m.has("corner_frequency") || m.has("damping");

@@ -16,6 +16,7 @@
 //     backward_rtol: 1.0e-6             #   backward sweeps' relative tolerance
 //   output: {directory: out/job}        # where the results go (relative to the working directory)
 //   bounds: {u_max: 1.5e-3, stroke: 0.245, pressures: true}
+//   ends: {lead_in: 2, settle: 12, taper: 1, end_layer: 0.1}   # [s], ground at rest around the window
 
 #include <optional>
 #include <string>
@@ -23,6 +24,7 @@
 #include "io/yaml_node.hpp"
 #include "shaketraj/io/table_config.hpp"
 #include "shaketraj/problems/seismic.hpp"
+#include "shaketraj/signal/accelerogram.hpp"
 #include "shaketraj/signal/consistent_motion.hpp"
 #include "shaketraj/solvers/pronto_options.hpp"
 
@@ -63,6 +65,10 @@ struct BoundsSpec {
   ConfigLocation at;             ///< the block, for errors found later
 };
 BoundsSpec parseBoundsBlock(const ConfigNode& n);
+
+/// The `ends:` block of a solve job (docs/config.md): `{lead_in:, settle:, taper:, end_layer:}`,
+/// each a length of time >= 0 [s]; absent keys keep `ends` and `end_layer` as given.
+void parseEndsBlock(const ConfigNode& n, RestEnds& ends, double& end_layer);
 
 /// Eq. 13 weights: `{Q: [q_p, q_v], R: r}` or `{q_p:, q_v:, r:}` or
 /// `{corner_frequency: Hz, damping: zeta, r:}`, optionally with `rest_tail` [s].

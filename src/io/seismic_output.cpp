@@ -53,6 +53,22 @@ std::string infeasibleAdvice(const std::string& bound) {
 
 }  // namespace
 
+std::array<double, 2> recordWindow(const SeismicProblemSpec& p) {
+  return p.record_window ? *p.record_window : std::array<double, 2>{p.t_begin, p.t_end};
+}
+
+Json trackingErrorsJson(const TrackingErrors& e) {
+  return Json::object()
+      .set("t_begin", e.t_begin)
+      .set("t_end", e.t_end)
+      .set("samples", static_cast<double>(e.samples))
+      .set("rms_accel_error", e.rms_accel_error)
+      .set("max_accel_error", e.max_accel_error)
+      .set("max_accel_error_t", e.t_max_accel_error)
+      .set("rms_position_error", e.rms_position_error)
+      .set("max_position_error", e.max_position_error);
+}
+
 std::string seismicTrajectoryCsv(const SeismicResult& r, double t_begin) {
   const auto& s = r.solution;
   std::string out = "t,x_d,v_d,dP_d,sP_d,x,v,dP,sP,u,a_desired,a_table\n";
@@ -90,10 +106,13 @@ Json seismicSummaryJson(const SeismicResult& r, const SolveConfig& c) {
       .set("objective_units", "s (eq. 14 with SI weights)")
       .set("iterations", s.iterations)
       .set("time_s", s.time_s)
-      .set("rms_accel_error", r.rms_accel_error)
-      .set("max_accel_error", r.max_accel_error)
-      .set("rms_position_error", r.rms_position_error)
-      .set("max_position_error", r.max_position_error)
+      .set("rms_accel_error", r.window.rms_accel_error)
+      .set("max_accel_error", r.window.max_accel_error)
+      .set("max_accel_error_t", r.window.t_max_accel_error)
+      .set("rms_position_error", r.window.rms_position_error)
+      .set("max_position_error", r.window.max_position_error)
+      .set("errors_over", Json::numbers({r.window.t_begin, r.window.t_end}))
+      .set("end_layer", trackingErrorsJson(r.end_layer).set("length_s", p.end_layer))
       .set("max_abs_u", r.max_abs_u)
       .set("max_abs_x", r.max_abs_x)
       .set("active_constraints", std::move(active))
@@ -104,7 +123,13 @@ Json seismicSummaryJson(const SeismicResult& r, const SolveConfig& c) {
                                           .set("slack", s.violation->slack)
                                     : Json(nullptr))
       .set("units", "SI: m, m/s, m/s^2, Pa, s")
-      .set("window", Json::numbers({p.t_begin, p.t_end}))
+      .set("window", Json::numbers({recordWindow(p)[0], recordWindow(p)[1]}))
+      .set("span", Json::numbers({p.t_begin, p.t_end}))
+      .set("ends", Json::object()
+                       .set("lead_in", c.ends.lead_in)
+                       .set("settle", c.ends.settle)
+                       .set("taper", c.ends.taper)
+                       .set("end_layer", p.end_layer))
       .set("record", Json::object().set("path", c.record.path).set("scale", c.record.scale))
       .set("table", c.table.name)
       .set("bounds", Json::object().set("u_max", p.u_max).set("stroke", p.stroke).set("pressures", p.pressure_bounds))
@@ -148,7 +173,11 @@ std::string formatSeismicSummary(const SeismicResult& r, const SolveConfig& c) {
   const SeismicProblemSpec& p = c.problem;
   std::ostringstream o;
   char b[512];
-  std::snprintf(b, sizeof b, "window      [%.4g, %.4g] s of %s\n", p.t_begin, p.t_end, c.record.path.c_str());
+  std::snprintf(b, sizeof b, "window      [%.4g, %.4g] s of %s\n", recordWindow(p)[0], recordWindow(p)[1],
+                c.record.path.c_str());
+  o << b;
+  std::snprintf(b, sizeof b, "at rest     from %.4g s to %.4g s (lead-in %.3g s, settle %.3g s, taper %.3g s)\n",
+                p.t_begin, p.t_end, recordWindow(p)[0] - p.t_begin, p.t_end - recordWindow(p)[1], c.ends.taper);
   o << b;
   std::snprintf(b, sizeof b, "status      %s after %d iterations", toString(s.status), s.iterations);
   o << b;
@@ -166,11 +195,20 @@ std::string formatSeismicSummary(const SeismicResult& r, const SolveConfig& c) {
     o << b;
   }
   o << "\n";
-  std::snprintf(b, sizeof b, "accel error rms %.4g m/s^2, max %.4g m/s^2\n", r.rms_accel_error, r.max_accel_error);
+  std::snprintf(b, sizeof b, "accel error rms %.4g m/s^2, max %.4g m/s^2 (at %.4g s) over [%.4g, %.4g] s\n",
+                r.window.rms_accel_error, r.window.max_accel_error, r.window.t_max_accel_error, r.window.t_begin,
+                r.window.t_end);
   o << b;
-  std::snprintf(b, sizeof b, "pos error   rms %.4g mm, max %.4g mm\n", 1e3 * r.rms_position_error,
-                1e3 * r.max_position_error);
+  std::snprintf(b, sizeof b, "pos error   rms %.4g mm, max %.4g mm\n", 1e3 * r.window.rms_position_error,
+                1e3 * r.window.max_position_error);
   o << b;
+  if (r.end_layer.samples > 0) {
+    std::snprintf(b, sizeof b,
+                  "end layer   [%.4g, %.4g] s: accel error rms %.4g, max %.4g m/s^2; pos error max %.4g mm\n",
+                  r.end_layer.t_begin, r.end_layer.t_end, r.end_layer.rms_accel_error, r.end_layer.max_accel_error,
+                  1e3 * r.end_layer.max_position_error);
+    o << b;
+  }
   std::snprintf(b, sizeof b, "max |u|     %.4g mm of %.4g mm;  max |x| %.4g mm of %.4g mm\n", 1e3 * r.max_abs_u,
                 1e3 * p.u_max, 1e3 * r.max_abs_x, 1e3 * p.stroke);
   o << b;
@@ -236,21 +274,26 @@ bool plotSeismicFigure(const std::string& png_path, const SeismicResult& r, cons
     so.period_max = kLongest;
     so.count = kPeriods;
     const double dt = s.t[1] - s.t[0];
-    const ResponseSpectrum want = responseSpectrum(r.accel_desired, dt, so);
-    const ResponseSpectrum got = responseSpectrum(r.accel_achieved, dt, so);
+    auto inWindow = [&](const std::vector<double>& a) {  // the record window, not the lead-in or the settle
+      return std::vector<double>(a.begin() + static_cast<std::ptrdiff_t>(r.window_first),
+                                 a.begin() + static_cast<std::ptrdiff_t>(r.window_last) + 1);
+    };
+    const ResponseSpectrum want = responseSpectrum(inWindow(r.accel_desired), dt, so);
+    const ResponseSpectrum got = responseSpectrum(inWindow(r.accel_achieved), dt, so);
     PlotSeries a{"achieved", want.period, {}}, d{"desired", want.period, {}, true};
     for (std::size_t j = 0; j < want.period.size(); ++j) {
       a.y.push_back(got.psa[j] / kStandardGravity);
       d.y.push_back(want.psa[j] / kStandardGravity);
     }
-    PlotPanel spectra{"PSA [g]", {std::move(a), std::move(d)}, {}, "response spectra, 5 % damped", "period [s]"};
+    PlotPanel spectra{
+        "PSA [g]", {std::move(a), std::move(d)}, {}, "response spectra over the window, 5 % damped", "period [s]"};
     spectra.log_x = true;
     panels.push_back(std::move(spectra));
   }
   PlotOptions o;
   const std::string record = std::filesystem::path(c.record.path).filename().string();
   char window[96];
-  std::snprintf(window, sizeof window, "[%.4g, %.4g] s", p.t_begin, p.t_end);
+  std::snprintf(window, sizeof window, "[%.4g, %.4g] s", recordWindow(p)[0], recordWindow(p)[1]);
   o.title = record + ", window " + window + ": " + toString(s.summary.status);
   o.xlabel = "t [s]";
   o.width = 1000;

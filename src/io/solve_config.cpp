@@ -29,7 +29,7 @@ namespace detail {
 
 SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const char*>& extra_keys,
                                 const ConfigNode* record) {
-  std::vector<const char*> keys = {"table",         "prepare", "weights", "bounds",
+  std::vector<const char*> keys = {"table",         "prepare", "weights", "bounds", "ends",
                                    "initial_state", "solver",  "output",  "drive"};
   if (!record) keys.push_back("record");
   keys.insert(keys.end(), extra_keys.begin(), extra_keys.end());
@@ -54,9 +54,16 @@ SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const 
   }
   c.window = c.record.window;
   if (c.window) c.window_line = record_node.child("window").line();
-  c.record.window.reset();  // eq. 13 runs on the whole record; the window is the solve's
+  c.record.window.reset();  // the record is read whole; the window is the solve's (windowProblem)
 
-  if (root.has("prepare")) c.motion = detail::parseMotionWeights(root.child("prepare"));
+  if (root.has("prepare")) {
+    const ConfigNode m = root.child("prepare");
+    c.motion = detail::parseMotionWeights(m);
+    if (m.has("rest_tail"))
+      m.child("rest_tail")
+          .fail("a solve plays the ground at rest after its window for ends.settle seconds (docs/config.md)");
+  }
+  if (root.has("ends")) detail::parseEndsBlock(root.child("ends"), c.ends, pr.end_layer);
 
   // Defaults: the bounds are the table's, with 2% of the stroke kept as a margin.
   pr.u_max = p.u_max;
@@ -121,9 +128,9 @@ SolveConfig parseSolveConfig(const std::string& yaml_text, const std::string& or
   return detail::solveConfigFromNode(detail::ConfigNode::loadText(yaml_text, origin));
 }
 
-void windowProblem(SolveConfig& config, const ConsistentMotion& motion) {
+Accelerogram windowProblem(SolveConfig& config, const Accelerogram& record) {
   try {
-    windowSeismic(config, motion);
+    return windowSeismic(config, record);
   } catch (const std::invalid_argument& e) {
     throw InputError(config.origin, config.window_line, "record.window", e.what());
   }

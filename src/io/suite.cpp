@@ -15,6 +15,7 @@
 #include "io/yaml_node.hpp"
 #include "shaketraj/io/drive_file.hpp"
 #include "shaketraj/io/record.hpp"
+#include "shaketraj/io/seismic_output.hpp"
 
 namespace shaketraj {
 
@@ -28,7 +29,7 @@ constexpr const char* kFolderKey = "folder";
 constexpr const char* kPatternKey = "pattern";
 constexpr const char* kRecursiveKey = "recursive";
 /// The first line's tag of a record's completion marker (kSuiteRowFile).
-constexpr const char* kRowTag = "# shaketraj suite row v1";
+constexpr const char* kRowTag = "# shaketraj suite row v2";
 
 std::string readBytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -208,8 +209,8 @@ std::string suiteRowCsv(const SuiteEntry& e, const SolveConfig& j, SuiteRowStatu
   f.push_back(std::to_string(e.index));
   f.push_back(e.name);
   f.push_back(j.record.path);
-  f.push_back(rep ? num(j.problem.t_begin) : (j.window ? num((*j.window)[0]) : ""));
-  f.push_back(rep ? num(j.problem.t_end) : (j.window ? num((*j.window)[1]) : ""));
+  f.push_back(rep ? num(recordWindow(j.problem)[0]) : (j.window ? num((*j.window)[0]) : ""));
+  f.push_back(rep ? num(recordWindow(j.problem)[1]) : (j.window ? num((*j.window)[1]) : ""));
   f.push_back(num(j.record.scale));
   f.push_back(toString(status));
   if (rep && status == SuiteRowStatus::Done) {
@@ -221,15 +222,16 @@ std::string suiteRowCsv(const SuiteEntry& e, const SolveConfig& j, SuiteRowStatu
                                                    : "not_searched");
     f.push_back(num(v.spectra.worst_ratio));
     f.push_back(num(v.spectra.worst_period));
-    f.push_back(num(v.rms_accel_error));
-    f.push_back(num(v.max_accel_error));
-    f.push_back(num(v.rms_position_error));
+    f.push_back(num(v.errors.rms_accel_error));
+    f.push_back(num(v.errors.max_accel_error));
+    f.push_back(num(v.end_layer.max_accel_error));
+    f.push_back(num(v.errors.rms_position_error));
     f.push_back(num(v.max_abs_u));
     f.push_back(num(v.max_abs_x));
     f.push_back(toString(v.status));
     f.push_back(std::to_string(v.iterations));
   } else {
-    for (int k = 0; k < 13; ++k) f.emplace_back();  // verdict .. iterations
+    for (int k = 0; k < 14; ++k) f.emplace_back();  // verdict .. iterations
     if (rep) f[f.size() - 2] = toString(rep->verdict.status);
   }
   f.push_back(rep ? std::to_string(rep->trials.size()) : "");
@@ -298,7 +300,8 @@ const char* toString(SuiteRowStatus s) {
 std::string suiteCsvHeader() {
   return "index,name,record,window_begin_s,window_end_s,scale,status,verdict,limiting_factor,max_scale,"
          "max_scale_search,worst_spectral_ratio,worst_period_s,rms_accel_error_m_s2,max_accel_error_m_s2,"
-         "rms_position_error_m,max_abs_u_m,max_abs_x_m,solver_status,iterations,solves,time_s,message";
+         "end_layer_max_accel_error_m_s2,rms_position_error_m,max_abs_u_m,max_abs_x_m,solver_status,iterations,solves,"
+         "time_s,message";
 }
 
 namespace {

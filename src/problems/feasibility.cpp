@@ -55,9 +55,8 @@ Verdict judgeSeismic(const SeismicResult& r, const Accelerogram& record, const S
   v.iterations = s.iterations;
   v.time_s = s.time_s;
   v.objective = s.objective;
-  v.rms_accel_error = r.rms_accel_error;
-  v.max_accel_error = r.max_accel_error;
-  v.rms_position_error = r.rms_position_error;
+  v.errors = r.window;
+  v.end_layer = r.end_layer;
   v.max_abs_u = r.max_abs_u;
   v.max_abs_x = r.max_abs_x;
   v.active = s.active;
@@ -66,11 +65,17 @@ Verdict judgeSeismic(const SeismicResult& r, const Accelerogram& record, const S
     a.t_end += spec.t_begin;
   }
 
-  // Spectra of the target (the record over the window) and of the achieved acceleration.
+  // Spectra of the target (the record over the window) and of the achieved acceleration
+  // over the same window (not the lead-in or the settle).
   const auto& t = r.solution.t;
   const double dt = t.size() > 1 ? t[1] - t[0] : 0.0;
   const ResponseSpectrum target = responseSpectrum(record, o.acceptance.spectrum);
-  const ResponseSpectrum achieved = responseSpectrum(r.accel_achieved, dt, o.acceptance.spectrum);
+  const std::vector<double> in_window =
+      r.accel_achieved.empty()
+          ? std::vector<double>{}
+          : std::vector<double>(r.accel_achieved.begin() + static_cast<std::ptrdiff_t>(r.window_first),
+                                r.accel_achieved.begin() + static_cast<std::ptrdiff_t>(r.window_last) + 1);
+  const ResponseSpectrum achieved = responseSpectrum(in_window, dt, o.acceptance.spectrum);
   SpectrumComparison& c = v.spectra;
   c.period = target.period;
   c.target = target.psa;
@@ -210,9 +215,8 @@ FeasibilityReport checkFeasibility(const Accelerogram& record, SeismicJob job, c
   auto solveAt = [&](double k) -> const Verdict& {
     Accelerogram r = record;
     for (double& a : r.a) a *= k;
-    const ConsistentMotion motion(r, job.motion);
     SeismicJob c = job;
-    windowSeismic(c, motion);
+    const ConsistentMotion motion(windowSeismic(c, r), job.motion);
     // Warm start: the nearest scale solved so far, scaled (the response is nearly linear).
     const Solved* near = nullptr;
     for (const auto& s : solved)
@@ -228,7 +232,7 @@ FeasibilityReport checkFeasibility(const Accelerogram& record, SeismicJob job, c
     // A scaled warm start can be a poor first curve (e.g. far outside the bounds): retry cold.
     if (warm && !s->result.solution.summary.converged())
       s = std::make_unique<Solved>(Solved{k, solveSeismic(motion, c.problem, c.solver)});
-    const Accelerogram target = windowOf(r, c.problem.t_begin, c.problem.t_end);
+    const Accelerogram target = windowOf(r, (*c.problem.record_window)[0], (*c.problem.record_window)[1]);
     Verdict v = judgeSeismic(s->result, target, c.problem, o);
     v.scale = k;
     if (progress) {

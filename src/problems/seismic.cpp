@@ -59,8 +59,10 @@ const char* toString(SeismicSolverOptions::Method m) {
   return "unknown";
 }
 
-void windowSeismic(SeismicJob& job, const ConsistentMotion& motion) {
-  const double record_t0 = motion.t0(), record_t_end = motion.endTime();
+Accelerogram windowSeismic(SeismicJob& job, const Accelerogram& record) {
+  if (record.size() < 2 || !(record.dt > 0.0))
+    throw std::invalid_argument("the record needs at least two samples and a positive step");
+  const double record_t0 = record.t0, record_t_end = record.endTime();
   const double slack = 1e-9 * std::max(1.0, std::abs(record_t_end));
   double t0 = record_t0, t1 = record_t_end;
   if (job.window) {
@@ -75,18 +77,43 @@ void windowSeismic(SeismicJob& job, const ConsistentMotion& motion) {
     t0 = std::max(t0, record_t0);
     t1 = std::min(t1, record_t_end);
   }
+  Accelerogram ground = windowAtRest(record, t0, t1, job.ends);
   SeismicProblemSpec& pr = job.problem;
-  pr.t_begin = t0;
-  pr.t_end = t1;
-  if (job.initial_state) {
-    pr.x0 = *job.initial_state;
-  } else if (t0 > record_t0 + slack) {
-    const ConsistentMotion::Point q = motion.eval(t0);
-    pr.x0 << q.x, q.v, pr.table.Mt / pr.table.Ap * q.a_c, 0.0;
-  } else {
-    pr.x0.setZero();
-  }
+  pr.t_begin = ground.t0;
+  pr.t_end = ground.endTime();
+  pr.record_window = std::array<double, 2>{t0, t1};
+  pr.x0 = job.initial_state ? *job.initial_state : Eigen::Vector4d::Zero();
+  return ground;
 }
+
+namespace {
+
+// The errors of `r` over the grid points i in [first, last].
+TrackingErrors trackingErrors(const SeismicResult& r, double t_begin, std::size_t first, std::size_t last) {
+  TrackingErrors e;
+  const auto& sol = r.solution;
+  if (sol.t.empty() || first > last) return e;
+  double se_a = 0, se_x = 0;
+  for (std::size_t i = first; i <= last; ++i) {
+    const double ea = r.accel_achieved[i] - r.accel_desired[i], ex = sol.x[i](0) - sol.x_desired[i](0);
+    se_a += ea * ea;
+    se_x += ex * ex;
+    if (std::abs(ea) > e.max_accel_error) {
+      e.max_accel_error = std::abs(ea);
+      e.t_max_accel_error = t_begin + sol.t[i];
+    }
+    e.max_position_error = std::max(e.max_position_error, std::abs(ex));
+  }
+  e.samples = last - first + 1;
+  const double n = static_cast<double>(e.samples);
+  e.rms_accel_error = std::sqrt(se_a / n);
+  e.rms_position_error = std::sqrt(se_x / n);
+  e.t_begin = t_begin + sol.t[first];
+  e.t_end = t_begin + sol.t[last];
+  return e;
+}
+
+}  // namespace
 
 SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
                            const SeismicSolverOptions& options, const Solution<ShaketableModel<double>>* warm_start) {
@@ -107,22 +134,29 @@ SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemS
       break;
   }
   const auto& sol = out.solution;
-  double se_a = 0, se_x = 0;
-  for (std::size_t i = 0; i < sol.t.size(); ++i) {
-    const double ad = sol.x_desired[i](2) / k, aa = sol.x[i](2) / k;
-    out.accel_desired.push_back(ad);
-    out.accel_achieved.push_back(aa);
-    const double ea = aa - ad, ex = sol.x[i](0) - sol.x_desired[i](0);
-    se_a += ea * ea;
-    se_x += ex * ex;
-    out.max_accel_error = std::max(out.max_accel_error, std::abs(ea));
-    out.max_position_error = std::max(out.max_position_error, std::abs(ex));
+  const std::size_t n = sol.t.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    out.accel_desired.push_back(sol.x_desired[i](2) / k);
+    out.accel_achieved.push_back(sol.x[i](2) / k);
     out.max_abs_u = std::max(out.max_abs_u, std::abs(sol.u[i](0)));
     out.max_abs_x = std::max(out.max_abs_x, std::abs(sol.x[i](0)));
   }
-  const double n = static_cast<double>(std::max<std::size_t>(1, sol.t.size()));
-  out.rms_accel_error = std::sqrt(se_a / n);
-  out.rms_position_error = std::sqrt(se_x / n);
+  if (n == 0) return out;
+  // The grid points of the record window and of the end layer (record time, up to rounding).
+  const double eps = 1e-9 * std::max(1.0, std::abs(spec.t_end));
+  const double w0 = spec.record_window ? (*spec.record_window)[0] : spec.t_begin;
+  const double w1 = spec.record_window ? (*spec.record_window)[1] : spec.t_end;
+  std::size_t first = 0, last = n - 1, layer = n;
+  while (first + 1 < n && spec.t_begin + sol.t[first] < w0 - eps) ++first;
+  while (last > first && spec.t_begin + sol.t[last] > w1 + eps) --last;
+  while (layer > 0 && spec.t_begin + sol.t[layer - 1] >= spec.t_end - spec.end_layer - eps) --layer;
+  if (spec.end_layer <= 0.0) layer = n;
+  out.window_first = first;
+  out.window_last = last;
+  // The window's figures leave the end layer out, unless it would leave nothing.
+  const std::size_t window_last = layer > first && layer <= last ? layer - 1 : last;
+  out.window = trackingErrors(out, spec.t_begin, first, window_last);
+  if (layer < n) out.end_layer = trackingErrors(out, spec.t_begin, layer, n - 1);
   return out;
 }
 

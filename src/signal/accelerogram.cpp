@@ -1,7 +1,9 @@
 #include "shaketraj/signal/accelerogram.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <stdexcept>
 
 namespace shaketraj {
@@ -31,6 +33,40 @@ Accelerogram windowOf(const Accelerogram& record, double t_begin, double t_end) 
              record.a.begin() + static_cast<std::ptrdiff_t>(last) + 1);
   w.t0 = record.t0 + record.dt * static_cast<double>(first);
   return w;
+}
+
+void RestEnds::validate() const {
+  for (const double v : {lead_in, settle, taper})
+    if (!(v >= 0.0) || !std::isfinite(v))
+      throw std::invalid_argument("RestEnds: lead_in, settle and taper must be finite and >= 0 [s]");
+}
+
+Accelerogram windowAtRest(const Accelerogram& record, double t_begin, double t_end, const RestEnds& ends) {
+  ends.validate();
+  windowOf(record, t_begin, t_end);  // checks the window: inside the record, two samples at least
+  const double dt = record.dt, eps = 1e-9 * dt;
+  // The record's data beyond the window edges that the tapers may use, within the lead-in
+  // and the settle.
+  const double taper_in = std::min({ends.taper, t_begin - record.t0, ends.lead_in});
+  const double taper_out = std::min({ends.taper, record.endTime() - t_end, ends.settle});
+  const auto first = static_cast<long long>(std::floor((t_begin - ends.lead_in - record.t0 + eps) / dt));
+  const auto last = static_cast<long long>(std::ceil((t_end + ends.settle - record.t0 - eps) / dt));
+  const auto n = static_cast<long long>(record.size());
+  Accelerogram g = record;
+  g.a.assign(static_cast<std::size_t>(last - first + 1), 0.0);
+  g.t0 = record.t0 + dt * static_cast<double>(first);
+  for (long long k = std::max(first, 0LL); k <= std::min(last, n - 1); ++k) {
+    const double t = record.t0 + dt * static_cast<double>(k);
+    double w = 0.0;
+    if (t >= t_begin - eps && t <= t_end + eps)
+      w = 1.0;
+    else if (t < t_begin && taper_in > eps && t > t_begin - taper_in)
+      w = 0.5 * (1.0 - std::cos(std::numbers::pi * (t - (t_begin - taper_in)) / taper_in));
+    else if (t > t_end && taper_out > eps && t < t_end + taper_out)
+      w = 0.5 * (1.0 + std::cos(std::numbers::pi * (t - t_end) / taper_out));
+    g.a[static_cast<std::size_t>(k - first)] = w * record.a[static_cast<std::size_t>(k)];
+  }
+  return g;
 }
 
 }  // namespace shaketraj

@@ -62,8 +62,8 @@ TEST(Seismic, ElCentroFirstTenSecondsConvergesQuadratically) {
   // Tracking: within the valve and the stroke, acceleration error small against the PGA.
   EXPECT_LT(r.max_abs_u, spec.u_max);
   EXPECT_LT(r.max_abs_x, spec.stroke);
-  EXPECT_LT(r.rms_accel_error, 0.02 * 9.80665 * 0.35);
-  EXPECT_LT(r.rms_position_error, 1e-3);
+  EXPECT_LT(r.window.rms_accel_error, 0.02 * 9.80665 * 0.35);
+  EXPECT_LT(r.window.rms_position_error, 1e-3);
   EXPECT_LT(s.objective, s.pronto->initial_cost);
 }
 
@@ -102,5 +102,5 @@ TEST(Seismic, ElCentroFirstTenSecondsDiscreteAgreesWithCvodes) {
   EXPECT_TRUE(s.pronto->log.back().newton);
   EXPECT_LT(rd.max_abs_u, spec.u_max);
   EXPECT_LT(rd.max_abs_x, spec.stroke);
-  EXPECT_LT(rd.rms_accel_error, 0.02 * 9.80665 * 0.35);
+  EXPECT_LT(rd.window.rms_accel_error, 0.02 * 9.80665 * 0.35);
 }

@@ -8,6 +8,7 @@
 ///  - summary.json: why the solver stopped and the figures a lab reads (docs/config.md);
 ///  - a figure like the paper's Fig. 3 (desired vs achieved x, v, dP, sP, and u).
 
+#include <array>
 #include <string>
 
 #include "shaketraj/io/json.hpp"
@@ -15,6 +16,13 @@
 #include "shaketraj/problems/seismic.hpp"
 
 namespace shaketraj {
+
+/// The record window of a problem (record time [s]): its record_window, or all of it.
+std::array<double, 2> recordWindow(const SeismicProblemSpec& problem);
+
+/// The errors of a span as a JSON object: t_begin, t_end, samples, rms_accel_error,
+/// max_accel_error (and its time max_accel_error_t), rms_position_error, max_position_error.
+Json trackingErrorsJson(const TrackingErrors& errors);
 
 /// The trajectory CSV (header plus one row per grid point, 10 significant digits).
 std::string seismicTrajectoryCsv(const SeismicResult& result, double t_begin);

@@ -8,18 +8,19 @@
 ///     prepare: {Q: [0.156, 0.395], R: 1.0}         # eq. 13 weights (or corner_frequency)
 ///     weights: {Q: [1e4, 1e2, 1e-12, 1e-12], R: 1e6, P1: are}   # eq. 14, SI
 ///     bounds: {u_max: 1.5e-3, stroke: 0.245}
+///     ends: {lead_in: 2, settle: 12, taper: 1, end_layer: 0.1}   # ground at rest around the window [s]
 ///     initial_state: [0, 0, 0, 0]                  # optional: x [m], v [m/s], dP, sP [Pa]
-///                                                  # (default: see windowProblem)
+///                                                  # (default: the equilibrium at rest)
 ///     solver: {method: pronto, tolerance: 1.0e-8, max_iterations: 100}   # or ipopt | nlopt
 ///                                                  # discretization: {scheme: rk4, step: 1.0e-3}
 ///                                                  # (the default) or continuous (CVODES)
 ///     output: {directory: out/elcentro}
 ///     drive: {rate: 1024, command: {unit: V, full_scale: 10}}   # optional: drive files at 1024 Hz
 ///
-/// `table` and `record` are required. The window is applied after eq. 13 has run on the
-/// whole record. Relative paths are taken beside the config file, or, when nothing is
-/// there, from the working directory. Unknown keys and impossible values are InputErrors
-/// naming the file, line and key.
+/// `table` and `record` are required. Eq. 13 runs on the window with the ground at rest
+/// around it (`ends`), so the problem starts and ends at rest. Relative paths are taken beside the config file, or,
+/// when nothing is there, from the working directory. Unknown keys and impossible values are InputErrors naming the
+/// file, line and key.
 
 #include <array>
 #include <optional>
@@ -54,8 +55,8 @@ SolveConfig loadSolveConfig(const std::string& path);
 /// Parses configuration text; `origin` names it in messages and anchors relative paths.
 SolveConfig parseSolveConfig(const std::string& yaml_text, const std::string& origin);
 
-/// windowSeismic (problems/seismic.hpp) with a window outside the record as an InputError
-/// at record.window.
-void windowProblem(SolveConfig& config, const ConsistentMotion& motion);
+/// windowSeismic (problems/seismic.hpp): the ground the job plays (eq. 13 runs on it) and
+/// the problem's span, with a window outside the record as an InputError at record.window.
+Accelerogram windowProblem(SolveConfig& config, const Accelerogram& record);
 
 }  // namespace shaketraj

@@ -83,8 +83,10 @@ struct Verdict {
   LimitingFactor factor = LimitingFactor::None;
   std::string reason;  ///< one sentence for the report
   SpectrumComparison spectra;
-  double scale = 1.0;  ///< record scale of this solve (relative to the configured scale)
-  double rms_accel_error = 0, max_accel_error = 0, rms_position_error = 0, max_abs_u = 0, max_abs_x = 0;
+  double scale = 1.0;        ///< record scale of this solve (relative to the configured scale)
+  TrackingErrors errors;     ///< over the record window (SeismicResult::window)
+  TrackingErrors end_layer;  ///< over the end layer (SeismicResult::end_layer)
+  double max_abs_u = 0, max_abs_x = 0;
   double objective = 0;
   SolverStatus status = SolverStatus::InvalidProblem;
   int iterations = 0;
@@ -92,7 +94,8 @@ struct Verdict {
   std::vector<ActiveConstraint> active;  ///< record time
 };
 
-/// Judges a solved problem: `record` is the target over the solve's window (same scale).
+/// Judges a solved problem: `record` is the target over the solve's record window (same
+/// scale), against the achieved acceleration over the same window.
 Verdict judgeSeismic(const SeismicResult& result, const Accelerogram& record, const SeismicProblemSpec& spec,
                      const FeasibilityOptions& options);
 

@@ -12,12 +12,14 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "shaketraj/core/solution.hpp"
 #include "shaketraj/models/shaketable.hpp"
+#include "shaketraj/signal/accelerogram.hpp"
 #include "shaketraj/signal/consistent_motion.hpp"
 #include "shaketraj/solvers/pronto.hpp"
 #include "shaketraj/solvers/shooting.hpp"
@@ -38,21 +40,41 @@ struct SeismicProblemSpec {
   double u_max = 1.5e-3;                                                             ///< spool bound [m]
   double stroke = 0.245;                         ///< table displacement bound [m] (<= x0)
   bool pressure_bounds = true;                   ///< keep both chamber pressures within [Pr, Ps]
-  double t_begin = 0.0;                          ///< start of the window on the record's clock [s]
-  double t_end = 0.0;                            ///< end of the window [s]
+  double t_begin = 0.0;                          ///< start of the problem on the record's clock [s]
+  double t_end = 0.0;                            ///< end of the problem [s]
   Eigen::Vector4d x0 = Eigen::Vector4d::Zero();  ///< initial state (equilibrium at rest)
+  /// The record window inside [t_begin, t_end] [s, record time]: the span the errors and the
+  /// spectra are taken over, the rest being lead-in and settle (windowSeismic). None: all of
+  /// [t_begin, t_end].
+  std::optional<std::array<double, 2>> record_window;
+  /// The end layer [s]: the last this long of [t_begin, t_end], where the free end and the
+  /// terminal weight bend the optimum, is reported apart (SeismicResult::end_layer) and left
+  /// out of the window's errors. Default 0.1 s, about 4 periods of table A's oil column
+  /// (docs/config.md, from rest to rest).
+  double end_layer = 0.1;
+};
+
+/// Tracking errors of the achieved motion over a span of the solution grid.
+struct TrackingErrors {
+  double t_begin = 0.0, t_end = 0.0;                      ///< the span [s], record time
+  std::size_t samples = 0;                                ///< grid points in it
+  double rms_accel_error = 0, max_accel_error = 0;        ///< Ap dP/Mt - a_c [m/s^2]
+  double t_max_accel_error = 0;                           ///< where the largest is [s], record time
+  double rms_position_error = 0, max_position_error = 0;  ///< x - x_d [m]
 };
 
 /// Example I solved: the trajectory and the figures a lab looks at.
 struct SeismicResult {
   using Model = ShaketableModel<double>;
   Solution<Model> solution;
-  std::vector<double> accel_desired;                      ///< a_c on the grid [m/s^2]
-  std::vector<double> accel_achieved;                     ///< Ap dP/Mt on the grid [m/s^2]
-  double rms_accel_error = 0, max_accel_error = 0;        ///< [m/s^2]
-  double rms_position_error = 0, max_position_error = 0;  ///< [m]
-  double max_abs_u = 0;                                   ///< [m]
-  double max_abs_x = 0;                                   ///< [m]
+  std::vector<double> accel_desired;   ///< a_c on the grid [m/s^2]
+  std::vector<double> accel_achieved;  ///< Ap dP/Mt on the grid [m/s^2]
+  /// The grid points of the record window: indices [window_first, window_last] of solution.t.
+  std::size_t window_first = 0, window_last = 0;
+  TrackingErrors window;     ///< over the record window, the end layer left out (unless it is all of it)
+  TrackingErrors end_layer;  ///< over the end layer, the last spec.end_layer of the problem
+  double max_abs_u = 0;      ///< over the whole problem [m]
+  double max_abs_x = 0;      ///< over the whole problem [m]
 };
 
 /// The solver of Example I and its settings: PRONTO (the default, on its discrete back end
@@ -77,23 +99,25 @@ struct SeismicSolverOptions {
 const char* toString(SeismicSolverOptions::Method m);
 
 /// A seismic job as the library takes it: the consistent motion's weights (eq. 13), the
-/// problem (table, weights, bounds; its window and initial state set by windowSeismic), the
-/// window of record time, and the solver.
+/// problem (table, weights, bounds; its span and initial state set by windowSeismic), the
+/// window of record time with the ground at rest around it, and the solver.
 struct SeismicJob {
   ConsistentMotionOptions motion;                ///< eq. 13 weights
-  SeismicProblemSpec problem;                    ///< t_begin, t_end, x0 set by windowSeismic()
+  SeismicProblemSpec problem;                    ///< t_begin, t_end, record_window, x0 set by windowSeismic()
   std::optional<std::array<double, 2>> window;   ///< [t_begin, t_end] of record time; none: all of it
-  std::optional<Eigen::Vector4d> initial_state;  ///< x0 [m, m/s, Pa, Pa]; none: see windowSeismic()
+  RestEnds ends;                                 ///< lead-in, settle and taper around the window
+  std::optional<Eigen::Vector4d> initial_state;  ///< x0 [m, m/s, Pa, Pa]; none: the equilibrium at rest
   SeismicSolverOptions solver;                   ///< the method and its settings
 };
 
-/// Sets job.problem.t_begin / t_end from the window, or to the whole span of the desired
-/// `motion` (the record plus any rest tail). The initial state is job.initial_state when
-/// given; else the equilibrium at rest when the window starts with the record, and the
-/// desired state (x_d, v_d, Mt/Ap a_c, 0) at t_begin when it starts later (the table is then
-/// already moving; starting it from rest would make the first instants an impossible jump).
-/// Throws std::invalid_argument when the window is not inside the span.
-void windowSeismic(SeismicJob& job, const ConsistentMotion& motion);
+/// The ground the job plays and its problem's span: windowAtRest (signal/accelerogram.hpp)
+/// of `record` over job.window (default: all of it) with job.ends, returned for eq. 13
+/// (ConsistentMotion) to run on. Sets job.problem.t_begin / t_end to the ground's span (the
+/// lead-in's start to the settle's end), job.problem.record_window to the window, and x0 to
+/// job.initial_state, or else the equilibrium at rest (the motion of eq. 13 starts at rest
+/// where the ground does). Throws std::invalid_argument when the window is not inside the
+/// record or the ends are invalid.
+Accelerogram windowSeismic(SeismicJob& job, const Accelerogram& record);
 
 /// The tracking problem of Example I for `motion` on `model` (both must outlive it): the
 /// window [t_begin, t_end] of the record mapped to [0, T], the weights, x0 and the bounds
