@@ -162,11 +162,13 @@ TEST_F(CliSignal, PrepareReadsASolveJob) {
   std::ofstream(job) << "table: " << SHAKETRAJ_SOURCE_DIR << "/data/table_a.yaml\nrecord: {path: " << kShipped
                      << ", units: g, window: [2, 8]}\nprepare: {Q: [0.156, 0.395], R: 1.0}\n"
                         "weights: {R: 1.0e6}\nbounds: {u_max: 1.5e-3}\nsolver: {method: pronto}\n"
-                        "output: {directory: "
+                        "ends: {lead_in: 1, settle: 3}\noutput: {directory: "
                      << (dir_ / "never").string() << "}\n";
   ASSERT_EQ(run("prepare -c " + job.string()), 0) << err_;
   EXPECT_NE(out_.find("weights    q_p 0.156, q_v 0.395, r 1"), std::string::npos) << out_;
-  EXPECT_NE(out_.find("2001 samples"), std::string::npos) << "eq. 13 on the whole record, as solve does\n" << out_;
+  EXPECT_NE(out_.find("1001 samples at 0.01 s (10.00 s)"), std::string::npos)
+      << "eq. 13 on what solve plays: [2, 8] s with 1 s at rest before and 3 s after\n"
+      << out_;
   EXPECT_NE(err_.find("is a solve job"), std::string::npos) << err_;
   EXPECT_FALSE(fs::exists(dir_ / "never")) << "prepare writes nothing of the solve";
   // motion: is not the eq. 13 block's name.

@@ -94,6 +94,12 @@ TEST(PrepareConfig, ReadsASolveJobsRecordAndWeightsAndIgnoresTheRest) {
   EXPECT_FALSE(w.record->window.has_value());
   ASSERT_TRUE(w.solve_window.has_value());
   EXPECT_EQ((*w.solve_window)[1], 5.0);
+  ASSERT_TRUE(w.solve_ends.has_value()) << "a solve job plays its window with the default ends";
+  EXPECT_EQ(w.solve_ends->settle, RestEnds{}.settle);
+  EXPECT_EQ(
+      parsePrepareConfig("table: t.yaml\nrecord: {path: r.csv}\nends: {settle: 4}\n", "job.yaml").solve_ends->settle,
+      4.0);
+  EXPECT_FALSE(parsePrepareConfig("record: {path: r.csv}\n", "p.yaml").solve_ends.has_value());
   // A prepare job keeps its window.
   EXPECT_TRUE(parsePrepareConfig("record: {path: r.csv, window: [2, 5]}\n", "p.yaml").record->window.has_value());
 }

@@ -1,4 +1,5 @@
 // shaketraj prepare <record>: consistent table motion (paper eq. 13) and its summary.
+#include <array>
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
@@ -24,14 +25,23 @@ void registerPrepare(CLI::App& app, int& exit_code) {
   cmd->add_option("--spectra", args->spectra, "CSV of period_s, psa_a, psa_ac (m/s^2); written atomically");
   cmd->callback([args, &exit_code]() {
     const PrepareConfig config = args->record.config.empty() ? PrepareConfig{} : loadPrepareConfig(args->record.config);
-    const Accelerogram rec = readRecord(args->record.spec(config.record));
+    Accelerogram rec = readRecord(args->record.spec(config.record));
     warnAboutUnits(rec);
-    if (config.solve_window && args->record.window.empty())
-      std::fprintf(stderr,
-                   "note: %s is a solve job: eq. 13 runs on the whole record, as the solve does (its window [%g, %g] s "
-                   "is the solve's; --window restricts the record)\n",
-                   args->record.config.c_str(), (*config.solve_window)[0], (*config.solve_window)[1]);
     if (rec.size() < 2) throw InputError(rec.source, 0, "", "the record needs at least two samples");
+    if (config.solve_ends && args->record.window.empty()) {
+      // What the solve plays: its window with the ground at rest around it (docs/config.md, ends).
+      const std::array<double, 2> w = config.solve_window.value_or(std::array<double, 2>{rec.t0, rec.endTime()});
+      const RestEnds& e = *config.solve_ends;
+      try {
+        rec = windowAtRest(rec, w[0], w[1], e);
+      } catch (const std::invalid_argument& err) {
+        throw InputError(args->record.config, 0, "record.window", err.what());
+      }
+      std::fprintf(stderr,
+                   "note: %s is a solve job: eq. 13 runs on what the solve plays, its window [%g, %g] s with %g s of "
+                   "ground at rest before and %g s after (ends; --window restricts the record instead)\n",
+                   args->record.config.c_str(), w[0], w[1], e.lead_in, e.settle);
+    }
     PreparedMotion p;
     try {
       p = prepareMotion(rec, config);

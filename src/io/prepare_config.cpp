@@ -21,8 +21,8 @@ double positive(const detail::ConfigNode& n, const std::string& key) {
 }
 
 /// The blocks of a solve or check job that prepare does not use (docs/config.md, docs/check.md).
-constexpr const char* kSolveOnlyKeys[] = {"table",  "weights", "bounds", "initial_state",
-                                          "solver", "output",  "drive",  "check"};
+constexpr const char* kSolveOnlyKeys[] = {"table",  "weights", "bounds", "initial_state", "solver",
+                                          "output", "drive",   "check",  "ends"};
 
 PrepareConfig fromNode(const detail::ConfigNode& root) {
   if (root.has("motion"))
@@ -34,11 +34,17 @@ PrepareConfig fromNode(const detail::ConfigNode& root) {
   c.solve_job = root.has("table");
   if (root.has("record")) {
     c.record = detail::parseRecordSpec(root.child("record"));
-    // A solve runs eq. 13 on the whole record and solves the window: prepare does the same.
+    // A solve plays its window with the ground at rest around it: the caller does the same.
     if (c.solve_job && c.record->window) {
       c.solve_window = c.record->window;
       c.record->window.reset();
     }
+  }
+  if (c.solve_job) {
+    RestEnds ends;
+    double end_layer = 0.0;  // the solve's, not prepare's
+    if (root.has("ends")) detail::parseEndsBlock(root.child("ends"), ends, end_layer);
+    c.solve_ends = ends;
   }
   if (root.has("prepare")) c.motion = detail::parseMotionWeights(root.child("prepare"));
   if (root.has("limits")) {

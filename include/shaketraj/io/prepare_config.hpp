@@ -16,8 +16,9 @@
 /// `motion:` is an error that names it. A solve or check job (one with `table:`) is a
 /// prepare job too: its `record` and `prepare` blocks are read, its solve-only blocks
 /// (`table`, `weights`, `bounds`, `initial_state`, `solver`, `output`, `drive`, `check`)
-/// ignored, and, as the solve does, eq. 13 runs on the whole record: the job's
-/// `record.window` is kept in `solve_window`, not applied.
+/// ignored. Its `record.window` and `ends` are kept in `solve_window` and `solve_ends`, not
+/// applied to the record as read: the caller plays what the solve plays, windowAtRest
+/// (signal/accelerogram.hpp) of the record over the window with those ends.
 
 #include <array>
 #include <optional>
@@ -33,6 +34,7 @@ struct PrepareConfig : PrepareOptions {
   std::optional<RecordSpec> record;                   ///< the record, when the config names one
   bool solve_job = false;                             ///< the config is a solve or check job (it has `table:`)
   std::optional<std::array<double, 2>> solve_window;  ///< a solve job's record.window [s], not applied
+  std::optional<RestEnds> solve_ends;                 ///< a solve job's `ends` (the defaults when absent)
 };
 
 /// Reads a prepare configuration file.
