@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "shaketraj/io/check_config.hpp"
 #include "shaketraj/problems/feasibility.hpp"
@@ -93,9 +95,16 @@ TEST(Feasibility, ActiveOrNearlyUsedBoundsNameTheLimit) {
 
   Fixture s(1.0, 1.0);
   s.result.solution.summary.status = SolverStatus::MaxIterations;
+  s.result.solution.x_desired.assign(s.result.solution.t.size(), Eigen::Vector4d::Zero());
   const Verdict vs = judgeSeismic(s.result, s.record, s.spec, FeasibilityOptions{});
   EXPECT_FALSE(vs.pass);
   EXPECT_EQ(vs.factor, LimitingFactor::Solver);
+  // A solve that stops where the desired displacement itself is beyond the stroke: stroke.
+  s.result.solution.x_desired[500](0) = -1.1 * s.spec.stroke;
+  const Verdict vx = judgeSeismic(s.result, s.record, s.spec, FeasibilityOptions{});
+  EXPECT_FALSE(vx.pass);
+  EXPECT_EQ(vx.factor, LimitingFactor::Stroke) << vx.reason;
+  EXPECT_NE(vx.reason.find("desired displacement"), std::string::npos) << vx.reason;
 }
 
 TEST(Feasibility, ScaleSearchBracketsTheThreshold) {
@@ -148,6 +157,80 @@ TEST(Feasibility, CheckOfAShortWindowGivesAVerdict) {
   EXPECT_EQ(r.verdict.spectra.period.size(), 60u);
   const std::string js = checkSummaryJson(r, c).dump();
   EXPECT_NE(js.find("\"verdict\": \"pass\""), std::string::npos) << js;
+}
+
+// What caps the largest passing scale is named on a pass too, with the scale at which it binds.
+TEST(Feasibility, TheLimitIsTheVerdictAtTheSmallestFailingScale) {
+  auto trial = [](double k, bool pass, LimitingFactor f) {
+    Verdict v;
+    v.scale = k;
+    v.pass = pass;
+    v.factor = f;
+    v.reason = "at " + std::to_string(k);
+    return v;
+  };
+  const std::vector<Verdict> up = {trial(1, true, LimitingFactor::None), trial(2, true, LimitingFactor::None),
+                                   trial(4, false, LimitingFactor::Stroke),
+                                   trial(2.83, false, LimitingFactor::Velocity),
+                                   trial(2.38, true, LimitingFactor::None)};
+  const ScaleLimit l = scaleLimit(up, 2.83);
+  EXPECT_EQ(l.factor, LimitingFactor::Velocity);
+  ASSERT_TRUE(l.scale.has_value());
+  EXPECT_EQ(*l.scale, 2.83);
+  EXPECT_EQ(l.reason, up[3].reason);
+  // Passing up to the search's end: nothing found caps it.
+  const ScaleLimit none = scaleLimit(up, std::nullopt);
+  EXPECT_EQ(none.factor, LimitingFactor::None);
+  EXPECT_FALSE(none.scale.has_value());
+  // A failing verdict without a search binds at the configured scale.
+  EXPECT_EQ(scaleLimit({trial(1, false, LimitingFactor::Bandwidth)}, 1.0).factor, LimitingFactor::Bandwidth);
+
+  // The summary and the report say it, in absolute scale.
+  FeasibilityReport r;
+  r.verdict = up[0];
+  r.verdict.status = SolverStatus::Converged;
+  r.trials = up;
+  r.max_scale = 2.38;
+  r.max_scale_bounded = true;
+  r.limit = l;
+  CheckConfig c;
+  c.job.record.scale = 0.5;
+  const std::string js = checkSummaryJson(r, c).dump();
+  EXPECT_NE(js.find("\"verdict\": \"pass\""), std::string::npos) << js;
+  EXPECT_NE(js.find("\"limiting_factor\": \"velocity\""), std::string::npos) << js;
+  EXPECT_NE(js.find("\"limiting_scale\": 1.415"), std::string::npos) << js;
+  const std::string text = formatCheckReport(r, c);
+  EXPECT_NE(text.find("limit       velocity, binding at 1.415 x the record: at 2.83"), std::string::npos) << text;
+  r.limit = none;
+  r.max_scale_bounded = false;
+  r.max_scale = 8.0;
+  EXPECT_NE(formatCheckReport(r, c).find("limit       none found: it passes up to 4 x, the search's upper end"),
+            std::string::npos)
+      << formatCheckReport(r, c);
+}
+
+// A search on a real record: a pass names its limit, and every solve prints its line.
+TEST(Feasibility, ASearchNamesTheLimitOfAPassAndPrintsEverySolve) {
+  const std::string src = SHAKETRAJ_SOURCE_DIR;
+  CheckConfig c = parseCheckConfig("table: " + src + "/data/table_a.yaml\n" + "record: {path: " + src +
+                                       "/data/synthetic_default.csv, units: g, window: [3, 4.5]}\n"
+                                       "prepare: {Q: [0.156, 0.395], R: 1.0}\n"
+                                       "ends: {lead_in: 1, settle: 3}\n"
+                                       "check: {scale_search: {relative_width: 0.1}}\n",
+                                   "check.yaml");
+  const Accelerogram rec = readRecord(c.job.record);
+  std::vector<std::string> lines;
+  const FeasibilityReport r = checkFeasibility(rec, c.job, c.check, [&](const std::string& l) { lines.push_back(l); });
+  ASSERT_TRUE(r.verdict.pass) << r.verdict.reason;
+  EXPECT_EQ(r.verdict.factor, LimitingFactor::None) << "the verdict at scale 1";
+  ASSERT_TRUE(r.max_scale_bounded) << formatCheckReport(r, c);
+  ASSERT_TRUE(r.limit.scale.has_value());
+  EXPECT_GT(*r.limit.scale, *r.max_scale);
+  EXPECT_NE(r.limit.factor, LimitingFactor::None);
+  EXPECT_NE(r.limit.factor, LimitingFactor::Solver);
+  EXPECT_FALSE(r.limit.reason.empty());
+  EXPECT_EQ(lines.size(), static_cast<std::size_t>(r.solves)) << "one line per solve, retries included";
+  EXPECT_GE(static_cast<std::size_t>(r.solves), r.trials.size());
 }
 
 TEST(Feasibility, CheckConfigErrorsNameTheKey) {

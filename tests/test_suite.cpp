@@ -4,8 +4,8 @@
 #include <fstream>
 #include <string>
 
-#include "runners/batch.hpp"
 #include "cli_support.hpp"
+#include "runners/batch.hpp"
 
 namespace fs = std::filesystem;
 using namespace shaketraj;
@@ -227,6 +227,52 @@ TEST_F(Suite, RunsOnThreadsResumesAndRecomputesOnlyWhatChanged) {
   EXPECT_TRUE(changed.rows[0].reused);
   EXPECT_FALSE(changed.rows[1].reused);
   EXPECT_EQ(changed.rows[1].field("window_begin_s"), "3.5");
+}
+
+// The batch table names the limit with the scale at which it binds, and marks a largest
+// scale that is an end of the search range as the search's limit, not as a result.
+TEST(SuiteTable, MarksTheSearchLimitAndNamesTheLimitWithItsScale) {
+  SuiteEntry e;
+  e.name = "rec";
+  SolveConfig job;
+  job.record.path = "rec.csv";
+  job.record.scale = 2.0;
+  job.problem.record_window = std::array<double, 2>{0.0, 10.0};
+  FeasibilityReport rep;
+  rep.verdict.pass = true;
+  rep.verdict.status = SolverStatus::Converged;
+  auto line = [&](const FeasibilityReport& r) {
+    SuiteRow row;
+    row.name = e.name;
+    row.status = SuiteRowStatus::Done;
+    row.csv = suiteRowCsv(e, job, SuiteRowStatus::Done, &r, "");
+    return suiteTableLine(row);
+  };
+  rep.max_scale = 1.3;
+  rep.max_scale_bounded = true;
+  rep.limit.factor = LimitingFactor::Velocity;
+  rep.limit.scale = 1.35;
+  const std::string bracketed = line(rep);
+  EXPECT_TRUE(contains(bracketed, "velocity (2.7)")) << bracketed;
+  EXPECT_TRUE(contains(bracketed, " 2.6 ")) << bracketed;
+  EXPECT_FALSE(contains(bracketed, "search limit")) << bracketed;
+
+  rep.max_scale = 8.0;
+  rep.max_scale_bounded = false;
+  rep.limit = ScaleLimit{};
+  const std::string at_end = line(rep);
+  EXPECT_TRUE(contains(at_end, ">= 16 (search limit)")) << at_end;
+  EXPECT_TRUE(contains(at_end, " none ")) << at_end;
+
+  rep.verdict.pass = false;
+  rep.max_scale.reset();
+  rep.limit.factor = LimitingFactor::Stroke;
+  rep.limit.scale = 1.0 / 64;
+  EXPECT_TRUE(contains(line(rep), "none (search limit)")) << line(rep);
+
+  rep.search_skipped_reason = "disabled";
+  EXPECT_TRUE(contains(line(rep), "not searched")) << line(rep);
+  EXPECT_TRUE(contains(suiteTableHeader(), "limit (at scale)"));
 }
 
 // A record that cannot be read does not stop the others; it has its row and message.

@@ -5,8 +5,8 @@
 #include <memory>
 #include <string>
 
-#include "runners/batch.hpp"
 #include "commands.hpp"
+#include "runners/batch.hpp"
 
 namespace shaketraj::cli {
 
@@ -55,12 +55,8 @@ void registerBatch(CLI::App& app, int& exit_code) {
     run.force = args->force;
     run.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
     const SuiteReport rep = runSuite(suite, run);
-    std::printf("%-24s %-15s %-8s %-10s %-10s %s\n", "record", "status", "verdict", "limit", "max scale", "time [s]");
-    for (const SuiteRow& r : rep.rows) {
-      std::printf("%-24s %-15s %-8s %-10s %-10s %s%s\n", r.name.c_str(), toString(r.status), r.field("verdict").c_str(),
-                  r.field("limiting_factor").c_str(), r.field("max_scale").c_str(), r.field("time_s").c_str(),
-                  r.reused ? " (done before)" : "");
-    }
+    std::printf("%s\n", suiteTableHeader().c_str());
+    for (const SuiteRow& r : rep.rows) std::printf("%s\n", suiteTableLine(r).c_str());
     std::printf("records     %zu computed, %zu done before, %zu pending; %zu solver failures, %zu input errors\n",
                 rep.computed, rep.reused, rep.pending, rep.failed, rep.input_errors);
     std::printf("threads     %d; wall %.2f s; sum of record times %.2f s\n", rep.threads, rep.wall_s, rep.cpu_sum_s);

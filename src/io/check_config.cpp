@@ -142,7 +142,9 @@ Json checkSummaryJson(const FeasibilityReport& r, const CheckConfig& c) {
       .set("window", Json::numbers({recordWindow(c.job.problem)[0], recordWindow(c.job.problem)[1]}))
       .set("span", Json::numbers({c.job.problem.t_begin, c.job.problem.t_end}))
       .set("verdict", r.verdict.pass ? "pass" : "fail")
-      .set("limiting_factor", toString(r.verdict.factor))
+      .set("limiting_factor", toString(r.limit.factor))
+      .set("limiting_scale", r.limit.scale ? Json(*r.limit.scale * c.job.record.scale) : Json(nullptr))
+      .set("limiting_reason", r.limit.reason)
       .set("reason", r.verdict.reason)
       .set("band", Json::numbers({c.check.acceptance.lower, c.check.acceptance.upper}))
       .set("period_band_s",
@@ -186,6 +188,15 @@ std::string formatCheckReport(const FeasibilityReport& r, const CheckConfig& c) 
     std::snprintf(b, sizeof b, "end layer   [%.4g, %.4g] s: accel max %.4g m/s^2, position max %.4g mm\n",
                   v.end_layer.t_begin, v.end_layer.t_end, v.end_layer.max_accel_error,
                   1e3 * v.end_layer.max_position_error);
+    o << b;
+  }
+  if (r.limit.scale) {
+    std::snprintf(b, sizeof b, "limit       %s, binding at %.4g x the record: ", toString(r.limit.factor),
+                  *r.limit.scale * c.job.record.scale);
+    o << b << r.limit.reason << "\n";
+  } else if (r.search_skipped_reason.empty()) {
+    std::snprintf(b, sizeof b, "limit       none found: it passes up to %.4g x, the search's upper end\n",
+                  c.check.scale.max_scale * c.job.record.scale);
     o << b;
   }
   if (!r.search_skipped_reason.empty()) {

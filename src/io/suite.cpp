@@ -216,7 +216,8 @@ std::string suiteRowCsv(const SuiteEntry& e, const SolveConfig& j, SuiteRowStatu
   if (rep && status == SuiteRowStatus::Done) {
     const Verdict& v = rep->verdict;
     f.push_back(v.pass ? "pass" : "fail");
-    f.push_back(toString(v.factor));
+    f.push_back(toString(rep->limit.factor));
+    f.push_back(rep->limit.scale ? num(*rep->limit.scale * j.record.scale) : "");
     f.push_back(rep->max_scale ? num(*rep->max_scale * j.record.scale) : "");
     f.push_back(rep->search_skipped_reason.empty() ? (rep->max_scale_bounded ? "bracketed" : "search_limit")
                                                    : "not_searched");
@@ -231,7 +232,7 @@ std::string suiteRowCsv(const SuiteEntry& e, const SolveConfig& j, SuiteRowStatu
     f.push_back(toString(v.status));
     f.push_back(std::to_string(v.iterations));
   } else {
-    for (int k = 0; k < 14; ++k) f.emplace_back();  // verdict .. iterations
+    for (int k = 0; k < 15; ++k) f.emplace_back();  // verdict .. iterations
     if (rep) f[f.size() - 2] = toString(rep->verdict.status);
   }
   f.push_back(rep ? std::to_string(rep->trials.size()) : "");
@@ -298,7 +299,7 @@ const char* toString(SuiteRowStatus s) {
 }
 
 std::string suiteCsvHeader() {
-  return "index,name,record,window_begin_s,window_end_s,scale,status,verdict,limiting_factor,max_scale,"
+  return "index,name,record,window_begin_s,window_end_s,scale,status,verdict,limiting_factor,limiting_scale,max_scale,"
          "max_scale_search,worst_spectral_ratio,worst_period_s,rms_accel_error_m_s2,max_accel_error_m_s2,"
          "end_layer_max_accel_error_m_s2,rms_position_error_m,max_abs_u_m,max_abs_x_m,solver_status,iterations,solves,"
          "time_s,message";
@@ -329,6 +330,28 @@ std::vector<std::string> splitCsvLine(const std::string& line) {
 }
 
 }  // namespace
+
+std::string suiteTableHeader() {
+  char b[256];
+  std::snprintf(b, sizeof b, "%-24s %-15s %-8s %-20s %-22s %s", "record", "status", "verdict", "limit (at scale)",
+                "max scale", "time [s]");
+  return b;
+}
+
+std::string suiteTableLine(const SuiteRow& r) {
+  const std::string at = r.field("limiting_scale"), factor = r.field("limiting_factor");
+  const std::string limit = factor + (at.empty() ? "" : " (" + at + ")");
+  const std::string search = r.field("max_scale_search"), max_scale = r.field("max_scale");
+  const std::string shown = search == "search_limit"
+                                ? (max_scale.empty() ? "none (search limit)" : ">= " + max_scale + " (search limit)")
+                            : search == "not_searched" ? "not searched"
+                                                       : max_scale;
+  char b[512];
+  std::snprintf(b, sizeof b, "%-24s %-15s %-8s %-20s %-22s %s%s", r.name.c_str(), toString(r.status),
+                r.field("verdict").c_str(), limit.c_str(), shown.c_str(), r.field("time_s").c_str(),
+                r.reused ? " (done before)" : "");
+  return b;
+}
 
 std::string SuiteRow::field(const std::string& column) const {
   const std::vector<std::string> names = splitCsvLine(suiteCsvHeader());

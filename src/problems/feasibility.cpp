@@ -108,6 +108,17 @@ Verdict judgeSeismic(const SeismicResult& r, const Accelerogram& record, const S
                fmt(" crossed by %.3g at t = %.3f s", s.violation->amount, s.violation->t + spec.t_begin);
     return v;
   }
+  // The desired displacement of eq. 13 beyond the stroke: the record asks more than the
+  // table has, whether or not the optimisation found its way to a compromise.
+  double max_abs_xd = 0.0;
+  for (const auto& xd : r.solution.x_desired) max_abs_xd = std::max(max_abs_xd, std::abs(xd(0)));
+  if (!s.converged() && max_abs_xd > spec.stroke) {
+    v.factor = LimitingFactor::Stroke;
+    v.reason = fmt("the desired displacement (eq. 13) reaches %.4g mm, beyond the %.4g mm stroke bound",
+                   1e3 * max_abs_xd, 1e3 * spec.stroke) +
+               "; the optimisation stopped without converging (" + toString(s.status) + ")";
+    return v;
+  }
   if (!s.converged()) {
     v.factor = LimitingFactor::Solver;
     v.reason = std::string("the optimisation stopped without converging (") + toString(s.status) +
@@ -201,6 +212,19 @@ ScaleBracket bracketScale(const std::function<bool(double)>& passes, const Scale
   return br;
 }
 
+ScaleLimit scaleLimit(const std::vector<Verdict>& trials, std::optional<double> fails_at) {
+  ScaleLimit l;
+  if (!fails_at) return l;
+  for (const Verdict& v : trials)
+    if (!v.pass && std::abs(v.scale - *fails_at) <= 1e-12 * *fails_at) {
+      l.factor = v.factor;
+      l.scale = v.scale;
+      l.reason = v.reason;
+      return l;
+    }
+  return l;
+}
+
 FeasibilityReport checkFeasibility(const Accelerogram& record, SeismicJob job, const FeasibilityOptions& o,
                                    const std::function<void(const std::string&)>& progress) {
   const auto t_start = std::chrono::steady_clock::now();
@@ -217,10 +241,13 @@ FeasibilityReport checkFeasibility(const Accelerogram& record, SeismicJob job, c
     for (double& a : r.a) a *= k;
     SeismicJob c = job;
     const ConsistentMotion motion(windowSeismic(c, r), job.motion);
-    // Warm start: the nearest scale solved so far, scaled (the response is nearly linear).
+    // Warm start: the nearest scale solved so far that converged, scaled (the response is
+    // nearly linear); the last iterate of a solve that stopped is no trajectory to start from.
     const Solved* near = nullptr;
     for (const auto& s : solved)
-      if (!near || std::abs(std::log(s->k / k)) < std::abs(std::log(near->k / k))) near = s.get();
+      if (s->result.solution.summary.converged() &&
+          (!near || std::abs(std::log(s->k / k)) < std::abs(std::log(near->k / k))))
+        near = s.get();
     std::unique_ptr<Solution<SeismicResult::Model>> warm;
     if (near) {
       warm = std::make_unique<Solution<SeismicResult::Model>>(near->result.solution);
@@ -229,9 +256,21 @@ FeasibilityReport checkFeasibility(const Accelerogram& record, SeismicJob job, c
       for (auto& u : warm->u) u *= f;
     }
     auto s = std::make_unique<Solved>(Solved{k, solveSeismic(motion, c.problem, c.solver, warm.get())});
+    ++rep.solves;
     // A scaled warm start can be a poor first curve (e.g. far outside the bounds): retry cold.
-    if (warm && !s->result.solution.summary.converged())
+    if (warm && !s->result.solution.summary.converged()) {
+      if (progress) {
+        const SolverSummary& w = s->result.solution.summary;
+        char line[256];
+        std::snprintf(line, sizeof line,
+                      "check: scale %.4g: warm start from scale %.4g stopped (%s), %d iterations, "
+                      "%.2f s; solving again from rest",
+                      k, near->k, toString(w.status), w.iterations, w.time_s);
+        progress(line);
+      }
       s = std::make_unique<Solved>(Solved{k, solveSeismic(motion, c.problem, c.solver)});
+      ++rep.solves;
+    }
     const Accelerogram target = windowOf(r, (*c.problem.record_window)[0], (*c.problem.record_window)[1]);
     Verdict v = judgeSeismic(s->result, target, c.problem, o);
     v.scale = k;
@@ -258,11 +297,14 @@ FeasibilityReport checkFeasibility(const Accelerogram& record, SeismicJob job, c
                               : !scale_limited ? std::string("the limit at scale 1 is ") + toString(first.factor) +
                                                      ", not a bound: scaling the record down does not remove it"
                                                : "";
+  std::optional<double> fails_at = first.pass ? std::nullopt : std::optional<double>(1.0);
   if (so.enabled && scale_limited) {
     const ScaleBracket br = bracketScale([&](double k) { return solveAt(k).pass; }, so, first.pass);
     rep.max_scale = br.lo;
     rep.max_scale_bounded = br.lo.has_value() && br.hi.has_value();
+    fails_at = br.hi;
   }
+  rep.limit = scaleLimit(rep.trials, fails_at);
   rep.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return rep;
 }

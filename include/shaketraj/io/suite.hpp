@@ -88,6 +88,13 @@ struct SuiteRow {
 /// The header line of suite.csv (without the newline).
 std::string suiteCsvHeader();
 
+/// The table `shaketraj batch` prints, a line per row (without the newline): the name, the
+/// status, the verdict, the limit with the scale at which it binds ("velocity (2.6)"), and
+/// the largest passing scale, marked as the search's limit where the search reached an end
+/// of its range (">= 8 (search limit)", "none (search limit)") or "not searched".
+std::string suiteTableHeader();
+std::string suiteTableLine(const SuiteRow& row);
+
 /// The suite.csv row of one record (without the newline). `report` is null when there is
 /// none (an input error, or a pending record); `job` is the record's job (after
 /// windowProblem when there is a report: its window is the solved one).

@@ -113,19 +113,35 @@ struct ScaleBracket {
 ScaleBracket bracketScale(const std::function<bool(double)>& passes, const ScaleSearchOptions& options,
                           bool passes_at_one);
 
+/// What caps the largest passing scale of a record (docs/check.md), pass or fail.
+struct ScaleLimit {
+  /// The limiting factor of the verdict at `scale`; None when no solve failed (the record
+  /// passes at every scale tried, up to the search's upper end, or no search ran).
+  LimitingFactor factor = LimitingFactor::None;
+  std::optional<double> scale;  ///< where it binds: the smallest failing scale solved (relative)
+  std::string reason;           ///< that verdict's reason
+};
+
+/// The limit of a check: the verdict among `trials` at the failing scale `fails_at` (the
+/// search's hi, or 1 for a failing verdict without a search); none when `fails_at` is none.
+ScaleLimit scaleLimit(const std::vector<Verdict>& trials, std::optional<double> fails_at);
+
 /// The check of one record: the verdict at the configured scale, and the scale search.
 struct FeasibilityReport {
   Verdict verdict;                    ///< at the configured scale
   SeismicResult result;               ///< its trajectory
   std::optional<double> max_scale;    ///< largest passing scale found (relative), if searched and any passed
   bool max_scale_bounded = false;     ///< a failing scale above it was found (else it is the search's max_scale)
-  std::vector<Verdict> trials;        ///< every solve of the search, in order
+  ScaleLimit limit;                   ///< what caps max_scale, and the scale at which it binds
+  std::vector<Verdict> trials;        ///< every verdict of the search, in order (one per scale)
+  int solves = 0;                     ///< solves run, a cold retry of a failed warm start included
   std::string search_skipped_reason;  ///< why no scale search ran, when it did not
   double time_s = 0;
 };
 
 /// Runs the check of `job` on `record` (read whole, at the configured scale): the window,
-/// the weights and the solver are the job's. `progress`, if set, receives one line per solve.
+/// the weights and the solver are the job's. `progress`, if set, receives one line per
+/// solve, the warm start that a cold retry follows included.
 FeasibilityReport checkFeasibility(const Accelerogram& record, SeismicJob job, const FeasibilityOptions& options,
                                    const std::function<void(const std::string&)>& progress = {});
 
