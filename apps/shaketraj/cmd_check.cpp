@@ -40,11 +40,12 @@ void registerCheck(CLI::App& app, int& exit_code) {
     const std::string report = formatCheckReport(rep, config);
     writeFileAtomically((dir / "spectra.csv").string(), checkSpectraCsv(rep, config));
     writeFileAtomically((dir / "report.txt").string(), report);
-    const bool plotted = !args->no_plot && plotCheckSpectra((dir / "spectra.png").string(), rep, config);
+    const bool plotted = !args->no_plot && plotCheckSpectra((dir / "spectra.png").string(), rep, config) &&
+                         plotCheckFigure((dir / "fig3.png").string(), rep, config);
     writeFileAtomically((dir / "summary.json").string(), checkSummaryJson(rep, config).dump());
     std::fputs(report.c_str(), stdout);
     std::printf("wrote       %s/{summary.json, report.txt, spectra.csv%s}\n", dir.string().c_str(),
-                plotted ? ", spectra.png" : "");
+                plotted ? ", spectra.png, fig3.png" : "");
     if (rep.verdict.factor == LimitingFactor::Solver) {
       std::fprintf(stderr, "shaketraj: numerical failure: %s\n", rep.verdict.reason.c_str());
       exit_code = kNumericalFailure;

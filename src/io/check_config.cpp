@@ -246,4 +246,22 @@ bool plotCheckSpectra(const std::string& png_path, const FeasibilityReport& r, c
   return plotLinesPng(png_path, {achieved, target, lo, hi}, o);
 }
 
+SeismicFigureOptions checkFigureOptions(const FeasibilityReport& r, const CheckConfig& c) {
+  SeismicFigureOptions o;
+  const SpectrumComparison& s = r.verdict.spectra;
+  o.spectra = FigureSpectra{s.period,         s.target, s.achieved, c.check.acceptance.lower, c.check.acceptance.upper,
+                            "target (record)"};
+  o.status = r.verdict.pass ? "PASS" : "FAIL";
+  if (r.limit.scale) {
+    char b[128];
+    std::snprintf(b, sizeof b, ", limit %s at %.4g x", toString(r.limit.factor), *r.limit.scale * c.job.record.scale);
+    o.status += b;
+  }
+  return o;
+}
+
+bool plotCheckFigure(const std::string& png_path, const FeasibilityReport& r, const CheckConfig& c) {
+  return plotSeismicFigure(png_path, r.result, c.job, checkFigureOptions(r, c));
+}
+
 }  // namespace shaketraj

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 #include "shaketraj/io/plot.hpp"
@@ -230,7 +231,11 @@ std::string formatSeismicSummary(const SeismicResult& r, const SolveConfig& c) {
   return o.str();
 }
 
-bool plotSeismicFigure(const std::string& png_path, const SeismicResult& r, const SolveConfig& c) {
+namespace {
+
+// The figure's panels and options.
+std::pair<std::vector<PlotPanel>, PlotOptions> seismicFigure(const SeismicResult& r, const SolveConfig& c,
+                                                             const SeismicFigureOptions& fo) {
   // Panels: table acceleration [g]; x [mm] with the stroke bound; u [mm] with +-u_max; the
   // pressure states dP, sP [MPa]; the 5 %-damped PSA [g] of desired and achieved.
   const auto& s = r.solution;
@@ -265,8 +270,29 @@ bool plotSeismicFigure(const std::string& png_path, const SeismicResult& r, cons
                      series("sP", false, [&](std::size_t i) { return kMPa * s.x[i](3); })},
                     {},
                     "pressures: difference dP = P1 - P2 and sum deviation sP = P1 + P2 - (Ps + Pr)"});
-  // The spectra of the desired and achieved table acceleration, on the solution grid.
-  if (n > 2) {
+  if (fo.spectra) {
+    // The caller's spectra with the tolerance band, in g.
+    const FigureSpectra& f = *fo.spectra;
+    PlotSeries a{"achieved", f.period, {}}, d{f.target_title, f.period, {}, true};
+    PlotSeries lo{"band", f.period, {}, true}, hi{"", f.period, {}, true};
+    char band[64];
+    std::snprintf(band, sizeof band, "band [%+.0f %%, %+.0f %%]", 100 * f.lower, 100 * f.upper);
+    lo.title = band;
+    for (std::size_t j = 0; j < f.period.size(); ++j) {
+      a.y.push_back(f.achieved[j] / kStandardGravity);
+      d.y.push_back(f.target[j] / kStandardGravity);
+      lo.y.push_back((1 + f.lower) * f.target[j] / kStandardGravity);
+      hi.y.push_back((1 + f.upper) * f.target[j] / kStandardGravity);
+    }
+    PlotPanel spectra{"PSA [g]",
+                      {std::move(a), std::move(d), std::move(lo), std::move(hi)},
+                      {},
+                      "response spectra over the window, with the tolerance band",
+                      "period [s]"};
+    spectra.log_x = true;
+    panels.push_back(std::move(spectra));
+  } else if (n > 2) {
+    // The spectra of the desired and achieved table acceleration, on the solution grid.
     ResponseSpectrumOptions so;  // 5 % damped, 60 periods from 0.02 s (near the PGA) to 5 s
     constexpr double kShortest = 0.02, kLongest = 5.0;
     constexpr int kPeriods = 60;
@@ -294,11 +320,25 @@ bool plotSeismicFigure(const std::string& png_path, const SeismicResult& r, cons
   const std::string record = std::filesystem::path(c.record.path).filename().string();
   char window[96];
   std::snprintf(window, sizeof window, "[%.4g, %.4g] s", recordWindow(p)[0], recordWindow(p)[1]);
-  o.title = record + ", window " + window + ": " + toString(s.summary.status);
+  o.title = record + ", window " + window + ": " + (fo.status.empty() ? toString(s.summary.status) : fo.status);
   o.xlabel = "t [s]";
   o.width = 1000;
   o.height = 1500;
-  return plotPanelsPng(png_path, panels, o);
+  return {std::move(panels), o};
+}
+
+}  // namespace
+
+bool plotSeismicFigure(const std::string& png_path, const SeismicResult& r, const SolveConfig& c,
+                       const SeismicFigureOptions& options) {
+  const auto figure = seismicFigure(r, c, options);
+  return plotPanelsPng(png_path, figure.first, figure.second);
+}
+
+std::string seismicFigureScript(const SeismicResult& r, const SolveConfig& c, const SeismicFigureOptions& options,
+                                const std::string& output) {
+  const auto figure = seismicFigure(r, c, options);
+  return panelsScript(figure.first, figure.second, output);
 }
 
 }  // namespace shaketraj

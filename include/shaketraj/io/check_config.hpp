@@ -12,6 +12,7 @@
 #include <string>
 
 #include "shaketraj/io/json.hpp"
+#include "shaketraj/io/seismic_output.hpp"
 #include "shaketraj/io/solve_config.hpp"
 #include "shaketraj/problems/feasibility.hpp"
 
@@ -34,5 +35,11 @@ std::string formatCheckReport(const FeasibilityReport& report, const CheckConfig
 std::string checkSpectraCsv(const FeasibilityReport& report, const CheckConfig& config);
 /// Target vs achieved spectra with the tolerance band (PNG). False without gnuplot.
 bool plotCheckSpectra(const std::string& png_path, const FeasibilityReport& report, const CheckConfig& config);
+/// The figure of the verdict at scale 1 (plotSeismicFigure, io/seismic_output.hpp): the
+/// solve's panels, its spectral panel the check's (target and achieved PSA on the check's
+/// periods with the tolerance band), the verdict and its limit in the title.
+SeismicFigureOptions checkFigureOptions(const FeasibilityReport& report, const CheckConfig& config);
+/// That figure as a PNG. False without gnuplot.
+bool plotCheckFigure(const std::string& png_path, const FeasibilityReport& report, const CheckConfig& config);
 
 }  // namespace shaketraj

@@ -6,10 +6,13 @@
 ///    [Pa]; achieved `x`, `v`, `dP`, `sP`; spool `u` [m]; `a_desired` (a_c of eq. 13) and
 ///    `a_table` (Ap dP / Mt) [m/s^2];
 ///  - summary.json: why the solver stopped and the figures a lab reads (docs/config.md);
-///  - a figure like the paper's Fig. 3 (desired vs achieved x, v, dP, sP, and u).
+///  - a figure like the paper's Fig. 3: the table acceleration, x, u, the pressures and a
+///    response-spectrum panel (docs/config.md).
 
 #include <array>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "shaketraj/io/json.hpp"
 #include "shaketraj/io/solve_config.hpp"
@@ -34,7 +37,29 @@ Json seismicSummaryJson(const SeismicResult& result, const SolveConfig& config);
 /// The human-readable summary printed by the CLI.
 std::string formatSeismicSummary(const SeismicResult& result, const SolveConfig& config);
 
+/// A spectral panel given by the caller (check's): the PSA of the target and of the achieved
+/// acceleration on `period`, with the tolerance band on PSA(achieved)/PSA(target) - 1.
+struct FigureSpectra {
+  std::vector<double> period;    ///< [s]
+  std::vector<double> target;    ///< [m/s^2]
+  std::vector<double> achieved;  ///< [m/s^2]
+  double lower = 0.0, upper = 0.0;
+  std::string target_title = "target";  ///< its legend
+};
+
+/// What the figure shows besides the solution.
+struct SeismicFigureOptions {
+  /// The spectral panel; none: desired vs achieved over the record window, 5 % damped,
+  /// 0.02 to 5 s.
+  std::optional<FigureSpectra> spectra;
+  std::string status;  ///< the title's status; empty: the solver's
+};
+
 /// The Fig. 3 PNG (five stacked panels over record time). False when gnuplot is missing.
-bool plotSeismicFigure(const std::string& png_path, const SeismicResult& result, const SolveConfig& config);
+bool plotSeismicFigure(const std::string& png_path, const SeismicResult& result, const SolveConfig& config,
+                       const SeismicFigureOptions& options = {});
+/// The gnuplot script of that figure, writing its PNG to `output` (for tests).
+std::string seismicFigureScript(const SeismicResult& result, const SolveConfig& config,
+                                const SeismicFigureOptions& options, const std::string& output);
 
 }  // namespace shaketraj
