@@ -1,7 +1,12 @@
 #include "shaketraj/io/plot.hpp"
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -9,8 +14,13 @@
 #include <functional>
 #include <set>
 #include <sstream>
+#include <string>
+#include <string_view>
+#include <vector>
 
 #include "shaketraj/io/atomic_file.hpp"
+
+extern char** environ;  // the process environment (POSIX), passed to gnuplot
 
 namespace shaketraj {
 
@@ -32,7 +42,20 @@ constexpr std::size_t kPointsPerColumn = 4;
 
 }  // namespace
 
-bool gnuplotAvailable() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+bool gnuplotAvailable() {
+  // An executable file named gnuplot in a directory of PATH, as `command -v` finds it.
+  const char* path = std::getenv("PATH");
+  if (!path) return false;
+  for (std::string_view dirs(path); !dirs.empty();) {
+    const std::size_t colon = dirs.find(':');
+    const std::string_view dir = dirs.substr(0, colon);
+    dirs = colon == std::string_view::npos ? std::string_view() : dirs.substr(colon + 1);
+    const std::string file = (dir.empty() ? std::string(".") : std::string(dir)) + "/gnuplot";
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(file, ec) && ::access(file.c_str(), X_OK) == 0) return true;
+  }
+  return false;
+}
 
 std::vector<std::size_t> pixelReduction(const std::vector<double>& x, const std::vector<double>& y, int columns) {
   const std::size_t n = std::min(x.size(), y.size());
@@ -72,8 +95,18 @@ void writePanel(std::ostringstream& s, const std::vector<PlotSeries>& series, co
                 std::size_t first, int columns) {
   for (std::size_t i = 0; i < series.size(); ++i) {
     s << "$d" << first + i << " << EOD\n";
-    for (std::size_t k : pixelReduction(series[i].x, series[i].y, columns))
-      s << series[i].x[k] << " " << series[i].y[k] << "\n";
+    // 10 significant digits (std::to_chars, general format: what the stream's precision 10 writes).
+    std::string block;
+    char b[64];
+    for (std::size_t k : pixelReduction(series[i].x, series[i].y, columns)) {
+      const std::to_chars_result x = std::to_chars(b, b + 32, series[i].x[k], std::chars_format::general, 10);
+      *x.ptr = ' ';
+      const std::to_chars_result y =
+          std::to_chars(x.ptr + 1, b + sizeof b, series[i].y[k], std::chars_format::general, 10);
+      *y.ptr = '\n';
+      block.append(b, y.ptr + 1);
+    }
+    s << block;
     s << "EOD\n";
   }
   s << "plot ";
@@ -107,6 +140,27 @@ std::string script(const PlotOptions& options, const std::string& output,
   return s.str();
 }
 
+// Runs `argv` (argv[0] looked up in PATH) with its standard streams on /dev/null, without
+// a shell; true when it exits with 0.
+bool runQuietly(const std::vector<std::string>& argv) {
+  posix_spawn_file_actions_t io;
+  if (::posix_spawn_file_actions_init(&io) != 0) return false;
+  ::posix_spawn_file_actions_addopen(&io, 0, "/dev/null", O_RDONLY, 0);
+  ::posix_spawn_file_actions_addopen(&io, 1, "/dev/null", O_WRONLY, 0);
+  ::posix_spawn_file_actions_addopen(&io, 2, "/dev/null", O_WRONLY, 0);
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  const int spawned = ::posix_spawnp(&pid, args[0], &io, nullptr, args.data(), environ);
+  ::posix_spawn_file_actions_destroy(&io);
+  if (spawned != 0) return false;
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return false;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
 // Runs a gnuplot script made for a PNG at a temporary name, then renames it. The script
 // goes to gnuplot as a file: gnuplot reads a pipe a character at a time (the whole El
 // Centro figure: 3.8 s through a pipe, 1.0 s from a file).
@@ -124,9 +178,9 @@ bool runGnuplot(const std::string& png_path, const std::function<std::string(con
       if (wrote) done += static_cast<std::size_t>(n);
     }
     wrote = ::close(fd) == 0 && wrote;
-    const int rc = wrote ? std::system(("gnuplot '" + script_path + "' </dev/null >/dev/null 2>&1").c_str()) : -1;
+    const bool ran = wrote && runQuietly({"gnuplot", script_path});
     ::unlink(script_path.c_str());
-    return wrote && rc == 0;
+    return ran;
   });
 }
 
