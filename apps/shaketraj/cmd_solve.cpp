@@ -2,6 +2,7 @@
 // (paper Example I), with its CSV, summary.json and Fig. 3.
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -57,8 +58,12 @@ void registerSolve(CLI::App& app, int& exit_code) {
     if (ec) throw std::runtime_error("cannot create the output directory '" + dir.string() + "': " + ec.message());
     const std::string csv = (dir / "trajectory.csv").string(), json = (dir / "summary.json").string(),
                       png = (dir / "fig3.png").string();
+    // The figure (its spectra and gnuplot) runs beside the writing of the other files.
+    std::future<bool> figure;
+    if (!args->no_plot)
+      figure =
+          std::async(std::launch::async, [&result, &config, &png] { return plotSeismicFigure(png, result, config); });
     writeFileAtomically(csv, seismicTrajectoryCsv(result, config.problem.t_begin));
-    const bool plotted = !args->no_plot && plotSeismicFigure(png, result, config);
     std::vector<std::string> drive_files;
     // A drive is written only for a solution that converged within every bound: a lab sends
     // it to the valve.
@@ -71,6 +76,7 @@ void registerSolve(CLI::App& app, int& exit_code) {
       writeFileAtomically(drive_files[2], driveSidecar(d, bin, "drive.f64").dump());
     }
     writeFileAtomically(json, seismicSummaryJson(result, config).dump());
+    const bool plotted = figure.valid() && figure.get();
 
     std::fputs(formatSeismicSummary(result, config).c_str(), stdout);
     std::printf("wrote       %s\n", csv.c_str());

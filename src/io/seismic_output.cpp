@@ -1,7 +1,9 @@
 #include "shaketraj/io/seismic_output.hpp"
 
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <sstream>
 #include <utility>
 #include <vector>
@@ -74,14 +76,22 @@ std::string seismicTrajectoryCsv(const SeismicResult& r, double t_begin) {
   const auto& s = r.solution;
   std::string out = "t,x_d,v_d,dP_d,sP_d,x,v,dP,sP,u,a_desired,a_table\n";
   out.reserve(out.size() + s.t.size() * 12 * 18);
-  char b[512];
+  // 10 significant digits, as printf's %.10g writes them (std::to_chars, general format).
+  char b[32];
+  auto put = [&out, &b](double v, char end) {
+    const std::to_chars_result w = std::to_chars(b, b + sizeof b, v, std::chars_format::general, 10);
+    out.append(b, w.ptr);
+    out += end;
+  };
   for (std::size_t i = 0; i < s.t.size(); ++i) {
     const auto& xd = s.x_desired[i];
     const auto& x = s.x[i];
-    std::snprintf(b, sizeof b, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n",
-                  t_begin + s.t[i], xd(0), xd(1), xd(2), xd(3), x(0), x(1), x(2), x(3), s.u[i](0), r.accel_desired[i],
-                  r.accel_achieved[i]);
-    out += b;
+    put(t_begin + s.t[i], ',');
+    for (int k = 0; k < 4; ++k) put(xd(k), ',');
+    for (int k = 0; k < 4; ++k) put(x(k), ',');
+    put(s.u[i](0), ',');
+    put(r.accel_desired[i], ',');
+    put(r.accel_achieved[i], '\n');
   }
   return out;
 }
@@ -304,8 +314,12 @@ std::pair<std::vector<PlotPanel>, PlotOptions> seismicFigure(const SeismicResult
       return std::vector<double>(a.begin() + static_cast<std::ptrdiff_t>(r.window_first),
                                  a.begin() + static_cast<std::ptrdiff_t>(r.window_last) + 1);
     };
-    const ResponseSpectrum want = responseSpectrum(inWindow(r.accel_desired), dt, so);
-    const ResponseSpectrum got = responseSpectrum(inWindow(r.accel_achieved), dt, so);
+    // The two spectra side by side (each is tens of ms on a long record).
+    const std::vector<double> desired = inWindow(r.accel_desired), achieved = inWindow(r.accel_achieved);
+    std::future<ResponseSpectrum> wanted =
+        std::async(std::launch::async, [&desired, dt, &so] { return responseSpectrum(desired, dt, so); });
+    const ResponseSpectrum got = responseSpectrum(achieved, dt, so);
+    const ResponseSpectrum want = wanted.get();
     PlotSeries a{"achieved", want.period, {}}, d{"desired", want.period, {}, true};
     for (std::size_t j = 0; j < want.period.size(); ++j) {
       a.y.push_back(got.psa[j] / kStandardGravity);
