@@ -2,6 +2,7 @@
 // (paper Example I), with its CSV, summary.json and Fig. 3.
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -34,15 +35,17 @@ void registerSolve(CLI::App& app, int& exit_code) {
     const Accelerogram rec = readRecord(config.record);
     warnAboutUnits(rec);
     if (rec.size() < 2) throw InputError(rec.source, 0, "", "the record needs at least two samples");
+    const Accelerogram ground = windowProblem(config, rec);
     std::unique_ptr<ConsistentMotion> motion;
     try {
-      motion = std::make_unique<ConsistentMotion>(rec, config.motion);
+      motion = std::make_unique<ConsistentMotion>(ground, config.motion);
     } catch (const std::invalid_argument& e) {
       throw InputError(config.origin, 0, "prepare", e.what());
     }
-    windowProblem(config, *motion);
-    std::fprintf(stderr, "solve: %s, window [%g, %g] s, table %s\n", rec.source.c_str(), config.problem.t_begin,
-                 config.problem.t_end, config.table.name.empty() ? "(unnamed)" : config.table.name.c_str());
+    const auto& w = *config.problem.record_window;
+    std::fprintf(stderr, "solve: %s, window [%g, %g] s (from rest at %g s to %g s), table %s\n", rec.source.c_str(),
+                 w[0], w[1], config.problem.t_begin, config.problem.t_end,
+                 config.table.name.empty() ? "(unnamed)" : config.table.name.c_str());
     if (!args->quiet)
       config.solver.setProgress([](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
 
@@ -55,8 +58,12 @@ void registerSolve(CLI::App& app, int& exit_code) {
     if (ec) throw std::runtime_error("cannot create the output directory '" + dir.string() + "': " + ec.message());
     const std::string csv = (dir / "trajectory.csv").string(), json = (dir / "summary.json").string(),
                       png = (dir / "fig3.png").string();
+    // The figure (its spectra and gnuplot) runs beside the writing of the other files.
+    std::future<bool> figure;
+    if (!args->no_plot)
+      figure =
+          std::async(std::launch::async, [&result, &config, &png] { return plotSeismicFigure(png, result, config); });
     writeFileAtomically(csv, seismicTrajectoryCsv(result, config.problem.t_begin));
-    const bool plotted = !args->no_plot && plotSeismicFigure(png, result, config);
     std::vector<std::string> drive_files;
     // A drive is written only for a solution that converged within every bound: a lab sends
     // it to the valve.
@@ -69,6 +76,7 @@ void registerSolve(CLI::App& app, int& exit_code) {
       writeFileAtomically(drive_files[2], driveSidecar(d, bin, "drive.f64").dump());
     }
     writeFileAtomically(json, seismicSummaryJson(result, config).dump());
+    const bool plotted = figure.valid() && figure.get();
 
     std::fputs(formatSeismicSummary(result, config).c_str(), stdout);
     std::printf("wrote       %s\n", csv.c_str());
