@@ -194,3 +194,25 @@ TEST(FrfDriveUpdate, LowCoherenceBinsAreLeftAlone) {
   EXPECT_EQ(up.bins_corrected, 0u);
   EXPECT_LT(rms(up.correction), 1e-12);
 }
+
+TEST(FrfDriveUpdate, OnlyCorrectableBinsSetTheRegularisation) {
+  // The regularisation's reference is the peak |H|^2 over the bins that are corrected: a
+  // huge H at DC (a ratio of leftovers: every segment's mean is removed) or at an incoherent
+  // bin changes nothing.
+  const Biquad G(20.0, 0.1, 1e-3);
+  const std::vector<double> u = whiteNoise(16384, 11);
+  const FrfEstimate H = estimateFrfH1(u, G.filter(u), G.dt);
+  const std::vector<double> error = whiteNoise(u.size(), 12);
+  const FrfUpdate clean = frfDriveUpdate(u, error, H);
+  FrfEstimate spiked = H;
+  spiked.H[0] = 1e6 * std::abs(G.exact(20.0));
+  spiked.H[1] = 1e6 * std::abs(G.exact(20.0));
+  spiked.coherence[1] = 0.0;  // below the threshold: not corrected
+  const FrfUpdate up = frfDriveUpdate(u, error, spiked);
+  ASSERT_GT(clean.bins_corrected, 0u);
+  std::vector<double> d(u.size());
+  for (std::size_t k = 0; k < u.size(); ++k) d[k] = up.correction[k] - clean.correction[k];
+  // only the DC bin's own correction differs (the spike there is divided through)
+  EXPECT_LT(rms(d), 1e-3 * rms(clean.correction));
+  EXPECT_GT(rms(up.correction), 0.5 * rms(clean.correction));
+}

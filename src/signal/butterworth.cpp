@@ -1,8 +1,12 @@
 #include "shaketraj/signal/butterworth.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <complex>
 #include <numbers>
 #include <stdexcept>
+#include <unsupported/Eigen/FFT>
+#include <vector>
 
 namespace shaketraj {
 
@@ -65,6 +69,27 @@ Accelerogram zeroPhaseHighPass(const Accelerogram& record, const ButterworthOpti
     out.a.assign(x.begin() + static_cast<std::ptrdiff_t>(pad),
                  x.begin() + static_cast<std::ptrdiff_t>(pad + record.size()));
   }
+  return out;
+}
+
+std::vector<double> zeroPhaseLowPass(const std::vector<double>& y, double dt, double corner_hz, int order) {
+  const std::size_t n = y.size();
+  if (n < 2) throw std::invalid_argument("zeroPhaseLowPass: needs at least 2 samples");
+  if (!(dt > 0.0) || !(corner_hz > 0.0) || order < 1)
+    throw std::invalid_argument("zeroPhaseLowPass: dt > 0, corner_hz > 0 and order >= 1 required");
+  const double first = y.front(), slope = (y.back() - y.front()) / static_cast<double>(n - 1);
+  std::vector<std::complex<double>> x(n), X(n);
+  for (std::size_t k = 0; k < n; ++k) x[k] = y[k] - (first + slope * static_cast<double>(k));
+  Eigen::FFT<double> fft;
+  fft.fwd(X.data(), x.data(), static_cast<Eigen::Index>(n));
+  const double df = 1.0 / (static_cast<double>(n) * dt);
+  for (std::size_t k = 1; k < n; ++k) {
+    const double f = static_cast<double>(std::min(k, n - k)) * df;  // the negative frequencies mirror
+    X[k] *= 1.0 / (1.0 + std::pow(f / corner_hz, 2 * order));
+  }
+  fft.inv(x.data(), X.data(), static_cast<Eigen::Index>(n));
+  std::vector<double> out(n);
+  for (std::size_t k = 0; k < n; ++k) out[k] = x[k].real() + first + slope * static_cast<double>(k);
   return out;
 }
 

@@ -122,10 +122,13 @@ FrfUpdate frfDriveUpdate(const std::vector<double>& drive, const std::vector<dou
   checkFinite(error, "the error");
   const std::size_t N = drive.size();
   const double df = 1.0 / (static_cast<double>(N) * H.dt);
-  // the regularisation's reference: the peak of |H|^2 over the corrected band
+  // the regularisation's reference: the peak of |H|^2 over the bins that can be corrected,
+  // in the band and coherent (the DC bin never is: every segment's mean is removed, so H
+  // there is a ratio of leftovers, and an incoherent bin's H is noise)
   double peak = 0.0;
-  for (std::size_t k = 0; k < H.frequency.size(); ++k)
-    if (H.frequency[k] >= o.f_min && H.frequency[k] <= o.f_max) peak = std::max(peak, std::norm(H.H[k]));
+  for (std::size_t k = 1; k < H.frequency.size(); ++k)
+    if (H.frequency[k] >= o.f_min && H.frequency[k] <= o.f_max && H.coherence[k] >= o.coherence_threshold)
+      peak = std::max(peak, std::norm(H.H[k]));
   const double eps = o.regularization * peak;
   std::vector<std::complex<double>> E(N);
   for (std::size_t k = 0; k < N; ++k) E[k] = error[k];

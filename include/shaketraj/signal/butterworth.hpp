@@ -37,4 +37,11 @@ std::vector<Biquad> butterworthHighPass(double corner_hz, int order, double dt);
 /// Forward-backward (zero-phase) high-pass of a record, padded as in `options`.
 Accelerogram zeroPhaseHighPass(const Accelerogram& record, const ButterworthOptions& options = {});
 
+/// Zero-phase low-pass of the samples `y` at step `dt` [s]: the gain of the forward-backward
+/// Butterworth filter of `order`, 1 / (1 + (f / corner_hz)^(2 order)) (1/2 at the corner),
+/// applied to the spectrum of the whole signal (FFT) after its end-to-end linear trend is
+/// taken out, so that the periodic extension has no jump, and put back. Throws
+/// std::invalid_argument for fewer than 2 samples, dt <= 0, corner_hz <= 0 or order < 1.
+std::vector<double> zeroPhaseLowPass(const std::vector<double>& y, double dt, double corner_hz, int order = 4);
+
 }  // namespace shaketraj

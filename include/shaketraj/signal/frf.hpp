@@ -58,8 +58,9 @@ struct FrfUpdateOptions {
   /// Relaxation of the correction (1: the full inverse; below 1 for a cautious step).
   /// Default 1.
   double gain = 1.0;
-  /// Tikhonov regularisation epsilon of the inverse, relative to max |H|^2 over the corrected
-  /// band: Hinv = conj(H)/(|H|^2 + epsilon max|H|^2). It bounds |Hinv| by 1/(2 sqrt(epsilon)
+  /// Tikhonov regularisation epsilon of the inverse, relative to max |H|^2 over the bins that
+  /// can be corrected (above DC, in [f_min, f_max], coherence at least coherence_threshold):
+  /// Hinv = conj(H)/(|H|^2 + epsilon max|H|^2). It bounds |Hinv| by 1/(2 sqrt(epsilon)
   /// max|H|) where the table barely responds (antiresonances, the valve roll-off), instead of
   /// amplifying the noise there. A bin with |H|^2 = epsilon max|H|^2 gets half its inverse.
   /// Default 1e-4 (bins 40 dB below the peak get half the correction, deeper ones less).
