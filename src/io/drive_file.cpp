@@ -92,8 +92,10 @@ DriveSignal seismicDrive(const SeismicResult& r, double rate_hz, double t_begin,
   const auto& sol = r.solution;
   DriveSource src;
   src.t = sol.t;
+  // the drive is the spool's command: with a spool lag the command, else the spool itself
+  const bool lag = !r.command.empty();
   for (std::size_t i = 0; i < sol.t.size(); ++i) {
-    src.u.push_back(sol.u[i](0));
+    src.u.push_back(lag ? r.command[i] : sol.u[i](0));
     src.x_ref.push_back(sol.x_desired[i](0));
     src.v_ref.push_back(sol.x_desired[i](1));
     src.a_ref.push_back(r.accel_desired[i]);

@@ -55,16 +55,24 @@ std::string infeasibleAdvice(const std::string& bound) {
 
 std::string seismicTrajectoryCsv(const SeismicResult& r, double t_begin) {
   const auto& s = r.solution;
-  std::string out = "t,x_d,v_d,dP_d,sP_d,x,v,dP,sP,u,a_desired,a_table\n";
-  out.reserve(out.size() + s.t.size() * 12 * 18);
+  // With a spool lag, u is the spool and u_cmd, last, its command (the drive).
+  const bool lag = !r.command.empty();
+  std::string out = lag ? "t,x_d,v_d,dP_d,sP_d,x,v,dP,sP,u,a_desired,a_table,u_cmd\n"
+                        : "t,x_d,v_d,dP_d,sP_d,x,v,dP,sP,u,a_desired,a_table\n";
+  out.reserve(out.size() + s.t.size() * 13 * 18);
   char b[512];
   for (std::size_t i = 0; i < s.t.size(); ++i) {
     const auto& xd = s.x_desired[i];
     const auto& x = s.x[i];
-    std::snprintf(b, sizeof b, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n",
+    std::snprintf(b, sizeof b, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g",
                   t_begin + s.t[i], xd(0), xd(1), xd(2), xd(3), x(0), x(1), x(2), x(3), s.u[i](0), r.accel_desired[i],
                   r.accel_achieved[i]);
     out += b;
+    if (lag) {
+      std::snprintf(b, sizeof b, ",%.10g", r.command[i]);
+      out += b;
+    }
+    out += '\n';
   }
   return out;
 }

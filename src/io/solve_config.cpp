@@ -11,6 +11,7 @@
 #include "io/solve_config_node.hpp"
 #include "io/weights_config.hpp"
 #include "io/yaml_node.hpp"
+#include "shaketraj/problems/seismic_valve.hpp"
 
 namespace shaketraj {
 
@@ -82,9 +83,11 @@ SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const 
     pr.Q = w.Q;
     pr.R = w.R;
     pr.P1 = w.P1;
+    pr.P1_valve = w.P1_valve;
     c.weight_design = w.design;
   } else {
     pr.P1 = areTerminalWeight(p, pr.Q, pr.R);  // the documented defaults of SeismicProblemSpec, P1 = are
+    if (p.valve_tau > 0.0) pr.P1_valve = valveTerminalWeight(p, pr.Q, pr.R);
   }
 
   if (root.has("initial_state")) {
@@ -101,6 +104,9 @@ SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const 
   if (root.has("solver")) {
     std::string method;
     c.solver = detail::parseSeismicSolverBlock(root.child("solver"), method);
+    if (p.valve_tau > 0.0 && c.solver.method != SeismicSolverOptions::Method::Pronto)
+      root.child("solver").child("method").fail(
+          "the table has a spool lag (valve_tau > 0): its problem is solved by PRONTO only (method: pronto)");
   }
   if (root.has("output")) c.output_directory = detail::parseOutputBlock(root.child("output"));
   if (root.has("drive")) {

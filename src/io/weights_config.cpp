@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "shaketraj/problems/seismic_valve.hpp"
+
 namespace shaketraj::detail {
 
 namespace {
@@ -203,6 +205,7 @@ ResolvedWeights resolveWeights(const WeightSpec& spec, const TableParams& p, con
   if (spec.P1_are) {
     try {
       out.P1 = areTerminalWeight(p, out.Q, out.R);
+      if (p.valve_tau > 0.0) out.P1_valve = valveTerminalWeight(p, out.Q, out.R);
     } catch (const std::exception& e) {
       (spec.designed ? spec.design_at : spec.at)
           .fail(std::string("P1: are needs the Riccati equation of the eq. 11 linearisation with these Q, R (a "

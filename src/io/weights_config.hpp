@@ -47,6 +47,8 @@ struct ResolvedWeights {
   Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();
   double R = 0;
   Eigen::Matrix4d P1 = Eigen::Matrix4d::Zero();
+  /// P1: are on a table with a spool lag: the lifted problem's (valveTerminalWeight).
+  std::optional<Eigen::Matrix<double, 5, 5>> P1_valve;
   std::optional<TableWeightDesign> design;  ///< the placement and inverse-optimal reports, when designed
 };
 

@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <stdexcept>
+
+#include "shaketraj/problems/seismic_valve.hpp"
 
 namespace shaketraj {
 
@@ -95,16 +98,32 @@ SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemS
   const TrackingProblem<Model> pr = seismicProblem(motion, spec, model);
   const double k = spec.table.Mt / spec.table.Ap;
   SeismicResult out;
-  switch (options.method) {
-    case SeismicSolverOptions::Method::Pronto:
-      out.solution = solvePronto(pr, options.pronto, warm_start);
-      break;
-    case SeismicSolverOptions::Method::Ipopt:
-      out.solution = solveByTranscription(pr, options.ipopt);
-      break;
-    case SeismicSolverOptions::Method::Nlopt:
-      out.solution = solveByShooting(pr, options.nlopt);
-      break;
+  if (spec.table.valve_tau > 0.0) {
+    if (options.method != SeismicSolverOptions::Method::Pronto)
+      throw std::invalid_argument(std::string("solveSeismic: a table with a spool lag (valve_tau > 0) is solved by "
+                                              "PRONTO only, not by ") +
+                                  toString(options.method));
+    const ShaketableValveModel<double> valve(spec.table);
+    const TrackingProblem<ShaketableValveModel<double>> vp = liftToValveModel(pr, valve, liftedTerminalWeight(spec));
+    std::unique_ptr<Solution<ShaketableValveModel<double>>> warm;
+    if (warm_start) {
+      std::vector<double> command(warm_start->u.size());
+      for (std::size_t i = 0; i < command.size(); ++i) command[i] = warm_start->u[i](0);
+      warm = std::make_unique<Solution<ShaketableValveModel<double>>>(valveView(*warm_start, command));
+    }
+    out.solution = tableView(solveValveProblem(vp, options.pronto, warm.get()), out.command);
+  } else {
+    switch (options.method) {
+      case SeismicSolverOptions::Method::Pronto:
+        out.solution = solvePronto(pr, options.pronto, warm_start);
+        break;
+      case SeismicSolverOptions::Method::Ipopt:
+        out.solution = solveByTranscription(pr, options.ipopt);
+        break;
+      case SeismicSolverOptions::Method::Nlopt:
+        out.solution = solveByShooting(pr, options.nlopt);
+        break;
+    }
   }
   const auto& sol = out.solution;
   double se_a = 0, se_x = 0;
@@ -117,7 +136,7 @@ SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemS
     se_x += ex * ex;
     out.max_accel_error = std::max(out.max_accel_error, std::abs(ea));
     out.max_position_error = std::max(out.max_position_error, std::abs(ex));
-    out.max_abs_u = std::max(out.max_abs_u, std::abs(sol.u[i](0)));
+    out.max_abs_u = std::max(out.max_abs_u, std::abs(out.command.empty() ? sol.u[i](0) : out.command[i]));
     out.max_abs_x = std::max(out.max_abs_x, std::abs(sol.x[i](0)));
   }
   const double n = static_cast<double>(std::max<std::size_t>(1, sol.t.size()));

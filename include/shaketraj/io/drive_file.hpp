@@ -28,8 +28,9 @@ namespace shaketraj {
 
 struct SeismicResult;  // problems/seismic.hpp
 
-/// The drive of a solved window: the spool u, and the desired x_d, v_d, a_c as references,
-/// at `rate_hz`, in record time (`t_begin` is the window's start).
+/// The drive of a solved window: the spool u (with a spool lag, its command,
+/// SeismicResult::command), and the desired x_d, v_d, a_c as references, at `rate_hz`, in
+/// record time (`t_begin` is the window's start).
 DriveSignal seismicDrive(const SeismicResult& result, double rate_hz, double t_begin, const DriveScaling& scaling);
 
 /// The CSV text (header as above, 12 significant digits).

@@ -4,7 +4,8 @@
 /// atomically:
 ///  - trajectory.csv: `t` (record time, s); desired `x_d` [m], `v_d` [m/s], `dP_d`, `sP_d`
 ///    [Pa]; achieved `x`, `v`, `dP`, `sP`; spool `u` [m]; `a_desired` (a_c of eq. 13) and
-///    `a_table` (Ap dP / Mt) [m/s^2];
+///    `a_table` (Ap dP / Mt) [m/s^2]; with a spool lag also `u_cmd`, the spool's command [m]
+///    (the drive);
 ///  - summary.json: why the solver stopped and the figures a lab reads (docs/config.md);
 ///  - a figure like the paper's Fig. 3 (desired vs achieved x, v, dP, sP, and u).
 

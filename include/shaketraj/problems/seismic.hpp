@@ -35,7 +35,11 @@ struct SeismicProblemSpec {
   Eigen::Matrix4d Q = Eigen::Vector4d(1.0e4, 1.0e2, 1.0e-12, 1.0e-12).asDiagonal();  ///< state weights (SI)
   double R = 1.0e6;                                                                  ///< spool weight [1/m^2]
   Eigen::Matrix4d P1 = Eigen::Matrix4d::Zero();                                      ///< terminal weight (SI)
-  double u_max = 1.5e-3;                                                             ///< spool bound [m]
+  /// With a spool lag (table.valve_tau > 0): the terminal weight on (x, v, dP, sP, u) of the
+  /// lifted problem (problems/seismic_valve.hpp; e.g. valveTerminalWeight); none: P1 with a
+  /// zero row and column for the spool.
+  std::optional<Eigen::Matrix<double, 5, 5>> P1_valve;
+  double u_max = 1.5e-3;                         ///< spool bound [m]
   double stroke = 0.245;                         ///< table displacement bound [m] (<= x0)
   bool pressure_bounds = true;                   ///< keep both chamber pressures within [Pr, Ps]
   double t_begin = 0.0;                          ///< start of the window on the record's clock [s]
@@ -46,12 +50,16 @@ struct SeismicProblemSpec {
 /// Example I solved: the trajectory and the figures a lab looks at.
 struct SeismicResult {
   using Model = ShaketableModel<double>;
+  /// The table's trajectory: states (x, v, dP, sP) and, as u, the spool.
   Solution<Model> solution;
+  /// With a spool lag (table.valve_tau > 0; problems/seismic_valve.hpp): the spool command,
+  /// the drive, on the solution grid [m]; empty without one (the spool is the drive).
+  std::vector<double> command;
   std::vector<double> accel_desired;                      ///< a_c on the grid [m/s^2]
   std::vector<double> accel_achieved;                     ///< Ap dP/Mt on the grid [m/s^2]
   double rms_accel_error = 0, max_accel_error = 0;        ///< [m/s^2]
   double rms_position_error = 0, max_position_error = 0;  ///< [m]
-  double max_abs_u = 0;                                   ///< [m]
+  double max_abs_u = 0;                                   ///< of the drive (the command with a lag) [m]
   double max_abs_x = 0;                                   ///< [m]
 };
 
@@ -103,7 +111,11 @@ TrackingProblem<ShaketableModel<double>> seismicProblem(const ConsistentMotion& 
 
 /// Builds the tracking problem of Example I for `motion` and solves it with the method
 /// `options` selects; `warm_start` (e.g. the solution for the same record at another
-/// scale) seeds PRONTO's first projection instead of the desired curve.
+/// scale) seeds PRONTO's first projection instead of the desired curve. A table with a spool
+/// lag (table.valve_tau > 0) is solved on the valve model (problems/seismic_valve.hpp) by
+/// PRONTO, the drive in SeismicResult::command and the warm start's u taken as both spool
+/// and command; the other methods throw std::invalid_argument for it. A valve_delay is not
+/// modelled: the plan is the undelayed table's (docs/models.md, "Servovalve dynamics").
 SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
                            const SeismicSolverOptions& options = {},
                            const Solution<ShaketableModel<double>>* warm_start = nullptr);
