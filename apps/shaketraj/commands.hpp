@@ -18,5 +18,6 @@ void registerPeriodic(CLI::App& app, int& exit_code);
 void registerBatch(CLI::App& app, int& exit_code);
 void registerIdentify(CLI::App& app, int& exit_code);
 void registerEmulate(CLI::App& app, int& exit_code);
+void registerIterate(CLI::App& app, int& exit_code);
 
 }  // namespace shaketraj::cli
