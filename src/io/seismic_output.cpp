@@ -74,8 +74,11 @@ Json trackingErrorsJson(const TrackingErrors& e) {
 
 std::string seismicTrajectoryCsv(const SeismicResult& r, double t_begin) {
   const auto& s = r.solution;
-  std::string out = "t,x_d,v_d,dP_d,sP_d,x,v,dP,sP,u,a_desired,a_table\n";
-  out.reserve(out.size() + s.t.size() * 12 * 18);
+  // With a spool lag, u is the spool and u_cmd, last, its command (the drive).
+  const bool lag = !r.command.empty();
+  std::string out = lag ? "t,x_d,v_d,dP_d,sP_d,x,v,dP,sP,u,a_desired,a_table,u_cmd\n"
+                        : "t,x_d,v_d,dP_d,sP_d,x,v,dP,sP,u,a_desired,a_table\n";
+  out.reserve(out.size() + s.t.size() * 13 * 18);
   // 10 significant digits, as printf's %.10g writes them (std::to_chars, general format).
   char b[32];
   auto put = [&out, &b](double v, char end) {
@@ -91,7 +94,8 @@ std::string seismicTrajectoryCsv(const SeismicResult& r, double t_begin) {
     for (int k = 0; k < 4; ++k) put(x(k), ',');
     put(s.u[i](0), ',');
     put(r.accel_desired[i], ',');
-    put(r.accel_achieved[i], '\n');
+    put(r.accel_achieved[i], lag ? ',' : '\n');
+    if (lag) put(r.command[i], '\n');
   }
   return out;
 }

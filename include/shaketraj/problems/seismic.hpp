@@ -37,7 +37,11 @@ struct SeismicProblemSpec {
   Eigen::Matrix4d Q = Eigen::Vector4d(1.0e4, 1.0e2, 1.0e-12, 1.0e-12).asDiagonal();  ///< state weights (SI)
   double R = 1.0e6;                                                                  ///< spool weight [1/m^2]
   Eigen::Matrix4d P1 = Eigen::Matrix4d::Zero();                                      ///< terminal weight (SI)
-  double u_max = 1.5e-3;                                                             ///< spool bound [m]
+  /// With a spool lag (table.valve_tau > 0): the terminal weight on (x, v, dP, sP, u) of the
+  /// lifted problem (problems/seismic_valve.hpp; e.g. valveTerminalWeight); none: P1 with a
+  /// zero row and column for the spool.
+  std::optional<Eigen::Matrix<double, 5, 5>> P1_valve;
+  double u_max = 1.5e-3;                         ///< spool bound [m]
   double stroke = 0.245;                         ///< table displacement bound [m] (<= x0)
   bool pressure_bounds = true;                   ///< keep both chamber pressures within [Pr, Ps]
   double t_begin = 0.0;                          ///< start of the problem on the record's clock [s]
@@ -66,14 +70,18 @@ struct TrackingErrors {
 /// Example I solved: the trajectory and the figures a lab looks at.
 struct SeismicResult {
   using Model = ShaketableModel<double>;
+  /// The table's trajectory: states (x, v, dP, sP) and, as u, the spool.
   Solution<Model> solution;
+  /// With a spool lag (table.valve_tau > 0; problems/seismic_valve.hpp): the spool command,
+  /// the drive, on the solution grid [m]; empty without one (the spool is the drive).
+  std::vector<double> command;
   std::vector<double> accel_desired;   ///< a_c on the grid [m/s^2]
   std::vector<double> accel_achieved;  ///< Ap dP/Mt on the grid [m/s^2]
   /// The grid points of the record window: indices [window_first, window_last] of solution.t.
   std::size_t window_first = 0, window_last = 0;
   TrackingErrors window;     ///< over the record window, the end layer left out (unless it is all of it)
   TrackingErrors end_layer;  ///< over the end layer, the last spec.end_layer of the problem
-  double max_abs_u = 0;      ///< over the whole problem [m]
+  double max_abs_u = 0;      ///< of the drive (the command with a lag), over the whole problem [m]
   double max_abs_x = 0;      ///< over the whole problem [m]
 };
 
@@ -99,6 +107,11 @@ struct SeismicSolverOptions {
   /// is linear between samples, so 2 ms keeps the objective within 5e-6 of the
   /// grid-converged one on El Centro (docs/performance.md).
   ProntoSolverOptions pronto = seismicProntoDefaults();
+  /// With a spool lag (valve_tau > 0), the discrete step is at most valve_tau / this: a
+  /// step that does not resolve the lag lets the optimum exploit RK4's stages with a command
+  /// that zigzags from knot to knot (measured on 3 s of the synthetic record, 5 ms lag: the
+  /// spool's lag equation off by 49 % at a 2 ms step, 15 % at 1 ms, below 5 % at 0.5 ms).
+  double valve_lag_steps = 10.0;
   TranscriptionOptions ipopt;  ///< Method::Ipopt
   ShootingOptions nlopt;       ///< Method::Nlopt
   /// Sends every solver's progress lines to `progress` (none: silent).
@@ -140,7 +153,11 @@ TrackingProblem<ShaketableModel<double>> seismicProblem(const ConsistentMotion& 
 
 /// Builds the tracking problem of Example I for `motion` and solves it with the method
 /// `options` selects; `warm_start` (e.g. the solution for the same record at another
-/// scale) seeds PRONTO's first projection instead of the desired curve.
+/// scale) seeds PRONTO's first projection instead of the desired curve. A table with a spool
+/// lag (table.valve_tau > 0) is solved on the valve model (problems/seismic_valve.hpp) by
+/// PRONTO, the drive in SeismicResult::command and the warm start's u taken as both spool
+/// and command; the other methods throw std::invalid_argument for it. A valve_delay is not
+/// modelled: the plan is the undelayed table's (docs/models.md, "Servovalve dynamics").
 SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
                            const SeismicSolverOptions& options = {},
                            const Solution<ShaketableModel<double>>* warm_start = nullptr);
