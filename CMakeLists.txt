@@ -30,6 +30,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(Ipopt REQUIRED)
 find_package(CSDP REQUIRED)
 find_package(ZLIB REQUIRED)  # crc32 of the drive files and of the batch fingerprints
+find_package(nlohmann_json 3.10 REQUIRED)  # the JSON value of the result files (io/json.hpp)
 
 set(SHAKETRAJ_WARNINGS -Wall -Wextra -Wpedantic)
 if(SHAKETRAJ_SANITIZE)
@@ -56,7 +57,7 @@ target_include_directories(shaketraj PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(shaketraj PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(shaketraj
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
           SUNDIALS::sunmatrixdense_shared
           NLopt::nlopt yaml-cpp Ipopt::Ipopt CSDP::CSDP ZLIB::ZLIB)

@@ -24,7 +24,7 @@ done
 
 PACKAGES=(build-essential cmake ninja-build pkg-config
           libeigen3-dev libsundials-dev coinor-libipopt-dev libnlopt-dev libnlopt-cxx-dev
-          libyaml-cpp-dev libcli11-dev libgtest-dev libbenchmark-dev libsdp-dev zlib1g-dev gnuplot-nox)
+          libyaml-cpp-dev libcli11-dev libgtest-dev libbenchmark-dev libsdp-dev zlib1g-dev nlohmann-json3-dev gnuplot-nox)
 # clang 14 (Debian 12) with libFuzzer (libclang-rt-14-dev) and OpenMP (SUNDIALS' CMake
 # package asks for it).
 [ "$TEST_TOOLS" = 1 ] && PACKAGES+=(clang libclang-rt-14-dev libomp-14-dev)

@@ -433,6 +433,10 @@ TEST(Json, WritesValidTextRoundTripsNumbersAndNullsNonFinite) {
   const double third = 1.0 / 3.0;
   const std::string t = Json(third).dump(0);
   EXPECT_EQ(std::strtod(t.c_str(), nullptr), third) << t;
-  j.set("a", 2);  // replacing keeps one key
+  j.set("a", 2);  // replacing keeps one key, in its place; an integer stays one
   EXPECT_EQ(j.dump().find("\"a\""), j.dump().rfind("\"a\""));
+  EXPECT_TRUE(contains(j.dump(0), "{\"a\":2,\"b\":0.1,")) << j.dump(0);
+  // a string that is not UTF-8 (a record header in Latin-1) is written, not thrown on
+  EXPECT_TRUE(contains(Json(std::string("El Centro \xb0")).dump(0), "El Centro")) << "invalid UTF-8";
+  EXPECT_THROW(Json(1.0).set("k", 1), std::logic_error);
 }
