@@ -12,12 +12,7 @@ namespace shaketraj {
 
 namespace {
 
-double positiveAt(const detail::ConfigNode& n, const std::string& key) {
-  const detail::ConfigNode c = n.child(key);
-  const double v = c.asNumber();
-  if (!(v > 0.0)) c.fail("must be positive");
-  return v;
-}
+using detail::positive;
 
 }  // namespace
 
@@ -49,8 +44,8 @@ CheckConfig checkConfigFromNode(const ConfigNode& root, const std::vector<const 
       r.damping = s.number("damping");
       if (!(r.damping >= 0 && r.damping < 1)) s.child("damping").fail("must be in [0, 1)");
     }
-    if (s.has("period_min")) r.period_min = positiveAt(s, "period_min");
-    if (s.has("period_max")) r.period_max = positiveAt(s, "period_max");
+    if (s.has("period_min")) r.period_min = positive(s, "period_min");
+    if (s.has("period_max")) r.period_max = positive(s, "period_max");
     if (!(r.period_max > r.period_min)) s.fail("period_max must be above period_min");
     if (s.has("count")) {
       r.count = s.child("count").asInt();
@@ -62,23 +57,23 @@ CheckConfig checkConfigFromNode(const ConfigNode& root, const std::vector<const 
     s.requireMapWithKeys({"enabled", "max_scale", "min_scale", "growth", "relative_width", "max_solves"});
     ScaleSearchOptions& g = o.scale;
     if (s.has("enabled")) g.enabled = s.child("enabled").asBool();
-    if (s.has("max_scale")) g.max_scale = positiveAt(s, "max_scale");
-    if (s.has("min_scale")) g.min_scale = positiveAt(s, "min_scale");
+    if (s.has("max_scale")) g.max_scale = positive(s, "max_scale");
+    if (s.has("min_scale")) g.min_scale = positive(s, "min_scale");
     if (!(g.max_scale >= 1.0)) s.child("max_scale").fail("must be at least 1 (the configured scale)");
     if (!(g.min_scale <= 1.0)) s.child("min_scale").fail("must be at most 1 (the configured scale)");
     if (s.has("growth")) {
       g.growth = s.number("growth");
       if (!(g.growth > 1.0)) s.child("growth").fail("must be above 1");
     }
-    if (s.has("relative_width")) g.relative_width = positiveAt(s, "relative_width");
+    if (s.has("relative_width")) g.relative_width = positive(s, "relative_width");
     if (s.has("max_solves")) {
       g.max_solves = s.child("max_solves").asInt();
       if (g.max_solves < 1) s.child("max_solves").fail("must be at least 1");
     }
   }
-  if (k.has("bandwidth_period")) o.bandwidth_period = positiveAt(k, "bandwidth_period");
+  if (k.has("bandwidth_period")) o.bandwidth_period = positive(k, "bandwidth_period");
   if (k.has("near_bound_fraction")) {
-    o.near_bound_fraction = positiveAt(k, "near_bound_fraction");
+    o.near_bound_fraction = positive(k, "near_bound_fraction");
     if (o.near_bound_fraction > 1.0) k.child("near_bound_fraction").fail("must be at most 1");
   }
   return c;

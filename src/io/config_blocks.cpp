@@ -9,17 +9,6 @@
 
 namespace shaketraj::detail {
 
-namespace {
-
-double positive(const ConfigNode& n, const std::string& key) {
-  const ConfigNode c = n.child(key);
-  const double v = c.asNumber();
-  if (!(v > 0.0)) c.fail("must be positive, got " + c.asString());
-  return v;
-}
-
-}  // namespace
-
 TableConfig parseTableBlock(const ConfigNode& n) {
   if (n.isMap()) return tableFromNode(n);
   if (!n.isScalar()) n.fail("expected a table file name or a mapping of the table keys");

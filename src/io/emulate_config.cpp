@@ -11,21 +11,10 @@ namespace shaketraj {
 
 namespace {
 
+using detail::nonNegative;
+using detail::positive;
+
 using detail::ConfigNode;
-
-double positive(const ConfigNode& n, const char* key) {
-  const ConfigNode c = n.child(key);
-  const double v = c.asNumber();
-  if (!(v > 0.0)) c.fail("must be positive, got " + c.asString());
-  return v;
-}
-
-double nonNegative(const ConfigNode& n, const char* key) {
-  const ConfigNode c = n.child(key);
-  const double v = c.asNumber();
-  if (!(v >= 0.0)) c.fail("must be >= 0, got " + c.asString());
-  return v;
-}
 
 std::uint64_t seedOf(const ConfigNode& n) {
   const ConfigNode c = n.child("seed");

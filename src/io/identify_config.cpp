@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "io/config_blocks.hpp"
+#include "io/csv_text.hpp"
 #include "io/measured_block.hpp"
 #include "io/record_config.hpp"
 #include "io/yaml_node.hpp"
@@ -207,22 +208,6 @@ IdentifyConfig fromRoot(const ConfigNode& root) {
 
 // --- the CSV reader
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  std::istringstream in(line);
-  while (std::getline(in, cur, ',')) out.push_back(trim(cur));
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
 std::string columnLabel(const MeasuredSpec& spec, MeasuredColumn c) {
   const std::string& name = spec.columns[static_cast<std::size_t>(c)];
   return name == toString(c) ? "column '" + name + "'" : "column '" + name + "' (" + std::string(toString(c)) + ")";
@@ -295,9 +280,9 @@ MeasuredTrial parseMeasuredCsv(const std::string& text, const MeasuredSpec& spec
   int header_line = 0;
   while (std::getline(in, line)) {
     ++line_no;
-    const std::string t = trim(line);
+    const std::string t = detail::trimCsvField(line);
     if (t.empty() || t[0] == '#') continue;
-    header = splitCsv(t);
+    header = detail::splitCsvLine(t);
     header_line = line_no;
     break;
   }
@@ -327,9 +312,9 @@ MeasuredTrial parseMeasuredCsv(const std::string& text, const MeasuredSpec& spec
   std::vector<int> lines;
   while (std::getline(in, line)) {
     ++line_no;
-    const std::string t = trim(line);
+    const std::string t = detail::trimCsvField(line);
     if (t.empty() || t[0] == '#') continue;
-    const std::vector<std::string> f = splitCsv(t);
+    const std::vector<std::string> f = detail::splitCsvLine(t);
     if (f.size() != header.size())
       throw InputError(
           file, line_no, "",

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "io/config_blocks.hpp"
+#include "io/csv_text.hpp"
 #include "io/measured_block.hpp"
 #include "io/record_config.hpp"
 #include "io/solve_config_node.hpp"
@@ -20,21 +21,10 @@ namespace shaketraj {
 
 namespace {
 
+using detail::nonNegative;
+using detail::positive;
+
 using detail::ConfigNode;
-
-double positive(const ConfigNode& n, const char* key) {
-  const ConfigNode c = n.child(key);
-  const double v = c.asNumber();
-  if (!(v > 0.0)) c.fail("must be positive, got " + c.asString());
-  return v;
-}
-
-double nonNegative(const ConfigNode& n, const char* key) {
-  const ConfigNode c = n.child(key);
-  const double v = c.asNumber();
-  if (!(v >= 0.0)) c.fail("must be >= 0, got " + c.asString());
-  return v;
-}
 
 void parseIteration(const ConfigNode& n, DriveIterationOptions& o) {
   n.requireMapWithKeys({"method", "gain", "cutoff", "frf"});
@@ -119,22 +109,6 @@ IterateConfig fromRoot(const ConfigNode& root) {
   return c;
 }
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  std::istringstream in(line);
-  while (std::getline(in, cur, ',')) out.push_back(trim(cur));
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
 // The drive of a trajectory.csv: columns t and u (u_cmd when present, a spool lag's command).
 DriveSignal trajectoryDrive(const std::string& path, const DriveScaling& scaling) {
   std::ifstream in(path, std::ios::binary);
@@ -144,9 +118,9 @@ DriveSignal trajectoryDrive(const std::string& path, const DriveScaling& scaling
   std::vector<std::string> header;
   while (std::getline(in, line)) {
     ++line_no;
-    const std::string t = trim(line);
+    const std::string t = detail::trimCsvField(line);
     if (t.empty() || t[0] == '#') continue;
-    header = splitCsv(t);
+    header = detail::splitCsvLine(t);
     header_line = line_no;
     break;
   }
@@ -165,9 +139,9 @@ DriveSignal trajectoryDrive(const std::string& path, const DriveScaling& scaling
   std::vector<int> lines;
   while (std::getline(in, line)) {
     ++line_no;
-    const std::string s = trim(line);
+    const std::string s = detail::trimCsvField(line);
     if (s.empty() || s[0] == '#') continue;
-    const std::vector<std::string> f = splitCsv(s);
+    const std::vector<std::string> f = detail::splitCsvLine(s);
     if (f.size() != header.size())
       throw InputError(
           path, line_no, "",

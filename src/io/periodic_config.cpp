@@ -12,6 +12,9 @@ namespace shaketraj {
 
 namespace {
 
+using detail::nonNegative;
+using detail::positive;
+
 using detail::ConfigNode;
 
 std::string num(double v) {
@@ -19,13 +22,6 @@ std::string num(double v) {
   s.precision(6);
   s << v;
   return s.str();
-}
-
-double positive(const ConfigNode& n, const std::string& key) {
-  const ConfigNode c = n.child(key);
-  const double v = c.asNumber();
-  if (!(v > 0.0)) c.fail("must be positive, got " + c.asString());
-  return v;
 }
 
 BuildingParams parseBuilding(const ConfigNode& n) {

@@ -13,12 +13,8 @@ namespace shaketraj {
 
 namespace {
 
-double positive(const detail::ConfigNode& n, const std::string& key) {
-  const detail::ConfigNode c = n.child(key);
-  const double v = c.asNumber();
-  if (!(v > 0.0)) c.fail("must be positive");
-  return v;
-}
+using detail::nonNegative;
+using detail::positive;
 
 /// The blocks of a solve or check job that prepare does not use (docs/config.md, docs/check.md).
 constexpr const char* kSolveOnlyKeys[] = {"table",  "weights", "bounds", "initial_state", "solver",

@@ -129,4 +129,18 @@ std::vector<double> ConfigNode::asNumbers() const {
   return out;
 }
 
+double positive(const ConfigNode& n, const std::string& key) {
+  const ConfigNode c = n.child(key);
+  const double v = c.asNumber();
+  if (!(v > 0.0)) c.fail("must be positive, got " + c.asString());
+  return v;
+}
+
+double nonNegative(const ConfigNode& n, const std::string& key) {
+  const ConfigNode c = n.child(key);
+  const double v = c.asNumber();
+  if (!(v >= 0.0)) c.fail("must be >= 0, got " + c.asString());
+  return v;
+}
+
 }  // namespace shaketraj::detail

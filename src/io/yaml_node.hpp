@@ -82,4 +82,9 @@ class ConfigNode {
   std::string path_;
 };
 
+/// The number at `key` of `n`, which must be > 0 (an InputError naming the key otherwise).
+double positive(const ConfigNode& n, const std::string& key);
+/// The number at `key` of `n`, which must be >= 0.
+double nonNegative(const ConfigNode& n, const std::string& key);
+
 }  // namespace shaketraj::detail
