@@ -1,6 +1,8 @@
 #pragma once
 // Splitting the text of a CSV line (the measured-trial readers of identify and iterate).
 
+#include <cmath>
+#include <cstdlib>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -24,6 +26,15 @@ inline std::vector<std::string> splitCsvLine(const std::string& line) {
   while (std::getline(in, cur, ',')) out.push_back(trimCsvField(cur));
   if (!line.empty() && line.back() == ',') out.emplace_back();
   return out;
+}
+
+/// Reads `field` whole as a finite number into `x`; false for an empty field, trailing
+/// characters, or an infinite or NaN value.
+inline bool parseFiniteField(const std::string& field, double& x) {
+  const char* begin = field.c_str();
+  char* end = nullptr;
+  x = std::strtod(begin, &end);
+  return !field.empty() && end == begin + field.size() && std::isfinite(x);
 }
 
 }  // namespace shaketraj::detail

@@ -323,10 +323,8 @@ MeasuredTrial parseMeasuredCsv(const std::string& text, const MeasuredSpec& spec
       const int i = index[static_cast<std::size_t>(c)];
       if (i < 0) continue;
       const std::string& s = f[static_cast<std::size_t>(i)];
-      const char* begin = s.c_str();
-      char* end = nullptr;
-      const double x = std::strtod(begin, &end);
-      if (s.empty() || end != begin + s.size() || !std::isfinite(x))
+      double x = 0.0;
+      if (!detail::parseFiniteField(s, x))
         throw InputError(file, line_no, "",
                          columnLabel(spec, static_cast<MeasuredColumn>(c)) + ": '" + s + "' is not a finite number");
       v[static_cast<std::size_t>(c)].push_back(x * spec.scale[static_cast<std::size_t>(c)]);

@@ -148,9 +148,8 @@ DriveSignal trajectoryDrive(const std::string& path, const DriveScaling& scaling
           "expected " + std::to_string(header.size()) + " fields as in the header, got " + std::to_string(f.size()));
     for (const int i : {it, iu}) {
       const std::string& v = f[static_cast<std::size_t>(i)];
-      char* end = nullptr;
-      const double x = std::strtod(v.c_str(), &end);
-      if (v.empty() || end != v.c_str() + v.size() || !std::isfinite(x))
+      double x = 0.0;
+      if (!detail::parseFiniteField(v, x))
         throw InputError(path, line_no, "",
                          "column '" + header[static_cast<std::size_t>(i)] + "': '" + v + "' is not a finite number");
       (i == it ? t : u).push_back(x);
