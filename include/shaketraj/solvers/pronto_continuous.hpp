@@ -319,14 +319,19 @@ class ContinuousBackend<Model>::ForwardTrial final : public OdeRhs {
     return law(a, x, z);
   }
 
-  bool rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> yd) override {
+  // The trial's state x, the direction's z (zero without one) and the control law's input
+  // at t, from the integrator's y; moves the interpolation cursor to t.
+  Input unpack(double t, const Eigen::Ref<const Eigen::VectorXd>& y, State& x, State& z) {
     at(t);
-    const State x = y.template head<NX>();
-    const State z = dirn_ ? State(y.template segment<NX>(NX)) : State::Zero();
-    const Input u = law(a_, x, z);
+    x = y.template head<NX>();
+    z = dirn_ ? State(y.template segment<NX>(NX)) : State::Zero();
+    return law(a_, x, z);
+  }
+
+  bool rhs(double t, const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> yd) override {
+    State x, z;
+    const Input u = unpack(t, y, x, z);
     State f;
-    MatX A;
-    MatXU B;
     S_.template model<0>(d_, x, u, t, f, nullptr, nullptr, nullptr);
     yd.template head<NX>() = f;
     if (dirn_) yd.template segment<NX>(NX) = Ai_ * z + Bi_ * (a_.vo - a_.Ko * z);
@@ -334,10 +339,8 @@ class ContinuousBackend<Model>::ForwardTrial final : public OdeRhs {
   }
 
   bool jacobian(double t, const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::MatrixXd> J) override {
-    at(t);
-    const State x = y.template head<NX>();
-    const State z = dirn_ ? State(y.template segment<NX>(NX)) : State::Zero();
-    const Input u = law(a_, x, z);
+    State x, z;
+    const Input u = unpack(t, y, x, z);
     State f;
     MatX A;
     MatXU B;
@@ -353,10 +356,8 @@ class ContinuousBackend<Model>::ForwardTrial final : public OdeRhs {
   }
 
   bool quadrature(double t, const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> qd) override {
-    at(t);
-    const State x = y.template head<NX>();
-    const State z = dirn_ ? State(y.template segment<NX>(NX)) : State::Zero();
-    const Input u = law(a_, x, z);
+    State x, z;
+    const Input u = unpack(t, y, x, z);
     State xd;
     Input ud;
     S_.reference(t, xd, ud);
