@@ -73,7 +73,7 @@ TEST(TrialSimulation, JacobianMatchesCentralDifferences) {
     IdentificationOptions o;
     o.command_hold = hold;
     const TrialSimulation base = simulateTrial(p, trial, s0, unknowns, o);
-    ASSERT_TRUE(base.ok);
+    ASSERT_TRUE(base.finite);
     for (std::size_t j = 0; j < unknowns.size(); ++j) {
       const double h = 1e-6;
       TableParams pp = p, pm = p;
@@ -112,7 +112,7 @@ TEST(TrialSimulation, ReproducesTheEmulatedTrial) {
   same.max_step = d.emulation.dt / d.emulation.substeps;
   for (const auto& [options, tolerance] : {std::pair{same, 1e-11}, std::pair{IdentificationOptions{}, 1e-5}}) {
     const TrialSimulation sim = simulateTrial(p, trial, Eigen::Vector4d::Zero(), {}, options);
-    ASSERT_TRUE(sim.ok);
+    ASSERT_TRUE(sim.finite);
     for (int c = 0; c < kTrialChannelCount; ++c) {
       const std::vector<double>& m = trial.channel(static_cast<TrialChannel>(c));
       double peak = 0, err = 0;

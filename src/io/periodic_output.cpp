@@ -80,7 +80,7 @@ Json periodicSummaryJson(const HybridPeriodicProblem& hp, const PeriodicRun& run
     j.set("fixed_point", Json::object()
                              .set("method", "newton")
                              .set("status", f.status)
-                             .set("converged", f.converged)
+                             .set("converged", f.converged())
                              .set("initial_condition", Json::numbers({f.x0(0), f.x0(1)}))
                              .set("objective", f.objective)
                              .set("objective_definition", "eq. 17 with the terminal term")
@@ -161,7 +161,7 @@ bool plotPeriodicSweep(const std::string& png_path, const std::vector<PeriodicSw
   for (const auto& p : sweep) {
     x.x.push_back(p.frequency_hz);
     x.y.push_back(1e3 * p.table_amplitude);
-    if (!p.converged) continue;
+    if (!p.converged()) continue;
     u.x.push_back(p.frequency_hz);
     u.y.push_back(1e3 * p.max_abs_u);
     lim.x.push_back(p.frequency_hz);

@@ -97,7 +97,6 @@ PeriodicRun solveOptimum(const HybridPeriodicProblem& hp, const PeriodicSolveOpt
   const auto fp = solvePeriodicFixedPoint(pr, fo);
   PeriodicFixedPointComparison& cmp = run.fixed_point;
   cmp.available = true;
-  cmp.converged = fp.summary.converged();
   cmp.status = toString(fp.summary.status);
   cmp.x0 = fp.x0;
   cmp.objective = fp.solution.summary.objective;
@@ -109,8 +108,7 @@ PeriodicRun solveOptimum(const HybridPeriodicProblem& hp, const PeriodicSolveOpt
   PeriodicOptimumOptions oo = c.optimum;
   oo.pronto = c.fixed_point.pronto;
   oo.progress = progress;
-  const auto opt = solvePeriodicOptimum(hp.problem(cmp.converged ? fp.x0 : c.initial), oo);
-  run.ok = opt.summary.converged();
+  const auto opt = solvePeriodicOptimum(hp.problem(cmp.converged() ? fp.x0 : c.initial), oo);
   run.status = toString(opt.summary.status);
   run.message = opt.summary.message;
   run.x0 = opt.x0;
@@ -140,7 +138,6 @@ PeriodicRun solvePeriodic(const HybridPeriodicProblem& hp, const PeriodicSolveOp
   o.method = c.method == PeriodicMethod::Picard ? FixedPointMethod::Picard : FixedPointMethod::Newton;
   o.progress = progress;
   const auto r = solvePeriodicFixedPoint(pr, o);
-  run.ok = r.summary.converged();
   run.status = toString(r.summary.status);
   run.message = r.summary.message;
   run.x0 = r.x0;
@@ -172,7 +169,6 @@ PeriodicSweepPoint solvePeriodicAt(const HybridProblemSpec& spec, double frequen
   }
   const HybridPeriodicProblem hp(s);
   const PeriodicRun run = solvePeriodic(hp, options);
-  pt.converged = run.converged();
   pt.status = run.status;
   pt.x0 = run.x0;
   for (std::size_t i = 0; i < run.periodic.x.size(); ++i) {

@@ -60,7 +60,7 @@ void simulateModel(const M& model, const TableParams& p, const std::vector<doubl
     for (auto& J : out.jacobian) J.setZero(static_cast<Eigen::Index>(N), np);
   else
     for (auto& J : out.jacobian) J.resize(0, 0);
-  out.ok = true;
+  out.finite = true;
   out.failed_at = N;
 
   State x = State::Zero();
@@ -133,13 +133,13 @@ void simulateModel(const M& model, const TableParams& p, const std::vector<doubl
       if (with_jacobian) S += (h / 6.0) * (K1 + 2.0 * K2 + 2.0 * K3 + K4);
     }
     if (!x.allFinite() || (with_jacobian && !S.allFinite())) {
-      out.ok = false;
+      out.finite = false;
       out.failed_at = k + 1;
       return;
     }
     // the stroke ends are singular (the chamber volumes vanish)
     if (!(std::abs(x(0)) < p.x0)) {
-      out.ok = false;
+      out.finite = false;
       out.failed_at = k + 1;
       return;
     }
@@ -302,7 +302,7 @@ Unknowns prepareUnknowns(const TableParams& nominal, const std::vector<FitUnknow
 
 // One evaluation of the fit: simulation, normalised residuals, and J = dr/dtheta.
 struct Evaluation {
-  bool ok = false;
+  bool finite = false;  // the simulation and the residuals are finite
   TrialSimulation sim;
   Eigen::VectorXd r;  // stacked over the fitted channels
   Eigen::MatrixXd J;
@@ -354,7 +354,7 @@ class Fit {
     Eigen::Vector4d s0 = Eigen::Vector4d::Zero();
     u_.apply(theta, p, s0);
     e.sim = simulateTrial(p, trial_, s0, u_.list, o_);
-    if (!e.sim.ok) return e;
+    if (!e.sim.finite) return e;
     const auto N = static_cast<Eigen::Index>(trial_.size());
     const auto n = static_cast<Eigen::Index>(u_.size());
     const auto nc = static_cast<Eigen::Index>(channels_.size());
@@ -368,7 +368,7 @@ class Fit {
       e.J.middleRows(i * N, N) = f * e.sim.jacobian[static_cast<std::size_t>(c)];
     }
     if (!e.r.allFinite() || !e.J.allFinite()) return e;
-    e.ok = true;
+    e.finite = true;
     e.cost = 0.5 * e.r.squaredNorm();
     return e;
   }
@@ -510,7 +510,7 @@ IdentificationResult identifyTable(const TableParams& nominal, const MeasuredTri
     return g;
   };
 
-  if (!cur.ok) {
+  if (!cur.finite) {
     s.status = Status::IntegratorFailure;
     s.message = "the simulation at the start is not finite from sample " + std::to_string(cur.sim.failed_at) +
                 " (t = " + format("%.6g", trial.t0 + static_cast<double>(cur.sim.failed_at) * trial.dt) +
@@ -572,8 +572,8 @@ IdentificationResult identifyTable(const TableParams& nominal, const MeasuredTri
       }
       Evaluation next = fit.evaluate(trial_theta);
       const double actual = cur.cost - next.cost;
-      const double rho = (next.ok && predicted > 0.0) ? actual / predicted : -1.0;
-      if (next.ok && rho > options.acceptance_ratio) {
+      const double rho = (next.finite && predicted > 0.0) ? actual / predicted : -1.0;
+      if (next.finite && rho > options.acceptance_ratio) {
         ++s.iterations;
         rejections = 0;
         const double old_cost = cur.cost;
@@ -637,7 +637,7 @@ IdentificationResult identifyTable(const TableParams& nominal, const MeasuredTri
     e.std_error = kNaN;
     e.relative_std_error = kNaN;
     const auto jj = static_cast<Eigen::Index>(j);
-    e.at_bound = cur.ok && (theta(jj) <= u.lo(jj) || theta(jj) >= u.hi(jj));
+    e.at_bound = cur.finite && (theta(jj) <= u.lo(jj) || theta(jj) >= u.hi(jj));
     if (e.at_bound) {
       e.identifiable = false;
       e.note = std::string("on its ") + (theta(jj) <= u.lo(jj) ? "lower" : "upper") + " bound " +
@@ -645,7 +645,7 @@ IdentificationResult identifyTable(const TableParams& nominal, const MeasuredTri
     }
   }
   s.correlation = Eigen::MatrixXd::Constant(n, n, kNaN);
-  if (cur.ok) {
+  if (cur.finite) {
     std::vector<Eigen::Index> free;
     for (Eigen::Index j = 0; j < n; ++j)
       if (!s.estimates[static_cast<std::size_t>(j)].at_bound) free.push_back(j);

@@ -111,7 +111,7 @@ TEST(HybridPeriodic, PeriodMapJacobianMatchesCentralDifferences) {
     FixedPointOptions o = testOptions(FixedPointMethod::Newton, backend);
     o.pronto.driver.sensitivity = true;  // also the co-state and Riccati matrix at 0 of the re-solved optima
     const auto v = evaluatePeriodMap<M>(pr, pr.x0, true, o);
-    ASSERT_TRUE(v.ok) << v.message << "\n" << v.solution.summary.fullReport();
+    ASSERT_TRUE(v.converged()) << v.message << "\n" << v.solution.summary.fullReport();
     ASSERT_TRUE(v.solution.sensitivity.newton);
     // Central differences of re-solved optima (cold starts, so each solve is independent).
     const Eigen::Vector2d s = hp.model().stateScale();
@@ -123,7 +123,7 @@ TEST(HybridPeriodic, PeriodMapJacobianMatchesCentralDifferences) {
       xp(j) += rel_step * s(j);
       xm(j) -= rel_step * s(j);
       const auto vp = evaluatePeriodMap<M>(pr, xp, false, o), vm = evaluatePeriodMap<M>(pr, xm, false, o);
-      ASSERT_TRUE(vp.ok && vm.ok) << vp.message << vm.message;
+      ASSERT_TRUE(vp.converged() && vm.converged()) << vp.message << vm.message;
       fd.col(j) = (vp.xT - vm.xT) / (2 * rel_step * s(j));
       fd_costate(j) = (vp.solution.summary.pronto->cost - vm.solution.summary.pronto->cost) / (2 * rel_step * s(j));
       ASSERT_TRUE(vp.solution.sensitivity.available && vm.solution.sensitivity.available);

@@ -95,14 +95,15 @@ struct PeriodicSolveOptions {
 /// The fixed point of pi (Newton) that a periodic-optimum run is compared with.
 struct PeriodicFixedPointComparison {
   bool available = false;  ///< the run was `optimum` (the fixed point was computed)
-  bool converged = false;
-  std::string status;
+  std::string status;      ///< "converged", or why it stopped
   Eigen::Vector2d x0 = Eigen::Vector2d::Zero();  ///< its periodic start [Pa]
   double objective = 0;          ///< eq. 17 with the terminal term (the fixed-start problem's objective)
   double running_objective = 0;  ///< the same without the terminal term: the periodic optimum's functional
   int iterations = 0;            ///< period-map evaluations
   double residual = 0;           ///< ||pi(x0) - x0|| / scale
   double time_s = 0;
+  /// The fixed point was found.
+  bool converged() const { return status == "converged"; }
 };
 
 /// A periodic compatible trajectory of Example II, whichever the method.
@@ -123,9 +124,8 @@ struct PeriodicRun {
   double contraction = 0;                    ///< observed linear rate (Picard), NaN if undefined
   double time_s = 0;                         ///< the method's wall time (optimum: without the fixed point)
   PeriodicFixedPointComparison fixed_point;  ///< optimum only
-  bool ok = false;                           ///< the method converged
   /// The method converged.
-  bool converged() const { return ok; }
+  bool converged() const { return status == "converged"; }
 };
 
 /// Solves Example II on `problem` from options.initial with options.method; the optimum
@@ -139,7 +139,6 @@ struct PeriodicSweepPoint {
   double frequency_hz = 0;
   double table_amplitude = 0;                    ///< |X1|, the desired table displacement amplitude [m]
   bool within_stroke = true;                     ///< |X1| below the table's half stroke (else not solved)
-  bool converged = false;                        ///< the periodic trajectory was found
   std::string status;                            ///< "converged", "stroke", or why the method failed
   Eigen::Vector2d x0 = Eigen::Vector2d::Zero();  ///< periodic start [Pa]
   double max_abs_u = 0;                          ///< spool amplitude of the periodic period [m]
@@ -147,6 +146,8 @@ struct PeriodicSweepPoint {
   double max_abs_dP_desired = 0;                 ///< of the desired dP [Pa]
   int iterations = 0;                            ///< period-map evaluations
   double time_s = 0;
+  /// The periodic trajectory was found.
+  bool converged() const { return status == "converged"; }
 };
 
 /// Example II at excitation frequency `frequency_hz` (the rest of `spec` as given): the

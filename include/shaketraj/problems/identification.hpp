@@ -167,7 +167,7 @@ struct TrialSimulation {
   Eigen::MatrixXd states;
   /// False when the simulation left the finite numbers (the table left its domain, or the
   /// RK4 step was unstable); then y is meaningless after failed_at.
-  bool ok = true;
+  bool finite = true;
   std::size_t failed_at = 0;  ///< first sample that is not finite
 };
 

@@ -113,14 +113,22 @@ struct FixedPointSummary {
   std::string fullReport() const;
 };
 
+/// How an evaluation of the period map ended.
+enum class PeriodMapStatus {
+  SolverFailed,   ///< PRONTO did not converge from x0
+  NoSensitivity,  ///< converged, but d pi / d x0 was asked and is not available
+  Converged,      ///< pi(x0) (and d pi / d x0, when asked) are available
+};
+
 /// The period map at one x0: the optimal period and, when asked, d pi / d x0.
 template <DynamicsModel Model>
 struct PeriodMapValue {
   Solution<Model> solution;  ///< the optimal period from x0
   Eigen::VectorXd xT;        ///< pi(x0) = x(T) [SI]
   Eigen::MatrixXd jacobian;  ///< d pi / d x0 (empty unless asked) [SI]
-  bool ok = false;           ///< PRONTO converged (and the sensitivities, if asked, are available)
-  std::string message;       ///< why not
+  PeriodMapStatus status = PeriodMapStatus::SolverFailed;
+  std::string message;  ///< why not (empty when converged)
+  bool converged() const { return status == PeriodMapStatus::Converged; }
 };
 
 /// Evaluates pi(x0) for `problem` (its x0 is replaced) and, with `jacobian`, d pi/d x0.
@@ -140,12 +148,13 @@ PeriodMapValue<Model> evaluatePeriodMap(TrackingProblem<Model> problem, const ty
   }
   if (jacobian) {
     if (!sol.sensitivity.available) {
+      v.status = PeriodMapStatus::NoSensitivity;
       v.message = "the Newton LQ problem at the optimum broke down (no feedback gain for d pi/d x0)";
       return v;
     }
     v.jacobian = sol.sensitivity.transition;
   }
-  v.ok = true;
+  v.status = PeriodMapStatus::Converged;
   return v;
 }
 
@@ -210,8 +219,9 @@ FixedPointResult<Model> solvePeriodicFixedPoint(const TrackingProblem<Model>& pr
                     it.pronto_iterations, it.time_s);
       options.progress(o.str() + b);
     };
-    if (!v.ok) {
-      finish(v.solution.summary.converged() ? FixedPointStatus::SensitivityFailed : FixedPointStatus::SolverFailed,
+    if (!v.converged()) {
+      finish(v.status == PeriodMapStatus::NoSensitivity ? FixedPointStatus::SensitivityFailed
+                                                         : FixedPointStatus::SolverFailed,
              v.message);
       report();
       break;
