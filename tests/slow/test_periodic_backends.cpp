@@ -5,7 +5,8 @@
 // on PRONTO's grid at 0.5 ms (issue 6, its periodic part). NLopt single shooting on the
 // full period takes 40-50 s: a figure of bench/bench_periodic_backends (docs/hybrid.md), with
 // the periodic optimum by both PRONTO and Ipopt (asserted in test_periodic_optimum.cpp);
-// here it is checked on the first 50 ms.
+// here it is checked on the first 50 ms. Last, the discrete back end's figures of the
+// example against the CVODES ones on a refined grid.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -120,4 +121,44 @@ TEST(PeriodicBackends, NloptShootingAgreesWithProntoOnThePeriod) {
       nl.summary.iterations, nl.summary.time_s);
   EXPECT_LT(dJ, 1e-3) << "nlopt " << nl.summary.objective << " pronto " << J;
   EXPECT_LT(du, 0.01);
+}
+
+// The figures of data/hybrid.yaml (the Newton fixed point and the periodic optimum: the
+// periodic start x0 and the objective) on the default discrete back end converge to the
+// CVODES ones as the step is refined: at 0.025 ms within 1e-6, x0 relative to the largest
+// |dP|, |sP| over the period (the optimum's dP0 is near zero), the objective relative to
+// itself. The Newton fixed point keeps its exact Newton sensitivity at every step (the
+// second-order terms are not faded on a fine grid).
+TEST(PeriodicBackends, DiscreteFiguresConvergeToTheCvodesOnes) {
+  const HybridPeriodicProblem hp(exampleSpec());
+  for (const PeriodicMethod method : {PeriodicMethod::Newton, PeriodicMethod::Optimum}) {
+    SCOPED_TRACE(method == PeriodicMethod::Newton ? "newton" : "optimum");
+    PeriodicSolveOptions o;
+    o.method = method;
+    o.initial = Eigen::Vector2d(2.0e5, 0.0);
+    o.fixed_point.pronto.backend = ProntoBackend::Continuous;
+    const PeriodicRun ref = solvePeriodic(hp, o);
+    ASSERT_TRUE(ref.converged()) << ref.status << ": " << ref.message;
+    Eigen::Vector2d amplitude = Eigen::Vector2d::Zero();
+    for (const auto& x : ref.periodic.x) amplitude = amplitude.cwiseMax(x.cwiseAbs());
+    double previous = 0.0;
+    for (const double step : {1e-4, 5e-5, 2.5e-5}) {
+      o.fixed_point.pronto.backend = ProntoBackend::Discrete;
+      o.fixed_point.pronto.discrete.step = step;
+      const PeriodicRun r = solvePeriodic(hp, o);
+      ASSERT_TRUE(r.converged()) << r.status << ": " << r.message;
+      if (method == PeriodicMethod::Newton) EXPECT_TRUE(r.periodic.sensitivity.newton) << "h = " << step;
+      const double dx = (r.x0 - ref.x0).cwiseQuotient(amplitude).cwiseAbs().maxCoeff();
+      const double dJ = std::abs(r.objective - ref.objective) / ref.objective;
+      std::printf("h %.3g ms: x0 [%.6f, %.6f] (CVODES [%.6f, %.6f]) rel %.2e, objective rel %.2e\n", 1e3 * step,
+                  r.x0(0), r.x0(1), ref.x0(0), ref.x0(1), dx, dJ);
+      // until both are at the reference's own accuracy (CVODES at rtol 1e-12: about 3e-8)
+      if (previous > 1e-7) EXPECT_LT(dx, 0.5 * previous) << "x0 converges as h is refined";
+      previous = dx;
+      if (step == 2.5e-5) {
+        EXPECT_LT(dx, 1e-6);
+        EXPECT_LT(dJ, 1e-6);
+      }
+    }
+  }
 }

@@ -42,6 +42,11 @@ enum class FixedPointMethod {
 };
 const char* toString(FixedPointMethod m);
 
+/// The discrete step of the period map [s]. The cost of Example II is flat in dP(T), so
+/// the fixed point's dP0 needs a fine step (docs/performance.md, Example II): 2.3e-3
+/// relative off the CVODES value at 0.25 ms, 13 % at 1 ms.
+inline constexpr double kPeriodicDiscreteStep = 2.5e-4;
+
 /// Settings of the period map and of the fixed-point iteration.
 struct FixedPointOptions {
   FixedPointMethod method = FixedPointMethod::Newton;
@@ -56,12 +61,13 @@ struct FixedPointOptions {
   /// Called after every period-map evaluation with a one-line report (e.g. print to stderr).
   std::function<void(const std::string&)> progress;
 
-  /// PRONTO's defaults (the discrete back end) with a relative stop only, the last Newton
-  /// step always taken, and for the continuous back end tighter integration: the period map
-  /// must be resolved far below `tolerance`. On Example II the cost is flat in dP(T)
-  /// (scaled curvature ~0.1), so x(T) is only as good as the optimum.
+  /// PRONTO's defaults (the discrete back end, at kPeriodicDiscreteStep) with a relative
+  /// stop only, the last Newton step always taken, and for the continuous back end tighter
+  /// integration: the period map must be resolved far below `tolerance`. On Example II the
+  /// cost is flat in dP(T) (scaled curvature ~0.1), so x(T) is only as good as the optimum.
   static ProntoSolverOptions defaultPronto() {
     ProntoSolverOptions o;
+    o.discrete.step = kPeriodicDiscreteStep;
     o.driver.tolerance = 0.0;
     o.driver.relative_tolerance = 1e-10;
     o.driver.accept_final_newton_step = true;

@@ -119,7 +119,7 @@ class ContinuousBackend {
     trial_gamma_ = -1.0;
     return trial_.c;
   }
-  ProntoDirection direction(ProntoOrder order);
+  ProntoDirection direction(ProntoOrder order, double second_order_weight = 1.0);
   ProntoCost tryStep(double gamma);
   void accept() {
     std::swap(xi_, trial_);
@@ -155,6 +155,7 @@ class ContinuousBackend {
   std::vector<State> grid_x_;   // the iterate on it (scaled), after output()
   std::vector<Input> grid_u_;
   ProntoDetails* det_ = nullptr;
+  double second_weight_ = 1.0;  // weight of the second-order terms of a Newton sweep (direction())
 };
 
 // ======================= implementation =======================
@@ -165,7 +166,7 @@ class ContinuousBackend<Model>::BackwardSweep final : public OdeRhs {
   // w = [Pr (NX*NX) | lambda (NX) | P (NX*NX) | r (NX)]
   static constexpr int kDim = 2 * NX * NX + 2 * NX;
   BackwardSweep(const Problem& S, const MatX& Qr, const MatU& Rr, const Iterate& xi, bool regulator_only, bool newton,
-                double blend_lo, double blend_hi)
+                double blend_lo, double blend_hi, double weight)
       : S_(S),
         Qr_(Qr),
         Rr_(Rr),
@@ -173,7 +174,8 @@ class ContinuousBackend<Model>::BackwardSweep final : public OdeRhs {
         reg_only_(regulator_only),
         newton_(newton),
         blend_lo_(blend_lo),
-        blend_hi_(blend_hi) {}
+        blend_hi_(blend_hi),
+        weight_(weight) {}
   /// The breakdown, after a sweep that raised BreakdownError.
   const std::string& breakdown() const { return why_; }
 
@@ -223,6 +225,7 @@ class ContinuousBackend<Model>::BackwardSweep final : public OdeRhs {
     Input b;
     MatY lyy;
     S_.costDiff(x, u, xd, ud, a, b, &lyy);
+    curvature_ = std::max(curvature_, lyy.norm());
     const MatX lxx = lyy.template topLeftCorner<NX, NX>();
     const MatXU lxu = lyy.template topRightCorner<NX, NU>();
     const MatU luu = lyy.template bottomRightCorner<NU, NU>();
@@ -250,7 +253,7 @@ class ContinuousBackend<Model>::BackwardSweep final : public OdeRhs {
       const double curv =
           Eigen::SelfAdjointEigenSolver<MatU>(0.5 * (luu + Rh + (luu + Rh).transpose())).eigenvalues().minCoeff() /
           rmin;
-      const double theta = std::clamp((curv - blend_lo_) / (blend_hi_ - blend_lo_), 0.0, 1.0);
+      const double theta = weight_ * std::clamp((curv - blend_lo_) / (blend_hi_ - blend_lo_), 0.0, 1.0);
       if (theta < 1.0) ++first_order_evals_;
       Q2 += theta * Qh;
       S2 += theta * Sh;
@@ -260,7 +263,9 @@ class ContinuousBackend<Model>::BackwardSweep final : public OdeRhs {
     Ko_ = R2f.solve(S2.transpose() + B.transpose() * P);
     vo_ = -R2f.solve(B.transpose() * r + b);
     Minv_ = B * R2f.solve(B.transpose());
-    if (!Ko_.allFinite() || P.norm() > kEscape * (1.0 + S_.P1.norm() + S_.Q.norm())) {
+    // the threshold grows with the largest cost curvature met so far: near an active bound
+    // the barrier's curvature makes P legitimately that large
+    if (!Ko_.allFinite() || P.norm() > kEscape * (1.0 + S_.P1.norm() + S_.Q.norm() + curvature_)) {
       flagBreakdown(t, "Riccati solution of the LQ problem escapes");
     }
     if (wdot) {
@@ -282,13 +287,14 @@ class ContinuousBackend<Model>::BackwardSweep final : public OdeRhs {
     throw BreakdownError(why_);
   }
 
-  static constexpr double kEscape = 1e12;  // |P| beyond this multiple of the weights is an escape
+  static constexpr double kEscape = 1e12;  // |P| beyond this multiple of the weights and curvature is an escape
   const Problem& S_;
   const MatX& Qr_;
   const MatU& Rr_;
   const Iterate& xi_;
   bool reg_only_, newton_;
   double blend_lo_, blend_hi_;
+  double weight_;  // weight of the second-order terms (ProntoDriver's damping after a breakdown)
   std::string why_;
   typename Model::Data d_;
   std::array<MatY, NX> H_;
@@ -296,6 +302,7 @@ class ContinuousBackend<Model>::BackwardSweep final : public OdeRhs {
   MatX Minv_ = MatX::Zero();
   Input vo_;
   long first_order_evals_ = 0;
+  double curvature_ = 0.0;  // largest |l_yy| met in this sweep
 };
 
 template <class Model>
@@ -480,7 +487,8 @@ bool ContinuousBackend<Model>::backward(const Iterate& xi, bool regulator_only, 
   const Problem& S = S_;
   const std::size_t N = xi.x.size();
   const double T = xi.x.time(N - 1), t0 = xi.x.time(0);
-  BackwardSweep sweep(S, Qr_, Rr_, xi, regulator_only, newton, po_.newton_blend_low, po_.newton_blend_high);
+  BackwardSweep sweep(S, Qr_, Rr_, xi, regulator_only, newton, po_.newton_blend_low, po_.newton_blend_high,
+                      second_weight_);
   Eigen::VectorXd w = Eigen::VectorXd::Zero(BackwardSweep::kDim);
   // terminal conditions: lambda(T) = r(T) = m_x, P(T) = m_xx = P1
   const State mx = S.P1 * (xi.x[N - 1] - S.terminalTarget());
@@ -628,10 +636,12 @@ typename ContinuousBackend<Model>::Iterate ContinuousBackend<Model>::forward(con
 }
 
 template <class Model>
-ProntoDirection ContinuousBackend<Model>::direction(ProntoOrder order) {
+ProntoDirection ContinuousBackend<Model>::direction(ProntoOrder order, double second_order_weight) {
   ProntoDirection d;
   const bool newton = order == ProntoOrder::Newton;
+  second_weight_ = second_order_weight;
   d.ok = backward(xi_, false, newton, dir_, &d.why);
+  second_weight_ = 1.0;
   if (!d.ok) return d;
   // Dh(xi) zeta is a quadrature of the first trial (gamma = 1), the driver's first trial;
   // when that trial is lost (it crosses a bound under the exact barrier, or the integrator

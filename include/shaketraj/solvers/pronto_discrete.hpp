@@ -26,9 +26,11 @@
 ///    space with the second-order terms W_k = Hessian of c_k + lambda_k+1' Phi_k over
 ///    (x_k, u_k, u_k+1). W_k is exact: the model's calcHess at the four stages, carried
 ///    through the stages by their forward tangents and a second-order adjoint
-///    (Rk4StepMap::contract). Where the input Hessian of a step falls below
-///    newton_blend_high of R h, that step's second-order terms of the dynamics fade out
-///    (entirely below newton_blend_low), and an LQ input Hessian that the second-order terms
+///    (Rk4StepMap::contract). Where a step's Hessian over its end input falls below
+///    newton_blend_high of the input cost's own share, R h / 3 (kEndInputShare), that
+///    step's second-order terms of the dynamics fade out (entirely below
+///    newton_blend_low), as in the continuous back end's test on R + lambda f_uu against
+///    R, whatever the step; and an LQ input Hessian that the second-order terms
 ///    carried in from later steps make smaller than newton_blend_low x R h is raised to that
 ///    floor; a Riccati escape is a breakdown the driver answers with a first-order sweep;
 ///  - the direction (z, v) and Dh(xi) zeta by one linear forward pass;
@@ -314,6 +316,15 @@ class Rk4StepMap {
   };
   static constexpr double kC[4] = {0.0, 0.5, 0.5, 1.0};
   static constexpr double kW[4] = {1.0 / 6, 2.0 / 6, 2.0 / 6, 1.0 / 6};
+
+ public:
+  /// The share of a step's input cost curvature that falls on its end input u_k+1:
+  /// sum_i w_i c_i^2 = 1/3 (the cost integral of h R over the step, input linear in
+  /// the stages' c_i). The step's Hessian over u_k+1 is compared with h R times this.
+  static constexpr double kEndInputShare =
+      kW[0] * kC[0] * kC[0] + kW[1] * kC[1] * kC[1] + kW[2] * kC[2] * kC[2] + kW[3] * kC[3] * kC[3];
+
+ private:
   static constexpr std::size_t kRef[4] = {0, 1, 1, 2};  // reference sample of stage i (half steps)
   const Problem& S_;
   typename Model::Data d_;
@@ -411,7 +422,7 @@ class DiscreteBackend {
     rollout(S_, xi_, 0.0, false, trial_);
     return trial_.c;
   }
-  ProntoDirection direction(ProntoOrder order);
+  ProntoDirection direction(ProntoOrder order, double second_order_weight = 1.0);
   ProntoCost tryStep(double gamma) {
     rollout(S_, xi_, gamma, true, trial_);
     return trial_.c;
@@ -446,7 +457,7 @@ class DiscreteBackend {
     return y;
   }
 
-  static constexpr double kEscape = 1e12;               // |P| beyond this multiple of the weights is an escape
+  static constexpr double kEscape = 1e12;  // |P| beyond this multiple of the weights and curvature is an escape
   static constexpr double kAmplificationSlack = 1e-12;  // rounding allowance on |R(z)| <= 1
   const ProntoOptions& po_;
   const DiscreteBackendOptions& opt_;
@@ -458,6 +469,7 @@ class DiscreteBackend {
   State mx_ = State::Zero();
   State lambda0_ = State::Zero();  // co-state of x_0 of the last full sweep
   MatX P0_ = MatX::Zero();         // Riccati matrix of x_0 (u_0 optimised) of the last full sweep
+  double second_weight_ = 1.0;     // weight of the second-order terms of a Newton sweep (direction())
   long faded_ = 0;                 // steps whose second-order terms were faded in the last Newton sweep
   long raised_ = 0;                // steps whose LQ input Hessian was raised to its floor in the last Newton sweep
   ProntoDetails* det_ = nullptr;   // counters of the running solve
@@ -597,7 +609,10 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
   Aug lambda = aug(mx_, Input::Zero()), r = lambda;
   MatS P = MatS::Zero();
   P.template topLeftCorner<NX, NX>() = S.P1;
-  const double escape = kEscape * (1.0 + S.P1.norm() + S.Q.norm());
+  // The escape threshold grows with the largest step Hessian met so far (per unit time):
+  // near an active bound the barrier's curvature makes P legitimately that large.
+  const double weights = 1.0 + S.P1.norm() + S.Q.norm();
+  double curvature = 0.0;
   const double rmin = h * S.R.diagonal().minCoeff();
   const bool second = newton && !regulator_only;
   faded_ = 0;
@@ -661,9 +676,10 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
                 lmin = Wuu(0, 0);
               else
                 lmin = Eigen::SelfAdjointEigenSolver<MatU>(0.5 * (Wuu + Wuu.transpose())).eigenvalues().minCoeff();
-              const double curv = lmin / rmin;
-              return std::clamp((curv - po_.newton_blend_low) / (po_.newton_blend_high - po_.newton_blend_low), 0.0,
-                                1.0);
+              const double curv = lmin / (StepMap::kEndInputShare * rmin);
+              return second_weight_ * std::clamp((curv - po_.newton_blend_low) /
+                                                     (po_.newton_blend_high - po_.newton_blend_low),
+                                                 0.0, 1.0);
             },
             W);
         if (second && theta < 1.0) ++faded_;
@@ -717,7 +733,8 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
       P = W.template topLeftCorner<NS, NS>() + A.transpose() * P * A - Rux.transpose() * s.Ko;
       P = 0.5 * (P + P.transpose()).eval();
       r = s.a + A.transpose() * r - s.Ko.transpose() * g;
-      if (!s.Ko.allFinite() || P.norm() > escape) {
+      curvature = std::max(curvature, W.norm() / h);
+      if (!s.Ko.allFinite() || P.norm() > kEscape * (weights + curvature)) {
         if (why)
           *why =
               "Riccati solution of the LQ problem escapes at t = " + std::to_string(S.time(std::max(0, j - 1))) + " s";
@@ -779,10 +796,12 @@ void DiscreteBackend<Model>::openLoopGradient(const Problem& S, const Iterate& x
 }
 
 template <class Model>
-ProntoDirection DiscreteBackend<Model>::direction(ProntoOrder order) {
+ProntoDirection DiscreteBackend<Model>::direction(ProntoOrder order, double second_order_weight) {
   ProntoDirection d;
   const bool newton = order == ProntoOrder::Newton;
+  second_weight_ = second_order_weight;
   d.ok = backward(S_, xi_, false, newton, &d.why);
+  second_weight_ = 1.0;
   if (!d.ok) return d;
   d.dh = direction(S_);
   if (newton && faded_ > 0) d.note = "second-order terms faded on " + std::to_string(faded_) + " steps";

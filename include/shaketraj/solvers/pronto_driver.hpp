@@ -17,7 +17,8 @@
 ///     void firstCurve(const Solution<Model>* warm);     // eta_0: the desired curve or the warm start
 ///     void regulate();                                  // the projection's regulator along the curve
 ///     ProntoCost project();                             // P(current curve) into the trial
-///     ProntoDirection direction(ProntoOrder);           // backward sweep, direction zeta, Dh(xi) zeta
+///     ProntoDirection direction(ProntoOrder, double w);  // backward sweep, direction zeta, Dh(xi) zeta
+///                                                       // (Newton: second-order terms weighted by w)
 ///     ProntoCost tryStep(double gamma);                 // P(xi + gamma zeta) into the trial
 ///     void accept();                                    // the trial becomes the iterate
 ///     ProntoCost& current();                            // the iterate's cost figures
@@ -132,7 +133,22 @@ typename ProntoDriver<Backend>::StageEnd ProntoDriver<Backend>::iterateStage(con
     bool newton = o_.newton;
     ProntoDirection d;
     if (newton) {
-      d = b_.direction(ProntoOrder::Newton);
+      // A Newton LQ problem that breaks down is tried again with its second-order terms
+      // damped (newton_damping, at most newton_damping_steps times), then first order.
+      double weight = 1.0;
+      d = b_.direction(ProntoOrder::Newton, weight);
+      for (int r = 0; !d.ok && r < o_.newton_damping_steps; ++r) {
+        weight *= o_.newton_damping;
+        const std::string first_why = d.why;
+        d = b_.direction(ProntoOrder::Newton, weight);
+        if (d.ok) {
+          char b[64];
+          std::snprintf(b, sizeof b, "second-order terms x %.3g after: ", weight);
+          d.note = b + first_why;
+        } else {
+          d.why = first_why;
+        }
+      }
       if (!d.ok) {
         newton = false;
         log.fallback = d.why;
@@ -146,33 +162,46 @@ typename ProntoDriver<Backend>::StageEnd ProntoDriver<Backend>::iterateStage(con
       d = b_.direction(ProntoOrder::FirstOrder);
     }
     if (newton && log.fallback.empty()) log.fallback = d.note;
-    log.newton = newton;
-    const double dh = d.dh;
-    log.decrement = -dh;
-    det.decrement = -dh;
     auto finishLog = [&](double step) {
       log.step = step;
       log.cost = b_.current().cost;
       log.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_it).count();
       det.log.push_back(log);
     };
-    if (!d.ok || !std::isfinite(dh) || (dh >= 0.0 && -dh > o_.tolerance)) {
-      finishLog(0.0);
-      sum.message = !d.ok ? "the first-order LQ problem broke down: " + d.why
-                          : "the first-order direction is not a descent direction (Dh = " + std::to_string(dh) + ")";
-      return StageEnd::NoDescent;
-    }
-    const bool small = -dh < o_.tolerance || -dh < o_.relative_tolerance * std::abs(cost0) ||
-                       (!bc.lastWeight() && -dh < o_.barrier.stage_relative_tolerance * std::abs(cost0));
-    double gamma = 1.0;
-    ProntoCost trial = b_.tryStep(gamma);
-    log.projections = 1;
+    double dh = 0.0, gamma = 1.0;
+    bool small = false;
+    ProntoCost trial;
     int ls = 0;
-    while (!(trial.cost <= cost0 + o_.armijo_alpha * gamma * dh) && !small) {
-      if (++ls > o_.armijo_max) break;
-      gamma *= o_.armijo_beta;
+    log.projections = 0;
+    // A Newton direction whose line search fails (the quadratic model is poor far from the
+    // optimum) is replaced by the first-order direction once.
+    for (int attempt = 0;; ++attempt) {
+      log.newton = newton;
+      dh = d.dh;
+      log.decrement = -dh;
+      det.decrement = -dh;
+      if (!d.ok || !std::isfinite(dh) || (dh >= 0.0 && -dh > o_.tolerance)) {
+        finishLog(0.0);
+        sum.message = !d.ok ? "the first-order LQ problem broke down: " + d.why
+                            : "the first-order direction is not a descent direction (Dh = " + std::to_string(dh) + ")";
+        return StageEnd::NoDescent;
+      }
+      small = -dh < o_.tolerance || -dh < o_.relative_tolerance * std::abs(cost0) ||
+              (!bc.lastWeight() && -dh < o_.barrier.stage_relative_tolerance * std::abs(cost0));
+      gamma = 1.0;
       trial = b_.tryStep(gamma);
       log.projections += 1;
+      ls = 0;
+      while (!(trial.cost <= cost0 + o_.armijo_alpha * gamma * dh) && !small) {
+        if (++ls > o_.armijo_max) break;
+        gamma *= o_.armijo_beta;
+        trial = b_.tryStep(gamma);
+        log.projections += 1;
+      }
+      if (ls <= o_.armijo_max || !newton || attempt > 0 || -dh <= b_.accuracyFloor() * std::abs(cost0)) break;
+      newton = false;
+      log.fallback = "the Newton step failed the line search";
+      d = b_.direction(ProntoOrder::FirstOrder);
     }
     if (ls > o_.armijo_max) {
       finishLog(0.0);

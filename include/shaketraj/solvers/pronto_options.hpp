@@ -27,9 +27,16 @@ struct ProntoOptions {
   /// Where the input Hessian of the LQ problem, R + lambda f_uu, falls below
   /// newton_blend_high x R, the second-order terms of the dynamics are faded out
   /// continuously, entirely below newton_blend_low x R (the spool crossing the orifice
-  /// area blend near u = 0, where f_uu is large).
+  /// area blend near u = 0, where f_uu is large). The discrete back end compares a step's
+  /// Hessian over its end input with that input's share of the step's input cost, R h / 3.
   double newton_blend_low = 0.1;
   double newton_blend_high = 0.5;  ///< see newton_blend_low
+  /// A Newton LQ problem that breaks down (its Riccati solution escapes, an input Hessian
+  /// is not positive definite) is solved again with its second-order terms multiplied by
+  /// newton_damping, up to newton_damping_steps times (0: first order at once); if it
+  /// still breaks down the iteration takes the first-order direction.
+  double newton_damping = 0.5;
+  int newton_damping_steps = 2;  ///< see newton_damping
   /// Take the last Newton step (the one whose decrement is below the tolerance) even when
   /// the projected cost does not decrease: that far down the cost difference is the
   /// back end's accuracy, and rejecting the step leaves the iterate a full step less
