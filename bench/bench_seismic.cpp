@@ -54,7 +54,8 @@ SeismicSolverOptions continuousPronto() {
   return o;
 }
 
-// The objectives of the CVODES PRONTO at its defaults (docs/performance.md), to compare with.
+// The objectives of the CVODES PRONTO at ContinuousBackendOptions::reference() (docs/performance.md),
+// to compare with.
 double cvodesObjective(long t_end) { return t_end == 10 ? 0.24445408 : t_end == 0 ? 0.36924584 : 0.0; }
 
 void reportCounters(benchmark::State& state, const SeismicProblemSpec& spec, const SeismicResult& r) {

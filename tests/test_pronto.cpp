@@ -113,7 +113,8 @@ struct DirectionCheck {
 };
 DirectionCheck direction(const TrackingProblem<Model>& pr, const ProntoOptions& o, bool newton,
                          const std::vector<double>& gammas) {
-  const ContinuousBackendOptions co;
+  // the reference tolerances: the decrement is checked against differences of projected costs
+  const ContinuousBackendOptions co = ContinuousBackendOptions::reference();
   Backend b(o, co);
   ProntoDetails det;
   EXPECT_EQ(b.setup(pr, det), "");
@@ -174,6 +175,7 @@ TEST(Pronto, ConvergesQuadraticallyOnASmoothMotion) {
   const TrackingProblem<Model> pr = makeProblem(m, 1.0);
   ProntoSolverOptions o;
   o.backend = ProntoBackend::Continuous;
+  o.continuous = ContinuousBackendOptions::reference();  // quadratic convergence shows above the integration noise only
   o.driver.tolerance = 1e-10;
   const auto sol = solvePronto(pr, o);
   const SolverSummary& s = sol.summary;
@@ -201,6 +203,7 @@ TEST(Pronto, FirstOrderReachesTheSameOptimum) {
   const TrackingProblem<Model> pr = makeProblem(m, 0.5);
   ProntoSolverOptions on, of;
   on.backend = of.backend = ProntoBackend::Continuous;
+  on.continuous = of.continuous = ContinuousBackendOptions::reference();
   on.driver.tolerance = of.driver.tolerance = 1e-9;  // 1e-7 of the cost: above the projection accuracy
   of.driver.newton = false;
   of.driver.max_iterations = 200;
@@ -237,7 +240,7 @@ TEST(Pronto, LinearQuadraticProblemSolvedInOneStep) {
   ProntoOptions o;
   o.tolerance = 1e-10;
   o.max_iterations = 3;
-  const auto sol = solveProntoContinuous(pr, o, ContinuousBackendOptions{});
+  const auto sol = solveProntoContinuous(pr, o, ContinuousBackendOptions::reference());
   const auto& it = sol.summary.pronto->log;
   ASSERT_GE(it.size(), 2u) << sol.summary.fullReport();
   RecordProperty("report", sol.summary.fullReport());

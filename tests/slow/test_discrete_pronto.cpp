@@ -390,6 +390,7 @@ TEST(DiscretePronto, GridConvergesToTheCvodesOptimum) {
   const TrackingProblem<Model> pr = makeProblem(m, 0.3, Bounds::Table);
   ProntoSolverOptions po;
   po.backend = ProntoBackend::Continuous;
+  po.continuous = ContinuousBackendOptions::reference();
   po.driver.tolerance = 1e-12;
   const auto ref = solvePronto(pr, po);
   ASSERT_TRUE(ref.summary.converged()) << ref.summary.fullReport();

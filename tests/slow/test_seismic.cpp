@@ -12,10 +12,12 @@ using namespace shaketraj;
 
 namespace {
 
-// PRONTO on its continuous back end (CVODES).
+// PRONTO on its continuous back end (CVODES) at the reference tolerances: these tests look
+// at its convergence and its figures at rtol 1e-10.
 SeismicSolverOptions continuousPronto() {
   SeismicSolverOptions o;
   o.pronto.backend = ProntoBackend::Continuous;
+  o.pronto.continuous = ContinuousBackendOptions::reference();
   return o;
 }
 std::string elCentro() { return std::string(SHAKETRAJ_SOURCE_DIR) + "/data/records/elcentro_1940_ns.csv"; }

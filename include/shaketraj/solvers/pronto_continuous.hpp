@@ -126,7 +126,9 @@ class ContinuousBackend {
     trial_gamma_ = -1.0;
   }
   ProntoCost& current() { return xi_.c; }
-  double accuracyFloor() const { return opt_.accuracy_floor; }
+  double accuracyFloor() const { return opt_.effectiveAccuracyFloor(); }
+  /// A decrement below the projections' accuracy is convergence to it, without a line search.
+  double resolvableDecrement() const { return opt_.effectiveAccuracyFloor(); }
   /// The bounds are checked at the integrator's steps of the iterate and at the points of
   /// the output grid (after output()).
   std::size_t points() const { return xi_.x.size() + grid_x_.size(); }

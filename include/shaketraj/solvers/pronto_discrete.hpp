@@ -430,6 +430,8 @@ class DiscreteBackend {
   void accept() { std::swap(xi_, trial_); }
   ProntoCost& current() { return xi_.c; }
   double accuracyFloor() const { return opt_.accuracy_floor; }
+  /// Deterministic costs: a line search verifies any step down to rounding.
+  double resolvableDecrement() const { return 0.0; }
   /// The bounds are checked at every grid point (the input is linear between them).
   std::size_t points() const { return xi_.x.size(); }
   double pointTime(std::size_t k) const { return S_.time(static_cast<int>(k)); }

@@ -23,6 +23,8 @@
 ///     void accept();                                    // the trial becomes the iterate
 ///     ProntoCost& current();                            // the iterate's cost figures
 ///     double accuracyFloor() const;                     // relative accuracy of its costs
+///     double resolvableDecrement() const;               // relative decrement no step can verify
+///                                                       // (integration noise; 0: any)
 ///     void output(Solution<Model>&);                    // the iterate on the output grid, SI
 ///     std::size_t points() const;                       // the points the bounds are checked on ...
 ///     double pointTime(std::size_t k) const;            // ... its times [s] ...
@@ -186,7 +188,10 @@ typename ProntoDriver<Backend>::StageEnd ProntoDriver<Backend>::iterateStage(con
                             : "the first-order direction is not a descent direction (Dh = " + std::to_string(dh) + ")";
         return StageEnd::NoDescent;
       }
+      // converged also when the decrement is below what the back end's costs resolve: no
+      // line search could verify a step that small
       small = -dh < o_.tolerance || -dh < o_.relative_tolerance * std::abs(cost0) ||
+              -dh <= b_.resolvableDecrement() * std::abs(cost0) ||
               (!bc.lastWeight() && -dh < o_.barrier.stage_relative_tolerance * std::abs(cost0));
       gamma = 1.0;
       trial = b_.tryStep(gamma);
@@ -219,7 +224,15 @@ typename ProntoDriver<Backend>::StageEnd ProntoDriver<Backend>::iterateStage(con
     say("pronto: iter %3d  cost %.12g  decrement %.3e  step %.4f  %s  sims %d  %.3fs%s%s%s", log.index, log.cost,
         log.decrement, log.step, log.newton ? "newton" : "first-order", log.projections, log.time_s,
         log.fallback.empty() ? "" : "  (", log.fallback.c_str(), log.fallback.empty() ? "" : ")");
-    if (small) return StageEnd::Converged;
+    if (small) {
+      if (-dh >= o_.tolerance && -dh >= o_.relative_tolerance * std::abs(cost0)) {
+        char b[160];
+        std::snprintf(b, sizeof b, "decrement %.3g at the accuracy of the back end (%.3g of the cost)", -dh,
+                      b_.resolvableDecrement());
+        sum.message = b;
+      }
+      return StageEnd::Converged;
+    }
   }
   sum.message = "no convergence within " + std::to_string(o_.max_iterations) + " iterations";
   return StageEnd::MaxIterations;

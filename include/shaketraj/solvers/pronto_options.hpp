@@ -82,21 +82,44 @@ struct DiscreteBackendOptions {
 
 /// The continuous back end (solvers/pronto_continuous.hpp): CVODES projections (forward)
 /// and Riccati / co-state sweeps (backward).
+///
+/// The defaults are a planning accuracy: on the whole El Centro record the objective is
+/// within 1.3e-6 of the grid-converged one in 1.9 s (docs/performance.md). reference()
+/// gives the tight settings that cross-checks compare with.
 struct ContinuousBackendOptions {
   double grid_dt = 1e-3;  ///< output grid of the solution, and first-curve sampling [s]
   /// Projections (the nonlinear simulations): their accuracy sets the noise floor of the
-  /// cost and of the decrement, so it must be well below the stopping tolerance.
-  IntegratorOptions integrator{IntegratorOptions::Method::BDF, 1e-10, 1e-10, 1000000, 0.0};
+  /// cost and of the decrement (accuracy_floor). Default rtol = atol = 1e-6.
+  IntegratorOptions integrator{IntegratorOptions::Method::BDF, 1e-6, 1e-6, 1000000, 0.0};
   /// Backward sweeps (Riccati, co-state): they shape the direction, whose decrement the
-  /// projection measures; near an active bound (where the barrier's curvature is large) a
-  /// looser sweep gives directions the line search cannot follow.
-  IntegratorOptions backward_integrator{IntegratorOptions::Method::BDF, 1e-8, 1e-8, 1000000, 0.0};
+  /// projection measures; the direction only has to be good enough for Newton's rate at
+  /// the projections' accuracy. Default rtol = atol = 1e-5.
+  IntegratorOptions backward_integrator{IntegratorOptions::Method::BDF, 1e-5, 1e-5, 1000000, 0.0};
   double quadrature_scale = 1e-6;  ///< nominal magnitude of the cost quadratures for their absolute tolerance
   /// A decrement below this fraction of the cost that no step can realise is taken as
-  /// converged to the accuracy of the projections (about 10 x their rtol).
-  double accuracy_floor = 1e-9;
+  /// converged to the accuracy of the projections; 0 (the default): 10 x integrator.rtol.
+  double accuracy_floor = 0.0;
+  /// The accuracy floor in effect: accuracy_floor, or 10 x integrator.rtol when it is 0.
+  double effectiveAccuracyFloor() const { return accuracy_floor > 0.0 ? accuracy_floor : 10.0 * integrator.rtol; }
   /// The sensitivities of the optimum (ProntoOptions::sensitivity) are integrated with these.
   IntegratorOptions sensitivity_integrator{IntegratorOptions::Method::BDF, 1e-10, 1e-10, 1000000, 0.0};
+
+  /// A solve that stops short of convergence for a reason tighter integration can remove
+  /// (no descent, a failed line search, an integrator failure; near an active bound under
+  /// the exact barrier the default sweeps are too loose for the line search) is repeated
+  /// with every tolerance multiplied by `tightening`, at most this many times; the
+  /// summary's message says so. 0: never.
+  int max_tightenings = 2;
+  double tightening = 0.01;  ///< factor on the tolerances at each repeat (see max_tightenings)
+
+  /// The tight settings of a reference solve: projections at rtol = atol = 1e-10, sweeps
+  /// at 1e-8 (accuracy floor 1e-9 of the cost); about 7 x the default's time.
+  static ContinuousBackendOptions reference() {
+    ContinuousBackendOptions o;
+    o.integrator.rtol = o.integrator.atol = 1e-10;
+    o.backward_integrator.rtol = o.backward_integrator.atol = 1e-8;
+    return o;
+  }
 };
 
 /// PRONTO with its back end: what solvePronto (solvers/pronto.hpp) takes.
