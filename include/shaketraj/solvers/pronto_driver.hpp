@@ -225,7 +225,10 @@ typename ProntoDriver<Backend>::StageEnd ProntoDriver<Backend>::iterateStage(con
         log.decrement, log.step, log.newton ? "newton" : "first-order", log.projections, log.time_s,
         log.fallback.empty() ? "" : "  (", log.fallback.c_str(), log.fallback.empty() ? "" : ")");
     if (small) {
-      if (-dh >= o_.tolerance && -dh >= o_.relative_tolerance * std::abs(cost0)) {
+      // said when the back end's accuracy, and no tolerance, is what stopped it
+      const bool at_accuracy = -dh >= o_.tolerance && -dh >= o_.relative_tolerance * std::abs(cost0) &&
+                               -dh <= b_.resolvableDecrement() * std::abs(cost0);
+      if (at_accuracy) {
         char b[160];
         std::snprintf(b, sizeof b, "decrement %.3g at the accuracy of the back end (%.3g of the cost)", -dh,
                       b_.resolvableDecrement());
