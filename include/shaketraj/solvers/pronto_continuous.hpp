@@ -94,7 +94,10 @@ class ContinuousBackend {
   // ---- the building blocks (public for the tests) ----
   /// The backward sweep along xi: regulator only, or with the LQ problem (Newton or first
   /// order). Returns false on a Newton breakdown, with the reason in `why`.
-  bool backward(const Iterate& xi, bool regulator_only, bool newton, Direction& dir, std::string* why);
+  /// `second_weight` multiplies the second-order terms of a Newton sweep (the driver's
+  /// damping after a breakdown).
+  bool backward(const Iterate& xi, bool regulator_only, bool newton, Direction& dir, std::string* why,
+                double second_weight = 1.0);
   /// The projection of xi + gamma zeta (zeta the direction `dir`; none: the projection of
   /// xi), and Dh(xi) zeta in `dh` when with the direction.
   Iterate forward(const Iterate& xi, const Direction& dir, double gamma, bool with_direction, double* dh);
@@ -157,7 +160,6 @@ class ContinuousBackend {
   std::vector<State> grid_x_;   // the iterate on it (scaled), after output()
   std::vector<Input> grid_u_;
   ProntoDetails* det_ = nullptr;
-  double second_weight_ = 1.0;  // weight of the second-order terms of a Newton sweep (direction())
 };
 
 // ======================= implementation =======================
@@ -484,13 +486,13 @@ void ContinuousBackend<Model>::firstCurve(const Solution<Model>* warm_start) {
 
 template <class Model>
 bool ContinuousBackend<Model>::backward(const Iterate& xi, bool regulator_only, bool newton, Direction& dir,
-                                        std::string* why) {
+                                        std::string* why, double second_weight) {
   const auto clock0 = std::chrono::steady_clock::now();
   const Problem& S = S_;
   const std::size_t N = xi.x.size();
   const double T = xi.x.time(N - 1), t0 = xi.x.time(0);
   BackwardSweep sweep(S, Qr_, Rr_, xi, regulator_only, newton, po_.newton_blend_low, po_.newton_blend_high,
-                      second_weight_);
+                      second_weight);
   Eigen::VectorXd w = Eigen::VectorXd::Zero(BackwardSweep::kDim);
   // terminal conditions: lambda(T) = r(T) = m_x, P(T) = m_xx = P1
   const State mx = S.P1 * (xi.x[N - 1] - S.terminalTarget());
@@ -641,9 +643,7 @@ template <class Model>
 ProntoDirection ContinuousBackend<Model>::direction(ProntoOrder order, double second_order_weight) {
   ProntoDirection d;
   const bool newton = order == ProntoOrder::Newton;
-  second_weight_ = second_order_weight;
-  d.ok = backward(xi_, false, newton, dir_, &d.why);
-  second_weight_ = 1.0;
+  d.ok = backward(xi_, false, newton, dir_, &d.why, second_order_weight);
   if (!d.ok) return d;
   // Dh(xi) zeta is a quadrature of the first trial (gamma = 1), the driver's first trial;
   // when that trial is lost (it crosses a bound under the exact barrier, or the integrator

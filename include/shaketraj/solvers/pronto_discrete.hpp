@@ -398,8 +398,10 @@ class DiscreteBackend {
   /// Backward sweep: linearisation, regulator, co-state and (unless regulator_only) the LQ
   /// problem with (newton) or without the second-order terms. False on a Newton breakdown
   /// (its Riccati solution escapes, or its input Hessian is not positive definite), with the
-  /// reason in `why`.
-  bool backward(const Problem& S, const Iterate& xi, bool regulator_only, bool newton, std::string* why);
+  /// reason in `why`. `second_weight` multiplies the second-order terms of a Newton sweep
+  /// (the driver's damping after a breakdown).
+  bool backward(const Problem& S, const Iterate& xi, bool regulator_only, bool newton, std::string* why,
+                double second_weight = 1.0);
   /// The direction of the last backward sweep; returns Dh(xi) zeta.
   double direction(const Problem& S);
   /// Gradient of the open-loop cost sum c_k + m(x_N) over u_0..u_N along the trajectory xi
@@ -471,7 +473,6 @@ class DiscreteBackend {
   State mx_ = State::Zero();
   State lambda0_ = State::Zero();  // co-state of x_0 of the last full sweep
   MatX P0_ = MatX::Zero();         // Riccati matrix of x_0 (u_0 optimised) of the last full sweep
-  double second_weight_ = 1.0;     // weight of the second-order terms of a Newton sweep (direction())
   long faded_ = 0;                 // steps whose second-order terms were faded in the last Newton sweep
   long raised_ = 0;                // steps whose LQ input Hessian was raised to its floor in the last Newton sweep
   ProntoDetails* det_ = nullptr;   // counters of the running solve
@@ -578,7 +579,7 @@ bool DiscreteBackend<Model>::rollout(const Problem& S, const Iterate& xi, double
 
 template <class Model>
 bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool regulator_only, bool newton,
-                                      std::string* why) {
+                                      std::string* why, double second_weight) {
   const auto clock0 = std::chrono::steady_clock::now();
   allocate(S);
   const int N = S.steps;
@@ -679,7 +680,7 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
               else
                 lmin = Eigen::SelfAdjointEigenSolver<MatU>(0.5 * (Wuu + Wuu.transpose())).eigenvalues().minCoeff();
               const double curv = lmin / (StepMap::kEndInputShare * rmin);
-              return second_weight_ * std::clamp((curv - po_.newton_blend_low) /
+              return second_weight * std::clamp((curv - po_.newton_blend_low) /
                                                      (po_.newton_blend_high - po_.newton_blend_low),
                                                  0.0, 1.0);
             },
@@ -801,9 +802,7 @@ template <class Model>
 ProntoDirection DiscreteBackend<Model>::direction(ProntoOrder order, double second_order_weight) {
   ProntoDirection d;
   const bool newton = order == ProntoOrder::Newton;
-  second_weight_ = second_order_weight;
-  d.ok = backward(S_, xi_, false, newton, &d.why);
-  second_weight_ = 1.0;
+  d.ok = backward(S_, xi_, false, newton, &d.why, second_order_weight);
   if (!d.ok) return d;
   d.dh = direction(S_);
   if (newton && faded_ > 0) d.note = "second-order terms faded on " + std::to_string(faded_) + " steps";
