@@ -104,23 +104,31 @@ TEST(TrialSimulation, ReproducesTheEmulatedTrial) {
   // The fit's simulator and the emulator (FixedStepPlant) on the same recorded command: with
   // the emulator's 16 RK4 steps per sample the same numbers up to rounding; with the fit's
   // default 4 steps (0.25 ms) within RK4's error (1.3e-6 of each channel's peak measured).
+  // Also for a command that starts away from zero (its first 50 ms at 0.3 u_max): the spool
+  // starts at rest in both, as the table does, not at the first command.
   const TableParams p = trueTable();
   Drive d = validationDrive(2.0, 3);
   d.emulation.noise_fraction = 0.0;
-  const MeasuredTrial trial = emulateTrial(p, d.u_ff, {}, d.emulation);
-  IdentificationOptions same;
-  same.max_step = d.emulation.dt / d.emulation.substeps;
-  for (const auto& [options, tolerance] : {std::pair{same, 1e-11}, std::pair{IdentificationOptions{}, 1e-5}}) {
-    const TrialSimulation sim = simulateTrial(p, trial, Eigen::Vector4d::Zero(), {}, options);
-    ASSERT_TRUE(sim.finite);
-    for (int c = 0; c < kTrialChannelCount; ++c) {
-      const std::vector<double>& m = trial.channel(static_cast<TrialChannel>(c));
-      double peak = 0, err = 0;
-      for (std::size_t k = 0; k < m.size(); ++k) {
-        peak = std::max(peak, std::abs(m[k]));
-        err = std::max(err, std::abs(sim.y(c, static_cast<Eigen::Index>(k)) - m[k]));
+  std::vector<double> stepped = d.u_ff;
+  for (std::size_t k = 0; k < 50; ++k) stepped[k] += 0.3 * p.u_max;
+  for (const std::vector<double>* u_ff : {&d.u_ff, &stepped}) {
+    const MeasuredTrial trial = emulateTrial(p, *u_ff, {}, d.emulation);
+    ASSERT_GT(std::abs(trial.u[0]), u_ff == &stepped ? 0.1 * p.u_max : -1.0);
+    IdentificationOptions same;
+    same.max_step = d.emulation.dt / d.emulation.substeps;
+    for (const auto& [options, tolerance] : {std::pair{same, 1e-11}, std::pair{IdentificationOptions{}, 1e-5}}) {
+      const TrialSimulation sim = simulateTrial(p, trial, Eigen::Vector4d::Zero(), {}, options);
+      ASSERT_TRUE(sim.finite);
+      for (int c = 0; c < kTrialChannelCount; ++c) {
+        const std::vector<double>& m = trial.channel(static_cast<TrialChannel>(c));
+        double peak = 0, err = 0;
+        for (std::size_t k = 0; k < m.size(); ++k) {
+          peak = std::max(peak, std::abs(m[k]));
+          err = std::max(err, std::abs(sim.y(c, static_cast<Eigen::Index>(k)) - m[k]));
+        }
+        EXPECT_LT(err, tolerance * peak) << toString(static_cast<TrialChannel>(c)) << " at max_step "
+                                         << options.max_step << (u_ff == &stepped ? ", stepped start" : "");
       }
-      EXPECT_LT(err, tolerance * peak) << toString(static_cast<TrialChannel>(c)) << " at max_step " << options.max_step;
     }
   }
 }

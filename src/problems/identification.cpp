@@ -65,7 +65,7 @@ void simulateModel(const M& model, const TableParams& p, const std::vector<doubl
 
   State x = State::Zero();
   x.template head<4>() = s0;
-  if constexpr (NX == 5) x(4) = ucmd.empty() ? 0.0 : ucmd[0];
+  // the spool, when the table has a lag, starts at rest (0), as the table does
   Sens S = Sens::Zero(NX, np);
   int mt_column = -1;
   for (Eigen::Index j = 0; j < np; ++j) {

@@ -172,7 +172,7 @@ struct TrialSimulation {
 };
 
 /// Simulates `trial`'s command on `table` from `initial_state` (x, v, dP, sP; the spool, when
-/// the table has a lag, starts at the first command). When `unknowns` is non-empty, also the
+/// the table has a lag, starts at rest, 0, as the trial emulator's and the lifted problem's). When `unknowns` is non-empty, also the
 /// Jacobian over them at their values in `table` / `initial_state` (scaled as in the fit: the
 /// derivative over log p of a table parameter, over s / scale of a state). The command is
 /// delayed by table.valve_delay (linear interpolation of the samples; zero before the delay).
