@@ -15,6 +15,7 @@
 #include "shaketraj/io/drive_file.hpp"
 #include "shaketraj/io/record.hpp"
 #include "shaketraj/problems/drive_iteration.hpp"
+#include "shaketraj/problems/identification.hpp"
 #include "shaketraj/problems/seismic_valve.hpp"
 #include "shaketraj/problems/trial.hpp"
 #include "shaketraj/problems/weights_design.hpp"
@@ -138,6 +139,100 @@ TEST(DriveIteration, OneStepOnTheIdentifiedModelCorrectsTheTable) {
   const DriveIterationResult h = iterateDrive(motion, specFor(model), t0, half);
   for (std::size_t k = 0; k < u0.size(); k += 101)
     EXPECT_NEAR(h.drive[k] - u0[k], 0.5 * (r.drive[k] - u0[k]), 1e-12 + 1e-9 * truth.u_max) << k;
+}
+
+TEST(DriveIteration, IdentifyingFirstStepsOnTheFittedTable) {
+  // The nominal plan played on a table 15 % heavier with a 20 % softer oil, 8 % less Cd and
+  // a 5 ms spool lag, with 1 % noise: with `identify`, the step is taken on the table fitted
+  // to this trial (the lag included), and removes more of the error than the same step on
+  // the nominal table.
+  const ConsistentMotion motion = syntheticMotion();
+  TableParams truth = referenceTableA();
+  truth.Mt *= 1.15;
+  truth.kappa *= 0.8;
+  truth.orifice.Cd *= 0.92;
+  truth.valve_tau = 5e-3;
+  const std::vector<double> u0 = plan(motion, referenceTableA());
+  TrialEmulationOptions eo;
+  eo.dt = kDt;
+  eo.noise_fraction = 0.01;
+  eo.seed = 5;
+  const MeasuredTrial t0 = emulateTrial(truth, u0, {}, eo);
+  DriveIterationOptions o;
+  for (const char* n : {"Mt", "Cd", "kappa", "valve_tau"}) o.identify.push_back(*fitUnknownFromString(n));
+  const DriveIterationResult r = iterateDrive(motion, specFor(referenceTableA()), t0, o);
+  ASSERT_TRUE(r.converged()) << r.fullReport();
+  ASSERT_TRUE(r.identification.has_value());
+  const TableParams& fitted = r.identification->table;
+  EXPECT_NEAR(fitted.Mt / truth.Mt, 1.0, 0.01);
+  EXPECT_NEAR(fitted.kappa / truth.kappa, 1.0, 0.01);
+  EXPECT_NEAR(fitted.orifice.Cd / truth.orifice.Cd, 1.0, 0.01);
+  EXPECT_NEAR(fitted.valve_tau / truth.valve_tau, 1.0, 0.02);
+  EXPECT_FALSE(r.next.command.empty()) << "the fitted table's spool lag is in the step";
+  const DriveIterationResult nominal = iterateDrive(motion, specFor(referenceTableA()), t0);
+  ASSERT_TRUE(nominal.converged()) << nominal.fullReport();
+  const double e0 = rmsAccelError(motion, play(truth, u0)), e_fit = rmsAccelError(motion, play(truth, r.drive)),
+               e_nominal = rmsAccelError(motion, play(truth, nominal.drive));
+  std::printf("e0 %.4g, after the step on the fitted table %.4g, on the nominal one %.4g m/s^2\n", e0, e_fit,
+              e_nominal);
+  EXPECT_LT(e_fit, 0.3 * e0) << r.fullReport();
+  EXPECT_LT(e_fit, e_nominal);
+  // the objective of the drive on the true table falls likewise
+  const SeismicProblemSpec on_truth = specFor(truth);
+  EXPECT_LT(heldDriveObjective(motion, on_truth, r.drive, kDt), heldDriveObjective(motion, on_truth, u0, kDt));
+}
+
+TEST(DriveIteration, AFailedIdentificationTakesNoStep) {
+  const ConsistentMotion motion = syntheticMotion();
+  TableParams truth = referenceTableA();
+  truth.Mt *= 1.15;
+  const std::vector<double> u0 = plan(motion, referenceTableA());
+  const MeasuredTrial t0 = play(truth, u0);
+  DriveIterationOptions o;
+  o.identify.push_back(*fitUnknownFromString("Mt"));
+  o.identification.max_iterations = 1;
+  const DriveIterationResult r = iterateDrive(motion, specFor(referenceTableA()), t0, o);
+  ASSERT_TRUE(r.identification.has_value());
+  EXPECT_FALSE(r.identification->summary.converged());
+  EXPECT_FALSE(r.converged());
+  EXPECT_EQ(r.drive, u0) << "no step on a model the trial did not determine";
+  EXPECT_NE(r.briefReport().find("identification did not converge"), std::string::npos) << r.briefReport();
+}
+
+TEST(DriveIteration, HeldDriveObjectiveIsTheSolversObjective) {
+  // The objective of Example I along the held drive, by the trapezoidal rule over 1 kHz
+  // samples: the same held drive evaluated on 0.25 ms samples (each value four times) gives
+  // the same number to the quadrature's and RK4's error; and it is PRONTO's own objective of
+  // the drive the model step optimised on a perfect model (its 1 ms steps, the drive linear
+  // over each and played as each step's mean) to the difference of those two drives.
+  const ConsistentMotion motion = syntheticMotion();
+  for (const double tau : {0.0, 5e-3}) {
+    TableParams p = referenceTableA();
+    p.valve_tau = tau;
+    const DriveIterationResult r = iterateDrive(motion, specFor(p), play(p, plan(motion, p)));
+    ASSERT_TRUE(r.converged()) << r.fullReport();
+    const std::vector<double>& u = r.drive;
+    const double j = heldDriveObjective(motion, specFor(p), u, kDt);
+    std::printf("valve_tau %g: held-drive objective %.8g, PRONTO's %.8g\n", tau, j, r.solver.objective);
+    EXPECT_NEAR(j / r.solver.objective, 1.0, 5e-3) << tau;
+    // the same held drive on m samples per step: the quadrature's and RK4's error falls as h^2
+    auto onFinerSamples = [&](int m) {
+      std::vector<double> fine;
+      for (const double v : u) fine.insert(fine.end(), static_cast<std::size_t>(m), v);
+      fine.resize(static_cast<std::size_t>(m) * (u.size() - 1) + 1);
+      return heldDriveObjective(motion, specFor(p), fine, kDt / m);
+    };
+    const double j2 = onFinerSamples(2), j4 = onFinerSamples(4), j8 = onFinerSamples(8);
+    std::printf("   on 0.5, 0.25, 0.125 ms samples %.8g %.8g %.8g\n", j2, j4, j8);
+    const double ratio = (j - j2) / (j2 - j4), ratio2 = (j2 - j4) / (j4 - j8);
+    EXPECT_GT(ratio, 3.0) << tau;  // 3.5-3.6 measured; a first-order error would give 2
+    EXPECT_NEAR(ratio2, 4.0, 0.5) << tau;
+    EXPECT_LT(std::abs(j - j8), 1e-3 * j8) << tau;
+    // and it measures: a drive 10 % off the optimum costs more
+    std::vector<double> off = u;
+    for (double& v : off) v *= 1.1;
+    EXPECT_GT(heldDriveObjective(motion, specFor(p), off, kDt), j * (1.0 + 1e-3)) << tau;
+  }
 }
 
 TEST(DriveIteration, TheFrfStepLowersTheErrorToo) {

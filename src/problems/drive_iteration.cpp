@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <complex>
+#include <memory>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
@@ -100,15 +101,10 @@ std::vector<double> heldInputs(const std::vector<double>& knots) {
   return h;
 }
 
-struct Disturbance {
-  std::vector<double> x, v, a;
-  SmoothedKinematics smoother;
-};
-
 // The model's prediction of a drive plus the disturbance: the table's trajectory view.
 template <class M>
 SeismicResult predictedTrajectory(const M& model, const typename M::State& x0, const std::vector<double>& drive,
-                                  double dt, const Disturbance& dist, const Eigen::MatrixXd& desired,
+                                  double dt, const TrialDisturbance& dist, const Eigen::MatrixXd& desired,
                                   const TableParams& p) {
   constexpr bool kValve = M::nx == 5;
   const Eigen::MatrixXd X = heldResponse(model, x0, drive, dt);
@@ -159,29 +155,21 @@ TrackingError errorOf(const SeismicResult& r) {
   return e;
 }
 
-// The model method on model M (the table or the valve model).
+// d = measured - F(u_p) on model M (the table or the valve model), smoothed and filtered.
 template <class M>
-void modelStep(const M& model, const ConsistentMotion& motion, const SeismicProblemSpec& spec,
-               const MeasuredTrial& trial, const DriveIterationOptions& o, const Eigen::MatrixXd& desired,
-               DriveIterationResult& out) {
-  constexpr bool kValve = M::nx == 5;
-  using State = typename M::State;
+TrialDisturbance disturbanceOn(const M& model, const typename M::State& x0, const MeasuredTrial& trial,
+                               const DriveIterationOptions& o, const Eigen::MatrixXd& desired, double k,
+                               Eigen::MatrixXd* response = nullptr) {
   const std::size_t n = trial.size();
   const double dt = trial.dt;
-  const TableParams& p = spec.table;
-  State x0 = State::Zero();
-  x0.template head<4>() = spec.x0;
-  const double k = p.Mt / p.Ap;
-
-  // The model's prediction of the played drive and the disturbance along the trial.
   const Eigen::MatrixXd X = heldResponse(model, x0, trial.u, dt);
   std::vector<double> xp(n), ap(n);
   for (std::size_t i = 0; i < n; ++i) {
     xp[i] = X(0, static_cast<Eigen::Index>(i));
     ap[i] = X(2, static_cast<Eigen::Index>(i)) / k;
   }
-  out.model_played = trackingError(xp, ap, desired);
-  Disturbance dist;
+  TrialDisturbance dist;
+  dist.model_played = trackingError(xp, ap, desired);
   dist.x.resize(n);
   dist.a.resize(n);
   const std::vector<double>& xm = trial.channel(TrialChannel::x);
@@ -195,16 +183,70 @@ void modelStep(const M& model, const ConsistentMotion& motion, const SeismicProb
   dist.v = dist.smoother.velocity;
   if (o.disturbance_cutoff_hz > 0.0)
     for (std::vector<double>* c : {&dist.x, &dist.v, &dist.a}) *c = zeroPhaseLowPass(*c, dt, o.disturbance_cutoff_hz);
+  if (response) *response = X;
+  return dist;
+}
+
+template <class M>
+typename M::State restState(const SeismicProblemSpec& spec) {
+  typename M::State x0 = M::State::Zero();
+  x0.template head<4>() = spec.x0;
+  return x0;
+}
+
+void keepDisturbance(TrialDisturbance&& dist, DriveIterationResult& out) {
+  out.model_played = dist.model_played;
+  out.disturbance_x = std::move(dist.x);
+  out.disturbance_v = std::move(dist.v);
+  out.disturbance_a = std::move(dist.a);
+  out.smoother = dist.smoother;
+}
+
+// The running cost of problem tp along the states X (states x samples) and the drive u held
+// over each step: the state term by the trapezoidal rule over the samples, the input term
+// exactly (each held value over its step; the trapezoidal rule would make an O(dt) error at
+// every jump of the drive); plus the terminal term at the last sample.
+template <class M>
+double sampledObjective(const TrackingProblem<M>& tp, const Eigen::MatrixXd& X, const std::vector<double>& u,
+                        double dt) {
+  using State = typename TrackingProblem<M>::State;
+  using Input = typename TrackingProblem<M>::Input;
+  const std::size_t n = u.size();
+  State xd, e = State::Zero();
+  Input ud, eu;
+  double s = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    tp.reference(static_cast<double>(k) * dt, xd, ud);
+    e = X.col(static_cast<Eigen::Index>(k)) - xd;
+    s += (k == 0 || k + 1 == n ? 0.5 : 1.0) * dt * 0.5 * e.dot(tp.Q * e);
+    if (k + 1 == n) break;
+    eu = Input(u[k]) - ud;
+    s += dt * 0.5 * eu.dot(tp.R * eu);
+  }
+  const State eT = X.col(static_cast<Eigen::Index>(n - 1)) - tp.terminalTarget();
+  return s + 0.5 * eT.dot(tp.P1 * eT);
+}
+
+// The model method on model M (the table or the valve model).
+template <class M>
+void modelStep(const M& model, const ConsistentMotion& motion, const SeismicProblemSpec& spec,
+               const MeasuredTrial& trial, const DriveIterationOptions& o, const Eigen::MatrixXd& desired,
+               DriveIterationResult& out) {
+  constexpr bool kValve = M::nx == 5;
+  using State = typename M::State;
+  const std::size_t n = trial.size();
+  const double dt = trial.dt;
+  const TableParams& p = spec.table;
+  const State x0 = restState<M>(spec);
+  const double k = p.Mt / p.Ap;
+
+  // The model's prediction of the played drive and the disturbance along the trial.
+  Eigen::MatrixXd X;
+  TrialDisturbance dist = disturbanceOn(model, x0, trial, o, desired, k, &X);
 
   // Example I with the reference shifted by -d: J(F(u) + d) on the model.
   const TableModel table_model(p);
-  TrackingProblem<TableModel> tp = seismicProblem(motion, spec, table_model);
-  tp.reference = [ref = tp.reference, &dist, dt, k](double t, TableModel::State& xd, TableModel::Input& ud) {
-    ref(t, xd, ud);
-    xd(0) -= sampleAt(dist.x, dt, t);
-    xd(1) -= sampleAt(dist.v, dt, t);
-    xd(2) -= k * sampleAt(dist.a, dt, t);
-  };
+  TrackingProblem<TableModel> tp = correctedProblem(motion, spec, table_model, dist, dt);
   ProntoSolverOptions so = o.solver;
   so.backend = ProntoBackend::Discrete;
   so.discrete.step = dt;
@@ -244,10 +286,7 @@ void modelStep(const M& model, const ConsistentMotion& motion, const SeismicProb
   out.next = predictedTrajectory(model, x0, out.drive, dt, dist, desired, p);
   out.next.solution.summary = sol.summary;
   out.predicted = errorOf(out.next);
-  out.disturbance_x = std::move(dist.x);
-  out.disturbance_v = std::move(dist.v);
-  out.disturbance_a = std::move(dist.a);
-  out.smoother = dist.smoother;
+  keepDisturbance(std::move(dist), out);
 }
 
 // The FRF method; the model only predicts the next drive's response for the report.
@@ -299,37 +338,72 @@ void frfStep(const M& model, const SeismicProblemSpec& spec, const MeasuredTrial
     out.frf_predicted_rms_accel = std::sqrt(s / static_cast<double>(n));
   }
   // The model's prediction, with the disturbance of this trial, as for the model method.
-  State x0 = State::Zero();
-  x0.template head<4>() = spec.x0;
-  const Eigen::MatrixXd X = heldResponse(model, x0, trial.u, dt);
-  std::vector<double> xp(n), ap(n);
-  Disturbance dist;
-  dist.x.resize(n);
-  dist.a.resize(n);
-  const std::vector<double>& xm = trial.channel(TrialChannel::x);
-  for (std::size_t i = 0; i < n; ++i) {
-    xp[i] = X(0, static_cast<Eigen::Index>(i));
-    ap[i] = X(2, static_cast<Eigen::Index>(i)) / k;
-    dist.x[i] = xm[i] - xp[i];
-    dist.a[i] = am[i] - ap[i];
-  }
-  out.model_played = trackingError(xp, ap, desired);
-  dist.smoother = smoothKinematics(dist.x, dist.a, dt, o.disturbance);
-  dist.x = dist.smoother.position;
-  dist.v = dist.smoother.velocity;
-  if (o.disturbance_cutoff_hz > 0.0)
-    for (std::vector<double>* c : {&dist.x, &dist.v, &dist.a}) *c = zeroPhaseLowPass(*c, dt, o.disturbance_cutoff_hz);
+  const State x0 = restState<M>(spec);
+  TrialDisturbance dist = disturbanceOn(model, x0, trial, o, desired, k);
   out.next = predictedTrajectory(model, x0, out.drive, dt, dist, desired, p);
   out.next.solution.summary.solver = "FRF (H1, regularised inverse)";
   out.next.solution.summary.status = SolverStatus::Converged;
   out.predicted = errorOf(out.next);
-  out.disturbance_x = std::move(dist.x);
-  out.disturbance_v = std::move(dist.v);
-  out.disturbance_a = std::move(dist.a);
-  out.smoother = dist.smoother;
+  keepDisturbance(std::move(dist), out);
+}
+
+// No step: the next drive is the played one, as the model predicts it with this trial's
+// disturbance (for the report of a step that could not be taken).
+template <class M>
+void noStep(const M& model, const SeismicProblemSpec& spec, const MeasuredTrial& trial, const DriveIterationOptions& o,
+            const Eigen::MatrixXd& desired, DriveIterationResult& out) {
+  const typename M::State x0 = restState<M>(spec);
+  TrialDisturbance dist = disturbanceOn(model, x0, trial, o, desired, spec.table.Mt / spec.table.Ap);
+  out.drive = trial.u;
+  out.next = predictedTrajectory(model, x0, out.drive, trial.dt, dist, desired, spec.table);
+  out.next.solution.summary = out.solver;
+  out.predicted = errorOf(out.next);
+  keepDisturbance(std::move(dist), out);
 }
 
 }  // namespace
+
+TrialDisturbance trialDisturbance(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
+                                  const MeasuredTrial& trial, const DriveIterationOptions& o) {
+  const Eigen::MatrixXd desired = desiredMotion(motion, trial.t0, trial.dt, trial.size());
+  const double k = spec.table.Mt / spec.table.Ap;
+  if (spec.table.valve_tau > 0.0)
+    return disturbanceOn(ValveModel(spec.table), restState<ValveModel>(spec), trial, o, desired, k);
+  return disturbanceOn(TableModel(spec.table), restState<TableModel>(spec), trial, o, desired, k);
+}
+
+TrackingProblem<ShaketableModel<double>> correctedProblem(const ConsistentMotion& motion,
+                                                          const SeismicProblemSpec& spec,
+                                                          const ShaketableModel<double>& model,
+                                                          const TrialDisturbance& d, double dt) {
+  if (d.x.size() < 2 || d.v.size() != d.x.size() || d.a.size() != d.x.size())
+    throw std::invalid_argument("correctedProblem: the disturbance needs x, v and a on at least 2 samples");
+  if (!(dt > 0.0)) throw std::invalid_argument("correctedProblem: the step must be > 0");
+  TrackingProblem<TableModel> tp = seismicProblem(motion, spec, model);
+  const auto held = std::make_shared<const TrialDisturbance>(d);
+  const double k = spec.table.Mt / spec.table.Ap;
+  tp.reference = [ref = tp.reference, held, dt, k](double t, TableModel::State& xd, TableModel::Input& ud) {
+    ref(t, xd, ud);
+    xd(0) -= sampleAt(held->x, dt, t);
+    xd(1) -= sampleAt(held->v, dt, t);
+    xd(2) -= k * sampleAt(held->a, dt, t);
+  };
+  return tp;
+}
+
+double heldDriveObjective(const ConsistentMotion& motion, const SeismicProblemSpec& spec, const std::vector<double>& u,
+                          double dt) {
+  if (u.size() < 2 || !(dt > 0.0))
+    throw std::invalid_argument("heldDriveObjective: the drive needs at least 2 samples and a step > 0");
+  const Eigen::MatrixXd X = simulateHeldDrive(spec.table, spec.x0, u, dt);
+  const TableModel table_model(spec.table);
+  const TrackingProblem<TableModel> tp = seismicProblem(motion, spec, table_model);
+  if (spec.table.valve_tau > 0.0) {
+    const ValveModel valve_model(spec.table);
+    return sampledObjective(liftToValveModel(tp, valve_model, liftedTerminalWeight(spec)), X, u, dt);
+  }
+  return sampledObjective(tp, X, u, dt);
+}
 
 Eigen::MatrixXd simulateHeldDrive(const TableParams& table, const Eigen::Vector4d& x0, const std::vector<double>& u,
                                   double dt) {
@@ -384,13 +458,35 @@ DriveIterationResult iterateDrive(const ConsistentMotion& motion, const SeismicP
   out.played = trial.u;
   const Eigen::MatrixXd desired = desiredMotion(motion, trial.t0, trial.dt, n);
   out.measured = trackingError(trial.channel(TrialChannel::x), trial.channel(TrialChannel::a), desired);
-  const bool valve = spec.table.valve_tau > 0.0;
   if (o.method == DriveIterationOptions::Method::Model) {
-    if (valve)
-      modelStep(ValveModel(spec.table), motion, spec, trial, o, desired, out);
-    else
-      modelStep(TableModel(spec.table), motion, spec, trial, o, desired, out);
+    // the model of the step: spec's table, or the one fitted to this trial
+    SeismicProblemSpec model_spec = spec;
+    if (!o.identify.empty()) {
+      IdentificationOptions io = o.identification;
+      for (int c = 0; c < kTrialChannelCount; ++c)
+        if (!trial.has(static_cast<TrialChannel>(c))) io.weights[static_cast<std::size_t>(c)] = 0.0;
+      out.identification = identifyTable(spec.table, trial, o.identify, io);
+      model_spec.table = out.identification->table;
+      for (const FitUnknown& q : o.identify)
+        if (q.kind == FitUnknown::Kind::InitialState) model_spec.x0 = out.identification->initial_state;
+    }
+    if (out.identification && !out.identification->summary.converged()) {
+      // no step on a model the trial did not determine: the played drive, as the model predicts it
+      out.solver.solver = "identification";
+      out.solver.status = SolverStatus::InvalidProblem;
+      out.solver.message = "the identification stopped with " +
+                           std::string(toString(out.identification->summary.status)) + "; no step taken";
+      if (spec.table.valve_tau > 0.0)
+        noStep(ValveModel(spec.table), spec, trial, o, desired, out);
+      else
+        noStep(TableModel(spec.table), spec, trial, o, desired, out);
+    } else if (model_spec.table.valve_tau > 0.0) {
+      modelStep(ValveModel(model_spec.table), motion, model_spec, trial, o, desired, out);
+    } else {
+      modelStep(TableModel(model_spec.table), motion, model_spec, trial, o, desired, out);
+    }
   } else {
+    const bool valve = spec.table.valve_tau > 0.0;
     if (valve)
       frfStep(ValveModel(spec.table), spec, trial, o, desired, out);
     else
@@ -402,6 +498,7 @@ DriveIterationResult iterateDrive(const ConsistentMotion& motion, const SeismicP
 }
 
 bool DriveIterationResult::converged() const {
+  if (identification && !identification->summary.converged()) return false;
   return method == DriveIterationOptions::Method::Frf || solver.converged();
 }
 
@@ -411,7 +508,9 @@ std::string DriveIterationResult::briefReport() const {
       b, sizeof b,
       "iterate (%s): measured rms accel error %.4g m/s^2 -> predicted %.4g m/s^2 for the next drive, %.2f s%s",
       toString(method), measured.rms_accel, predicted.rms_accel, time_s,
-      converged() ? "" : " (the corrected problem did not converge)");
+      converged()                                                    ? ""
+      : identification && !identification->summary.converged() ? " (the identification did not converge)"
+                                                                  : " (the corrected problem did not converge)");
   return b;
 }
 
@@ -427,6 +526,15 @@ std::string DriveIterationResult::fullReport() const {
   line("measured (played)", measured);
   line("model (played)", model_played);
   line("predicted (next)", predicted);
+  if (identification) {
+    const IdentificationSummary& is = identification->summary;
+    o << "identified  " << is.briefReport() << "\n";
+    for (const FitEstimate& e : is.estimates) {
+      std::snprintf(b, sizeof b, "            %-10s %.6g -> %.6g %s (std error %.3g%s)\n", e.name.c_str(), e.initial,
+                    e.value, e.unit.c_str(), e.std_error, e.identifiable ? "" : ", not determined");
+      o << b;
+    }
+  }
   if (method == DriveIterationOptions::Method::Model) {
     o << "solver      " << solver.briefReport() << "\n";
     if (!solver.message.empty()) o << "            " << solver.message << "\n";

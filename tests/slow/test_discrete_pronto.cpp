@@ -15,6 +15,13 @@
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/solvers/pronto.hpp"
 #include "shaketraj/solvers/pronto_discrete.hpp"
+#include "shaketraj/control/drive_signal.hpp"
+#include "shaketraj/io/drive_file.hpp"
+#include "shaketraj/io/record.hpp"
+#include "shaketraj/problems/drive_iteration.hpp"
+#include "shaketraj/problems/seismic.hpp"
+#include "shaketraj/problems/trial.hpp"
+#include "shaketraj/problems/weights_design.hpp"
 
 using namespace shaketraj;
 using Model = ShaketableModel<double>;
@@ -286,35 +293,35 @@ TEST(DiscretePronto, BarrierSumMatchesTheSumOfTheConstraintBarriers) {
   }
 }
 
-// The discrete adjoint gradient of the open-loop cost, and Dh(xi) zeta of the projected
-// cost, against central differences in random directions.
-TEST(DiscretePronto, AdjointGradientAndDecrementMatchFiniteDifferences) {
-  const Model m(referenceTableA());
-  const TrackingProblem<Model> pr = makeProblem(m, 0.05, Bounds::Table);
-  Problem S(pr, 1e-3);
+// The discrete adjoint gradient of the open-loop cost of `pr` on steps h at the scaled input
+// `u` (at the grid points), and Dh(xi) zeta of the projected cost for the Newton and the
+// first-order direction, against central differences in random directions; the barrier at
+// weight 1e-3 when `pr` has bounds.
+void checkAdjointAndDecrement(const TrackingProblem<Model>& pr, double h, const std::vector<Model::Input>& u,
+                              const std::string& what) {
+  Problem S(pr, h);
   S.epsilon = 1e-3;
   S.barrier.delta = 0.1;
   const int N = S.steps;
-  ASSERT_EQ(N, 50);
+  ASSERT_EQ(u.size(), static_cast<std::size_t>(N) + 1) << what;
   std::mt19937 rng(7);
   std::normal_distribution<double> nd;
-  // an open-loop trajectory from a made-up smooth input
-  auto openLoop = [&](const std::vector<Model::Input>& u, DP::Iterate& it) {
+  // the open-loop trajectory of an input
+  auto openLoop = [&](const std::vector<Model::Input>& v, DP::Iterate& it) {
     StepMap phi(S);
     it.x.assign(static_cast<std::size_t>(N) + 1, Model::State::Zero());
-    it.u = u;
+    it.x[0] = S.p->x0.cwiseQuotient(S.sx);
+    it.u = v;
     it.c.cost = 0;
     double ms = 1e300;
     for (int k = 0; k < N; ++k) {
       StepMap::StepCost c;
       const std::size_t kk = static_cast<std::size_t>(k);
-      phi.advance(k, it.x[kk], u[kk], u[kk + 1], it.x[kk + 1], c, ms);
+      phi.advance(k, it.x[kk], v[kk], v[kk + 1], it.x[kk + 1], c, ms);
       it.c.cost += c.cost;
     }
     it.c.cost += S.terminal(it.x.back());
   };
-  std::vector<Model::Input> u(static_cast<std::size_t>(N) + 1);  // at the grid points
-  for (int k = 0; k <= N; ++k) u[static_cast<std::size_t>(k)] << 0.3 * std::sin(60.0 * S.h * k) + 0.05;
   DP::Iterate xi;
   openLoop(u, xi);
   const ProntoOptions po;
@@ -336,23 +343,93 @@ TEST(DiscretePronto, AdjointGradientAndDecrementMatchFiniteDifferences) {
     openLoop(up, ip);
     openLoop(um, im);
     const double fd = (ip.c.cost - im.c.cost) / (2 * eps);
-    EXPECT_LT(std::abs(dj - fd), 1e-6 * std::abs(fd)) << "trial " << trial << ": adjoint " << dj << ", FD " << fd;
+    EXPECT_LT(std::abs(dj - fd), 1e-6 * std::abs(fd)) << what << ", trial " << trial << ": adjoint " << dj << ", FD " << fd;
   }
   // Dh(xi) zeta of the Newton and of the first-order direction against the projected cost
   for (bool newton : {true, false}) {
     std::string why;
-    ASSERT_TRUE(solver.backward(S, xi, false, newton, &why)) << why;
+    ASSERT_TRUE(solver.backward(S, xi, false, newton, &why)) << what << ": " << why;
     const double dh = solver.direction(S);
     DP::Iterate p0, pp, pm;
     ASSERT_TRUE(solver.rollout(S, xi, 0.0, true, p0));
-    EXPECT_NEAR(p0.c.cost, xi.c.cost, 1e-14 * xi.c.cost);  // a trajectory is its own projection
+    EXPECT_NEAR(p0.c.cost, xi.c.cost, 1e-14 * xi.c.cost) << what;  // a trajectory is its own projection
     const double gam = 1e-5;
     ASSERT_TRUE(solver.rollout(S, xi, gam, true, pp));
     ASSERT_TRUE(solver.rollout(S, xi, -gam, true, pm));
     const double fd = (pp.c.cost - pm.c.cost) / (2 * gam);
-    EXPECT_LT(dh, 0.0);
-    EXPECT_LT(std::abs(dh - fd), 1e-6 * std::abs(fd)) << "newton " << newton << ": Dh " << dh << ", FD " << fd;
+    EXPECT_LT(dh, 0.0) << what;
+    EXPECT_LT(std::abs(dh - fd), 1e-6 * std::abs(fd)) << what << ", newton " << newton << ": Dh " << dh << ", FD " << fd;
   }
+}
+
+TEST(DiscretePronto, AdjointGradientAndDecrementMatchFiniteDifferences) {
+  const Model m(referenceTableA());
+  const TrackingProblem<Model> pr = makeProblem(m, 0.05, Bounds::Table);
+  const double h = 1e-3;
+  std::vector<Model::Input> u(51);  // a made-up smooth input at the grid points (scaled)
+  for (std::size_t k = 0; k < u.size(); ++k) u[k] << 0.3 * std::sin(60.0 * h * static_cast<double>(k)) + 0.05;
+  checkAdjointAndDecrement(pr, h, u, "smooth motion");
+}
+
+// The drive iteration's corrected problem (problems/drive_iteration.hpp): Example I of 0.1 s
+// of the synthetic record, its reference shifted by the disturbance of a trial on a table
+// 15 % heavier with a 20 % softer oil (1 % noise); the derivatives at the played drive, the
+// plan on table A (a step of the iteration starts there).
+TEST(DiscretePronto, TheDriveIterationsCorrectedProblemHasExactDerivatives) {
+  RecordSpec rs;
+  rs.path = std::string(SHAKETRAJ_SOURCE_DIR) + "/data/synthetic_default.csv";
+  rs.format = RecordFormat::Csv;
+  rs.units = AccelUnits::G;
+  const ConsistentMotion motion(readRecord(rs), ConsistentMotionOptions{});
+  const TableParams p = referenceTableA();
+  SeismicProblemSpec spec;
+  spec.table = p;
+  spec.t_begin = 2.0;
+  spec.t_end = 2.1;
+  spec.P1 = areTerminalWeight(p, spec.Q, spec.R);
+  const double h = 1e-3;
+  const SeismicResult plan = solveSeismic(motion, spec);
+  ASSERT_TRUE(plan.solution.summary.converged()) << plan.solution.summary.fullReport();
+  DriveScaling metres;
+  metres.unit = CommandUnit::Metre;
+  const std::vector<double> drive = seismicDrive(plan, 1.0 / h, 0.0, metres).u;
+  ASSERT_EQ(drive.size(), 101u);
+  TableParams truth = p;
+  truth.Mt *= 1.15;
+  truth.kappa *= 0.8;
+  TrialEmulationOptions eo;
+  eo.dt = h;
+  eo.t0 = spec.t_begin;
+  eo.noise_fraction = 0.01;
+  const MeasuredTrial trial = emulateTrial(truth, drive, {}, eo);
+  const TrialDisturbance d = trialDisturbance(motion, spec, trial);
+  const Model m(p);
+  const TrackingProblem<Model> pr = correctedProblem(motion, spec, m, d, h);
+  // its reference is the desired motion less d, and the model's response plus d is the
+  // table's noise-free response, to the noise left in d: the corrected problem's residuals at
+  // the played drive are the table's
+  const TrackingProblem<Model> plain = seismicProblem(motion, spec, m);
+  const Eigen::MatrixXd X = simulateHeldDrive(p, spec.x0, drive, h);
+  eo.noise_fraction = 0.0;
+  const std::vector<double> xm = emulateTrial(truth, drive, {}, eo).channel(TrialChannel::x);
+  double worst = 0, peak = 0;
+  for (std::size_t k = 0; k < drive.size(); ++k) {
+    const double t = h * static_cast<double>(k);
+    Model::State xd, xs;
+    Model::Input ud, us;
+    plain.reference(t, xd, ud);
+    pr.reference(t, xs, us);
+    EXPECT_NEAR(xs(0), xd(0) - d.x[k], 1e-12 * (std::abs(xd(0)) + std::abs(d.x[k]) + 1e-9)) << k;
+    EXPECT_NEAR(xs(2), xd(2) - p.Mt / p.Ap * d.a[k], 1e-9 * (std::abs(xd(2)) + 1.0)) << k;
+    worst = std::max(worst, std::abs(X(0, static_cast<Eigen::Index>(k)) + d.x[k] - xm[k]));
+    peak = std::max(peak, std::abs(xm[k]));
+  }
+  std::printf("model + d against the table's response: %.3g of its peak\n", worst / peak);
+  EXPECT_LT(worst, 0.01 * peak);
+  const double su = m.inputScale()(0);
+  std::vector<Model::Input> u(drive.size());
+  for (std::size_t k = 0; k < u.size(); ++k) u[k] << drive[k] / su;
+  checkAdjointAndDecrement(pr, h, u, "corrected problem");
 }
 
 TEST(DiscretePronto, ConvergesQuadraticallyOnASmoothMotion) {

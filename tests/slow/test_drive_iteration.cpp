@@ -1,7 +1,8 @@
 // The drive iteration validated without hardware (docs/iteration.md): El Centro 0-20 s planned
 // on table A, played on the "true" table (Mt +15 %, Kl x 3, Cd -8 %, kappa -20 %, a 5 ms
 // spool lag) with 1 % measurement noise, identified from that trial, re-planned, and iterated
-// by the model-based and the FRF methods; every error is the true table's, noise-free.
+// by the model-based (with and without a fit to each trial) and the FRF methods; every score
+// is the true table's, noise-free: the objective J of Example I and the RMS acceleration error.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -77,8 +78,12 @@ MeasuredTrial play(const TableParams& truth, const std::vector<double>& u, doubl
   return emulateTrial(truth, u, {}, o);
 }
 
-double trueError(const ConsistentMotion& motion, const TableParams& truth, const std::vector<double>& u,
-                 double* position = nullptr) {
+// The true table's noise-free response to a drive, scored: the RMS acceleration and position
+// errors against the desired motion, and the objective J of Example I on the true table.
+struct Score {
+  double accel = 0.0, position = 0.0, objective = 0.0;
+};
+Score trueScore(const ConsistentMotion& motion, const TableParams& truth, const std::vector<double>& u) {
   const MeasuredTrial t = play(truth, u, 0.0, 1);
   double s = 0, sx = 0;
   for (std::size_t k = 0; k < t.size(); ++k) {
@@ -87,8 +92,17 @@ double trueError(const ConsistentMotion& motion, const TableParams& truth, const
     s += e * e;
     sx += ex * ex;
   }
-  if (position) *position = std::sqrt(sx / static_cast<double>(t.size()));
-  return std::sqrt(s / static_cast<double>(t.size()));
+  Score sc;
+  sc.accel = std::sqrt(s / static_cast<double>(t.size()));
+  sc.position = std::sqrt(sx / static_cast<double>(t.size()));
+  sc.objective = heldDriveObjective(motion, specFor(truth), u, kDt);
+  return sc;
+}
+
+std::vector<FitUnknown> tableUnknowns() {
+  std::vector<FitUnknown> unknowns;
+  for (const char* n : {"Mt", "Kl", "Cd", "kappa", "Rtr", "valve_tau"}) unknowns.push_back(*fitUnknownFromString(n));
+  return unknowns;
 }
 
 }  // namespace
@@ -97,64 +111,88 @@ TEST(DriveIteration, ElCentroOnTheTrueTable) {
   const ConsistentMotion motion = elCentroMotion();
   const TableParams truth = trueTable();
   double floor_predicted = 0;
-  const std::vector<double> floor_drive = plan(motion, truth, &floor_predicted);
-  double floor_x = 0;
-  const double floor = trueError(motion, truth, floor_drive, &floor_x);
-  std::printf("floor: true-table optimum, played %.5f (predicted %.5f), position rms %.4f mm\n", floor, floor_predicted,
-              1e3 * floor_x);
+  const Score floor = trueScore(motion, truth, plan(motion, truth, &floor_predicted));
+  std::printf("floor: true-table optimum, played: J %.6f, accel %.5f (predicted %.5f), position rms %.4f mm\n",
+              floor.objective, floor.accel, floor_predicted, 1e3 * floor.position);
 
   double nominal_predicted = 0;
   const std::vector<double> d0 = plan(motion, referenceTableA(), &nominal_predicted);
-  const double e0 = trueError(motion, truth, d0);
-  std::printf("nominal plan on the true table: %.5f (predicted %.5f)\n", e0, nominal_predicted);
+  const Score s0 = trueScore(motion, truth, d0);
+  std::printf("nominal plan on the true table: J %.6f, accel %.5f (predicted %.5f)\n", s0.objective, s0.accel,
+              nominal_predicted);
   // the problem: the nominal plan is several times worse on the true table than it predicts
-  EXPECT_GT(e0, 4.0 * nominal_predicted);
-  EXPECT_GT(e0, 4.0 * floor);
+  EXPECT_GT(s0.accel, 4.0 * nominal_predicted);
+  EXPECT_GT(s0.accel, 4.0 * floor.accel);
+  EXPECT_GT(s0.objective, 2.0 * floor.objective);
   const MeasuredTrial m0 = play(truth, d0, 0.01, 100);
 
-  // identify from the planned trial
-  std::vector<FitUnknown> unknowns;
-  for (const char* n : {"Mt", "Kl", "Cd", "kappa", "Rtr", "valve_tau"}) unknowns.push_back(*fitUnknownFromString(n));
-  const IdentificationResult id = identifyTable(referenceTableA(), m0, unknowns);
+  // identify from the planned trial: every parameter within 2 % and 3 standard errors
+  const IdentificationResult id = identifyTable(referenceTableA(), m0, tableUnknowns());
   std::printf("%s\n", id.summary.fullReport().c_str());
   ASSERT_TRUE(id.summary.converged());
-  // the parameters the acceleration error is most sensitive to, within 2 % of the truth
-  EXPECT_NEAR(id.table.Mt / truth.Mt, 1.0, 0.02);
-  EXPECT_NEAR(id.table.orifice.Cd / truth.orifice.Cd, 1.0, 0.02);
-  EXPECT_NEAR(id.table.kappa / truth.kappa, 1.0, 0.02);
-  EXPECT_NEAR(id.table.valve_tau / truth.valve_tau, 1.0, 0.02);
+  for (const FitEstimate& e : id.summary.estimates) {
+    const double t = tableParameter(truth, *tableParameterFromString(e.name));
+    EXPECT_TRUE(e.identifiable) << e.name << ": " << e.note;
+    EXPECT_NEAR(e.value / t, 1.0, 0.02) << e.name;
+    EXPECT_LT(std::abs(e.value - t), 3.0 * e.std_error) << e.name << ": " << e.value << " +- " << e.std_error;
+  }
+  EXPECT_TRUE(id.summary.residualsWhite());
 
-  // The true table's error after 0..3 iterations of `method` on `model` from the drive `u`.
-  auto run = [&](const char* label, const TableParams& model, std::vector<double> u,
-                 DriveIterationOptions::Method method, int iterations) {
-    std::vector<double> errors{trueError(motion, truth, u)};
-    std::printf("%s: it 0 %.5f (%.2f x floor)\n", label, errors[0], errors[0] / floor);
+  // The true table's scores after 0..3 iterations of `o` on `model` from the drive `u`.
+  auto run = [&](const char* label, const TableParams& model, std::vector<double> u, const DriveIterationOptions& o,
+                 int iterations) {
+    std::vector<Score> scores{trueScore(motion, truth, u)};
+    auto line = [&](int i) {
+      const Score& c = scores.back();
+      std::printf("%s: it %d: J %.6f (%.3f x floor), accel %.5f (%.2f x floor), position rms %.4f mm\n", label, i,
+                  c.objective, c.objective / floor.objective, c.accel, c.accel / floor.accel, 1e3 * c.position);
+    };
+    line(0);
     for (int i = 1; i <= iterations; ++i) {
       const MeasuredTrial m = play(truth, u, 0.01, 200 + static_cast<std::uint64_t>(i));
-      DriveIterationOptions o;
-      o.method = method;
       const DriveIterationResult r = iterateDrive(motion, specFor(model), m, o);
       EXPECT_TRUE(r.converged()) << r.fullReport();
       std::printf("  %s", r.fullReport().c_str());
       u = r.drive;
-      double px = 0;
-      errors.push_back(trueError(motion, truth, u, &px));
-      std::printf("%s: it %d %.5f (%.2f x floor), position rms %.4f mm\n", label, i, errors.back(),
-                  errors.back() / floor, 1e3 * px);
+      scores.push_back(trueScore(motion, truth, u));
+      line(i);
     }
-    return errors;
+    return scores;
   };
   using M = DriveIterationOptions::Method;
+  DriveIterationOptions model_method, frf_method, refit;
+  frf_method.method = M::Frf;
+  refit.identify = tableUnknowns();
   const std::vector<double> d1 = plan(motion, id.table);
-  const std::vector<double> im = run("identified, model", id.table, d1, M::Model, 3);
-  const std::vector<double> iff = run("identified, frf", id.table, d1, M::Frf, 3);
-  const std::vector<double> nm = run("nominal, model", referenceTableA(), d0, M::Model, 3);
-  const std::vector<double> nf = run("nominal, frf", referenceTableA(), d0, M::Frf, 3);
+  const std::vector<Score> im = run("identified, model", id.table, d1, model_method, 3);
+  const std::vector<Score> iff = run("identified, frf", id.table, d1, frf_method, 3);
+  const std::vector<Score> rm = run("nominal, model + identify", referenceTableA(), d0, refit, 3);
+  const std::vector<Score> nm = run("nominal, model", referenceTableA(), d0, model_method, 3);
+  const std::vector<Score> nf = run("nominal, frf", referenceTableA(), d0, frf_method, 3);
+  // the goal: within 10 % of the floor after at most 2 model-based iterations, in J and in the
+  // acceleration error, from the nominal plan, by fitting each trial; the FRF iteration does
+  // not get there in 3
+  for (std::size_t i = 1; i < rm.size(); ++i) {
+    EXPECT_LT(rm[i].objective, 1.1 * floor.objective) << i;
+    EXPECT_LT(rm[i].accel, 1.1 * floor.accel) << i;
+  }
+  for (std::size_t i = 1; i < nf.size(); ++i) EXPECT_GT(nf[i].objective, 1.1 * floor.objective) << i;
+  // the FRF from the identified re-plan trades J for acceleration: it corrects the
+  // acceleration alone, with no weight on the drive or the position
+  EXPECT_LT(iff[1].accel, 0.8 * floor.accel);
+  EXPECT_GT(iff[1].objective, im[1].objective);
   // the re-plan on the identified table is within 10 % of the floor, and the model-based
   // iterations on it stay there
-  for (const double e : im) EXPECT_LT(e, 1.1 * floor);
-  // each method's first step removes most of the nominal plan's error
-  EXPECT_LT(nm[1], 0.5 * nm[0]);
-  EXPECT_LT(nf[1], 0.5 * nf[0]);
-  EXPECT_LT(iff[1], iff[0]);
+  for (const Score& c : im) {
+    EXPECT_LT(c.objective, 1.1 * floor.objective);
+    EXPECT_LT(c.accel, 1.1 * floor.accel);
+  }
+  // on the nominal model without a fit, J comes within 10 % but the acceleration error
+  // stays above twice the floor's: J weighs the drive most, and the model's own optimum
+  // trades acceleration for it differently from the table's
+  EXPECT_LT(nm[2].objective, 1.1 * floor.objective);
+  EXPECT_GT(nm[2].accel, 2.0 * floor.accel);
+  // each method's first step removes most of the nominal plan's acceleration error
+  EXPECT_LT(nm[1].accel, 0.5 * nm[0].accel);
+  EXPECT_LT(nf[1].accel, 0.5 * nf[0].accel);
 }

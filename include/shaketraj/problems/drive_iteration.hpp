@@ -33,10 +33,13 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "shaketraj/core/solution.hpp"
+#include "shaketraj/core/tracking_problem.hpp"
+#include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/problems/identification.hpp"
 #include "shaketraj/problems/seismic.hpp"
 #include "shaketraj/signal/consistent_motion.hpp"
@@ -73,6 +76,15 @@ struct DriveIterationOptions {
   FrfEstimateOptions frf_estimate;
   /// FRF: the inverse's regularisation, coherence threshold and band.
   FrfUpdateOptions frf_update;
+  /// Model: what to re-identify from this trial before the step (docs/iteration.md, "When
+  /// the model is wrong"): spec's table is fitted to the trial first (identifyTable from
+  /// spec.table, the played drive as the command), and the step is taken on the fitted table
+  /// with spec's weights, bounds and x0 (x0 from the fit when it estimates the initial
+  /// state). Empty (the default): the step uses spec.table as it is.
+  std::vector<FitUnknown> identify;
+  /// Model, with `identify`: the fit's settings; a channel the trial does not have gets
+  /// weight 0.
+  IdentificationOptions identification;
 };
 /// "model", "frf".
 const char* toString(DriveIterationOptions::Method m);
@@ -102,6 +114,9 @@ struct DriveIterationResult {
   /// The disturbance d = measured - predicted along the trial: x [m], v [m/s] (smoothed), a [m/s^2].
   std::vector<double> disturbance_x, disturbance_v, disturbance_a;
   SmoothedKinematics smoother;  ///< the noise levels and crossover of the velocity estimate
+  /// With DriveIterationOptions::identify: the fit of this trial. Its table is the model of
+  /// the step when it converged; otherwise no step was taken (drive = played).
+  std::optional<IdentificationResult> identification;
   /// The next drive's predicted trajectory (model plus disturbance) on the trial's samples,
   /// in problem time (0 at t0), with the desired motion; for a table with a spool lag, u is
   /// the spool and `command` the next drive. For trajectory.csv and the drive files.
@@ -111,7 +126,8 @@ struct DriveIterationResult {
   std::size_t frf_bins_corrected = 0, frf_bins_in_band = 0;  ///< FRF: as FrfUpdate
   double time_s = 0.0;                                       ///< wall-clock time [s]
 
-  /// The correction was computed: the model method's PRONTO converged (the FRF always).
+  /// The correction was computed: the model method's identification (when asked) and PRONTO
+  /// converged (the FRF always).
   bool converged() const;
   /// One line: method, measured and predicted RMS acceleration error, time.
   std::string briefReport() const;
@@ -128,6 +144,39 @@ struct DriveIterationResult {
 /// Numerical trouble of the model method's solve is in `solver` (converged() false).
 DriveIterationResult iterateDrive(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
                                   const MeasuredTrial& trial, const DriveIterationOptions& options = {});
+
+/// The disturbance of a trial for the model method: d = measured - F(u_p), the model's
+/// (spec.table's, with its spool lag if any) response F(u_p) to the played drive trial.u held
+/// over each sample from spec.x0 (the spool at rest), in x and a; the velocity from both by
+/// the fixed-interval smoother of `options.disturbance`; all three through the zero-phase
+/// low-pass at options.disturbance_cutoff_hz. On the trial's samples.
+struct TrialDisturbance {
+  std::vector<double> x, v, a;  ///< [m], [m/s], [m/s^2]
+  SmoothedKinematics smoother;  ///< the noise levels and crossover of the velocity estimate
+  TrackingError model_played;   ///< F(u_p) against the desired motion of `motion`
+};
+TrialDisturbance trialDisturbance(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
+                                  const MeasuredTrial& trial, const DriveIterationOptions& options = {});
+
+/// The model method's corrected problem: Example I of `motion` on `spec` for the response
+/// F(u) + d, which is Example I with its reference shifted by -d (x by d.x, v by d.v, dP by
+/// Mt/Ap d.a, linear between the samples of step `dt`), on `model` (the table's model of
+/// spec.table; it must outlive the problem; the problem holds its own copy of d). With a
+/// spool lag, iterateDrive lifts it (liftToValveModel).
+TrackingProblem<ShaketableModel<double>> correctedProblem(const ConsistentMotion& motion,
+                                                          const SeismicProblemSpec& spec,
+                                                          const ShaketableModel<double>& model,
+                                                          const TrialDisturbance& d, double dt);
+
+/// The objective J of Example I (paper eq. 14; the lifted problem with a spool lag) of
+/// `motion` on `spec` (its table, weights and x0) for the drive `u` held over each step `dt`
+/// from spec.t_begin: along the response of spec.table's model (simulateHeldDrive), the
+/// state term of the running cost by the trapezoidal rule over the samples, the input term
+/// exactly for the held drive (u_k over [t_k, t_k+1)), plus the terminal term at the last
+/// sample; the bounds' barrier is not in it. With spec.table a table's "true" parameters, the
+/// drive's score on that table (docs/iteration.md, "Validation without hardware").
+double heldDriveObjective(const ConsistentMotion& motion, const SeismicProblemSpec& spec, const std::vector<double>& u,
+                          double dt);
 
 /// The response of `table`'s model (the valve model when it has a spool lag) from `x0` (the
 /// spool at rest) to the drive `u` held over each step `dt`, by one classical RK4 step per
