@@ -10,6 +10,7 @@
 #include "cli_support.hpp"
 #include "shaketraj/io/drive_file.hpp"
 #include "shaketraj/io/identify_config.hpp"
+#include "shaketraj/io/table_config.hpp"
 #include "shaketraj/problems/trial.hpp"
 
 using namespace shaketraj;
@@ -103,6 +104,54 @@ TEST_F(CliIterate, WritesTheNextDriveAndTheErrors) {
   EXPECT_TRUE(contains(slurp(dir_ / "out2" / "summary.json"), "\"method\": \"frf\""));
 }
 
+TEST_F(CliIterate, FitsTheTableToTheTrialFirst) {
+  // iteration.identify: the table fitted to the trial (15 % heavier, 20 % softer oil) and
+  // written as identified.yaml, the step taken on it
+  planAndPlay();
+  const std::vector<std::string> all = {"drive.csv",    "drive.f64",    "drive.json",
+                                        "identified.yaml", "summary.json", "trajectory.csv"};
+  ASSERT_EQ(run("iterate -q " + job("iteration: {identify: {estimate: [Mt, kappa]}}\n").string()), 0) << out_ << err_;
+  EXPECT_EQ(outputs(), all);
+  const std::string js = slurp(dir_ / "out" / "summary.json");
+  EXPECT_TRUE(contains(js, "\"identification\": {")) << js;
+  EXPECT_NEAR(jsonNumber(js, "Mt", "value") / (1.15 * referenceTableA().Mt), 1.0, 1e-3) << js;
+  EXPECT_NEAR(jsonNumber(js, "kappa", "value") / (0.8 * referenceTableA().kappa), 1.0, 1e-3) << js;
+  const TableConfig t = loadTableConfig((dir_ / "out" / "identified.yaml").string());
+  EXPECT_NEAR(t.params.Mt / (1.15 * referenceTableA().Mt), 1.0, 1e-3);
+  EXPECT_TRUE(contains(slurp(dir_ / "out" / "identified.yaml"), "shaketraj iterate")) << "names the command";
+  EXPECT_TRUE(contains(out_, "identified.yaml")) << out_;
+  // a fit that does not converge: exit 3, summary.json only (the earlier run's files removed)
+  EXPECT_EQ(run("iterate -q " + job("iteration: {identify: {estimate: [Mt, kappa], fit: {max_iterations: 1}}}\n")
+                                    .string()),
+            3)
+      << out_ << err_;
+  EXPECT_EQ(outputs(), (std::vector<std::string>{"summary.json"}));
+  EXPECT_TRUE(contains(err_, "the identification stopped with max_iterations")) << err_;
+  EXPECT_TRUE(contains(slurp(dir_ / "out" / "summary.json"), "\"status\": \"identification_max_iterations\""));
+}
+
+TEST_F(CliIterate, TheShippedWalkThroughRuns) {
+  // data/iterate/ as docs/iteration.md runs it (plan, trial on the true table, fit + step),
+  // from a copy of the jobs beside links to the table, the records and the true table
+  const fs::path src = fs::path(SHAKETRAJ_SOURCE_DIR) / "data";
+  fs::create_directories(dir_ / "data" / "iterate");
+  for (const char* f : {"plan.yaml", "trial.yaml", "step.yaml"})
+    fs::copy_file(src / "iterate" / f, dir_ / "data" / "iterate" / f);
+  for (const char* f : {"table_a.yaml", "records", "identify"}) fs::create_symlink(src / f, dir_ / "data" / f);
+  const std::string cwd = dir_.string();
+  ASSERT_EQ(run("solve -q --no-plot data/iterate/plan.yaml", cwd), 0) << err_;
+  ASSERT_EQ(run("emulate data/iterate/trial.yaml", cwd), 0) << err_;
+  ASSERT_EQ(run("iterate -q data/iterate/step.yaml", cwd), 0) << out_ << err_;
+  const fs::path step = dir_ / "out" / "iterate" / "step1";
+  for (const char* f : {"identified.yaml", "drive.json", "drive.f64", "trajectory.csv", "summary.json"})
+    EXPECT_TRUE(fs::exists(step / f)) << f;
+  const std::string js = slurp(step / "summary.json");
+  EXPECT_NEAR(jsonNumber(js, "Mt", "value") / (1.15 * referenceTableA().Mt), 1.0, 0.01) << js;
+  EXPECT_NEAR(jsonNumber(js, "valve_tau", "value") / 5e-3, 1.0, 0.02) << js;
+  EXPECT_LT(jsonNumber(js, "predicted", "rms_accel_error"), 0.3 * jsonNumber(js, "measured", "rms_accel_error"))
+      << js;
+}
+
 TEST_F(CliIterate, BadJobsNameTheFileAndTheKey) {
   planAndPlay();
   struct Case {
@@ -114,6 +163,10 @@ TEST_F(CliIterate, BadJobsNameTheFileAndTheKey) {
       {"iteration: {step: 1}\n", "step"},
       {"iteration: {cutoff: 10, method: frf}\n", "iteration.cutoff"},
       {"solver: {method: ipopt}\n", "solver.method"},
+      {"iteration: {identify: {estimate: [Foo]}}\n", "unknown parameter 'Foo'"},
+      {"iteration: {method: frf, identify: {estimate: [Mt]}}\n", "iteration.identify"},
+      {"iteration: {identify: {estimate: [Mt], bogus: 1}}\n", "bogus"},
+      {"iteration: {identify: {estimate: [Mt], bounds: {Mt: [1, 2]}}}\n", "iteration.identify.bounds"},
   };
   for (const Case& c : cases) {
     EXPECT_EQ(run("iterate -q " + job(c.extra).string()), 2) << c.extra;

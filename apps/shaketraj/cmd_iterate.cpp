@@ -12,6 +12,7 @@
 #include "record_args.hpp"
 #include "shaketraj/io/atomic_file.hpp"
 #include "shaketraj/io/drive_file.hpp"
+#include "shaketraj/io/identify_output.hpp"
 #include "shaketraj/io/iterate_config.hpp"
 #include "shaketraj/io/iterate_output.hpp"
 #include "shaketraj/io/seismic_output.hpp"
@@ -65,6 +66,14 @@ void registerIterate(CLI::App& app, int& exit_code) {
     const std::string csv = (dir / "trajectory.csv").string(), json = (dir / "summary.json").string();
     const std::vector<std::string> drive_files = {(dir / "drive.csv").string(), (dir / "drive.f64").string(),
                                                   (dir / "drive.json").string()};
+    const std::string identified = (dir / "identified.yaml").string();
+    const bool fitted = result.identification && result.identification->summary.converged();
+    if (fitted) {
+      writeFileAtomically(identified, identifiedTableYaml(config.identifyJob(), *result.identification));
+    } else {
+      // identified.yaml is this run's fitted table or nothing, never an earlier run's
+      std::filesystem::remove(identified, ec);
+    }
     if (result.converged()) {
       writeFileAtomically(csv, seismicTrajectoryCsv(result.next, result.t0));
       const DriveSignal d = nextDrive(result, played);
@@ -77,14 +86,24 @@ void registerIterate(CLI::App& app, int& exit_code) {
       for (const std::string& f : drive_files) std::filesystem::remove(f, ec);
       std::filesystem::remove(csv, ec);
     }
-    writeFileAtomically(json, iterateSummaryJson(result, config).dump());
+    writeFileAtomically(json, iterateSummaryJson(result, config, trial).dump());
 
     std::fputs(result.fullReport().c_str(), stdout);
+    if (fitted) std::printf("wrote       %s\n", identified.c_str());
     if (result.converged()) {
       std::printf("wrote       %s\n", csv.c_str());
       for (const std::string& f : drive_files) std::printf("wrote       %s\n", f.c_str());
     }
     std::printf("wrote       %s\n", json.c_str());
+    if (result.identification && !fitted) {
+      const IdentificationSummary& is = result.identification->summary;
+      std::fprintf(stderr,
+                   "shaketraj: numerical failure: iterate: the identification stopped with %s%s%s; no drive "
+                   "written (see iteration.identify, docs/identification.md)\n",
+                   toString(is.status), is.message.empty() ? "" : ": ", is.message.c_str());
+      exit_code = kNumericalFailure;
+      return;
+    }
     if (!result.converged()) {
       std::fprintf(stderr,
                    "shaketraj: numerical failure: iterate: %s stopped without converging: %s%s%s; no drive written\n",

@@ -112,26 +112,27 @@ void parseFit(const ConfigNode& n, IdentificationOptions& o) {
 
 // The start and bounds the fit will use, checked here so that a bad job is a bad-input
 // error naming its key (identifyTable would otherwise refuse it as an invalid argument).
-void checkStartsAndBounds(const ConfigNode& root, const IdentifyConfig& c) {
-  const Eigen::Vector4d scale = tableStateScale(c.table.params);
-  for (const FitUnknown& q : c.unknowns) {
+void checkStartsAndBounds(const ConfigNode& root, const TableParams& table, const std::vector<FitUnknown>& unknowns,
+                          const IdentificationOptions& options) {
+  const Eigen::Vector4d scale = tableStateScale(table);
+  for (const FitUnknown& q : unknowns) {
     const std::string name = nameOf(q);
     auto where = [&](const char* block) {
       return root.has(block) && root.child(block).has(name) ? root.child(block).child(name) : root.child("estimate");
     };
     double start, lo, hi;
     if (q.kind == FitUnknown::Kind::TableParameter) {
-      double v = tableParameter(c.table.params, q.parameter);
-      if (q.parameter == TableParameter::valve_tau && v == 0.0) v = c.options.valve_tau_start;
+      double v = tableParameter(table, q.parameter);
+      if (q.parameter == TableParameter::valve_tau && v == 0.0) v = options.valve_tau_start;
       start = q.initial.value_or(v);
       if (!(start > 0.0)) where("initial").fail("the starting value of '" + name + "' must be positive");
-      lo = q.lower.value_or(start / c.options.default_bound_factor);
-      hi = q.upper.value_or(start * c.options.default_bound_factor);
+      lo = q.lower.value_or(start / options.default_bound_factor);
+      hi = q.upper.value_or(start * options.default_bound_factor);
       if (q.parameter == TableParameter::Cd && !q.upper) hi = std::min(hi, 1.0);
       if (!(lo > 0.0)) where("bounds").fail("the lower bound of '" + name + "' must be positive");
     } else {
       start = q.initial.value_or(0.0);
-      const double b = c.options.default_state_bound * scale(q.state);
+      const double b = options.default_state_bound * scale(q.state);
       lo = q.lower.value_or(-b);
       hi = q.upper.value_or(b);
     }
@@ -145,11 +146,12 @@ void checkStartsAndBounds(const ConfigNode& root, const IdentifyConfig& c) {
   }
 }
 
-IdentifyConfig fromRoot(const ConfigNode& root) {
-  root.requireMapWithKeys({"table", "measured", "drive", "estimate", "initial", "bounds", "weights", "fit", "output"});
-  IdentifyConfig c;
-  c.source = root.file();
-  c.table = detail::parseTableBlock(root.child("table"));
+}  // namespace
+
+namespace detail {
+
+bool parseEstimation(const ConfigNode& root, const TableParams& table, std::vector<FitUnknown>& unknowns,
+                     IdentificationOptions& options) {
   // weights first: a weighted dP must be measured
   bool weights_dP = false;
   if (root.has("weights")) {
@@ -160,29 +162,24 @@ IdentifyConfig fromRoot(const ConfigNode& root) {
       if (!w.has(k)) continue;
       const double v = w.number(k);
       if (!(v >= 0.0)) w.child(k).fail("must be >= 0");
-      c.options.weights[static_cast<std::size_t>(i)] = v;
+      options.weights[static_cast<std::size_t>(i)] = v;
       if (i == static_cast<int>(TrialChannel::dP) && v > 0.0) weights_dP = true;
     }
-    if (std::all_of(c.options.weights.begin(), c.options.weights.end(), [](double v) { return v == 0.0; }))
+    if (std::all_of(options.weights.begin(), options.weights.end(), [](double v) { return v == 0.0; }))
       w.fail("at least one channel needs a positive weight");
-  }
-  c.measured = detail::parseMeasuredBlock(root.child("measured"), weights_dP, c.options.command_hold);
-  if (root.has("drive")) {
-    c.drive = detail::resolveAgainstConfig(root.string("drive"), root.file());
-    c.measured.required[static_cast<std::size_t>(MeasuredColumn::u)] = false;
   }
   const ConfigNode e = root.child("estimate");
   if (e.isScalar()) {
-    expandUnknown(e, c.unknowns);
+    expandUnknown(e, unknowns);
   } else {
     if (!e.isSequence() || e.size() == 0) e.fail("expected a list of parameters to estimate");
-    for (std::size_t i = 0; i < e.size(); ++i) expandUnknown(e.at(i), c.unknowns);
+    for (std::size_t i = 0; i < e.size(); ++i) expandUnknown(e.at(i), unknowns);
   }
   if (root.has("initial")) {
     const ConfigNode n = root.child("initial");
     if (!n.isMap()) n.fail("expected a mapping of starting values, e.g. {valve_tau: 2.0e-3}");
     for (const std::string& k : mapKeys(n)) {
-      FitUnknown* q = findUnknown(c.unknowns, k);
+      FitUnknown* q = findUnknown(unknowns, k);
       if (!q) n.child(k).fail("'" + k + "' is not in `estimate`");
       q->initial = n.number(k);
     }
@@ -192,7 +189,7 @@ IdentifyConfig fromRoot(const ConfigNode& root) {
     if (!n.isMap()) n.fail("expected a mapping of [lower, upper] per parameter, e.g. {Kl: [1.0e-12, 1.0e-9]}");
     for (const std::string& k : mapKeys(n)) {
       const ConfigNode b = n.child(k);
-      FitUnknown* q = findUnknown(c.unknowns, k);
+      FitUnknown* q = findUnknown(unknowns, k);
       if (!q) b.fail("'" + k + "' is not in `estimate`");
       const std::vector<double> v = b.asNumbers();
       if (v.size() != 2) b.fail("expected [lower, upper]");
@@ -200,9 +197,27 @@ IdentifyConfig fromRoot(const ConfigNode& root) {
       q->upper = v[1];
     }
   }
-  if (root.has("fit")) parseFit(root.child("fit"), c.options);
+  if (root.has("fit")) parseFit(root.child("fit"), options);
+  checkStartsAndBounds(root, table, unknowns, options);
+  return weights_dP;
+}
+
+}  // namespace detail
+
+namespace {
+
+IdentifyConfig fromRoot(const ConfigNode& root) {
+  root.requireMapWithKeys({"table", "measured", "drive", "estimate", "initial", "bounds", "weights", "fit", "output"});
+  IdentifyConfig c;
+  c.source = root.file();
+  c.table = detail::parseTableBlock(root.child("table"));
+  const bool weights_dP = detail::parseEstimation(root, c.table.params, c.unknowns, c.options);
+  c.measured = detail::parseMeasuredBlock(root.child("measured"), weights_dP, c.options.command_hold);
+  if (root.has("drive")) {
+    c.drive = detail::resolveAgainstConfig(root.string("drive"), root.file());
+    c.measured.required[static_cast<std::size_t>(MeasuredColumn::u)] = false;
+  }
   c.output_directory = detail::parseOutputBlock(root.child("output"));
-  checkStartsAndBounds(root, c);
   return c;
 }
 

@@ -26,8 +26,9 @@ using detail::positive;
 
 using detail::ConfigNode;
 
-void parseIteration(const ConfigNode& n, DriveIterationOptions& o) {
-  n.requireMapWithKeys({"method", "gain", "cutoff", "frf"});
+// Returns whether `identify.weights` gives dP a positive weight (the column is then required).
+bool parseIteration(const ConfigNode& n, const TableParams& table, DriveIterationOptions& o) {
+  n.requireMapWithKeys({"method", "gain", "cutoff", "frf", "identify"});
   if (n.has("method")) {
     const ConfigNode m = n.child("method");
     const std::string v = m.asString();
@@ -70,6 +71,12 @@ void parseIteration(const ConfigNode& n, DriveIterationOptions& o) {
     if (f.has("f_max")) o.frf_update.f_max = positive(f, "f_max");
     if (!(o.frf_update.f_max > o.frf_update.f_min)) f.fail("f_max must be above f_min");
   }
+  if (!n.has("identify")) return false;
+  const ConfigNode id = n.child("identify");
+  if (o.method != DriveIterationOptions::Method::Model)
+    id.fail("applies to iteration.method model (the table is fitted to the trial before the step)");
+  id.requireMapWithKeys({"estimate", "initial", "bounds", "weights", "fit"});
+  return detail::parseEstimation(id, table, o.identify, o.identification);
 }
 
 IterateConfig fromRoot(const ConfigNode& root) {
@@ -105,7 +112,8 @@ IterateConfig fromRoot(const ConfigNode& root) {
   CommandHold hold = CommandHold::ZeroOrder;
   c.measured = detail::parseMeasuredBlock(m, false, hold);
   c.measured.required[static_cast<std::size_t>(MeasuredColumn::u)] = false;
-  if (root.has("iteration")) parseIteration(root.child("iteration"), c.iteration);
+  if (root.has("iteration") && parseIteration(root.child("iteration"), c.table.params, c.iteration))
+    c.measured.required[static_cast<std::size_t>(MeasuredColumn::dP)] = true;
   return c;
 }
 
@@ -180,6 +188,19 @@ DriveSignal trajectoryDrive(const std::string& path, const DriveScaling& scaling
 }
 
 }  // namespace
+
+IdentifyConfig IterateConfig::identifyJob() const {
+  IdentifyConfig j;
+  j.source = origin;
+  j.command = "iterate";
+  j.table = table;
+  j.measured = measured;
+  j.drive = drive_path;
+  j.unknowns = iteration.identify;
+  j.options = iteration.identification;
+  j.output_directory = output_directory;
+  return j;
+}
 
 IterateConfig loadIterateConfig(const std::string& path) { return fromRoot(ConfigNode::loadFile(path)); }
 

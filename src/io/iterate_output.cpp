@@ -1,5 +1,7 @@
 #include "shaketraj/io/iterate_output.hpp"
 
+#include "shaketraj/io/identify_output.hpp"
+
 namespace shaketraj {
 
 namespace {
@@ -14,10 +16,14 @@ Json errorJson(const TrackingError& e) {
 
 }  // namespace
 
-Json iterateSummaryJson(const DriveIterationResult& r, const IterateConfig& c) {
+Json iterateSummaryJson(const DriveIterationResult& r, const IterateConfig& c, const MeasuredTrial& trial) {
   const bool model = r.method == DriveIterationOptions::Method::Model;
   Json j = Json::object();
-  j.set("status", r.converged() ? "converged" : toString(r.solver.status))
+  const bool fit_failed = r.identification && !r.identification->summary.converged();
+  const std::string status = r.converged() ? "converged"
+                             : fit_failed  ? "identification_" + std::string(toString(r.identification->summary.status))
+                                           : toString(r.solver.status);
+  j.set("status", status)
       .set("converged", r.converged())
       .set("method", toString(r.method))
       .set("gain", c.iteration.gain)
@@ -38,6 +44,9 @@ Json iterateSummaryJson(const DriveIterationResult& r, const IterateConfig& c) {
                               .set("position_noise", r.smoother.position_noise)
                               .set("acceleration_noise", r.smoother.acceleration_noise)
                               .set("crossover_hz", r.smoother.crossover_hz));
+  if (r.identification) {
+    j.set("identification", identifySummaryJson(c.identifyJob(), trial, *r.identification));
+  }
   if (model) {
     j.set("solver", Json::object()
                         .set("solver", r.solver.solver)

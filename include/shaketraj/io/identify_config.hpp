@@ -62,6 +62,7 @@ struct IdentifyConfig {
   std::vector<FitUnknown> unknowns;  ///< what to estimate, in order, with starts and bounds
   IdentificationOptions options;     ///< fit settings (weights, command hold, tolerances)
   std::string output_directory;      ///< where the results go
+  std::string command = "identify";  ///< the command the job is for (named in identified.yaml)
 };
 
 /// Reads an identify job; relative paths in it are resolved against its directory (the

@@ -12,6 +12,9 @@
 ///     cutoff: 20                        # model: the disturbance's low-pass [Hz] (0: none)
 ///     frf: {segment_length: 2048, overlap: 0.5, regularization: 1.0e-4,
 ///           coherence_threshold: 0.8, f_min: 0, f_max: 50}
+///     identify:                         # model: fit the table to this trial first
+///       estimate: [Mt, Kl, Cd, kappa, Rtr, valve_tau]   # and initial, bounds, weights, fit
+///                                       # as in an identify job (identify_config.hpp)
 ///
 /// The measured trial must have the drive's time base; its command (the `u` column) is not
 /// needed, the drive's is used. The window is the drive's span (`record.window`, when given,
@@ -33,6 +36,10 @@ struct IterateConfig : SolveConfig {
   std::string drive_path;           ///< the played drive: a drive file's sidecar or a trajectory.csv
   MeasuredSpec measured;            ///< the trial file
   DriveIterationOptions iteration;  ///< method, gain, filter, FRF settings (solver: from `solver:`)
+
+  /// The `iteration.identify` block as an identify job (for identified.yaml and the
+  /// identification's summary): this job's table, measured file, unknowns and fit settings.
+  IdentifyConfig identifyJob() const;
 };
 
 /// Reads an iterate job (relative paths against its directory, or the working directory).

@@ -9,7 +9,8 @@
 ///     the played drive on the table (the trial against the desired motion),
 ///   model_played {...}: the model's prediction of the played drive,
 ///   predicted {...}: the next drive, predicted (model plus the measured disturbance),
-///   solver (model) or frf (frf), disturbance noise levels, the files used.
+///   solver (model) or frf (frf), disturbance noise levels, the files used;
+///   identification (with iteration.identify): the fit's summary, as identify's summary.json.
 
 #include <string>
 
@@ -20,8 +21,8 @@
 
 namespace shaketraj {
 
-/// summary.json of an iteration.
-Json iterateSummaryJson(const DriveIterationResult& result, const IterateConfig& config);
+/// summary.json of an iteration on `trial` (the measured trial it corrected).
+Json iterateSummaryJson(const DriveIterationResult& result, const IterateConfig& config, const MeasuredTrial& trial);
 
 /// The next drive as a drive file's signal: at the played drive's rate and time base, in its
 /// command scaling, with the desired motion as references.
