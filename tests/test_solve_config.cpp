@@ -167,6 +167,19 @@ TEST(SolveConfig, ProntoDiscretization) {
   EXPECT_DOUBLE_EQ(bo.pronto.driver.tolerance, 1e-9);
   EXPECT_EQ(bo.pronto.driver.max_iterations, 7);
   EXPECT_FALSE(bo.pronto.driver.newton);
+  EXPECT_EQ(a.solver.pronto.driver.cold_start_first_order, 1);
+  EXPECT_EQ(parseSolveConfig(head + "solver: {cold_start_first_order: 0}\n", kRootOrigin)
+                .solver.pronto.driver.cold_start_first_order,
+            0);
+  {
+    const InputError e = errorOf(head + "solver: {cold_start_first_order: -1}\n");
+    EXPECT_EQ(e.key(), "solver.cold_start_first_order");
+  }
+  {
+    const InputError e = errorOf(head + "solver: {method: ipopt, cold_start_first_order: 1}\n");
+    EXPECT_EQ(e.key(), "solver.cold_start_first_order");
+    EXPECT_TRUE(contains(e.what(), "pronto")) << e.what();
+  }
   // CVODES, with its own keys
   for (const char* word : {"continuous", "none"}) {
     const SolveConfig c = parseSolveConfig(

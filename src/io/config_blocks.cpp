@@ -56,6 +56,11 @@ void prontoSettings(const ConfigNode& n, ProntoSolverOptions& o) {
     if (d.max_iterations < 1) c.fail("must be at least 1");
   }
   if (n.has("newton")) d.newton = n.child("newton").asBool();
+  if (n.has("cold_start_first_order")) {
+    const ConfigNode c = n.child("cold_start_first_order");
+    d.cold_start_first_order = c.asInt();
+    if (d.cold_start_first_order < 0) c.fail("must be >= 0 (first-order iterations on a cold start)");
+  }
   if (n.has("discretization")) parseDiscretization(n.child("discretization"), o);
   if (o.backend == ProntoBackend::Discrete) {
     // the CVODES settings have no meaning on a fixed grid (its output grid is the step)
@@ -80,8 +85,8 @@ void prontoSettings(const ConfigNode& n, ProntoSolverOptions& o) {
 // The keys of each method; a key of another method is named as such.
 const std::vector<std::pair<const char*, std::vector<std::string>>> kMethodKeys = {
     {"pronto",
-     {"tolerance", "relative_tolerance", "max_iterations", "newton", "grid_dt", "rtol", "backward_rtol",
-      "discretization"}},
+     {"tolerance", "relative_tolerance", "max_iterations", "newton", "cold_start_first_order", "grid_dt", "rtol",
+      "backward_rtol", "discretization"}},
     {"ipopt", {"tolerance", "max_iterations", "grid_dt", "hessian"}},
     {"nlopt",
      {"tolerance", "max_iterations", "grid_dt", "node_dt", "end_node_dt", "lbfgs_memory", "rtol", "algorithm",
@@ -114,8 +119,8 @@ void rejectForeignKeys(const ConfigNode& n, const std::string& method) {
 }  // namespace
 
 ProntoSolverOptions parseProntoSolverBlock(const ConfigNode& n, const ProntoSolverOptions& base) {
-  n.requireMapWithKeys({"method", "tolerance", "relative_tolerance", "max_iterations", "newton", "grid_dt", "rtol",
-                        "backward_rtol", "discretization"});
+  n.requireMapWithKeys({"method", "tolerance", "relative_tolerance", "max_iterations", "newton",
+                        "cold_start_first_order", "grid_dt", "rtol", "backward_rtol", "discretization"});
   readMethod(n, {"pronto"});
   ProntoSolverOptions o = base;
   prontoSettings(n, o);
@@ -123,8 +128,8 @@ ProntoSolverOptions parseProntoSolverBlock(const ConfigNode& n, const ProntoSolv
 }
 
 SeismicSolverOptions parseSeismicSolverBlock(const ConfigNode& n, std::string& method) {
-  n.requireMapWithKeys({"method", "tolerance", "relative_tolerance", "max_iterations", "newton", "grid_dt", "rtol",
-                        "backward_rtol", "hessian", "node_dt", "end_node_dt", "lbfgs_memory", "algorithm",
+  n.requireMapWithKeys({"method", "tolerance", "relative_tolerance", "max_iterations", "newton",
+                        "cold_start_first_order", "grid_dt", "rtol", "backward_rtol", "hessian", "node_dt", "end_node_dt", "lbfgs_memory", "algorithm",
                         "discretization", "checkpoint_steps", "feedback"});
   method = readMethod(n, {"pronto", "ipopt", "nlopt"});
   rejectForeignKeys(n, method);

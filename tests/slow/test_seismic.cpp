@@ -98,7 +98,8 @@ TEST(Seismic, ElCentroFirstTenSecondsDiscreteAgreesWithCvodes) {
   EXPECT_LT(std::sqrt(du2 / u2), 1e-2);
   // stage 0 (the first barrier weight): once the decrement is below 10 % of the cost (the
   // quadratic region; the first steps from the record's start are not in it), each step
-  // takes at least two orders off it; the last ones are Newton steps
+  // takes at least two orders off it, at a quadratic rate (relative to the cost, the next
+  // decrement at most 10 x the square of the last); the last ones are Newton steps
   std::vector<double> d;
   for (const auto& it : s.pronto->log)
     if (it.stage == 0 && it.step > 0) d.push_back(it.decrement);
@@ -107,9 +108,10 @@ TEST(Seismic, ElCentroFirstTenSecondsDiscreteAgreesWithCvodes) {
   for (std::size_t i = 1; i < d.size(); ++i)
     if (d[i - 1] < 0.1 * s.objective) {
       EXPECT_LT(d[i], 1e-2 * d[i - 1]) << s.fullReport();
+      EXPECT_LT(d[i] / s.objective, 10.0 * std::pow(d[i - 1] / s.objective, 2)) << s.fullReport();
       ++quadratic;
     }
-  EXPECT_GE(quadratic, 2) << s.fullReport();
+  EXPECT_GE(quadratic, 1) << s.fullReport();
   EXPECT_TRUE(s.pronto->log.back().newton);
   EXPECT_LT(rd.max_abs_u, spec.u_max);
   EXPECT_LT(rd.max_abs_x, spec.stroke);

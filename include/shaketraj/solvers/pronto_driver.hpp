@@ -96,6 +96,7 @@ class ProntoDriver {
 
   const ProntoOptions& o_;
   Backend& b_;
+  int first_order_left_ = 0;  // first-order iterations still to take on a cold start
 };
 
 // ======================= implementation =======================
@@ -132,7 +133,11 @@ typename ProntoDriver<Backend>::StageEnd ProntoDriver<Backend>::iterateStage(con
     log.stage = bc.stage();
     log.epsilon = bc.epsilon();
     log.delta = bc.delta();
-    bool newton = o_.newton;
+    bool newton = o_.newton && first_order_left_ == 0;
+    if (first_order_left_ > 0) {
+      --first_order_left_;
+      if (o_.newton) log.fallback = "first order on the cold start";
+    }
     ProntoDirection d;
     if (newton) {
       // A Newton LQ problem that breaks down is tried again with its second-order terms
@@ -298,6 +303,7 @@ Solution<typename Backend::Model> ProntoDriver<Backend>::solve(const TrackingPro
   S.barrier.delta = bc.delta();
   int index = 0;
   bool have_iterate = false;
+  first_order_left_ = warm_start ? 0 : std::max(0, o_.cold_start_first_order);
   try {
     b_.firstCurve(warm_start);
     b_.regulate();

@@ -20,6 +20,13 @@ struct ProntoOptions {
   /// Use the second-order terms (cost + co-state x dynamics Hessians); off: Gauss-Newton
   /// (first-order) directions only.
   bool newton = true;
+  /// On a cold start (no warm start: the first curve is the projection of the desired
+  /// curve), the first this-many iterations take the first-order direction. Far from the
+  /// optimum the residuals, and with them the co-states, are large: the Newton terms
+  /// (co-state x dynamics Hessians) then describe the cost worse than the Gauss-Newton
+  /// model does, and the first Newton step lands further from the optimum. 0: Newton from
+  /// the start. Default 1.
+  int cold_start_first_order = 1;
   double armijo_alpha = 0.4;            ///< sufficient-decrease fraction of Armijo's test
   double armijo_beta = 0.7;             ///< step reduction factor of the backtracking
   int armijo_max = 25;                  ///< backtracking steps at most
