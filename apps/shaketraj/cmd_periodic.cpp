@@ -74,6 +74,13 @@ void registerPeriodic(CLI::App& app, int& exit_code) {
     if (!run.converged()) {
       std::fprintf(stderr, "shaketraj: numerical failure: no periodic trajectory: %s%s%s\n", run.status.c_str(),
                    run.message.empty() ? "" : ": ", run.message.c_str());
+      // the diagnosis when the valve cannot supply the motion at all (docs/hybrid.md)
+      const ValveFlowDemand demand = hybridFlowDemand(config.problem);
+      if (config.problem.pressure_bounds && demand.exceeded())
+        std::fprintf(stderr,
+                     "shaketraj: the excitation asks more oil than the valve passes: %s; lower the excitation "
+                     "(excitation.w0 or Omega) or raise bounds.u_max or the table's Ps\n",
+                     demand.report().c_str());
       exit_code = kNumericalFailure;
       return;
     }

@@ -1,10 +1,12 @@
 #include "shaketraj/problems/hybrid.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 
 #include "shaketraj/core/riccati.hpp"
+#include "shaketraj/models/orifice_flow.hpp"
 
 namespace shaketraj {
 
@@ -154,6 +156,36 @@ PeriodicRun solvePeriodic(const HybridPeriodicProblem& hp, const PeriodicSolveOp
   return run;
 }
 
+ValveFlowDemand hybridFlowDemand(const HybridProblemSpec& spec) {
+  const TableParams& p = spec.table;
+  const HybridDesiredMotion motion(p, spec.building, spec.excitation);
+  const double X1 = std::abs(motion.floor1Amplitude()), Omega = spec.excitation.Omega;
+  const double range = p.Ps - p.Pr;
+  ValveFlowDemand d;
+  d.peak_velocity = Omega * X1;
+  const OrificeFlow q(p.orifice);
+  d.valve_velocity = (q(range, spec.u_max) + p.Kl * range) / p.Ap;
+  d.buffer = p.Ap * (p.x0 + X1) * range / p.kappa;
+  if (d.peak_velocity > d.valve_velocity) {
+    // Ap (V sin(theta) - v_valve) over the stretch of the half period where it is positive
+    const double th = std::asin(d.valve_velocity / d.peak_velocity);
+    d.shortfall = p.Ap / Omega *
+                  (2.0 * d.peak_velocity * std::cos(th) - d.valve_velocity * (std::numbers::pi - 2.0 * th));
+  }
+  return d;
+}
+
+std::string ValveFlowDemand::report() const {
+  char b[320];
+  std::snprintf(b, sizeof b,
+                "the desired table velocity peaks at %.3g m/s, the valve's largest inflow moves the table at %.3g "
+                "m/s: a shortfall of %.3g m^3 per half period against the %.3g m^3 the oil's compressibility "
+                "buffers%s",
+                peak_velocity, valve_velocity, shortfall, buffer,
+                exceeded() ? " (no drive within u_max keeps the chamber pressures in range)" : "");
+  return b;
+}
+
 PeriodicSweepPoint solvePeriodicAt(const HybridProblemSpec& spec, double frequency_hz,
                                    const PeriodicSolveOptions& options) {
   PeriodicSweepPoint pt;
@@ -165,6 +197,10 @@ PeriodicSweepPoint solvePeriodicAt(const HybridProblemSpec& spec, double frequen
   pt.within_stroke = pt.table_amplitude < s.table.x0;
   if (!pt.within_stroke) {
     pt.status = "stroke";
+    return pt;
+  }
+  if (s.pressure_bounds && hybridFlowDemand(s).exceeded()) {
+    pt.status = "flow";
     return pt;
   }
   const HybridPeriodicProblem hp(s);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -187,4 +188,38 @@ TEST(HybridPeriodic, PicardAndNewtonReachTheSameFixedPoint) {
   std::printf("spectral radius of d pi/d x0 %.4g, observed Picard contraction %.4g\n", rho, observed);
   EXPECT_GT(observed, 0.5 * rho);
   EXPECT_LT(observed, 2.0 * rho);
+}
+
+// The valve's flow against the desired motion's (problems/hybrid.hpp, ValveFlowDemand): the
+// closed-form shortfall against a quadrature of Ap v(t) - Q over a half period, and the
+// sweep's verdicts on data/hybrid.yaml's set-up: within the valve at 2 Hz and at 3.42 Hz
+// (where the spool reaches u_max and the period converges), beyond it near the building's
+// resonance (3.62 Hz: a peak velocity of 1.58 m/s against 1.04), where nothing is solved.
+TEST(HybridPeriodic, AMotionBeyondTheValvesFlowIsNotSolved) {
+  const double f_edge = 3.42359063, f_beyond = 3.622894657;
+  for (const double f : {2.0, f_edge, f_beyond}) {
+    HybridProblemSpec s = exampleSpec();
+    s.excitation.Omega = 2.0 * M_PI * f;
+    const ValveFlowDemand d = hybridFlowDemand(s);
+    const HybridDesiredMotion m(s.table, s.building, s.excitation);
+    const double V = s.excitation.Omega * std::abs(m.floor1Amplitude()), Ap = s.table.Ap;
+    ASSERT_NEAR(d.peak_velocity, V, 1e-12 * V);
+    const int n = 200000;
+    double q = 0;
+    for (int i = 0; i < n; ++i) {
+      const double th = M_PI * (i + 0.5) / n;
+      q += std::max(0.0, Ap * (V * std::sin(th) - d.valve_velocity)) * (M_PI / n) / s.excitation.Omega;
+    }
+    std::printf("%.4g Hz: %s\n", f, d.report().c_str());
+    EXPECT_NEAR(d.shortfall, q, 1e-6 * q + 1e-15) << f;
+    EXPECT_EQ(d.exceeded(), f == f_beyond) << f;
+  }
+  PeriodicSolveOptions o;
+  o.initial << 2.0e5, 0.0;
+  const PeriodicSweepPoint beyond = solvePeriodicAt(exampleSpec(), f_beyond, o);
+  EXPECT_EQ(beyond.status, "flow");
+  EXPECT_EQ(beyond.iterations, 0);
+  const PeriodicSweepPoint edge = solvePeriodicAt(exampleSpec(), f_edge, o);
+  EXPECT_TRUE(edge.converged()) << edge.status;
+  EXPECT_GT(edge.max_abs_u, 0.99 * exampleSpec().u_max);
 }

@@ -139,7 +139,10 @@ struct PeriodicSweepPoint {
   double frequency_hz = 0;
   double table_amplitude = 0;                    ///< |X1|, the desired table displacement amplitude [m]
   bool within_stroke = true;                     ///< |X1| below the table's half stroke (else not solved)
-  std::string status;                            ///< "converged", "stroke", or why the method failed
+  /// "converged", "stroke" (|X1| beyond the half stroke), "flow" (with the pressure bounds:
+  /// hybridFlowDemand exceeded, no drive within u_max keeps the pressures in range), or why
+  /// the method failed; for "stroke" and "flow" nothing is solved
+  std::string status;
   Eigen::Vector2d x0 = Eigen::Vector2d::Zero();  ///< periodic start [Pa]
   double max_abs_u = 0;                          ///< spool amplitude of the periodic period [m]
   double max_abs_dP = 0;                         ///< differential pressure amplitude [Pa]
@@ -149,6 +152,28 @@ struct PeriodicSweepPoint {
   /// The periodic trajectory was found.
   bool converged() const { return status == "converged"; }
 };
+
+/// Whether the valve can supply the oil the desired table motion of Example II displaces
+/// (docs/hybrid.md, "Where the valve runs out"). The table follows the desired floor motion
+/// x(t) = X1 sin(Omega t), so a chamber must take in Ap v(t). Into a chamber the valve can
+/// pass at most Q = q(Ps - Pr, u_max) (the supply land fully open, the chamber at return
+/// pressure) + Kl (Ps - Pr) (the leakage from the other chamber); where Ap v(t) exceeds it,
+/// the chamber's pressure must fall, and over a half period it can fall by at most Ps - Pr,
+/// which releases at most Ap (x0 + |X1|) (Ps - Pr) / kappa of oil. A shortfall above that
+/// holds for every drive within u_max: no trajectory keeps the chamber pressures in
+/// [Pr, Ps]. (The converse is not claimed: a demand within it may still be out of reach.)
+struct ValveFlowDemand {
+  double peak_velocity = 0.0;   ///< Omega |X1| [m/s]
+  double valve_velocity = 0.0;  ///< the largest inflow Q over Ap [m/s]
+  double shortfall = 0.0;       ///< of Ap v(t) over Q, over a half period [m^3]
+  double buffer = 0.0;          ///< the oil a chamber releases from Ps to Pr [m^3]
+  /// The shortfall exceeds the buffer: no drive within u_max keeps the pressures in range.
+  bool exceeded() const { return shortfall > buffer; }
+  /// One line: the velocities, the shortfall against the buffer.
+  std::string report() const;
+};
+/// The demand of Example II at `spec`'s excitation.
+ValveFlowDemand hybridFlowDemand(const HybridProblemSpec& spec);
 
 /// Example II at excitation frequency `frequency_hz` (the rest of `spec` as given): the
 /// desired table amplitude and, when it is within the stroke, the periodic trajectory's
