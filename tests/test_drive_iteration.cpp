@@ -74,6 +74,16 @@ double rmsAccelError(const ConsistentMotion& motion, const MeasuredTrial& t) {
   return std::sqrt(s / static_cast<double>(t.size()));
 }
 
+// Table A 15 % heavier, with a 20 % softer oil, 8 % less Cd and the spool lag `valve_tau`.
+TableParams mismatchedTable(double valve_tau = 0.0) {
+  TableParams p = referenceTableA();
+  p.Mt *= 1.15;
+  p.kappa *= 0.8;
+  p.orifice.Cd *= 0.92;
+  p.valve_tau = valve_tau;
+  return p;
+}
+
 double rms(const std::vector<double>& x) {
   double s = 0;
   for (const double v : x) s += v * v;
@@ -116,10 +126,7 @@ TEST(DriveIteration, OneStepOnTheIdentifiedModelCorrectsTheTable) {
   // the step on a model 2 % off the truth in each (what identify reaches) removes most of
   // the error.
   const ConsistentMotion motion = syntheticMotion();
-  TableParams truth = referenceTableA();
-  truth.Mt *= 1.15;
-  truth.kappa *= 0.8;
-  truth.orifice.Cd *= 0.92;
+  const TableParams truth = mismatchedTable();
   TableParams model = truth;
   model.Mt *= 1.02;
   model.kappa *= 0.98;
@@ -147,11 +154,7 @@ TEST(DriveIteration, IdentifyingFirstStepsOnTheFittedTable) {
   // to this trial (the lag included), and removes more of the error than the same step on
   // the nominal table.
   const ConsistentMotion motion = syntheticMotion();
-  TableParams truth = referenceTableA();
-  truth.Mt *= 1.15;
-  truth.kappa *= 0.8;
-  truth.orifice.Cd *= 0.92;
-  truth.valve_tau = 5e-3;
+  const TableParams truth = mismatchedTable(5e-3);
   const std::vector<double> u0 = plan(motion, referenceTableA());
   TrialEmulationOptions eo;
   eo.dt = kDt;
