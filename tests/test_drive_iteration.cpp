@@ -296,6 +296,10 @@ TEST(DriveIteration, RejectsATrialThatDoesNotFit) {
   SeismicProblemSpec other = spec;
   other.t_end = 2.0;  // not the trial's span
   EXPECT_THROW(iterateDrive(motion, other, good, {}), std::invalid_argument);
+  DriveIterationOptions frf_fit;
+  frf_fit.method = DriveIterationOptions::Method::Frf;
+  frf_fit.identify.push_back(*fitUnknownFromString("Mt"));
+  EXPECT_THROW(iterateDrive(motion, spec, good, frf_fit), std::invalid_argument);
   SeismicProblemSpec delayed = spec;
   delayed.table.valve_delay = 2e-3;
   EXPECT_THROW(iterateDrive(motion, delayed, good, {}), std::invalid_argument);

@@ -4,8 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <complex>
-#include <memory>
 #include <cstdio>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <unsupported/Eigen/FFT>
@@ -380,7 +380,10 @@ TrackingProblem<ShaketableModel<double>> correctedProblem(const ConsistentMotion
     throw std::invalid_argument("correctedProblem: the disturbance needs x, v and a on at least 2 samples");
   if (!(dt > 0.0)) throw std::invalid_argument("correctedProblem: the step must be > 0");
   TrackingProblem<TableModel> tp = seismicProblem(motion, spec, model);
-  const auto held = std::make_shared<const TrialDisturbance>(d);
+  struct Shift {
+    std::vector<double> x, v, a;
+  };
+  const auto held = std::make_shared<const Shift>(Shift{d.x, d.v, d.a});
   const double k = spec.table.Mt / spec.table.Ap;
   tp.reference = [ref = tp.reference, held, dt, k](double t, TableModel::State& xd, TableModel::Input& ud) {
     ref(t, xd, ud);
@@ -433,6 +436,8 @@ DriveIterationResult iterateDrive(const ConsistentMotion& motion, const SeismicP
   }
   if (!(o.gain > 0.0 && o.gain <= 1.0)) throw std::invalid_argument("iterateDrive: the gain must be in (0, 1]");
   if (!(o.disturbance_cutoff_hz >= 0.0)) throw std::invalid_argument("iterateDrive: the cutoff must be >= 0");
+  if (!o.identify.empty() && o.method != DriveIterationOptions::Method::Model)
+    throw std::invalid_argument("iterateDrive: identify applies to the model method");
   if (spec.table.valve_delay > 0.0)
     throw std::invalid_argument("iterateDrive: a table with a valve_delay is not supported (docs/iteration.md)");
   const double t_last = trial.t0 + static_cast<double>(n - 1) * trial.dt;

@@ -140,7 +140,8 @@ struct DriveIterationResult {
 /// and bounds; t_begin and t_end must be the trial's first and last sample times, and x0 the
 /// state at t_begin). Throws std::invalid_argument for a trial that does not fit (fewer than 3
 /// samples, a non-finite sample, no x or a, times that are not spec's window, a non-positive
-/// step), a gain outside (0, 1], or a table with a valve_delay (not supported here).
+/// step), a gain outside (0, 1], `identify` with the FRF method, or a table with a
+/// valve_delay (not supported here).
 /// Numerical trouble of the model method's solve is in `solver` (converged() false).
 DriveIterationResult iterateDrive(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
                                   const MeasuredTrial& trial, const DriveIterationOptions& options = {});
