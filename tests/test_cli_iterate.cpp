@@ -108,7 +108,7 @@ TEST_F(CliIterate, FitsTheTableToTheTrialFirst) {
   // iteration.identify: the table fitted to the trial (15 % heavier, 20 % softer oil) and
   // written as identified.yaml, the step taken on it
   planAndPlay();
-  const std::vector<std::string> all = {"drive.csv",    "drive.f64",    "drive.json",
+  const std::vector<std::string> all = {"drive.csv",       "drive.f64",    "drive.json",
                                         "identified.yaml", "summary.json", "trajectory.csv"};
   ASSERT_EQ(run("iterate -q " + job("iteration: {identify: {estimate: [Mt, kappa]}}\n").string()), 0) << out_ << err_;
   EXPECT_EQ(outputs(), all);
@@ -121,9 +121,9 @@ TEST_F(CliIterate, FitsTheTableToTheTrialFirst) {
   EXPECT_TRUE(contains(slurp(dir_ / "out" / "identified.yaml"), "shaketraj iterate")) << "names the command";
   EXPECT_TRUE(contains(out_, "identified.yaml")) << out_;
   // a fit that does not converge: exit 3, summary.json only (the earlier run's files removed)
-  EXPECT_EQ(run("iterate -q " + job("iteration: {identify: {estimate: [Mt, kappa], fit: {max_iterations: 1}}}\n")
-                                    .string()),
-            3)
+  EXPECT_EQ(
+      run("iterate -q " + job("iteration: {identify: {estimate: [Mt, kappa], fit: {max_iterations: 1}}}\n").string()),
+      3)
       << out_ << err_;
   EXPECT_EQ(outputs(), (std::vector<std::string>{"summary.json"}));
   EXPECT_TRUE(contains(err_, "the identification stopped with max_iterations")) << err_;
@@ -148,8 +148,7 @@ TEST_F(CliIterate, TheShippedWalkThroughRuns) {
   const std::string js = slurp(step / "summary.json");
   EXPECT_NEAR(jsonNumber(js, "Mt", "value") / (1.15 * referenceTableA().Mt), 1.0, 0.01) << js;
   EXPECT_NEAR(jsonNumber(js, "valve_tau", "value") / 5e-3, 1.0, 0.02) << js;
-  EXPECT_LT(jsonNumber(js, "predicted", "rms_accel_error"), 0.3 * jsonNumber(js, "measured", "rms_accel_error"))
-      << js;
+  EXPECT_LT(jsonNumber(js, "predicted", "rms_accel_error"), 0.3 * jsonNumber(js, "measured", "rms_accel_error")) << js;
 }
 
 TEST_F(CliIterate, BadJobsNameTheFileAndTheKey) {

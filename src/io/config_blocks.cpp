@@ -129,8 +129,8 @@ ProntoSolverOptions parseProntoSolverBlock(const ConfigNode& n, const ProntoSolv
 
 SeismicSolverOptions parseSeismicSolverBlock(const ConfigNode& n, std::string& method) {
   n.requireMapWithKeys({"method", "tolerance", "relative_tolerance", "max_iterations", "newton",
-                        "cold_start_first_order", "grid_dt", "rtol", "backward_rtol", "hessian", "node_dt", "end_node_dt", "lbfgs_memory", "algorithm",
-                        "discretization", "checkpoint_steps", "feedback"});
+                        "cold_start_first_order", "grid_dt", "rtol", "backward_rtol", "hessian", "node_dt",
+                        "end_node_dt", "lbfgs_memory", "algorithm", "discretization", "checkpoint_steps", "feedback"});
   method = readMethod(n, {"pronto", "ipopt", "nlopt"});
   rejectForeignKeys(n, method);
   SeismicSolverOptions o;

@@ -24,7 +24,8 @@ Json number(double v) { return Json(v); }  // non-finite -> null (json.hpp)
 std::string identifiedTableYaml(const IdentifyConfig& config, const IdentificationResult& result) {
   const IdentificationSummary& s = result.summary;
   std::ostringstream o;
-  o << "# Identified by `shaketraj " << config.command << " " << config.source << "` from " << config.measured.path << "\n"
+  o << "# Identified by `shaketraj " << config.command << " " << config.source << "` from " << config.measured.path
+    << "\n"
     << "# " << s.briefReport() << "\n"
     << "# estimate (std error, relative):\n";
   for (const FitEstimate& e : s.estimates) {

@@ -513,9 +513,9 @@ std::string DriveIterationResult::briefReport() const {
       b, sizeof b,
       "iterate (%s): measured rms accel error %.4g m/s^2 -> predicted %.4g m/s^2 for the next drive, %.2f s%s",
       toString(method), measured.rms_accel, predicted.rms_accel, time_s,
-      converged()                                                    ? ""
+      converged()                                              ? ""
       : identification && !identification->summary.converged() ? " (the identification did not converge)"
-                                                                  : " (the corrected problem did not converge)");
+                                                               : " (the corrected problem did not converge)");
   return b;
 }
 

@@ -169,8 +169,8 @@ ValveFlowDemand hybridFlowDemand(const HybridProblemSpec& spec) {
   if (d.peak_velocity > d.valve_velocity) {
     // Ap (V sin(theta) - v_valve) over the stretch of the half period where it is positive
     const double th = std::asin(d.valve_velocity / d.peak_velocity);
-    d.shortfall = p.Ap / Omega *
-                  (2.0 * d.peak_velocity * std::cos(th) - d.valve_velocity * (std::numbers::pi - 2.0 * th));
+    d.shortfall =
+        p.Ap / Omega * (2.0 * d.peak_velocity * std::cos(th) - d.valve_velocity * (std::numbers::pi - 2.0 * th));
   }
   return d;
 }

@@ -10,18 +10,18 @@
 #include <random>
 #include <type_traits>
 
-#include "shaketraj/core/riccati.hpp"
-#include "shaketraj/models/linearization.hpp"
-#include "shaketraj/models/shaketable.hpp"
-#include "shaketraj/solvers/pronto.hpp"
-#include "shaketraj/solvers/pronto_discrete.hpp"
 #include "shaketraj/control/drive_signal.hpp"
+#include "shaketraj/core/riccati.hpp"
 #include "shaketraj/io/drive_file.hpp"
 #include "shaketraj/io/record.hpp"
+#include "shaketraj/models/linearization.hpp"
+#include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/problems/drive_iteration.hpp"
 #include "shaketraj/problems/seismic.hpp"
 #include "shaketraj/problems/trial.hpp"
 #include "shaketraj/problems/weights_design.hpp"
+#include "shaketraj/solvers/pronto.hpp"
+#include "shaketraj/solvers/pronto_discrete.hpp"
 
 using namespace shaketraj;
 using Model = ShaketableModel<double>;
@@ -343,7 +343,8 @@ void checkAdjointAndDecrement(const TrackingProblem<Model>& pr, double h, const 
     openLoop(up, ip);
     openLoop(um, im);
     const double fd = (ip.c.cost - im.c.cost) / (2 * eps);
-    EXPECT_LT(std::abs(dj - fd), 1e-6 * std::abs(fd)) << what << ", trial " << trial << ": adjoint " << dj << ", FD " << fd;
+    EXPECT_LT(std::abs(dj - fd), 1e-6 * std::abs(fd))
+        << what << ", trial " << trial << ": adjoint " << dj << ", FD " << fd;
   }
   // Dh(xi) zeta of the Newton and of the first-order direction against the projected cost
   for (bool newton : {true, false}) {
@@ -358,7 +359,8 @@ void checkAdjointAndDecrement(const TrackingProblem<Model>& pr, double h, const 
     ASSERT_TRUE(solver.rollout(S, xi, -gam, true, pm));
     const double fd = (pp.c.cost - pm.c.cost) / (2 * gam);
     EXPECT_LT(dh, 0.0) << what;
-    EXPECT_LT(std::abs(dh - fd), 1e-6 * std::abs(fd)) << what << ", newton " << newton << ": Dh " << dh << ", FD " << fd;
+    EXPECT_LT(std::abs(dh - fd), 1e-6 * std::abs(fd))
+        << what << ", newton " << newton << ": Dh " << dh << ", FD " << fd;
   }
 }
 

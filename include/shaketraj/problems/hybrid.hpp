@@ -94,8 +94,8 @@ struct PeriodicSolveOptions {
 
 /// The fixed point of pi (Newton) that a periodic-optimum run is compared with.
 struct PeriodicFixedPointComparison {
-  bool available = false;  ///< the run was `optimum` (the fixed point was computed)
-  std::string status;      ///< "converged", or why it stopped
+  bool available = false;                        ///< the run was `optimum` (the fixed point was computed)
+  std::string status;                            ///< "converged", or why it stopped
   Eigen::Vector2d x0 = Eigen::Vector2d::Zero();  ///< its periodic start [Pa]
   double objective = 0;          ///< eq. 17 with the terminal term (the fixed-start problem's objective)
   double running_objective = 0;  ///< the same without the terminal term: the periodic optimum's functional
@@ -137,8 +137,8 @@ PeriodicRun solvePeriodic(const HybridPeriodicProblem& problem, const PeriodicSo
 /// One frequency of an excitation sweep.
 struct PeriodicSweepPoint {
   double frequency_hz = 0;
-  double table_amplitude = 0;                    ///< |X1|, the desired table displacement amplitude [m]
-  bool within_stroke = true;                     ///< |X1| below the table's half stroke (else not solved)
+  double table_amplitude = 0;  ///< |X1|, the desired table displacement amplitude [m]
+  bool within_stroke = true;   ///< |X1| below the table's half stroke (else not solved)
   /// "converged", "stroke" (|X1| beyond the half stroke), "flow" (with the pressure bounds:
   /// hybridFlowDemand exceeded, no drive within u_max keeps the pressures in range), or why
   /// the method failed; for "stroke" and "flow" nothing is solved

@@ -172,10 +172,11 @@ struct TrialSimulation {
 };
 
 /// Simulates `trial`'s command on `table` from `initial_state` (x, v, dP, sP; the spool, when
-/// the table has a lag, starts at rest, 0, as the trial emulator's and the lifted problem's). When `unknowns` is non-empty, also the
-/// Jacobian over them at their values in `table` / `initial_state` (scaled as in the fit: the
-/// derivative over log p of a table parameter, over s / scale of a state). The command is
-/// delayed by table.valve_delay (linear interpolation of the samples; zero before the delay).
+/// the table has a lag, starts at rest, 0, as the trial emulator's and the lifted problem's).
+/// When `unknowns` is non-empty, also the Jacobian over them at their values in `table` /
+/// `initial_state` (scaled as in the fit: the derivative over log p of a table parameter,
+/// over s / scale of a state). The command is delayed by table.valve_delay (linear
+/// interpolation of the samples; zero before the delay).
 TrialSimulation simulateTrial(const TableParams& table, const MeasuredTrial& trial,
                               const Eigen::Vector4d& initial_state, const std::vector<FitUnknown>& unknowns,
                               const IdentificationOptions& options = {});
