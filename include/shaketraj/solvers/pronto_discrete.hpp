@@ -48,16 +48,18 @@
 /// pressure near the supply or return pressure the orifice law is steep and a step can fall
 /// outside. So the back end verifies the result: every step is checked (rk4Amplification,
 /// the eigenvalues of h f_x at the step's start, computed only where ||h f_x|| in scaled
-/// variables exceeds 1), and a step outside the region makes the status IntegratorFailed
+/// variables exceeds kRk4SafeRadius), and a step outside the region makes the status IntegratorFailed
 /// with the time and h |lambda| in the message: use a smaller step or the continuous back
 /// end. A roll-out that blows up during the iteration has a non-finite cost, which the line
 /// search rejects.
 ///
 /// Storage: the trajectory, gains, linearisation and direction on the grid, preallocated
-/// once per solve; the inner loops allocate nothing.
+/// once per solve; the inner loops allocate nothing. The matrix products of the step map and
+/// the Riccati recursions are lazy (coefficient-based): Eigen would hand a fixed-size product
+/// of more than 20 rows, columns and depth in all (the table with a specimen's 8 to 11 states)
+/// to its blocked GEMM kernel, whose packing costs more than the product at these sizes.
 
 #include <Eigen/Dense>
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -230,7 +232,7 @@ class Rk4StepMap {
       s.fx = fx;
       s.lx = lx;
       MatXY dk;  // dk_i / dy
-      dk.noalias() = fx * dX;
+      dk.noalias() = fx.lazyProduct(dX);
       dk.noalias() += fu * du_[ii];
       dc.noalias() += (kW[i] * h) * (lx.transpose() * dX + lu.transpose() * du_[ii]);
       dPhi += (kW[i] * h) * dk;
@@ -257,7 +259,7 @@ class Rk4StepMap {
       const std::size_t ii = static_cast<std::size_t>(i);
       S_.template model<1>(d_, X, stageInput(i, u0, u1), t + kC[i] * h, f, &fx, &fu, nullptr);
       MatXY dk;
-      dk.noalias() = fx * dX;
+      dk.noalias() = fx.lazyProduct(dX);
       dk.noalias() += fu * du_[ii];
       dPhi += (kW[i] * h) * dk;
       if (i < 3) {
@@ -299,7 +301,8 @@ class Rk4StepMap {
     W.setZero();
     for (std::size_t i = 0; i < 4; ++i) {
       const MatP M = th > 0.0 ? MatP(G[i] + th * D[i]) : G[i];
-      W.noalias() += st_[i].J.transpose() * M * st_[i].J;
+      const MatPY MJ = M.lazyProduct(st_[i].J);
+      W.noalias() += st_[i].J.transpose().lazyProduct(MJ);
     }
     return th;
   }
@@ -334,25 +337,26 @@ class Rk4StepMap {
 };
 
 /// Largest amplification |R(z)| of RK4, R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24, over the
-/// eigenvalues z of `hA` (h times a Jacobian f_x) with Re z <= 0, i.e. over the modes that
-/// the exact flow does not amplify; above 1 the step is numerically unstable there. Returns
-/// 0 when ||hA||_inf <= 1 (the eigenvalues then lie in the half disk |z| <= 1, Re z <= 0,
-/// inside RK4's region: no eigenvalue computation needed). `h_lambda` receives the largest
-/// |z| of the eigenvalues examined.
+/// eigenvalues z of `hA` (h times a Jacobian f_x, square) with Re z <= 0, i.e. over the modes
+/// that the exact flow does not amplify; above 1 the step is numerically unstable there.
+/// `h_lambda` receives the largest |z| of the eigenvalues. Compiled once for every size (the
+/// eigenvalues of a dynamic matrix: an eigen-solver per fixed size costs more compilation than
+/// the rest of a back end's checks; this runs only on the steps the test below lets through).
+double rk4AmplificationOfEigenvalues(const Eigen::Ref<const Eigen::MatrixXd>& hA, double* h_lambda = nullptr);
+
+/// A half disk |z| <= kRk4SafeRadius, Re z <= 0, that lies inside RK4's stability region
+/// |R(z)| <= 1: the region's boundary comes nearest to 0 in the left half plane at |z| = 2.6156
+/// (it meets the imaginary axis at 2.83 and the negative real axis at 2.79); tested.
+inline constexpr double kRk4SafeRadius = 2.5;
+
+/// rk4AmplificationOfEigenvalues, or 0 when ||hA||_inf <= kRk4SafeRadius (every eigenvalue
+/// then has |z| <= ||hA||_inf, so those with Re z <= 0 lie in the safe half disk: no
+/// eigenvalue computation needed, and `h_lambda` is set to 0).
 template <int NX>
 double rk4Amplification(const Eigen::Matrix<double, NX, NX>& hA, double* h_lambda = nullptr) {
   if (h_lambda) *h_lambda = 0.0;
-  if (hA.cwiseAbs().rowwise().sum().maxCoeff() <= 1.0) return 0.0;
-  const Eigen::Matrix<std::complex<double>, NX, 1> z =
-      Eigen::EigenSolver<Eigen::Matrix<double, NX, NX>>(hA, false).eigenvalues();
-  double amp = 0.0;
-  for (int i = 0; i < NX; ++i) {
-    if (h_lambda) *h_lambda = std::max(*h_lambda, std::abs(z(i)));
-    if (z(i).real() > 0.0) continue;
-    const std::complex<double> R = 1.0 + z(i) * (1.0 + z(i) * (0.5 + z(i) * (1.0 / 6 + z(i) / 24.0)));
-    amp = std::max(amp, std::abs(R));
-  }
-  return amp;
+  if (hA.cwiseAbs().rowwise().sum().maxCoeff() <= kRk4SafeRadius) return 0.0;
+  return rk4AmplificationOfEigenvalues(hA, h_lambda);
 }
 
 /// The discrete back end (see the file comment) for the PRONTO driver; its building blocks
@@ -733,7 +737,8 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
         ok = false;
         break;
       }
-      P = W.template topLeftCorner<NS, NS>() + A.transpose() * P * A - Rux.transpose() * s.Ko;
+      const MatS PA = P.lazyProduct(A);
+      P = W.template topLeftCorner<NS, NS>() + A.transpose().lazyProduct(PA) - Rux.transpose() * s.Ko;
       P = 0.5 * (P + P.transpose()).eval();
       r = s.a + A.transpose() * r - s.Ko.transpose() * g;
       curvature = std::max(curvature, W.norm() / h);
@@ -747,7 +752,8 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
       // co-state of h o P along the closed loop
       lambda = A.transpose() * lambda + s.a - s.Kr.transpose() * (s.b + B.transpose() * lambda);
     }
-    Pr = Qr + A.transpose() * Pr * A - s.Kr.transpose() * (PrB.transpose() * A);
+    const MatS PrA = Pr.lazyProduct(A);
+    Pr = Qr + A.transpose().lazyProduct(PrA) - s.Kr.transpose() * (PrB.transpose() * A);
     Pr = 0.5 * (Pr + Pr.transpose()).eval();
   }
   if (ok && !regulator_only) {
