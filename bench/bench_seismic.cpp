@@ -4,6 +4,7 @@
 // is absent.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -13,6 +14,7 @@
 
 #include "shaketraj/io/record.hpp"
 #include "shaketraj/problems/seismic.hpp"
+#include "shaketraj/problems/seismic_specimen.hpp"
 #include "shaketraj/problems/weights_design.hpp"
 
 using namespace shaketraj;
@@ -198,6 +200,43 @@ BENCHMARK(BM_SeismicElCentroCompare)
     ->ArgNames({"t_end", "step_us"})
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
+
+// The full record on the discrete back end (2 ms) on table A bare (state.range(0) = 0) and
+// carrying the two-mode specimen of data/specimen/two_modes.yaml (state.range(0) = 2: 1600 kg at
+// 3 Hz, 2 %; 400 kg at 11 Hz, 3 %; P1 the ARE of the whole linearisation). Five repetitions,
+// with their min, median and max: the specimen's solve is meant to stay within 2x the bare one's.
+void BM_SeismicElCentroSpecimen(benchmark::State& state) {
+  const ConsistentMotion* m = motion();
+  if (!m) {
+    state.SkipWithError(("El Centro record not present: " + elCentro()).c_str());
+    return;
+  }
+  SeismicProblemSpec spec = elCentroSpec(*m, 0);
+  if (state.range(0) == 2) {
+    spec.table.specimen.modes = {{1600.0, 3.0, 0.02}, {400.0, 11.0, 0.03}};
+    spec.P1_specimen = specimenTerminalWeight(spec.table, spec.Q, spec.R);
+  }
+  SeismicResult r;
+  for (auto _ : state) {
+    r = solveSeismic(*m, spec);
+    benchmark::DoNotOptimize(r.solution.x.data());
+  }
+  if (!r.solution.summary.converged()) {
+    state.SkipWithError(("not converged: " + r.solution.summary.briefReport()).c_str());
+    return;
+  }
+  reportCounters(state, spec, r);
+  state.counters["modes"] = static_cast<double>(state.range(0));
+}
+BENCHMARK(BM_SeismicElCentroSpecimen)
+    ->Arg(0)
+    ->Arg(2)
+    ->ArgName("modes")
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->Repetitions(5)
+    ->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); })
+    ->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
 
 }  // namespace
 

@@ -1,4 +1,5 @@
-// shaketraj describe <table.yaml>: parameters and derived quantities of a table.
+// shaketraj describe <table.yaml | job.yaml> [--specimen specimen.yaml]: parameters and
+// derived quantities of a table, and with a specimen the coupled modes and anti-resonances.
 #include <cstdio>
 #include <string>
 
@@ -9,13 +10,26 @@
 namespace shaketraj::cli {
 
 void registerDescribe(CLI::App& app, int& exit_code) {
-  auto* cmd = app.add_subcommand("describe", "Parameters and derived quantities of a table (oil column, capacities)");
+  auto* cmd = app.add_subcommand(
+      "describe",
+      "Parameters and derived quantities of a table (oil column, capacities); with a specimen its coupled modes and "
+      "anti-resonances");
   auto path = std::make_shared<std::string>();
-  cmd->add_option("table", *path, "table YAML file (keys: the model symbols of docs/models.md, SI units)")->required();
-  cmd->callback([path, &exit_code]() {
-    const TableConfig t = loadTableConfig(*path);
+  auto specimen = std::make_shared<std::string>();
+  cmd->add_option("table", *path,
+                  "table YAML file (keys: the model symbols of docs/models.md, SI units), or a job file (its table: "
+                  "and specimen: blocks)")
+      ->required();
+  cmd->add_option("--specimen", *specimen, "specimen YAML file {modes: [{mass:, frequency:, damping:}, ...]}");
+  cmd->callback([path, specimen, &exit_code]() {
+    TableConfig t = loadTableOfFile(*path);
+    if (!specimen->empty()) {
+      const SpecimenConfig sc = loadSpecimenConfig(*specimen);
+      t.params.specimen = sc.params;
+      t.specimen_name = sc.name;
+    }
     const TableSummary s = summarizeTable(t.params);
-    std::fputs(formatTableSummary(t.params, s, t.name).c_str(), stdout);
+    std::fputs(formatTableSummary(t.params, s, t.name, t.specimen_name).c_str(), stdout);
     exit_code = kOk;
   });
 }

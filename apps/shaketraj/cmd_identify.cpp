@@ -51,16 +51,22 @@ void registerIdentify(CLI::App& app, int& exit_code) {
                       csv = (dir / "fit.csv").string(), png = (dir / "fit.png").string();
     writeFileAtomically(csv, identifyFitCsv(trial, result));
     const bool plotted = !args->no_plot && plotIdentificationFit(png, trial, result);
+    const std::string specimen_yaml = (dir / "identified_specimen.yaml").string();
+    const std::string specimen_text = identifiedSpecimenYaml(config, result);
     if (s.converged()) {
       writeFileAtomically(yaml, identifiedTableYaml(config, result));
-    } else {
-      // a failed fit leaves no table behind, not even an earlier run's
-      std::filesystem::remove(yaml, ec);
+      if (!specimen_text.empty()) writeFileAtomically(specimen_yaml, specimen_text);
+    }
+    if (!s.converged() || specimen_text.empty()) {
+      // a failed fit leaves no table or specimen behind, not even an earlier run's
+      if (!s.converged()) std::filesystem::remove(yaml, ec);
+      std::filesystem::remove(specimen_yaml, ec);
     }
     writeFileAtomically(json, identifySummaryJson(config, trial, result).dump());
 
     std::fputs(s.fullReport().c_str(), stdout);
     if (s.converged()) std::printf("wrote       %s\n", yaml.c_str());
+    if (s.converged() && !specimen_text.empty()) std::printf("wrote       %s\n", specimen_yaml.c_str());
     std::printf("wrote       %s\n", json.c_str());
     std::printf("wrote       %s\n", csv.c_str());
     if (plotted)

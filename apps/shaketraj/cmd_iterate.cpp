@@ -66,14 +66,16 @@ void registerIterate(CLI::App& app, int& exit_code) {
     const std::string csv = (dir / "trajectory.csv").string(), json = (dir / "summary.json").string();
     const std::vector<std::string> drive_files = {(dir / "drive.csv").string(), (dir / "drive.f64").string(),
                                                   (dir / "drive.json").string()};
-    const std::string identified = (dir / "identified.yaml").string();
+    const std::string identified = (dir / "identified.yaml").string(),
+                      identified_specimen = (dir / "identified_specimen.yaml").string();
     const bool fitted = result.identification && result.identification->summary.converged();
-    if (fitted) {
-      writeFileAtomically(identified, identifiedTableYaml(config.identifyJob(), *result.identification));
-    } else {
-      // identified.yaml is this run's fitted table or nothing, never an earlier run's
-      std::filesystem::remove(identified, ec);
-    }
+    const std::string specimen_text =
+        fitted ? identifiedSpecimenYaml(config.identifyJob(), *result.identification) : std::string();
+    if (fitted) writeFileAtomically(identified, identifiedTableYaml(config.identifyJob(), *result.identification));
+    if (!specimen_text.empty()) writeFileAtomically(identified_specimen, specimen_text);
+    // identified*.yaml are this run's fitted table and specimen or nothing, never an earlier run's
+    if (!fitted) std::filesystem::remove(identified, ec);
+    if (specimen_text.empty()) std::filesystem::remove(identified_specimen, ec);
     if (result.converged()) {
       writeFileAtomically(csv, seismicTrajectoryCsv(result.next, result.t0));
       const DriveSignal d = nextDrive(result, played);
@@ -90,6 +92,7 @@ void registerIterate(CLI::App& app, int& exit_code) {
 
     std::fputs(result.fullReport().c_str(), stdout);
     if (fitted) std::printf("wrote       %s\n", identified.c_str());
+    if (!specimen_text.empty()) std::printf("wrote       %s\n", identified_specimen.c_str());
     if (result.converged()) {
       std::printf("wrote       %s\n", csv.c_str());
       for (const std::string& f : drive_files) std::printf("wrote       %s\n", f.c_str());

@@ -26,7 +26,8 @@ CheckConfig checkConfigFromNode(const ConfigNode& root, const std::vector<const 
   c.job = solveConfigFromNode(root, keys, record);
   if (!root.has("check")) return c;
   const detail::ConfigNode k = root.child("check");
-  k.requireMapWithKeys({"band", "spectrum", "scale_search", "bandwidth_period", "near_bound_fraction"});
+  k.requireMapWithKeys(
+      {"band", "spectrum", "scale_search", "bandwidth_period", "near_bound_fraction", "specimen_force_share"});
   FeasibilityOptions& o = c.check;
   if (k.has("band")) {
     const detail::ConfigNode b = k.child("band");
@@ -75,6 +76,10 @@ CheckConfig checkConfigFromNode(const ConfigNode& root, const std::vector<const 
   if (k.has("near_bound_fraction")) {
     o.near_bound_fraction = positive(k, "near_bound_fraction");
     if (o.near_bound_fraction > 1.0) k.child("near_bound_fraction").fail("must be at most 1");
+  }
+  if (k.has("specimen_force_share")) {
+    o.specimen_force_share = positive(k, "specimen_force_share");
+    if (o.specimen_force_share > 1.0) k.child("specimen_force_share").fail("must be at most 1");
   }
   return c;
 }

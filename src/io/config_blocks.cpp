@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <utility>
 #include <vector>
 
@@ -14,6 +15,57 @@ TableConfig parseTableBlock(const ConfigNode& n) {
   if (!n.isScalar()) n.fail("expected a table file name or a mapping of the table keys");
   const std::string path = resolveAgainstConfig(n.asString(), n.file());
   return loadTableConfig(path);
+}
+
+SpecimenBlock specimenFromNode(const ConfigNode& n) {
+  n.requireMapWithKeys({"name", "modes"});
+  SpecimenBlock b;
+  if (n.has("name")) b.config.name = n.string("name");
+  const ConfigNode modes = n.child("modes");
+  if (!modes.isSequence()) modes.fail("expected a list of modes, each {mass: kg, frequency: Hz, damping: fraction}");
+  for (std::size_t i = 0; i < modes.size(); ++i) {
+    const ConfigNode m = modes.at(i);
+    m.requireMapWithKeys({"mass", "frequency", "damping"});
+    SpecimenMode q;
+    q.mass = m.number("mass");
+    if (!(q.mass > 0.0)) m.child("mass").fail("expected a positive modal mass [kg]");
+    q.frequency = m.number("frequency");
+    if (!(q.frequency > 0.0)) m.child("frequency").fail("expected a positive natural frequency [Hz]");
+    q.damping = m.number("damping");
+    if (!(q.damping >= 0.0 && q.damping < 1.0))
+      m.child("damping").fail("expected a damping ratio in [0, 1) (a fraction of critical, e.g. 0.02)");
+    b.config.params.modes.push_back(q);
+    b.frequency_at.push_back(m.child("frequency").location());
+  }
+  return b;
+}
+
+SpecimenBlock parseSpecimenBlock(const ConfigNode& n) {
+  if (n.isMap()) return specimenFromNode(n);
+  if (!n.isScalar()) n.fail("expected a specimen file name or a mapping {modes: [{mass:, frequency:, damping:}, ...]}");
+  return specimenFromNode(ConfigNode::loadFile(resolveAgainstConfig(n.asString(), n.file())));
+}
+
+std::optional<SpecimenBlock> readJobSpecimen(const ConfigNode& root, TableConfig& table) {
+  if (!root.has("specimen")) return std::nullopt;
+  SpecimenBlock b = parseSpecimenBlock(root.child("specimen"));
+  table.params.specimen = b.config.params;
+  table.specimen_name = b.config.name;
+  return b;
+}
+
+void checkSpecimenResolved(const SpecimenBlock& b, double step, double steps_per_period, const std::string& step_key) {
+  for (std::size_t i = 0; i < b.config.params.modes.size(); ++i) {
+    const double f = b.config.params.modes[i].frequency;
+    const double largest = 1.0 / (steps_per_period * f);
+    if (step > largest * (1.0 + 1e-12)) {
+      std::ostringstream m;
+      m.precision(4);
+      m << "the mode at " << f << " Hz needs a step of at most " << largest * 1e3 << " ms (" << steps_per_period
+        << " steps per period) to be resolved; " << step_key << " is " << step * 1e3 << " ms";
+      b.frequency_at[i].fail(m.str());
+    }
+  }
 }
 
 namespace {

@@ -20,6 +20,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "io/yaml_node.hpp"
 #include "shaketraj/io/table_config.hpp"
@@ -35,6 +36,24 @@ TableConfig tableFromNode(const ConfigNode& n);
 
 /// `table:` as a file name (resolved like every config path) or an inline mapping.
 TableConfig parseTableBlock(const ConfigNode& n);
+
+/// A specimen mapping (io/table_config.hpp's SpecimenConfig) with where each mode's
+/// frequency was given, for the checks that need the solver's step.
+struct SpecimenBlock {
+  SpecimenConfig config;
+  std::vector<ConfigLocation> frequency_at;  ///< modes[i].frequency
+};
+/// Validates a specimen mapping {name:, modes: [...]}.
+SpecimenBlock specimenFromNode(const ConfigNode& n);
+/// `specimen:` as a file name (resolved like every config path) or an inline mapping.
+SpecimenBlock parseSpecimenBlock(const ConfigNode& n);
+/// The job's `specimen:` block, when `root` has one, put into `table` (params.specimen and
+/// specimen_name); none otherwise.
+std::optional<SpecimenBlock> readJobSpecimen(const ConfigNode& root, TableConfig& table);
+/// Each mode's period must span at least `steps_per_period` steps of `step` [s]: an
+/// InputError at the mode's frequency otherwise, naming the step (`step_key`, e.g.
+/// "solver.discretization.step") and the largest that would resolve the mode.
+void checkSpecimenResolved(const SpecimenBlock& b, double step, double steps_per_period, const std::string& step_key);
 
 /// The `solver:` block for jobs that PRONTO alone solves (method: pronto, if given): the
 /// keys given replace the values of `base`.

@@ -6,6 +6,7 @@
 #include "io/record_config.hpp"
 #include "io/yaml_node.hpp"
 #include "shaketraj/io/drive_file.hpp"
+#include "shaketraj/models/table_model.hpp"
 
 namespace shaketraj {
 
@@ -24,10 +25,13 @@ std::uint64_t seedOf(const ConfigNode& n) {
 }
 
 EmulateConfig fromRoot(const ConfigNode& root) {
-  root.requireMapWithKeys({"table", "drive", "servo", "noise", "record_dP", "substeps", "output"});
+  root.requireMapWithKeys({"table", "specimen", "drive", "servo", "noise", "record_dP", "substeps", "output"});
   EmulateConfig c;
   c.source = root.file();
   c.table = detail::parseTableBlock(root.child("table"));
+  const auto specimen = detail::readJobSpecimen(root, c.table);
+  if (specimen && !specimenModesCompiled(c.table.params.specimen.size()))
+    root.child("specimen").fail(specimenModesMessage(c.table.params.specimen.size()));
   const ConfigNode d = root.child("drive");
   d.requireMapWithKeys({"file", "random"});
   if (d.has("file") == d.has("random")) d.fail("give exactly one of `file` (a drive file) or `random`");
@@ -65,6 +69,10 @@ EmulateConfig fromRoot(const ConfigNode& root) {
     c.emulation.substeps = s.asInt();
     if (c.emulation.substeps < 1) s.fail("must be at least 1");
   }
+  // a drive file's step is known when it is read (emulateTrial checks it then)
+  if (specimen && c.drive_file.empty())
+    detail::checkSpecimenResolved(*specimen, c.emulation.dt / c.emulation.substeps,
+                                  c.emulation.steps_per_mode_period, "substeps (the RK4 step, 1/(rate_hz substeps))");
   c.output_directory = detail::parseOutputBlock(root.child("output"));
   return c;
 }

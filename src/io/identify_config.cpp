@@ -14,7 +14,7 @@
 #include "io/yaml_node.hpp"
 #include "shaketraj/control/drive_signal.hpp"
 #include "shaketraj/io/drive_file.hpp"
-#include "shaketraj/models/shaketable.hpp"
+#include "shaketraj/models/table_model.hpp"
 
 namespace shaketraj {
 
@@ -50,18 +50,26 @@ std::vector<std::string> mapKeys(const ConfigNode& n) {
   return keys;
 }
 
-void expandUnknown(const ConfigNode& item, std::vector<FitUnknown>& out) {
+void expandUnknown(const ConfigNode& item, const TableParams& table, std::vector<FitUnknown>& out) {
   const std::string k = item.asString();
   std::vector<FitUnknown> add;
   if (k == "initial_state") {
     for (int i = 0; i < 4; ++i) add.push_back(FitUnknown::initialState(i));
   } else if (const auto q = fitUnknownFromString(k)) {
     add.push_back(*q);
+  } else if (const auto m = fitUnknownFromString(k + ".mass"); m && m->kind == FitUnknown::Kind::SpecimenParameter) {
+    for (int a = 0; a < kSpecimenParameterCount; ++a)  // mode<i>: its mass, frequency and damping
+      add.push_back(FitUnknown::specimen(m->mode, static_cast<SpecimenParameter>(a)));
   } else {
     item.fail("unknown parameter '" + k +
               "'; expected any of Mt, Kl, Cd, kappa, Rtr, valve_tau, x_init, v_init, dP_init, sP_init, "
-              "initial_state");
+              "initial_state, and for a specimen mode<i>.mass, mode<i>.frequency, mode<i>.damping or mode<i> (all "
+              "three), i from 1");
   }
+  for (const FitUnknown& q : add)
+    if (q.kind == FitUnknown::Kind::SpecimenParameter && q.mode >= table.specimen.size())
+      item.fail("'" + nameOf(q) + "': the job's specimen has " + std::to_string(table.specimen.size()) +
+                " mode(s) (the `specimen:` block gives the modes and their starting values)");
   for (const FitUnknown& q : add) {
     for (const FitUnknown& p : out)
       if (nameOf(p) == nameOf(q)) item.fail(std::string("'").append(nameOf(q)).append("' is listed twice"));
@@ -114,35 +122,13 @@ void parseFit(const ConfigNode& n, IdentificationOptions& o) {
 // error naming its key (identifyTable would otherwise refuse it as an invalid argument).
 void checkStartsAndBounds(const ConfigNode& root, const TableParams& table, const std::vector<FitUnknown>& unknowns,
                           const IdentificationOptions& options) {
-  const Eigen::Vector4d scale = tableStateScale(table);
   for (const FitUnknown& q : unknowns) {
     const std::string name = nameOf(q);
     auto where = [&](const char* block) {
       return root.has(block) && root.child(block).has(name) ? root.child(block).child(name) : root.child("estimate");
     };
-    double start, lo, hi;
-    if (q.kind == FitUnknown::Kind::TableParameter) {
-      double v = tableParameter(table, q.parameter);
-      if (q.parameter == TableParameter::valve_tau && v == 0.0) v = options.valve_tau_start;
-      start = q.initial.value_or(v);
-      if (!(start > 0.0)) where("initial").fail("the starting value of '" + name + "' must be positive");
-      lo = q.lower.value_or(start / options.default_bound_factor);
-      hi = q.upper.value_or(start * options.default_bound_factor);
-      if (q.parameter == TableParameter::Cd && !q.upper) hi = std::min(hi, 1.0);
-      if (!(lo > 0.0)) where("bounds").fail("the lower bound of '" + name + "' must be positive");
-    } else {
-      start = q.initial.value_or(0.0);
-      const double b = options.default_state_bound * scale(q.state);
-      lo = q.lower.value_or(-b);
-      hi = q.upper.value_or(b);
-    }
-    if (!(lo < hi)) where("bounds").fail("the bounds of '" + name + "' must satisfy lower < upper");
-    if (start < lo || start > hi) {
-      char b[256];
-      std::snprintf(b, sizeof b, "the starting value %.6g of '%s' is outside its bounds [%.6g, %.6g]", start,
-                    name.c_str(), lo, hi);
-      where(q.initial ? "initial" : "bounds").fail(b);
-    }
+    const FitRange r = fitRange(table, q, options);
+    if (!r.problem.empty()) where(r.problem_in_bounds ? "bounds" : "initial").fail(r.problem);
   }
 }
 
@@ -170,10 +156,10 @@ bool parseEstimation(const ConfigNode& root, const TableParams& table, std::vect
   }
   const ConfigNode e = root.child("estimate");
   if (e.isScalar()) {
-    expandUnknown(e, unknowns);
+    expandUnknown(e, table, unknowns);
   } else {
     if (!e.isSequence() || e.size() == 0) e.fail("expected a list of parameters to estimate");
-    for (std::size_t i = 0; i < e.size(); ++i) expandUnknown(e.at(i), unknowns);
+    for (std::size_t i = 0; i < e.size(); ++i) expandUnknown(e.at(i), table, unknowns);
   }
   if (root.has("initial")) {
     const ConfigNode n = root.child("initial");
@@ -207,11 +193,16 @@ bool parseEstimation(const ConfigNode& root, const TableParams& table, std::vect
 namespace {
 
 IdentifyConfig fromRoot(const ConfigNode& root) {
-  root.requireMapWithKeys({"table", "measured", "drive", "estimate", "initial", "bounds", "weights", "fit", "output"});
+  root.requireMapWithKeys(
+      {"table", "specimen", "measured", "drive", "estimate", "initial", "bounds", "weights", "fit", "output"});
   IdentifyConfig c;
   c.source = root.file();
   c.table = detail::parseTableBlock(root.child("table"));
+  const auto specimen = detail::readJobSpecimen(root, c.table);
+  if (specimen && !specimenModesCompiled(c.table.params.specimen.size()))
+    root.child("specimen").fail(specimenModesMessage(c.table.params.specimen.size()));
   const bool weights_dP = detail::parseEstimation(root, c.table.params, c.unknowns, c.options);
+  if (specimen) detail::checkSpecimenResolved(*specimen, c.options.max_step, c.options.steps_per_mode_period, "fit.max_step");
   c.measured = detail::parseMeasuredBlock(root.child("measured"), weights_dP, c.options.command_hold);
   if (root.has("drive")) {
     c.drive = detail::resolveAgainstConfig(root.string("drive"), root.file());

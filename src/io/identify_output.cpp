@@ -21,7 +21,10 @@ Json number(double v) { return Json(v); }  // non-finite -> null (json.hpp)
 
 }  // namespace
 
-std::string identifiedTableYaml(const IdentifyConfig& config, const IdentificationResult& result) {
+namespace {
+
+// The comment block both identified files start with: the command, the fit, the estimates.
+std::string identifiedHeader(const IdentifyConfig& config, const IdentificationResult& result) {
   const IdentificationSummary& s = result.summary;
   std::ostringstream o;
   o << "# Identified by `shaketraj " << config.command << " " << config.source << "` from " << config.measured.path
@@ -34,11 +37,28 @@ std::string identifiedTableYaml(const IdentifyConfig& config, const Identificati
     if (!e.identifiable) o << "  NOT IDENTIFIABLE from this trial: " << e.note;
     o << "\n";
   }
+  return o.str();
+}
+
+}  // namespace
+
+std::string identifiedTableYaml(const IdentifyConfig& config, const IdentificationResult& result) {
+  std::ostringstream o;
+  o << identifiedHeader(config, result);
   TableConfig t = config.table;
   t.params = result.table;
   t.name = (config.table.name.empty() ? std::string("table") : config.table.name) + ", identified";
+  t.params.specimen = {};  // in identified_specimen.yaml
   o << tableConfigToYaml(t);
   return o.str();
+}
+
+std::string identifiedSpecimenYaml(const IdentifyConfig& config, const IdentificationResult& result) {
+  if (result.table.specimen.empty()) return {};
+  SpecimenConfig sc;
+  sc.params = result.table.specimen;
+  sc.name = (config.table.specimen_name.empty() ? std::string("specimen") : config.table.specimen_name) + ", identified";
+  return identifiedHeader(config, result) + specimenConfigToYaml(sc);
 }
 
 Json identifySummaryJson(const IdentifyConfig& config, const MeasuredTrial& trial, const IdentificationResult& result) {

@@ -86,10 +86,11 @@ IterateConfig fromRoot(const ConfigNode& root) {
   for (const char* k : {"drive", "measured", "iteration"})
     if (solve.IsMap()) solve.remove(k);
   const ConfigNode solve_node(solve, root.file());
-  root.requireMapWithKeys({"table", "record", "prepare", "weights", "bounds", "ends", "initial_state", "solver",
-                           "output", "drive", "measured", "iteration"});
+  root.requireMapWithKeys({"table", "specimen", "record", "prepare", "weights", "bounds", "ends", "initial_state",
+                           "solver", "output", "drive", "measured", "iteration"});
   IterateConfig c;
-  static_cast<SolveConfig&>(c) = detail::solveConfigFromNode(solve_node);
+  // the step is the trial's, known when it is read: iterateDrive checks that it resolves the specimen
+  static_cast<SolveConfig&>(c) = detail::solveConfigFromNode(solve_node, {}, nullptr, false);
   if (!root.has("output")) c.output_directory = "out/iterate";
   if (root.has("solver")) {
     const ConfigNode s = root.child("solver");

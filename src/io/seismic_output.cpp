@@ -74,11 +74,16 @@ Json trackingErrorsJson(const TrackingErrors& e) {
 
 std::string seismicTrajectoryCsv(const SeismicResult& r, double t_begin) {
   const auto& s = r.solution;
-  // With a spool lag, u is the spool and u_cmd, last, its command (the drive).
+  // With a spool lag, u is the spool and u_cmd its command (the drive); with a specimen, each
+  // mode's relative displacement y<i> and absolute acceleration a<i>, then the base shear.
   const bool lag = !r.command.empty();
-  std::string out = lag ? "t,x_d,v_d,dP_d,sP_d,x,v,dP,sP,u,a_desired,a_table,u_cmd\n"
-                        : "t,x_d,v_d,dP_d,sP_d,x,v,dP,sP,u,a_desired,a_table\n";
-  out.reserve(out.size() + s.t.size() * 13 * 18);
+  const int modes = r.specimen.modes();
+  std::string out = lag ? "t,x_d,v_d,dP_d,sP_d,x,v,dP,sP,u,a_desired,a_table,u_cmd"
+                        : "t,x_d,v_d,dP_d,sP_d,x,v,dP,sP,u,a_desired,a_table";
+  for (int m = 1; m <= modes; ++m) out += ",y" + std::to_string(m) + ",a" + std::to_string(m);
+  if (modes > 0) out += ",base_shear";
+  out += '\n';
+  out.reserve(out.size() + s.t.size() * static_cast<std::size_t>(13 + 2 * modes + 1) * 18);
   // 10 significant digits, as printf's %.10g writes them (std::to_chars, general format).
   char b[32];
   auto put = [&out, &b](double v, char end) {
@@ -94,10 +99,62 @@ std::string seismicTrajectoryCsv(const SeismicResult& r, double t_begin) {
     for (int k = 0; k < 4; ++k) put(x(k), ',');
     put(s.u[i](0), ',');
     put(r.accel_desired[i], ',');
-    put(r.accel_achieved[i], lag ? ',' : '\n');
-    if (lag) put(r.command[i], '\n');
+    put(r.accel_achieved[i], lag || modes > 0 ? ',' : '\n');
+    if (lag) put(r.command[i], modes > 0 ? ',' : '\n');
+    for (std::size_t m = 0; m < static_cast<std::size_t>(modes); ++m) {
+      put(r.specimen.y[m][i], ',');
+      put(r.specimen.accel[m][i], ',');
+    }
+    if (modes > 0) put(r.specimen.base_shear[i], '\n');
   }
   return out;
+}
+
+ForcePeaks forcePeaks(const SeismicResult& r, const TableParams& table) {
+  ForcePeaks f;
+  f.capacity = table.Ap * (table.Ps - table.Pr);
+  const auto& s = r.solution;
+  for (std::size_t i = 0; i < s.t.size(); ++i) {
+    const double F = std::abs(table.Ap * s.x[i](2));
+    if (F > f.actuator) {
+      f.actuator = F;
+      f.t_actuator = s.t[i];
+    }
+  }
+  const SpecimenResponse& sp = r.specimen;
+  f.modes.resize(static_cast<std::size_t>(sp.modes()));
+  for (std::size_t m = 0; m < f.modes.size(); ++m)
+    for (std::size_t i = 0; i < s.t.size(); ++i) {
+      f.modes[m].displacement = std::max(f.modes[m].displacement, std::abs(sp.y[m][i]));
+      f.modes[m].acceleration = std::max(f.modes[m].acceleration, std::abs(sp.accel[m][i]));
+    }
+  for (std::size_t i = 0; i < sp.base_shear.size(); ++i) f.base_shear = std::max(f.base_shear, std::abs(sp.base_shear[i]));
+  return f;
+}
+
+void setForcePeaks(Json& j, const ForcePeaks& f, const SeismicResult& r, const TableParams& table, double t_begin) {
+  j.set("actuator", Json::object()
+                        .set("peak_force", f.actuator)
+                        .set("peak_force_t", t_begin + f.t_actuator)
+                        .set("capacity", f.capacity)
+                        .set("ratio", f.actuator / f.capacity)
+                        .set("units", "N; capacity Ap (Ps - Pr)"));
+  if (r.specimen.modes() == 0) return;
+  Json modes = Json::array();
+  for (std::size_t m = 0; m < f.modes.size(); ++m) {
+    const SpecimenMode& q = table.specimen.modes[m];
+    modes.push(Json::object()
+                   .set("mode", static_cast<int>(m + 1))
+                   .set("mass", q.mass)
+                   .set("frequency", q.frequency)
+                   .set("damping", q.damping)
+                   .set("peak_relative_displacement", f.modes[m].displacement)
+                   .set("peak_absolute_acceleration", f.modes[m].acceleration));
+  }
+  j.set("specimen", Json::object()
+                        .set("modes", std::move(modes))
+                        .set("peak_base_shear", f.base_shear)
+                        .set("units", "kg, Hz, -, m, m/s^2, N"));
 }
 
 Json seismicSummaryJson(const SeismicResult& r, const SolveConfig& c) {
@@ -152,9 +209,11 @@ Json seismicSummaryJson(const SeismicResult& r, const SolveConfig& c) {
                           .set("Q", matrixJson(p.Q))
                           .set("R", p.R)
                           .set("P1", matrixJson(p.P1))
+                          .set("base_shear", p.base_shear_weight)
                           .set("designed", c.weight_design.has_value()))
       .set("prepare", Json::object().set("q_p", c.motion.q_p).set("q_v", c.motion.q_v).set("r", c.motion.r))
       .set("iteration_log", statsJson(s));
+  setForcePeaks(j, forcePeaks(r, p.table), r, p.table, p.t_begin);
   if (s.pronto) {
     const ProntoDetails& d = *s.pronto;
     j.set("pronto", Json::object()
@@ -227,6 +286,21 @@ std::string formatSeismicSummary(const SeismicResult& r, const SolveConfig& c) {
   std::snprintf(b, sizeof b, "max |u|     %.4g mm of %.4g mm;  max |x| %.4g mm of %.4g mm\n", 1e3 * r.max_abs_u,
                 1e3 * p.u_max, 1e3 * r.max_abs_x, 1e3 * p.stroke);
   o << b;
+  const ForcePeaks f = forcePeaks(r, p.table);
+  std::snprintf(b, sizeof b, "force       actuator peak %.4g kN of %.4g kN (Ap (Ps - Pr))", 1e-3 * f.actuator,
+                1e-3 * f.capacity);
+  o << b;
+  if (!f.modes.empty()) {
+    std::snprintf(b, sizeof b, "; base shear peak %.4g kN", 1e-3 * f.base_shear);
+    o << b;
+  }
+  o << "\n";
+  for (std::size_t m = 0; m < f.modes.size(); ++m) {
+    const SpecimenMode& q = p.table.specimen.modes[m];
+    std::snprintf(b, sizeof b, "mode %zu      %.4g kg at %.4g Hz: peak |y| %.4g mm, peak |a| %.4g g\n", m + 1, q.mass,
+                  q.frequency, 1e3 * f.modes[m].displacement, f.modes[m].acceleration / kStandardGravity);
+    o << b;
+  }
   if (s.violation) {
     std::snprintf(b, sizeof b, "INFEASIBLE  %s crossed by %.4g at t = %.4f s: %s\n", s.violation->name.c_str(),
                   s.violation->amount, p.t_begin + s.violation->t, infeasibleAdvice(s.violation->name).c_str());
@@ -284,6 +358,23 @@ std::pair<std::vector<PlotPanel>, PlotOptions> seismicFigure(const SeismicResult
                      series("sP", false, [&](std::size_t i) { return kMPa * s.x[i](3); })},
                     {},
                     "pressures: difference dP = P1 - P2 and sum deviation sP = P1 + P2 - (Ps + Pr)"});
+  if (r.specimen.modes() > 0) {
+    // The specimen: each mode's displacement relative to the platen, and the forces on the
+    // platen (the actuator's against its capacity, the specimen's base shear).
+    PlotPanel modes{"y [mm]", {}, {}, "specimen: each mode's displacement relative to the table"};
+    for (std::size_t m = 0; m < static_cast<std::size_t>(r.specimen.modes()); ++m) {
+      char title[64];
+      std::snprintf(title, sizeof title, "mode %zu (%.3g Hz)", m + 1, p.table.specimen.modes[m].frequency);
+      modes.series.push_back(series(title, false, [&](std::size_t i) { return kMm * r.specimen.y[m][i]; }));
+    }
+    panels.push_back(std::move(modes));
+    const double cap = 1e-3 * p.table.Ap * (p.table.Ps - p.table.Pr);
+    panels.push_back({"F [kN]",
+                      {series("actuator Ap dP", false, [&](std::size_t i) { return 1e-3 * p.table.Ap * s.x[i](2); }),
+                       series("base shear", false, [&](std::size_t i) { return 1e-3 * r.specimen.base_shear[i]; })},
+                      {{cap, "capacity"}, {-cap, "capacity"}},
+                      "forces on the table"});
+  }
   if (fo.spectra) {
     // The caller's spectra with the tolerance band, in g.
     const FigureSpectra& f = *fo.spectra;
@@ -341,7 +432,7 @@ std::pair<std::vector<PlotPanel>, PlotOptions> seismicFigure(const SeismicResult
   o.title = record + ", window " + window + ": " + (fo.status.empty() ? toString(s.summary.status) : fo.status);
   o.xlabel = "t [s]";
   o.width = 1000;
-  o.height = 1500;
+  o.height = 300 * static_cast<int>(panels.size());  // 300 px a panel
   return {std::move(panels), o};
 }
 

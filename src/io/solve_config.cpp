@@ -11,6 +11,8 @@
 #include "io/solve_config_node.hpp"
 #include "io/weights_config.hpp"
 #include "io/yaml_node.hpp"
+#include "shaketraj/models/table_model.hpp"
+#include "shaketraj/problems/seismic_specimen.hpp"
 #include "shaketraj/problems/seismic_valve.hpp"
 
 namespace shaketraj {
@@ -29,9 +31,9 @@ std::string num(double v) {
 namespace detail {
 
 SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const char*>& extra_keys,
-                                const ConfigNode* record) {
-  std::vector<const char*> keys = {"table",         "prepare", "weights", "bounds", "ends",
-                                   "initial_state", "solver",  "output",  "drive"};
+                                const ConfigNode* record, bool check_specimen_step) {
+  std::vector<const char*> keys = {"table",         "specimen", "prepare", "weights", "bounds",
+                                   "ends",          "initial_state", "solver",  "output",  "drive"};
   if (!record) keys.push_back("record");
   keys.insert(keys.end(), extra_keys.begin(), extra_keys.end());
   if (root.has("motion"))  // one name for the eq. 13 block in every job (docs/config.md)
@@ -40,6 +42,7 @@ SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const 
   SolveConfig c;
   c.origin = root.file();
   c.table = detail::parseTableBlock(root.child("table"));
+  const std::optional<detail::SpecimenBlock> specimen = detail::readJobSpecimen(root, c.table);
   SeismicProblemSpec& pr = c.problem;
   pr.table = c.table.params;
   const TableParams& p = pr.table;
@@ -91,10 +94,19 @@ SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const 
     pr.R = w.R;
     pr.P1 = w.P1;
     pr.P1_valve = w.P1_valve;
+    pr.P1_specimen = w.P1_specimen;
+    pr.base_shear_weight = w.base_shear;
     c.weight_design = w.design;
   } else {
     pr.P1 = areTerminalWeight(p, pr.Q, pr.R);  // the documented defaults of SeismicProblemSpec, P1 = are
     if (p.valve_tau > 0.0) pr.P1_valve = valveTerminalWeight(p, pr.Q, pr.R);
+    if (!p.specimen.empty()) {
+      try {
+        pr.P1_specimen = specimenTerminalWeight(p, pr.Q, pr.R, pr.base_shear_weight);
+      } catch (const std::exception& e) {
+        root.child("specimen").fail(std::string("P1: are with the specimen's modes: ") + e.what());
+      }
+    }
   }
 
   if (root.has("initial_state")) {
@@ -114,6 +126,22 @@ SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const 
     if (p.valve_tau > 0.0 && c.solver.method != SeismicSolverOptions::Method::Pronto)
       root.child("solver").child("method").fail(
           "the table has a spool lag (valve_tau > 0): its problem is solved by PRONTO only (method: pronto)");
+  }
+  if (specimen) {
+    if (!specimenModesCompiled(p.specimen.size()))
+      root.child("specimen").fail(specimenModesMessage(p.specimen.size()));
+  }
+  if (specimen && check_specimen_step) {
+    // the fixed-step methods must resolve every mode (SeismicSolverOptions::steps_per_mode_period)
+    const double per = c.solver.steps_per_mode_period;
+    if (c.solver.method == SeismicSolverOptions::Method::Pronto &&
+        c.solver.pronto.backend == ProntoBackend::Discrete) {
+      const double step = p.valve_tau > 0.0 ? std::min(c.solver.pronto.discrete.step, p.valve_tau / c.solver.valve_lag_steps)
+                                            : c.solver.pronto.discrete.step;
+      detail::checkSpecimenResolved(*specimen, step, per, "solver.discretization.step");
+    } else if (c.solver.method == SeismicSolverOptions::Method::Ipopt) {
+      detail::checkSpecimenResolved(*specimen, c.solver.ipopt.grid_dt, per, "solver.grid_dt");
+    }
   }
   if (root.has("output")) c.output_directory = detail::parseOutputBlock(root.child("output"));
   if (root.has("drive")) {

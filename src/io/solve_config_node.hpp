@@ -9,8 +9,10 @@ namespace shaketraj::detail {
 
 /// The solve keys plus `extra_keys` (which the caller reads) are allowed at the top.
 /// With `record` set, the record is read from that node (a suite's entry) and the root
-/// must not have a `record:` key of its own.
+/// must not have a `record:` key of its own. `check_specimen_step`: a specimen's modes must be
+/// resolved by the solver's step (SeismicSolverOptions::steps_per_mode_period); false for a
+/// job whose step comes from elsewhere (iterate's is the trial's).
 SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const char*>& extra_keys = {},
-                                const ConfigNode* record = nullptr);
+                                const ConfigNode* record = nullptr, bool check_specimen_step = true);
 
 }  // namespace shaketraj::detail

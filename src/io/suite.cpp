@@ -55,7 +55,7 @@ std::string sanitizeName(const std::string& s) {
 
 /// The settings every record shares, as text: the suite's top-level nodes except the
 /// record list, the batch block and the output directory (which do not change a result),
-/// plus the table file's bytes when the table is a file.
+/// plus the table's and the specimen's file bytes when they are files.
 std::string sharedSettingsText(const ConfigNode& root) {
   YAML::Node shared(YAML::NodeType::Map);
   for (const auto& kv : root.raw()) {
@@ -70,6 +70,10 @@ std::string sharedSettingsText(const ConfigNode& root) {
   if (root.has("table") && root.child("table").isScalar()) {
     const std::string table_path = detail::resolveAgainstConfig(root.string("table"), root.file());
     text += "\n--table--\n" + readBytes(table_path);
+  }
+  if (root.has("specimen") && root.child("specimen").isScalar()) {
+    const std::string specimen_path = detail::resolveAgainstConfig(root.string("specimen"), root.file());
+    text += "\n--specimen--\n" + readBytes(specimen_path);
   }
   return text;
 }

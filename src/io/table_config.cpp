@@ -58,6 +58,32 @@ TableConfig parseTableConfig(const std::string& yaml_text, const std::string& or
   return detail::tableFromNode(detail::ConfigNode::loadText(yaml_text, origin));
 }
 
+TableConfig loadTableOfFile(const std::string& path) {
+  const detail::ConfigNode root = detail::ConfigNode::loadFile(path);
+  if (!root.has("table")) return detail::tableFromNode(root);
+  TableConfig t = detail::parseTableBlock(root.child("table"));
+  detail::readJobSpecimen(root, t);
+  return t;
+}
+
+SpecimenConfig loadSpecimenConfig(const std::string& path) {
+  return detail::specimenFromNode(detail::ConfigNode::loadFile(path)).config;
+}
+
+SpecimenConfig parseSpecimenConfig(const std::string& yaml_text, const std::string& origin) {
+  return detail::specimenFromNode(detail::ConfigNode::loadText(yaml_text, origin)).config;
+}
+
+std::string specimenConfigToYaml(const SpecimenConfig& c) {
+  std::ostringstream s;
+  s << std::setprecision(17);
+  if (!c.name.empty()) s << "name: \"" << c.name << "\"\n";
+  s << "modes:  # mass [kg], frequency [Hz] (fixed base), damping [fraction of critical]\n";
+  for (const SpecimenMode& q : c.params.modes)
+    s << "  - {mass: " << q.mass << ", frequency: " << q.frequency << ", damping: " << q.damping << "}\n";
+  return s.str();
+}
+
 std::string tableConfigToYaml(const TableConfig& t) {
   const TableParams& p = t.params;
   const OrificeParams& o = p.orifice;

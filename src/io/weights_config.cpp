@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "shaketraj/models/table_model.hpp"
+#include "shaketraj/problems/seismic_specimen.hpp"
 #include "shaketraj/problems/seismic_valve.hpp"
 
 namespace shaketraj::detail {
@@ -128,9 +130,14 @@ std::vector<std::complex<double>> readPoles(const ConfigNode& n) {
 }  // namespace
 
 WeightSpec parseWeights(const ConfigNode& w) {
-  w.requireMapWithKeys({"Q", "R", "P1", "design"});
+  w.requireMapWithKeys({"Q", "R", "P1", "design", "base_shear"});
   WeightSpec spec;
   spec.at = w.location();
+  if (w.has("base_shear")) {
+    const ConfigNode b = w.child("base_shear");
+    spec.base_shear = b.asNumber();
+    if (!(spec.base_shear >= 0)) b.fail("must be >= 0 (the weight of a specimen's base shear relative to Q's dP entry)");
+  }
   if (w.has("design")) {
     if (w.has("Q") || w.has("R")) w.fail("give either Q and R, or design (which computes them), not both");
     spec.designed = true;
@@ -183,6 +190,7 @@ WeightSpec parseWeights(const ConfigNode& w) {
 
 ResolvedWeights resolveWeights(const WeightSpec& spec, const TableParams& p, const TableWeightDesignOptions& options) {
   ResolvedWeights out;
+  out.base_shear = spec.base_shear;
   if (spec.designed) {
     TableWeightDesignOptions o = options;
     o.poles = spec.pole_options;
@@ -206,6 +214,8 @@ ResolvedWeights resolveWeights(const WeightSpec& spec, const TableParams& p, con
     try {
       out.P1 = areTerminalWeight(p, out.Q, out.R);
       if (p.valve_tau > 0.0) out.P1_valve = valveTerminalWeight(p, out.Q, out.R);
+      if (!p.specimen.empty() && specimenModesCompiled(p.specimen.size()))
+        out.P1_specimen = specimenTerminalWeight(p, out.Q, out.R, spec.base_shear);
     } catch (const std::exception& e) {
       (spec.designed ? spec.design_at : spec.at)
           .fail(std::string("P1: are needs the Riccati equation of the eq. 11 linearisation with these Q, R (a "

@@ -7,6 +7,7 @@
 //                                   # symmetric and positive semidefinite
 //     R: 1.0e6                      # > 0 [1/m^2]
 //     P1: are                       # default; or a 4x4 symmetric PSD matrix
+//     base_shear: 1.0               # with a specimen: its base shear's weight, relative to Q's dP entry
 // or, designed as in the paper (pole placement, then inverse optimal control):
 //   weights:
 //     design:
@@ -40,6 +41,7 @@ struct WeightSpec {
   Eigen::Matrix4d P1 = Eigen::Matrix4d::Zero();  ///< explicit P1 (SI)
   ConfigLocation at;                             ///< the weights block (or its Q) for resolve errors
   ConfigLocation design_at;                      ///< weights.design(.poles)
+  double base_shear = 1.0;                       ///< weights.base_shear: a specimen's base shear weight (relative)
 };
 
 /// The weights of eq. 14 for one table, SI.
@@ -49,6 +51,9 @@ struct ResolvedWeights {
   Eigen::Matrix4d P1 = Eigen::Matrix4d::Zero();
   /// P1: are on a table with a spool lag: the lifted problem's (valveTerminalWeight).
   std::optional<Eigen::Matrix<double, 5, 5>> P1_valve;
+  /// P1: are on a table carrying a specimen: the specimen problem's (specimenTerminalWeight).
+  std::optional<Eigen::MatrixXd> P1_specimen;
+  double base_shear = 1.0;  ///< relative weight of a specimen's base shear (SeismicProblemSpec::base_shear_weight)
   std::optional<TableWeightDesign> design;  ///< the placement and inverse-optimal reports, when designed
 };
 

@@ -35,4 +35,40 @@ TableLinearization linearizeAtMidStroke(const TableParams& p) {
   return L;
 }
 
+TestSystemLinearization linearizeTestSystem(const TableParams& p) {
+  const TableLinearization L = linearizeAtMidStroke(p);
+  TestSystemLinearization S;
+  const bool lag = p.valve_tau > 0.0;
+  const int nb = lag ? 5 : 4, N = p.specimen.size(), n = nb + 2 * N;
+  S.table_states = nb;
+  S.A.setZero(n, n);
+  S.B.setZero(n);
+  S.A.topLeftCorner<4, 4>() = L.A;
+  if (lag) {
+    S.A.block<4, 1>(0, 4) = L.B;
+    S.A(4, 4) = -1.0 / p.valve_tau;
+    S.B(4) = 1.0 / p.valve_tau;
+  } else {
+    S.B.head<4>() = L.B;
+  }
+  // a = (Ap dP + sum_i k_i y_i + c_i z_i)/Mt; y_i' = z_i; z_i' = -(k_i y_i + c_i z_i)/m_i - a
+  S.accel.setZero(n);
+  S.accel(2) = p.Ap / p.Mt;
+  for (int i = 0; i < N; ++i) {
+    const SpecimenMode& q = p.specimen.modes[static_cast<std::size_t>(i)];
+    S.accel(nb + 2 * i) = q.stiffness() / p.Mt;
+    S.accel(nb + 2 * i + 1) = q.dampingCoefficient() / p.Mt;
+  }
+  S.A.row(1) = S.accel;
+  for (int i = 0; i < N; ++i) {
+    const SpecimenMode& q = p.specimen.modes[static_cast<std::size_t>(i)];
+    const int r = nb + 2 * i;
+    S.A(r, r + 1) = 1.0;
+    S.A.row(r + 1) = -S.accel;
+    S.A(r + 1, r) -= q.omega() * q.omega();
+    S.A(r + 1, r + 1) -= 2.0 * q.damping * q.omega();
+  }
+  return S;
+}
+
 }  // namespace shaketraj

@@ -1,12 +1,13 @@
 #include "shaketraj/models/table_params.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <sstream>
 
 namespace shaketraj {
 
 namespace {
-void need(std::vector<std::string>& out, bool ok, const char* key, const std::string& what, double v) {
+void need(std::vector<std::string>& out, bool ok, const std::string& key, const std::string& what, double v) {
   if (ok) return;
   std::ostringstream s;
   s << key << ": expected " << what << ", got " << v;
@@ -37,7 +38,85 @@ std::vector<std::string> TableParams::validate() const {
   need(e, fin(valve_tau) && valve_tau >= 0, "valve_tau", "a non-negative spool time constant [s]", valve_tau);
   need(e, fin(valve_delay) && valve_delay >= 0, "valve_delay", "a non-negative valve delay [s]", valve_delay);
   need(e, o.blend_order >= 1 && o.blend_order <= 6, "blend_order", "an integer in [1, 6]", o.blend_order);
+  for (std::string& m : specimen.validate()) e.push_back("specimen." + m);
   return e;
+}
+
+double SpecimenMode::omega() const { return 2.0 * std::numbers::pi * frequency; }
+double SpecimenMode::stiffness() const { return mass * omega() * omega(); }
+double SpecimenMode::dampingCoefficient() const { return 2.0 * damping * mass * omega(); }
+
+double SpecimenParams::totalMass() const {
+  double m = 0.0;
+  for (const SpecimenMode& q : modes) m += q.mass;
+  return m;
+}
+
+std::vector<std::string> SpecimenParams::validate() const {
+  std::vector<std::string> e;
+  auto fin = [](double v) { return std::isfinite(v); };
+  for (std::size_t i = 0; i < modes.size(); ++i) {
+    const SpecimenMode& q = modes[i];
+    const std::string at = "modes[" + std::to_string(i) + "].";
+    need(e, fin(q.mass) && q.mass > 0, at + "mass", "a positive modal mass [kg]", q.mass);
+    need(e, fin(q.frequency) && q.frequency > 0, at + "frequency", "a positive natural frequency [Hz]",
+         q.frequency);
+    need(e, fin(q.damping) && q.damping >= 0 && q.damping < 1, at + "damping",
+         "a damping ratio in [0, 1)", q.damping);
+  }
+  return e;
+}
+
+const char* toString(SpecimenParameter q) {
+  switch (q) {
+    case SpecimenParameter::mass:
+      return "mass";
+    case SpecimenParameter::frequency:
+      return "frequency";
+    case SpecimenParameter::damping:
+      return "damping";
+  }
+  return "?";
+}
+
+const char* unitOf(SpecimenParameter q) {
+  switch (q) {
+    case SpecimenParameter::mass:
+      return "kg";
+    case SpecimenParameter::frequency:
+      return "Hz";
+    case SpecimenParameter::damping:
+      return "-";
+  }
+  return "?";
+}
+
+double specimenParameter(const TableParams& p, int mode, SpecimenParameter q) {
+  const SpecimenMode& m = p.specimen.modes.at(static_cast<std::size_t>(mode));
+  switch (q) {
+    case SpecimenParameter::mass:
+      return m.mass;
+    case SpecimenParameter::frequency:
+      return m.frequency;
+    case SpecimenParameter::damping:
+      return m.damping;
+  }
+  return 0.0;
+}
+
+void setSpecimenParameter(TableParams& p, int mode, SpecimenParameter q, double value) {
+  SpecimenMode& m = p.specimen.modes.at(static_cast<std::size_t>(mode));
+  switch (q) {
+    case SpecimenParameter::mass:
+      m.mass = value;
+      break;
+    case SpecimenParameter::frequency:
+      m.frequency = value;
+      break;
+    case SpecimenParameter::damping:
+      m.damping = value;
+      break;
+  }
 }
 
 const char* toString(TableParameter q) {

@@ -1,11 +1,75 @@
 #include "shaketraj/models/table_summary.hpp"
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cstdio>
+#include <numbers>
 #include <sstream>
 
 #include "shaketraj/models/orifice_flow.hpp"
+#include "shaketraj/models/shaketable.hpp"
 
 namespace shaketraj {
+
+namespace {
+
+ModalFrequency modalOf(const std::complex<double>& z) {
+  const double w = std::abs(z);
+  return {w / (2.0 * std::numbers::pi), w > 0.0 ? -z.real() / w : 0.0};
+}
+
+// A complex value counts as oscillatory when its imaginary part is above this fraction of its
+// modulus (a pair, not a rounding split of a real one).
+constexpr double kOscillatory = 1e-6;
+
+// The eigenvalues, oscillatory modes and anti-resonances of the test system's linearisation,
+// in the model's scaled states (the matrices mix 1e-6 to 1e12 in SI).
+void coupledModes(const TableParams& p, TableSummary& s) {
+  const TestSystemLinearization L = linearizeTestSystem(p);
+  const Eigen::Index n = L.A.rows();
+  Eigen::VectorXd d(n);
+  d.head<4>() = tableStateScale(p);
+  if (L.table_states == 5) d(4) = p.u_max;
+  for (int i = 0; i < p.specimen.size(); ++i) {
+    const SpecimenMode& q = p.specimen.modes[static_cast<std::size_t>(i)];
+    const double y = p.Ap * (p.Ps - p.Pr) / q.stiffness();
+    d(L.table_states + 2 * i) = y;
+    d(L.table_states + 2 * i + 1) = q.omega() * y;
+  }
+  const Eigen::MatrixXd As = d.cwiseInverse().asDiagonal() * L.A * d.asDiagonal();
+  const Eigen::VectorXd Bs = d.cwiseInverse().asDiagonal() * L.B * p.u_max;
+  const Eigen::RowVectorXd Cs = L.accel * d.asDiagonal();
+  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(As, false).eigenvalues();
+  for (Eigen::Index i = 0; i < ev.size(); ++i) {
+    const std::complex<double> z = ev(i);
+    if (z.imag() < -kOscillatory * std::abs(z)) continue;
+    s.coupled_eigenvalues.push_back(z.imag() > kOscillatory * std::abs(z) ? z : std::complex<double>(z.real(), 0.0));
+    if (z.imag() > kOscillatory * std::abs(z)) s.coupled_modes.push_back(modalOf(z));
+  }
+  std::sort(s.coupled_eigenvalues.begin(), s.coupled_eigenvalues.end(),
+            [](const auto& a, const auto& b) { return a.imag() > b.imag(); });
+  // the zeros: finite generalised eigenvalues of the pencil ([A B; C 0], [I 0; 0 0])
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + 1, n + 1), E = Eigen::MatrixXd::Zero(n + 1, n + 1);
+  M.topLeftCorner(n, n) = As;
+  M.topRightCorner(n, 1) = Bs;
+  M.bottomLeftCorner(1, n) = Cs;
+  E.topLeftCorner(n, n).setIdentity();
+  Eigen::GeneralizedEigenSolver<Eigen::MatrixXd> ges(M, E, false);
+  const Eigen::VectorXcd alpha = ges.alphas();
+  const Eigen::VectorXd beta = ges.betas();
+  const double scale = As.cwiseAbs().maxCoeff();
+  for (Eigen::Index i = 0; i < alpha.size(); ++i) {
+    if (!(std::abs(beta(i)) > 1e-12 * std::abs(alpha(i))) || beta(i) == 0.0) continue;  // at infinity
+    const std::complex<double> z = alpha(i) / beta(i);
+    if (!(std::abs(z) < 1e6 * scale)) continue;
+    if (z.imag() > kOscillatory * std::abs(z)) s.anti_resonances.push_back(modalOf(z));
+  }
+  auto byFrequency = [](const ModalFrequency& a, const ModalFrequency& b) { return a.hz < b.hz; };
+  std::sort(s.coupled_modes.begin(), s.coupled_modes.end(), byFrequency);
+  std::sort(s.anti_resonances.begin(), s.anti_resonances.end(), byFrequency);
+}
+
+}  // namespace
 
 TableSummary summarizeTable(const TableParams& p) {
   TableSummary s;
@@ -24,10 +88,13 @@ TableSummary summarizeTable(const TableParams& p) {
   s.force_capacity = p.Ap * (p.Ps - p.Pr);
   s.max_bare_acceleration = s.force_capacity / p.Mt;
   s.stroke = 2.0 * p.x0;
+  s.total_moving_mass = p.Mt + p.specimen.totalMass();
+  coupledModes(p, s);
   return s;
 }
 
-std::string formatTableSummary(const TableParams& p, const TableSummary& s, const std::string& name) {
+std::string formatTableSummary(const TableParams& p, const TableSummary& s, const std::string& name,
+                               const std::string& specimen_name) {
   std::ostringstream o;
   char b[256];
   auto line = [&](const char* label, double v, const char* unit, const char* note = "") {
@@ -69,6 +136,26 @@ std::string formatTableSummary(const TableParams& p, const TableSummary& s, cons
   for (const auto& ev : s.eigenvalues) {
     std::snprintf(b, sizeof b, "  %14.6g %+14.6gi\n", ev.real(), ev.imag());
     o << b;
+  }
+  if (!p.specimen.empty()) {
+    o << "Specimen" << (specimen_name.empty() ? "" : ": " + specimen_name) << "\n";
+    for (std::size_t i = 0; i < p.specimen.modes.size(); ++i) {
+      const SpecimenMode& q = p.specimen.modes[i];
+      std::snprintf(b, sizeof b, "  mode %-3zu %10.6g kg  %10.6g Hz  damping %.4g  (k %.6g N/m, c %.6g N s/m)\n",
+                    i + 1, q.mass, q.frequency, q.damping, q.stiffness(), q.dampingCoefficient());
+      o << b;
+    }
+    line("moving mass with the specimen", s.total_moving_mass, "kg", "(Mt + modal masses)");
+    o << "Coupled modes of table and specimen (mid-stroke linearisation)\n";
+    for (const ModalFrequency& m : s.coupled_modes) {
+      std::snprintf(b, sizeof b, "  %12.6g Hz   damping %.4g\n", m.hz, m.damping);
+      o << b;
+    }
+    o << "Anti-resonances: where the table acceleration's response to the spool dips\n";
+    for (const ModalFrequency& m : s.anti_resonances) {
+      std::snprintf(b, sizeof b, "  %12.6g Hz   damping %.4g\n", m.hz, m.damping);
+      o << b;
+    }
   }
   return o.str();
 }

@@ -10,9 +10,10 @@
 #include <stdexcept>
 #include <unsupported/Eigen/FFT>
 
-#include "shaketraj/models/shaketable.hpp"
-#include "shaketraj/models/shaketable_valve.hpp"
+#include "shaketraj/models/table_model.hpp"
+#include "shaketraj/problems/seismic_specimen.hpp"
 #include "shaketraj/problems/seismic_valve.hpp"
+#include "shaketraj/solvers/pronto.hpp"
 #include "shaketraj/signal/butterworth.hpp"
 
 namespace shaketraj {
@@ -31,6 +32,11 @@ namespace {
 
 using TableModel = ShaketableModel<double>;
 using ValveModel = ShaketableValveModel<double>;
+
+template <class M>
+constexpr bool hasSpecimen() {
+  return requires { M::modes; };
+}
 
 // One classical RK4 step per sample with the input held: the discrete PRONTO's step.
 template <class M>
@@ -106,7 +112,7 @@ template <class M>
 SeismicResult predictedTrajectory(const M& model, const typename M::State& x0, const std::vector<double>& drive,
                                   double dt, const TrialDisturbance& dist, const Eigen::MatrixXd& desired,
                                   const TableParams& p) {
-  constexpr bool kValve = M::nx == 5;
+  constexpr bool kValve = tableStatesOf<M>() == 5;
   const Eigen::MatrixXd X = heldResponse(model, x0, drive, dt);
   const std::size_t n = drive.size();
   const double k = p.Mt / p.Ap;
@@ -122,11 +128,13 @@ SeismicResult predictedTrajectory(const M& model, const typename M::State& x0, c
   for (std::size_t i = 0; i < n; ++i) {
     const auto ii = static_cast<Eigen::Index>(i);
     s.t[i] = static_cast<double>(i) * dt;
+    // the model's table acceleration plus the disturbance's (with a specimen, dP alone is not it)
+    const double aa = tableAccelerationOf(model, typename M::State(X.col(ii))) + dist.a[i];
     s.x[i] << X(0, ii) + dist.x[i], X(1, ii) + dist.v[i], X(2, ii) + k * dist.a[i], X(3, ii);
-    s.u[i](0) = kValve ? X(M::nx - 1, ii) : drive[i];
+    s.u[i](0) = kValve ? X(4, ii) : drive[i];
     s.x_desired[i] << desired(0, ii), desired(1, ii), k * desired(2, ii), 0.0;
     s.u_desired[i].setZero();
-    const double ad = desired(2, ii), aa = s.x[i](2) / k;
+    const double ad = desired(2, ii);
     r.accel_desired.push_back(ad);
     r.accel_achieved.push_back(aa);
     const double ea = aa - ad, ex = s.x[i](0) - desired(0, ii);
@@ -136,6 +144,25 @@ SeismicResult predictedTrajectory(const M& model, const typename M::State& x0, c
     r.window.max_position_error = std::max(r.window.max_position_error, std::abs(ex));
     r.max_abs_u = std::max(r.max_abs_u, std::abs(kValve ? drive[i] : s.u[i](0)));
     r.max_abs_x = std::max(r.max_abs_x, std::abs(s.x[i](0)));
+  }
+  if constexpr (hasSpecimen<M>()) {
+    // the modes as the model predicts them (the disturbance has no mode components)
+    constexpr int NB = M::nb, N = M::modes;
+    SpecimenResponse& sp = r.specimen;
+    for (auto* series : {&sp.y, &sp.z, &sp.y_desired, &sp.z_desired, &sp.accel})
+      series->assign(N, std::vector<double>(n, 0.0));
+    sp.base_shear.assign(n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const typename M::State xi = X.col(static_cast<Eigen::Index>(i));
+      sp.base_shear[i] = model.specimenForce(xi);
+      for (int m = 0; m < N; ++m) {
+        const SpecimenMode& q = p.specimen.modes[static_cast<std::size_t>(m)];
+        const auto mm = static_cast<std::size_t>(m);
+        sp.y[mm][i] = xi(NB + 2 * m);
+        sp.z[mm][i] = xi(NB + 2 * m + 1);
+        sp.accel[mm][i] = -(q.stiffness() * sp.y[mm][i] + q.dampingCoefficient() * sp.z[mm][i]) / q.mass;
+      }
+    }
   }
   r.window_first = 0;
   r.window_last = n ? n - 1 : 0;
@@ -164,9 +191,10 @@ TrialDisturbance disturbanceOn(const M& model, const typename M::State& x0, cons
   const double dt = trial.dt;
   const Eigen::MatrixXd X = heldResponse(model, x0, trial.u, dt);
   std::vector<double> xp(n), ap(n);
+  (void)k;
   for (std::size_t i = 0; i < n; ++i) {
     xp[i] = X(0, static_cast<Eigen::Index>(i));
-    ap[i] = X(2, static_cast<Eigen::Index>(i)) / k;
+    ap[i] = tableAccelerationOf(model, typename M::State(X.col(static_cast<Eigen::Index>(i))));
   }
   TrialDisturbance dist;
   dist.model_played = trackingError(xp, ap, desired);
@@ -232,7 +260,7 @@ template <class M>
 void modelStep(const M& model, const ConsistentMotion& motion, const SeismicProblemSpec& spec,
                const MeasuredTrial& trial, const DriveIterationOptions& o, const Eigen::MatrixXd& desired,
                DriveIterationResult& out) {
-  constexpr bool kValve = M::nx == 5;
+  constexpr bool kValve = tableStatesOf<M>() == 5;
   using State = typename M::State;
   const std::size_t n = trial.size();
   const double dt = trial.dt;
@@ -264,7 +292,12 @@ void modelStep(const M& model, const ConsistentMotion& motion, const SeismicProb
   }
   warm.t[0] = 0.0;
   Solution<M> sol;
-  if constexpr (kValve) {
+  if constexpr (hasSpecimen<M>()) {
+    const SpecimenMotion sm(motion, p.specimen);
+    const TrackingProblem<M> sp = liftToSpecimenModel(tp, model, sm, spec.t_begin, specimenProblemTerminalWeight(spec),
+                                                      spec.base_shear_weight, kValve ? x0(4) : 0.0);
+    sol = solvePronto(sp, so, &warm);
+  } else if constexpr (kValve) {
     const TrackingProblem<ValveModel> vp = liftToValveModel(tp, model, liftedTerminalWeight(spec), x0(4));
     sol = solveValveProblem(vp, so, &warm);
   } else {
@@ -367,9 +400,10 @@ TrialDisturbance trialDisturbance(const ConsistentMotion& motion, const SeismicP
                                   const MeasuredTrial& trial, const DriveIterationOptions& o) {
   const Eigen::MatrixXd desired = desiredMotion(motion, trial.t0, trial.dt, trial.size());
   const double k = spec.table.Mt / spec.table.Ap;
-  if (spec.table.valve_tau > 0.0)
-    return disturbanceOn(ValveModel(spec.table), restState<ValveModel>(spec), trial, o, desired, k);
-  return disturbanceOn(TableModel(spec.table), restState<TableModel>(spec), trial, o, desired, k);
+  return visitTableModel(spec.table, [&](const auto& model) {
+    using M = std::decay_t<decltype(model)>;
+    return disturbanceOn(model, restState<M>(spec), trial, o, desired, k);
+  });
 }
 
 TrackingProblem<ShaketableModel<double>> correctedProblem(const ConsistentMotion& motion,
@@ -401,23 +435,29 @@ double heldDriveObjective(const ConsistentMotion& motion, const SeismicProblemSp
   const Eigen::MatrixXd X = simulateHeldDrive(spec.table, spec.x0, u, dt);
   const TableModel table_model(spec.table);
   const TrackingProblem<TableModel> tp = seismicProblem(motion, spec, table_model);
-  if (spec.table.valve_tau > 0.0) {
-    const ValveModel valve_model(spec.table);
-    return sampledObjective(liftToValveModel(tp, valve_model, liftedTerminalWeight(spec)), X, u, dt);
-  }
-  return sampledObjective(tp, X, u, dt);
+  return visitTableModel(spec.table, [&](const auto& model) {
+    using M = std::decay_t<decltype(model)>;
+    if constexpr (hasSpecimen<M>()) {
+      const SpecimenMotion sm(motion, spec.table.specimen);
+      return sampledObjective(liftToSpecimenModel(tp, model, sm, spec.t_begin, specimenProblemTerminalWeight(spec),
+                                                  spec.base_shear_weight),
+                              X, u, dt);
+    } else if constexpr (tableStatesOf<M>() == 5) {
+      return sampledObjective(liftToValveModel(tp, model, liftedTerminalWeight(spec)), X, u, dt);
+    } else {
+      return sampledObjective(tp, X, u, dt);
+    }
+  });
 }
 
 Eigen::MatrixXd simulateHeldDrive(const TableParams& table, const Eigen::Vector4d& x0, const std::vector<double>& u,
                                   double dt) {
-  if (table.valve_tau > 0.0) {
-    const ValveModel m(table);
-    ValveModel::State s;
-    s << x0, 0.0;
+  return visitTableModel(table, [&](const auto& m) {
+    using M = std::decay_t<decltype(m)>;
+    typename M::State s = M::State::Zero();  // the spool and the modes at rest
+    s.template head<4>() = x0;
     return heldResponse(m, s, u, dt);
-  }
-  const TableModel m(table);
-  return heldResponse(m, TableModel::State(x0), u, dt);
+  });
 }
 
 DriveIterationResult iterateDrive(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
@@ -440,6 +480,8 @@ DriveIterationResult iterateDrive(const ConsistentMotion& motion, const SeismicP
     throw std::invalid_argument("iterateDrive: identify applies to the model method");
   if (spec.table.valve_delay > 0.0)
     throw std::invalid_argument("iterateDrive: a table with a valve_delay is not supported (docs/iteration.md)");
+  if (const std::string why = specimenStepProblem(spec.table.specimen, trial.dt, o.steps_per_mode_period); !why.empty())
+    throw std::invalid_argument("iterateDrive: " + why + " (the trial's sample step)");
   const double t_last = trial.t0 + static_cast<double>(n - 1) * trial.dt;
   const double slack = 1e-6 * trial.dt;
   if (std::abs(spec.t_begin - trial.t0) > slack || std::abs(spec.t_end - t_last) > slack) {
@@ -481,21 +523,13 @@ DriveIterationResult iterateDrive(const ConsistentMotion& motion, const SeismicP
       out.solver.status = SolverStatus::InvalidProblem;
       out.solver.message = "the identification stopped with " +
                            std::string(toString(out.identification->summary.status)) + "; no step taken";
-      if (spec.table.valve_tau > 0.0)
-        noStep(ValveModel(spec.table), spec, trial, o, desired, out);
-      else
-        noStep(TableModel(spec.table), spec, trial, o, desired, out);
-    } else if (model_spec.table.valve_tau > 0.0) {
-      modelStep(ValveModel(model_spec.table), motion, model_spec, trial, o, desired, out);
+      visitTableModel(spec.table, [&](const auto& model) { noStep(model, spec, trial, o, desired, out); });
     } else {
-      modelStep(TableModel(model_spec.table), motion, model_spec, trial, o, desired, out);
+      visitTableModel(model_spec.table,
+                      [&](const auto& model) { modelStep(model, motion, model_spec, trial, o, desired, out); });
     }
   } else {
-    const bool valve = spec.table.valve_tau > 0.0;
-    if (valve)
-      frfStep(ValveModel(spec.table), spec, trial, o, desired, out);
-    else
-      frfStep(TableModel(spec.table), spec, trial, o, desired, out);
+    visitTableModel(spec.table, [&](const auto& model) { frfStep(model, spec, trial, o, desired, out); });
     out.solver = out.next.solution.summary;
   }
   out.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

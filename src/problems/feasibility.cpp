@@ -19,6 +19,8 @@ const char* toString(LimitingFactor f) {
       return "velocity";
     case LimitingFactor::Force:
       return "force";
+    case LimitingFactor::SpecimenForce:
+      return "specimen_force";
     case LimitingFactor::Bandwidth:
       return "bandwidth";
     case LimitingFactor::Baseline:
@@ -43,6 +45,43 @@ std::string fmt(const char* f, double a, double b = 0, double c = 0) {
   char buf[256];
   std::snprintf(buf, sizeof buf, f, a, b, c);
   return buf;
+}
+
+// A force limit on a table carrying a specimen is the specimen's when, where the actuator is
+// used most (its largest chamber-pressure swing, grid point i), the specimen's reaction on the
+// platen is at least o.specimen_force_share of the actuator's force Ap dP: the modes' inertia,
+// not the platen's, asks for the force (docs/check.md).
+void attributeForceToSpecimen(Verdict& v, const SeismicResult& r, const SeismicProblemSpec& spec,
+                              const FeasibilityOptions& o) {
+  if (v.factor != LimitingFactor::Force || r.specimen.modes() == 0) return;
+  const auto& x = r.solution.x;
+  std::size_t i = 0;
+  double use = -1.0;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const double q = std::abs(x[k](2)) + std::abs(x[k](3));
+    if (q > use) {
+      use = q;
+      i = k;
+    }
+  }
+  if (x.empty()) return;
+  const double actuator = std::abs(spec.table.Ap * x[i](2)), shear = std::abs(r.specimen.base_shear[i]);
+  if (!(actuator > 0.0) || shear < o.specimen_force_share * actuator) return;
+  // the mode whose force is largest there
+  std::size_t m = 0;
+  double largest = -1.0;
+  for (std::size_t j = 0; j < static_cast<std::size_t>(r.specimen.modes()); ++j) {
+    const SpecimenMode& q = spec.table.specimen.modes[j];
+    const double f = std::abs(q.stiffness() * r.specimen.y[j][i] + q.dampingCoefficient() * r.specimen.z[j][i]);
+    if (f > largest) {
+      largest = f;
+      m = j;
+    }
+  }
+  v.factor = LimitingFactor::SpecimenForce;
+  v.reason += fmt("; the specimen's base shear is %.0f%% of the actuator force at t = %.3f s, mostly mode %.0f", 100 * shear / actuator,
+                  spec.t_begin + r.solution.t[i], static_cast<double>(m + 1)) +
+              fmt(" (%.3g Hz): its resonance demands the force", spec.table.specimen.modes[m].frequency);
 }
 
 }  // namespace
@@ -106,6 +145,7 @@ Verdict judgeSeismic(const SeismicResult& r, const Accelerogram& record, const S
     v.factor = factorOf(ActiveConstraint{s.violation->name, 0, 0, 0});
     v.reason = std::string("no trajectory within the bounds: ") + s.violation->name +
                fmt(" crossed by %.3g at t = %.3f s", s.violation->amount, s.violation->t + spec.t_begin);
+    attributeForceToSpecimen(v, r, spec, o);
     return v;
   }
   // The desired displacement of eq. 13 beyond the stroke: the record asks more than the
@@ -172,6 +212,7 @@ Verdict judgeSeismic(const SeismicResult& r, const Accelerogram& record, const S
             "correction removes content; lower prepare.Q)",
             100 * c.worst_ratio, c.worst_period);
   }
+  attributeForceToSpecimen(v, r, spec, o);
   return v;
 }
 

@@ -10,8 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "shaketraj/models/shaketable.hpp"
-#include "shaketraj/models/shaketable_valve.hpp"
+#include "shaketraj/models/table_model.hpp"
 
 namespace shaketraj {
 
@@ -36,11 +35,12 @@ std::vector<double> delayedCommand(const std::vector<double>& u, double dt, doub
   return out;
 }
 
-// One unknown as the simulation sees it: a table parameter's column of calcParamDiff and its
-// value (the derivative over log p is p df/dp), or an initial-state component and its scale.
+// One unknown as the simulation sees it: a parameter's column of calcParamDiff (a table
+// parameter, or a specimen mode's: specimenParameterColumn) and its value (the derivative over
+// log p is p df/dp), or an initial-state component and its scale.
 struct Seed {
   bool parameter = true;
-  int column = 0;       // TableParameter index, or the state index
+  int column = 0;       // the parameter Jacobian's column, or the state index
   double factor = 1.0;  // p, or the state scale
 };
 
@@ -65,31 +65,36 @@ void simulateModel(const M& model, const TableParams& p, const std::vector<doubl
 
   State x = State::Zero();
   x.template head<4>() = s0;
-  // the spool, when the table has a lag, starts at rest (0), as the table does
+  // the spool, when the table has a lag, and the specimen's modes start at rest (0), as the
+  // table does
   Sens S = Sens::Zero(NX, np);
-  int mt_column = -1;
   for (Eigen::Index j = 0; j < np; ++j) {
     const Seed& sd = seeds[static_cast<std::size_t>(j)];
     if (!sd.parameter) S(sd.column, j) = sd.factor;
-    if (sd.parameter && sd.column == static_cast<int>(TableParameter::Mt)) mt_column = static_cast<int>(j);
   }
-  const double ApMt = p.Ap / p.Mt;
-  auto record = [&](std::size_t k) {
+  typename M::Data d;
+  typename M::ParamJacobian Fp;
+  // a = v' = f_1(x; p), so its tangent is row 1 of f_x S plus the parameters' df_1/dp
+  auto record = [&](std::size_t k, double u) {
     const auto kk = static_cast<Eigen::Index>(k);
     out.states.col(kk) = x;
     out.y(0, kk) = x(0);
-    out.y(1, kk) = ApMt * x(2);
+    out.y(1, kk) = tableAccelerationOf(model, x);
     out.y(2, kk) = x(2);
     if (with_jacobian) {
+      const Input in(u);
+      model.calcDiff(d, x, in);
+      model.calcParamDiff(Fp, x, in);
       out.jacobian[0].row(kk) = S.row(0);
-      out.jacobian[1].row(kk) = ApMt * S.row(2);
-      if (mt_column >= 0) out.jacobian[1](kk, mt_column) -= ApMt * x(2);  // d(Ap dP/Mt)/dlog Mt
+      out.jacobian[1].row(kk) = d.Fx.row(1) * S;
+      for (Eigen::Index j = 0; j < np; ++j) {
+        const Seed& sd = seeds[static_cast<std::size_t>(j)];
+        if (sd.parameter) out.jacobian[1](kk, j) += sd.factor * Fp(1, sd.column);
+      }
       out.jacobian[2].row(kk) = S.row(2);
     }
   };
 
-  typename M::Data d;
-  typename M::ParamJacobian Fp;
   // Tangent of f along (S, and the seeds' parameter columns): K = f_x Y + f_p P.
   auto stage = [&](const State& y, const Sens& Y, double u, double t, State& k, Sens& K) {
     const Input in(u);
@@ -111,7 +116,7 @@ void simulateModel(const M& model, const TableParams& p, const std::vector<doubl
   const double h = dt / nsub;
   State k1, k2, k3, k4, y;
   Sens K1(NX, np), K2(NX, np), K3(NX, np), K4(NX, np), Y(NX, np);
-  record(0);
+  record(0, ucmd[0]);
   for (std::size_t k = 0; k + 1 < N; ++k) {
     const double ua = ucmd[k], ub = (hold == CommandHold::Linear) ? ucmd[k + 1] : ucmd[k];
     for (int s = 0; s < nsub; ++s) {
@@ -143,7 +148,7 @@ void simulateModel(const M& model, const TableParams& p, const std::vector<doubl
       out.failed_at = k + 1;
       return;
     }
-    record(k + 1);
+    record(k + 1, ucmd[k + 1]);
   }
 }
 
@@ -178,12 +183,26 @@ const char* unitOf(TrialChannel c) {
 }
 
 std::string nameOf(const FitUnknown& p) {
-  if (p.kind == FitUnknown::Kind::TableParameter) return toString(p.parameter);
+  switch (p.kind) {
+    case FitUnknown::Kind::TableParameter:
+      return toString(p.parameter);
+    case FitUnknown::Kind::SpecimenParameter:
+      return "mode" + std::to_string(p.mode + 1) + "." + toString(p.specimen_parameter);
+    case FitUnknown::Kind::InitialState:
+      break;
+  }
   return kStateKeys[static_cast<std::size_t>(p.state)];
 }
 
 std::string unitOf(const FitUnknown& p) {
-  if (p.kind == FitUnknown::Kind::TableParameter) return unitOf(p.parameter);
+  switch (p.kind) {
+    case FitUnknown::Kind::TableParameter:
+      return unitOf(p.parameter);
+    case FitUnknown::Kind::SpecimenParameter:
+      return unitOf(p.specimen_parameter);
+    case FitUnknown::Kind::InitialState:
+      break;
+  }
   return kStateUnits[static_cast<std::size_t>(p.state)];
 }
 
@@ -191,7 +210,72 @@ std::optional<FitUnknown> fitUnknownFromString(const std::string& key) {
   if (const auto q = tableParameterFromString(key)) return FitUnknown::table(*q);
   for (int i = 0; i < 4; ++i)
     if (key == kStateKeys[static_cast<std::size_t>(i)]) return FitUnknown::initialState(i);
+  // mode<i>.<parameter>, i = 1, 2, ... without leading zeros
+  if (key.rfind("mode", 0) == 0) {
+    const std::size_t dot = key.find('.');
+    const std::string digits = key.substr(4, dot == std::string::npos ? std::string::npos : dot - 4);
+    if (dot == std::string::npos || digits.empty() || digits.size() > 6 || digits[0] == '0' ||
+        digits.find_first_not_of("0123456789") != std::string::npos)
+      return std::nullopt;
+    const std::string what = key.substr(dot + 1);
+    for (int a = 0; a < kSpecimenParameterCount; ++a) {
+      const auto q = static_cast<SpecimenParameter>(a);
+      if (what == toString(q)) return FitUnknown::specimen(std::stoi(digits) - 1, q);
+    }
+  }
   return std::nullopt;
+}
+
+FitRange fitRange(const TableParams& nominal, const FitUnknown& q, const IdentificationOptions& o) {
+  FitRange r;
+  const std::string name = nameOf(q);
+  auto fail = [&](std::string why, bool in_bounds) {
+    r.problem = std::move(why);
+    r.problem_in_bounds = in_bounds;
+    return r;
+  };
+  if (q.kind == FitUnknown::Kind::InitialState) {
+    if (q.state < 0 || q.state > 3) return fail("the initial-state index of '" + name + "' is outside 0..3", false);
+    r.start = q.initial.value_or(0.0);
+    const double b = o.default_state_bound * tableStateScale(nominal)(q.state);
+    r.lower = q.lower.value_or(-b);
+    r.upper = q.upper.value_or(b);
+  } else {
+    double v = 0.0, cap = std::numeric_limits<double>::infinity();
+    if (q.kind == FitUnknown::Kind::TableParameter) {
+      v = tableParameter(nominal, q.parameter);
+      if (q.parameter == TableParameter::valve_tau && v == 0.0) v = o.valve_tau_start;
+      if (q.parameter == TableParameter::Cd) cap = 1.0;
+    } else {
+      if (q.mode < 0 || q.mode >= nominal.specimen.size())
+        return fail("'" + name + "' is not a mode of the specimen (it has " + std::to_string(nominal.specimen.size()) +
+                        ")",
+                    false);
+      v = specimenParameter(nominal, q.mode, q.specimen_parameter);
+      if (q.specimen_parameter == SpecimenParameter::damping) {
+        if (v == 0.0) v = o.specimen_damping_start;
+        cap = std::max(o.specimen_damping_upper, q.initial.value_or(v));
+      }
+    }
+    r.start = q.initial.value_or(v);
+    if (!(r.start > 0.0) || !std::isfinite(r.start))
+      return fail("the starting value of '" + name + "' must be positive", false);
+    r.lower = q.lower.value_or(r.start / o.default_bound_factor);
+    r.upper = q.upper.value_or(std::min(r.start * o.default_bound_factor, cap));
+    if (!(r.lower > 0.0)) return fail("the lower bound of '" + name + "' must be positive", true);
+    if (q.kind == FitUnknown::Kind::SpecimenParameter && q.specimen_parameter == SpecimenParameter::damping &&
+        !(r.upper < 1.0))
+      return fail("the upper bound of '" + name + "' must be below 1 (an underdamped mode)", true);
+  }
+  if (!(r.lower < r.upper) || !std::isfinite(r.lower) || !std::isfinite(r.upper))
+    return fail("the bounds of '" + name + "' must satisfy lower < upper", true);
+  if (r.start < r.lower || r.start > r.upper) {
+    char b[256];
+    std::snprintf(b, sizeof b, "the starting value %.6g of '%s' is outside its bounds [%.6g, %.6g]", r.start,
+                  name.c_str(), r.lower, r.upper);
+    return fail(b, !q.initial.has_value());
+  }
+  return r;
 }
 
 TrialSimulation simulateTrial(const TableParams& table, const MeasuredTrial& trial,
@@ -206,6 +290,12 @@ TrialSimulation simulateTrial(const TableParams& table, const MeasuredTrial& tri
       if (q.parameter == TableParameter::valve_tau && !needsLag(table))
         throw std::invalid_argument("simulateTrial: valve_tau is an unknown but the table has no spool lag");
       seeds.push_back({true, static_cast<int>(q.parameter), tableParameter(table, q.parameter)});
+    } else if (q.kind == FitUnknown::Kind::SpecimenParameter) {
+      if (q.mode < 0 || q.mode >= table.specimen.size())
+        throw std::invalid_argument("simulateTrial: " + nameOf(q) + " is an unknown but the specimen has " +
+                                    std::to_string(table.specimen.size()) + " modes");
+      seeds.push_back({true, specimenParameterColumn(q.mode, q.specimen_parameter),
+                       specimenParameter(table, q.mode, q.specimen_parameter)});
     } else {
       if (q.state < 0 || q.state > 3) throw std::invalid_argument("simulateTrial: initial-state index out of 0..3");
       seeds.push_back({false, q.state, scale(q.state)});
@@ -215,12 +305,9 @@ TrialSimulation simulateTrial(const TableParams& table, const MeasuredTrial& tri
   const int nsub = substepsFor(trial.dt, options.max_step);
   const bool with_jacobian = !unknowns.empty();
   TrialSimulation out;
-  if (needsLag(table))
-    simulateModel(ShaketableValveModel<double>(table), table, ucmd, trial.dt, nsub, options.command_hold, initial_state,
-                  seeds, with_jacobian, out);
-  else
-    simulateModel(ShaketableModel<double>(table), table, ucmd, trial.dt, nsub, options.command_hold, initial_state,
-                  seeds, with_jacobian, out);
+  visitTableModel(table, [&](const auto& model) {
+    simulateModel(model, table, ucmd, trial.dt, nsub, options.command_hold, initial_state, seeds, with_jacobian, out);
+  });
   return out;
 }
 
@@ -234,22 +321,29 @@ struct Unknowns {
   Eigen::Vector4d state_scale;
 
   std::size_t size() const { return list.size(); }
+  // Parameters are on a log scale, states on their scales.
+  bool logScaled(std::size_t j) const { return list[j].kind != FitUnknown::Kind::InitialState; }
   // SI value of unknown j at theta_j.
   double value(std::size_t j, double theta) const {
-    return list[j].kind == FitUnknown::Kind::TableParameter ? start[j] * std::exp(theta)
-                                                            : start[j] + theta * state_scale(list[j].state);
+    return logScaled(j) ? start[j] * std::exp(theta) : start[j] + theta * state_scale(list[j].state);
   }
   double thetaOf(std::size_t j, double v) const {
-    return list[j].kind == FitUnknown::Kind::TableParameter ? std::log(v / start[j])
-                                                            : (v - start[j]) / state_scale(list[j].state);
+    return logScaled(j) ? std::log(v / start[j]) : (v - start[j]) / state_scale(list[j].state);
   }
   void apply(const Eigen::VectorXd& theta, TableParams& p, Eigen::Vector4d& s0) const {
     for (std::size_t j = 0; j < size(); ++j) {
       const double v = value(j, theta(static_cast<Eigen::Index>(j)));
-      if (list[j].kind == FitUnknown::Kind::TableParameter)
-        setTableParameter(p, list[j].parameter, v);
-      else
-        s0(list[j].state) = v;
+      switch (list[j].kind) {
+        case FitUnknown::Kind::TableParameter:
+          setTableParameter(p, list[j].parameter, v);
+          break;
+        case FitUnknown::Kind::SpecimenParameter:
+          setSpecimenParameter(p, list[j].mode, list[j].specimen_parameter, v);
+          break;
+        case FitUnknown::Kind::InitialState:
+          s0(list[j].state) = v;
+          break;
+      }
     }
   }
 };
@@ -266,32 +360,13 @@ Unknowns prepareUnknowns(const TableParams& nominal, const std::vector<FitUnknow
     const std::string name = nameOf(q);
     for (std::size_t i = 0; i < j; ++i)
       if (nameOf(unknowns[i]) == name) throw std::invalid_argument("identifyTable: '" + name + "' is listed twice");
-    double start, lo, hi;
-    if (q.kind == FitUnknown::Kind::TableParameter) {
-      double v = tableParameter(nominal, q.parameter);
-      if (q.parameter == TableParameter::valve_tau && v == 0.0) v = o.valve_tau_start;
-      start = q.initial.value_or(v);
-      if (!(start > 0.0) || !std::isfinite(start))
-        throw std::invalid_argument("identifyTable: '" + name + "' must start positive");
-      lo = q.lower.value_or(start / o.default_bound_factor);
-      hi = q.upper.value_or(start * o.default_bound_factor);
-      if (q.parameter == TableParameter::Cd && !q.upper) hi = std::min(hi, 1.0);
-      if (!(lo > 0.0)) throw std::invalid_argument("identifyTable: the lower bound of '" + name + "' must be > 0");
-    } else {
-      start = q.initial.value_or(0.0);
-      const double b = o.default_state_bound * u.state_scale(q.state);
-      lo = q.lower.value_or(-b);
-      hi = q.upper.value_or(b);
-    }
-    if (!(lo < hi) || !std::isfinite(lo) || !std::isfinite(hi))
-      throw std::invalid_argument("identifyTable: the bounds of '" + name + "' must satisfy lower < upper");
-    if (start < lo || start > hi)
-      throw std::invalid_argument("identifyTable: the start of '" + name + "' is outside its bounds");
-    q.initial = start;
-    q.lower = lo;
-    q.upper = hi;
+    const FitRange r = fitRange(nominal, q, o);
+    if (!r.problem.empty()) throw std::invalid_argument("identifyTable: " + r.problem);
+    q.initial = r.start;
+    q.lower = r.lower;
+    q.upper = r.upper;
     u.list.push_back(q);
-    u.start.push_back(start);
+    u.start.push_back(r.start);
   }
   for (std::size_t j = 0; j < n; ++j) {
     u.lo(static_cast<Eigen::Index>(j)) = u.thetaOf(j, *u.list[j].lower);
@@ -702,7 +777,7 @@ IdentificationResult identifyTable(const TableParams& nominal, const MeasuredTri
           e.note = "the data do not determine it (a singular value below rank_tolerance)";
           continue;
         }
-        if (q.kind == FitUnknown::Kind::TableParameter) {
+        if (q.kind != FitUnknown::Kind::InitialState) {
           e.std_error = std::abs(e.value) * st;
           e.relative_std_error = st;
         } else {

@@ -6,6 +6,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "shaketraj/problems/seismic_specimen.hpp"
 #include "shaketraj/problems/seismic_valve.hpp"
 
 namespace shaketraj {
@@ -126,6 +127,7 @@ TrackingErrors trackingErrors(const SeismicResult& r, double t_begin, std::size_
 SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
                            const SeismicSolverOptions& options, const Solution<ShaketableModel<double>>* warm_start) {
   using Model = ShaketableModel<double>;
+  if (!spec.table.specimen.empty()) return solveSpecimenSeismic(motion, spec, options, warm_start);
   const Model model(spec.table);
   const TrackingProblem<Model> pr = seismicProblem(motion, spec, model);
   const double k = spec.table.Mt / spec.table.Ap;
@@ -159,15 +161,24 @@ SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemS
         break;
     }
   }
+  for (std::size_t i = 0; i < out.solution.t.size(); ++i) {
+    out.accel_desired.push_back(out.solution.x_desired[i](2) / k);
+    out.accel_achieved.push_back(out.solution.x[i](2) / k);
+  }
+  detail::finishSeismicResult(out, spec);
+  return out;
+}
+
+namespace detail {
+
+void finishSeismicResult(SeismicResult& out, const SeismicProblemSpec& spec) {
   const auto& sol = out.solution;
   const std::size_t n = sol.t.size();
   for (std::size_t i = 0; i < n; ++i) {
-    out.accel_desired.push_back(sol.x_desired[i](2) / k);
-    out.accel_achieved.push_back(sol.x[i](2) / k);
     out.max_abs_u = std::max(out.max_abs_u, std::abs(out.command.empty() ? sol.u[i](0) : out.command[i]));
     out.max_abs_x = std::max(out.max_abs_x, std::abs(sol.x[i](0)));
   }
-  if (n == 0) return out;
+  if (n == 0) return;
   // The grid points of the record window and of the end layer (record time, up to rounding).
   const double eps = 1e-9 * std::max(1.0, std::abs(spec.t_end));
   const double w0 = spec.record_window ? (*spec.record_window)[0] : spec.t_begin;
@@ -183,7 +194,8 @@ SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemS
   const std::size_t window_last = layer > first && layer <= last ? layer - 1 : last;
   out.window = trackingErrors(out, spec.t_begin, first, window_last);
   if (layer < n) out.end_layer = trackingErrors(out, spec.t_begin, layer, n - 1);
-  return out;
 }
+
+}  // namespace detail
 
 }  // namespace shaketraj

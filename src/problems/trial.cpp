@@ -6,8 +6,7 @@
 #include <stdexcept>
 
 #include "shaketraj/control/fixed_rate.hpp"
-#include "shaketraj/models/shaketable.hpp"
-#include "shaketraj/models/shaketable_valve.hpp"
+#include "shaketraj/models/table_model.hpp"
 
 namespace shaketraj {
 
@@ -37,7 +36,7 @@ MeasuredTrial play(const M& model, const TableParams& p, const std::vector<doubl
       throw std::runtime_error("emulateTrial: the table left its stroke at t = " +
                                std::to_string(o.t0 + static_cast<double>(k) * o.dt) + " s");
     t.channel(TrialChannel::x)[k] = x(0);
-    t.channel(TrialChannel::a)[k] = (p.Ap / p.Mt) * x(2);
+    t.channel(TrialChannel::a)[k] = tableAccelerationOf(model, x);
     t.channel(TrialChannel::dP)[k] = x(2);
     const double ref = x_ref.empty() ? 0.0 : x_ref[k];
     const double u = servo.command(u_ff[k], ref, x(0), x(1));
@@ -63,8 +62,9 @@ MeasuredTrial emulateTrial(const TableParams& table, const std::vector<double>& 
     throw std::invalid_argument("emulateTrial: x_ref and u_ff differ in length");
   if (!(o.dt > 0.0) || o.substeps < 1 || !(o.noise_fraction >= 0.0))
     throw std::invalid_argument("emulateTrial: dt > 0, substeps >= 1 and noise_fraction >= 0 are required");
-  MeasuredTrial t = table.valve_tau > 0.0 ? play(ShaketableValveModel<double>(table), table, u_ff, x_ref, o)
-                                          : play(ShaketableModel<double>(table), table, u_ff, x_ref, o);
+  const std::string unresolved = specimenStepProblem(table.specimen, o.dt / o.substeps, o.steps_per_mode_period);
+  if (!unresolved.empty()) throw std::invalid_argument("emulateTrial: " + unresolved + " (the RK4 step dt / substeps)");
+  MeasuredTrial t = visitTableModel(table, [&](const auto& model) { return play(model, table, u_ff, x_ref, o); });
   if (!o.record_dP) t.channel(TrialChannel::dP).clear();
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);

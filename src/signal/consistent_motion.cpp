@@ -103,6 +103,19 @@ Eigen::Matrix<double, 6, 1> ConsistentMotion::propagate(const Eigen::Matrix<doub
   return sum;
 }
 
+Eigen::Matrix<double, 6, 1> ConsistentMotion::filterState(std::size_t k) const {
+  if (k + 1 >= a_.size()) throw std::out_of_range("ConsistentMotion::filterState: no interval after sample k");
+  Eigen::Matrix<double, 6, 1> w;
+  w << x_[k], v_[k], s1_[k], s2_[k], a_[k], (a_[k + 1] - a_[k]) / dt_;
+  return w;
+}
+
+Eigen::Matrix<double, 1, 6> ConsistentMotion::correctedAccelerationRow() const {
+  Eigen::Matrix<double, 1, 6> c;
+  c << -K_(0), -K_(1), 0.0, -1.0 / options_.r, 1.0, 0.0;
+  return c;
+}
+
 ConsistentMotion::Point ConsistentMotion::eval(double t) const {
   const double tau_total = t - t0_;
   const double span = endTime() - t0_;

@@ -572,5 +572,11 @@ template Solution<ShaketableModel<double>> solveByShooting<ShaketableModel<doubl
     const TrackingProblem<ShaketableModel<double>>&, const ShootingOptions&);
 template Solution<HybridPressureModel<double>> solveByShooting<HybridPressureModel<double>>(
     const TrackingProblem<HybridPressureModel<double>>&, const ShootingOptions&);
+template Solution<SpecimenTableModel<ShaketableModel<double>, 1>> solveByShooting(
+    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 1>>&, const ShootingOptions&);
+template Solution<SpecimenTableModel<ShaketableModel<double>, 2>> solveByShooting(
+    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 2>>&, const ShootingOptions&);
+template Solution<SpecimenTableModel<ShaketableModel<double>, 3>> solveByShooting(
+    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 3>>&, const ShootingOptions&);
 
 }  // namespace shaketraj

@@ -228,5 +228,11 @@ template Solution<ShaketableModel<double>> solveByTranscription<ShaketableModel<
     const TrackingProblem<ShaketableModel<double>>&, const TranscriptionOptions&);
 template Solution<HybridPressureModel<double>> solveByTranscription<HybridPressureModel<double>>(
     const TrackingProblem<HybridPressureModel<double>>&, const TranscriptionOptions&);
+template Solution<SpecimenTableModel<ShaketableModel<double>, 1>> solveByTranscription(
+    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 1>>&, const TranscriptionOptions&);
+template Solution<SpecimenTableModel<ShaketableModel<double>, 2>> solveByTranscription(
+    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 2>>&, const TranscriptionOptions&);
+template Solution<SpecimenTableModel<ShaketableModel<double>, 3>> solveByTranscription(
+    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 3>>&, const TranscriptionOptions&);
 
 }  // namespace shaketraj

@@ -18,6 +18,7 @@
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/problems/drive_iteration.hpp"
 #include "shaketraj/problems/seismic.hpp"
+#include "shaketraj/problems/seismic_specimen.hpp"
 #include "shaketraj/problems/trial.hpp"
 #include "shaketraj/problems/weights_design.hpp"
 #include "shaketraj/solvers/pronto.hpp"
@@ -297,8 +298,14 @@ TEST(DiscretePronto, BarrierSumMatchesTheSumOfTheConstraintBarriers) {
 // `u` (at the grid points), and Dh(xi) zeta of the projected cost for the Newton and the
 // first-order direction, against central differences in random directions; the barrier at
 // weight 1e-3 when `pr` has bounds.
-void checkAdjointAndDecrement(const TrackingProblem<Model>& pr, double h, const std::vector<Model::Input>& u,
+template <class M>
+void checkAdjointAndDecrement(const TrackingProblem<M>& pr, double h, const std::vector<typename M::Input>& u,
                               const std::string& what) {
+  using DP = DiscreteBackend<M>;
+  using Problem = DiscreteProblem<M>;
+  using StepMap = Rk4StepMap<M>;
+  using Input = typename M::Input;
+  using State = typename M::State;
   Problem S(pr, h);
   S.epsilon = 1e-3;
   S.barrier.delta = 0.1;
@@ -307,30 +314,30 @@ void checkAdjointAndDecrement(const TrackingProblem<Model>& pr, double h, const 
   std::mt19937 rng(7);
   std::normal_distribution<double> nd;
   // the open-loop trajectory of an input
-  auto openLoop = [&](const std::vector<Model::Input>& v, DP::Iterate& it) {
+  auto openLoop = [&](const std::vector<Input>& v, typename DP::Iterate& it) {
     StepMap phi(S);
-    it.x.assign(static_cast<std::size_t>(N) + 1, Model::State::Zero());
+    it.x.assign(static_cast<std::size_t>(N) + 1, State::Zero());
     it.x[0] = S.p->x0.cwiseQuotient(S.sx);
     it.u = v;
     it.c.cost = 0;
     double ms = 1e300;
     for (int k = 0; k < N; ++k) {
-      StepMap::StepCost c;
+      typename StepMap::StepCost c;
       const std::size_t kk = static_cast<std::size_t>(k);
       phi.advance(k, it.x[kk], v[kk], v[kk + 1], it.x[kk + 1], c, ms);
       it.c.cost += c.cost;
     }
     it.c.cost += S.terminal(it.x.back());
   };
-  DP::Iterate xi;
+  typename DP::Iterate xi;
   openLoop(u, xi);
   const ProntoOptions po;
   const DiscreteBackendOptions dbo;
   DP solver(po, dbo);
-  std::vector<Model::Input> g;
+  std::vector<Input> g;
   solver.openLoopGradient(S, xi, g);
   for (int trial = 0; trial < 3; ++trial) {
-    std::vector<Model::Input> du(u.size()), up = u, um = u;
+    std::vector<Input> du(u.size()), up = u, um = u;
     double dj = 0;
     const double eps = 1e-5;
     for (std::size_t k = 0; k < u.size(); ++k) {
@@ -339,7 +346,7 @@ void checkAdjointAndDecrement(const TrackingProblem<Model>& pr, double h, const 
       um[k] -= eps * du[k];
       dj += g[k].dot(du[k]);
     }
-    DP::Iterate ip, im;
+    typename DP::Iterate ip, im;
     openLoop(up, ip);
     openLoop(um, im);
     const double fd = (ip.c.cost - im.c.cost) / (2 * eps);
@@ -351,7 +358,7 @@ void checkAdjointAndDecrement(const TrackingProblem<Model>& pr, double h, const 
     std::string why;
     ASSERT_TRUE(solver.backward(S, xi, false, newton, &why)) << what << ": " << why;
     const double dh = solver.direction(S);
-    DP::Iterate p0, pp, pm;
+    typename DP::Iterate p0, pp, pm;
     ASSERT_TRUE(solver.rollout(S, xi, 0.0, true, p0));
     EXPECT_NEAR(p0.c.cost, xi.c.cost, 1e-14 * xi.c.cost) << what;  // a trajectory is its own projection
     const double gam = 1e-5;
@@ -432,6 +439,40 @@ TEST(DiscretePronto, TheDriveIterationsCorrectedProblemHasExactDerivatives) {
   std::vector<Model::Input> u(drive.size());
   for (std::size_t k = 0; k < u.size(); ++k) u[k] << drive[k] / su;
   checkAdjointAndDecrement(pr, h, u, "corrected problem");
+}
+
+// Example I on a table carrying a two-mode specimen (problems/seismic_specimen.hpp), with and
+// without a spool lag: 0.1 s of the synthetic record, the derivatives at a made-up drive.
+TEST(DiscretePronto, TheSpecimenProblemHasExactDerivatives) {
+  RecordSpec rs;
+  rs.path = std::string(SHAKETRAJ_SOURCE_DIR) + "/data/synthetic_default.csv";
+  rs.format = RecordFormat::Csv;
+  rs.units = AccelUnits::G;
+  const ConsistentMotion motion(readRecord(rs), ConsistentMotionOptions{});
+  for (const double tau : {0.0, 4e-3}) {
+    SeismicProblemSpec spec;
+    spec.table = referenceTableA();
+    spec.table.valve_tau = tau;
+    spec.table.specimen.modes = {{1600.0, 3.0, 0.02}, {400.0, 11.0, 0.03}};
+    spec.t_begin = 2.0;
+    spec.t_end = 2.1;
+    spec.P1_specimen = specimenTerminalWeight(spec.table, spec.Q, spec.R);
+    const SpecimenMotion sm(motion, spec.table.specimen);
+    const Model bare(spec.table);
+    const TrackingProblem<Model> tp = seismicProblem(motion, spec, bare);
+    auto check = [&](const auto& m) {
+      using M = std::decay_t<decltype(m)>;
+      const TrackingProblem<M> pr = liftToSpecimenModel(tp, m, sm, spec.t_begin, *spec.P1_specimen);
+      const double h = 1e-3;
+      std::vector<typename M::Input> u(101);
+      for (std::size_t k = 0; k < u.size(); ++k) u[k] << 0.2 * std::sin(45.0 * h * static_cast<double>(k)) - 0.03;
+      checkAdjointAndDecrement(pr, h, u, tau > 0 ? "specimen with a lag" : "specimen");
+    };
+    if (tau > 0)
+      check(SpecimenTableModel<ShaketableValveModel<double>, 2>(spec.table));
+    else
+      check(SpecimenTableModel<Model, 2>(spec.table));
+  }
 }
 
 TEST(DiscretePronto, ConvergesQuadraticallyOnASmoothMotion) {
@@ -526,7 +567,7 @@ TEST(DiscretePronto, Rk4StabilityAcrossTheAdmissibleStates) {
     return worst;
   };
   double hl = 0.0;
-  // the oil column at rest, mid-stroke: no eigenvalue computation needed (||h A|| <= 1)
+  // the oil column at rest, mid-stroke: no eigenvalue computation needed (||h A|| <= kRk4SafeRadius)
   m.calcDiff(d, Model::State::Zero(), Model::Input::Zero());
   EXPECT_EQ(rk4Amplification<4>(Eigen::Matrix4d(h * (sx.cwiseInverse().asDiagonal() * d.Fx * sx.asDiagonal()))), 0.0);
   EXPECT_LE(scan(0.0, 0.25, hl), 1.0) << "mid-stroke, pressures in the middle half: h|lambda| " << hl;
@@ -541,6 +582,22 @@ TEST(DiscretePronto, Rk4StabilityAcrossTheAdmissibleStates) {
 
 // A step far outside RK4's region on the oil column (h |lambda| = 4.6 at 20 ms) never gives a
 // converged trajectory, and the message says why.
+// The half disk |z| <= kRk4SafeRadius, Re z <= 0 lies inside RK4's stability region, and a
+// little beyond it (at 2.62) the region ends.
+TEST(DiscretePronto, Rk4SafeRadiusIsInsideTheStabilityRegion) {
+  auto amp = [](std::complex<double> z) { return std::abs(1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6 + z / 24.0)))); };
+  double worst = 0.0;
+  for (int i = 0; i <= 400; ++i)
+    for (int j = 0; j <= 2000; ++j) {
+      const double r = kRk4SafeRadius * i / 400.0, th = M_PI / 2 + M_PI * j / 2000.0;
+      worst = std::max(worst, amp(std::polar(r, th)));
+    }
+  EXPECT_LE(worst, 1.0 + 1e-12);
+  bool outside = false;
+  for (int j = 0; j <= 2000 && !outside; ++j) outside = amp(std::polar(2.62, M_PI / 2 + M_PI * j / 2000.0)) > 1.0;
+  EXPECT_TRUE(outside);
+}
+
 TEST(DiscretePronto, UnstableStepIsAnErrorNotASolution) {
   const Model m(referenceTableA());
   const TrackingProblem<Model> pr = makeProblem(m, 0.4, Bounds::Table);

@@ -4,6 +4,7 @@
 /// lab records it, for validating `identify` (and the drive iteration) without hardware.
 ///
 ///   table: true_table.yaml        # the table that plays the trial: a file or a mapping
+///   specimen: specimen.yaml       # optional: the flexible specimen on it (docs/config.md)
 ///   drive:                        # one of:
 ///     file: out/job/drive.json    #   a drive file of this tool (u and x_ref at its rate)
 ///     random: {duration: 20, rate_hz: 1000, f_min: 0.5, f_max: 40, rms: 2.25e-4, fade: 0.5, seed: 11}

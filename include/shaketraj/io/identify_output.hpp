@@ -16,6 +16,9 @@ namespace shaketraj {
 /// comments naming the job, the status and every estimate with its standard error, the ones
 /// the data do not determine marked.
 std::string identifiedTableYaml(const IdentifyConfig& config, const IdentificationResult& result);
+/// identified_specimen.yaml: the fitted specimen (a specimen file, io/table_config.hpp) with
+/// the same header; empty when the job's table carries no specimen.
+std::string identifiedSpecimenYaml(const IdentifyConfig& config, const IdentificationResult& result);
 
 /// `summary.json`: `status`, `converged`, `message`, `parameters` ({name: {initial, value,
 /// std_error, relative_std_error, lower, upper, at_bound, identifiable, note, unit}}),

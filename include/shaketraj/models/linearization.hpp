@@ -13,6 +13,7 @@
 /// Oil-column frequency omega = sqrt(2 kappa Ap/(x0 Mt)), damping xi = (c+2d)/(2 omega).
 
 #include <Eigen/Core>
+#include <array>
 #include <complex>
 
 #include "shaketraj/models/table_params.hpp"
@@ -35,5 +36,19 @@ struct TableLinearization {
 
 /// Linearises the table of `p` about mid-stroke.
 TableLinearization linearizeAtMidStroke(const TableParams& p);
+
+/// The mid-stroke linearisation of the whole test system of `p`: eq. 11 in transformed
+/// states (x, v, dP, sP), then the spool u when p.valve_tau > 0 (u' = (u_cmd - u)/valve_tau),
+/// then each specimen mode's (y_i, z_i) (docs/models.md, "The specimen"); the states in the
+/// order of the table models (models/table_model.hpp), the input the spool or its command.
+struct TestSystemLinearization {
+  Eigen::MatrixXd A;           ///< x' = A x + B u
+  Eigen::VectorXd B;           ///< [SI]
+  Eigen::RowVectorXd accel;    ///< the table's acceleration a = accel x [m/s^2]
+  int table_states = 4;        ///< 4, or 5 with the spool lag; the modes follow
+};
+
+/// The linearisation above (the parameters must be valid).
+TestSystemLinearization linearizeTestSystem(const TableParams& p);
 
 }  // namespace shaketraj

@@ -5,7 +5,9 @@
 /// eq. 14; problems/seismic.hpp), by one of two methods.
 ///
 /// **Model** (the default). The model (ShaketableModel, or ShaketableValveModel when the
-/// table has a spool lag) predicts the response F(u_p) to the played drive, held over each
+/// table has a spool lag, carrying the table's specimen when it has one: models/table_model.hpp,
+/// the step then on the specimen's problem, problems/seismic_specimen.hpp) predicts the
+/// response F(u_p) to the played drive, held over each
 /// sample step; the difference d = (measured - predicted) along the trial is taken as a
 /// disturbance that repeats from trial to trial: the table's response to a drive u is
 /// modelled as F(u) + d. The next drive solves Example I for that response,
@@ -85,6 +87,9 @@ struct DriveIterationOptions {
   /// Model, with `identify`: the fit's settings; a channel the trial does not have gets
   /// weight 0.
   IdentificationOptions identification;
+  /// With a specimen, each mode's period spans at least this many of the trial's steps (the
+  /// model steps once per sample). Default kDefaultStepsPerModePeriod (10).
+  double steps_per_mode_period = kDefaultStepsPerModePeriod;
 };
 /// "model", "frf".
 const char* toString(DriveIterationOptions::Method m);
@@ -140,8 +145,8 @@ struct DriveIterationResult {
 /// and bounds; t_begin and t_end must be the trial's first and last sample times, and x0 the
 /// state at t_begin). Throws std::invalid_argument for a trial that does not fit (fewer than 3
 /// samples, a non-finite sample, no x or a, times that are not spec's window, a non-positive
-/// step), a gain outside (0, 1], `identify` with the FRF method, or a table with a
-/// valve_delay (not supported here).
+/// step), a gain outside (0, 1], `identify` with the FRF method, a table with a
+/// valve_delay (not supported here), or a specimen mode the trial's step does not resolve.
 /// Numerical trouble of the model method's solve is in `solver` (converged() false).
 DriveIterationResult iterateDrive(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
                                   const MeasuredTrial& trial, const DriveIterationOptions& options = {});

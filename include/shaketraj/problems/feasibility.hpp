@@ -9,6 +9,8 @@
 ///  - velocity: the spool is at its bound (the valve cannot pass more flow: the velocity
 ///    limit of the table);
 ///  - force: a chamber pressure is at its bound (the actuator force capacity);
+///  - specimen_force: the same, on a table carrying a specimen whose reaction on the platen is
+///    most of the actuator's force where it is used most (its resonance asks for the force);
 ///    (for each, "at its bound" also means used to near_bound_fraction of it);
 ///  - bandwidth: no bound is active and the misfit is at short periods, where the
 ///    oil-column resonance and the valve effort weight limit tracking;
@@ -60,10 +62,14 @@ struct FeasibilityOptions {
   /// chamber pressure swing over Ps - Pr) is blamed on that bound even where it is not
   /// reported active: the barrier keeps the trajectory a little inside.
   double near_bound_fraction = 0.9;
+  /// A force limit is the specimen's (LimitingFactor::SpecimenForce) when, where the actuator is
+  /// used most, the specimen's base shear is at least this fraction of the actuator force
+  /// Ap |dP|. Default 0.5 (the specimen asks for more of the force than the platen).
+  double specimen_force_share = 0.5;
 };
 
 /// What limits a record on a table (docs/check.md).
-enum class LimitingFactor { None, Stroke, Velocity, Force, Bandwidth, Baseline, Solver };
+enum class LimitingFactor { None, Stroke, Velocity, Force, SpecimenForce, Bandwidth, Baseline, Solver };
 const char* toString(LimitingFactor f);
 
 /// Target and achieved spectra on the same periods.

@@ -2,15 +2,17 @@
 /// \file identification.hpp
 /// Calibration of the table model from a measured trial (docs/identification.md).
 ///
-/// The model (ShaketableModel, or ShaketableValveModel when the table has a spool lag) is
-/// driven by the measured spool command and its channels (x, a = v' = (Ap/Mt) dP, dP) are
-/// fitted to the measured ones by bounded Levenberg-Marquardt on
+/// The model (ShaketableModel, or ShaketableValveModel when the table has a spool lag, each
+/// carrying the table's specimen when it has one: models/table_model.hpp) is driven by the
+/// measured spool command and its channels (x, a = v' = (Ap dP + F)/Mt with F the specimen's
+/// force, dP) are fitted to the measured ones by bounded Levenberg-Marquardt on
 ///   cost = 1/2 sum_c w_c sum_k ((y_c(t_k) - m_c(t_k)) / rms(m_c))^2,
 /// each channel normalised by the RMS of its measurement. The simulation is the classical
 /// RK4 method on sub-steps of the sample step, and the Jacobian of the simulated channels
 /// over the unknowns is the exact derivative of that discrete simulation (the tangent of
 /// every RK4 stage, with df/dp from the models' calcParamDiff). Unknowns are scaled:
-/// log(p/p_start) for the table parameters, (s - s_start)/scale for the initial state.
+/// log(p/p_start) for the table and specimen parameters, (s - s_start)/scale for the initial
+/// state.
 ///
 /// At the end, the Gauss-Newton covariance (the sandwich form with each channel's residual
 /// variance) gives standard errors and correlations; parameters the data do not determine
@@ -24,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "shaketraj/models/table_model.hpp"
 #include "shaketraj/models/table_params.hpp"
 
 namespace shaketraj {
@@ -58,23 +61,35 @@ struct MeasuredTrial {
   std::vector<double>& channel(TrialChannel c) { return y[static_cast<std::size_t>(c)]; }
 };
 
-/// Something a fit estimates: a table parameter, or a component of the state at the first
-/// sample (x, v, dP, sP; by default the table starts at rest).
+/// Something a fit estimates: a table parameter, a parameter of a specimen mode, or a
+/// component of the state at the first sample (x, v, dP, sP; by default the table starts at
+/// rest, and the specimen's modes always do).
 struct FitUnknown {
   /// Which kind of unknown.
-  enum class Kind { TableParameter, InitialState };
-  Kind kind = Kind::TableParameter;               ///< table parameter or initial state
+  enum class Kind { TableParameter, InitialState, SpecimenParameter };
+  Kind kind = Kind::TableParameter;               ///< table or specimen parameter, or initial state
   TableParameter parameter = TableParameter::Mt;  ///< for Kind::TableParameter
   int state = 0;                                  ///< for Kind::InitialState: 0..3 = x, v, dP, sP
   std::optional<double> initial;                  ///< starting value [SI]; default: see IdentificationOptions
   std::optional<double> lower, upper;             ///< bounds [SI]; default: see IdentificationOptions
+  int mode = 0;  ///< for Kind::SpecimenParameter: the mode, 0-based (its key numbers it from 1)
+  SpecimenParameter specimen_parameter = SpecimenParameter::mass;  ///< for Kind::SpecimenParameter
 
   /// A table parameter with default start and bounds.
   static FitUnknown table(TableParameter q) { return {Kind::TableParameter, q, 0, {}, {}, {}}; }
   /// Component `i` (0..3 = x, v, dP, sP) of the initial state, starting at rest.
   static FitUnknown initialState(int i) { return {Kind::InitialState, TableParameter::Mt, i, {}, {}, {}}; }
+  /// Parameter q of specimen mode `mode` (0-based), starting at the table's specimen value.
+  static FitUnknown specimen(int mode, SpecimenParameter q) {
+    FitUnknown u;
+    u.kind = Kind::SpecimenParameter;
+    u.mode = mode;
+    u.specimen_parameter = q;
+    return u;
+  }
 };
-/// The unknown's key: the table parameter's (e.g. "Kl") or "x_init", "v_init", "dP_init", "sP_init".
+/// The unknown's key: the table parameter's (e.g. "Kl"), a specimen mode's "mode<i>.mass",
+/// "mode<i>.frequency", "mode<i>.damping" (i from 1), or "x_init", "v_init", "dP_init", "sP_init".
 std::string nameOf(const FitUnknown& p);
 /// The unknown's SI unit.
 std::string unitOf(const FitUnknown& p);
@@ -94,6 +109,9 @@ struct IdentificationOptions {
   /// Largest RK4 step [s]: each sample interval is split into ceil(dt / max_step) equal
   /// steps (2.5e-4 s: |lambda h| ~ 0.06 for table A's 37 Hz oil column). Default 2.5e-4.
   double max_step = 2.5e-4;
+  /// With a specimen, each mode's period spans at least this many RK4 steps (the job refuses a
+  /// mode max_step does not resolve). Default kDefaultStepsPerModePeriod (10).
+  double steps_per_mode_period = kDefaultStepsPerModePeriod;
   // --- cost
   /// Weight of each channel's normalised residual, indexed by TrialChannel (default 1 each;
   /// 0 leaves a measured channel out of the fit; a weighted channel must be measured).
@@ -105,6 +123,12 @@ struct IdentificationOptions {
   /// Start of valve_tau when it is estimated and the table has none (valve_tau = 0) [s].
   /// Default 2e-3 (a spool corner near 80 Hz, mid-range of servovalves).
   double valve_tau_start = 2e-3;
+  /// Start of a specimen mode's damping when it is estimated and the specimen gives 0 (a log
+  /// scale cannot start at 0) [-]. Default 0.02.
+  double specimen_damping_start = 0.02;
+  /// Largest default upper bound of a specimen mode's damping (a mode is underdamped) [-].
+  /// Default 0.9.
+  double specimen_damping_upper = 0.9;
   /// Default bounds of an initial-state component: +- this many state scales
   /// (tableStateScale: x0, the no-load velocity, Ps - Pr, Ps - Pr). Default 1.
   double default_state_bound = 1.0;
@@ -155,6 +179,21 @@ struct IdentificationOptions {
   std::function<void(const std::string&)> progress;
 };
 
+/// The start and bounds a fit uses for one unknown [SI]: its own, or the defaults of
+/// IdentificationOptions (parameters: the table's or specimen's value, within a factor
+/// default_bound_factor either way, Cd <= 1 and a mode's damping <= specimen_damping_upper;
+/// initial-state components: 0 within default_state_bound state scales).
+struct FitRange {
+  double start = 0.0, lower = 0.0, upper = 0.0;
+  /// Why they cannot be used (empty when they can): a parameter not starting positive, a
+  /// non-positive lower bound, lower >= upper, a start outside the bounds, a mode the
+  /// specimen does not have.
+  std::string problem;
+  bool problem_in_bounds = false;  ///< the problem is in the bounds (else in the start)
+};
+/// The range of unknown `q` on table `nominal` (see FitRange).
+FitRange fitRange(const TableParams& nominal, const FitUnknown& q, const IdentificationOptions& options);
+
 /// The simulated channels of a trial and, when requested, their Jacobian over the unknowns.
 struct TrialSimulation {
   /// Simulated channels (x, a, dP), one row per TrialChannel, one column per sample [SI].
@@ -163,7 +202,7 @@ struct TrialSimulation {
   /// the fit (log for table parameters, state scales for the initial state); empty unless
   /// requested.
   std::array<Eigen::MatrixXd, kTrialChannelCount> jacobian;
-  /// The state at every sample (states x samples): (x, v, dP, sP[, spool]).
+  /// The state at every sample (states x samples): (x, v, dP, sP[, spool][, y_1, z_1, ...]).
   Eigen::MatrixXd states;
   /// False when the simulation left the finite numbers (the table left its domain, or the
   /// RK4 step was unstable); then y is meaningless after failed_at.
@@ -257,7 +296,7 @@ const char* toString(IdentificationSummary::Status s);
 /// What identifyTable returns.
 struct IdentificationResult {
   IdentificationSummary summary;
-  TableParams table;              ///< the nominal table with the estimated parameters
+  TableParams table;              ///< the nominal table with the estimated parameters (its specimen's too)
   Eigen::Vector4d initial_state;  ///< the (estimated or rest) state at the first sample
   TrialSimulation fit;            ///< the channels simulated at the estimate
 };

@@ -19,6 +19,7 @@
 
 #include "shaketraj/core/solution.hpp"
 #include "shaketraj/models/shaketable.hpp"
+#include "shaketraj/models/table_model.hpp"
 #include "shaketraj/signal/accelerogram.hpp"
 #include "shaketraj/signal/consistent_motion.hpp"
 #include "shaketraj/solvers/pronto.hpp"
@@ -41,6 +42,14 @@ struct SeismicProblemSpec {
   /// lifted problem (problems/seismic_valve.hpp; e.g. valveTerminalWeight); none: P1 with a
   /// zero row and column for the spool.
   std::optional<Eigen::Matrix<double, 5, 5>> P1_valve;
+  /// With a specimen (table.specimen has modes): the terminal weight over the specimen
+  /// model's states (the spool, with a lag, and the modes included; problems/seismic_specimen.hpp,
+  /// e.g. specimenTerminalWeight); none: P1 mapped by specimenWeightMap.
+  std::optional<Eigen::MatrixXd> P1_specimen;
+  /// With a specimen: the weight of the error of its base shear F / Ap (pressure units)
+  /// relative to Q's dP entry, which weighs Mt a / Ap (problems/seismic_specimen.hpp,
+  /// docs/problems.md). Default 1: the platen's and the specimen's forces alike.
+  double base_shear_weight = 1.0;
   double u_max = 1.5e-3;                         ///< spool bound [m]
   double stroke = 0.245;                         ///< table displacement bound [m] (<= x0)
   bool pressure_bounds = true;                   ///< keep both chamber pressures within [Pr, Ps]
@@ -67,6 +76,22 @@ struct TrackingErrors {
   double rms_position_error = 0, max_position_error = 0;  ///< x - x_d [m]
 };
 
+/// The response of a flexible specimen (docs/models.md, "The specimen") on a solution grid:
+/// per mode i (0-based; the outputs number them from 1) and grid point k.
+struct SpecimenResponse {
+  std::vector<std::vector<double>> y;          ///< relative displacement y_i [m]
+  std::vector<std::vector<double>> z;          ///< relative velocity y_i' [m/s]
+  std::vector<std::vector<double>> y_desired;  ///< its desired value (driven by a_c) [m]
+  std::vector<std::vector<double>> z_desired;  ///< [m/s]
+  std::vector<std::vector<double>> accel;      ///< absolute acceleration a + y_i'' = -(k_i y_i + c_i z_i)/m_i [m/s^2]
+  /// The force between the table and the specimen, F = sum_i k_i y_i + c_i z_i, on the table
+  /// (the base shear) [N].
+  std::vector<double> base_shear;
+
+  /// Number of modes (0: no specimen).
+  int modes() const { return static_cast<int>(y.size()); }
+};
+
 /// Example I solved: the trajectory and the figures a lab looks at.
 struct SeismicResult {
   using Model = ShaketableModel<double>;
@@ -76,7 +101,11 @@ struct SeismicResult {
   /// the drive, on the solution grid [m]; empty without one (the spool is the drive).
   std::vector<double> command;
   std::vector<double> accel_desired;   ///< a_c on the grid [m/s^2]
-  std::vector<double> accel_achieved;  ///< Ap dP/Mt on the grid [m/s^2]
+  /// The table's acceleration on the grid, (Ap dP + F)/Mt with F the specimen's force (0
+  /// without one) [m/s^2].
+  std::vector<double> accel_achieved;
+  /// With a specimen: its modes' response (empty without one).
+  SpecimenResponse specimen;
   /// The grid points of the record window: indices [window_first, window_last] of solution.t.
   std::size_t window_first = 0, window_last = 0;
   TrackingErrors window;     ///< over the record window, the end layer left out (unless it is all of it)
@@ -112,6 +141,11 @@ struct SeismicSolverOptions {
   /// that zigzags from knot to knot (measured on 3 s of the synthetic record, 5 ms lag: the
   /// spool's lag equation off by 49 % at a 2 ms step, 15 % at 1 ms, below 5 % at 0.5 ms).
   double valve_lag_steps = 10.0;
+  /// With a specimen, each mode's period 1/f spans at least this many steps of a fixed-step
+  /// method (the discrete back end's step, Ipopt's collocation interval): the jobs refuse a
+  /// mode the step does not resolve, naming the step that would (kDefaultStepsPerModePeriod,
+  /// models/table_model.hpp).
+  double steps_per_mode_period = kDefaultStepsPerModePeriod;
   TranscriptionOptions ipopt;  ///< Method::Ipopt
   ShootingOptions nlopt;       ///< Method::Nlopt
   /// Sends every solver's progress lines to `progress` (none: silent).
@@ -156,10 +190,19 @@ TrackingProblem<ShaketableModel<double>> seismicProblem(const ConsistentMotion& 
 /// scale) seeds PRONTO's first projection instead of the desired curve. A table with a spool
 /// lag (table.valve_tau > 0) is solved on the valve model (problems/seismic_valve.hpp) by
 /// PRONTO, the drive in SeismicResult::command and the warm start's u taken as both spool
-/// and command; the other methods throw std::invalid_argument for it. A valve_delay is not
+/// and command; the other methods throw std::invalid_argument for it. A table carrying a
+/// specimen (table.specimen has modes) is solved by solveSpecimenSeismic
+/// (problems/seismic_specimen.hpp). A valve_delay is not
 /// modelled: the plan is the undelayed table's (docs/models.md, "Servovalve dynamics").
 SeismicResult solveSeismic(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
                            const SeismicSolverOptions& options = {},
                            const Solution<ShaketableModel<double>>* warm_start = nullptr);
+
+namespace detail {
+/// The figures of a solved Example I from its trajectory and accelerations (solution,
+/// command, accel_desired, accel_achieved set): the peaks, the record window's grid points,
+/// its errors and the end layer's.
+void finishSeismicResult(SeismicResult& result, const SeismicProblemSpec& spec);
+}  // namespace detail
 
 }  // namespace shaketraj

@@ -108,6 +108,15 @@ class ConsistentMotion {
   /// The eq. 13 weights it was made with.
   const ConsistentMotionOptions& options() const { return options_; }
 
+  /// The filters' state w = (x, v, s1, s2, a, a') at sample k (0 <= k < size() - 1), a' the
+  /// slope of the interval [t_k, t_k+1]: the solution inside that interval is exp(M tau) w
+  /// (M = generator()), exactly.
+  Eigen::Matrix<double, 6, 1> filterState(std::size_t k) const;
+  /// The generator M of w on one interval (a linear in time, its slope constant).
+  const Eigen::Matrix<double, 6, 6>& generator() const { return M_; }
+  /// The row c with a_c = c w (a_c = a - K (x, v)' - s2 / r).
+  Eigen::Matrix<double, 1, 6> correctedAccelerationRow() const;
+
  private:
   ConsistentMotionOptions options_;
   double t0_ = 0.0, dt_ = 0.0;

@@ -6,14 +6,18 @@
 /// discretised on a fixed grid first, solvers/pronto_discrete.hpp; the default) and the
 /// continuous one (CVODES, solvers/pronto_continuous.hpp).
 ///
-/// This header declares the entry point; the library compiles it for its two models
-/// (ShaketableModel<double>, HybridPressureModel<double>). For another model include
-/// solvers/pronto_solve.hpp, which defines it.
+/// This header declares the entry point; the library compiles it for its models
+/// (ShaketableModel<double>, HybridPressureModel<double>, the table carrying a specimen of 1 to
+/// kMaxSpecimenModes modes with and without the spool lag; ShaketableValveModel<double> in
+/// problems/seismic_valve.cpp). For another model include solvers/pronto_solve.hpp, which
+/// defines it.
 
 #include "shaketraj/core/solution.hpp"
 #include "shaketraj/core/tracking_problem.hpp"
 #include "shaketraj/models/hybrid_pressure.hpp"
 #include "shaketraj/models/shaketable.hpp"
+#include "shaketraj/models/shaketable_valve.hpp"
+#include "shaketraj/models/table_specimen.hpp"
 #include "shaketraj/solvers/pronto_options.hpp"
 
 namespace shaketraj {
@@ -31,5 +35,18 @@ extern template Solution<ShaketableModel<double>> solvePronto(const TrackingProb
 extern template Solution<HybridPressureModel<double>> solvePronto(const TrackingProblem<HybridPressureModel<double>>&,
                                                                   const ProntoSolverOptions&,
                                                                   const Solution<HybridPressureModel<double>>*);
+// The table carrying a specimen (src/solvers/pronto_specimen_*.cpp, one model per file).
+extern template Solution<SpecimenTableModel<ShaketableModel<double>, 1>> solvePronto(const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 1>>&,
+                                                const ProntoSolverOptions&, const Solution<SpecimenTableModel<ShaketableModel<double>, 1>>*);
+extern template Solution<SpecimenTableModel<ShaketableModel<double>, 2>> solvePronto(const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 2>>&,
+                                                const ProntoSolverOptions&, const Solution<SpecimenTableModel<ShaketableModel<double>, 2>>*);
+extern template Solution<SpecimenTableModel<ShaketableModel<double>, 3>> solvePronto(const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 3>>&,
+                                                const ProntoSolverOptions&, const Solution<SpecimenTableModel<ShaketableModel<double>, 3>>*);
+extern template Solution<SpecimenTableModel<ShaketableValveModel<double>, 1>> solvePronto(const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, 1>>&,
+                                                const ProntoSolverOptions&, const Solution<SpecimenTableModel<ShaketableValveModel<double>, 1>>*);
+extern template Solution<SpecimenTableModel<ShaketableValveModel<double>, 2>> solvePronto(const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, 2>>&,
+                                                const ProntoSolverOptions&, const Solution<SpecimenTableModel<ShaketableValveModel<double>, 2>>*);
+extern template Solution<SpecimenTableModel<ShaketableValveModel<double>, 3>> solvePronto(const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, 3>>&,
+                                                const ProntoSolverOptions&, const Solution<SpecimenTableModel<ShaketableValveModel<double>, 3>>*);
 
 }  // namespace shaketraj

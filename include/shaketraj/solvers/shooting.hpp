@@ -43,6 +43,7 @@
 #include "shaketraj/core/tracking_problem.hpp"
 #include "shaketraj/models/hybrid_pressure.hpp"
 #include "shaketraj/models/shaketable.hpp"
+#include "shaketraj/models/table_specimen.hpp"
 #include "shaketraj/solvers/adjoint.hpp"
 
 namespace shaketraj {
@@ -325,5 +326,12 @@ extern template Solution<ShaketableModel<double>> solveByShooting<ShaketableMode
     const TrackingProblem<ShaketableModel<double>>&, const ShootingOptions&);
 extern template Solution<HybridPressureModel<double>> solveByShooting<HybridPressureModel<double>>(
     const TrackingProblem<HybridPressureModel<double>>&, const ShootingOptions&);
+// The table carrying a specimen of 1 to kMaxSpecimenModes modes (models/table_model.hpp).
+extern template Solution<SpecimenTableModel<ShaketableModel<double>, 1>> solveByShooting(
+    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 1>>&, const ShootingOptions&);
+extern template Solution<SpecimenTableModel<ShaketableModel<double>, 2>> solveByShooting(
+    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 2>>&, const ShootingOptions&);
+extern template Solution<SpecimenTableModel<ShaketableModel<double>, 3>> solveByShooting(
+    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 3>>&, const ShootingOptions&);
 
 }  // namespace shaketraj
