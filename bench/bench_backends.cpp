@@ -131,13 +131,18 @@ void dump(const char* name, const SeismicResult& r) {
     out << r.solution.t[k] << "," << r.solution.u[k](0) << "," << r.solution.x[k](0) << "\n";
 }
 
+// The iterations column: PRONTO's and Ipopt's iterations, NLopt's evaluations.
+int iterationsColumn(const SolverSummary& s) {
+  return s.pronto ? s.pronto->iterations : s.ipopt ? s.ipopt->iterations : s.evaluations;
+}
+
 void row(const char* name, const SeismicResult& r, const SeismicResult* ref) {
   dump(name, r);
   const SolverSummary& s = r.solution.summary;
   const double rel = ref ? (s.objective - ref->solution.summary.objective) / ref->solution.summary.objective : 0.0;
   const double du = ref ? relativeRmsDifference(r, *ref) : 0.0;
   std::printf("%-26s %-10s %16.10g %11.3e %11.3e %6d %9.2f %9.3g mm\n", name, toString(s.status), s.objective, rel, du,
-              s.iterations, s.time_s, 1e3 * r.max_abs_u);
+              iterationsColumn(s), s.time_s, 1e3 * r.max_abs_u);
   std::fflush(stdout);
 }
 

@@ -60,7 +60,7 @@ struct Args {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
   const SolverSummary& s = r.solution.summary;
   std::printf("%8.0f %9zu %9zu %-10s %5d %9.2f %14.8g %10.4f", duration, rec.size(), r.solution.t.size(),
-              toString(s.status), s.iterations, wall, s.objective, r.window.rms_accel_error);
+              toString(s.status), s.pronto->iterations, wall, s.objective, r.window.rms_accel_error);
   std::fflush(stdout);
   std::_Exit(s.converged() ? 0 : 3);
 }

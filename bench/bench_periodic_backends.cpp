@@ -128,6 +128,11 @@ double relativeRmsDifference(const PeriodSolution& a, const PeriodSolution& b, d
 // layers of u at the fixed start and under the terminal term.
 constexpr double kInteriorMargin = 5e-3;
 
+// The iterations column: PRONTO's and Ipopt's iterations, NLopt's evaluations.
+std::size_t iterationsColumn(const SolverSummary& s) {
+  return static_cast<std::size_t>(s.pronto ? s.pronto->iterations : s.ipopt ? s.ipopt->iterations : s.evaluations);
+}
+
 void row(const char* name, const char* status, double objective, const PeriodSolution& sol, const PeriodSolution* ref,
          double ref_objective, std::size_t iterations, double time_s) {
   const double rel = ref ? (objective - ref_objective) / ref_objective : 0.0;
@@ -182,8 +187,8 @@ int main(int argc, char** argv) {
 
   const PeriodSolution pronto = solvePronto(pr, periodPronto());
   const double J = pronto.summary.objective;
-  row("pronto (grid 1 ms)", toString(pronto.summary.status), J, pronto, nullptr, J,
-      static_cast<std::size_t>(pronto.summary.iterations), pronto.summary.time_s);
+  row("pronto (grid 1 ms)", toString(pronto.summary.status), J, pronto, nullptr, J, iterationsColumn(pronto.summary),
+      pronto.summary.time_s);
 
   for (double h : args.grids) {
     TranscriptionOptions to;
@@ -191,15 +196,15 @@ int main(int argc, char** argv) {
     const PeriodSolution r = solveByTranscription(pr, to);
     char name[64];
     std::snprintf(name, sizeof name, "ipopt HS h = %g ms", 1e3 * h);
-    row(name, toString(r.summary.status), r.summary.objective, r, &pronto, J,
-        static_cast<std::size_t>(r.summary.iterations), r.summary.time_s);
+    row(name, toString(r.summary.status), r.summary.objective, r, &pronto, J, iterationsColumn(r.summary),
+        r.summary.time_s);
   }
   if (args.nlopt) {
     const PeriodSolution r = solveByShooting(pr, args.shooting);
     char name[64];
     std::snprintf(name, sizeof name, "nlopt L-BFGS nodes %g ms", 1e3 * args.shooting.node_dt);
-    row(name, toString(r.summary.status), r.summary.objective, r, &pronto, J,
-        static_cast<std::size_t>(r.summary.iterations), r.summary.time_s);
+    row(name, toString(r.summary.status), r.summary.objective, r, &pronto, J, iterationsColumn(r.summary),
+        r.summary.time_s);
     std::printf("  %s\n", r.summary.message.c_str());
   }
   std::printf(
@@ -228,8 +233,8 @@ int main(int argc, char** argv) {
     const PeriodSolution r = solveByTranscription(prp, to);
     char name[64];
     std::snprintf(name, sizeof name, "ipopt periodic h = %g ms", 1e3 * h);
-    row(name, toString(r.summary.status), r.summary.objective, r, &opt.solution, Jo,
-        static_cast<std::size_t>(r.summary.iterations), r.summary.time_s);
+    row(name, toString(r.summary.status), r.summary.objective, r, &opt.solution, Jo, iterationsColumn(r.summary),
+        r.summary.time_s);
     const Eigen::Vector2d x0 = r.x.front();
     std::printf("%-28s x0 = [%.4f, %.5f] Pa, ||(x0 - x0_PRONTO) ./ s|| = %.2e\n", "", x0(0), x0(1),
                 (x0 - opt.x0).cwiseQuotient(s).norm());

@@ -63,12 +63,12 @@ void reportCounters(benchmark::State& state, const SeismicProblemSpec& spec, con
   const ProntoDetails& s = *sum.pronto;
   int newton_iterations = 0;
   for (const auto& it : s.log) newton_iterations += it.step > 0 ? 1 : 0;
-  const double n_it = static_cast<double>(sum.iterations);
+  const double n_it = static_cast<double>(s.iterations);
   state.counters["horizon_s"] = spec.t_end - spec.t_begin;
   state.counters["iterations"] = n_it;
   state.counters["steps_taken"] = newton_iterations;
-  state.counters["simulations"] = s.simulations;
-  state.counters["sims_per_iter"] = s.simulations / n_it;
+  state.counters["simulations"] = sum.evaluations;
+  state.counters["sims_per_iter"] = sum.evaluations / n_it;
   state.counters["backward_sweeps"] = s.backward_sweeps;
   state.counters["solve_s"] = sum.time_s;
   state.counters["s_per_iter"] = sum.time_s / n_it;

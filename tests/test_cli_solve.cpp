@@ -69,7 +69,7 @@ TEST_F(CliSolve, WritesTrajectorySummaryFigureAndDriveFiles) {
 
   const std::string js = slurp(dir_ / "out" / "summary.json");
   for (const char* key :
-       {"\"status\": \"converged\"", "\"objective\":", "\"iterations\":", "\"time_s\":", "\"rms_accel_error\":",
+       {"\"status\": \"converged\"", "\"objective\":", "\"evaluations\":", "\"time_s\":", "\"rms_accel_error\":",
         "\"max_accel_error\":", "\"rms_position_error\":", "\"max_abs_u\":", "\"active_constraints\":",
         "\"window\": [2, 4]", "\"span\": [0, 16]", "\"errors_over\": [2, 4]"})
     EXPECT_TRUE(contains(js, key)) << key << "\n" << js;

@@ -116,8 +116,9 @@ DirectionCheck direction(const TrackingProblem<Model>& pr, const ProntoOptions& 
   // the reference tolerances: the decrement is checked against differences of projected costs
   const ContinuousBackendOptions co = ContinuousBackendOptions::reference();
   Backend b(o, co);
-  ProntoDetails det;
-  EXPECT_EQ(b.setup(pr, det), "");
+  SolverSummary sum;
+  sum.pronto.emplace();
+  EXPECT_EQ(b.setup(pr, sum), "");
   ScaledProblem<Model>& S = b.scaled();
   S.epsilon = S.constraints() == 0 ? 0.0 : o.barrier.epsilon0;
   S.barrier.delta = o.barrier.delta0;

@@ -207,7 +207,7 @@ TEST_F(Suite, RunsOnThreadsResumesAndRecomputesOnlyWhatChanged) {
   serial.force = true;
   const SuiteReport one = runSuite(s, serial);
   for (int k = 0; k < 2; ++k)
-    for (const char* col : {"verdict", "rms_accel_error_m_s2", "max_abs_u_m", "iterations", "worst_spectral_ratio"})
+    for (const char* col : {"verdict", "rms_accel_error_m_s2", "max_abs_u_m", "evaluations", "worst_spectral_ratio"})
       EXPECT_EQ(one.rows[k].field(col), first.rows[k].field(col)) << col;
 
   const SuiteReport again = runSuite(s);

@@ -197,5 +197,7 @@ TEST(Transcription, IpoptAgreesWithProntoOnASmoothMotion) {
   }
   EXPECT_LT(std::sqrt(du / uu), 0.01);
   EXPECT_EQ(sol.summary.solver.rfind("Ipopt", 0), 0u);
-  EXPECT_GT(sol.summary.iterations, 0);
+  ASSERT_TRUE(sol.summary.ipopt.has_value());
+  EXPECT_GT(sol.summary.ipopt->iterations, 0);
+  EXPECT_GT(sol.summary.evaluations, sol.summary.ipopt->iterations);  // at least one objective evaluation per iteration
 }

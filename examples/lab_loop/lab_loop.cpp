@@ -134,7 +134,7 @@ int main(int argc, char** argv) {
       first = compatibleTrajectory(record, table.params, a, nullptr);
       const SolverSummary& s = first.solution.summary;
       std::printf("solve       [%g, %g] s: %s, %d iterations, %.2f s; max |u| %.3f mm, rms accel error %.4f m/s^2\n",
-                  a.t0, a.t1, toString(s.status), s.iterations, s.time_s, 1e3 * first.max_abs_u,
+                  a.t0, a.t1, toString(s.status), s.pronto->iterations, s.time_s, 1e3 * first.max_abs_u,
                   first.window.rms_accel_error);
       if (s.status != SolverStatus::Converged) return 3;
       exportDrive(first, table.params, a.rate, a.t0, out);
@@ -182,7 +182,7 @@ int main(int argc, char** argv) {
       const SolverSummary& s = again.solution.summary;
       std::printf(
           "recompute   scale %g: %s, %d iterations (warm start), %.2f s; max |u| %.3f mm (%.0f%% of the spool)\n",
-          a.scale, toString(s.status), s.iterations, s.time_s, 1e3 * again.max_abs_u,
+          a.scale, toString(s.status), s.pronto->iterations, s.time_s, 1e3 * again.max_abs_u,
           100.0 * again.max_abs_u / table.params.u_max);
       ok = ok && s.status == SolverStatus::Converged;
     }

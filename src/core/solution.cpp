@@ -28,8 +28,13 @@ const char* toString(SolverStatus s) {
 
 std::string SolverSummary::briefReport() const {
   char b[512];
-  std::snprintf(b, sizeof b, "%s: %s after %d iterations, objective %.10g, %.3f s", solver.c_str(), toString(status),
-                iterations, objective, time_s);
+  std::string work;
+  if (pronto)
+    work = std::to_string(pronto->iterations) + " iterations, ";
+  else if (ipopt)
+    work = std::to_string(ipopt->iterations) + " iterations, ";
+  std::snprintf(b, sizeof b, "%s: %s after %s%d evaluations, objective %.10g, %.3f s", solver.c_str(), toString(status),
+                work.c_str(), evaluations, objective, time_s);
   std::string out = b;
   if (violation) {
     std::snprintf(b, sizeof b, "; %s crossed by %.4g at t = %.4f s", violation->name.c_str(), violation->amount,
@@ -63,7 +68,7 @@ std::string SolverSummary::fullReport() const {
                   p.cost, p.epsilon, p.delta, p.decrement, p.stages);
     o << b;
     std::snprintf(b, sizeof b, "  simulations %d, backward sweeps %d, time forward %.3f s, backward %.3f s\n",
-                  p.simulations, p.backward_sweeps, p.time_forward_s, p.time_backward_s);
+                  evaluations, p.backward_sweeps, p.time_forward_s, p.time_backward_s);
     o << b;
     for (const auto& [name, st] : {std::pair{"forward ", &p.forward_stats}, std::pair{"backward", &p.backward_stats}}) {
       if (p.fixed_step)
@@ -77,16 +82,16 @@ std::string SolverSummary::fullReport() const {
   }
   if (ipopt) {
     std::snprintf(b, sizeof b,
-                  "  Ipopt: mu %.3g, KKT error %.3g (primal %.3g, dual %.3g), %d gradient and %d Hessian evaluations, "
-                  "%d intervals\n",
-                  ipopt->mu, ipopt->kkt_error, ipopt->primal_infeasibility, ipopt->dual_infeasibility,
-                  ipopt->gradient_evaluations, ipopt->hessian_evaluations, ipopt->intervals);
+                  "  Ipopt: %d iterations, mu %.3g, KKT error %.3g (primal %.3g, dual %.3g), %d gradient and %d "
+                  "Hessian evaluations, %d intervals\n",
+                  ipopt->iterations, ipopt->mu, ipopt->kkt_error, ipopt->primal_infeasibility,
+                  ipopt->dual_infeasibility, ipopt->gradient_evaluations, ipopt->hessian_evaluations, ipopt->intervals);
     o << b;
   }
   if (nlopt) {
     std::snprintf(b, sizeof b,
                   "  NLopt: %d evaluations (%d with the gradient), projected gradient %.3g, first cost %.10g\n",
-                  nlopt->evaluations, nlopt->gradient_evaluations, nlopt->projected_gradient, nlopt->initial_cost);
+                  evaluations, nlopt->gradient_evaluations, nlopt->projected_gradient, nlopt->initial_cost);
     o << b;
     std::snprintf(b, sizeof b, "  forward CVODES steps %ld, backward %ld\n", nlopt->forward_stats.steps,
                   nlopt->backward_stats.steps);

@@ -100,7 +100,7 @@ Json verdictJson(const Verdict& v) {
       .set("limiting_factor", toString(v.factor))
       .set("reason", v.reason)
       .set("solver_status", toString(v.status))
-      .set("iterations", v.iterations)
+      .set("evaluations", v.evaluations)
       .set("time_s", v.time_s);
   // A solve that did not converge leaves its last iterate, which can be far from any
   // motion of the table: its figures are not the table's, so none are reported.

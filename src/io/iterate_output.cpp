@@ -48,13 +48,15 @@ Json iterateSummaryJson(const DriveIterationResult& r, const IterateConfig& c, c
     j.set("identification", identifySummaryJson(c.identifyJob(), trial, *r.identification));
   }
   if (model) {
-    j.set("solver", Json::object()
-                        .set("solver", r.solver.solver)
-                        .set("status", toString(r.solver.status))
-                        .set("message", r.solver.message)
-                        .set("objective", r.solver.objective)
-                        .set("iterations", r.solver.iterations)
-                        .set("time_s", r.solver.time_s));
+    Json solver = Json::object();
+    solver.set("solver", r.solver.solver)
+        .set("status", toString(r.solver.status))
+        .set("message", r.solver.message)
+        .set("objective", r.solver.objective)
+        .set("evaluations", r.solver.evaluations)
+        .set("time_s", r.solver.time_s);
+    if (r.solver.pronto) solver.set("iterations", r.solver.pronto->iterations);
+    j.set("solver", std::move(solver));
   } else {
     j.set("frf", Json::object()
                      .set("segments", r.frf.segments)

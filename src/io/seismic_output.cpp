@@ -34,7 +34,7 @@ Json statsJson(const SolverSummary& s) {
         .set("decrement", it.decrement)
         .set("step", it.step)
         .set("order", it.newton ? "newton" : "first")
-        .set("simulations", it.projections)
+        .set("evaluations", it.projections)
         .set("time_s", it.time_s);
     if (!it.fallback.empty()) j.set("fallback", it.fallback);
     log.push(std::move(j));
@@ -119,7 +119,7 @@ Json seismicSummaryJson(const SeismicResult& r, const SolveConfig& c) {
       .set("solver", s.solver)
       .set("objective", s.objective)
       .set("objective_units", "s (eq. 14 with SI weights)")
-      .set("iterations", s.iterations)
+      .set("evaluations", s.evaluations)
       .set("time_s", s.time_s)
       .set("rms_accel_error", r.window.rms_accel_error)
       .set("max_accel_error", r.window.max_accel_error)
@@ -158,26 +158,26 @@ Json seismicSummaryJson(const SeismicResult& r, const SolveConfig& c) {
   if (s.pronto) {
     const ProntoDetails& d = *s.pronto;
     j.set("pronto", Json::object()
+                        .set("iterations", d.iterations)
                         .set("cost_with_barrier", d.cost)
                         .set("initial_cost", d.initial_cost)
                         .set("decrement", d.decrement)
                         .set("barrier_epsilon", d.epsilon)
                         .set("barrier_delta", d.delta)
                         .set("barrier_stages", d.stages)
-                        .set("simulations", d.simulations)
                         .set("backward_sweeps", d.backward_sweeps)
                         .set("time_forward_s", d.time_forward_s)
                         .set("time_backward_s", d.time_backward_s));
   }
   if (s.ipopt)
     j.set("ipopt", Json::object()
+                       .set("iterations", s.ipopt->iterations)
                        .set("mu", s.ipopt->mu)
                        .set("kkt_error", s.ipopt->kkt_error)
                        .set("primal_infeasibility", s.ipopt->primal_infeasibility)
                        .set("dual_infeasibility", s.ipopt->dual_infeasibility));
   if (s.nlopt)
     j.set("nlopt", Json::object()
-                       .set("evaluations", s.nlopt->evaluations)
                        .set("gradient_evaluations", s.nlopt->gradient_evaluations)
                        .set("projected_gradient", s.nlopt->projected_gradient));
   return j;
@@ -194,12 +194,15 @@ std::string formatSeismicSummary(const SeismicResult& r, const SolveConfig& c) {
   std::snprintf(b, sizeof b, "at rest     from %.4g s to %.4g s (lead-in %.3g s, settle %.3g s, taper %.3g s)\n",
                 p.t_begin, p.t_end, recordWindow(p)[0] - p.t_begin, p.t_end - recordWindow(p)[1], c.ends.taper);
   o << b;
-  std::snprintf(b, sizeof b, "status      %s after %d iterations", toString(s.status), s.iterations);
+  if (s.pronto)
+    std::snprintf(b, sizeof b, "status      %s after %d iterations (%d simulations)", toString(s.status),
+                  s.pronto->iterations, s.evaluations);
+  else if (s.ipopt)
+    std::snprintf(b, sizeof b, "status      %s after %d iterations (%d evaluations)", toString(s.status),
+                  s.ipopt->iterations, s.evaluations);
+  else
+    std::snprintf(b, sizeof b, "status      %s after %d evaluations", toString(s.status), s.evaluations);
   o << b;
-  if (s.pronto) {
-    std::snprintf(b, sizeof b, " (%d simulations)", s.pronto->simulations);
-    o << b;
-  }
   std::snprintf(b, sizeof b, ", %.2f s, %s\n", s.time_s, s.solver.c_str());
   o << b;
   if (!s.message.empty()) o << "            " << s.message << "\n";

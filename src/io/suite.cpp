@@ -230,9 +230,9 @@ std::string suiteRowCsv(const SuiteEntry& e, const SolveConfig& j, SuiteRowStatu
     f.push_back(num(v.max_abs_u));
     f.push_back(num(v.max_abs_x));
     f.push_back(toString(v.status));
-    f.push_back(std::to_string(v.iterations));
+    f.push_back(std::to_string(v.evaluations));
   } else {
-    for (int k = 0; k < 15; ++k) f.emplace_back();  // verdict .. iterations
+    for (int k = 0; k < 15; ++k) f.emplace_back();  // verdict .. evaluations
     if (rep) f[f.size() - 2] = toString(rep->verdict.status);
   }
   f.push_back(rep ? std::to_string(rep->trials.size()) : "");
@@ -301,7 +301,7 @@ const char* toString(SuiteRowStatus s) {
 std::string suiteCsvHeader() {
   return "index,name,record,window_begin_s,window_end_s,scale,status,verdict,limiting_factor,limiting_scale,max_scale,"
          "max_scale_search,worst_spectral_ratio,worst_period_s,rms_accel_error_m_s2,max_accel_error_m_s2,"
-         "end_layer_max_accel_error_m_s2,rms_position_error_m,max_abs_u_m,max_abs_x_m,solver_status,iterations,solves,"
+         "end_layer_max_accel_error_m_s2,rms_position_error_m,max_abs_u_m,max_abs_x_m,solver_status,evaluations,solves,"
          "time_s,message";
 }
 

@@ -52,7 +52,7 @@ Verdict judgeSeismic(const SeismicResult& r, const Accelerogram& record, const S
   Verdict v;
   const SolverSummary& s = r.solution.summary;
   v.status = s.status;
-  v.iterations = s.iterations;
+  v.evaluations = s.evaluations;
   v.time_s = s.time_s;
   v.objective = s.objective;
   v.errors = r.window;
@@ -263,9 +263,9 @@ FeasibilityReport checkFeasibility(const Accelerogram& record, SeismicJob job, c
         const SolverSummary& w = s->result.solution.summary;
         char line[256];
         std::snprintf(line, sizeof line,
-                      "check: scale %.4g: warm start from scale %.4g stopped (%s), %d iterations, "
+                      "check: scale %.4g: warm start from scale %.4g stopped (%s), %d evaluations, "
                       "%.2f s; solving again from rest",
-                      k, near->k, toString(w.status), w.iterations, w.time_s);
+                      k, near->k, toString(w.status), w.evaluations, w.time_s);
         progress(line);
       }
       s = std::make_unique<Solved>(Solved{k, solveSeismic(motion, c.problem, c.solver)});
@@ -276,8 +276,8 @@ FeasibilityReport checkFeasibility(const Accelerogram& record, SeismicJob job, c
     v.scale = k;
     if (progress) {
       char line[256];
-      std::snprintf(line, sizeof line, "check: scale %.4g: %s (%s), %d iterations, %.2f s", k, v.pass ? "pass" : "FAIL",
-                    toString(v.factor), v.iterations, v.time_s);
+      std::snprintf(line, sizeof line, "check: scale %.4g: %s (%s), %d evaluations, %.2f s", k,
+                    v.pass ? "pass" : "FAIL", toString(v.factor), v.evaluations, v.time_s);
       progress(line);
     }
     solved.push_back(std::move(s));

@@ -209,7 +209,6 @@ struct ShootingProblem {
       if (o.progress) o.progress("nlopt: CVODES failed at this trial point; reported as a high cost: " + error);
       return o.failure_cost_factor * adjoint.cost_scale;
     }
-    det.evaluations += 1;
     det.forward_stats += g.stats.forward;
     double pg = 0.0;
     if (grad) {
@@ -442,7 +441,7 @@ Solution<Model> shoot(const TrackingProblem<Model>& problem, const ShootingOptio
     sum.message = sp.error;
   }
   if (!det.costs.empty()) det.initial_cost = det.costs.front();
-  sum.iterations = static_cast<int>(det.costs.size());
+  sum.evaluations = static_cast<int>(det.costs.size()) + sp.failed;
   if (sp.best_z.size() == static_cast<Eigen::Index>(sp.variables())) {
     sp.setNodes(sp.best_z.data());
     det.projected_gradient = sp.best_pg;
@@ -527,7 +526,7 @@ Solution<Model> solveByShooting(const TrackingProblem<Model>& problem, const Sho
   const auto t_start = std::chrono::steady_clock::now();
   bool feedback = false;
   Solution<Model> closed = shoot(problem, o, nullptr, feedback);
-  const int used = closed.summary.iterations;
+  const int used = static_cast<int>(closed.summary.nlopt->costs.size());
   const bool bound = !closed.u.empty() && inputBoundActive(problem, closed, o.active_threshold);
   if (!feedback || closed.u.empty() || closed.summary.status == SolverStatus::IntegratorFailed ||
       (closed.summary.converged() && !bound) || used >= o.max_evaluations)
@@ -556,11 +555,10 @@ Solution<Model> solveByShooting(const TrackingProblem<Model>& problem, const Sho
   costs.insert(costs.end(), det.costs.begin(), det.costs.end());
   det.costs = std::move(costs);
   det.initial_cost = det1.initial_cost;
-  det.evaluations += det1.evaluations;
   det.gradient_evaluations += det1.gradient_evaluations;
   det.forward_stats += det1.forward_stats;
   det.backward_stats += det1.backward_stats;
-  sum.iterations = static_cast<int>(det.costs.size());
+  sum.evaluations += first.evaluations;
   sum.message = "LQR-prestabilised: " + std::to_string(used) + " evaluations (" + std::string(toString(first.status)) +
                 (bound ? "; an input bound active" : "") +
                 "), then open loop with the bounds on the nodes: " + sum.message;

@@ -98,7 +98,7 @@ class TranscriptionNlp final : public Ipopt::TNLP {
     if (iter == 0) d.initial_objective = obj;
     d.mu = mu;
     d.line_search_trials += ls_trials;
-    sum_.iterations = iter;
+    d.iterations = iter;
     if (o_.progress) {
       char b[200];
       std::snprintf(b, sizeof b,
@@ -194,6 +194,7 @@ Solution<Model> solveByTranscription(const TrackingProblem<Model>& problem, cons
     det.dual_infeasibility = dual;
     Ipopt::Index nf = 0, ng = 0, ngf = 0, nj = 0, nh = 0;
     app->Statistics()->NumberOfEvaluations(nf, ng, ngf, nj, nh);
+    sum.evaluations = nf;
     det.gradient_evaluations = ngf;
     det.hessian_evaluations = nh;
     det.intervals = tr.intervals();

@@ -649,7 +649,7 @@ TEST(DiscretePronto, StartingAtTheLastBarrierStageSolvesTheSameProblem) {
   expectSame(a, b);
   EXPECT_DOUBLE_EQ(a.summary.pronto->log.front().epsilon, o.pronto.barrier.epsilon_min) << a.summary.fullReport();
   EXPECT_DOUBLE_EQ(b.summary.pronto->log.front().epsilon, o.pronto.barrier.epsilon0) << b.summary.fullReport();
-  EXPECT_LT(a.summary.iterations, b.summary.iterations);
+  EXPECT_LT(a.summary.pronto->iterations, b.summary.pronto->iterations);
   // a stroke bound 5 % above the optimum's peak (normalised slack about 0.05 there)
   double peak = 0.0;
   for (const auto& x : b.x) peak = std::max(peak, std::abs(x(0)));
@@ -698,7 +698,7 @@ TEST(DiscretePronto, TaylorFirstRegulatorReachesTheSameOptimum) {
       u2 = std::max(u2, std::abs(b.u[k](0)));
     }
     EXPECT_LT(du, 1e-6 * u2) << "near bound " << near_bound;
-    EXPECT_LE(a.summary.iterations, b.summary.iterations + 1) << a.summary.fullReport();
+    EXPECT_LE(a.summary.pronto->iterations, b.summary.pronto->iterations + 1) << a.summary.fullReport();
     for (const auto& x : b.x) peak = std::max(peak, std::abs(x(0)));
     ASSERT_GT(peak, 1e-3);
   }

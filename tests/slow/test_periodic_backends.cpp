@@ -84,7 +84,7 @@ TEST(PeriodicBackends, IpoptAgreesWithProntoFromTheFixedPoint) {
     diff.push_back(std::abs(r.summary.objective - J) / J);
     const double du = relativeRmsDifference(r, pronto);
     std::printf("ipopt h = %g ms: objective %.10e (PRONTO %.10e), rel. diff %.3e, u rms diff %.3e, %d iterations\n",
-                1e3 * h, r.summary.objective, J, diff.back(), du, r.summary.iterations);
+                1e3 * h, r.summary.objective, J, diff.back(), du, r.summary.ipopt->iterations);
     RecordProperty("ipopt_h" + std::to_string(static_cast<int>(std::lround(h * 1e4))) + "e-4",
                    std::to_string(r.summary.objective));
     EXPECT_LT(diff.back(), 1e-3) << "ipopt " << r.summary.objective << " pronto " << J;
@@ -118,7 +118,7 @@ TEST(PeriodicBackends, NloptShootingAgreesWithProntoOnThePeriod) {
       "nlopt (period): %s, objective %.10e (PRONTO %.10e), rel. diff %.3e, u rms diff %.3e, interior %.3e, %d "
       "evaluations, %.2f s\n",
       toString(nl.summary.status), nl.summary.objective, J, dJ, du, relativeRmsDifference(nl, pronto, 5e-3),
-      nl.summary.iterations, nl.summary.time_s);
+      nl.summary.evaluations, nl.summary.time_s);
   EXPECT_LT(dJ, 1e-3) << "nlopt " << nl.summary.objective << " pronto " << J;
   EXPECT_LT(du, 0.01);
 }

@@ -126,7 +126,7 @@ TEST(PeriodicOptimum, AgreesWithTheIpoptTranscriptionAndDiffersFromTheFixedPoint
       "periodic optimum: PRONTO x0 [%.6f, %.6f] Pa objective %.10e (%.2f s); Ipopt x0 [%.6f, %.6f] Pa objective "
       "%.10e (%d iterations, %.2f s)\nrelative objective difference %.3e, ||dx0 ./ s|| %.3e\n",
       opt.x0(0), opt.x0(1), opt.summary.objective, opt.summary.time_s, x0_ip(0), x0_ip(1), ip.summary.objective,
-      ip.summary.iterations, ip.summary.time_s, dJ, dx0);
+      ip.summary.ipopt->iterations, ip.summary.time_s, dJ, dx0);
   // Measured: 1e-10 both (the bounds are inactive, so barrier and hard bounds agree).
   EXPECT_LT(dJ, 1e-6);   // the issue asks for 1e-3
   EXPECT_LT(dx0, 1e-8);  // of the pressure scale (Ps - Pr): 0.2 Pa; the fixed point is 1.9e-3 away

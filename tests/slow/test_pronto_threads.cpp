@@ -57,7 +57,8 @@ TEST(ProntoThreads, TwoSolvesOnTwoThreadsReproduceSerialResults) {
   b.join();
   EXPECT_EQ(t1.summary.objective, s1.summary.objective);
   EXPECT_EQ(t2.summary.objective, s2.summary.objective);
-  EXPECT_EQ(t1.summary.iterations, s1.summary.iterations);
+  EXPECT_EQ(t1.summary.pronto->iterations, s1.summary.pronto->iterations);
+  EXPECT_EQ(t1.summary.evaluations, s1.summary.evaluations);
   ASSERT_EQ(t1.u.size(), s1.u.size());
   ASSERT_EQ(t2.u.size(), s2.u.size());
   for (std::size_t k = 0; k < s1.u.size(); ++k) ASSERT_EQ(t1.u[k](0), s1.u[k](0)) << "sample " << k;

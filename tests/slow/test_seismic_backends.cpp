@@ -115,7 +115,7 @@ TEST(SeismicBackends, NloptAgreesWithProntoOnTheSyntheticRecord) {
   const SolverSummary& s = r.solution.summary;
   ASSERT_TRUE(s.converged()) << s.briefReport() << "\n" << s.message;
   RecordProperty("nlopt_objective", std::to_string(s.objective));
-  RecordProperty("nlopt_evaluations", std::to_string(s.iterations));
+  RecordProperty("nlopt_evaluations", std::to_string(s.evaluations));
   EXPECT_LT(std::abs(s.objective - J) / J, 1e-3) << "nlopt " << s.objective << " pronto " << J;
   EXPECT_LT(relativeRmsDifference(r, pronto), 0.01);
   EXPECT_LT(r.max_abs_u, spec.u_max);

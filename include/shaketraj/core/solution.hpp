@@ -2,8 +2,9 @@
 /// \file solution.hpp
 /// What every solver of a TrackingProblem returns: the trajectory on its grid (SI units)
 /// and a SolverSummary whose fields mean the same for every method (why it stopped, the
-/// objective, iterations, time, the bound stretches and the worst violation), with each
-/// method's own counters in its own sub-struct.
+/// objective, the objective evaluations, time, the bound stretches and the worst
+/// violation), with each method's own counters (its iterations among them) in its own
+/// sub-struct.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -89,6 +90,7 @@ struct ProntoIteration {
 
 /// PRONTO's own counters.
 struct ProntoDetails {
+  int iterations = 0;                ///< Newton (or first-order) iterations over all barrier stages: log.size()
   std::vector<ProntoIteration> log;  ///< every iteration
   double initial_cost = 0.0;         ///< cost of the first projected curve (with the barrier)
   double cost = 0.0;                 ///< final cost including the barrier
@@ -96,7 +98,6 @@ struct ProntoDetails {
   double epsilon = 0.0;              ///< barrier weight of the last stage
   double delta = 0.0;                ///< quadratic-extension threshold of the last stage (0: exact)
   int stages = 0;                    ///< barrier stages solved
-  int simulations = 0;               ///< nonlinear closed-loop simulations (projections) in all
   int backward_sweeps = 0;           ///< Riccati / co-state sweeps in all
   double time_forward_s = 0.0;       ///< time in the projections
   double time_backward_s = 0.0;      ///< time in the backward sweeps
@@ -108,6 +109,7 @@ struct ProntoDetails {
 
 /// Ipopt's own counters (direct transcription).
 struct IpoptDetails {
+  int iterations = 0;              ///< Ipopt's iterations
   double initial_objective = 0.0;  ///< objective at Ipopt's first iterate
   double mu = 0.0;                 ///< final barrier parameter
   double kkt_error = 0.0;          ///< final overall NLP error (scaled KKT residual)
@@ -121,8 +123,7 @@ struct IpoptDetails {
 
 /// NLopt's own counters (single shooting with the adjoint gradient).
 struct NloptDetails {
-  int evaluations = 0;              ///< cost evaluations (simulations)
-  int gradient_evaluations = 0;     ///< of which with the adjoint gradient
+  int gradient_evaluations = 0;     ///< evaluations with the adjoint gradient (SolverSummary::evaluations: all)
   double projected_gradient = 0.0;  ///< largest projected gradient component at the best point
   double initial_cost = 0.0;        ///< cost of the first evaluation
   std::vector<double> costs;        ///< cost of every evaluation
@@ -136,8 +137,12 @@ struct SolverSummary {
   SolverStatus status = SolverStatus::InvalidProblem;
   std::string message;
   double objective = 0.0;  ///< tracking cost of the returned trajectory (no barrier) [cost units]
-  int iterations = 0;   ///< the method's iterations (PRONTO: Newton steps; Ipopt: its iterations; NLopt: evaluations)
-  double time_s = 0.0;  ///< wall time
+  /// Evaluations of the objective: the trajectories (or NLP points) whose cost the method
+  /// computed, failed trials included. PRONTO: its projections (closed-loop simulations);
+  /// Ipopt: its objective evaluations; NLopt: its cost evaluations. The method's iterations
+  /// are in its sub-struct (pronto->iterations, ipopt->iterations; NLopt reports none).
+  int evaluations = 0;
+  double time_s = 0.0;                      ///< wall time of the solve [s]
   std::vector<ActiveConstraint> active;     ///< stretches where a bound is (nearly) active
   std::optional<BoundViolation> violation;  ///< the worst crossing of a hard bound on the grid; none: all hold
   std::optional<ProntoDetails> pronto;
@@ -146,7 +151,8 @@ struct SolverSummary {
 
   /// The status is Converged.
   bool converged() const { return status == SolverStatus::Converged; }
-  /// One line: method, status, iterations, objective, time (and the violation, if any).
+  /// One line: method, status, the method's iterations and the evaluations, objective, time
+  /// (and the violation, if any).
   std::string briefReport() const;
   /// Several lines: the brief report, the message, the method's iteration log and counters.
   std::string fullReport() const;

@@ -89,8 +89,8 @@ struct Verdict {
   double max_abs_u = 0, max_abs_x = 0;
   double objective = 0;
   SolverStatus status = SolverStatus::InvalidProblem;
-  int iterations = 0;
-  double time_s = 0;
+  int evaluations = 0;                   ///< the solve's objective evaluations (SolverSummary::evaluations)
+  double time_s = 0;                     ///< the solve's wall time [s]
   std::vector<ActiveConstraint> active;  ///< record time
 };
 

@@ -201,7 +201,7 @@ FixedPointResult<Model> solvePeriodicFixedPoint(const TrackingProblem<Model>& pr
     const State r = v.xT - x0;
     it.residual = r.cwiseQuotient(s).norm();
     it.objective = v.solution.summary.objective;
-    it.pronto_iterations = v.solution.summary.iterations;
+    it.pronto_iterations = v.solution.summary.pronto ? v.solution.summary.pronto->iterations : 0;
     sum.pronto_iterations += it.pronto_iterations;
     if (k == 0) res.first = v.solution;
     auto finish = [&](FixedPointStatus st, std::string msg) {

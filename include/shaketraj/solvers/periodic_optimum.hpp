@@ -175,7 +175,7 @@ PeriodicOptimumResult<Model> solvePeriodicOptimum(const TrackingProblem<Model>& 
     it.target = c;
     const State xT = sol.x.back();
     it.xT = xT;
-    it.pronto_iterations = sol.summary.iterations;
+    it.pronto_iterations = sol.summary.pronto ? sol.summary.pronto->iterations : 0;
     sum.pronto_iterations += it.pronto_iterations;
     it.objective = sol.summary.objective - terminalCost(pr, xT);
     const State r1 = xT - x0;

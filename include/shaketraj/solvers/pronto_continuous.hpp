@@ -110,7 +110,7 @@ class ContinuousBackend {
 
   // ---- the driver's interface (solvers/pronto_driver.hpp) ----
   std::string name() const { return "PRONTO (continuous, CVODES)"; }
-  std::string setup(const TrackingProblem<Model>& problem, ProntoDetails& details);
+  std::string setup(const TrackingProblem<Model>& problem, SolverSummary& summary);
   ScaledProblem<Model>& scaled() { return S_; }
   void firstCurve(const Solution<Model>* warm_start);
   void regulate() {
@@ -159,7 +159,8 @@ class ContinuousBackend {
   std::vector<double> grid_t_;  // the output grid (uniform, grid_dt)
   std::vector<State> grid_x_;   // the iterate on it (scaled), after output()
   std::vector<Input> grid_u_;
-  ProntoDetails* det_ = nullptr;
+  SolverSummary* sum_ = nullptr;  // the running solve's summary (evaluations) ...
+  ProntoDetails* det_ = nullptr;  // ... and its PRONTO counters
 };
 
 // ======================= implementation =======================
@@ -447,9 +448,10 @@ class ContinuousBackend<Model>::ForwardTrial final : public OdeRhs {
 };
 
 template <class Model>
-std::string ContinuousBackend<Model>::setup(const TrackingProblem<Model>& problem, ProntoDetails& details) {
+std::string ContinuousBackend<Model>::setup(const TrackingProblem<Model>& problem, SolverSummary& summary) {
   if (!(opt_.grid_dt > 0)) return "the continuous back end needs grid_dt > 0";
-  det_ = &details;
+  sum_ = &summary;
+  det_ = &summary.pronto.value();
   S_ = Problem(problem);
   Qr_ = po_.regulator_weight_scale * S_.Q;
   Rr_ = po_.regulator_weight_scale * S_.R;
@@ -632,7 +634,7 @@ typename ContinuousBackend<Model>::Iterate ContinuousBackend<Model>::forward(con
     if (dh) *dh = with_direction ? q(2) + dir.mx.dot(y.template segment<NX>(NX)) : 0.0;
   }
   if (det_) {
-    det_->simulations += 1;
+    sum_->evaluations += 1;
     det_->forward_stats += integ.stats();
     det_->time_forward_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
   }

@@ -416,7 +416,7 @@ class DiscreteBackend {
 
   // ---- the driver's interface (solvers/pronto_driver.hpp) ----
   std::string name() const;
-  std::string setup(const TrackingProblem<Model>& problem, ProntoDetails& details);
+  std::string setup(const TrackingProblem<Model>& problem, SolverSummary& summary);
   ScaledProblem<Model>& scaled() { return S_; }
   void firstCurve(const Solution<Model>* warm_start);
   void regulate() { backward(S_, xi_, /*regulator_only=*/true, false, nullptr); }
@@ -475,7 +475,8 @@ class DiscreteBackend {
   MatX P0_ = MatX::Zero();         // Riccati matrix of x_0 (u_0 optimised) of the last full sweep
   long faded_ = 0;                 // steps whose second-order terms were faded in the last Newton sweep
   long raised_ = 0;                // steps whose LQ input Hessian was raised to its floor in the last Newton sweep
-  ProntoDetails* det_ = nullptr;   // counters of the running solve
+  SolverSummary* sum_ = nullptr;   // the running solve's summary (evaluations) ...
+  ProntoDetails* det_ = nullptr;   // ... and its PRONTO counters
 };
 
 // ======================= implementation =======================
@@ -496,9 +497,10 @@ std::string DiscreteBackend<Model>::name() const {
 }
 
 template <class Model>
-std::string DiscreteBackend<Model>::setup(const TrackingProblem<Model>& problem, ProntoDetails& details) {
+std::string DiscreteBackend<Model>::setup(const TrackingProblem<Model>& problem, SolverSummary& summary) {
   if (!(opt_.step > 0) || !(opt_.step <= problem.T)) return "the discrete back end needs 0 < step <= T";
-  det_ = &details;
+  sum_ = &summary;
+  det_ = &summary.pronto.value();
   det_->fixed_step = true;
   S_ = Problem(problem, opt_.step);
   allocate(S_);
@@ -569,7 +571,7 @@ bool DiscreteBackend<Model>::rollout(const Problem& S, const Iterate& xi, double
     out.c.cost = out.c.tracking = std::numeric_limits<double>::infinity();
   }
   if (det_) {
-    det_->simulations += 1;
+    sum_->evaluations += 1;
     det_->forward_stats.steps += N;
     det_->forward_stats.rhs_evals += 4L * N;
     det_->time_forward_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();

@@ -12,7 +12,9 @@
 ///
 ///     using Model = ...;
 ///     std::string name() const;                         // e.g. "PRONTO (discrete, rk4, h = 0.001 s)"
-///     std::string setup(const TrackingProblem<Model>&, ProntoDetails&);  // "" or why the problem is unusable
+///     std::string setup(const TrackingProblem<Model>&, SolverSummary&);  // "" or why the problem is unusable;
+///                                                       // counts its projections in evaluations, the
+///                                                       // rest in the summary's pronto counters
 ///     ScaledProblem<Model>& scaled();                   // the driver sets the barrier weights on it
 ///     void firstCurve(const Solution<Model>* warm);     // eta_0: the desired curve or the warm start
 ///     void regulate();                                  // the projection's regulator along the curve
@@ -266,7 +268,7 @@ Solution<typename Backend::Model> ProntoDriver<Backend>::solve(const TrackingPro
   ProntoDetails& det = sum.pronto.emplace();
   sum.solver = b_.name();
   auto finish = [&] {
-    sum.iterations = static_cast<int>(det.log.size());
+    det.iterations = static_cast<int>(det.log.size());
     sum.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   };
   if (!problem.model || !problem.reference || !(problem.T > 0)) {
@@ -291,7 +293,7 @@ Solution<typename Backend::Model> ProntoDriver<Backend>::solve(const TrackingPro
     finish();
     return sol;
   }
-  if (const std::string why = b_.setup(problem, det); !why.empty()) {
+  if (const std::string why = b_.setup(problem, sum); !why.empty()) {
     sum.status = SolverStatus::InvalidProblem;
     sum.message = why;
     finish();
