@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "cli_support.hpp"
@@ -35,9 +36,19 @@ TEST_F(CliPeriodic, WritesThePeriodTheSummaryAndFig5) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,x_table,v_table,dP_d,dP,sP,u,dP_first,sP_first,u_first");
   EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 400);  // 0.5 s at 1 ms
   const std::string json = slurp(out / "summary.json");
-  for (const char* key : {"\"status\": \"converged\"", "\"method\": \"newton\"", "\"initial_condition\"",
-                          "\"objective\"", "\"iterations\"", "\"time_s\""})
+  for (const char* key :
+       {"\"status\": \"converged\"", "\"method\": \"newton\"", "\"initial_condition\"", "\"running_cost\"",
+        "\"pronto_solves\"", "\"time_s\"", "\"fixed_point\"", "\"evaluations\"", "\"contraction_estimate\""})
     EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
+  // The common fields of the fixed point: its running cost is eq. 17 less the terminal
+  // term, each period-map evaluation one PRONTO solve, the periodicity its last residual.
+  const auto j = nlohmann::json::parse(json);
+  const auto& fp = j.at("fixed_point");
+  EXPECT_EQ(j.at("running_cost").get<double>(), fp.at("running_cost").get<double>());
+  EXPECT_LT(fp.at("running_cost").get<double>(), fp.at("objective").get<double>());
+  EXPECT_EQ(j.at("pronto_solves").get<int>(), fp.at("evaluations").get<int>());
+  EXPECT_EQ(j.at("periodicity").get<double>(), fp.at("residual").get<double>());
+  EXPECT_EQ(j.count("optimum"), 0u);
   EXPECT_NE(out_.find("periodic x0"), std::string::npos) << out_;
   if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
     EXPECT_TRUE(fs::exists(out / "fig5.png"));
@@ -61,9 +72,19 @@ TEST_F(CliPeriodic, OptimumReportsTheFixedPointAndTheDifference) {
   EXPECT_NE(err_.find("periodic: newton iter 0"), std::string::npos) << err_;  // the fixed point compared with
   const std::string json = slurp(out / "summary.json");
   for (const char* key : {"\"status\": \"converged\"", "\"method\": \"optimum\"", "\"initial_condition\"",
-                          "\"objective\"", "\"iterations\"", "\"time_s\"", "\"stationarity\"", "\"fixed_point\"",
-                          "\"running_objective\"", "\"difference\"", "\"objective_relative\""})
+                          "\"running_cost\"", "\"pronto_solves\"", "\"time_s\"", "\"stationarity\"", "\"fixed_point\"",
+                          "\"optimum\"", "\"difference\"", "\"running_cost_relative\""})
     EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
+  // The common fields cover the whole run, the fixed point it starts from included; the
+  // optimum's running cost is never above the fixed point's (its period is feasible).
+  const auto j = nlohmann::json::parse(json);
+  const auto &fp = j.at("fixed_point"), &opt = j.at("optimum");
+  EXPECT_EQ(j.at("pronto_solves").get<int>(), fp.at("evaluations").get<int>() + opt.at("iterations").get<int>());
+  EXPECT_EQ(j.at("pronto_iterations").get<int>(),
+            fp.at("pronto_iterations").get<int>() + opt.at("pronto_iterations").get<int>());
+  EXPECT_EQ(j.at("running_cost").get<double>(), opt.at("running_cost").get<double>());
+  EXPECT_LE(j.at("running_cost").get<double>(), fp.at("running_cost").get<double>());
+  EXPECT_GE(j.at("time_s").get<double>(), opt.at("time_s").get<double>() + fp.at("time_s").get<double>());
   EXPECT_NE(out_.find("fixed point newton"), std::string::npos) << out_;
   EXPECT_NE(out_.find("difference"), std::string::npos) << out_;
   const std::string csv = slurp(out / "periodic.csv");

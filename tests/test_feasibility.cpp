@@ -220,7 +220,8 @@ TEST(Feasibility, ASearchNamesTheLimitOfAPassAndPrintsEverySolve) {
                                    "check.yaml");
   const Accelerogram rec = readRecord(c.job.record);
   std::vector<std::string> lines;
-  const FeasibilityReport r = checkFeasibility(rec, c.job, c.check, [&](const std::string& l) { lines.push_back(l); });
+  c.check.progress = [&](const std::string& l) { lines.push_back(l); };
+  const FeasibilityReport r = checkFeasibility(rec, c.job, c.check);
   ASSERT_TRUE(r.verdict.pass) << r.verdict.reason;
   EXPECT_EQ(r.verdict.factor, LimitingFactor::None) << "the verdict at scale 1";
   ASSERT_TRUE(r.max_scale_bounded) << formatCheckReport(r, c);

@@ -70,12 +70,10 @@ solver: {discretization: continuous, grid_dt: 2.0e-3}
   EXPECT_EQ((*c.problem.P1)(1, 1), 1.0e-13);
   EXPECT_EQ(c.fixed_point.max_iterations, 7);
   // the solver block overrides only the keys it gives, on the period map's tighter defaults
-  EXPECT_EQ(c.fixed_point.pronto.backend, ProntoBackend::Continuous);
-  EXPECT_EQ(c.fixed_point.pronto.continuous.grid_dt, 2.0e-3);
-  EXPECT_EQ(c.fixed_point.pronto.continuous.integrator.rtol,
-            FixedPointOptions::defaultPronto().continuous.integrator.rtol);
-  EXPECT_EQ(c.fixed_point.pronto.driver.relative_tolerance,
-            FixedPointOptions::defaultPronto().driver.relative_tolerance);
+  EXPECT_EQ(c.pronto.backend, ProntoBackend::Continuous);
+  EXPECT_EQ(c.pronto.continuous.grid_dt, 2.0e-3);
+  EXPECT_EQ(c.pronto.continuous.integrator.rtol, FixedPointOptions::defaultPronto().continuous.integrator.rtol);
+  EXPECT_EQ(c.pronto.driver.relative_tolerance, FixedPointOptions::defaultPronto().driver.relative_tolerance);
   ASSERT_TRUE(c.sweep.has_value());
   ASSERT_EQ(c.sweep->frequencies_hz.size(), 5u);
   EXPECT_NEAR(c.sweep->frequencies_hz.front(), 0.5, 1e-12);

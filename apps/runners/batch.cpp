@@ -18,8 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 
 /// Runs one record and writes its files; returns its row. Never throws.
-SuiteRow runEntry(const SuiteEntry& e, bool plots, const std::function<void(const std::string&)>& progress,
-                  double& time_s) {
+SuiteRow runEntry(const SuiteEntry& e, bool plots, const ProgressFn& progress, double& time_s) {
   SuiteRow row;
   row.index = e.index;
   row.name = e.name;
@@ -35,7 +34,8 @@ SuiteRow runEntry(const SuiteEntry& e, bool plots, const std::function<void(cons
     if (const std::string w = recordUnitsWarning(rec); !w.empty()) say("warning: " + w);
     if (rec.size() < 2) throw InputError(rec.source, 0, "", "the record needs at least two samples");
     windowProblem(config.job, rec);  // the window checked before any solve
-    rep = checkFeasibility(rec, config.job, config.check, say);
+    config.check.progress = say;
+    rep = checkFeasibility(rec, config.job, config.check);
     have_report = true;
     row.status = rep.verdict.factor == LimitingFactor::Solver ? SuiteRowStatus::SolverFailure : SuiteRowStatus::Done;
     if (row.status == SuiteRowStatus::SolverFailure) message = rep.verdict.reason;
@@ -116,7 +116,7 @@ SuiteReport runSuite(const SuiteConfig& suite, const SuiteRunOptions& o) {
   std::vector<double> times(todo.size(), 0.0);
   std::atomic<std::size_t> next{0};
   std::mutex progress_mutex;
-  const std::function<void(const std::string&)> progress = [&](const std::string& line) {
+  const ProgressFn progress = [&](const std::string& line) {
     if (!o.progress) return;
     std::lock_guard<std::mutex> lock(progress_mutex);
     o.progress(line);

@@ -6,11 +6,11 @@
 /// library's io layer parses and writes only.
 
 #include <cstddef>
-#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "shaketraj/core/progress.hpp"
 #include "shaketraj/io/suite.hpp"
 
 namespace shaketraj {
@@ -22,7 +22,7 @@ struct SuiteRunOptions {
   bool force = false;                ///< recompute records even when done
   std::optional<int> threads;        ///< overrides batch.threads
   /// One line per event (record started, finished, each solve), prefixed by the record name.
-  std::function<void(const std::string&)> progress;
+  ProgressFn progress;
 };
 
 /// The result of a run.

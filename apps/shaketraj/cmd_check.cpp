@@ -31,8 +31,8 @@ void registerCheck(CLI::App& app, int& exit_code) {
     warnAboutUnits(rec);
     if (rec.size() < 2) throw InputError(rec.source, 0, "", "the record needs at least two samples");
     windowProblem(config.job, rec);  // the window checked before any solve (checkFeasibility would find it later)
-    const FeasibilityReport rep = checkFeasibility(
-        rec, config.job, config.check, [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
+    config.check.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+    const FeasibilityReport rep = checkFeasibility(rec, config.job, config.check);
     const std::filesystem::path dir(config.job.output_directory);
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);

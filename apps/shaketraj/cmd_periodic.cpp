@@ -41,10 +41,11 @@ void registerPeriodic(CLI::App& app, int& exit_code) {
     std::fprintf(stderr, "periodic: %s, T = %.6g s, table %s, start [%g, %g] Pa\n", toString(config.method),
                  problem.period(), config.table.name.empty() ? "(unnamed)" : config.table.name.c_str(),
                  config.initial(0), config.initial(1));
-    std::function<void(const std::string&)> progress;
+    ProgressFn progress;
     if (!args->quiet) progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+    config.progress = progress;
 
-    const PeriodicRun run = solvePeriodic(problem, config, progress);
+    const PeriodicRun run = solvePeriodic(problem, config);
 
     const std::filesystem::path dir(config.output_directory);
     std::error_code ec;
@@ -64,7 +65,11 @@ void registerPeriodic(CLI::App& app, int& exit_code) {
     else if (!args->no_plot)
       std::printf("no figure   (gnuplot is not available)\n");
     if (config.sweep) {
-      const auto sweep = runPeriodicSweep(config.problem, config.sweep->frequencies_hz, config, progress);
+      PeriodicSweepOptions so;
+      so.periodic = config;
+      so.periodic.progress = nullptr;  // one line per frequency, not per period
+      so.progress = progress;
+      const auto sweep = runPeriodicSweep(config.problem, config.sweep->frequencies_hz, so);
       const std::string scsv = (dir / "sweep.csv").string(), spng = (dir / "sweep.png").string();
       writeFileAtomically(scsv, periodicSweepCsv(sweep));
       std::printf("wrote       %s\n", scsv.c_str());
@@ -72,7 +77,7 @@ void registerPeriodic(CLI::App& app, int& exit_code) {
         std::printf("wrote       %s\n", spng.c_str());
     }
     if (!run.converged()) {
-      std::fprintf(stderr, "shaketraj: numerical failure: no periodic trajectory: %s%s%s\n", run.status.c_str(),
+      std::fprintf(stderr, "shaketraj: numerical failure: no periodic trajectory: %s%s%s\n", toString(run.status),
                    run.message.empty() ? "" : ": ", run.message.c_str());
       // the diagnosis when the valve cannot supply the motion at all (docs/hybrid.md)
       const ValveFlowDemand demand = hybridFlowDemand(config.problem);

@@ -196,7 +196,7 @@ PeriodicConfig fromNode(const ConfigNode& root) {
   if (root.has("solver")) {
     // The keys given override the period map's defaults (FixedPointOptions::defaultPronto,
     // tighter than a single solve's), not PRONTO's.
-    c.fixed_point.pronto = detail::parseProntoSolverBlock(root.child("solver"), c.fixed_point.pronto);
+    c.pronto = detail::parseProntoSolverBlock(root.child("solver"), c.pronto);
   }
   if (root.has("periodic")) parsePeriodic(root.child("periodic"), c);
   if (c.method == PeriodicMethod::Optimum) {

@@ -225,8 +225,7 @@ ScaleLimit scaleLimit(const std::vector<Verdict>& trials, std::optional<double> 
   return l;
 }
 
-FeasibilityReport checkFeasibility(const Accelerogram& record, SeismicJob job, const FeasibilityOptions& o,
-                                   const std::function<void(const std::string&)>& progress) {
+FeasibilityReport checkFeasibility(const Accelerogram& record, const SeismicJob& job, const FeasibilityOptions& o) {
   const auto t_start = std::chrono::steady_clock::now();
   FeasibilityReport rep;
   struct Solved {
@@ -234,7 +233,7 @@ FeasibilityReport checkFeasibility(const Accelerogram& record, SeismicJob job, c
     SeismicResult result;
   };
   std::vector<std::unique_ptr<Solved>> solved;
-  job.solver.setProgress(nullptr);
+  const ProgressFn& progress = o.progress;
 
   auto solveAt = [&](double k) -> const Verdict& {
     Accelerogram r = record;

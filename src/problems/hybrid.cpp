@@ -1,5 +1,6 @@
 #include "shaketraj/problems/hybrid.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -84,75 +85,137 @@ std::optional<PeriodicMethod> periodicMethodFromString(const std::string& name) 
   return std::nullopt;
 }
 
+const char* toString(PeriodicStatus s) {
+  switch (s) {
+    case PeriodicStatus::Converged:
+      return "converged";
+    case PeriodicStatus::MaxIterations:
+      return "max_iterations";
+    case PeriodicStatus::SolverFailed:
+      return "solver_failed";
+    case PeriodicStatus::SensitivityFailed:
+      return "sensitivity_failed";
+    case PeriodicStatus::SingularJacobian:
+      return "singular_jacobian";
+    case PeriodicStatus::InvalidProblem:
+      return "invalid_problem";
+  }
+  return "unknown";
+}
+
+PeriodicStatus periodicStatus(FixedPointStatus s) {
+  switch (s) {
+    case FixedPointStatus::Converged:
+      return PeriodicStatus::Converged;
+    case FixedPointStatus::MaxIterations:
+      return PeriodicStatus::MaxIterations;
+    case FixedPointStatus::SolverFailed:
+      return PeriodicStatus::SolverFailed;
+    case FixedPointStatus::SensitivityFailed:
+      return PeriodicStatus::SensitivityFailed;
+    case FixedPointStatus::SingularJacobian:
+      return PeriodicStatus::SingularJacobian;
+  }
+  return PeriodicStatus::InvalidProblem;
+}
+
+PeriodicStatus periodicStatus(PeriodicOptimumStatus s) {
+  switch (s) {
+    case PeriodicOptimumStatus::Converged:
+      return PeriodicStatus::Converged;
+    case PeriodicOptimumStatus::MaxIterations:
+      return PeriodicStatus::MaxIterations;
+    case PeriodicOptimumStatus::SolverFailed:
+      return PeriodicStatus::SolverFailed;
+    case PeriodicOptimumStatus::LinearisationFailed:
+      return PeriodicStatus::SensitivityFailed;
+    case PeriodicOptimumStatus::SingularJacobian:
+      return PeriodicStatus::SingularJacobian;
+    case PeriodicOptimumStatus::InvalidProblem:
+      return PeriodicStatus::InvalidProblem;
+  }
+  return PeriodicStatus::InvalidProblem;
+}
+
 namespace {
+
+using HybridSolution = Solution<HybridPeriodicProblem::Model>;
+
+// The running cost of `sol`, a period of `pr`: its objective without the terminal term.
+double runningCost(const TrackingProblem<HybridPeriodicProblem::Model>& pr, const HybridSolution& sol) {
+  if (sol.x.empty()) return sol.summary.objective;
+  return sol.summary.objective - terminalCost(pr, HybridPeriodicProblem::Model::State(sol.x.back()));
+}
+
+// The fixed point of pi from options.initial by `method`, as a PeriodicFixedPoint.
+PeriodicFixedPoint fixedPoint(const HybridPeriodicProblem& hp, const PeriodicSolveOptions& c, FixedPointMethod method,
+                              FixedPointResult<HybridPeriodicProblem::Model>& r) {
+  const auto pr = hp.problem(c.initial);
+  FixedPointOptions o;
+  static_cast<FixedPointSettings&>(o) = c.fixed_point;
+  o.method = method;
+  o.pronto = c.pronto;
+  o.progress = c.progress;
+  r = solvePeriodicFixedPoint(pr, o);
+  PeriodicFixedPoint f;
+  f.summary = r.summary;
+  f.x0 = r.x0;
+  f.objective = r.solution.summary.objective;
+  f.running_cost = runningCost(pr, r.solution);
+  f.contraction = r.summary.contractionEstimate();
+  return f;
+}
 
 // The periodic optimum from the Newton fixed point (or, when that failed, from the
 // configured start), compared with that fixed point.
-PeriodicRun solveOptimum(const HybridPeriodicProblem& hp, const PeriodicSolveOptions& c,
-                         const std::function<void(const std::string&)>& progress) {
+PeriodicRun solveOptimum(const HybridPeriodicProblem& hp, const PeriodicSolveOptions& c) {
+  const auto t0 = std::chrono::steady_clock::now();
   PeriodicRun run;
   run.method = PeriodicMethod::Optimum;
-  const auto pr = hp.problem(c.initial);
-  FixedPointOptions fo = c.fixed_point;
-  fo.method = FixedPointMethod::Newton;
-  fo.progress = progress;
-  const auto fp = solvePeriodicFixedPoint(pr, fo);
-  PeriodicFixedPointComparison& cmp = run.fixed_point;
-  cmp.available = true;
-  cmp.status = toString(fp.summary.status);
-  cmp.x0 = fp.x0;
-  cmp.objective = fp.solution.summary.objective;
-  if (!fp.solution.x.empty())
-    cmp.running_objective = cmp.objective - terminalCost(pr, HybridPeriodicProblem::Model::State(fp.solution.x.back()));
-  cmp.iterations = static_cast<int>(fp.summary.iterations.size());
-  cmp.residual = fp.summary.residual;
-  cmp.time_s = fp.summary.time_s;
-  PeriodicOptimumOptions oo = c.optimum;
-  oo.pronto = c.fixed_point.pronto;
-  oo.progress = progress;
-  const auto opt = solvePeriodicOptimum(hp.problem(cmp.converged() ? fp.x0 : c.initial), oo);
-  run.status = toString(opt.summary.status);
+  FixedPointResult<HybridPeriodicProblem::Model> fp;
+  const PeriodicFixedPoint& f = run.fixed_point.emplace(fixedPoint(hp, c, FixedPointMethod::Newton, fp));
+  PeriodicOptimumOptions oo;
+  static_cast<PeriodicOptimumSettings&>(oo) = c.optimum;
+  oo.pronto = c.pronto;
+  oo.progress = c.progress;
+  const auto pr = hp.problem(f.summary.converged() ? f.x0 : Eigen::Vector2d(c.initial));
+  const auto opt = solvePeriodicOptimum(pr, oo);
+  PeriodicOptimum& o = run.optimum.emplace();
+  o.summary = opt.summary;
+  o.target = opt.target;
+  run.status = periodicStatus(opt.summary.status);
   run.message = opt.summary.message;
   run.x0 = opt.x0;
   run.first = fp.first;
   run.periodic = opt.solution;
-  run.objective = opt.summary.objective;
-  run.iterations = static_cast<int>(opt.summary.iterations.size());
-  for (const auto& it : opt.summary.iterations) {
-    run.residuals.push_back(it.periodicity);
-    run.stationarity.push_back(it.stationarity);
-    run.starts.push_back(it.x0);
-  }
-  run.contraction = std::numeric_limits<double>::quiet_NaN();
-  run.time_s = opt.summary.time_s;
+  run.running_cost = opt.summary.objective;
+  run.periodicity = opt.summary.periodicity;
+  run.pronto_solves = static_cast<int>(f.summary.iterations.size() + opt.summary.iterations.size());
+  run.pronto_iterations = f.summary.pronto_iterations + opt.summary.pronto_iterations;
+  run.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return run;
 }
 
 }  // namespace
 
-PeriodicRun solvePeriodic(const HybridPeriodicProblem& hp, const PeriodicSolveOptions& c,
-                          const std::function<void(const std::string&)>& progress) {
-  if (c.method == PeriodicMethod::Optimum) return solveOptimum(hp, c, progress);
+PeriodicRun solvePeriodic(const HybridPeriodicProblem& hp, const PeriodicSolveOptions& c) {
+  if (c.method == PeriodicMethod::Optimum) return solveOptimum(hp, c);
+  const auto t0 = std::chrono::steady_clock::now();
   PeriodicRun run;
   run.method = c.method;
-  const auto pr = hp.problem(c.initial);
-  FixedPointOptions o = c.fixed_point;
-  o.method = c.method == PeriodicMethod::Picard ? FixedPointMethod::Picard : FixedPointMethod::Newton;
-  o.progress = progress;
-  const auto r = solvePeriodicFixedPoint(pr, o);
-  run.status = toString(r.summary.status);
-  run.message = r.summary.message;
+  FixedPointResult<HybridPeriodicProblem::Model> r;
+  const PeriodicFixedPoint& f = run.fixed_point.emplace(
+      fixedPoint(hp, c, c.method == PeriodicMethod::Picard ? FixedPointMethod::Picard : FixedPointMethod::Newton, r));
+  run.status = periodicStatus(f.summary.status);
+  run.message = f.summary.message;
   run.x0 = r.x0;
   run.first = r.first;
   run.periodic = r.solution;
-  run.objective = r.solution.summary.objective;
-  run.iterations = static_cast<int>(r.summary.iterations.size());
-  for (const auto& it : r.summary.iterations) {
-    run.residuals.push_back(it.residual);
-    run.starts.push_back(it.x0);
-  }
-  run.contraction = r.summary.contractionEstimate();
-  run.time_s = r.summary.time_s;
+  run.running_cost = f.running_cost;
+  run.periodicity = f.summary.residual;
+  run.pronto_solves = static_cast<int>(f.summary.iterations.size());
+  run.pronto_iterations = f.summary.pronto_iterations;
+  run.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return run;
 }
 
@@ -205,14 +268,14 @@ PeriodicSweepPoint solvePeriodicAt(const HybridProblemSpec& spec, double frequen
   }
   const HybridPeriodicProblem hp(s);
   const PeriodicRun run = solvePeriodic(hp, options);
-  pt.status = run.status;
+  pt.status = toString(run.status);
   pt.x0 = run.x0;
   for (std::size_t i = 0; i < run.periodic.x.size(); ++i) {
     pt.max_abs_u = std::max(pt.max_abs_u, std::abs(run.periodic.u[i](0)));
     pt.max_abs_dP = std::max(pt.max_abs_dP, std::abs(run.periodic.x[i](0)));
     pt.max_abs_dP_desired = std::max(pt.max_abs_dP_desired, std::abs(run.periodic.x_desired[i](0)));
   }
-  pt.iterations = run.iterations;
+  pt.pronto_solves = run.pronto_solves;
   pt.time_s = run.time_s;
   return pt;
 }

@@ -218,7 +218,7 @@ TEST(HybridPeriodic, AMotionBeyondTheValvesFlowIsNotSolved) {
   o.initial << 2.0e5, 0.0;
   const PeriodicSweepPoint beyond = solvePeriodicAt(exampleSpec(), f_beyond, o);
   EXPECT_EQ(beyond.status, "flow");
-  EXPECT_EQ(beyond.iterations, 0);
+  EXPECT_EQ(beyond.pronto_solves, 0);
   const PeriodicSweepPoint edge = solvePeriodicAt(exampleSpec(), f_edge, o);
   EXPECT_TRUE(edge.converged()) << edge.status;
   EXPECT_GT(edge.max_abs_u, 0.99 * exampleSpec().u_max);

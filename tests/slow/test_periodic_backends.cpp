@@ -136,20 +136,24 @@ TEST(PeriodicBackends, DiscreteFiguresConvergeToTheCvodesOnes) {
     PeriodicSolveOptions o;
     o.method = method;
     o.initial = Eigen::Vector2d(2.0e5, 0.0);
-    o.fixed_point.pronto.backend = ProntoBackend::Continuous;
+    o.pronto.backend = ProntoBackend::Continuous;
     const PeriodicRun ref = solvePeriodic(hp, o);
-    ASSERT_TRUE(ref.converged()) << ref.status << ": " << ref.message;
+    ASSERT_TRUE(ref.converged()) << toString(ref.status) << ": " << ref.message;
+    // the method's own objective: eq. 17 for the fixed point, the running cost for the optimum
+    auto objective = [&](const PeriodicRun& r) {
+      return method == PeriodicMethod::Newton ? r.fixed_point->objective : r.running_cost;
+    };
     Eigen::Vector2d amplitude = Eigen::Vector2d::Zero();
     for (const auto& x : ref.periodic.x) amplitude = amplitude.cwiseMax(x.cwiseAbs());
     double previous = 0.0;
     for (const double step : {1e-4, 5e-5, 2.5e-5}) {
-      o.fixed_point.pronto.backend = ProntoBackend::Discrete;
-      o.fixed_point.pronto.discrete.step = step;
+      o.pronto.backend = ProntoBackend::Discrete;
+      o.pronto.discrete.step = step;
       const PeriodicRun r = solvePeriodic(hp, o);
-      ASSERT_TRUE(r.converged()) << r.status << ": " << r.message;
+      ASSERT_TRUE(r.converged()) << toString(r.status) << ": " << r.message;
       if (method == PeriodicMethod::Newton) EXPECT_TRUE(r.periodic.sensitivity.newton) << "h = " << step;
       const double dx = (r.x0 - ref.x0).cwiseQuotient(amplitude).cwiseAbs().maxCoeff();
-      const double dJ = std::abs(r.objective - ref.objective) / ref.objective;
+      const double dJ = std::abs(objective(r) - objective(ref)) / objective(ref);
       std::printf("h %.3g ms: x0 [%.6f, %.6f] (CVODES [%.6f, %.6f]) rel %.2e, objective rel %.2e\n", 1e3 * step,
                   r.x0(0), r.x0(1), ref.x0(0), ref.x0(1), dx, dJ);
       // until both are at the reference's own accuracy (CVODES at rtol 1e-12: about 3e-8)

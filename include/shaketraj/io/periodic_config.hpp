@@ -34,7 +34,7 @@ struct PeriodicSweepSpec {
 };
 
 /// A parsed and validated periodic job: the library's options for solvePeriodic
-/// (problems/hybrid.hpp: method, initial, fixed_point, optimum) and the rest of the job.
+/// (problems/hybrid.hpp: method, initial, pronto, fixed_point, optimum) and the rest of the job.
 struct PeriodicConfig : PeriodicSolveOptions {
   std::string origin;                             ///< the config file
   TableConfig table;                              ///< the table (also in problem.table)

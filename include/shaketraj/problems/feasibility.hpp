@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "shaketraj/core/progress.hpp"
 #include "shaketraj/problems/seismic.hpp"
 #include "shaketraj/signal/accelerogram.hpp"
 #include "shaketraj/signal/response_spectrum.hpp"
@@ -60,6 +61,9 @@ struct FeasibilityOptions {
   /// chamber pressure swing over Ps - Pr) is blamed on that bound even where it is not
   /// reported active: the barrier keeps the trajectory a little inside.
   double near_bound_fraction = 0.9;
+  /// One line per solve, the warm start that a cold retry follows included (the solver's
+  /// own lines: SeismicJob::solver).
+  ProgressFn progress;
 };
 
 /// What limits a record on a table (docs/check.md).
@@ -140,9 +144,8 @@ struct FeasibilityReport {
 };
 
 /// Runs the check of `job` on `record` (read whole, at the configured scale): the window,
-/// the weights and the solver are the job's. `progress`, if set, receives one line per
-/// solve, the warm start that a cold retry follows included.
-FeasibilityReport checkFeasibility(const Accelerogram& record, SeismicJob job, const FeasibilityOptions& options,
-                                   const std::function<void(const std::string&)>& progress = {});
+/// the weights and the solver are the job's; options.progress receives one line per solve.
+FeasibilityReport checkFeasibility(const Accelerogram& record, const SeismicJob& job,
+                                   const FeasibilityOptions& options);
 
 }  // namespace shaketraj

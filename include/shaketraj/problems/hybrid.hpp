@@ -11,11 +11,11 @@
 /// jointly, without the terminal term (periodic_optimum.hpp).
 
 #include <Eigen/Core>
-#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "shaketraj/core/progress.hpp"
 #include "shaketraj/core/solution.hpp"
 #include "shaketraj/core/tracking_problem.hpp"
 #include "shaketraj/models/hybrid_pressure.hpp"
@@ -85,54 +85,85 @@ std::optional<PeriodicMethod> periodicMethodFromString(const std::string& name);
 struct PeriodicSolveOptions {
   PeriodicMethod method = PeriodicMethod::Newton;     ///< the method
   Eigen::Vector2d initial = Eigen::Vector2d::Zero();  ///< the first start [dP0, sP0] [Pa]
-  /// The fixed point's settings (tolerance, max_iterations, PRONTO and its back end); the
-  /// periodic optimum uses its PRONTO settings too.
-  FixedPointOptions fixed_point;
-  /// Method Optimum: its own tolerances (stationarity_tolerance, max_newton_step).
-  PeriodicOptimumOptions optimum;
+  /// Every PRONTO solve of the run (the fixed point's periods and the optimum's): back end
+  /// and settings, FixedPointOptions::defaultPronto() by default; pronto.driver.progress
+  /// receives PRONTO's own lines.
+  ProntoSolverOptions pronto = FixedPointOptions::defaultPronto();
+  /// The fixed point's iteration: methods picard and newton, and the Newton fixed point the
+  /// optimum starts from.
+  FixedPointSettings fixed_point;
+  /// Method optimum: its iteration (stationarity_tolerance, max_newton_step, ...).
+  PeriodicOptimumSettings optimum;
+  /// One line per PRONTO solve of the run (per period-map evaluation, per optimum iteration).
+  ProgressFn progress;
 };
 
-/// The fixed point of pi (Newton) that a periodic-optimum run is compared with.
-struct PeriodicFixedPointComparison {
-  bool available = false;                        ///< the run was `optimum` (the fixed point was computed)
-  std::string status;                            ///< "converged", or why it stopped
-  Eigen::Vector2d x0 = Eigen::Vector2d::Zero();  ///< its periodic start [Pa]
-  double objective = 0;          ///< eq. 17 with the terminal term (the fixed-start problem's objective)
-  double running_objective = 0;  ///< the same without the terminal term: the periodic optimum's functional
-  int iterations = 0;            ///< period-map evaluations
-  double residual = 0;           ///< ||pi(x0) - x0|| / scale
-  double time_s = 0;
-  /// The fixed point was found.
-  bool converged() const { return status == "converged"; }
+/// Why a periodic run stopped (the fixed point's FixedPointStatus and the optimum's
+/// PeriodicOptimumStatus in one set).
+enum class PeriodicStatus {
+  Converged,          ///< periodic (and, for the optimum, stationary) within the tolerances
+  MaxIterations,      ///< the iteration limit was reached
+  SolverFailed,       ///< a PRONTO solve did not converge (message says why)
+  SensitivityFailed,  ///< the LQ problem at an optimum broke down: no d pi/d x0, no co-state
+  SingularJacobian,   ///< the Newton system is singular (no isolated fixed point or optimum)
+  InvalidProblem,     ///< the problem does not suit the method (e.g. P1 not positive definite)
+};
+/// "converged", "max_iterations", "solver_failed", "sensitivity_failed",
+/// "singular_jacobian", "invalid_problem".
+const char* toString(PeriodicStatus s);
+/// The fixed point's status as a PeriodicStatus.
+PeriodicStatus periodicStatus(FixedPointStatus s);
+/// The optimum's status as a PeriodicStatus (LinearisationFailed: SensitivityFailed).
+PeriodicStatus periodicStatus(PeriodicOptimumStatus s);
+
+/// The fixed point of pi that a run found (methods picard and newton) or started from
+/// (method optimum: the Newton fixed point from PeriodicSolveOptions::initial).
+struct PeriodicFixedPoint {
+  FixedPointSummary summary;                     ///< status, the log of period-map evaluations, residual, time
+  Eigen::Vector2d x0 = Eigen::Vector2d::Zero();  ///< its periodic start (the last start when not converged) [Pa]
+  double objective = 0;     ///< eq. 17 of its period, the terminal term included: the problem each period solves
+  double running_cost = 0;  ///< the same without the terminal term (PeriodicRun::running_cost)
+  /// The observed linear rate r_k+1 / r_k (FixedPointSummary::contractionEstimate); NaN if undefined.
+  double contraction = 0;
 };
 
-/// A periodic compatible trajectory of Example II, whichever the method.
+/// The periodic optimum a run found (method optimum).
+struct PeriodicOptimum {
+  PeriodicOptimumSummary summary;                    ///< status, the log of PRONTO solves, periodicity, stationarity
+  Eigen::Vector2d target = Eigen::Vector2d::Zero();  ///< the terminal target c of the last solve [Pa]
+};
+
+/// A periodic compatible trajectory of Example II. The common fields mean the same for
+/// every method; each method's own figures are in its sub-struct.
 struct PeriodicRun {
   PeriodicMethod method = PeriodicMethod::Newton;
-  std::string status;  ///< "converged", or why it stopped
+  PeriodicStatus status = PeriodicStatus::InvalidProblem;  ///< of the method (optimum: of the optimum)
   std::string message;
-  Eigen::Vector2d x0 = Eigen::Vector2d::Zero();    ///< periodic start [Pa]
-  Solution<HybridPressureModel<double>> first;     ///< the optimal period from the configured initial state
-  Solution<HybridPressureModel<double>> periodic;  ///< the optimal period from x0
-  /// objective of the periodic period: eq. 17 (fixed point), the running cost without the
-  /// terminal term (optimum, periodic_optimum.hpp)
-  double objective = 0;
-  int iterations = 0;                        ///< period-map evaluations (fixed point) or PRONTO solves (optimum)
-  std::vector<double> residuals;             ///< ||x(T) - x0|| / scale per iteration
-  std::vector<double> stationarity;          ///< optimum only: ||s .* (lambda(T) - lambda(0))|| / objective
-  std::vector<Eigen::Vector2d> starts;       ///< x0 per iteration [Pa]
-  double contraction = 0;                    ///< observed linear rate (Picard), NaN if undefined
-  double time_s = 0;                         ///< the method's wall time (optimum: without the fixed point)
-  PeriodicFixedPointComparison fixed_point;  ///< optimum only
+  Eigen::Vector2d x0 = Eigen::Vector2d::Zero();  ///< periodic start [Pa]
+  /// The optimal period of eq. 17 from PeriodicSolveOptions::initial (the fixed-start
+  /// problem, terminal term included; paper Fig. 5 a, b).
+  Solution<HybridPressureModel<double>> first;
+  Solution<HybridPressureModel<double>> periodic;  ///< the period from x0
+  /// The running cost of the period from x0, 1/2 int ||x - x_d||_Q^2 + ||u||_R^2 dt, without
+  /// the terminal term and the barrier: the functional the methods are compared on
+  /// (the periodic optimum minimises it; the fixed point's own objective, with the terminal
+  /// term, is fixed_point->objective).
+  double running_cost = 0;
+  double periodicity = 0;     ///< ||(x(T) - x0) ./ state scale||_2 of the period from x0 [-]
+  int pronto_solves = 0;      ///< PRONTO solves of the whole run (one per period-map evaluation or optimum iteration)
+  int pronto_iterations = 0;  ///< PRONTO (Newton) iterations of those solves, in all
+  double time_s = 0;          ///< wall time of the whole run (optimum: its fixed point included)
+  /// Methods picard and newton: the fixed point found; optimum: the Newton fixed point it started from.
+  std::optional<PeriodicFixedPoint> fixed_point;
+  std::optional<PeriodicOptimum> optimum;  ///< method optimum only
   /// The method converged.
-  bool converged() const { return status == "converged"; }
+  bool converged() const { return status == PeriodicStatus::Converged; }
 };
 
 /// Solves Example II on `problem` from options.initial with options.method; the optimum
 /// starts from the Newton fixed point (or, when that fails, from options.initial) and is
-/// compared with it. `progress`, if set, receives one line per period-map evaluation.
-PeriodicRun solvePeriodic(const HybridPeriodicProblem& problem, const PeriodicSolveOptions& options,
-                          const std::function<void(const std::string&)>& progress = {});
+/// compared with it.
+PeriodicRun solvePeriodic(const HybridPeriodicProblem& problem, const PeriodicSolveOptions& options);
 
 /// One frequency of an excitation sweep.
 struct PeriodicSweepPoint {
@@ -147,8 +178,8 @@ struct PeriodicSweepPoint {
   double max_abs_u = 0;                          ///< spool amplitude of the periodic period [m]
   double max_abs_dP = 0;                         ///< differential pressure amplitude [Pa]
   double max_abs_dP_desired = 0;                 ///< of the desired dP [Pa]
-  int iterations = 0;                            ///< period-map evaluations
-  double time_s = 0;
+  int pronto_solves = 0;                         ///< PeriodicRun::pronto_solves (0 when not solved)
+  double time_s = 0;                             ///< PeriodicRun::time_s
   /// The periodic trajectory was found.
   bool converged() const { return status == "converged"; }
 };

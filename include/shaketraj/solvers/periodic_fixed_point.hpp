@@ -23,11 +23,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "shaketraj/core/progress.hpp"
 #include "shaketraj/core/solution.hpp"
 #include "shaketraj/core/tracking_problem.hpp"
 #include "shaketraj/models/hybrid_pressure.hpp"
@@ -47,19 +47,24 @@ const char* toString(FixedPointMethod m);
 /// relative off the CVODES value at 0.25 ms, 13 % at 1 ms.
 inline constexpr double kPeriodicDiscreteStep = 2.5e-4;
 
-/// Settings of the period map and of the fixed-point iteration.
-struct FixedPointOptions {
-  FixedPointMethod method = FixedPointMethod::Newton;
+/// The fixed-point iteration's own settings (FixedPointOptions adds the method, PRONTO's
+/// settings and the progress; PeriodicSolveOptions holds these beside its one PRONTO set).
+struct FixedPointSettings {
   double tolerance = 1e-8;   ///< stop when ||(pi(x0) - x0) ./ state scale||_2 is below this [-]
   int max_iterations = 100;  ///< evaluations of the period map at most
   /// Largest Newton step in scaled units; longer steps are shortened to it (a safeguard far
   /// from the fixed point, where the linearisation may not hold) [-].
   double max_newton_step = 0.5;
+  bool warm_start = true;  ///< seed each PRONTO solve with the previous period's solution
+};
+
+/// Settings of the period map and of the fixed-point iteration.
+struct FixedPointOptions : FixedPointSettings {
+  FixedPointMethod method = FixedPointMethod::Newton;
   /// PRONTO for each period (back end and settings): defaultPronto().
   ProntoSolverOptions pronto = defaultPronto();
-  bool warm_start = true;  ///< seed each PRONTO solve with the previous period's solution
-  /// Called after every period-map evaluation with a one-line report (e.g. print to stderr).
-  std::function<void(const std::string&)> progress;
+  /// One line per period-map evaluation (PRONTO's own lines: pronto.driver.progress).
+  ProgressFn progress;
 
   /// PRONTO's defaults (the discrete back end, at kPeriodicDiscreteStep) with a relative
   /// stop only, the last Newton step always taken, and for the continuous back end tighter

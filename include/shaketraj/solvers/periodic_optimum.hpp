@@ -44,11 +44,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "shaketraj/core/progress.hpp"
 #include "shaketraj/core/solution.hpp"
 #include "shaketraj/core/tracking_problem.hpp"
 #include "shaketraj/solvers/periodic_fixed_point.hpp"
@@ -56,8 +56,9 @@
 
 namespace shaketraj {
 
-/// Settings of the periodic optimum.
-struct PeriodicOptimumOptions {
+/// The periodic optimum's own settings (PeriodicOptimumOptions adds PRONTO's settings and
+/// the progress; PeriodicSolveOptions holds these beside its one PRONTO set).
+struct PeriodicOptimumSettings {
   double tolerance = 1e-8;  ///< stop when ||(x(T) - x0) ./ state scale||_2 is below this [-] ...
   /// ... and ||s .* (lambda(T) - lambda(0))||_2 / |objective| below this: the relative cost
   /// change per unit scaled move of the joint start and end [-].
@@ -65,12 +66,16 @@ struct PeriodicOptimumOptions {
   int max_iterations = 30;  ///< PRONTO solves (Newton iterations) at most
   /// Largest Newton step on (x0, c) in scaled units; longer steps are shortened [-].
   double max_newton_step = 0.5;
+  bool warm_start = true;  ///< seed each PRONTO solve with the previous solution
+};
+
+/// Settings of the periodic optimum.
+struct PeriodicOptimumOptions : PeriodicOptimumSettings {
   /// PRONTO for each solve (back end and settings): the fixed point's defaults (tight: the
   /// ends must be resolved far below `tolerance`).
   ProntoSolverOptions pronto = FixedPointOptions::defaultPronto();
-  bool warm_start = true;  ///< seed each PRONTO solve with the previous solution
-  /// Called after every PRONTO solve with a one-line report (e.g. print to stderr).
-  std::function<void(const std::string&)> progress;
+  /// One line per PRONTO solve (PRONTO's own lines: pronto.driver.progress).
+  ProgressFn progress;
 };
 
 /// One Newton iteration (one PRONTO solve).

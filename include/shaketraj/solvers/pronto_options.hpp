@@ -3,10 +3,10 @@
 /// Settings of PRONTO (docs/algorithms.md#pronto): the driver's, shared by both back ends,
 /// and each back end's own. Defaults suit the table problems of docs/problems.md.
 
-#include <functional>
 #include <string>
 
 #include "shaketraj/core/barrier.hpp"
+#include "shaketraj/core/progress.hpp"
 #include "shaketraj/solvers/integrator.hpp"
 
 namespace shaketraj {
@@ -53,8 +53,8 @@ struct ProntoOptions {
   /// After convergence, compute the sensitivities of the optimum to its initial state and
   /// terminal data (Solution::sensitivity; the periodic drivers need them). Off by default.
   bool sensitivity = false;
-  /// Called after every iteration with a one-line progress report (e.g. print to stderr).
-  std::function<void(const std::string&)> progress;
+  /// One line per iteration, per barrier stage and per retry of solvePronto.
+  ProgressFn progress;
 };
 
 /// The back end that integrates the problem for the driver.

@@ -34,11 +34,11 @@
 ///    active constraint, as PRONTO's approximate barrier does).
 
 #include <Eigen/Core>
-#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
 
+#include "shaketraj/core/progress.hpp"
 #include "shaketraj/core/solution.hpp"
 #include "shaketraj/core/tracking_problem.hpp"
 #include "shaketraj/models/hybrid_pressure.hpp"
@@ -152,7 +152,7 @@ struct ShootingOptions {
   /// (the state bounds are exterior penalties here, met only approximately).
   double violation_tolerance = 1e-7;
   /// Called after every evaluation with a one-line progress report.
-  std::function<void(const std::string&)> progress;
+  ProgressFn progress;
 };
 
 /// The state-constraint penalty of shooting.hpp added to a tracking cost (both given as

@@ -25,11 +25,11 @@
 
 #include <Eigen/Core>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
 
+#include "shaketraj/core/progress.hpp"
 #include "shaketraj/core/solution.hpp"
 #include "shaketraj/core/tracking_problem.hpp"
 #include "shaketraj/models/hybrid_pressure.hpp"
@@ -57,7 +57,7 @@ struct TranscriptionOptions {
   /// (Ipopt relaxes its bounds by its bound_relax_factor, 1e-8 relative, by default).
   double violation_tolerance = 1e-7;
   /// Called after every Ipopt iteration with a one-line progress report.
-  std::function<void(const std::string&)> progress;
+  ProgressFn progress;
   /// x(0) free (problem.x0 only seeds it) and x(T) = x(0) as equality constraints: the
   /// periodic optimum (periodic_optimum.hpp). The problem's terminal term is kept as given
   /// (set P1 = 0 for the periodic optimum's cost, which has none).
