@@ -92,7 +92,29 @@ class ProntoDriver {
 
  private:
   enum class StageEnd { Converged, MaxIterations, LineSearchFailed, NoDescent };
+  /// The Armijo search along an iteration's direction.
+  struct LineSearch {
+    double gamma = 1.0;       ///< the last step length tried
+    ProntoCost trial;         ///< P(xi + gamma zeta), in the back end's trial
+    bool sufficient = false;  ///< Armijo's test held within armijo_max reductions (or `stop` asked for none)
+  };
+  /// The Newton iterations of one barrier stage: each takes computeDirection, then
+  /// lineSearch, redoing a Newton step whose line search fails with the first-order
+  /// direction once (the globalisation), and ends on stoppingCriteria.
   StageEnd iterateStage(const BarrierContinuation& bc, int& index, SolverSummary& sum);
+  /// The iteration's direction: Newton (its LQ problem solved again with damped
+  /// second-order terms when it breaks down) unless the options or the cold start ask for
+  /// first order; a Newton direction that breaks down or does not descend is replaced by
+  /// the first-order one. Sets log.newton and, where first order was taken or the terms
+  /// were faded, log.fallback.
+  ProntoDirection computeDirection(ProntoIteration& log);
+  /// Armijo backtracking from gamma = 1 on the projected curve, from the iterate's cost
+  /// cost0 along a direction of slope dh; with `stop` the first trial is the only one.
+  LineSearch lineSearch(double dh, double cost0, bool stop, ProntoIteration& log);
+  /// The stage ends after this step: the decrement -dh is below the tolerance, below the
+  /// relative tolerance or the back end's resolvable decrement of the cost cost0, or (before
+  /// the last barrier weight) below the stage's relative tolerance.
+  bool stoppingCriteria(double dh, double cost0, const BarrierContinuation& bc) const;
   void restage(const BarrierContinuation& bc, double delta_old);
   void say(const char* fmt, ...) const;
 
@@ -124,6 +146,74 @@ void ProntoDriver<Backend>::restage(const BarrierContinuation& bc, double delta_
 }
 
 template <class Backend>
+ProntoDirection ProntoDriver<Backend>::computeDirection(ProntoIteration& log) {
+  bool newton = o_.newton && first_order_left_ == 0;
+  if (first_order_left_ > 0) {
+    --first_order_left_;
+    if (o_.newton) log.fallback = "first order on the cold start";
+  }
+  ProntoDirection d;
+  if (newton) {
+    // A Newton LQ problem that breaks down is tried again with its second-order terms
+    // damped (newton_damping, at most newton_damping_steps times), then first order.
+    double weight = 1.0;
+    d = b_.direction(ProntoOrder::Newton, weight);
+    for (int r = 0; !d.ok && r < o_.newton_damping_steps; ++r) {
+      weight *= o_.newton_damping;
+      const std::string first_why = d.why;
+      d = b_.direction(ProntoOrder::Newton, weight);
+      if (d.ok) {
+        char b[64];
+        std::snprintf(b, sizeof b, "second-order terms x %.3g after: ", weight);
+        d.note = b + first_why;
+      } else {
+        d.why = first_why;
+      }
+    }
+    if (!d.ok) {
+      newton = false;
+      log.fallback = d.why;
+    }
+  }
+  if (!newton) d = b_.direction(ProntoOrder::FirstOrder);
+  if (newton && d.dh >= 0.0) {
+    // not a descent direction: the Hessian is indefinite somewhere; take first order
+    log.fallback = "Newton direction is not a descent direction";
+    newton = false;
+    d = b_.direction(ProntoOrder::FirstOrder);
+  }
+  if (newton && log.fallback.empty()) log.fallback = d.note;
+  log.newton = newton;
+  return d;
+}
+
+template <class Backend>
+typename ProntoDriver<Backend>::LineSearch ProntoDriver<Backend>::lineSearch(double dh, double cost0, bool stop,
+                                                                             ProntoIteration& log) {
+  LineSearch ls;
+  ls.trial = b_.tryStep(ls.gamma);
+  log.projections += 1;
+  int reductions = 0;
+  while (!(ls.trial.cost <= cost0 + o_.armijo_alpha * ls.gamma * dh) && !stop) {
+    if (++reductions > o_.armijo_max) break;
+    ls.gamma *= o_.armijo_beta;
+    ls.trial = b_.tryStep(ls.gamma);
+    log.projections += 1;
+  }
+  ls.sufficient = reductions <= o_.armijo_max;
+  return ls;
+}
+
+template <class Backend>
+bool ProntoDriver<Backend>::stoppingCriteria(double dh, double cost0, const BarrierContinuation& bc) const {
+  // converged also when the decrement is below what the back end's costs resolve: no line
+  // search could verify a step that small
+  return -dh < o_.tolerance || -dh < o_.relative_tolerance * std::abs(cost0) ||
+         -dh <= b_.resolvableDecrement() * std::abs(cost0) ||
+         (!bc.lastWeight() && -dh < o_.barrier.stage_relative_tolerance * std::abs(cost0));
+}
+
+template <class Backend>
 typename ProntoDriver<Backend>::StageEnd ProntoDriver<Backend>::iterateStage(const BarrierContinuation& bc, int& index,
                                                                              SolverSummary& sum) {
   ProntoDetails& det = *sum.pronto;
@@ -135,57 +225,19 @@ typename ProntoDriver<Backend>::StageEnd ProntoDriver<Backend>::iterateStage(con
     log.stage = bc.stage();
     log.epsilon = bc.epsilon();
     log.delta = bc.delta();
-    bool newton = o_.newton && first_order_left_ == 0;
-    if (first_order_left_ > 0) {
-      --first_order_left_;
-      if (o_.newton) log.fallback = "first order on the cold start";
-    }
-    ProntoDirection d;
-    if (newton) {
-      // A Newton LQ problem that breaks down is tried again with its second-order terms
-      // damped (newton_damping, at most newton_damping_steps times), then first order.
-      double weight = 1.0;
-      d = b_.direction(ProntoOrder::Newton, weight);
-      for (int r = 0; !d.ok && r < o_.newton_damping_steps; ++r) {
-        weight *= o_.newton_damping;
-        const std::string first_why = d.why;
-        d = b_.direction(ProntoOrder::Newton, weight);
-        if (d.ok) {
-          char b[64];
-          std::snprintf(b, sizeof b, "second-order terms x %.3g after: ", weight);
-          d.note = b + first_why;
-        } else {
-          d.why = first_why;
-        }
-      }
-      if (!d.ok) {
-        newton = false;
-        log.fallback = d.why;
-      }
-    }
-    if (!newton) d = b_.direction(ProntoOrder::FirstOrder);
-    if (newton && d.dh >= 0.0) {
-      // not a descent direction: the Hessian is indefinite somewhere; take first order
-      log.fallback = "Newton direction is not a descent direction";
-      newton = false;
-      d = b_.direction(ProntoOrder::FirstOrder);
-    }
-    if (newton && log.fallback.empty()) log.fallback = d.note;
+    ProntoDirection d = computeDirection(log);
     auto finishLog = [&](double step) {
       log.step = step;
       log.cost = b_.current().cost;
       log.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_it).count();
       det.log.push_back(log);
     };
-    double dh = 0.0, gamma = 1.0;
-    bool small = false;
-    ProntoCost trial;
-    int ls = 0;
-    log.projections = 0;
+    double dh = 0.0;
+    bool stop = false;
+    LineSearch ls;
     // A Newton direction whose line search fails (the quadratic model is poor far from the
     // optimum) is replaced by the first-order direction once.
     for (int attempt = 0;; ++attempt) {
-      log.newton = newton;
       dh = d.dh;
       log.decrement = -dh;
       det.decrement = -dh;
@@ -195,27 +247,14 @@ typename ProntoDriver<Backend>::StageEnd ProntoDriver<Backend>::iterateStage(con
                             : "the first-order direction is not a descent direction (Dh = " + std::to_string(dh) + ")";
         return StageEnd::NoDescent;
       }
-      // converged also when the decrement is below what the back end's costs resolve: no
-      // line search could verify a step that small
-      small = -dh < o_.tolerance || -dh < o_.relative_tolerance * std::abs(cost0) ||
-              -dh <= b_.resolvableDecrement() * std::abs(cost0) ||
-              (!bc.lastWeight() && -dh < o_.barrier.stage_relative_tolerance * std::abs(cost0));
-      gamma = 1.0;
-      trial = b_.tryStep(gamma);
-      log.projections += 1;
-      ls = 0;
-      while (!(trial.cost <= cost0 + o_.armijo_alpha * gamma * dh) && !small) {
-        if (++ls > o_.armijo_max) break;
-        gamma *= o_.armijo_beta;
-        trial = b_.tryStep(gamma);
-        log.projections += 1;
-      }
-      if (ls <= o_.armijo_max || !newton || attempt > 0 || -dh <= b_.accuracyFloor() * std::abs(cost0)) break;
-      newton = false;
+      stop = stoppingCriteria(dh, cost0, bc);
+      ls = lineSearch(dh, cost0, stop, log);
+      if (ls.sufficient || !log.newton || attempt > 0 || -dh <= b_.accuracyFloor() * std::abs(cost0)) break;
+      log.newton = false;
       log.fallback = "the Newton step failed the line search";
       d = b_.direction(ProntoOrder::FirstOrder);
     }
-    if (ls > o_.armijo_max) {
+    if (!ls.sufficient) {
       finishLog(0.0);
       if (-dh <= b_.accuracyFloor() * std::abs(cost0)) {
         // The decrement is below what the back end resolves: the cost differences that
@@ -226,12 +265,12 @@ typename ProntoDriver<Backend>::StageEnd ProntoDriver<Backend>::iterateStage(con
       sum.message = "no sufficient decrease after " + std::to_string(o_.armijo_max) + " step reductions";
       return StageEnd::LineSearchFailed;
     }
-    if (trial.cost <= cost0 || (small && newton && o_.accept_final_newton_step && trial.finite())) b_.accept();
-    finishLog(gamma);
+    if (ls.trial.cost <= cost0 || (stop && log.newton && o_.accept_final_newton_step && ls.trial.finite())) b_.accept();
+    finishLog(ls.gamma);
     say("pronto: iter %3d  cost %.12g  decrement %.3e  step %.4f  %s  sims %d  %.3fs%s%s%s", log.index, log.cost,
         log.decrement, log.step, log.newton ? "newton" : "first-order", log.projections, log.time_s,
         log.fallback.empty() ? "" : "  (", log.fallback.c_str(), log.fallback.empty() ? "" : ")");
-    if (small) {
+    if (stop) {
       // said when the back end's accuracy, and no tolerance, is what stopped it
       const bool at_accuracy = -dh >= o_.tolerance && -dh >= o_.relative_tolerance * std::abs(cost0) &&
                                -dh <= b_.resolvableDecrement() * std::abs(cost0);
