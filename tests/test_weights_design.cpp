@@ -156,6 +156,12 @@ TEST(WeightsDesign, TableRecoveredWeightsReproduceThePlacedGain) {
   const Eigen::RowVectorXd K1 = (L.B.transpose() * d.P1) / d.R;
   EXPECT_LT((K1 - d.placement.K).norm() / d.placement.K.norm(), 1e-6);
   EXPECT_GE(minReturnDifference(L.A, L.B, d.placement.K, sc), 1.0 - 1e-12);
+  // The design's one linearisation gives what the public pieces give on their own.
+  const std::vector<Cplx> poles = defaultTablePoles(p);
+  ASSERT_EQ(d.placement.requested_poles.size(), static_cast<Eigen::Index>(poles.size()));
+  for (std::size_t i = 0; i < poles.size(); ++i)
+    EXPECT_EQ(d.placement.requested_poles(static_cast<Eigen::Index>(i)), poles[i]);
+  EXPECT_EQ(d.P1, areTerminalWeight(p, d.Q, d.R));
 }
 
 TEST(WeightsDesign, TableGainViolatingReturnDifferenceIsReportedInfeasible) {

@@ -243,17 +243,25 @@ PolePlacementResult placePoles(const Eigen::MatrixXd& A, const Eigen::VectorXd& 
   return res;
 }
 
-std::vector<std::complex<double>> defaultTablePoles(const TableParams& p, const TablePoleOptions& o) {
+namespace {
+
+// defaultTablePoles on the table's linearisation L.
+std::vector<std::complex<double>> defaultPolesOf(const TableLinearization& L, const TablePoleOptions& o) {
   if (!(o.position_bandwidth_hz > 0) || !(o.oil_column_frequency_ratio > 0) || !(o.oil_column_damping > 0) ||
       !(o.oil_column_damping < 1))
     throw std::invalid_argument(
         "defaultTablePoles: need position_bandwidth_hz > 0, oil_column_frequency_ratio > 0 and 0 < "
         "oil_column_damping < 1");
-  const TableLinearization L = linearizeAtMidStroke(p);
   const double w = o.oil_column_frequency_ratio * L.omega;
   const double z = o.oil_column_damping;
   const std::complex<double> pair(-z * w, w * std::sqrt(1.0 - z * z));
   return {std::complex<double>(-2.0 * std::numbers::pi * o.position_bandwidth_hz, 0.0), pair, std::conj(pair)};
+}
+
+}  // namespace
+
+std::vector<std::complex<double>> defaultTablePoles(const TableParams& p, const TablePoleOptions& o) {
+  return defaultPolesOf(linearizeAtMidStroke(p), o);
 }
 
 double returnDifference(const Eigen::MatrixXd& A, const Eigen::VectorXd& B, const Eigen::RowVectorXd& K, double omega,
@@ -516,10 +524,11 @@ InverseOptimalResult solveInverseOptimalControl(const Eigen::MatrixXd& A, const 
 
 // ---------------------------------------------------------------------------------------
 
-Eigen::Matrix4d areTerminalWeight(const TableParams& p, const Eigen::Matrix4d& Q, double R) {
+namespace {
+
+// areTerminalWeight on the table's linearisation L, scaled by sc.
+Eigen::Matrix4d areWeightOf(const TableLinearization& L, const SystemScaling& sc, const Eigen::Matrix4d& Q, double R) {
   if (!(R > 0)) throw std::invalid_argument("areTerminalWeight: R must be positive");
-  const TableLinearization L = linearizeAtMidStroke(p);
-  const SystemScaling sc = tableScaling(p);
   const ScaledSystem S = scaleSystem(L.A, L.B, sc, "areTerminalWeight");
   // The ARE on the scaled system (Q_s = D Q D, R_s = s_u^2 R), converted back: the SI
   // Hamiltonian spans 1e-12..1e18.
@@ -531,18 +540,25 @@ Eigen::Matrix4d areTerminalWeight(const TableParams& p, const Eigen::Matrix4d& Q
   return symmetrize(Dinv * Ps * Dinv);
 }
 
+}  // namespace
+
+Eigen::Matrix4d areTerminalWeight(const TableParams& p, const Eigen::Matrix4d& Q, double R) {
+  return areWeightOf(linearizeAtMidStroke(p), tableScaling(p), Q, R);
+}
+
 TableWeightDesign designTableWeights(const TableParams& p, const std::vector<std::complex<double>>& poles,
                                      const TableWeightDesignOptions& options) {
+  // the eq. 11 linearisation, once, for the default poles, the placement, the inverse
+  // problem and the terminal weight
   const TableLinearization L = linearizeAtMidStroke(p);
   const SystemScaling sc = tableScaling(p);
   TableWeightDesign d;
-  d.placement =
-      placePoles(L.A, L.B, poles.empty() ? defaultTablePoles(p, options.poles) : poles, sc, options.placement);
+  d.placement = placePoles(L.A, L.B, poles.empty() ? defaultPolesOf(L, options.poles) : poles, sc, options.placement);
   d.inverse = solveInverseOptimalControl(L.A, L.B, d.placement.K, sc, options.inverse);
   if (d.inverse.converged()) {
     d.Q = d.inverse.Q;
     d.R = d.inverse.R;
-    d.P1 = areTerminalWeight(p, d.Q, d.R);
+    d.P1 = areWeightOf(L, sc, d.Q, d.R);
   }
   return d;
 }
