@@ -91,7 +91,7 @@ struct DiscreteBackendOptions {
 /// and Riccati / co-state sweeps (backward).
 ///
 /// The defaults are a planning accuracy: on the whole El Centro record the objective is
-/// within 1.3e-6 of the grid-converged one in 1.9 s (docs/performance.md). reference()
+/// within 1.0e-6 of the grid-converged one in 2.4 s of CPU (docs/performance.md). reference()
 /// gives the tight settings that cross-checks compare with.
 struct ContinuousBackendOptions {
   double grid_dt = 1e-3;  ///< output grid of the solution, and first-curve sampling [s]
