@@ -120,6 +120,16 @@ TEST(PeriodicConfig, ErrorsNameFileLineAndKey) {
       {t + "bounds: {u_max: 1.0}\n", "bounds.u_max", "spool limit"},
       {t + "bounds: {stroke: 0.2}\n", "bounds.stroke", "not used"},
       {t + "sweep: {from_hz: 2, to_hz: 1, count: 3}\n", "sweep.to_hz", "exceed"},
+      // a count that would be an allocation of its size (the fuzz target's peak memory)
+      {t + "sweep: {from_hz: 1, to_hz: 2, count: 60000000}\n", "sweep.count", "at most 1000"},
+      {t + "sweep: {frequencies_hz: [" +
+           [] {
+             std::string f;
+             for (int k = 1; k <= 1001; ++k) f += (k > 1 ? ", " : "") + std::to_string(k);
+             return f;
+           }() +
+           "]}\n",
+       "sweep.frequencies_hz", "at most 1000"},
       {t + "excitation: {w0: 1.0e8}\n", "excitation", "half stroke"},
       {"building: {m1: 1000}\n", "table", "missing required key"},
   };

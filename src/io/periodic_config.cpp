@@ -153,6 +153,8 @@ PeriodicSweepSpec parseSweep(const ConfigNode& n) {
       if (i && !(s.frequencies_hz[i] > s.frequencies_hz[i - 1])) f.fail("frequencies must increase");
     }
     if (s.frequencies_hz.empty()) f.fail("expected at least one frequency");
+    if (s.frequencies_hz.size() > static_cast<std::size_t>(kMaxSweepFrequencies))
+      f.fail("at most " + std::to_string(kMaxSweepFrequencies) + " frequencies");
     return s;
   }
   const double from = positive(n, "from_hz"), to = positive(n, "to_hz");
@@ -160,6 +162,7 @@ PeriodicSweepSpec parseSweep(const ConfigNode& n) {
   const ConfigNode cn = n.child("count");
   const int count = cn.asInt();
   if (count < 2) cn.fail("must be at least 2");
+  if (count > kMaxSweepFrequencies) cn.fail("must be at most " + std::to_string(kMaxSweepFrequencies));
   // log-spaced: a lab reads such curves on a log frequency axis
   for (int k = 0; k < count; ++k)
     s.frequencies_hz.push_back(from * std::pow(to / from, static_cast<double>(k) / (count - 1)));

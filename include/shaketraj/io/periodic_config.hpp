@@ -28,6 +28,11 @@
 
 namespace shaketraj {
 
+/// The most frequencies a sweep takes (each is a periodic solve, about 0.05-0.1 s on
+/// data/hybrid.yaml): a larger `count` or `frequencies_hz` is an InputError, not an
+/// allocation of the count's size.
+inline constexpr int kMaxSweepFrequencies = 1000;
+
 /// A frequency sweep of the excitation.
 struct PeriodicSweepSpec {
   std::vector<double> frequencies_hz;  ///< excitation frequencies Omega / (2 pi) [Hz], increasing
