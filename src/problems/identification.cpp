@@ -46,8 +46,8 @@ struct Seed {
 
 template <class M>
 void simulateModel(const M& model, const TableParams& p, const std::vector<double>& ucmd, double dt, int nsub,
-                   CommandHold hold, const Eigen::Vector4d& s0, const std::vector<Seed>& seeds, bool with_jacobian,
-                   TrialSimulation& out) {
+                   CommandHold hold, const Eigen::Vector4d& s0, double spool0, const std::vector<Seed>& seeds,
+                   bool with_jacobian, TrialSimulation& out) {
   constexpr int NX = M::nx;
   using State = typename M::State;
   using Input = typename M::Input;
@@ -65,7 +65,8 @@ void simulateModel(const M& model, const TableParams& p, const std::vector<doubl
 
   State x = State::Zero();
   x.template head<4>() = s0;
-  // the spool, when the table has a lag, starts at rest (0), as the table does
+  // the spool, when the table has a lag, starts at spool0 (by default at rest, as the table does)
+  if constexpr (NX == 5) x(4) = spool0;
   Sens S = Sens::Zero(NX, np);
   int mt_column = -1;
   for (Eigen::Index j = 0; j < np; ++j) {
@@ -217,10 +218,10 @@ TrialSimulation simulateTrial(const TableParams& table, const MeasuredTrial& tri
   TrialSimulation out;
   if (needsLag(table))
     simulateModel(ShaketableValveModel<double>(table), table, ucmd, trial.dt, nsub, options.command_hold, initial_state,
-                  seeds, with_jacobian, out);
+                  options.initial_spool, seeds, with_jacobian, out);
   else
     simulateModel(ShaketableModel<double>(table), table, ucmd, trial.dt, nsub, options.command_hold, initial_state,
-                  seeds, with_jacobian, out);
+                  options.initial_spool, seeds, with_jacobian, out);
   return out;
 }
 

@@ -94,6 +94,9 @@ struct IdentificationOptions {
   /// Largest RK4 step [s]: each sample interval is split into ceil(dt / max_step) equal
   /// steps (2.5e-4 s: |lambda h| ~ 0.06 for table A's 37 Hz oil column). Default 2.5e-4.
   double max_step = 2.5e-4;
+  /// With a spool lag: the spool at the first sample [m], held (not fitted). Default 0, at
+  /// rest, as a trial from rest; a window cut from a longer trial starts where the spool is.
+  double initial_spool = 0.0;
   // --- cost
   /// Weight of each channel's normalised residual, indexed by TrialChannel (default 1 each;
   /// 0 leaves a measured channel out of the fit; a weighted channel must be measured).
@@ -172,7 +175,8 @@ struct TrialSimulation {
 };
 
 /// Simulates `trial`'s command on `table` from `initial_state` (x, v, dP, sP; the spool, when
-/// the table has a lag, starts at rest, 0, as the trial emulator's and the lifted problem's).
+/// the table has a lag, starts at options.initial_spool, by default at rest, 0, as the trial
+/// emulator's and the lifted problem's).
 /// When `unknowns` is non-empty, also the Jacobian over them at their values in `table` /
 /// `initial_state` (scaled as in the fit: the derivative over log p of a table parameter,
 /// over s / scale of a state). The command is delayed by table.valve_delay (linear
