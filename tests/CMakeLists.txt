@@ -20,6 +20,13 @@ function(shaketraj_test_executable name label)
   add_dependencies(${name} shaketraj_cli)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
 endfunction()
+if(SHAKETRAJ_TSAN)
+  # ThreadSanitizer: the tests of the two threads of the online trial and their handoff
+  # (scripts/sanitize.sh), nothing else.
+  shaketraj_test_executable(shaketraj_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/test_online.cpp
+                            ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_online.cpp)
+  return()
+endif()
 file(GLOB SHAKETRAJ_UNIT_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
 file(GLOB SHAKETRAJ_SLOW_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/slow/test_*.cpp")
 shaketraj_test_executable(shaketraj_tests unit ${SHAKETRAJ_UNIT_TEST_SOURCES})

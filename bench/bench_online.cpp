@@ -1,0 +1,219 @@
+// The online trial (docs/online.md) measured: El Centro 1940 NS over [0, T] planned on the
+// nominal table A and played on the "true" table of the drive-iteration validation (Mt +15 %,
+// Kl x 3, Cd -8 %, kappa -20 %, a 5 ms spool lag; docs/iteration.md), 1 % measurement noise.
+// A timing app: it prints every figure, min / median / max where there are many.
+//
+//   bench_online [--pace realtime|fast] [--window T] [--lead-in S] [--level L] [--kp KP]
+//                [--noise F] [--horizon H] [--replan R] [--latency L]
+//
+// Prints: the floor (Example I solved on the true table, its command played on it in the
+// same loop: servo, rate; noise-free), the nominal plan played on the true table, and the
+// online trial: its RMS table-acceleration error over the record window (the true table's,
+// noise-free) against the floor, the re-plans taken and missed, the re-plan times (fit,
+// solve, whole: min / median / max) and the loop's tick (mean, worst).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "shaketraj/io/record.hpp"
+#include "shaketraj/problems/online_trial.hpp"
+#include "shaketraj/problems/seismic.hpp"
+#include "shaketraj/problems/seismic_valve.hpp"
+#include "shaketraj/problems/trial.hpp"
+#include "shaketraj/problems/weights_design.hpp"
+
+using namespace shaketraj;
+
+namespace {
+
+struct Args {
+  OnlinePace pace = OnlinePace::Realtime;
+  double window = 20.0, lead_in = 0.0, level = 0.05, kp = 0.0, noise = 0.01;
+  double horizon = 2.0, replan = 0.25, latency = 0.0, settle = 2.0, lag_steps = 10.0, tolerance = 1e-8;
+};
+
+Args parse(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string k = argv[i];
+    auto value = [&]() {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "bench_online: missing the value of %s\n", k.c_str());
+        std::exit(2);
+      }
+      return std::string(argv[++i]);
+    };
+    if (k == "--pace")
+      a.pace = value() == "fast" ? OnlinePace::Fast : OnlinePace::Realtime;
+    else if (k == "--window")
+      a.window = std::atof(value().c_str());
+    else if (k == "--lead-in")
+      a.lead_in = std::atof(value().c_str());
+    else if (k == "--level")
+      a.level = std::atof(value().c_str());
+    else if (k == "--kp")
+      a.kp = std::atof(value().c_str());
+    else if (k == "--noise")
+      a.noise = std::atof(value().c_str());
+    else if (k == "--horizon")
+      a.horizon = std::atof(value().c_str());
+    else if (k == "--replan")
+      a.replan = std::atof(value().c_str());
+    else if (k == "--latency")
+      a.latency = std::atof(value().c_str());
+    else if (k == "--lag-steps")
+      a.lag_steps = std::atof(value().c_str());
+    else if (k == "--tolerance")
+      a.tolerance = std::atof(value().c_str());
+    else if (k == "--settle")
+      a.settle = std::atof(value().c_str());
+    else {
+      std::fprintf(stderr, "bench_online: unknown option %s\n", k.c_str());
+      std::exit(2);
+    }
+  }
+  return a;
+}
+
+TableParams trueTable() {
+  TableParams p = referenceTableA();
+  p.Mt *= 1.15;
+  p.Kl *= 3.0;
+  p.orifice.Cd *= 0.92;
+  p.kappa *= 0.8;
+  p.valve_tau = 5e-3;
+  return p;
+}
+
+void minMedMax(const char* what, std::vector<double> v, double scale, const char* unit) {
+  if (v.empty()) return;
+  std::sort(v.begin(), v.end());
+  std::printf("%-22s %zu: min %.2f / median %.2f / max %.2f %s\n", what, v.size(), scale * v.front(),
+              scale * v[v.size() / 2], scale * v.back(), unit);
+}
+
+// The RMS acceleration error over [w0, w1] of `table` playing Example I's optimum `r` (its
+// command, or spool without a lag, sampled at the loop's ticks; x_ref its x) in the loop.
+double played(const TableParams& table, const SeismicResult& r, const SeismicProblemSpec& spec,
+              const ConsistentMotion& motion, double rate, double kp) {
+  const auto& sol = r.solution;
+  const std::size_t n = static_cast<std::size_t>(std::floor((spec.t_end - spec.t_begin) * rate + 1e-9)) + 1;
+  std::vector<double> u(n), x(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double tau = static_cast<double>(k) / rate;
+    const auto it = std::upper_bound(sol.t.begin(), sol.t.end(), tau);
+    const std::size_t i = std::min<std::size_t>(sol.t.size() - 2, std::max<std::ptrdiff_t>(0, it - sol.t.begin() - 1));
+    const double s = std::clamp((tau - sol.t[i]) / (sol.t[i + 1] - sol.t[i]), 0.0, 1.0);
+    const double c0 = r.command.empty() ? sol.u[i](0) : r.command[i];
+    const double c1 = r.command.empty() ? sol.u[i + 1](0) : r.command[i + 1];
+    u[k] = (1 - s) * c0 + s * c1;
+    x[k] = (1 - s) * sol.x[i](0) + s * sol.x[i + 1](0);
+  }
+  TrialEmulationOptions o;
+  o.dt = 1.0 / rate;
+  o.kp = kp;
+  o.noise_fraction = 0.0;
+  o.t0 = spec.t_begin;
+  const MeasuredTrial t = emulateTrial(table, u, x, o);
+  double se = 0.0;
+  std::size_t m = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double tk = spec.t_begin + static_cast<double>(k) / rate;
+    if (tk < (*spec.record_window)[0] - 1e-9 || tk > (*spec.record_window)[1] + 1e-9) continue;
+    const double e = t.channel(TrialChannel::a)[k] - motion.eval(tk).a_c;
+    se += e * e;
+    ++m;
+  }
+  return std::sqrt(se / static_cast<double>(m));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Args a = parse(argc, argv);
+  RecordSpec rs;
+  rs.path = std::string(SHAKETRAJ_SOURCE_DIR) + "/data/records/elcentro_1940_ns.csv";
+  rs.format = RecordFormat::Csv;
+  rs.units = AccelUnits::G;
+  SeismicJob job;
+  job.motion.q_p = 0.156;
+  job.motion.q_v = 0.395;
+  job.motion.r = 1.0;
+  job.window = std::array<double, 2>{0.0, a.window};
+  job.ends.settle = a.settle;
+  const Accelerogram ground = windowSeismic(job, readRecord(rs));
+  const ConsistentMotion motion(ground, job.motion);
+  SeismicProblemSpec& spec = job.problem;
+  const TableParams nominal = referenceTableA(), truth = trueTable();
+  spec.table = nominal;
+  spec.P1 = areTerminalWeight(nominal, spec.Q, spec.R);
+  OnlineOptions o;
+  o.kp = a.kp;
+  o.horizon = a.horizon;
+  o.replan_every = a.replan;
+  o.latency = a.latency;
+  o.lead_in.seconds = a.lead_in;
+  o.lead_in.level = a.level;
+  o.valve_lag_steps = a.lag_steps;
+  o.pronto.driver.tolerance = a.tolerance;
+  if (std::getenv("BENCH_ONLINE_PROGRESS"))
+    o.pronto.driver.progress = [](const std::string& l) { std::fprintf(stderr, "%s\n", l.c_str()); };
+  for (const char* n : {"Mt", "Kl", "Cd", "kappa", "valve_tau"}) o.estimate.push_back(*fitUnknownFromString(n));
+  std::printf(
+      "El Centro [0, %g] s (span [%g, %g] s), rate %g Hz, horizon %g s, re-plan every %g s, latency %g s, "
+      "kp %g, lead-in %g s at %g u_max, noise %g\n",
+      a.window, spec.t_begin, spec.t_end, o.rate_hz, o.horizon, o.replan_every, o.effectiveLatency(), o.kp, a.lead_in,
+      a.level, a.noise);
+
+  // the floor and the nominal plan, played on the true table
+  SeismicProblemSpec truth_spec = spec;
+  truth_spec.table = truth;
+  truth_spec.P1 = areTerminalWeight(truth, spec.Q, spec.R);
+  truth_spec.P1_valve = valveTerminalWeight(truth, spec.Q, spec.R);
+  const SeismicResult floor_plan = solveSeismic(motion, truth_spec);
+  const SeismicResult nominal_plan = solveSeismic(motion, spec);
+  const double floor = played(truth, floor_plan, spec, motion, o.rate_hz, o.kp);
+  const double nominal_rms = played(truth, nominal_plan, spec, motion, o.rate_hz, o.kp);
+  std::printf("floor                  %.5f m/s^2 (true-table optimum played on it; %s, %.2f s)\n", floor,
+              toString(floor_plan.solution.summary.status), floor_plan.solution.summary.time_s);
+  std::printf("nominal plan           %.5f m/s^2 (%.2f x the floor)\n", nominal_rms, nominal_rms / floor);
+
+  OnlinePlant plant;
+  plant.table = truth;
+  plant.noise_fraction = a.noise;
+  plant.seed = 7;
+  const OnlineTrialResult r = runOnlineTrial(motion, spec, o, plant, a.pace);
+  std::printf("%s", r.fullReport().c_str());
+  std::vector<double> fit, solve, whole, fit_it, solve_it;
+  for (const OnlinePlanRecord& p : r.plans)
+    if (p.outcome != OnlinePlanRecord::Outcome::Published && p.outcome != OnlinePlanRecord::Outcome::FitOnly)
+      std::printf("re-plan %zu at t = %.4f s (switch %.4f, end %.4f): %s, solve %s after %d iterations %s\n", p.index,
+                  p.t_replan, p.t_switch, p.t_end, toString(p.outcome), toString(p.solve_status), p.solve_iterations,
+                  p.solve_message.c_str());
+  for (const OnlinePlanRecord& p : r.plans) {
+    if (!p.fitted) continue;
+    fit.push_back(p.fit_time_s);
+    fit_it.push_back(p.fit_iterations);
+    if (p.outcome == OnlinePlanRecord::Outcome::FitOnly) continue;
+    solve.push_back(p.solve_time_s);
+    solve_it.push_back(p.solve_iterations);
+    whole.push_back(p.time_s);
+  }
+  minMedMax("fit [ms]", fit, 1e3, "ms");
+  minMedMax("solve (re-plan) [ms]", solve, 1e3, "ms");
+  minMedMax("fit + solve [ms]", whole, 1e3, "ms");
+  minMedMax("fit iterations", fit_it, 1.0, "");
+  minMedMax("solve iterations", solve_it, 1.0, "");
+  std::printf("online                 %.5f m/s^2 (%.3f x the floor), %zu re-plans, %zu missed deadlines, %s\n",
+              r.rms_accel_error_true, r.rms_accel_error_true / floor, r.replans, r.missed_deadlines,
+              r.completed() ? "completed" : r.message.c_str());
+  for (const char* n : {"Mt", "Kl", "Cd", "kappa", "valve_tau"}) {
+    const TableParameter q = *tableParameterFromString(n);
+    std::printf("  %-10s %.6g (truth %.6g, %+.2f %%)\n", n, tableParameter(r.estimate, q), tableParameter(truth, q),
+                100.0 * (tableParameter(r.estimate, q) / tableParameter(truth, q) - 1.0));
+  }
+  return r.completed() ? 0 : 3;
+}

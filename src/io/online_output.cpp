@@ -1,0 +1,160 @@
+#include "shaketraj/io/online_output.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "shaketraj/io/plot.hpp"
+
+namespace shaketraj {
+
+namespace {
+
+Json number(double v) { return Json(v); }  // non-finite -> null (json.hpp)
+
+}  // namespace
+
+std::string onlineTrialCsv(const OnlineTrialResult& r) {
+  std::string out = "t,u,u_ff,x_ref,x,v,a,dP,a_desired,a_true\n";
+  char b[400];
+  for (std::size_t k = 0; k < r.t.size(); ++k) {
+    std::snprintf(b, sizeof b, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", r.t[k], r.u[k], r.u_ff[k],
+                  r.x_ref[k], r.x[k], r.v[k], r.a[k], r.dP[k], r.a_desired[k], r.a_true[k]);
+    out += b;
+  }
+  return out;
+}
+
+std::string onlinePlansCsv(const OnlineTrialResult& r, const OnlineOptions& o) {
+  std::ostringstream out;
+  out << "index,t_replan,t_switch,t_end,outcome,fit_status,fit_iterations,fit_time_s,fit_cost,solve_status,"
+         "solve_iterations,solve_time_s,objective,replan_time_s";
+  for (const FitUnknown& q : o.estimate) out << "," << nameOf(q);
+  out << "\n";
+  char b[600];
+  for (const OnlinePlanRecord& p : r.plans) {
+    std::snprintf(b, sizeof b, "%zu,%.9g,%.9g,%.9g,%s,%s,%d,%.6g,%.9g,%s,%d,%.6g,%.9g,%.6g", p.index, p.t_replan,
+                  p.t_switch, p.t_end, toString(p.outcome), p.fitted ? toString(p.fit_status) : "", p.fit_iterations,
+                  p.fit_time_s, p.fit_cost,
+                  p.outcome == OnlinePlanRecord::Outcome::FitOnly ? "" : toString(p.solve_status), p.solve_iterations,
+                  p.solve_time_s, p.objective, p.time_s);
+    out << b;
+    for (const double v : p.parameters) {
+      std::snprintf(b, sizeof b, ",%.9g", v);
+      out << b;
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+Json onlineSummaryJson(const OnlineTrialResult& r, const OnlineConfig& c) {
+  Json j = Json::object();
+  j.set("status", r.completed() ? "completed" : "aborted");
+  j.set("fault", toString(r.fault));
+  j.set("message", r.message);
+  if (!r.completed()) j.set("fault_time", number(r.fault_time));
+  j.set("pace", toString(r.pace));
+  j.set("ticks", static_cast<unsigned long>(r.ticks));
+  j.set("rate_hz", number(c.online.rate_hz));
+  j.set("tick_mean_us", number(r.tick_mean_us));
+  j.set("tick_worst_us", number(r.tick_worst_us));
+  j.set("wake_late_worst_us", number(r.wake_late_worst_us));
+  j.set("realtime_priority", r.realtime_priority);
+  j.set("loop_seconds", number(r.loop_seconds));
+  j.set("replans", static_cast<unsigned long>(r.replans));
+  j.set("plans", static_cast<unsigned long>(r.plans.size()));
+  j.set("replan_mean_s", number(r.replan_mean_s));
+  j.set("replan_worst_s", number(r.replan_worst_s));
+  j.set("fit_mean_s", number(r.fit_mean_s));
+  j.set("solve_mean_s", number(r.solve_mean_s));
+  j.set("missed_deadlines", static_cast<unsigned long>(r.missed_deadlines));
+  j.set("failed_plans", static_cast<unsigned long>(r.failed_plans));
+  Json window = Json::object();
+  const SeismicProblemSpec& s = c.problem;
+  window.set("t_begin", number(s.record_window ? (*s.record_window)[0] : s.t_begin))
+      .set("t_end", number(s.record_window ? (*s.record_window)[1] : s.t_end))
+      .set("samples", static_cast<unsigned long>(r.window_samples));
+  j.set("window", std::move(window));
+  j.set("rms_accel_error", number(r.rms_accel_error_true));
+  j.set("max_accel_error", number(r.max_accel_error_true));
+  j.set("rms_accel_error_measured", number(r.rms_accel_error));
+  Json first = Json::object();
+  first.set("status", toString(r.first_plan.status))
+      .set("iterations", r.first_plan.iterations)
+      .set("objective", number(r.first_plan.objective))
+      .set("time_s", number(r.first_plan.time_s));
+  j.set("first_plan", std::move(first));
+  Json est = Json::object();
+  for (const FitUnknown& q : c.online.estimate) {
+    Json p = Json::object();
+    const std::string name = nameOf(q);
+    p.set("value", number(tableParameter(r.estimate, q.parameter)))
+        .set("nominal", number(tableParameter(c.table.params, q.parameter)))
+        .set("plant", number(tableParameter(c.plant.table, q.parameter)))
+        .set("unit", unitOf(q));
+    double se = std::nan(""), rse = std::nan("");
+    bool identifiable = false;
+    if (r.last_fit)
+      for (const FitEstimate& e : r.last_fit->estimates)
+        if (e.name == name) {
+          se = e.std_error;
+          rse = e.relative_std_error;
+          identifiable = e.identifiable;
+        }
+    p.set("std_error", number(se)).set("relative_std_error", number(rse)).set("identifiable", identifiable);
+    est.set(name, std::move(p));
+  }
+  j.set("estimate", std::move(est));
+  Json settings = Json::object();
+  settings.set("horizon", number(c.online.horizon))
+      .set("replan_every", number(c.online.replan_every))
+      .set("latency", number(c.online.effectiveLatency()))
+      .set("blend", number(c.online.blend))
+      .set("estimation_window", number(c.online.estimation_window))
+      .set("kp", number(c.online.kp))
+      .set("kv", number(c.online.kv))
+      .set("lead_in_seconds", number(c.online.lead_in.seconds))
+      .set("lead_in_level", number(c.online.lead_in.level))
+      .set("noise_fraction", number(c.plant.noise_fraction))
+      .set("noise_seed", static_cast<unsigned long>(c.plant.seed));
+  j.set("settings", std::move(settings));
+  j.set("job", c.origin);
+  return j;
+}
+
+bool plotOnlineFigure(const std::string& png_path, const OnlineTrialResult& r, const OnlineConfig& c) {
+  if (r.t.empty()) return false;
+  PlotPanel err;
+  err.ylabel = "a - a_c [m/s^2]";
+  err.title = r.briefReport();
+  PlotSeries measured{"measured", r.t, {}, false}, table{"table (noise-free)", r.t, {}, false};
+  for (std::size_t k = 0; k < r.t.size(); ++k) {
+    measured.y.push_back(r.a[k] - r.a_desired[k]);
+    table.y.push_back(r.a_true[k] - r.a_desired[k]);
+  }
+  err.series = {std::move(measured), std::move(table)};
+  PlotPanel par;
+  par.ylabel = "estimate / plant value";
+  for (std::size_t i = 0; i < c.online.estimate.size(); ++i) {
+    const TableParameter q = c.online.estimate[i].parameter;
+    const double truth = tableParameter(c.plant.table, q);
+    PlotSeries s{nameOf(c.online.estimate[i]), {}, {}, false};
+    s.x.push_back(r.t.front());
+    s.y.push_back(truth > 0.0 ? tableParameter(c.table.params, q) / truth : 0.0);
+    for (const OnlinePlanRecord& p : r.plans) {
+      if (i >= p.parameters.size() || !(truth > 0.0)) continue;
+      s.x.push_back(p.t_replan);
+      s.y.push_back(p.parameters[i] / truth);
+    }
+    par.series.push_back(std::move(s));
+  }
+  par.levels.push_back({1.0, "plant"});
+  PlotOptions o;
+  o.xlabel = "t [s]";
+  o.height = 800;
+  return plotPanelsPng(png_path, {err, par}, o);
+}
+
+}  // namespace shaketraj
