@@ -32,7 +32,7 @@ namespace {
 struct Args {
   OnlinePace pace = OnlinePace::Realtime;
   double window = 20.0, lead_in = 0.0, level = 0.05, kp = 0.0, noise = 0.01;
-  double horizon = 2.0, replan = 0.25, latency = 0.0, settle = 2.0, lag_steps = 10.0, tolerance = 1e-8;
+  double horizon = 2.0, replan = 0.25, latency = 0.0, settle = 2.0, lag_steps = 5.0, tolerance = 1e-6;
 };
 
 Args parse(int argc, char** argv) {

@@ -118,8 +118,8 @@ OnlineConfig fromRoot(const ConfigNode& root) {
     if (c.solver.pronto.backend != ProntoBackend::Discrete)
       s.fail("the online plans are solved on PRONTO's discrete back end (discretization: {scheme: rk4})");
   }
-  c.online.pronto = c.solver.pronto;
-  c.online.valve_lag_steps = c.solver.valve_lag_steps;
+  // the solver keys given replace the online plans' defaults (onlineProntoDefaults)
+  if (root.has("solver")) c.online.pronto = detail::parseProntoSolverBlock(root.child("solver"), c.online.pronto);
   parsePlant(root.child("plant"), c);
   parseOnline(root.child("online"), c);
   return c;

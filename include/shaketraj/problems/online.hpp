@@ -68,14 +68,24 @@ struct OnlineLeadIn {
   BandLimitedNoiseOptions noise;
 };
 
-/// The fit settings of the online estimator: identifyTable's defaults but at most 5
+/// The fit settings of the online estimator: identifyTable's defaults but at most 3
 /// iterations per re-plan (the fit is warm-started from the previous one, on a window that
-/// moved by replan_every) and one RK4 step per loop tick at 1024 Hz (max_step 1 ms:
-/// |lambda h| ~ 0.23 for table A's oil column).
+/// moved by replan_every: once it has converged, the next window moves the estimate by a
+/// fraction of its standard errors) and one RK4 step per loop tick at 1024 Hz (max_step
+/// 1 ms: |lambda h| ~ 0.23 for table A's oil column).
 inline IdentificationOptions onlineFitDefaults() {
   IdentificationOptions o;
-  o.max_iterations = 5;
+  o.max_iterations = 3;
   o.max_step = 1e-3;
+  return o;
+}
+
+/// PRONTO's settings for the online plans: Example I's, with the decrement tolerance 1e-6
+/// (cost units, s): a 1.75 s plan of El Centro costs 0.02-0.1, so the plan is solved to
+/// 1e-5-1e-4 of its cost, far below what the next re-plan, 0.25 s later, changes.
+inline ProntoSolverOptions onlineProntoDefaults() {
+  ProntoSolverOptions o = seismicProntoDefaults();
+  o.driver.tolerance = 1e-6;
   return o;
 }
 
@@ -106,10 +116,11 @@ struct OnlineOptions {
   /// The fit's iteration limit during the lead-in, where no plan waits for it (the first
   /// fits start from the nominal table, several iterations away). Default 20.
   int lead_in_fit_iterations = 20;
-  ProntoSolverOptions pronto = seismicProntoDefaults();  ///< each plan's PRONTO (discrete back end)
-  /// With a spool lag, each plan's discrete step is at most valve_tau / this (as
-  /// SeismicSolverOptions::valve_lag_steps). Default 10.
-  double valve_lag_steps = 10.0;
+  ProntoSolverOptions pronto = onlineProntoDefaults();  ///< each plan's PRONTO (discrete back end)
+  /// With a spool lag, each plan's discrete step is at most valve_tau / this. Default 5: a
+  /// 5 ms lag is planned on 1 ms steps, about one per loop tick at 1024 Hz, half the cost of
+  /// SeismicSolverOptions::valve_lag_steps' 10 (the loop holds each tick's command anyway).
+  double valve_lag_steps = 5.0;
   double ramp_down = 0.5;  ///< after a fault, the command goes linearly to zero over this [s]. Default 0.5
   OnlineLeadIn lead_in;    ///< none by default
   /// Called on the planner thread after each solve, before its plan is published (a lab
