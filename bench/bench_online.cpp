@@ -22,7 +22,6 @@
 #include "shaketraj/problems/online_trial.hpp"
 #include "shaketraj/problems/seismic.hpp"
 #include "shaketraj/problems/seismic_valve.hpp"
-#include "shaketraj/problems/trial.hpp"
 #include "shaketraj/problems/weights_design.hpp"
 
 using namespace shaketraj;
@@ -95,41 +94,6 @@ void minMedMax(const char* what, std::vector<double> v, double scale, const char
               scale * v[v.size() / 2], scale * v.back(), unit);
 }
 
-// The RMS acceleration error over [w0, w1] of `table` playing Example I's optimum `r` (its
-// command, or spool without a lag, sampled at the loop's ticks; x_ref its x) in the loop.
-double played(const TableParams& table, const SeismicResult& r, const SeismicProblemSpec& spec,
-              const ConsistentMotion& motion, double rate, double kp) {
-  const auto& sol = r.solution;
-  const std::size_t n = static_cast<std::size_t>(std::floor((spec.t_end - spec.t_begin) * rate + 1e-9)) + 1;
-  std::vector<double> u(n), x(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const double tau = static_cast<double>(k) / rate;
-    const auto it = std::upper_bound(sol.t.begin(), sol.t.end(), tau);
-    const std::size_t i = std::min<std::size_t>(sol.t.size() - 2, std::max<std::ptrdiff_t>(0, it - sol.t.begin() - 1));
-    const double s = std::clamp((tau - sol.t[i]) / (sol.t[i + 1] - sol.t[i]), 0.0, 1.0);
-    const double c0 = r.command.empty() ? sol.u[i](0) : r.command[i];
-    const double c1 = r.command.empty() ? sol.u[i + 1](0) : r.command[i + 1];
-    u[k] = (1 - s) * c0 + s * c1;
-    x[k] = (1 - s) * sol.x[i](0) + s * sol.x[i + 1](0);
-  }
-  TrialEmulationOptions o;
-  o.dt = 1.0 / rate;
-  o.kp = kp;
-  o.noise_fraction = 0.0;
-  o.t0 = spec.t_begin;
-  const MeasuredTrial t = emulateTrial(table, u, x, o);
-  double se = 0.0;
-  std::size_t m = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const double tk = spec.t_begin + static_cast<double>(k) / rate;
-    if (tk < (*spec.record_window)[0] - 1e-9 || tk > (*spec.record_window)[1] + 1e-9) continue;
-    const double e = t.channel(TrialChannel::a)[k] - motion.eval(tk).a_c;
-    se += e * e;
-    ++m;
-  }
-  return std::sqrt(se / static_cast<double>(m));
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -168,23 +132,20 @@ int main(int argc, char** argv) {
       a.window, spec.t_begin, spec.t_end, o.rate_hz, o.horizon, o.replan_every, o.effectiveLatency(), o.kp, a.lead_in,
       a.level, a.noise);
 
-  // the floor and the nominal plan, played on the true table
-  SeismicProblemSpec truth_spec = spec;
-  truth_spec.table = truth;
-  truth_spec.P1 = areTerminalWeight(truth, spec.Q, spec.R);
-  truth_spec.P1_valve = valveTerminalWeight(truth, spec.Q, spec.R);
-  const SeismicResult floor_plan = solveSeismic(motion, truth_spec);
-  const SeismicResult nominal_plan = solveSeismic(motion, spec);
-  const double floor = played(truth, floor_plan, spec, motion, o.rate_hz, o.kp);
-  const double nominal_rms = played(truth, nominal_plan, spec, motion, o.rate_hz, o.kp);
-  std::printf("floor                  %.5f m/s^2 (true-table optimum played on it; %s, %.2f s)\n", floor,
-              toString(floor_plan.solution.summary.status), floor_plan.solution.summary.time_s);
-  std::printf("nominal plan           %.5f m/s^2 (%.2f x the floor)\n", nominal_rms, nominal_rms / floor);
-
   OnlinePlant plant;
   plant.table = truth;
   plant.noise_fraction = a.noise;
   plant.seed = 7;
+  // the floor and the nominal plan, played on the true table
+  SeismicProblemSpec truth_spec = spec;
+  truth_spec.table = truth;
+  const PlayedPlan floor_plan = playPlannedTrial(motion, truth_spec, o, plant);
+  const PlayedPlan nominal_plan = playPlannedTrial(motion, spec, o, plant);
+  const double floor = floor_plan.rms_accel_error, nominal_rms = nominal_plan.rms_accel_error;
+  std::printf("floor                  %.5f m/s^2 (true-table optimum played on it; %s, %.2f s)\n", floor,
+              toString(floor_plan.plan.status), floor_plan.plan.time_s);
+  std::printf("nominal plan           %.5f m/s^2 (%.2f x the floor)\n", nominal_rms, nominal_rms / floor);
+
   const OnlineTrialResult r = runOnlineTrial(motion, spec, o, plant, a.pace);
   std::printf("%s", r.fullReport().c_str());
   std::vector<double> fit, solve, whole, fit_it, solve_it;

@@ -74,41 +74,6 @@ std::vector<FitUnknown> unknowns(std::initializer_list<const char*> names) {
   return u;
 }
 
-// Example I's optimum over spec's span on spec.table, played on `truth` at `rate` in the
-// open loop, noise-free: the RMS acceleration error over the record window.
-double playedOptimum(const ConsistentMotion& motion, const SeismicProblemSpec& spec, const TableParams& truth,
-                     double rate) {
-  const SeismicResult r = solveSeismic(motion, spec);
-  EXPECT_TRUE(r.solution.summary.converged()) << r.solution.summary.fullReport();
-  const auto& sol = r.solution;
-  const std::size_t n = static_cast<std::size_t>(std::floor((spec.t_end - spec.t_begin) * rate + 1e-9)) + 1;
-  std::vector<double> u(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const double tau = std::min(static_cast<double>(k) / rate, sol.t.back());
-    const auto it = std::upper_bound(sol.t.begin(), sol.t.end(), tau);
-    const std::size_t i = std::min<std::size_t>(sol.t.size() - 2, static_cast<std::size_t>(it - sol.t.begin()) - 1);
-    const double s = (tau - sol.t[i]) / (sol.t[i + 1] - sol.t[i]);
-    const double c0 = r.command.empty() ? sol.u[i](0) : r.command[i];
-    const double c1 = r.command.empty() ? sol.u[i + 1](0) : r.command[i + 1];
-    u[k] = (1 - s) * c0 + s * c1;
-  }
-  TrialEmulationOptions o;
-  o.dt = 1.0 / rate;
-  o.noise_fraction = 0.0;
-  o.t0 = spec.t_begin;
-  const MeasuredTrial t = emulateTrial(truth, u, {}, o);
-  double se = 0.0;
-  std::size_t m = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const double tk = spec.t_begin + static_cast<double>(k) / rate;
-    if (tk < (*spec.record_window)[0] - 1e-9 || tk > (*spec.record_window)[1] + 1e-9) continue;
-    const double e = t.channel(TrialChannel::a)[k] - motion.eval(tk).a_c;
-    se += e * e;
-    ++m;
-  }
-  return std::sqrt(se / static_cast<double>(m));
-}
-
 OnlineOptions estimating() {
   OnlineOptions o;
   o.estimate = unknowns({"Mt", "Kl", "Cd", "kappa", "valve_tau"});
@@ -154,10 +119,8 @@ TEST(Online, ReplanningOnTheFittedTableApproachesTheFloor) {
   // the nominal plan and the floor (the true table's optimum), each played on the true table
   SeismicProblemSpec truth_spec = e.job.problem;
   truth_spec.table = trueTable();
-  truth_spec.P1 = areTerminalWeight(truth_spec.table, truth_spec.Q, truth_spec.R);
-  truth_spec.P1_valve = valveTerminalWeight(truth_spec.table, truth_spec.Q, truth_spec.R);
-  const double nominal = playedOptimum(*e.motion, e.job.problem, trueTable(), o.rate_hz);
-  const double floor = playedOptimum(*e.motion, truth_spec, trueTable(), o.rate_hz);
+  const double nominal = playPlannedTrial(*e.motion, e.job.problem, o, truthPlant()).rms_accel_error;
+  const double floor = playPlannedTrial(*e.motion, truth_spec, o, truthPlant()).rms_accel_error;
   std::printf("nominal plan %.5f, floor %.5f, online %.5f m/s^2 (%.3f x the floor)\n", nominal, floor,
               r.rms_accel_error_true, r.rms_accel_error_true / floor);
   EXPECT_GT(nominal, 2.0 * floor);  // the problem: the nominal plan is far off on the true table

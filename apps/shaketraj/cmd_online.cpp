@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -19,7 +20,7 @@ void registerOnline(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("online", "Estimate the table and re-plan during one trial (emulated table)");
   struct Args {
     std::string config, output_dir, pace;
-    bool no_plot = false;
+    bool no_plot = false, floor = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("config", args->config,
@@ -30,6 +31,9 @@ void registerOnline(CLI::App& app, int& exit_code) {
   cmd->add_option("--pace", args->pace, "Override online.pace: realtime | fast")
       ->check(CLI::IsMember({"realtime", "fast"}));
   cmd->add_flag("--no-plot", args->no_plot, "Skip the figure");
+  cmd->add_flag("--floor", args->floor,
+                "Also play the optimum planned on the plant's table and the nominal plan (summary.json: floor, "
+                "nominal_plan)");
   cmd->callback([args, &exit_code]() {
     OnlineConfig config = loadOnlineConfig(args->config);
     if (!args->output_dir.empty()) config.output_directory = args->output_dir;
@@ -59,6 +63,20 @@ void registerOnline(CLI::App& app, int& exit_code) {
       throw InputError(config.origin, 0, "online", e.what());
     }
 
+    std::optional<PlayedPlan> floor, nominal;
+    if (args->floor) {
+      SeismicProblemSpec truth = config.problem;
+      truth.table = config.plant.table;
+      try {
+        floor = playPlannedTrial(*motion, truth, config.online, config.plant);
+        nominal = playPlannedTrial(*motion, config.problem, config.online, config.plant);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "online: no floor: %s\n", e.what());
+        floor.reset();
+        nominal.reset();
+      }
+    }
+
     const std::filesystem::path dir(config.output_directory);
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
@@ -67,10 +85,16 @@ void registerOnline(CLI::App& app, int& exit_code) {
                       json = (dir / "summary.json").string(), png = (dir / "online.png").string();
     writeFileAtomically(trial, onlineTrialCsv(result));
     writeFileAtomically(plans, onlinePlansCsv(result, config.online));
-    writeFileAtomically(json, onlineSummaryJson(result, config).dump());
+    writeFileAtomically(
+        json, onlineSummaryJson(result, config, floor ? &*floor : nullptr, nominal ? &*nominal : nullptr).dump());
     const bool plotted = !args->no_plot && plotOnlineFigure(png, result, config);
 
     std::fputs(result.fullReport().c_str(), stdout);
+    if (floor && nominal)
+      std::printf(
+          "floor       %.5g m/s^2 (the plant's optimum played on it): the trial %.3f x; the nominal plan %.3f x\n",
+          floor->rms_accel_error, result.rms_accel_error_true / floor->rms_accel_error,
+          nominal->rms_accel_error / floor->rms_accel_error);
     for (const std::string& f : {trial, plans, json}) std::printf("wrote       %s\n", f.c_str());
     if (plotted)
       std::printf("wrote       %s\n", png.c_str());

@@ -13,6 +13,7 @@ plant:
   table: ../identify/true_table.yaml
   noise: {fraction: 0.01, seed: 7}
 online:
+  kp: 0.0133                    # the 1 Hz displacement servo of the white-noise test (identify)
   estimate: [Mt, Kl, Cd, kappa, valve_tau]
   lead_in: {seconds: 5, level: 0.05}
   pace: realtime

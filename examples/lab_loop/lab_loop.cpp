@@ -6,15 +6,22 @@
 //      servo, the table emulated by the same model (RK4 at the controller's period),
 //      timing every tick against the period;
 //   4. recompute the compatible trajectory for a new intensity of the record, warm-started
-//      from the first one scaled, as an operator would between two runs of a test.
+//      from the first one scaled, as an operator would between two runs of a test;
+//   5. (with --record) play the record once more with the OnlinePlanner on its own thread
+//      (docs/online.md): the loop takes its feed-forward and reference from command(),
+//      sends servo(), hands each tick to observe(); the planner fits the table's mass to
+//      the last seconds and re-plans every 0.25 s. The emulated table is 15 % heavier than
+//      the one planned on.
 //
 //   lab_loop <table.yaml> (--drive <drive.json> | --record <record.csv>) [--out DIR]
 //            [--rate HZ] [--window T0 T1] [--scale S]
 //
-// Exit code 0 when both solves converge and the loop tracks the reference within 1 mm.
+// Exit code 0 when both solves converge, the loop tracks the reference within 1 mm and the
+// online trial runs to its end with plans in force.
 // Built and run by the tests (ctest -R example_lab_loop); also builds against an installed
 // shaketraj with find_package (examples/lab_loop/CMakeLists.txt).
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -25,9 +32,11 @@
 #include <shaketraj/io/errors.hpp>
 #include <shaketraj/io/record.hpp>
 #include <shaketraj/io/table_config.hpp>
+#include <shaketraj/problems/online.hpp>
 #include <shaketraj/problems/seismic.hpp>
 #include <shaketraj/problems/weights_design.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 using namespace shaketraj;
@@ -186,7 +195,66 @@ int main(int argc, char** argv) {
           100.0 * again.max_abs_u / table.params.u_max);
       ok = ok && s.status == SolverStatus::Converged;
     }
-    std::printf("%s\n", ok ? "ok" : "FAILED: a solve did not converge or the loop did not track within 1 mm");
+    // 5. Online: estimate and re-plan during the trial, the planner beside the loop.
+    if (!a.record.empty()) {
+      ConsistentMotionOptions mo;
+      mo.q_p = 0.156;
+      mo.q_v = 0.395;
+      mo.r = 1.0;
+      SeismicJob job;
+      job.motion = mo;
+      job.window = std::array<double, 2>{a.t0, a.t1};
+      job.ends.lead_in = 0.5;
+      job.ends.settle = 0.5;
+      job.ends.taper = 0.5;
+      const Accelerogram ground = windowSeismic(job, record);
+      const ConsistentMotion motion(ground, job.motion);
+      job.problem.table = table.params;
+      job.problem.P1 = areTerminalWeight(table.params, job.problem.Q, job.problem.R);
+      OnlineOptions oo;
+      oo.kp = servo.kp;
+      oo.min_estimation_window = 0.5;
+      oo.estimate = {FitUnknown::table(TableParameter::Mt)};
+      OnlinePlanner planner(motion, job.problem, oo);
+      const SolverSummary& first_plan = planner.prepare();
+      TableParams heavier = table.params;
+      heavier.Mt *= 1.15;
+      const ShaketableModel<double> truth(heavier);
+      FixedStepPlant<ShaketableModel<double>> plant(truth, planner.dt() / 8, ShaketableModel<double>::State::Zero());
+      double worst_tick_us = 0.0;
+      std::size_t ticks = 0;
+      if (first_plan.converged()) {
+        std::thread planning([&] { planner.run(); });
+        for (std::size_t k = 0;; ++k) {
+          // the loop waits for each plan here so that the example runs as fast as it can;
+          // paced by the clock, a lab's loop never waits (docs/online.md)
+          while (!planner.readyFor(k)) std::this_thread::sleep_for(std::chrono::microseconds(50));
+          const auto t_start = std::chrono::steady_clock::now();
+          const auto& x = plant.state();
+          const OnlineCommand c = planner.command(k);
+          if (c.mode == OnlineMode::Stopped) break;
+          const double u = planner.servo(c, x(0), x(1));
+          planner.observe(k, {u, x(0), x(1), heavier.Ap / heavier.Mt * x(2), x(2)});
+          for (int i = 0; i < 8; ++i) plant.step(ShaketableModel<double>::Input(u));
+          worst_tick_us =
+              std::max(worst_tick_us,
+                       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t_start).count());
+          ++ticks;
+        }
+        planner.finish();
+        planning.join();
+      }
+      std::printf(
+          "online      %zu ticks, %zu re-plans in force, %zu late; Mt %.1f kg (table %.1f kg); worst tick %.2f us; "
+          "%s\n",
+          ticks, planner.plansTaken(), planner.missedDeadlines(), planner.estimate().Mt, heavier.Mt, worst_tick_us,
+          planner.fault() == OnlineFault::None ? "completed" : toString(planner.fault()));
+      ok = ok && first_plan.converged() && planner.fault() == OnlineFault::None && planner.plansTaken() > 0;
+    }
+    std::printf(
+        "%s\n",
+        ok ? "ok"
+           : "FAILED: a solve did not converge, the loop did not track within 1 mm, or the online trial stopped");
     return ok ? 0 : 1;
   } catch (const InputError& e) {
     std::fprintf(stderr, "lab_loop: error: %s\n", e.what());

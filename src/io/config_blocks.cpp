@@ -264,4 +264,11 @@ ConsistentMotionOptions parseMotionWeights(const ConfigNode& m) {
   return o;
 }
 
+std::uint64_t parseSeed(const ConfigNode& n) {
+  const ConfigNode c = n.child("seed");
+  const int v = c.asInt();
+  if (v < 0) c.fail("must be a non-negative whole number");
+  return static_cast<std::uint64_t>(v);
+}
+
 }  // namespace shaketraj::detail

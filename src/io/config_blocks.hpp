@@ -18,6 +18,7 @@
 //   bounds: {u_max: 1.5e-3, stroke: 0.245, pressures: true}
 //   ends: {lead_in: 2, settle: 12, taper: 1, end_layer: 0.1}   # [s], ground at rest around the window
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -69,6 +70,9 @@ BoundsSpec parseBoundsBlock(const ConfigNode& n);
 /// The `ends:` block of a solve job (docs/config.md): `{lead_in:, settle:, taper:, end_layer:}`,
 /// each a length of time >= 0 [s]; absent keys keep `ends` and `end_layer` as given.
 void parseEndsBlock(const ConfigNode& n, RestEnds& ends, double& end_layer);
+
+/// The `seed` key of `n`: a non-negative whole number (a noise's seed).
+std::uint64_t parseSeed(const ConfigNode& n);
 
 /// Eq. 13 weights: `{Q: [q_p, q_v], R: r}` or `{q_p:, q_v:, r:}` or
 /// `{corner_frequency: Hz, damping: zeta, r:}`, optionally with `rest_tail` [s].

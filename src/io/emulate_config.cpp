@@ -16,13 +16,6 @@ using detail::positive;
 
 using detail::ConfigNode;
 
-std::uint64_t seedOf(const ConfigNode& n) {
-  const ConfigNode c = n.child("seed");
-  const int v = c.asInt();
-  if (v < 0) c.fail("must be a non-negative whole number");
-  return static_cast<std::uint64_t>(v);
-}
-
 EmulateConfig fromRoot(const ConfigNode& root) {
   root.requireMapWithKeys({"table", "drive", "servo", "noise", "record_dP", "substeps", "output"});
   EmulateConfig c;
@@ -45,7 +38,7 @@ EmulateConfig fromRoot(const ConfigNode& root) {
     c.random.rms = positive(r, "rms");
     if (c.random.rms > c.table.params.u_max) r.child("rms").fail("must not exceed the table's spool stroke u_max");
     if (r.has("fade")) c.random.fade = nonNegative(r, "fade");
-    if (r.has("seed")) c.random.seed = seedOf(r);
+    if (r.has("seed")) c.random.seed = detail::parseSeed(r);
   }
   if (root.has("servo")) {
     const ConfigNode s = root.child("servo");
@@ -57,7 +50,7 @@ EmulateConfig fromRoot(const ConfigNode& root) {
     const ConfigNode n = root.child("noise");
     n.requireMapWithKeys({"fraction", "seed"});
     if (n.has("fraction")) c.emulation.noise_fraction = nonNegative(n, "fraction");
-    if (n.has("seed")) c.emulation.seed = seedOf(n);
+    if (n.has("seed")) c.emulation.seed = detail::parseSeed(n);
   }
   if (root.has("record_dP")) c.emulation.record_dP = root.child("record_dP").asBool();
   if (root.has("substeps")) {

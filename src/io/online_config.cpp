@@ -16,13 +16,6 @@ using detail::ConfigNode;
 using detail::nonNegative;
 using detail::positive;
 
-std::uint64_t seedOf(const ConfigNode& n) {
-  const ConfigNode c = n.child("seed");
-  const int v = c.asInt();
-  if (v < 0) c.fail("must be a non-negative whole number");
-  return static_cast<std::uint64_t>(v);
-}
-
 void parsePlant(const ConfigNode& n, OnlineConfig& c) {
   n.requireMapWithKeys({"table", "noise", "substeps"});
   c.plant_table = detail::parseTableBlock(n.child("table"));
@@ -33,7 +26,7 @@ void parsePlant(const ConfigNode& n, OnlineConfig& c) {
     const ConfigNode s = n.child("noise");
     s.requireMapWithKeys({"fraction", "seed"});
     if (s.has("fraction")) c.plant.noise_fraction = nonNegative(s, "fraction");
-    if (s.has("seed")) c.plant.seed = seedOf(s);
+    if (s.has("seed")) c.plant.seed = detail::parseSeed(s);
   }
   if (n.has("substeps")) {
     const ConfigNode s = n.child("substeps");
@@ -81,7 +74,7 @@ void parseOnline(const ConfigNode& n, OnlineConfig& c) {
     if (!(li.noise.f_max > li.noise.f_min)) l.fail("f_max must be above f_min");
     if (!(li.noise.f_max < 0.5 * o.rate_hz)) l.fail("f_max must be below half the loop rate (Nyquist)");
     if (l.has("fade")) li.noise.fade = nonNegative(l, "fade");
-    if (l.has("seed")) li.noise.seed = seedOf(l);
+    if (l.has("seed")) li.noise.seed = detail::parseSeed(l);
     if (l.has("fit_iterations")) {
       const ConfigNode f = l.child("fit_iterations");
       o.lead_in_fit_iterations = f.asInt();

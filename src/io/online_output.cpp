@@ -49,7 +49,8 @@ std::string onlinePlansCsv(const OnlineTrialResult& r, const OnlineOptions& o) {
   return out.str();
 }
 
-Json onlineSummaryJson(const OnlineTrialResult& r, const OnlineConfig& c) {
+Json onlineSummaryJson(const OnlineTrialResult& r, const OnlineConfig& c, const PlayedPlan* floor,
+                       const PlayedPlan* nominal) {
   Json j = Json::object();
   j.set("status", r.completed() ? "completed" : "aborted");
   j.set("fault", toString(r.fault));
@@ -62,6 +63,7 @@ Json onlineSummaryJson(const OnlineTrialResult& r, const OnlineConfig& c) {
   j.set("tick_worst_us", number(r.tick_worst_us));
   j.set("wake_late_worst_us", number(r.wake_late_worst_us));
   j.set("realtime_priority", r.realtime_priority);
+  j.set("planner_priority", r.planner_priority);
   j.set("loop_seconds", number(r.loop_seconds));
   j.set("replans", static_cast<unsigned long>(r.replans));
   j.set("plans", static_cast<unsigned long>(r.plans.size()));
@@ -80,6 +82,18 @@ Json onlineSummaryJson(const OnlineTrialResult& r, const OnlineConfig& c) {
   j.set("rms_accel_error", number(r.rms_accel_error_true));
   j.set("max_accel_error", number(r.max_accel_error_true));
   j.set("rms_accel_error_measured", number(r.rms_accel_error));
+  auto played = [](const PlayedPlan& p) {
+    Json j = Json::object();
+    j.set("rms_accel_error", number(p.rms_accel_error))
+        .set("status", toString(p.plan.status))
+        .set("time_s", number(p.plan.time_s));
+    return j;
+  };
+  if (floor) {
+    j.set("floor", played(*floor));
+    j.set("rms_accel_error_over_floor", number(r.rms_accel_error_true / floor->rms_accel_error));
+  }
+  if (nominal) j.set("nominal_plan", played(*nominal));
   Json first = Json::object();
   first.set("status", toString(r.first_plan.status))
       .set("iterations", r.first_plan.iterations)
@@ -128,10 +142,17 @@ bool plotOnlineFigure(const std::string& png_path, const OnlineTrialResult& r, c
   if (r.t.empty()) return false;
   PlotPanel err;
   err.ylabel = "a - a_c [m/s^2]";
-  err.title = r.briefReport();
-  PlotSeries measured{"measured", r.t, {}, false}, table{"table (noise-free)", r.t, {}, false};
+  char title[200];
+  std::snprintf(title, sizeof title, "%s: rms %.4g m/s^2 over the record window, %zu re-plans, %zu missed",
+                r.completed() ? "completed" : "aborted", r.rms_accel_error_true, r.replans, r.missed_deadlines);
+  err.title = title;
+  // from the problem's start (the lead-in's own motion is not an error)
+  PlotSeries measured{"measured", {}, {}, false}, table{"table (noise-free)", {}, {}, false};
   for (std::size_t k = 0; k < r.t.size(); ++k) {
+    if (r.t[k] < c.problem.t_begin) continue;
+    measured.x.push_back(r.t[k]);
     measured.y.push_back(r.a[k] - r.a_desired[k]);
+    table.x.push_back(r.t[k]);
     table.y.push_back(r.a_true[k] - r.a_desired[k]);
   }
   err.series = {std::move(measured), std::move(table)};

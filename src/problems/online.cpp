@@ -514,7 +514,7 @@ OnlinePlanner::Full OnlinePlanner::predict(const Full& x_r, std::size_t k_r, std
     out = run(ShaketableValveModel<double>(table_), Full(x_r));
   } else {
     const Eigen::Vector4d x4 = run(ShaketableModel<double>(table_), Eigen::Vector4d(x_r.head<4>()));
-    out << x4, log_[k_s - 1].u;
+    out << x4, log_[k_r].u;  // no spool state: the last command sent (ticks after k_r are not logged yet)
   }
   return out;
 }

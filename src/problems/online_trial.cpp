@@ -17,6 +17,9 @@
 #include "shaketraj/control/fixed_rate.hpp"
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/models/shaketable_valve.hpp"
+#include "shaketraj/problems/seismic_valve.hpp"
+#include "shaketraj/problems/trial.hpp"
+#include "shaketraj/problems/weights_design.hpp"
 
 namespace shaketraj {
 
@@ -26,16 +29,19 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Asks for SCHED_FIFO on the calling thread; whether it was granted.
-bool realtimePriority() {
+// Asks for SCHED_FIFO on the calling thread, at `fraction` of the highest priority (the loop
+// above the planner); whether it was granted.
+bool realtimePriority(double fraction) {
 #if defined(__linux__)
   sched_param sp{};
-  sp.sched_priority = std::max(1, sched_get_priority_max(SCHED_FIFO) / 2);
+  sp.sched_priority = std::max(1, static_cast<int>(fraction * sched_get_priority_max(SCHED_FIFO)));
   return pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
 #else
+  (void)fraction;
   return false;
 #endif
 }
+constexpr double kLoopPriority = 0.5, kPlannerPriority = 0.25;
 
 // The loop's figures, written by the loop thread only.
 struct LoopStats {
@@ -56,7 +62,7 @@ void runLoop(const M& model, const OnlinePlant& plant, OnlinePlanner& planner, O
     x0.template head<4>() = planner.spec().x0;
     table.reset(x0, planner.time(0));
   }
-  if (pace == OnlinePace::Realtime) stats.priority = realtimePriority();
+  if (pace == OnlinePace::Realtime) stats.priority = realtimePriority(kLoopPriority);
   const auto period = std::chrono::duration<double>(planner.dt());
   const Clock::time_point start = Clock::now() + std::chrono::milliseconds(20);
   for (std::size_t k = 0; k < N; ++k) {
@@ -178,8 +184,10 @@ OnlineTrialResult runOnlineTrial(const ConsistentMotion& motion, const SeismicPr
   std::vector<double> a_true(N, 0.0);
   LoopStats stats;
   std::string planner_error;
+  bool planner_priority = false;
   {
     std::thread planning([&] {
+      if (pace == OnlinePace::Realtime) planner_priority = realtimePriority(kPlannerPriority);
       try {
         planner.run();
       } catch (const std::exception& e) {
@@ -209,6 +217,7 @@ OnlineTrialResult runOnlineTrial(const ConsistentMotion& motion, const SeismicPr
   r.tick_worst_us = stats.tick_worst_us;
   r.wake_late_worst_us = stats.late_worst_us;
   r.realtime_priority = stats.priority;
+  r.planner_priority = planner_priority;
   r.loop_seconds = stats.seconds;
   const auto& log = planner.samples();
   for (std::size_t k = 0; k < r.ticks; ++k) {
@@ -264,6 +273,55 @@ OnlineTrialResult runOnlineTrial(const ConsistentMotion& motion, const SeismicPr
   r.estimate = planner.estimate();
   r.last_fit = planner.lastFit();
   return r;
+}
+
+PlayedPlan playPlannedTrial(const ConsistentMotion& motion, const SeismicProblemSpec& spec, const OnlineOptions& o,
+                            const OnlinePlant& plant) {
+  SeismicProblemSpec s = spec;
+  s.P1 = areTerminalWeight(s.table, s.Q, s.R);
+  if (s.table.valve_tau > 0.0) s.P1_valve = valveTerminalWeight(s.table, s.Q, s.R);
+  SeismicSolverOptions so;
+  so.pronto = o.pronto;
+  so.valve_lag_steps = o.valve_lag_steps;
+  const SeismicResult r = solveSeismic(motion, s, so);
+  PlayedPlan out;
+  out.plan = r.solution.summary;
+  const auto& sol = r.solution;
+  if (sol.t.size() < 2) return out;
+  const std::size_t n = static_cast<std::size_t>(std::floor((s.t_end - s.t_begin) * o.rate_hz * (1.0 + 1e-12))) + 1;
+  std::vector<double> u(n), x(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double tau = std::min(static_cast<double>(k) / o.rate_hz, sol.t.back());
+    const auto it = std::upper_bound(sol.t.begin(), sol.t.end(), tau);
+    const std::size_t i = std::min<std::size_t>(
+        sol.t.size() - 2, static_cast<std::size_t>(std::max<std::ptrdiff_t>(1, it - sol.t.begin())) - 1);
+    const double w = (tau - sol.t[i]) / (sol.t[i + 1] - sol.t[i]);
+    const double c0 = r.command.empty() ? sol.u[i](0) : r.command[i];
+    const double c1 = r.command.empty() ? sol.u[i + 1](0) : r.command[i + 1];
+    u[k] = (1.0 - w) * c0 + w * c1;
+    x[k] = (1.0 - w) * sol.x[i](0) + w * sol.x[i + 1](0);
+  }
+  TrialEmulationOptions eo;
+  eo.dt = 1.0 / o.rate_hz;
+  eo.substeps = plant.substeps;
+  eo.kp = o.kp;
+  eo.kv = o.kv;
+  eo.noise_fraction = 0.0;
+  eo.t0 = s.t_begin;
+  const MeasuredTrial t = emulateTrial(plant.table, u, x, eo);
+  const double w0 = s.record_window ? (*s.record_window)[0] : s.t_begin;
+  const double w1 = s.record_window ? (*s.record_window)[1] : s.t_end;
+  const double eps = 1e-9 * std::max(1.0, std::abs(w1));
+  double se = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double tk = s.t_begin + static_cast<double>(k) * eo.dt;
+    if (tk < w0 - eps || tk > w1 + eps) continue;
+    const double e = t.channel(TrialChannel::a)[k] - motion.eval(tk).a_c;
+    se += e * e;
+    ++out.samples;
+  }
+  if (out.samples > 0) out.rms_accel_error = std::sqrt(se / static_cast<double>(out.samples));
+  return out;
 }
 
 std::string OnlineTrialResult::briefReport() const {

@@ -19,8 +19,11 @@ std::string onlineTrialCsv(const OnlineTrialResult& r);
 std::string onlinePlansCsv(const OnlineTrialResult& r, const OnlineOptions& options);
 /// summary.json: status (completed | aborted) and why, the loop's ticks and tick times, the
 /// re-plans and their times, missed deadlines, the RMS acceleration errors, the estimate at
-/// the end with its standard errors, and the job's settings.
-Json onlineSummaryJson(const OnlineTrialResult& r, const OnlineConfig& config);
+/// the end with its standard errors, and the job's settings; with `floor` and `nominal`
+/// (playPlannedTrial of the plant's and of the planning table), their errors and the
+/// trial's against the floor.
+Json onlineSummaryJson(const OnlineTrialResult& r, const OnlineConfig& config, const PlayedPlan* floor = nullptr,
+                       const PlayedPlan* nominal = nullptr);
 /// The figure: the acceleration error over time (the table's, and the measured) with the
 /// re-plans marked, and each estimated parameter over the re-plans relative to the truth.
 /// Returns false when gnuplot is not available.

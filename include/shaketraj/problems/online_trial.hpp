@@ -7,11 +7,13 @@
 ///
 /// Each tick k the loop thread: measures the table (x, v, a = (Ap/Mt) dP, dP, each with
 /// Gaussian noise of `noise_fraction` of the peak of its desired channel over the trial:
-/// x_d, v_d, a_c and Mt/Ap a_c of eq. 13), takes command(k), sends servo(), logs the tick
-/// with observe(), and steps the table `substeps` RK4 steps with the command held (the
+/// x_d, v_d, a_c and Mt/Ap a_c of eq. 13), takes command(k), sends servo() on the table's own
+/// x and v (a controller's filtered feedback, as emulate's servo), logs the tick and the
+/// noisy channels with observe(), and steps the table `substeps` RK4 steps with the command held (the
 /// FixedStepPlant of control/fixed_rate.hpp, ShaketableValveModel with a spool lag). Paced by
 /// the wall clock (OnlinePace::Realtime: tick k starts at k / rate_hz after the start, the
-/// thread sleeping until then) or by the planner (Fast: tick k waits until every plan due by
+/// thread sleeping until then; both threads ask for SCHED_FIFO, the loop above the planner,
+/// as a lab's controller PC runs them) or by the planner (Fast: tick k waits until every plan due by
 /// then is published, so a run is deterministic). The planner thread runs
 /// OnlinePlanner::run(). A table that leaves its stroke (|x| >= x0 or a non-finite state)
 /// stops the trial at once (OnlineFault::PlantStopped).
@@ -65,6 +67,7 @@ struct OnlineTrialResult {
   double tick_worst_us = 0.0;       ///< the worst tick [us]
   double wake_late_worst_us = 0.0;  ///< Realtime: the latest start of a tick after its due time [us]
   bool realtime_priority = false;   ///< Realtime: the loop thread runs under SCHED_FIFO
+  bool planner_priority = false;    ///< Realtime: the planner thread runs under SCHED_FIFO, below the loop
   double loop_seconds = 0.0;        ///< wall time from the first tick to the last [s]
   // the planner
   std::size_t replans = 0;                           ///< plans published in time and taken
@@ -87,6 +90,23 @@ struct OnlineTrialResult {
   /// Several lines: the brief report, the loop's and the planner's times, the estimate.
   std::string fullReport() const;
 };
+
+/// An offline plan played on the emulated table, for comparison with an online trial.
+struct PlayedPlan {
+  SolverSummary plan;          ///< Example I's solve
+  double rms_accel_error = 0;  ///< the table's noise-free a - a_c over the record window [m/s^2]
+  std::size_t samples = 0;     ///< ticks in the window
+};
+
+/// Example I of `motion` solved over spec's span on `spec.table` (spec's weights and bounds;
+/// the ARE terminal weights of that table, with its spool lag if any), its command sampled
+/// at the loop's ticks (linear between the plan's grid points) and played on `plant` in the
+/// loop of runOnlineTrial (options.rate_hz, kp, kv, x_ref the plan's x; noise-free). With
+/// spec.table = plant.table it is the **floor** of an online trial: the optimum planned
+/// with the true parameters, played on the same table; with the nominal table, the nominal
+/// plan. Throws std::invalid_argument as emulateTrial does.
+PlayedPlan playPlannedTrial(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
+                            const OnlineOptions& options, const OnlinePlant& plant);
 
 /// Plays the online trial of `motion` (its consistent motion over spec's span) planned on
 /// `spec` (problems/online.hpp) with `options` on `plant`. Throws std::invalid_argument for
