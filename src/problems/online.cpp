@@ -589,7 +589,8 @@ bool OnlinePlanner::plan() {
     }
   }
   IdentificationOptions io = o_.identification;
-  if (fit_only) io.max_iterations = std::max(io.max_iterations, o_.lead_in_fit_iterations);
+  // until a fit has converged, the estimate is far from the data's: more iterations
+  if (fit_only || !fit_converged_) io.max_iterations = std::max(io.max_iterations, o_.lead_in_fit_iterations);
   if (table_.valve_tau > 0.0) {
     // the spool at the window's start: the lag of the commands sent since the start (exact
     // for a command held over each tick)
@@ -621,6 +622,7 @@ bool OnlinePlanner::plan() {
     return false;
   }
   table_ = fit.table;
+  if (fit.summary.converged()) fit_converged_ = true;
   last_fit_ = fit.summary;
   last_states_ = fit.fit.states;
   last_window_first_ = first;

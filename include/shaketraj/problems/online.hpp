@@ -71,11 +71,15 @@ struct OnlineLeadIn {
 /// The fit settings of the online estimator: identifyTable's defaults but at most 3
 /// iterations per re-plan (the fit is warm-started from the previous one, on a window that
 /// moved by replan_every: once it has converged, the next window moves the estimate by a
-/// fraction of its standard errors) and one RK4 step per loop tick at 1024 Hz (max_step
-/// 1 ms: |lambda h| ~ 0.23 for table A's oil column).
+/// fraction of its standard errors), Levenberg-Marquardt's damping starting at 1e-9 of the
+/// largest diagonal of J'J instead of 1e-4 (warm-started, Gauss-Newton's step is the good
+/// one; from 1e-4 the window's state, whose columns dominate J'J, held Mt to 10 kg per
+/// re-plan on the way from 1500 to 1725 kg), and one RK4 step per loop tick at 1024 Hz
+/// (max_step 1 ms: |lambda h| ~ 0.23 for table A's oil column).
 inline IdentificationOptions onlineFitDefaults() {
   IdentificationOptions o;
   o.max_iterations = 3;
+  o.initial_damping = 1e-9;
   o.max_step = 1e-3;
   return o;
 }
@@ -113,8 +117,9 @@ struct OnlineOptions {
   /// them. Empty: the state alone.
   std::vector<FitUnknown> estimate;
   IdentificationOptions identification = onlineFitDefaults();  ///< the fit's settings
-  /// The fit's iteration limit during the lead-in, where no plan waits for it (the first
-  /// fits start from the nominal table, several iterations away). Default 20.
+  /// The fit's iteration limit during the lead-in, where no plan waits for it, and until a
+  /// fit has converged (the first fits start from the nominal table, several iterations
+  /// away; a re-plan whose fit takes longer than its latency is late). Default 20.
   int lead_in_fit_iterations = 20;
   ProntoSolverOptions pronto = onlineProntoDefaults();  ///< each plan's PRONTO (discrete back end)
   /// With a spool lag, each plan's discrete step is at most valve_tau / this. Default 5: a
@@ -327,6 +332,7 @@ class OnlinePlanner {
   std::size_t last_record_ = 0;  ///< the plans_ entry of the last plan published
   TableParams table_;            ///< the estimate
   std::vector<FitUnknown> unknowns_;
+  bool fit_converged_ = false;             ///< a fit has converged
   std::unique_ptr<Plan> warm_;             ///< the newest plan solved: the next one's warm start
   std::vector<std::size_t> replan_ticks_;  ///< the instant t_r of each re-plan, as a tick
   std::optional<IdentificationSummary> last_fit_;
