@@ -493,7 +493,8 @@ OnlinePlanner::Full OnlinePlanner::predict(const Full& x_r, std::size_t k_r, std
     using M = std::decay_t<decltype(model)>;
     FixedStepPlant<M> plant(model, dt() / nsub, x);
     for (std::size_t k = k_r; k < k_s; ++k) {
-      double u = log_[k].u;
+      // the command at k_r was logged; the later ones are predicted (not logged yet)
+      double u = k == k_r ? log_[k].u : 0.0;
       if (k > k_r) {
         double u_ff = 0.0, x_ref = 0.0;
         if (k < record_tick_) {

@@ -16,10 +16,10 @@
 ///     latency: 0.25                  # [s] a plan takes effect this long after its data (default replan_every)
 ///     blend: 0.05                    # [s] the new plan takes over from the old one over this long
 ///     estimate: [Mt, Kl, Cd, kappa, valve_tau]   # table parameters, as identify
-///     initial: {}, bounds: {}, weights: {}, fit: {max_iterations: 5}   # as identify
+///     initial: {}, bounds: {}, weights: {}, fit: {max_iterations: 3}   # as identify
 ///     estimation_window: 4           # [s] the fit's window
 ///     min_estimation_window: 1       # [s] data before the first fit
-///     lead_in: {seconds: 5, level: 0.05, f_min: 0.5, f_max: 40, fade: 0.5, seed: 3}
+///     lead_in: {seconds: 5, level: 0.05, f_min: 0.5, f_max: 40, fade: 0.5, seed: 3, fit_iterations: 20}
 ///     ramp_down: 0.5                 # [s] after a fault, the command to zero
 ///     pace: realtime                 # or fast (as fast as the threads go; for tests)
 ///
