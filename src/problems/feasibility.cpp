@@ -49,6 +49,46 @@ std::string fmt(const char* f, double a, double b = 0, double c = 0) {
 
 Verdict judgeSeismic(const SeismicResult& r, const Accelerogram& record, const SeismicProblemSpec& spec,
                      const FeasibilityOptions& o) {
+  // Spectra of the target (the record over the window) and of the achieved acceleration
+  // over the same window (not the lead-in or the settle).
+  const auto& t = r.solution.t;
+  const double dt = t.size() > 1 ? t[1] - t[0] : 0.0;
+  const ResponseSpectrum target = responseSpectrum(record, o.acceptance.spectrum);
+  const std::vector<double> in_window =
+      r.accel_achieved.empty()
+          ? std::vector<double>{}
+          : std::vector<double>(r.accel_achieved.begin() + static_cast<std::ptrdiff_t>(r.window_first),
+                                r.accel_achieved.begin() + static_cast<std::ptrdiff_t>(r.window_last) + 1);
+  const ResponseSpectrum achieved = responseSpectrum(in_window, dt, o.acceptance.spectrum);
+  SpectrumComparison c = compareSpectra(target.period, target.psa, achieved.psa, o.acceptance);
+  return judgeTrajectory(r, spec, o, std::move(c), [](double period) { return fmt("%.3g s", period); });
+}
+
+SpectrumComparison compareSpectra(std::vector<double> period, std::vector<double> target, std::vector<double> achieved,
+                                  const SpectrumAcceptance& band) {
+  SpectrumComparison c;
+  c.period = std::move(period);
+  c.target = std::move(target);
+  c.achieved = std::move(achieved);
+  c.within = true;
+  double worst_excess = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < c.period.size(); ++i) {
+    const double q = c.target[i] > 0 ? c.achieved[i] / c.target[i] - 1.0 : 0.0;
+    c.ratio.push_back(q);
+    // how far outside the band (negative: inside, by that margin)
+    const double excess = std::max(band.lower - q, q - band.upper);
+    if (excess > worst_excess) {
+      worst_excess = excess;
+      c.worst_ratio = q;
+      c.worst_period = c.period[i];
+    }
+    if (excess > 0) c.within = false;
+  }
+  return c;
+}
+
+Verdict judgeTrajectory(const SeismicResult& r, const SeismicProblemSpec& spec, const FeasibilityOptions& o,
+                        SpectrumComparison spectra, const std::function<std::string(double)>& where) {
   Verdict v;
   const SolverSummary& s = r.solution.summary;
   v.status = s.status;
@@ -64,42 +104,14 @@ Verdict judgeSeismic(const SeismicResult& r, const Accelerogram& record, const S
     a.t_begin += spec.t_begin;
     a.t_end += spec.t_begin;
   }
-
-  // Spectra of the target (the record over the window) and of the achieved acceleration
-  // over the same window (not the lead-in or the settle).
-  const auto& t = r.solution.t;
-  const double dt = t.size() > 1 ? t[1] - t[0] : 0.0;
-  const ResponseSpectrum target = responseSpectrum(record, o.acceptance.spectrum);
-  const std::vector<double> in_window =
-      r.accel_achieved.empty()
-          ? std::vector<double>{}
-          : std::vector<double>(r.accel_achieved.begin() + static_cast<std::ptrdiff_t>(r.window_first),
-                                r.accel_achieved.begin() + static_cast<std::ptrdiff_t>(r.window_last) + 1);
-  const ResponseSpectrum achieved = responseSpectrum(in_window, dt, o.acceptance.spectrum);
-  SpectrumComparison& c = v.spectra;
-  c.period = target.period;
-  c.target = target.psa;
-  c.achieved = achieved.psa;
-  c.within = true;
-  double worst_excess = -std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < c.period.size(); ++i) {
-    const double q = c.target[i] > 0 ? c.achieved[i] / c.target[i] - 1.0 : 0.0;
-    c.ratio.push_back(q);
-    // how far outside the band (negative: inside, by that margin)
-    const double excess = std::max(o.acceptance.lower - q, q - o.acceptance.upper);
-    if (excess > worst_excess) {
-      worst_excess = excess;
-      c.worst_ratio = q;
-      c.worst_period = c.period[i];
-    }
-    if (excess > 0) c.within = false;
-  }
-
+  v.spectra = std::move(spectra);
+  const SpectrumComparison& c = v.spectra;
   const ActiveConstraint* tightest = nullptr;
   for (const ActiveConstraint& a : v.active)
     if (!tightest || a.min_slack < tightest->min_slack) tightest = &a;
   bool violated = false;
   for (const ActiveConstraint& a : v.active) violated = violated || a.violated();
+  const std::string worst_at = where(c.worst_period);
 
   if (s.status == SolverStatus::Infeasible && s.violation) {
     // no trajectory within the bounds: the table cannot do it; the crossed bound limits
@@ -144,7 +156,7 @@ Verdict judgeSeismic(const SeismicResult& r, const Accelerogram& record, const S
     v.factor = factorOf(*tightest);
     v.reason = std::string("bound ") + tightest->name + (tightest->violated() ? " crossed" : " active") +
                fmt(" on [%.3g, %.3g] s", tightest->t_begin, tightest->t_end) +
-               fmt("; worst spectral ratio %+.1f%% at %.3g s", 100 * c.worst_ratio, c.worst_period);
+               fmt("; worst spectral ratio %+.1f%% at ", 100 * c.worst_ratio) + worst_at;
   } else if (use_max >= o.near_bound_fraction) {
     const char* what = nullptr;
     if (use_max == use_u) {
@@ -158,19 +170,15 @@ Verdict judgeSeismic(const SeismicResult& r, const Accelerogram& record, const S
       what = "pressure range";
     }
     v.reason = std::string("the ") + what + fmt(" is used to %.0f%% of its bound", 100 * use_max) +
-               fmt("; worst spectral ratio %+.1f%% at %.3g s", 100 * c.worst_ratio, c.worst_period);
+               fmt("; worst spectral ratio %+.1f%% at ", 100 * c.worst_ratio) + worst_at;
   } else if (c.worst_period < o.bandwidth_period) {
     v.factor = LimitingFactor::Bandwidth;
-    v.reason =
-        fmt("no bound is active; the spectrum misses by %+.1f%% at %.3g s (short periods: oil-column and "
-            "valve-effort limited tracking)",
-            100 * c.worst_ratio, c.worst_period);
+    v.reason = fmt("no bound is active; the spectrum misses by %+.1f%% at ", 100 * c.worst_ratio) + worst_at +
+               " (short periods: oil-column and valve-effort limited tracking)";
   } else {
     v.factor = LimitingFactor::Baseline;
-    v.reason =
-        fmt("no bound is active; the spectrum misses by %+.1f%% at %.3g s (long periods: the eq. 13 "
-            "correction removes content; lower prepare.Q)",
-            100 * c.worst_ratio, c.worst_period);
+    v.reason = fmt("no bound is active; the spectrum misses by %+.1f%% at ", 100 * c.worst_ratio) + worst_at +
+               " (long periods: the eq. 13 correction removes content; lower prepare.Q)";
   }
   return v;
 }
@@ -210,6 +218,24 @@ ScaleBracket bracketScale(const std::function<bool(double)>& passes, const Scale
       br.hi = k;
   }
   return br;
+}
+
+ScaleBracket searchScale(const Verdict& at_one, const std::function<bool(double)>& passes, const ScaleSearchOptions& so,
+                         const char* noun, std::string& skipped) {
+  // A misfit that no bound causes (bandwidth, baseline) does not go away at a smaller
+  // scale of a nearly linear system: searching downwards would only confirm it.
+  const bool bound_limited = at_one.pass || at_one.factor == LimitingFactor::Stroke ||
+                             at_one.factor == LimitingFactor::Velocity || at_one.factor == LimitingFactor::Force;
+  skipped = !so.enabled      ? "disabled"
+            : !bound_limited ? std::string("the limit at the configured ") + noun + " is " + toString(at_one.factor) +
+                                   ", not a bound: a smaller " + noun + " does not remove it"
+                             : "";
+  if (!skipped.empty()) {
+    ScaleBracket none;
+    if (!at_one.pass) none.hi = 1.0;
+    return none;
+  }
+  return bracketScale(passes, so, at_one.pass);
 }
 
 ScaleLimit scaleLimit(const std::vector<Verdict>& trials, std::optional<double> fails_at) {
@@ -288,22 +314,11 @@ FeasibilityReport checkFeasibility(const Accelerogram& record, SeismicJob job, c
   const Verdict first = solveAt(1.0);
   rep.verdict = first;
   rep.result = solved.front()->result;
-  const ScaleSearchOptions& so = o.scale;
-  // A misfit that no bound causes (bandwidth, baseline) does not go away at a smaller
-  // scale of a nearly linear system: searching downwards would only confirm it.
-  const bool scale_limited = first.pass || first.factor == LimitingFactor::Stroke ||
-                             first.factor == LimitingFactor::Velocity || first.factor == LimitingFactor::Force;
-  rep.search_skipped_reason = !so.enabled      ? "disabled"
-                              : !scale_limited ? std::string("the limit at scale 1 is ") + toString(first.factor) +
-                                                     ", not a bound: scaling the record down does not remove it"
-                                               : "";
-  std::optional<double> fails_at = first.pass ? std::nullopt : std::optional<double>(1.0);
-  if (so.enabled && scale_limited) {
-    const ScaleBracket br = bracketScale([&](double k) { return solveAt(k).pass; }, so, first.pass);
-    rep.max_scale = br.lo;
-    rep.max_scale_bounded = br.lo.has_value() && br.hi.has_value();
-    fails_at = br.hi;
-  }
+  const ScaleBracket br = searchScale(
+      first, [&](double k) { return solveAt(k).pass; }, o.scale, "scale", rep.search_skipped_reason);
+  rep.max_scale = br.lo;
+  rep.max_scale_bounded = br.lo.has_value() && br.hi.has_value();
+  const std::optional<double> fails_at = br.hi;
   rep.limit = scaleLimit(rep.trials, fails_at);
   rep.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return rep;

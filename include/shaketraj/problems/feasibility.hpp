@@ -99,6 +99,22 @@ struct Verdict {
 Verdict judgeSeismic(const SeismicResult& result, const Accelerogram& record, const SeismicProblemSpec& spec,
                      const FeasibilityOptions& options);
 
+/// `achieved` against `target` on the same `period`s [s]: ratio = achieved / target - 1, the
+/// worst ratio (farthest outside the band, or nearest to its edge) and its period, within.
+SpectrumComparison compareSpectra(std::vector<double> period, std::vector<double> target, std::vector<double> achieved,
+                                  const SpectrumAcceptance& band);
+
+/// The verdict of a solved Example I whose spectrum compares with a target as `spectra`
+/// says: the solver's figures; pass when the spectra are within the band, the solve
+/// converged and no bound is crossed; else the limiting factor (the file comment's rules:
+/// the crossed or tightest active bound, a bound used to near_bound_fraction, bandwidth at
+/// periods below options.bandwidth_period, baseline above, or the solver) and its reason,
+/// where `where(period)` names a point of the spectrum ("0.068 s", "14.6 Hz"). judgeSeismic
+/// is this on the record's PSA; `shaketraj qualify` judges a required response spectrum
+/// with it (problems/qualification.hpp). Verdict::scale is left at 1.
+Verdict judgeTrajectory(const SeismicResult& result, const SeismicProblemSpec& spec, const FeasibilityOptions& options,
+                        SpectrumComparison spectra, const std::function<std::string(double)>& where);
+
 /// The result of a scale search: the largest passing scale `lo` and the smallest failing
 /// one `hi` found (either may be absent), and the scales tried after scale 1.
 struct ScaleBracket {
@@ -112,6 +128,14 @@ struct ScaleBracket {
 /// `passes(k)` solves and judges the record at scale k.
 ScaleBracket bracketScale(const std::function<bool(double)>& passes, const ScaleSearchOptions& options,
                           bool passes_at_one);
+
+/// The scale search from the verdict `at_one` at scale 1: bracketScale with `passes` when
+/// options.enabled and the verdict passes or is limited by a bound (stroke, velocity, force:
+/// a limit a smaller scale can remove); otherwise no search, `skipped` saying why ("disabled",
+/// or the limit, `noun` naming the scale in it: "scale", "level"), and the bracket is hi = 1
+/// for a failing verdict, empty for a passing one. `skipped` is empty when the search ran.
+ScaleBracket searchScale(const Verdict& at_one, const std::function<bool(double)>& passes,
+                         const ScaleSearchOptions& options, const char* noun, std::string& skipped);
 
 /// What caps the largest passing scale of a record (docs/check.md), pass or fail.
 struct ScaleLimit {
