@@ -76,11 +76,7 @@ void registerIterate(CLI::App& app, int& exit_code) {
     }
     if (result.converged()) {
       writeFileAtomically(csv, seismicTrajectoryCsv(result.next, result.t0));
-      const DriveSignal d = nextDrive(result, played);
-      const std::string bin = driveBinary(d);
-      writeFileAtomically(drive_files[0], driveCsv(d));
-      writeFileAtomically(drive_files[1], bin);
-      writeFileAtomically(drive_files[2], driveSidecar(d, bin, "drive.f64").dump());
+      writeDriveFiles(nextDrive(result, played), drive_files[0], drive_files[1], drive_files[2]);
     } else {
       // a failed step leaves no next drive behind, not even an earlier run's
       for (const std::string& f : drive_files) std::filesystem::remove(f, ec);

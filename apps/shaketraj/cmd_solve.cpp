@@ -69,11 +69,8 @@ void registerSolve(CLI::App& app, int& exit_code) {
     // it to the valve.
     if (config.drive_rate_hz && s.converged()) {
       const DriveSignal d = seismicDrive(result, *config.drive_rate_hz, config.problem.t_begin, config.drive_scaling);
-      const std::string bin = driveBinary(d);
       drive_files = {(dir / "drive.csv").string(), (dir / "drive.f64").string(), (dir / "drive.json").string()};
-      writeFileAtomically(drive_files[0], driveCsv(d));
-      writeFileAtomically(drive_files[1], bin);
-      writeFileAtomically(drive_files[2], driveSidecar(d, bin, "drive.f64").dump());
+      writeDriveFiles(d, drive_files[0], drive_files[1], drive_files[2]);
     }
     writeFileAtomically(json, seismicSummaryJson(result, config).dump());
     const bool plotted = figure.valid() && figure.get();

@@ -18,6 +18,27 @@ using detail::positive;
 
 namespace detail {
 
+ScaleSearchOptions parseScaleSearchBlock(const ConfigNode& s, const ScaleSearchKeys& keys, ScaleSearchOptions g) {
+  s.requireMapWithKeys({"enabled", keys.max, keys.min, "growth", "relative_width", keys.count});
+  if (s.has("enabled")) g.enabled = s.child("enabled").asBool();
+  if (s.has(keys.max)) g.max_scale = positive(s, keys.max);
+  if (s.has(keys.min)) g.min_scale = positive(s, keys.min);
+  if (!(g.max_scale >= 1.0))
+    s.child(keys.max).fail(std::string("must be at least 1 (the configured ") + keys.noun + ")");
+  if (!(g.min_scale <= 1.0))
+    s.child(keys.min).fail(std::string("must be at most 1 (the configured ") + keys.noun + ")");
+  if (s.has("growth")) {
+    g.growth = s.number("growth");
+    if (!(g.growth > 1.0)) s.child("growth").fail("must be above 1");
+  }
+  if (s.has("relative_width")) g.relative_width = positive(s, "relative_width");
+  if (s.has(keys.count)) {
+    g.max_solves = s.child(keys.count).asInt();
+    if (g.max_solves < 1) s.child(keys.count).fail("must be at least 1");
+  }
+  return g;
+}
+
 CheckConfig checkConfigFromNode(const ConfigNode& root, const std::vector<const char*>& extra_keys,
                                 const ConfigNode* record) {
   std::vector<const char*> keys = {"check"};
@@ -52,25 +73,9 @@ CheckConfig checkConfigFromNode(const ConfigNode& root, const std::vector<const 
       if (r.count < 2) s.child("count").fail("must be at least 2");
     }
   }
-  if (k.has("scale_search")) {
-    const detail::ConfigNode s = k.child("scale_search");
-    s.requireMapWithKeys({"enabled", "max_scale", "min_scale", "growth", "relative_width", "max_solves"});
-    ScaleSearchOptions& g = o.scale;
-    if (s.has("enabled")) g.enabled = s.child("enabled").asBool();
-    if (s.has("max_scale")) g.max_scale = positive(s, "max_scale");
-    if (s.has("min_scale")) g.min_scale = positive(s, "min_scale");
-    if (!(g.max_scale >= 1.0)) s.child("max_scale").fail("must be at least 1 (the configured scale)");
-    if (!(g.min_scale <= 1.0)) s.child("min_scale").fail("must be at most 1 (the configured scale)");
-    if (s.has("growth")) {
-      g.growth = s.number("growth");
-      if (!(g.growth > 1.0)) s.child("growth").fail("must be above 1");
-    }
-    if (s.has("relative_width")) g.relative_width = positive(s, "relative_width");
-    if (s.has("max_solves")) {
-      g.max_solves = s.child("max_solves").asInt();
-      if (g.max_solves < 1) s.child("max_solves").fail("must be at least 1");
-    }
-  }
+  if (k.has("scale_search"))
+    o.scale =
+        parseScaleSearchBlock(k.child("scale_search"), {"max_scale", "min_scale", "max_solves", "scale"}, o.scale);
   if (k.has("bandwidth_period")) o.bandwidth_period = positive(k, "bandwidth_period");
   if (k.has("near_bound_fraction")) {
     o.near_bound_fraction = positive(k, "near_bound_fraction");
@@ -81,9 +86,7 @@ CheckConfig checkConfigFromNode(const ConfigNode& root, const std::vector<const 
 
 }  // namespace detail
 
-namespace {
-
-CheckConfig fromNode(const detail::ConfigNode& root) { return detail::checkConfigFromNode(root); }
+namespace detail {
 
 Json verdictJson(const Verdict& v) {
   Json active = Json::array();
@@ -119,6 +122,14 @@ Json verdictJson(const Verdict& v) {
   j.set("active_constraints", std::move(active));
   return j;
 }
+
+}  // namespace detail
+
+namespace {
+
+using detail::verdictJson;
+
+CheckConfig fromNode(const detail::ConfigNode& root) { return detail::checkConfigFromNode(root); }
 
 }  // namespace
 

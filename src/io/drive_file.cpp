@@ -16,6 +16,7 @@
 #include <stdexcept>
 
 #include "io/yaml_node.hpp"
+#include "shaketraj/io/atomic_file.hpp"
 #include "shaketraj/problems/seismic.hpp"
 
 namespace shaketraj {
@@ -125,6 +126,15 @@ std::string driveBinary(const DriveSignal& d) {
   for (std::size_t i = 0; i < d.size(); ++i)
     for (const std::vector<double>* c : ch) putLittleEndian(out, (*c)[i]);
   return out;
+}
+
+void writeDriveFiles(const DriveSignal& d, const std::string& csv_path, const std::string& binary_path,
+                     const std::string& sidecar_path) {
+  const std::string bin = driveBinary(d);
+  writeFileAtomically(csv_path, driveCsv(d));
+  writeFileAtomically(binary_path, bin);
+  writeFileAtomically(sidecar_path,
+                      driveSidecar(d, bin, std::filesystem::path(binary_path).filename().string()).dump());
 }
 
 Json driveSidecar(const DriveSignal& d, const std::string& binary, const std::string& binary_file_name) {

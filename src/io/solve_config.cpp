@@ -28,34 +28,11 @@ std::string num(double v) {
 
 namespace detail {
 
-SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const char*>& extra_keys,
-                                const ConfigNode* record) {
-  std::vector<const char*> keys = {"table",         "prepare", "weights", "bounds", "ends",
-                                   "initial_state", "solver",  "output",  "drive"};
-  if (!record) keys.push_back("record");
-  keys.insert(keys.end(), extra_keys.begin(), extra_keys.end());
-  if (root.has("motion"))  // one name for the eq. 13 block in every job (docs/config.md)
-    root.child("motion").fail("the eq. 13 weights are the 'prepare:' block, in every job (docs/config.md)");
-  root.requireMapWithKeys(keys);
-  SolveConfig c;
-  c.origin = root.file();
+void tableJobFromNode(const ConfigNode& root, SolveConfig& c) {
   c.table = detail::parseTableBlock(root.child("table"));
   SeismicProblemSpec& pr = c.problem;
   pr.table = c.table.params;
   const TableParams& p = pr.table;
-
-  const ConfigNode record_node = record ? *record : root.child("record");
-  c.record = record ? detail::parseRecordSpec(record_node, {"name"}) : detail::parseRecordSpec(record_node);
-  {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(c.record.path, ec))
-      record_node.child("path").fail("no such record file: '" + c.record.path +
-                                     "' (relative paths are looked up beside the config, then in the "
-                                     "working directory)");
-  }
-  c.window = c.record.window;
-  if (c.window) c.window_line = record_node.child("window").line();
-  c.record.window.reset();  // the record is read whole; the window is the solve's (windowProblem)
 
   if (root.has("prepare")) {
     const ConfigNode m = root.child("prepare");
@@ -121,6 +98,33 @@ SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const 
     c.drive_rate_hz = d.rate_hz;
     c.drive_scaling = d.scaling;
   }
+}
+
+SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const char*>& extra_keys,
+                                const ConfigNode* record) {
+  std::vector<const char*> keys = {"table",         "prepare", "weights", "bounds", "ends",
+                                   "initial_state", "solver",  "output",  "drive"};
+  if (!record) keys.push_back("record");
+  keys.insert(keys.end(), extra_keys.begin(), extra_keys.end());
+  if (root.has("motion"))  // one name for the eq. 13 block in every job (docs/config.md)
+    root.child("motion").fail("the eq. 13 weights are the 'prepare:' block, in every job (docs/config.md)");
+  root.requireMapWithKeys(keys);
+  SolveConfig c;
+  c.origin = root.file();
+  tableJobFromNode(root, c);
+
+  const ConfigNode record_node = record ? *record : root.child("record");
+  c.record = record ? detail::parseRecordSpec(record_node, {"name"}) : detail::parseRecordSpec(record_node);
+  {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(c.record.path, ec))
+      record_node.child("path").fail("no such record file: '" + c.record.path +
+                                     "' (relative paths are looked up beside the config, then in the "
+                                     "working directory)");
+  }
+  c.window = c.record.window;
+  if (c.window) c.window_line = record_node.child("window").line();
+  c.record.window.reset();  // the record is read whole; the window is the solve's (windowProblem)
   return c;
 }
 

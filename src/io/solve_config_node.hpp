@@ -7,6 +7,12 @@
 
 namespace shaketraj::detail {
 
+/// The blocks a job on the table shares with a solve job, read into `c`: `table` (required),
+/// `prepare`, `ends`, `bounds` (checked against the table; default: the table's spool limit
+/// and 98 % of its half stroke), `weights` (default: SeismicProblemSpec's, P1 from the ARE),
+/// `initial_state`, `solver`, `output`, `drive`. The caller checks the keys at the top.
+void tableJobFromNode(const ConfigNode& root, SolveConfig& c);
+
 /// The solve keys plus `extra_keys` (which the caller reads) are allowed at the top.
 /// With `record` set, the record is read from that node (a suite's entry) and the root
 /// must not have a `record:` key of its own.

@@ -40,6 +40,12 @@ std::string driveBinary(const DriveSignal& d);
 /// The sidecar for `binary` stored as `binary_file_name`.
 Json driveSidecar(const DriveSignal& d, const std::string& binary, const std::string& binary_file_name);
 
+/// Writes the three drive files of `d`, each atomically: the CSV at `csv_path`, the raw
+/// float64 at `binary_path` and its sidecar at `sidecar_path` (naming the binary by its file
+/// name, as it lies beside it).
+void writeDriveFiles(const DriveSignal& d, const std::string& csv_path, const std::string& binary_path,
+                     const std::string& sidecar_path);
+
 /// Reads a drive file back from its sidecar (the .f64 beside it), checking the format,
 /// the version, the channels, the byte count and the CRC; any mismatch is an InputError
 /// naming the file.
