@@ -1,5 +1,5 @@
 // libFuzzer target: the YAML configuration loaders (table, prepare, solve, check,
-// periodic, batch suite); the first byte selects one. Any input
+// periodic, batch suite, qualify); the first byte selects one. Any input
 // must either load or raise an InputError naming the origin.
 #include <cstddef>
 #include <cstdint>
@@ -10,6 +10,7 @@
 #include "shaketraj/io/errors.hpp"
 #include "shaketraj/io/periodic_config.hpp"
 #include "shaketraj/io/prepare_config.hpp"
+#include "shaketraj/io/qualify_config.hpp"
 #include "shaketraj/io/solve_config.hpp"
 #include "shaketraj/io/suite.hpp"
 #include "shaketraj/io/table_config.hpp"
@@ -17,7 +18,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace shaketraj;
   const std::string text(reinterpret_cast<const char*>(data), size);
-  const unsigned sel = size ? data[0] % 6u : 0u;
+  const unsigned sel = size ? data[0] % 7u : 0u;
   const std::string body = size ? text.substr(1) : text;
   try {
     if (sel == 0) parseTableConfig(body, "fuzz.yaml");
@@ -28,6 +29,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (sel == 3) parseCheckConfig(body, "/nonexistent/fuzz.yaml");
     if (sel == 4) parsePeriodicConfig(body, "/nonexistent/fuzz.yaml");
     if (sel == 5) parseSuiteConfig(body, "/nonexistent/fuzz.yaml");
+    if (sel == 6) parseQualifyConfig(body, "/nonexistent/fuzz.yaml");
   } catch (const InputError& e) {
     if (std::string(e.what()).empty()) std::abort();
   }

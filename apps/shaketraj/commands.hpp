@@ -19,5 +19,6 @@ void registerBatch(CLI::App& app, int& exit_code);
 void registerIdentify(CLI::App& app, int& exit_code);
 void registerEmulate(CLI::App& app, int& exit_code);
 void registerIterate(CLI::App& app, int& exit_code);
+void registerQualify(CLI::App& app, int& exit_code);
 
 }  // namespace shaketraj::cli

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   cli::registerIdentify(app, exit_code);
   cli::registerEmulate(app, exit_code);
   cli::registerIterate(app, exit_code);
+  cli::registerQualify(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
