@@ -613,10 +613,34 @@ TEST(DiscretePronto, BarrierContinuationStagesFollowTheSlacks) {
     while (bc.next(0.9, delta_old) == Next::Stage) ++stages;
     EXPECT_EQ(stages, 4);  // 1e-3, 1e-4, 1e-5, 1e-6
   }
+  {
+    // a warm start near a bound: warm_start_epsilon with the short extension delta_min, then
+    // the stages as usual, the last exact; far from the bounds start() takes it to the last
+    // weight first; with the option off, the cold stages
+    BarrierContinuation bc(o, true);
+    EXPECT_FALSE(bc.start(-0.01));
+    EXPECT_TRUE(bc.startWarm(-0.01));  // a scaled optimum crosses the bounds it lies on
+    EXPECT_DOUBLE_EQ(bc.epsilon(), o.warm_start_epsilon);
+    EXPECT_DOUBLE_EQ(bc.delta(), o.delta_min);
+    EXPECT_EQ(bc.stage(), 0);
+    EXPECT_EQ(bc.next(1e-5, delta_old), Next::Stage);
+    EXPECT_DOUBLE_EQ(bc.epsilon(), o.epsilon_min);
+    EXPECT_TRUE(bc.exact());
+    EXPECT_EQ(bc.next(1e-6, delta_old), Next::Done);
+    BarrierContinuation far(o, true);
+    EXPECT_TRUE(far.start(0.3));
+    EXPECT_FALSE(far.startWarm(0.3));  // already at the last weight
+    BarrierOptions off = o;
+    off.warm_start_epsilon = 0.0;
+    BarrierContinuation cold(off, true);
+    EXPECT_FALSE(cold.startWarm(0.01));
+    EXPECT_DOUBLE_EQ(cold.epsilon(), o.epsilon0);
+  }
   BarrierContinuation none(o, false);
   EXPECT_DOUBLE_EQ(none.epsilon(), 0.0);
   EXPECT_TRUE(none.lastWeight());
   EXPECT_FALSE(none.start(1.0));
+  EXPECT_FALSE(none.startWarm(0.01));
   EXPECT_EQ(none.next(1.0, delta_old), Next::Done);
 }
 
@@ -662,9 +686,17 @@ TEST(DiscretePronto, StartingAtTheLastBarrierStageSolvesTheSameProblem) {
   double min_slack = 1.0;
   for (const auto& x : c.x) min_slack = std::min(min_slack, 1.0 - std::abs(x(0)) / (1.05 * peak));
   EXPECT_LT(min_slack, o.pronto.barrier.inactive_slack);
+  // a warm start from that optimum starts one stage before the last (warm_start_epsilon),
+  // or, with the option off, at epsilon0
   const auto e = solveDiscrete(near, o, &d);
   expectSame(e, d);
-  EXPECT_DOUBLE_EQ(e.summary.pronto->log.front().epsilon, o.pronto.barrier.epsilon0) << e.summary.fullReport();
+  EXPECT_DOUBLE_EQ(e.summary.pronto->log.front().epsilon, o.pronto.barrier.warm_start_epsilon)
+      << e.summary.fullReport();
+  DiscreteSettings cold_stages = o;
+  cold_stages.pronto.barrier.warm_start_epsilon = 0.0;
+  const auto f = solveDiscrete(near, cold_stages, &d);
+  expectSame(f, d);
+  EXPECT_DOUBLE_EQ(f.summary.pronto->log.front().epsilon, o.pronto.barrier.epsilon0) << f.summary.fullReport();
 }
 
 // The first curve's regulator from the second-order Taylor step (the default) or from the

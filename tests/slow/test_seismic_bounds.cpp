@@ -123,6 +123,46 @@ TEST(SeismicBounds, BothBackEndsMatchIpoptWhereTheSpoolBoundIsActive) {
   }
 }
 
+// A warm start from the optimum at a nearby scale, scaled (as check's and qualify's searches
+// start their solves): the continuation starts at BarrierOptions::warm_start_epsilon with a
+// short extension, one stage before the last, instead of at epsilon0. On El Centro x 2.5
+// (10 s, the spool bound active) it reaches the optimum of a cold solve, inside the bounds,
+// in under half its iterations, from 1 % above and from 1 % below; with the option off the
+// warm start runs the cold stages.
+TEST(SeismicBounds, AWarmStartFromANearbyScaleStartsNearTheLastBarrierStage) {
+  const ConsistentMotion base = elCentro(2.5);
+  const SeismicProblemSpec spec = window(base, 0.0, 10.0);
+  const SeismicResult r0 = solveSeismic(base, spec, pronto(ProntoBackend::Discrete));
+  ASSERT_TRUE(r0.solution.summary.converged()) << r0.solution.summary.fullReport();
+  for (const double k : {1.01, 0.99}) {
+    SCOPED_TRACE(k);
+    const ConsistentMotion motion = elCentro(2.5 * k);
+    const SeismicProblemSpec sk = window(motion, 0.0, 10.0);
+    Solution<ShaketableModel<double>> start = r0.solution;
+    for (auto& x : start.x) x *= k;
+    for (auto& u : start.u) u *= k;
+    const SeismicSolverOptions o = pronto(ProntoBackend::Discrete);
+    const SeismicResult cold = solveSeismic(motion, sk, o);
+    const SeismicResult warm = solveSeismic(motion, sk, o, &start);
+    ASSERT_TRUE(cold.solution.summary.converged()) << cold.solution.summary.fullReport();
+    ASSERT_TRUE(warm.solution.summary.converged()) << warm.solution.summary.fullReport();
+    expectInside(warm, sk);
+    EXPECT_GT(warm.max_abs_u, 0.99 * sk.u_max) << "the spool bound is active";
+    const double J = cold.solution.summary.objective;
+    EXPECT_NEAR(warm.solution.summary.objective, J, 1e-8 * J);
+    const ProntoDetails& w = *warm.solution.summary.pronto;
+    EXPECT_DOUBLE_EQ(w.log.front().epsilon, o.pronto.driver.barrier.warm_start_epsilon);
+    std::printf("scale x %.2f: cold %d iterations, warm %d\n", k, cold.solution.summary.iterations,
+                warm.solution.summary.iterations);
+    EXPECT_LT(2 * warm.solution.summary.iterations, cold.solution.summary.iterations);
+    SeismicSolverOptions off = o;
+    off.pronto.driver.barrier.warm_start_epsilon = 0.0;
+    const SeismicResult all = solveSeismic(motion, sk, off, &start);
+    ASSERT_TRUE(all.solution.summary.converged()) << all.solution.summary.fullReport();
+    EXPECT_DOUBLE_EQ(all.solution.summary.pronto->log.front().epsilon, o.pronto.driver.barrier.epsilon0);
+  }
+}
+
 // El Centro x 3 on a table with 200 mm of stroke: the record's consistent motion leaves the
 // stroke; the optimum holds it.
 TEST(SeismicBounds, ElCentroTimesThreeHoldsTheStroke) {

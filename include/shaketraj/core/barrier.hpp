@@ -16,7 +16,10 @@
 /// smaller delta (the quadratic extension steepens: an exterior penalty of weight
 /// epsilon/delta^2) until it ends strictly inside; from then on every stage uses the exact
 /// barrier. When delta falls below BarrierOptions::infeasible_delta with the stage still
-/// outside, no feasible trajectory was found.
+/// outside, no feasible trajectory was found. A warm start near a bound (the optimum of a
+/// nearby problem, e.g. the next scale of a search) starts at a small weight with a short
+/// extension instead (BarrierOptions::warm_start_epsilon): the heavier first weights would
+/// push it off the bounds it lies on only for the later stages to bring it back.
 
 #include <algorithm>
 #include <cmath>
@@ -63,6 +66,13 @@ struct BarrierOptions {
   /// continuation goes straight to its last weight (epsilon_min): the intermediate stages
   /// would only confirm convergence. 0 or less keeps every stage.
   double inactive_slack = 0.25;
+  /// A warm start whose first projected curve comes nearer a bound than inactive_slack
+  /// starts at this weight, with the threshold delta_min (it may cross the bounds it lies
+  /// on: a scaled optimum does), the later stages as usual, the last one exact. Default
+  /// 1e-5, one stage before epsilon_min: on El Centro x 2.5 (10 s), a start from the optimum
+  /// at 1 % less takes 9 iterations where one from epsilon0 takes 23 (docs/performance.md).
+  /// 0: a warm start runs the stages of a cold one.
+  double warm_start_epsilon = 1e-5;
 };
 
 /// The stages of the barrier (see the file comment): the weight epsilon and threshold
@@ -92,6 +102,16 @@ class BarrierContinuation {
     if (!constrained_ || lastWeight() || !inactive(min_slack)) return false;
     epsilon_ = o_.epsilon_min;
     delta_ = o_.delta_min;
+    return true;
+  }
+  /// Given the smallest normalised slack of a warm start's first projected curve, after
+  /// start(): when the weight is still the first and warm_start_epsilon > 0, the
+  /// continuation starts at warm_start_epsilon (within [epsilon_min, epsilon0]) with delta
+  /// min(delta_min, delta0) (still stage 0). Returns true when the weight changed.
+  bool startWarm(double min_slack) {
+    if (!constrained_ || lastWeight() || !(o_.warm_start_epsilon > 0.0) || inactive(min_slack)) return false;
+    epsilon_ = std::clamp(o_.warm_start_epsilon, o_.epsilon_min, o_.epsilon0);
+    delta_ = std::min(o_.delta_min, o_.delta0);
     return true;
   }
   /// After a stage converged on a trajectory whose smallest normalised slack is

@@ -319,7 +319,8 @@ Solution<typename Backend::Model> ProntoDriver<Backend>::solve(const TrackingPro
     have_iterate = true;
     {
       const double delta0 = bc.delta();
-      if (bc.start(b_.current().min_slack)) restage(bc, delta0);
+      const double min_slack = b_.current().min_slack;
+      if (bc.start(min_slack) || (warm_start && bc.startWarm(min_slack))) restage(bc, delta0);
     }
     det.initial_cost = b_.current().cost;
     say("pronto: %s, initial projection, cost %.10g", sum.solver.c_str(), det.initial_cost);
