@@ -20,5 +20,6 @@ void registerIdentify(CLI::App& app, int& exit_code);
 void registerEmulate(CLI::App& app, int& exit_code);
 void registerIterate(CLI::App& app, int& exit_code);
 void registerOnline(CLI::App& app, int& exit_code);
+void registerQualify(CLI::App& app, int& exit_code);
 
 }  // namespace shaketraj::cli
