@@ -70,12 +70,10 @@ solver: {discretization: continuous, grid_dt: 2.0e-3}
   EXPECT_EQ((*c.problem.P1)(1, 1), 1.0e-13);
   EXPECT_EQ(c.fixed_point.max_iterations, 7);
   // the solver block overrides only the keys it gives, on the period map's tighter defaults
-  EXPECT_EQ(c.fixed_point.pronto.backend, ProntoBackend::Continuous);
-  EXPECT_EQ(c.fixed_point.pronto.continuous.grid_dt, 2.0e-3);
-  EXPECT_EQ(c.fixed_point.pronto.continuous.integrator.rtol,
-            FixedPointOptions::defaultPronto().continuous.integrator.rtol);
-  EXPECT_EQ(c.fixed_point.pronto.driver.relative_tolerance,
-            FixedPointOptions::defaultPronto().driver.relative_tolerance);
+  EXPECT_EQ(c.pronto.backend, ProntoBackend::Continuous);
+  EXPECT_EQ(c.pronto.continuous.grid_dt, 2.0e-3);
+  EXPECT_EQ(c.pronto.continuous.integrator.rtol, FixedPointOptions::defaultPronto().continuous.integrator.rtol);
+  EXPECT_EQ(c.pronto.driver.relative_tolerance, FixedPointOptions::defaultPronto().driver.relative_tolerance);
   ASSERT_TRUE(c.sweep.has_value());
   ASSERT_EQ(c.sweep->frequencies_hz.size(), 5u);
   EXPECT_NEAR(c.sweep->frequencies_hz.front(), 0.5, 1e-12);
@@ -122,6 +120,16 @@ TEST(PeriodicConfig, ErrorsNameFileLineAndKey) {
       {t + "bounds: {u_max: 1.0}\n", "bounds.u_max", "spool limit"},
       {t + "bounds: {stroke: 0.2}\n", "bounds.stroke", "not used"},
       {t + "sweep: {from_hz: 2, to_hz: 1, count: 3}\n", "sweep.to_hz", "exceed"},
+      // a count that would be an allocation of its size (the fuzz target's peak memory)
+      {t + "sweep: {from_hz: 1, to_hz: 2, count: 60000000}\n", "sweep.count", "at most 1000"},
+      {t + "sweep: {frequencies_hz: [" +
+           [] {
+             std::string f;
+             for (int k = 1; k <= 1001; ++k) f += (k > 1 ? ", " : "") + std::to_string(k);
+             return f;
+           }() +
+           "]}\n",
+       "sweep.frequencies_hz", "at most 1000"},
       {t + "excitation: {w0: 1.0e8}\n", "excitation", "half stroke"},
       {"building: {m1: 1000}\n", "table", "missing required key"},
   };

@@ -46,8 +46,8 @@ struct Seed {
 
 template <class M>
 void simulateModel(const M& model, const TableParams& p, const std::vector<double>& ucmd, double dt, int nsub,
-                   CommandHold hold, const Eigen::Vector4d& s0, const std::vector<Seed>& seeds, bool with_jacobian,
-                   TrialSimulation& out) {
+                   CommandHold hold, const Eigen::Vector4d& s0, double spool0, const std::vector<Seed>& seeds,
+                   bool with_jacobian, TrialSimulation& out) {
   constexpr int NX = M::nx;
   using State = typename M::State;
   using Input = typename M::Input;
@@ -65,8 +65,9 @@ void simulateModel(const M& model, const TableParams& p, const std::vector<doubl
 
   State x = State::Zero();
   x.template head<4>() = s0;
-  // the spool, when the table has a lag, and the specimen's modes start at rest (0), as the
-  // table does
+  // the spool, when the table has a lag, starts at spool0 (by default at rest, as the table
+  // does); the specimen's modes start at rest
+  if constexpr (tableStatesOf<M>() == 5) x(4) = spool0;
   Sens S = Sens::Zero(NX, np);
   for (Eigen::Index j = 0; j < np; ++j) {
     const Seed& sd = seeds[static_cast<std::size_t>(j)];
@@ -306,7 +307,8 @@ TrialSimulation simulateTrial(const TableParams& table, const MeasuredTrial& tri
   const bool with_jacobian = !unknowns.empty();
   TrialSimulation out;
   visitTableModel(table, [&](const auto& model) {
-    simulateModel(model, table, ucmd, trial.dt, nsub, options.command_hold, initial_state, seeds, with_jacobian, out);
+    simulateModel(model, table, ucmd, trial.dt, nsub, options.command_hold, initial_state, options.initial_spool,
+                  seeds, with_jacobian, out);
   });
   return out;
 }

@@ -84,7 +84,7 @@ TEST(PeriodicBackends, IpoptAgreesWithProntoFromTheFixedPoint) {
     diff.push_back(std::abs(r.summary.objective - J) / J);
     const double du = relativeRmsDifference(r, pronto);
     std::printf("ipopt h = %g ms: objective %.10e (PRONTO %.10e), rel. diff %.3e, u rms diff %.3e, %d iterations\n",
-                1e3 * h, r.summary.objective, J, diff.back(), du, r.summary.iterations);
+                1e3 * h, r.summary.objective, J, diff.back(), du, r.summary.ipopt->iterations);
     RecordProperty("ipopt_h" + std::to_string(static_cast<int>(std::lround(h * 1e4))) + "e-4",
                    std::to_string(r.summary.objective));
     EXPECT_LT(diff.back(), 1e-3) << "ipopt " << r.summary.objective << " pronto " << J;
@@ -118,7 +118,7 @@ TEST(PeriodicBackends, NloptShootingAgreesWithProntoOnThePeriod) {
       "nlopt (period): %s, objective %.10e (PRONTO %.10e), rel. diff %.3e, u rms diff %.3e, interior %.3e, %d "
       "evaluations, %.2f s\n",
       toString(nl.summary.status), nl.summary.objective, J, dJ, du, relativeRmsDifference(nl, pronto, 5e-3),
-      nl.summary.iterations, nl.summary.time_s);
+      nl.summary.evaluations, nl.summary.time_s);
   EXPECT_LT(dJ, 1e-3) << "nlopt " << nl.summary.objective << " pronto " << J;
   EXPECT_LT(du, 0.01);
 }
@@ -136,20 +136,24 @@ TEST(PeriodicBackends, DiscreteFiguresConvergeToTheCvodesOnes) {
     PeriodicSolveOptions o;
     o.method = method;
     o.initial = Eigen::Vector2d(2.0e5, 0.0);
-    o.fixed_point.pronto.backend = ProntoBackend::Continuous;
+    o.pronto.backend = ProntoBackend::Continuous;
     const PeriodicRun ref = solvePeriodic(hp, o);
-    ASSERT_TRUE(ref.converged()) << ref.status << ": " << ref.message;
+    ASSERT_TRUE(ref.converged()) << toString(ref.status) << ": " << ref.message;
+    // the method's own objective: eq. 17 for the fixed point, the running cost for the optimum
+    auto objective = [&](const PeriodicRun& r) {
+      return method == PeriodicMethod::Newton ? r.fixed_point->objective : r.running_cost;
+    };
     Eigen::Vector2d amplitude = Eigen::Vector2d::Zero();
     for (const auto& x : ref.periodic.x) amplitude = amplitude.cwiseMax(x.cwiseAbs());
     double previous = 0.0;
     for (const double step : {1e-4, 5e-5, 2.5e-5}) {
-      o.fixed_point.pronto.backend = ProntoBackend::Discrete;
-      o.fixed_point.pronto.discrete.step = step;
+      o.pronto.backend = ProntoBackend::Discrete;
+      o.pronto.discrete.step = step;
       const PeriodicRun r = solvePeriodic(hp, o);
-      ASSERT_TRUE(r.converged()) << r.status << ": " << r.message;
+      ASSERT_TRUE(r.converged()) << toString(r.status) << ": " << r.message;
       if (method == PeriodicMethod::Newton) EXPECT_TRUE(r.periodic.sensitivity.newton) << "h = " << step;
       const double dx = (r.x0 - ref.x0).cwiseQuotient(amplitude).cwiseAbs().maxCoeff();
-      const double dJ = std::abs(r.objective - ref.objective) / ref.objective;
+      const double dJ = std::abs(objective(r) - objective(ref)) / objective(ref);
       std::printf("h %.3g ms: x0 [%.6f, %.6f] (CVODES [%.6f, %.6f]) rel %.2e, objective rel %.2e\n", 1e3 * step,
                   r.x0(0), r.x0(1), ref.x0(0), ref.x0(1), dx, dJ);
       // until both are at the reference's own accuracy (CVODES at rtol 1e-12: about 3e-8)

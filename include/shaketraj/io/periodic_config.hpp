@@ -28,13 +28,18 @@
 
 namespace shaketraj {
 
+/// The most frequencies a sweep takes (each is a periodic solve, about 0.05-0.1 s on
+/// data/hybrid.yaml): a larger `count` or `frequencies_hz` is an InputError, not an
+/// allocation of the count's size.
+inline constexpr int kMaxSweepFrequencies = 1000;
+
 /// A frequency sweep of the excitation.
 struct PeriodicSweepSpec {
   std::vector<double> frequencies_hz;  ///< excitation frequencies Omega / (2 pi) [Hz], increasing
 };
 
 /// A parsed and validated periodic job: the library's options for solvePeriodic
-/// (problems/hybrid.hpp: method, initial, fixed_point, optimum) and the rest of the job.
+/// (problems/hybrid.hpp: method, initial, pronto, fixed_point, optimum) and the rest of the job.
 struct PeriodicConfig : PeriodicSolveOptions {
   std::string origin;                             ///< the config file
   TableConfig table;                              ///< the table (also in problem.table)
