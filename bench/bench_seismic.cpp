@@ -108,9 +108,9 @@ void BM_SeismicElCentro(benchmark::State& state) {
 }
 BENCHMARK(BM_SeismicElCentro)->Arg(0)->Arg(10)->ArgName("t_end")->Unit(benchmark::kSecond)->Iterations(1);
 
-// Discrete-time PRONTO (solvers/pronto_discrete.hpp; 2 ms is the default step). state.range(0): end of the window [s] (0: the
-// whole record); state.range(1): the step [us]. Reports the relative difference of the
-// objective to the CVODES PRONTO's (rel_diff_cvodes; 0 when no reference is known).
+// Discrete-time PRONTO (solvers/pronto_discrete.hpp; 2 ms is the default step). state.range(0): end of the window [s]
+// (0: the whole record); state.range(1): the step [us]. Reports the relative difference of the objective to the CVODES
+// PRONTO's (rel_diff_cvodes; 0 when no reference is known).
 void BM_SeismicElCentroDiscrete(benchmark::State& state) {
   const ConsistentMotion* m = motion();
   if (!m) {

@@ -1,6 +1,6 @@
 // libFuzzer target: the YAML configuration loaders (table, prepare, solve, check,
-// periodic, batch suite, identify, iterate, emulate, online, qualify); the first byte selects
-// one. Any input must either load or raise an InputError naming the origin.
+// periodic, batch suite, identify, iterate, emulate, online, qualify, specimen); the first
+// byte selects one. Any input must either load or raise an InputError naming the origin.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -22,7 +22,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace shaketraj;
   const std::string text(reinterpret_cast<const char*>(data), size);
-  const unsigned sel = size ? data[0] % 11u : 0u;
+  const unsigned sel = size ? data[0] % 12u : 0u;
   const std::string body = size ? text.substr(1) : text;
   try {
     if (sel == 0) parseTableConfig(body, "fuzz.yaml");
@@ -38,6 +38,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (sel == 8) parseEmulateConfig(body, "/nonexistent/fuzz.yaml");
     if (sel == 9) parseOnlineConfig(body, "/nonexistent/fuzz.yaml");
     if (sel == 10) parseQualifyConfig(body, "/nonexistent/fuzz.yaml");
+    if (sel == 11) parseSpecimenConfig(body, "fuzz.yaml");
   } catch (const InputError& e) {
     if (std::string(e.what()).empty()) std::abort();
   }

@@ -113,3 +113,22 @@ TEST_F(CliOnline, BadJobsAreNamedAndWriteNothing) {
   EXPECT_EQ(run("online " + (dir_ / "noplant.yaml").string()), 2) << err_;
   EXPECT_TRUE(contains(err_, "plant")) << err_;
 }
+
+TEST_F(CliOnline, APlantSpecimenMustBeResolvedAndTheJobsSpecimenIsRefused) {
+  const fs::path p = job("", "  estimate: [Mt]\n");
+  std::string text = slurp(p);
+  // a 200 Hz mode on one RK4 step per 1024 Hz tick: 10 steps per period need 0.5 ms
+  const std::string plant = "plant:\n";
+  text.insert(text.find(plant) + plant.size(),
+              "  specimen: {modes: [{mass: 100, frequency: 200, damping: 0.02}]}\n  substeps: 1\n");
+  std::ofstream(p) << text;
+  EXPECT_EQ(run("online --no-plot " + p.string()), 2) << err_;
+  EXPECT_TRUE(contains(err_, "plant.specimen.modes[0].frequency")) << err_;
+  EXPECT_TRUE(contains(err_, "at most 0.5 ms")) << err_;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+  const fs::path q = job("", "  estimate: [Mt]\n", "specimen: {modes: [{mass: 100, frequency: 5, damping: 0.02}]}\n");
+  EXPECT_EQ(run("online --no-plot " + q.string()), 2) << err_;
+  EXPECT_TRUE(contains(err_, "specimen")) << err_;
+  EXPECT_TRUE(contains(err_, "plant.specimen")) << err_;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}

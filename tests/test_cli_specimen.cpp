@@ -23,8 +23,8 @@ class CliSpecimen : public shaketraj::testing::CliTest {
     const std::string src = SHAKETRAJ_SOURCE_DIR;
     const fs::path p = dir_ / "job.yaml";
     std::ofstream(p) << "table: " << src << "/data/table_a.yaml\n"
-                     << (specimen.empty() ? "" : "specimen: " + specimen + "\n")
-                     << "record: {path: " << src << "/data/synthetic_default.csv, units: g, window: [2, 4]}\n"
+                     << (specimen.empty() ? "" : "specimen: " + specimen + "\n") << "record: {path: " << src
+                     << "/data/synthetic_default.csv, units: g, window: [2, 4]}\n"
                      << "ends: {lead_in: 1, settle: 2}\n"
                      << "output: {directory: " << (dir_ / "out").string() << "}\n"
                      << extra;
@@ -92,8 +92,8 @@ TEST_F(CliSpecimen, BadSpecimensAreErrorsNamingTheKeyAndWriteNothing) {
   }
   // a finer step resolves the 80 Hz mode
   EXPECT_EQ(run("solve --no-plot " + job("{modes: [{mass: 100, frequency: 80, damping: 0.02}]}",
-                                          "solver: {discretization: {step: 1.0e-3}}\n")
-                                          .string()),
+                                         "solver: {discretization: {step: 1.0e-3}}\n")
+                                         .string()),
             0)
       << err_;
 }

@@ -274,3 +274,38 @@ TEST(Online, AWindowOfATrialStartsWhereTheSpoolIs) {
   EXPECT_LT(worst, 1e-9);
   EXPECT_GT(worst_rest, 1e-2);
 }
+
+// A plant carrying a specimen is the loaded table: the loop's noise-free acceleration is that of
+// the same commands played by emulate on the table with the specimen (the same RK4 steps), and
+// not the bare table's; the planner, which plans the bare table, still completes the trial.
+TEST(Online, APlantWithASpecimenIsTheLoadedTable) {
+  ElCentro e = elCentro(1.5, 3.0, 0.5, 0.5);
+  OnlineOptions o = estimating();
+  o.min_estimation_window = 0.5;
+  OnlinePlant plant = truthPlant();
+  plant.noise_fraction = 0.0;
+  plant.table.specimen.modes = {{1600.0, 3.0, 0.02}, {400.0, 11.0, 0.03}};
+  const OnlineTrialResult r = runOnlineTrial(*e.motion, e.job.problem, o, plant, OnlinePace::Fast);
+  ASSERT_TRUE(r.completed()) << r.message;
+  EXPECT_GE(r.replans, 5u);
+  TrialEmulationOptions eo;
+  eo.dt = 1.0 / o.rate_hz;
+  eo.substeps = plant.substeps;
+  eo.kp = o.kp;
+  eo.kv = o.kv;
+  eo.noise_fraction = 0.0;
+  eo.t0 = r.t.front();
+  const MeasuredTrial loaded = emulateTrial(plant.table, r.u, {}, eo);
+  TableParams bare_table = plant.table;
+  bare_table.specimen.modes.clear();
+  const MeasuredTrial bare = emulateTrial(bare_table, r.u, {}, eo);
+  ASSERT_EQ(loaded.channel(TrialChannel::a).size(), r.a_true.size());
+  double peak = 0.0, d_loaded = 0.0, d_bare = 0.0;
+  for (std::size_t k = 0; k < r.a_true.size(); ++k) {
+    peak = std::max(peak, std::abs(r.a_true[k]));
+    d_loaded = std::max(d_loaded, std::abs(r.a_true[k] - loaded.channel(TrialChannel::a)[k]));
+    d_bare = std::max(d_bare, std::abs(r.a_true[k] - bare.channel(TrialChannel::a)[k]));
+  }
+  EXPECT_LT(d_loaded, 1e-9 * peak);
+  EXPECT_GT(d_bare, 0.05 * peak) << "the specimen loads the table";
+}

@@ -51,8 +51,8 @@ typename M::State randomState(const M& m, std::mt19937& rng) {
 
 template <class M>
 void checkAgainstComplexStep(const TableParams& p) {
-  using MC = SpecimenTableModel<std::conditional_t<M::nb == 5, ShaketableValveModel<cd>, ShaketableModel<cd>>,
-                                M::modes>;
+  using MC =
+      SpecimenTableModel<std::conditional_t<M::nb == 5, ShaketableValveModel<cd>, ShaketableModel<cd>>, M::modes>;
   const M md(p);
   const MC mc(p);
   std::mt19937 rng(2207);
@@ -89,7 +89,8 @@ double paramJacobianError(const TableParams& p, const typename M::State& x, cons
   };
   for (int j = 0; j < kTableParameterCount; ++j) {
     const TableParameter q = kTableParameters[static_cast<std::size_t>(j)];
-    column(j, [q](TableParams& t, double v) { setTableParameter(t, q, v); }, tableParameter(p, q));
+    column(
+        j, [q](TableParams& t, double v) { setTableParameter(t, q, v); }, tableParameter(p, q));
   }
   for (int i = 0; i < M::modes; ++i)
     for (int a = 0; a < kSpecimenParameterCount; ++a) {
@@ -236,7 +237,9 @@ TEST(SpecimenMotion, ModesAreTheExactResponseToTheCorrectedAcceleration) {
       for (int i = 0; i < N; ++i) {
         const SpecimenMode& q = c.specimen.modes[static_cast<std::size_t>(i)];
         const double w = q.omega(), zeta = q.damping;
-        auto f = [&](double yy, double zz, double a) { return std::array<double, 2>{zz, -w * w * yy - 2 * zeta * w * zz - a}; };
+        auto f = [&](double yy, double zz, double a) {
+          return std::array<double, 2>{zz, -w * w * yy - 2 * zeta * w * zz - a};
+        };
         const auto k1 = f(y[i], z[i], a0);
         const auto k2 = f(y[i] + 0.5 * h * k1[0], z[i] + 0.5 * h * k1[1], a1);
         const auto k3 = f(y[i] + 0.5 * h * k2[0], z[i] + 0.5 * h * k2[1], a1);

@@ -64,8 +64,8 @@ EmulateConfig fromRoot(const ConfigNode& root) {
   }
   // a drive file's step is known when it is read (emulateTrial checks it then)
   if (specimen && c.drive_file.empty())
-    detail::checkSpecimenResolved(*specimen, c.emulation.dt / c.emulation.substeps,
-                                  c.emulation.steps_per_mode_period, "substeps (the RK4 step, 1/(rate_hz substeps))");
+    detail::checkSpecimenResolved(*specimen, c.emulation.dt / c.emulation.substeps, c.emulation.steps_per_mode_period,
+                                  "substeps (the RK4 step, 1/(rate_hz substeps))");
   c.output_directory = detail::parseOutputBlock(root.child("output"));
   return c;
 }

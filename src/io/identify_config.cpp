@@ -202,7 +202,8 @@ IdentifyConfig fromRoot(const ConfigNode& root) {
   if (specimen && !specimenModesCompiled(c.table.params.specimen.size()))
     root.child("specimen").fail(specimenModesMessage(c.table.params.specimen.size()));
   const bool weights_dP = detail::parseEstimation(root, c.table.params, c.unknowns, c.options);
-  if (specimen) detail::checkSpecimenResolved(*specimen, c.options.max_step, c.options.steps_per_mode_period, "fit.max_step");
+  if (specimen)
+    detail::checkSpecimenResolved(*specimen, c.options.max_step, c.options.steps_per_mode_period, "fit.max_step");
   c.measured = detail::parseMeasuredBlock(root.child("measured"), weights_dP, c.options.command_hold);
   if (root.has("drive")) {
     c.drive = detail::resolveAgainstConfig(root.string("drive"), root.file());

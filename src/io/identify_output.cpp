@@ -57,7 +57,8 @@ std::string identifiedSpecimenYaml(const IdentifyConfig& config, const Identific
   if (result.table.specimen.empty()) return {};
   SpecimenConfig sc;
   sc.params = result.table.specimen;
-  sc.name = (config.table.specimen_name.empty() ? std::string("specimen") : config.table.specimen_name) + ", identified";
+  sc.name =
+      (config.table.specimen_name.empty() ? std::string("specimen") : config.table.specimen_name) + ", identified";
   return identifiedHeader(config, result) + specimenConfigToYaml(sc);
 }
 

@@ -2,11 +2,13 @@
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 
 #include "io/config_blocks.hpp"
 #include "io/measured_block.hpp"
 #include "io/solve_config_node.hpp"
 #include "io/yaml_node.hpp"
+#include "shaketraj/models/table_model.hpp"
 
 namespace shaketraj {
 
@@ -16,10 +18,15 @@ using detail::ConfigNode;
 using detail::nonNegative;
 using detail::positive;
 
-void parsePlant(const ConfigNode& n, OnlineConfig& c) {
-  n.requireMapWithKeys({"table", "noise", "substeps"});
+// The plant; its specimen, when it has one, is returned for the step check (which needs the
+// loop's rate).
+std::optional<detail::SpecimenBlock> parsePlant(const ConfigNode& n, OnlineConfig& c) {
+  n.requireMapWithKeys({"table", "specimen", "noise", "substeps"});
   c.plant_table = detail::parseTableBlock(n.child("table"));
+  const std::optional<detail::SpecimenBlock> specimen = detail::readJobSpecimen(n, c.plant_table);
   c.plant.table = c.plant_table.params;
+  if (specimen && !specimenModesCompiled(c.plant.table.specimen.size()))
+    n.child("specimen").fail(specimenModesMessage(c.plant.table.specimen.size()));
   if (c.plant.table.valve_delay > 0.0)
     n.child("table").fail("the emulated table has a valve_delay, which the online trial does not support");
   if (n.has("noise")) {
@@ -33,6 +40,7 @@ void parsePlant(const ConfigNode& n, OnlineConfig& c) {
     c.plant.substeps = s.asInt();
     if (c.plant.substeps < 1) s.fail("must be at least 1");
   }
+  return specimen;
 }
 
 void parseOnline(const ConfigNode& n, OnlineConfig& c) {
@@ -105,9 +113,10 @@ OnlineConfig fromRoot(const ConfigNode& root) {
   if (!root.has("output")) c.output_directory = "out/online";
   if (root.has("drive")) root.child("drive").fail("an online trial writes no drive files (docs/online.md)");
   if (root.has("specimen"))
-    root.child("specimen").fail(
-        "the online planner and its emulated plant are the bare table; a specimen's drive is planned by solve and "
-        "refined between trials by iterate (docs/online.md)");
+    root.child("specimen")
+        .fail(
+            "the online planner plans the bare table (the emulated plant may carry a specimen: plant.specimen); a "
+            "specimen's drive is planned by solve and refined between trials by iterate (docs/online.md)");
   if (root.has("solver")) {
     const ConfigNode s = root.child("solver");
     if (c.solver.method != SeismicSolverOptions::Method::Pronto)
@@ -117,8 +126,13 @@ OnlineConfig fromRoot(const ConfigNode& root) {
   }
   // the solver keys given replace the online plans' defaults (onlineProntoDefaults)
   if (root.has("solver")) c.online.pronto = detail::parseProntoSolverBlock(root.child("solver"), c.online.pronto);
-  parsePlant(root.child("plant"), c);
+  const std::optional<detail::SpecimenBlock> plant_specimen = parsePlant(root.child("plant"), c);
   parseOnline(root.child("online"), c);
+  // the emulated table's RK4 steps (substeps per tick) must resolve its specimen's modes
+  if (plant_specimen)
+    detail::checkSpecimenResolved(*plant_specimen, 1.0 / (c.online.rate_hz * c.plant.substeps),
+                                  kDefaultStepsPerModePeriod,
+                                  "the plant's RK4 step (1 / (online.rate_hz x plant.substeps))");
   return c;
 }
 

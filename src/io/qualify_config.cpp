@@ -198,8 +198,8 @@ QualifyConfig fromNode(const ConfigNode& root) {
         "record's phases");
   if (root.has("motion"))
     root.child("motion").fail("the eq. 13 weights are the 'prepare:' block, in every job (docs/config.md)");
-  root.requireMapWithKeys({"table", "specimen", "prepare", "weights", "bounds", "ends", "solver", "output", "drive", "rrs",
-                           "duration", "seed", "from", "level", "qualify"});
+  root.requireMapWithKeys({"table", "specimen", "prepare", "weights", "bounds", "ends", "solver", "output", "drive",
+                           "rrs", "duration", "seed", "from", "level", "qualify"});
   QualifyConfig c;
   c.job.origin = root.file();
   c.job.output_directory = "out/qualify";

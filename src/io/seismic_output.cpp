@@ -128,7 +128,8 @@ ForcePeaks forcePeaks(const SeismicResult& r, const TableParams& table) {
       f.modes[m].displacement = std::max(f.modes[m].displacement, std::abs(sp.y[m][i]));
       f.modes[m].acceleration = std::max(f.modes[m].acceleration, std::abs(sp.accel[m][i]));
     }
-  for (std::size_t i = 0; i < sp.base_shear.size(); ++i) f.base_shear = std::max(f.base_shear, std::abs(sp.base_shear[i]));
+  for (std::size_t i = 0; i < sp.base_shear.size(); ++i)
+    f.base_shear = std::max(f.base_shear, std::abs(sp.base_shear[i]));
   return f;
 }
 

@@ -75,8 +75,15 @@ void tableJobFromNode(const ConfigNode& root, SolveConfig& c, bool check_specime
     pr.base_shear_weight = w.base_shear;
     c.weight_design = w.design;
   } else {
-    pr.P1 = areTerminalWeight(p, pr.Q, pr.R);  // the documented defaults of SeismicProblemSpec, P1 = are
-    if (p.valve_tau > 0.0) pr.P1_valve = valveTerminalWeight(p, pr.Q, pr.R);
+    // the documented defaults of SeismicProblemSpec, P1 = are
+    try {
+      pr.P1 = areTerminalWeight(p, pr.Q, pr.R);
+      if (p.valve_tau > 0.0) pr.P1_valve = valveTerminalWeight(p, pr.Q, pr.R);
+    } catch (const std::exception& e) {
+      root.child("table").fail(std::string("the default terminal weight P1 (the ARE of the table's mid-stroke "
+                                           "linearisation) has no solution for this table: ") +
+                               e.what() + "; give weights.P1 (docs/config.md)");
+    }
     if (!p.specimen.empty()) {
       try {
         pr.P1_specimen = specimenTerminalWeight(p, pr.Q, pr.R, pr.base_shear_weight);
@@ -105,16 +112,15 @@ void tableJobFromNode(const ConfigNode& root, SolveConfig& c, bool check_specime
           "the table has a spool lag (valve_tau > 0): its problem is solved by PRONTO only (method: pronto)");
   }
   if (specimen) {
-    if (!specimenModesCompiled(p.specimen.size()))
-      root.child("specimen").fail(specimenModesMessage(p.specimen.size()));
+    if (!specimenModesCompiled(p.specimen.size())) root.child("specimen").fail(specimenModesMessage(p.specimen.size()));
   }
   if (specimen && check_specimen_step) {
     // the fixed-step methods must resolve every mode (SeismicSolverOptions::steps_per_mode_period)
     const double per = c.solver.steps_per_mode_period;
-    if (c.solver.method == SeismicSolverOptions::Method::Pronto &&
-        c.solver.pronto.backend == ProntoBackend::Discrete) {
-      const double step = p.valve_tau > 0.0 ? std::min(c.solver.pronto.discrete.step, p.valve_tau / c.solver.valve_lag_steps)
-                                            : c.solver.pronto.discrete.step;
+    if (c.solver.method == SeismicSolverOptions::Method::Pronto && c.solver.pronto.backend == ProntoBackend::Discrete) {
+      const double step = p.valve_tau > 0.0
+                              ? std::min(c.solver.pronto.discrete.step, p.valve_tau / c.solver.valve_lag_steps)
+                              : c.solver.pronto.discrete.step;
       detail::checkSpecimenResolved(*specimen, step, per, "solver.discretization.step");
     } else if (c.solver.method == SeismicSolverOptions::Method::Ipopt) {
       detail::checkSpecimenResolved(*specimen, c.solver.ipopt.grid_dt, per, "solver.grid_dt");
@@ -130,8 +136,8 @@ void tableJobFromNode(const ConfigNode& root, SolveConfig& c, bool check_specime
 
 SolveConfig solveConfigFromNode(const ConfigNode& root, const std::vector<const char*>& extra_keys,
                                 const ConfigNode* record, bool check_specimen_step) {
-  std::vector<const char*> keys = {"table",         "specimen", "prepare", "weights", "bounds",
-                                   "ends",          "initial_state", "solver",  "output",  "drive"};
+  std::vector<const char*> keys = {"table", "specimen",      "prepare", "weights", "bounds",
+                                   "ends",  "initial_state", "solver",  "output",  "drive"};
   if (!record) keys.push_back("record");
   keys.insert(keys.end(), extra_keys.begin(), extra_keys.end());
   if (root.has("motion"))  // one name for the eq. 13 block in every job (docs/config.md)

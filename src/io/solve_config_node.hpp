@@ -8,12 +8,11 @@
 namespace shaketraj::detail {
 
 /// The blocks a job on the table shares with a solve job, read into `c`: `table` (required),
-/// `specimen` (inline or a file), `prepare`, `ends`, `bounds` (checked against the table; default: the table's spool limit
-/// and 98 % of its half stroke), `weights` (default: SeismicProblemSpec's, P1 from the ARE),
-/// `initial_state`, `solver`, `output`, `drive`. The caller checks the keys at the top.
-/// `check_specimen_step`: a specimen's modes must be resolved by the solver's step
-/// (SeismicSolverOptions::steps_per_mode_period); false for a job whose step comes from
-/// elsewhere (iterate's is the trial's).
+/// `specimen` (inline or a file), `prepare`, `ends`, `bounds` (checked against the table; default: the table's spool
+/// limit and 98 % of its half stroke), `weights` (default: SeismicProblemSpec's, P1 from the ARE), `initial_state`,
+/// `solver`, `output`, `drive`. The caller checks the keys at the top. `check_specimen_step`: a specimen's modes must
+/// be resolved by the solver's step (SeismicSolverOptions::steps_per_mode_period); false for a job whose step comes
+/// from elsewhere (iterate's is the trial's).
 void tableJobFromNode(const ConfigNode& root, SolveConfig& c, bool check_specimen_step = true);
 
 /// The solve keys plus `extra_keys` (which the caller reads) are allowed at the top.

@@ -136,7 +136,8 @@ WeightSpec parseWeights(const ConfigNode& w) {
   if (w.has("base_shear")) {
     const ConfigNode b = w.child("base_shear");
     spec.base_shear = b.asNumber();
-    if (!(spec.base_shear >= 0)) b.fail("must be >= 0 (the weight of a specimen's base shear relative to Q's dP entry)");
+    if (!(spec.base_shear >= 0))
+      b.fail("must be >= 0 (the weight of a specimen's base shear relative to Q's dP entry)");
   }
   if (w.has("design")) {
     if (w.has("Q") || w.has("R")) w.fail("give either Q and R, or design (which computes them), not both");

@@ -1,8 +1,7 @@
 #include "shaketraj/models/linearization.hpp"
 
-#include <cmath>
-
 #include <Eigen/Dense>
+#include <cmath>
 
 #include "shaketraj/models/orifice_flow.hpp"
 

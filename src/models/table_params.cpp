@@ -59,10 +59,8 @@ std::vector<std::string> SpecimenParams::validate() const {
     const SpecimenMode& q = modes[i];
     const std::string at = "modes[" + std::to_string(i) + "].";
     need(e, fin(q.mass) && q.mass > 0, at + "mass", "a positive modal mass [kg]", q.mass);
-    need(e, fin(q.frequency) && q.frequency > 0, at + "frequency", "a positive natural frequency [Hz]",
-         q.frequency);
-    need(e, fin(q.damping) && q.damping >= 0 && q.damping < 1, at + "damping",
-         "a damping ratio in [0, 1)", q.damping);
+    need(e, fin(q.frequency) && q.frequency > 0, at + "frequency", "a positive natural frequency [Hz]", q.frequency);
+    need(e, fin(q.damping) && q.damping >= 0 && q.damping < 1, at + "damping", "a damping ratio in [0, 1)", q.damping);
   }
   return e;
 }

@@ -141,8 +141,8 @@ std::string formatTableSummary(const TableParams& p, const TableSummary& s, cons
     o << "Specimen" << (specimen_name.empty() ? "" : ": " + specimen_name) << "\n";
     for (std::size_t i = 0; i < p.specimen.modes.size(); ++i) {
       const SpecimenMode& q = p.specimen.modes[i];
-      std::snprintf(b, sizeof b, "  mode %-3zu %10.6g kg  %10.6g Hz  damping %.4g  (k %.6g N/m, c %.6g N s/m)\n",
-                    i + 1, q.mass, q.frequency, q.damping, q.stiffness(), q.dampingCoefficient());
+      std::snprintf(b, sizeof b, "  mode %-3zu %10.6g kg  %10.6g Hz  damping %.4g  (k %.6g N/m, c %.6g N s/m)\n", i + 1,
+                    q.mass, q.frequency, q.damping, q.stiffness(), q.dampingCoefficient());
       o << b;
     }
     line("moving mass with the specimen", s.total_moving_mass, "kg", "(Mt + modal masses)");

@@ -13,8 +13,8 @@
 #include "shaketraj/models/table_model.hpp"
 #include "shaketraj/problems/seismic_specimen.hpp"
 #include "shaketraj/problems/seismic_valve.hpp"
-#include "shaketraj/solvers/pronto.hpp"
 #include "shaketraj/signal/butterworth.hpp"
+#include "shaketraj/solvers/pronto.hpp"
 
 namespace shaketraj {
 
@@ -439,9 +439,9 @@ double heldDriveObjective(const ConsistentMotion& motion, const SeismicProblemSp
     using M = std::decay_t<decltype(model)>;
     if constexpr (hasSpecimen<M>()) {
       const SpecimenMotion sm(motion, spec.table.specimen);
-      return sampledObjective(liftToSpecimenModel(tp, model, sm, spec.t_begin, specimenProblemTerminalWeight(spec),
-                                                  spec.base_shear_weight),
-                              X, u, dt);
+      return sampledObjective(
+          liftToSpecimenModel(tp, model, sm, spec.t_begin, specimenProblemTerminalWeight(spec), spec.base_shear_weight),
+          X, u, dt);
     } else if constexpr (tableStatesOf<M>() == 5) {
       return sampledObjective(liftToValveModel(tp, model, liftedTerminalWeight(spec)), X, u, dt);
     } else {

@@ -79,8 +79,8 @@ void attributeForceToSpecimen(Verdict& v, const SeismicResult& r, const SeismicP
     }
   }
   v.factor = LimitingFactor::SpecimenForce;
-  v.reason += fmt("; the specimen's base shear is %.0f%% of the actuator force at t = %.3f s, mostly mode %.0f", 100 * shear / actuator,
-                  spec.t_begin + r.solution.t[i], static_cast<double>(m + 1)) +
+  v.reason += fmt("; the specimen's base shear is %.0f%% of the actuator force at t = %.3f s, mostly mode %.0f",
+                  100 * shear / actuator, spec.t_begin + r.solution.t[i], static_cast<double>(m + 1)) +
               fmt(" (%.3g Hz): its resonance demands the force", spec.table.specimen.modes[m].frequency);
 }
 

@@ -249,9 +249,9 @@ FitRange fitRange(const TableParams& nominal, const FitUnknown& q, const Identif
       if (q.parameter == TableParameter::Cd) cap = 1.0;
     } else {
       if (q.mode < 0 || q.mode >= nominal.specimen.size())
-        return fail("'" + name + "' is not a mode of the specimen (it has " + std::to_string(nominal.specimen.size()) +
-                        ")",
-                    false);
+        return fail(
+            "'" + name + "' is not a mode of the specimen (it has " + std::to_string(nominal.specimen.size()) + ")",
+            false);
       v = specimenParameter(nominal, q.mode, q.specimen_parameter);
       if (q.specimen_parameter == SpecimenParameter::damping) {
         if (v == 0.0) v = o.specimen_damping_start;
@@ -307,8 +307,8 @@ TrialSimulation simulateTrial(const TableParams& table, const MeasuredTrial& tri
   const bool with_jacobian = !unknowns.empty();
   TrialSimulation out;
   visitTableModel(table, [&](const auto& model) {
-    simulateModel(model, table, ucmd, trial.dt, nsub, options.command_hold, initial_state, options.initial_spool,
-                  seeds, with_jacobian, out);
+    simulateModel(model, table, ucmd, trial.dt, nsub, options.command_hold, initial_state, options.initial_spool, seeds,
+                  with_jacobian, out);
   });
   return out;
 }

@@ -17,6 +17,8 @@
 #include "shaketraj/control/fixed_rate.hpp"
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/models/shaketable_valve.hpp"
+#include "shaketraj/models/table_model.hpp"
+#include "shaketraj/problems/seismic_specimen.hpp"
 #include "shaketraj/problems/seismic_valve.hpp"
 #include "shaketraj/problems/trial.hpp"
 #include "shaketraj/problems/weights_design.hpp"
@@ -49,13 +51,12 @@ struct LoopStats {
   bool priority = false;
 };
 
-// The loop of the file comment on the table model M (the table, or the table with its lag).
+// The loop of the file comment on the table model M (the table, with its lag, with a specimen).
 template <class M>
 void runLoop(const M& model, const OnlinePlant& plant, OnlinePlanner& planner, OnlinePace pace,
              const std::array<std::vector<double>, 4>& noise, std::vector<double>& a_true, LoopStats& stats) {
   const std::size_t N = planner.ticks();
   const TableParams& p = plant.table;
-  const double ApMt = p.Ap / p.Mt;
   FixedStepPlant<M> table(model, planner.dt() / plant.substeps, M::State::Zero(), planner.time(0));
   {
     typename M::State x0 = M::State::Zero();
@@ -79,9 +80,10 @@ void runLoop(const M& model, const OnlinePlant& plant, OnlinePlanner& planner, O
     OnlineSample y;
     y.x = s(0) + noise[0][k];
     y.v = s(1) + noise[1][k];
-    y.a = ApMt * s(2) + noise[2][k];
+    const double a = tableAccelerationOf(model, s);  // with a specimen: (Ap dP + F) / Mt
+    y.a = a + noise[2][k];
     y.dP = s(2) + noise[3][k];
-    a_true[k] = ApMt * s(2);
+    a_true[k] = a;
     const OnlineCommand c = planner.command(k);
     if (c.mode == OnlineMode::Stopped) break;
     // the servo on the table's own x and v (a controller's filtered feedback, as emulate's
@@ -197,10 +199,8 @@ OnlineTrialResult runOnlineTrial(const ConsistentMotion& motion, const SeismicPr
       }
     });
     std::thread loop([&] {
-      if (plant.table.valve_tau > 0.0)
-        runLoop(ShaketableValveModel<double>(plant.table), plant, planner, pace, noise, a_true, stats);
-      else
-        runLoop(ShaketableModel<double>(plant.table), plant, planner, pace, noise, a_true, stats);
+      visitTableModel(plant.table,
+                      [&](const auto& model) { runLoop(model, plant, planner, pace, noise, a_true, stats); });
       planner.finish();
     });
     loop.join();
@@ -280,6 +280,7 @@ PlayedPlan playPlannedTrial(const ConsistentMotion& motion, const SeismicProblem
   SeismicProblemSpec s = spec;
   s.P1 = areTerminalWeight(s.table, s.Q, s.R);
   if (s.table.valve_tau > 0.0) s.P1_valve = valveTerminalWeight(s.table, s.Q, s.R);
+  if (!s.table.specimen.empty()) s.P1_specimen = specimenProblemTerminalWeight(s);  // the floor on a plant's specimen
   SeismicSolverOptions so;
   so.pronto = o.pronto;
   so.valve_lag_steps = o.valve_lag_steps;

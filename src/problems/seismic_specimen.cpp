@@ -129,8 +129,8 @@ SeismicResult solveSpecimenSeismic(const ConsistentMotion& motion, const Seismic
   visitTableModel(spec.table, [&](const auto& model) {
     using M = std::decay_t<decltype(model)>;
     if constexpr (requires { M::modes; }) {
-      const TrackingProblem<M> pr = liftToSpecimenModel(tp, model, sm, spec.t_begin,
-                                                        specimenProblemTerminalWeight(spec), spec.base_shear_weight);
+      const TrackingProblem<M> pr =
+          liftToSpecimenModel(tp, model, sm, spec.t_begin, specimenProblemTerminalWeight(spec), spec.base_shear_weight);
       std::unique_ptr<Solution<M>> warm;
       if (warm_start) warm = std::make_unique<Solution<M>>(warmStartOn(pr, *warm_start));
       specimenView(solveOn(pr, spec, options, warm.get()), model, out);

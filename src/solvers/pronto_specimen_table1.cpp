@@ -11,7 +11,8 @@
 
 namespace shaketraj {
 
-template Solution<SpecimenTableModel<ShaketableModel<double>, 1>> solvePronto(const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 1>>&, const ProntoSolverOptions&,
-                                   const Solution<SpecimenTableModel<ShaketableModel<double>, 1>>*);
+template Solution<SpecimenTableModel<ShaketableModel<double>, 1>> solvePronto(
+    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 1>>&, const ProntoSolverOptions&,
+    const Solution<SpecimenTableModel<ShaketableModel<double>, 1>>*);
 
 }  // namespace shaketraj

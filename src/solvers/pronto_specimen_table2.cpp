@@ -11,7 +11,8 @@
 
 namespace shaketraj {
 
-template Solution<SpecimenTableModel<ShaketableModel<double>, 2>> solvePronto(const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 2>>&, const ProntoSolverOptions&,
-                                   const Solution<SpecimenTableModel<ShaketableModel<double>, 2>>*);
+template Solution<SpecimenTableModel<ShaketableModel<double>, 2>> solvePronto(
+    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 2>>&, const ProntoSolverOptions&,
+    const Solution<SpecimenTableModel<ShaketableModel<double>, 2>>*);
 
 }  // namespace shaketraj

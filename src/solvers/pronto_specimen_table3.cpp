@@ -11,7 +11,8 @@
 
 namespace shaketraj {
 
-template Solution<SpecimenTableModel<ShaketableModel<double>, 3>> solvePronto(const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 3>>&, const ProntoSolverOptions&,
-                                   const Solution<SpecimenTableModel<ShaketableModel<double>, 3>>*);
+template Solution<SpecimenTableModel<ShaketableModel<double>, 3>> solvePronto(
+    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 3>>&, const ProntoSolverOptions&,
+    const Solution<SpecimenTableModel<ShaketableModel<double>, 3>>*);
 
 }  // namespace shaketraj

@@ -11,7 +11,8 @@
 
 namespace shaketraj {
 
-template Solution<SpecimenTableModel<ShaketableValveModel<double>, 1>> solvePronto(const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, 1>>&, const ProntoSolverOptions&,
-                                   const Solution<SpecimenTableModel<ShaketableValveModel<double>, 1>>*);
+template Solution<SpecimenTableModel<ShaketableValveModel<double>, 1>> solvePronto(
+    const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, 1>>&, const ProntoSolverOptions&,
+    const Solution<SpecimenTableModel<ShaketableValveModel<double>, 1>>*);
 
 }  // namespace shaketraj

@@ -11,7 +11,8 @@
 
 namespace shaketraj {
 
-template Solution<SpecimenTableModel<ShaketableValveModel<double>, 2>> solvePronto(const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, 2>>&, const ProntoSolverOptions&,
-                                   const Solution<SpecimenTableModel<ShaketableValveModel<double>, 2>>*);
+template Solution<SpecimenTableModel<ShaketableValveModel<double>, 2>> solvePronto(
+    const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, 2>>&, const ProntoSolverOptions&,
+    const Solution<SpecimenTableModel<ShaketableValveModel<double>, 2>>*);
 
 }  // namespace shaketraj

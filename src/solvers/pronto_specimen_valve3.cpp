@@ -11,7 +11,8 @@
 
 namespace shaketraj {
 
-template Solution<SpecimenTableModel<ShaketableValveModel<double>, 3>> solvePronto(const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, 3>>&, const ProntoSolverOptions&,
-                                   const Solution<SpecimenTableModel<ShaketableValveModel<double>, 3>>*);
+template Solution<SpecimenTableModel<ShaketableValveModel<double>, 3>> solvePronto(
+    const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, 3>>&, const ProntoSolverOptions&,
+    const Solution<SpecimenTableModel<ShaketableValveModel<double>, 3>>*);
 
 }  // namespace shaketraj

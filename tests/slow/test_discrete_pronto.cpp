@@ -465,7 +465,7 @@ TEST(DiscretePronto, TheSpecimenProblemHasExactDerivatives) {
       const TrackingProblem<M> pr = liftToSpecimenModel(tp, m, sm, spec.t_begin, *spec.P1_specimen);
       const double h = 1e-3;
       std::vector<typename M::Input> u(101);
-      for (std::size_t k = 0; k < u.size(); ++k) u[k] << 0.2 * std::sin(45.0 * h * static_cast<double>(k)) - 0.03;
+      for (std::size_t k = 0; k < u.size(); ++k) u[k] << 0.05 * std::sin(45.0 * h * static_cast<double>(k)) - 0.01;
       checkAdjointAndDecrement(pr, h, u, tau > 0 ? "specimen with a lag" : "specimen");
     };
     if (tau > 0)

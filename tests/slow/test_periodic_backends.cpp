@@ -151,13 +151,17 @@ TEST(PeriodicBackends, DiscreteFiguresConvergeToTheCvodesOnes) {
       o.pronto.discrete.step = step;
       const PeriodicRun r = solvePeriodic(hp, o);
       ASSERT_TRUE(r.converged()) << toString(r.status) << ": " << r.message;
-      if (method == PeriodicMethod::Newton) EXPECT_TRUE(r.periodic.sensitivity.newton) << "h = " << step;
+      if (method == PeriodicMethod::Newton) {
+        EXPECT_TRUE(r.periodic.sensitivity.newton) << "h = " << step;
+      }
       const double dx = (r.x0 - ref.x0).cwiseQuotient(amplitude).cwiseAbs().maxCoeff();
       const double dJ = std::abs(objective(r) - objective(ref)) / objective(ref);
       std::printf("h %.3g ms: x0 [%.6f, %.6f] (CVODES [%.6f, %.6f]) rel %.2e, objective rel %.2e\n", 1e3 * step,
                   r.x0(0), r.x0(1), ref.x0(0), ref.x0(1), dx, dJ);
       // until both are at the reference's own accuracy (CVODES at rtol 1e-12: about 3e-8)
-      if (previous > 1e-7) EXPECT_LT(dx, 0.5 * previous) << "x0 converges as h is refined";
+      if (previous > 1e-7) {
+        EXPECT_LT(dx, 0.5 * previous) << "x0 converges as h is refined";
+      }
       previous = dx;
       if (step == 2.5e-5) {
         EXPECT_LT(dx, 1e-6);

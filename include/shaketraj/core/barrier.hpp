@@ -70,7 +70,7 @@ struct BarrierOptions {
   /// starts at this weight, with the threshold delta_min (it may cross the bounds it lies
   /// on: a scaled optimum does), the later stages as usual, the last one exact. Default
   /// 1e-5, one stage before epsilon_min: on El Centro x 2.5 (10 s), a start from the optimum
-  /// at 1 % less takes 9 iterations where one from epsilon0 takes 23 (docs/performance.md).
+  /// at 1 % less takes 17 iterations where one from epsilon0 takes 25 (docs/algorithms.md).
   /// 0: a warm start runs the stages of a cold one.
   double warm_start_epsilon = 1e-5;
 };

@@ -17,8 +17,8 @@ namespace shaketraj {
 
 /// A table read from YAML.
 struct TableConfig {
-  std::string name;    ///< free text; empty when not given
-  TableParams params;  ///< validated parameters (with the job's specimen, when it has one)
+  std::string name;           ///< free text; empty when not given
+  TableParams params;         ///< validated parameters (with the job's specimen, when it has one)
   std::string specimen_name;  ///< the job's specimen's `name`, when it has one
 };
 
@@ -33,8 +33,8 @@ struct TableConfig {
 /// and impossible values (mass <= 0, frequency <= 0, damping < 0 or >= 1) raise InputError
 /// naming the file, line and key.
 struct SpecimenConfig {
-  std::string name;        ///< free text; empty when not given
-  SpecimenParams params;   ///< validated modes
+  std::string name;       ///< free text; empty when not given
+  SpecimenParams params;  ///< validated modes
 };
 
 /// Reads a table file, or a job file's table and specimen (its `table:` and `specimen:` blocks;

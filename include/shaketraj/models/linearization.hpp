@@ -42,10 +42,10 @@ TableLinearization linearizeAtMidStroke(const TableParams& p);
 /// then each specimen mode's (y_i, z_i) (docs/models.md, "The specimen"); the states in the
 /// order of the table models (models/table_model.hpp), the input the spool or its command.
 struct TestSystemLinearization {
-  Eigen::MatrixXd A;           ///< x' = A x + B u
-  Eigen::VectorXd B;           ///< [SI]
-  Eigen::RowVectorXd accel;    ///< the table's acceleration a = accel x [m/s^2]
-  int table_states = 4;        ///< 4, or 5 with the spool lag; the modes follow
+  Eigen::MatrixXd A;         ///< x' = A x + B u
+  Eigen::VectorXd B;         ///< [SI]
+  Eigen::RowVectorXd accel;  ///< the table's acceleration a = accel x [m/s^2]
+  int table_states = 4;      ///< 4, or 5 with the spool lag; the modes follow
 };
 
 /// The linearisation above (the parameters must be valid).

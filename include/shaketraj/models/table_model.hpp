@@ -37,7 +37,8 @@ inline std::string specimenStepProblem(const SpecimenParams& specimen, double st
     const double f = specimen.modes[i].frequency, largest = 1.0 / (steps_per_period * f);
     if (step > largest * (1.0 + 1e-12)) {
       char b[240];
-      std::snprintf(b, sizeof b, "mode %zu at %.4g Hz needs a step of at most %.4g ms (%g steps per period); the step is %.4g ms",
+      std::snprintf(b, sizeof b,
+                    "mode %zu at %.4g Hz needs a step of at most %.4g ms (%g steps per period); the step is %.4g ms",
                     i + 1, f, 1e3 * largest, steps_per_period, 1e3 * step);
       return b;
     }

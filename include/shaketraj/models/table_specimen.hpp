@@ -84,8 +84,9 @@ class SpecimenTableModel {
     for (int i = 0; i < N; ++i) F += k_[i] * x(nb + 2 * i) + c_[i] * x(nb + 2 * i + 1);
     return F;
   }
-  /// The platen's acceleration a = (Ap dP + F) / Mt [m/s^2].
-  S tableAcceleration(const State& x) const { return inv_mt_ * (params().Ap * x(2) + specimenForce(x)); }
+  /// The platen's acceleration a = (Ap dP + F) / Mt [m/s^2], evaluated as calc's f(1): the
+  /// table's (Ap / Mt) dP, then F / Mt.
+  S tableAcceleration(const State& x) const { return (params().Ap / params().Mt) * x(2) + inv_mt_ * specimenForce(x); }
   /// The gradient of tableAcceleration over x (it is linear in x).
   Eigen::Matrix<double, 1, nx> tableAccelerationGradient() const {
     Eigen::Matrix<double, 1, nx> g = Eigen::Matrix<double, 1, nx>::Zero();

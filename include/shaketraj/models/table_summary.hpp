@@ -20,16 +20,16 @@ struct ModalFrequency {
 
 /// Capacities and modal data of a table.
 struct TableSummary {
-  double oil_column_hz = 0;         ///< oil-column natural frequency at mid-stroke [Hz]
-  double oil_column_damping = 0;    ///< its damping ratio [-]
+  double oil_column_hz = 0;                           ///< oil-column natural frequency at mid-stroke [Hz]
+  double oil_column_damping = 0;                      ///< its damping ratio [-]
   std::array<std::complex<double>, 4> eigenvalues{};  ///< eq. 11 linearisation [1/s]
-  double no_load_flow = 0;          ///< flow at full opening with no load [m^3/s]
-  double no_load_velocity = 0;      ///< table speed at that flow [m/s]
-  double force_capacity = 0;        ///< Ap (Ps - Pr) [N]
-  double max_bare_acceleration = 0; ///< force capacity / Mt [m/s^2]
-  double stroke = 0;                ///< total stroke 2 x0 [m]
-  double valve_gain = 0;            ///< e of eq. 11: dP1'/du at mid-stroke [Pa/(m s)]
-  double laminar_slope = 0;         ///< c of eq. 11 [1/s]
+  double no_load_flow = 0;                            ///< flow at full opening with no load [m^3/s]
+  double no_load_velocity = 0;                        ///< table speed at that flow [m/s]
+  double force_capacity = 0;                          ///< Ap (Ps - Pr) [N]
+  double max_bare_acceleration = 0;                   ///< force capacity / Mt [m/s^2]
+  double stroke = 0;                                  ///< total stroke 2 x0 [m]
+  double valve_gain = 0;                              ///< e of eq. 11: dP1'/du at mid-stroke [Pa/(m s)]
+  double laminar_slope = 0;                           ///< c of eq. 11 [1/s]
   /// The whole test system's mid-stroke linearisation (linearizeTestSystem: the table, the
   /// spool lag if any, the specimen's modes): its eigenvalues [1/s], largest imaginary part
   /// first, each complex pair once (positive imaginary part).
@@ -41,7 +41,7 @@ struct TableSummary {
   /// the table's acceleration, lowest first (with a specimen, near its fixed-base modes: its
   /// anti-resonances).
   std::vector<ModalFrequency> anti_resonances;
-  double total_moving_mass = 0;     ///< Mt plus the specimen's modal masses [kg]
+  double total_moving_mass = 0;  ///< Mt plus the specimen's modal masses [kg]
 };
 
 /// Computes the summary of a table (the parameters must be valid).

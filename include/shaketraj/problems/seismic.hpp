@@ -100,7 +100,7 @@ struct SeismicResult {
   /// With a spool lag (table.valve_tau > 0; problems/seismic_valve.hpp): the spool command,
   /// the drive, on the solution grid [m]; empty without one (the spool is the drive).
   std::vector<double> command;
-  std::vector<double> accel_desired;   ///< a_c on the grid [m/s^2]
+  std::vector<double> accel_desired;  ///< a_c on the grid [m/s^2]
   /// The table's acceleration on the grid, (Ap dP + F)/Mt with F the specimen's force (0
   /// without one) [m/s^2].
   std::vector<double> accel_achieved;

@@ -53,11 +53,11 @@ class SpecimenMotion {
   using Vec8 = Eigen::Matrix<double, 8, 1>;
   struct Mode {
     double omega = 0, zeta = 0, k = 0, c = 0;
-    Mat8 G;                        // generator of (w, omega y, z)
-    double G_norm1 = 0;            // its induced 1-norm
-    int sub = 1;                   // S: sub-intervals of one sample interval in `table`
-    std::vector<Mat8> table;       // exp(G j dt / S), j = 0..S
-    std::vector<double> y, z;      // on the record grid
+    Mat8 G;                    // generator of (w, omega y, z)
+    double G_norm1 = 0;        // its induced 1-norm
+    int sub = 1;               // S: sub-intervals of one sample interval in `table`
+    std::vector<Mat8> table;   // exp(G j dt / S), j = 0..S
+    std::vector<double> y, z;  // on the record grid
   };
   Vec8 propagate(const Mode& m, const Vec8& v, double tau) const;
 

@@ -232,7 +232,7 @@ FixedPointResult<Model> solvePeriodicFixedPoint(const TrackingProblem<Model>& pr
     };
     if (!v.converged()) {
       finish(v.status == PeriodMapStatus::NoSensitivity ? FixedPointStatus::SensitivityFailed
-                                                         : FixedPointStatus::SolverFailed,
+                                                        : FixedPointStatus::SolverFailed,
              v.message);
       report();
       break;

@@ -36,17 +36,23 @@ extern template Solution<HybridPressureModel<double>> solvePronto(const Tracking
                                                                   const ProntoSolverOptions&,
                                                                   const Solution<HybridPressureModel<double>>*);
 // The table carrying a specimen (src/solvers/pronto_specimen_*.cpp, one model per file).
-extern template Solution<SpecimenTableModel<ShaketableModel<double>, 1>> solvePronto(const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 1>>&,
-                                                const ProntoSolverOptions&, const Solution<SpecimenTableModel<ShaketableModel<double>, 1>>*);
-extern template Solution<SpecimenTableModel<ShaketableModel<double>, 2>> solvePronto(const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 2>>&,
-                                                const ProntoSolverOptions&, const Solution<SpecimenTableModel<ShaketableModel<double>, 2>>*);
-extern template Solution<SpecimenTableModel<ShaketableModel<double>, 3>> solvePronto(const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 3>>&,
-                                                const ProntoSolverOptions&, const Solution<SpecimenTableModel<ShaketableModel<double>, 3>>*);
-extern template Solution<SpecimenTableModel<ShaketableValveModel<double>, 1>> solvePronto(const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, 1>>&,
-                                                const ProntoSolverOptions&, const Solution<SpecimenTableModel<ShaketableValveModel<double>, 1>>*);
-extern template Solution<SpecimenTableModel<ShaketableValveModel<double>, 2>> solvePronto(const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, 2>>&,
-                                                const ProntoSolverOptions&, const Solution<SpecimenTableModel<ShaketableValveModel<double>, 2>>*);
-extern template Solution<SpecimenTableModel<ShaketableValveModel<double>, 3>> solvePronto(const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, 3>>&,
-                                                const ProntoSolverOptions&, const Solution<SpecimenTableModel<ShaketableValveModel<double>, 3>>*);
+extern template Solution<SpecimenTableModel<ShaketableModel<double>, 1>> solvePronto(
+    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 1>>&, const ProntoSolverOptions&,
+    const Solution<SpecimenTableModel<ShaketableModel<double>, 1>>*);
+extern template Solution<SpecimenTableModel<ShaketableModel<double>, 2>> solvePronto(
+    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 2>>&, const ProntoSolverOptions&,
+    const Solution<SpecimenTableModel<ShaketableModel<double>, 2>>*);
+extern template Solution<SpecimenTableModel<ShaketableModel<double>, 3>> solvePronto(
+    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 3>>&, const ProntoSolverOptions&,
+    const Solution<SpecimenTableModel<ShaketableModel<double>, 3>>*);
+extern template Solution<SpecimenTableModel<ShaketableValveModel<double>, 1>> solvePronto(
+    const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, 1>>&, const ProntoSolverOptions&,
+    const Solution<SpecimenTableModel<ShaketableValveModel<double>, 1>>*);
+extern template Solution<SpecimenTableModel<ShaketableValveModel<double>, 2>> solvePronto(
+    const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, 2>>&, const ProntoSolverOptions&,
+    const Solution<SpecimenTableModel<ShaketableValveModel<double>, 2>>*);
+extern template Solution<SpecimenTableModel<ShaketableValveModel<double>, 3>> solvePronto(
+    const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, 3>>&, const ProntoSolverOptions&,
+    const Solution<SpecimenTableModel<ShaketableValveModel<double>, 3>>*);
 
 }  // namespace shaketraj

@@ -686,9 +686,9 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
               else
                 lmin = Eigen::SelfAdjointEigenSolver<MatU>(0.5 * (Wuu + Wuu.transpose())).eigenvalues().minCoeff();
               const double curv = lmin / (StepMap::kEndInputShare * rmin);
-              return second_weight * std::clamp((curv - po_.newton_blend_low) /
-                                                     (po_.newton_blend_high - po_.newton_blend_low),
-                                                 0.0, 1.0);
+              return second_weight *
+                     std::clamp((curv - po_.newton_blend_low) / (po_.newton_blend_high - po_.newton_blend_low), 0.0,
+                                1.0);
             },
             W);
         if (second && theta < 1.0) ++faded_;
