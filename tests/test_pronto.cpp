@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "shaketraj/core/riccati.hpp"
 #include "shaketraj/models/building.hpp"
@@ -247,4 +249,21 @@ TEST(Pronto, LinearQuadraticProblemSolvedInOneStep) {
   RecordProperty("report", sol.summary.fullReport());
   EXPECT_TRUE(sol.summary.converged()) << sol.summary.fullReport();
   EXPECT_LT(it[1].decrement, 1e-8 * it[0].decrement);
+}
+
+// A progress that throws stops the solve on either back end, and its exception reaches the
+// caller (core/progress.hpp).
+TEST(Pronto, ThrowingProgressStopsTheSolve) {
+  const Model m(referenceTableA());
+  const TrackingProblem<Model> pr = makeProblem(m, 1.0);
+  for (const ProntoBackend backend : {ProntoBackend::Discrete, ProntoBackend::Continuous}) {
+    ProntoSolverOptions o;
+    o.backend = backend;
+    int lines = 0;
+    o.driver.progress = [&lines](const std::string&) {
+      if (++lines == 2) throw std::domain_error("stop");
+    };
+    EXPECT_THROW(solvePronto(pr, o), std::domain_error);
+    EXPECT_EQ(lines, 2);
+  }
 }

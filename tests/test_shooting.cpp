@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 #include "shaketraj/core/riccati.hpp"
 #include "shaketraj/models/linearization.hpp"
@@ -165,4 +167,18 @@ TEST(Shooting, NloptAgreesWithProntoOnASmoothMotion) {
   EXPECT_LT(std::sqrt(du / uu), 0.01);
   EXPECT_TRUE(sol.summary.active.empty()) << "no bound is near here";
   EXPECT_GT(sol.summary.nlopt->gradient_evaluations, 0);
+}
+
+// A progress that throws stops the solve, and its exception reaches the caller
+// (core/progress.hpp): NLopt is stopped first, nothing unwinds through its C frames.
+TEST(Shooting, ThrowingProgressStopsTheSolve) {
+  const Model m(referenceTableA());
+  const TrackingProblem<Model> pr = smoothProblem(m, 0.3);
+  ShootingOptions so;
+  int lines = 0;
+  so.progress = [&lines](const std::string&) {
+    if (++lines == 3) throw std::domain_error("stop");
+  };
+  EXPECT_THROW(solveByShooting(pr, so), std::domain_error);
+  EXPECT_EQ(lines, 3);
 }

@@ -5,6 +5,8 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 #include "shaketraj/core/riccati.hpp"
 #include "shaketraj/models/linearization.hpp"
@@ -200,4 +202,18 @@ TEST(Transcription, IpoptAgreesWithProntoOnASmoothMotion) {
   ASSERT_TRUE(sol.summary.ipopt.has_value());
   EXPECT_GT(sol.summary.ipopt->iterations, 0);
   EXPECT_GT(sol.summary.evaluations, sol.summary.ipopt->iterations);  // at least one objective evaluation per iteration
+}
+
+// A progress that throws stops the solve, and its exception reaches the caller
+// (core/progress.hpp), not Ipopt's own handler of exceptions (a failed solve).
+TEST(Transcription, ThrowingProgressStopsTheSolve) {
+  const Model m(referenceTableA());
+  const TrackingProblem<Model> pr = smoothProblem(m, 0.5, Bounds::Table);
+  TranscriptionOptions to;
+  int lines = 0;
+  to.progress = [&lines](const std::string&) {
+    if (++lines == 3) throw std::domain_error("stop");
+  };
+  EXPECT_THROW(solveByTranscription(pr, to), std::domain_error);
+  EXPECT_EQ(lines, 3);
 }

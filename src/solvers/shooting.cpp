@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <memory>
 #include <stdexcept>
 
@@ -243,8 +244,19 @@ struct ShootingProblem {
     return g.cost;
   }
 
+  /// What an evaluation threw (a progress that stops the solve, core/progress.hpp): NLopt is
+  /// stopped and solveByShooting rethrows it, so nothing unwinds through NLopt's C frames.
+  std::exception_ptr stopped_by;
   static double callback(unsigned, const double* z, double* grad, void* data) {
-    return static_cast<ShootingProblem*>(data)->evaluate(z, grad);
+    auto* sp = static_cast<ShootingProblem*>(data);
+    if (sp->stopped_by) return HUGE_VAL;  // stopping: NLopt may ask once more, nothing is evaluated
+    try {
+      return sp->evaluate(z, grad);
+    } catch (...) {
+      sp->stopped_by = std::current_exception();
+      nlopt_force_stop(sp->opt);
+      return HUGE_VAL;
+    }
   }
 };
 
@@ -422,6 +434,7 @@ Solution<Model> shoot(const TrackingProblem<Model>& problem, const ShootingOptio
       if (o.rescale_factor > 0) nlopt_set_stopval(h.p, o.rescale_factor * sp.adjoint.cost_scale);
       double fmin = 0.0;
       r = nlopt_optimize(h.p, z.data(), &fmin);
+      if (sp.stopped_by) std::rethrow_exception(sp.stopped_by);
       if (r != NLOPT_STOPVAL_REACHED || sp.integrator_failed || sp.best_z.size() != static_cast<Eigen::Index>(n)) break;
       z.assign(sp.best_z.data(), sp.best_z.data() + n);
       ++sp.restarts;

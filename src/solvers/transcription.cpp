@@ -6,6 +6,7 @@
 #include <IpTNLP.hpp>
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <stdexcept>
 
 namespace shaketraj {
@@ -104,7 +105,12 @@ class TranscriptionNlp final : public Ipopt::TNLP {
       std::snprintf(b, sizeof b,
                     "ipopt: iter %3d  objective %.12g  inf_pr %.2e  inf_du %.2e  mu %.1e  step %.4f  %.2fs", iter, obj,
                     inf_pr, inf_du, mu, alpha_pr, time_s);
-      o_.progress(b);
+      try {
+        o_.progress(b);
+      } catch (...) {  // a progress that throws stops the solve (core/progress.hpp), not inside Ipopt
+        stopped_by_ = std::current_exception();
+        return false;
+      }
     }
     return true;
   }
@@ -117,6 +123,7 @@ class TranscriptionNlp final : public Ipopt::TNLP {
 
   Eigen::VectorXd z_;
   double objective_ = 0.0;
+  std::exception_ptr stopped_by_;  ///< what the progress threw (the solve then stops)
 
  private:
   Transcription& tr_;
@@ -185,6 +192,7 @@ Solution<Model> solveByTranscription(const TrackingProblem<Model>& problem, cons
   if (o.derivative_test) app->Options()->SetStringValue("derivative_test", "second-order");
   Ipopt::ApplicationReturnStatus st = app->Initialize();
   if (st == Ipopt::Solve_Succeeded) st = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+  if (nlp->stopped_by_) std::rethrow_exception(nlp->stopped_by_);
   sum.status = statusOf(st, sum.message);
   if (Ipopt::IsValid(app->Statistics())) {
     double dual = 0, primal = 0, compl_ = 0, kkt = 0;

@@ -12,7 +12,9 @@ namespace shaketraj {
 /// `progress`, for the lines of that solver or run; a run that calls other solvers leaves
 /// the progress in their options as it finds it (the lines of a PRONTO solve inside a
 /// periodic run go to PeriodicSolveOptions::pronto.driver.progress). It is called on the
-/// solving thread.
+/// solving thread. It may throw to stop the run: the exception reaches the caller of the
+/// solver or run (Ipopt and NLopt are stopped and it is rethrown after them, never through
+/// their frames).
 using ProgressFn = std::function<void(const std::string&)>;
 
 }  // namespace shaketraj
