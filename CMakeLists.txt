@@ -4,10 +4,18 @@ project(shaketraj VERSION 0.1.0 LANGUAGES C CXX
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
-option(SHAKETRAJ_BUILD_TESTS "Build the GoogleTest suite" ON)
+# A fresh build by `pip install .` (scikit-build-core defines SKBUILD) builds the Python
+# module only; a build directory configured before keeps its choices.
+if(DEFINED SKBUILD)
+  set(_shaketraj_extras OFF)
+else()
+  set(_shaketraj_extras ON)
+endif()
+option(SHAKETRAJ_BUILD_TESTS "Build the GoogleTest suite" ${_shaketraj_extras})
 option(SHAKETRAJ_BUILD_APPS "Build the shaketraj command-line tool" ON)
-option(SHAKETRAJ_BUILD_BENCH "Build the benchmarks" ON)
-option(SHAKETRAJ_BUILD_EXAMPLES "Build the embedding example (examples/lab_loop)" ON)
+option(SHAKETRAJ_BUILD_BENCH "Build the benchmarks" ${_shaketraj_extras})
+option(SHAKETRAJ_BUILD_EXAMPLES "Build the embedding example (examples/lab_loop)" ${_shaketraj_extras})
+option(SHAKETRAJ_PYTHON "Build the Python module (python/, docs/python.md; needs nanobind)" OFF)
 option(SHAKETRAJ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SHAKETRAJ_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; implies coverage instrumentation)" OFF)
 
@@ -98,4 +106,11 @@ endif()
 if(SHAKETRAJ_FUZZ OR SHAKETRAJ_BUILD_TESTS)
   enable_testing()
   add_subdirectory(fuzz)
+endif()
+# After enable_testing(): its pytest run is a ctest test (label python).
+if(SHAKETRAJ_PYTHON)
+  if(NOT SHAKETRAJ_BUILD_APPS)
+    message(FATAL_ERROR "SHAKETRAJ_PYTHON needs SHAKETRAJ_BUILD_APPS (the module links the runners of apps/)")
+  endif()
+  add_subdirectory(python)
 endif()
