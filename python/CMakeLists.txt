@@ -1,7 +1,8 @@
 # The Python package shaketraj (docs/python.md): the extension shaketraj._core (src/) over
-# the library and the runners, the package's Python files (shaketraj/) and its type stubs.
+# the library and the runners, the package's Python files (shaketraj/), its type stubs, and
+# its pytest run (tests/, ctest label `python`).
 #
-# The package is staged in <build>/python/shaketraj (PYTHONPATH=<build>/python imports it);
+# The package is staged in <build>/python/shaketraj (the ctest run imports it from there);
 # `pip install .` installs the component `python` of this project into the wheel.
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
@@ -42,3 +43,19 @@ nanobind_add_stub(shaketraj_python_stub MODULE _core OUTPUT ${SHAKETRAJ_PYTHON_S
 install(TARGETS shaketraj_python LIBRARY DESTINATION shaketraj COMPONENT python EXCLUDE_FROM_ALL)
 install(FILES ${SHAKETRAJ_PYTHON_FILES} ${SHAKETRAJ_PYTHON_STAGE}/_core.pyi DESTINATION shaketraj
         COMPONENT python EXCLUDE_FROM_ALL)
+
+# The pytest run: the staged package against the CLI built here (tests/conftest.py).
+if(SHAKETRAJ_BUILD_TESTS AND SHAKETRAJ_BUILD_APPS)
+  execute_process(COMMAND "${Python_EXECUTABLE}" -c "import pytest, numpy, pyrotd"
+                  RESULT_VARIABLE _pytest_found OUTPUT_QUIET ERROR_QUIET)
+  if(_pytest_found EQUAL 0)
+    add_test(NAME python COMMAND "${Python_EXECUTABLE}" -m pytest -q -p no:cacheprovider
+                                 ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+    set_tests_properties(python PROPERTIES
+      LABELS python TIMEOUT 600 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+      ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};SHAKETRAJ_CLI=$<TARGET_FILE:shaketraj_cli>;MPLBACKEND=Agg")
+  else()
+    message(WARNING "SHAKETRAJ_PYTHON: ${Python_EXECUTABLE} lacks pytest, numpy or pyrotd: no ctest `python` "
+                    "(scripts/setup.sh --python installs them)")
+  endif()
+endif()
