@@ -1,18 +1,23 @@
 #!/usr/bin/env bash
 # Installs the Debian packages shaketraj needs (idempotent: quick when all are there),
 # then configures and builds in build/ (Release).
-# Usage: scripts/setup.sh [build-dir] [--test-tools] [--target T]
+# Usage: scripts/setup.sh [build-dir] [--test-tools] [--python] [--target T]
 #   --test-tools  also installs what only the test command needs: clang with its
 #                 sanitizer and libFuzzer runtimes (the sanitizer + fuzz build).
+#   --python      also makes <build-dir>/venv (python3 from the PATH) with
+#                 python/requirements-dev.txt and builds the Python module in the same
+#                 build (SHAKETRAJ_PYTHON, docs/python.md).
 #   --target T    builds target T only (e.g. shaketraj_cli); default: every target.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=build
 TEST_TOOLS=0
+PYTHON=0
 TARGETS=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --test-tools) TEST_TOOLS=1 ;;
+    --python) PYTHON=1 ;;
     --target)
       [ $# -ge 2 ] || { echo "setup: --target needs a target name" >&2; exit 2; }
       TARGETS+=(--target "$2"); shift ;;
@@ -28,6 +33,8 @@ PACKAGES=(build-essential cmake ninja-build pkg-config
 # clang 14 (Debian 12) with libFuzzer (libclang-rt-14-dev) and OpenMP (SUNDIALS' CMake
 # package asks for it).
 [ "$TEST_TOOLS" = 1 ] && PACKAGES+=(clang libclang-rt-14-dev libomp-14-dev)
+# The Python module's headers and a virtual environment for it (docs/python.md).
+[ "$PYTHON" = 1 ] && PACKAGES+=(python3-dev python3-venv python3-pip)
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -39,7 +46,17 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
+# The Python module's build and test tools in a virtual environment (Debian's Python is
+# externally managed, PEP 668); the module is then built with the rest.
+PYTHON_ARGS=()
+if [ "$PYTHON" = 1 ]; then
+  VENV="$BUILD_DIR/venv"
+  [ -x "$VENV/bin/python" ] || python3 -m venv "$VENV"
+  "$VENV/bin/python" -m pip install -q --disable-pip-version-check -r python/requirements-dev.txt
+  PYTHON_ARGS=(-DSHAKETRAJ_PYTHON=ON "-DPython_EXECUTABLE=$(cd "$VENV/bin" && pwd)/python")
+fi
+
 # The test executables share one precompiled GoogleTest + Eigen header (this build does not
 # use ccache, which would not cache them; docs/performance.md#build-and-ci).
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSHAKETRAJ_TEST_PCH=ON
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSHAKETRAJ_TEST_PCH=ON "${PYTHON_ARGS[@]}"
 cmake --build "$BUILD_DIR" -j"$(nproc)" "${TARGETS[@]}"
