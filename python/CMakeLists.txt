@@ -51,8 +51,9 @@ if(SHAKETRAJ_BUILD_TESTS AND SHAKETRAJ_BUILD_APPS)
   if(_pytest_found EQUAL 0)
     add_test(NAME python COMMAND "${Python_EXECUTABLE}" -m pytest -q -p no:cacheprovider
                                  ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+    # COST: started first by a parallel ctest (15 s on one core), not left as the tail.
     set_tests_properties(python PROPERTIES
-      LABELS python TIMEOUT 600 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+      LABELS python TIMEOUT 600 COST 100 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
       ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};SHAKETRAJ_CLI=$<TARGET_FILE:shaketraj_cli>;MPLBACKEND=Agg")
   else()
     message(WARNING "SHAKETRAJ_PYTHON: ${Python_EXECUTABLE} lacks pytest, numpy or pyrotd: no ctest `python` "
