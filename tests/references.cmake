@@ -6,7 +6,8 @@
 #    data beside the repository (../shared, SHAKETRAJ_SHARED_DATA_DIR);
 #  - a link to a docs/ page that does not exist, or to a section (#anchor) the page does not
 #    have: `docs/<page>.md[#anchor]` anywhere, and `(<page>.md[#anchor])` inside docs/.
-# Scanned: include/, src/, apps/, tests/, docs/, data/ and README.md (this file excepted).
+# Scanned: include/, src/, apps/, python/, examples/, tests/, docs/, data/ and README.md
+# (this file excepted).
 # The list of failing files comes last.
 #
 # Usage: cmake -DSOURCE_DIR=<repository> -P tests/references.cmake
@@ -20,8 +21,10 @@ set(_doclink "docs/([a-z0-9_]+\\.md)(#[a-z0-9_-]+)?")
 set(_mdlink "\\]\\(([a-z0-9_]+\\.md)(#[a-z0-9_-]+)?\\)")
 
 file(GLOB_RECURSE _files LIST_DIRECTORIES false RELATIVE "${SOURCE_DIR}"
-     "${SOURCE_DIR}/include/*" "${SOURCE_DIR}/src/*" "${SOURCE_DIR}/apps/*" "${SOURCE_DIR}/tests/*"
+     "${SOURCE_DIR}/include/*" "${SOURCE_DIR}/src/*" "${SOURCE_DIR}/apps/*" "${SOURCE_DIR}/python/*"
+     "${SOURCE_DIR}/examples/*" "${SOURCE_DIR}/tests/*"
      "${SOURCE_DIR}/docs/*" "${SOURCE_DIR}/data/*")
+list(FILTER _files EXCLUDE REGEX "__pycache__/")  # Python's bytecode caches beside the sources
 list(APPEND _files README.md)
 list(REMOVE_ITEM _files tests/references.cmake)
 list(SORT _files)
