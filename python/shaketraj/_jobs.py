@@ -104,6 +104,13 @@ def _message_problem(e: InputError) -> str:
     return message[len(prefix) :] if message.startswith(prefix) else message
 
 
+def _unplaced(e: InputError) -> InputError:
+    """`e` without the "<input>: " of a message that names no file (a keyword argument's)."""
+    if e.file:
+        return e
+    return InputError(_message_problem(e) if not e.key else f"'{e.key}': {_message_problem(e)}", "", 0, e.key)
+
+
 def _from_array_record(e: InputError, record_file: str) -> InputError:
     """An error of the record reader on the arrays' file, named by the record's keys."""
     key = {"time": "record.t", "": "record.a"}.get(e.key, f"record.{e.key}")
@@ -119,7 +126,10 @@ def core_job(job: JobLike, *, records: bool = True) -> Iterator[_core.Job]:
     j = _core.Job()
     if isinstance(job, (str, os.PathLike)):
         j.path = os.fspath(job)
-        yield j
+        try:
+            yield j
+        except InputError as e:
+            raise _unplaced(e) from None
         return
     if not isinstance(job, Mapping):
         raise InputError(
@@ -145,7 +155,7 @@ def core_job(job: JobLike, *, records: bool = True) -> Iterator[_core.Job]:
                 raise _from_array_record(e, record_file) from None
             if e.file == DICT_ORIGIN and e.line > 0:
                 raise _fail(e.key, _message_problem(e)) from None
-            raise
+            raise _unplaced(e) from None
 
 
 def finite(value: Any, key: str) -> float:

@@ -103,7 +103,7 @@ def test_what_is_not_a_job_is_an_input_error() -> None:
 
 
 def test_keyword_arguments_are_checked() -> None:
-    with pytest.raises(shaketraj.InputError, match="unknown method 'fastest'"):
+    with pytest.raises(shaketraj.InputError, match="^'method': unknown method 'fastest'"):
         shaketraj.periodic("data/hybrid.yaml", method="fastest")
     with pytest.raises(shaketraj.InputError, match="noise_seed"):
         shaketraj.emulate("data/identify/emulate.yaml", noise_seed=-1)
