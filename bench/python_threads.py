@@ -54,9 +54,14 @@ def pair(job: dict, cpu: list) -> None:
 
 
 def processes(cli: str, path: str) -> None:
-    runs = [subprocess.Popen([cli, "solve", path, "-q", "--no-plot", "-o", f"{path}.out{i}"], stdout=subprocess.DEVNULL,
-                             stderr=subprocess.DEVNULL)
-            for i in range(2)]
+    runs = [
+        subprocess.Popen(
+            [cli, "solve", path, "-q", "--no-plot", "-o", f"{path}.out{i}"],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        for i in range(2)
+    ]
     for r in runs:
         r.wait()
 
@@ -77,13 +82,21 @@ def main() -> None:
         with tempfile.TemporaryDirectory() as d:
             path = os.path.join(d, "job.yaml")
             with open(path, "w") as f:
-                json.dump(dict(job, table=os.path.abspath(job["table"]),
-                               record=dict(job["record"], path=os.path.abspath(job["record"]["path"]))), f)
+                json.dump(
+                    dict(
+                        job,
+                        table=os.path.abspath(job["table"]),
+                        record=dict(job["record"], path=os.path.abspath(job["record"]["path"])),
+                    ),
+                    f,
+                )
             rows.append(("two CLI processes", [wall(lambda: processes(args.cli, path)) for _ in range(args.repeat)]))
     for name, times in rows:
         print(f"{name:20s} min {min(times):.3f} s  median {statistics.median(times):.3f} s  max {max(times):.3f} s")
-    print(f"ratio of the medians {statistics.median(two) / statistics.median(one):.2f}, "
-          f"parallelism of the pairs {sum(cpu) / sum(two):.2f}, load average {os.getloadavg()[0]:.2f}")
+    print(
+        f"ratio of the medians {statistics.median(two) / statistics.median(one):.2f}, "
+        f"parallelism of the pairs {sum(cpu) / sum(two):.2f}, load average {os.getloadavg()[0]:.2f}"
+    )
     if args.cli:
         print(f"two threads / two processes (medians) {statistics.median(two) / statistics.median(rows[2][1]):.2f}")
 

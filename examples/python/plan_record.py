@@ -54,8 +54,10 @@ def main() -> None:
         print(e)
         plan = e.result
     s = plan.summary
-    print(f"{plan.status}: objective {plan.objective:.4g} s, rms acceleration error {s['rms_accel_error']:.3g} m/s^2, "
-          f"max |u| {1e3 * s['max_abs_u']:.3f} mm, max |x| {1e3 * s['max_abs_x']:.1f} mm")
+    print(
+        f"{plan.status}: objective {plan.objective:.4g} s, rms acceleration error {s['rms_accel_error']:.3g} m/s^2, "
+        f"max |u| {1e3 * s['max_abs_u']:.3f} mm, max |x| {1e3 * s['max_abs_x']:.1f} mm"
+    )
     for path in plan.write(plot=False):
         print("wrote", path)
 

@@ -136,7 +136,9 @@ def emulate(job: JobLike, *, noise_seed: Optional[int] = None) -> EmulateResult:
     seed = None
     if noise_seed is not None:
         if isinstance(noise_seed, bool) or not isinstance(noise_seed, (int, np.integer)) or not 0 <= noise_seed < 2**64:
-            raise InputError(f"'noise_seed': expected a whole number in [0, 2^64), got {noise_seed!r}", key="noise_seed")
+            raise InputError(
+                f"'noise_seed': expected a whole number in [0, 2^64), got {noise_seed!r}", key="noise_seed"
+            )
         seed = int(noise_seed)
     with core_job(job, records=False) as j:
         run = _core.emulate(j, seed)

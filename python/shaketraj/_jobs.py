@@ -54,7 +54,9 @@ def _plain(value: Any, key: str) -> Any:
         return out
     if isinstance(value, (list, tuple)):
         return [_plain(v, f"{key}[{i}]") for i, v in enumerate(value)]
-    raise _fail(key, f"a {type(value).__name__} is not a job value: expected a number, text, true/false, a list or a dict")
+    raise _fail(
+        key, f"a {type(value).__name__} is not a job value: expected a number, text, true/false, a list or a dict"
+    )
 
 
 def _samples(value: Any, key: str) -> np.ndarray:
@@ -76,7 +78,9 @@ def _array_record(record: Mapping[str, Any], directory: str) -> tuple[dict[str, 
     """The record block for arrays `record` and the text file that holds them."""
     for k in record:
         if k not in ARRAY_RECORD_KEYS:
-            raise _fail(f"record.{k}", "unknown key; a record given as arrays has the keys: " + ", ".join(ARRAY_RECORD_KEYS))
+            raise _fail(
+                f"record.{k}", "unknown key; a record given as arrays has the keys: " + ", ".join(ARRAY_RECORD_KEYS)
+            )
     a = _samples(record["a"], "record.a")
     if "units" not in record:
         raise _fail("record.units", "missing required key: the units of record.a (g, m/s^2 or cm/s^2)")

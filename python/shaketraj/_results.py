@@ -70,7 +70,9 @@ class Result:
         columns = self.columns
         if name in columns:
             return columns[name]
-        raise AttributeError(f"{type(self).__name__} has no attribute or column '{name}' (columns: {', '.join(columns)})")
+        raise AttributeError(
+            f"{type(self).__name__} has no attribute or column '{name}' (columns: {', '.join(columns)})"
+        )
 
     def __dir__(self) -> list[str]:
         return sorted(set(super().__dir__()) | set(self.columns))
@@ -132,7 +134,6 @@ class IterateResult(Result):
     its trajectory.csv (empty when the step failed); the drive files come with `write`."""
 
 
-
 class PeriodicResult(Result):
     """`shaketraj.periodic`: paper Example II (docs/hybrid.md). ``columns``: periodic.csv;
     ``objective``: the running cost of the periodic period; ``sweep``: the columns of
@@ -173,7 +174,6 @@ class EmulateResult(Result):
     def report(self) -> str:
         return f"emulate: {self.summary['samples']} samples"
 
-
     def write(self, directory: Optional[PathLike] = None, *, plot: bool = True) -> list[str]:
         return list(self._run.write("" if directory is None else os.fspath(directory)))
 
@@ -201,7 +201,6 @@ class PrepareResult(Result):
     @cached_property
     def summary(self) -> dict[str, Any]:
         return {f"max_abs_{k}": float(np.max(np.abs(v))) for k, v in self.columns.items() if k != "t"}
-
 
     @cached_property
     def spectra(self) -> dict[str, np.ndarray]:

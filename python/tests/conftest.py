@@ -55,8 +55,13 @@ def read_json(path: Path) -> Any:
 #: data/elcentro.yaml as a dict (paths from the project root).
 ELCENTRO = {
     "table": "data/table_a.yaml",
-    "record": {"path": "data/records/elcentro_1940_ns.csv", "format": "csv", "units": "g", "scale": 1.0,
-               "window": [0, 10]},
+    "record": {
+        "path": "data/records/elcentro_1940_ns.csv",
+        "format": "csv",
+        "units": "g",
+        "scale": 1.0,
+        "window": [0, 10],
+    },
     "prepare": {"Q": [0.156, 0.395], "R": 1.0},
     "weights": {"Q": [1.0e4, 1.0e2, 1.0e-12, 1.0e-12], "R": 1.0e6, "P1": "are"},
     "bounds": {"u_max": 1.5e-3, "stroke": 0.245},

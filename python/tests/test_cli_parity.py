@@ -73,18 +73,19 @@ def test_check_is_the_cli(cli: str, tmp_path: Path) -> None:
     r.write(tmp_path / "module", plot=False)
     # the CLI on the same job, written as the package writes a dict (JSON is YAML)
     (tmp_path / "job.yaml").write_text(__import__("json").dumps(job))
-    p = run_cli(cli, "check", str(tmp_path / "job.yaml"), "-o", str(tmp_path / "cli"), "--no-scale-search",
-                "--no-plot")
+    p = run_cli(cli, "check", str(tmp_path / "job.yaml"), "-o", str(tmp_path / "cli"), "--no-scale-search", "--no-plot")
     assert p.returncode == 0, p.stderr
     cli_summary = read_json(tmp_path / "cli" / "summary.json")
     assert r.passed == (cli_summary["verdict"] == "pass")
     assert without_times(r.summary) == without_times(cli_summary)
     assert_same_columns(r.spectra, tmp_path / "cli" / "spectra.csv")
+
     def untimed(report: str) -> list[str]:
         return [line for line in report.splitlines() if not line.startswith("time ")]
 
     assert untimed((tmp_path / "module" / "report.txt").read_text()) == untimed(
-        (tmp_path / "cli" / "report.txt").read_text())
+        (tmp_path / "cli" / "report.txt").read_text()
+    )
     assert untimed(r.report) == untimed((tmp_path / "cli" / "report.txt").read_text())
 
 
@@ -101,8 +102,17 @@ def test_periodic_is_the_cli(cli: str, tmp_path: Path) -> None:
 def test_emulate_then_identify_is_the_cli(cli: str, tmp_path: Path) -> None:
     emulate_job = {
         "table": "data/identify/true_table.yaml",
-        "drive": {"random": {"duration": 4, "rate_hz": 1000, "f_min": 0.5, "f_max": 40, "rms": 2.25e-4, "fade": 0.5,
-                             "seed": 11}},
+        "drive": {
+            "random": {
+                "duration": 4,
+                "rate_hz": 1000,
+                "f_min": 0.5,
+                "f_max": 40,
+                "rms": 2.25e-4,
+                "fade": 0.5,
+                "seed": 11,
+            }
+        },
         "servo": {"kp": 0.0133},
         "noise": {"fraction": 0.01, "seed": 12},
         "output": {"directory": str(tmp_path / "trial")},
@@ -138,15 +148,31 @@ def test_emulate_then_identify_is_the_cli(cli: str, tmp_path: Path) -> None:
 
 def test_iterate_is_the_cli(cli: str, tmp_path: Path) -> None:
     rec = {"path": "data/records/elcentro_1940_ns.csv", "units": "g", "window": [0, 3]}
-    plan = shaketraj.solve({"table": "data/table_a.yaml", "record": rec, "drive": {"rate": 1000},
-                            "output": {"directory": str(tmp_path / "plan")}})
+    plan = shaketraj.solve(
+        {
+            "table": "data/table_a.yaml",
+            "record": rec,
+            "drive": {"rate": 1000},
+            "output": {"directory": str(tmp_path / "plan")},
+        }
+    )
     plan.write(plot=False)
-    shaketraj.emulate({"table": "data/identify/true_table.yaml", "drive": {"file": str(tmp_path / "plan" / "drive.json")},
-                       "noise": {"fraction": 0.01, "seed": 100},
-                       "output": {"directory": str(tmp_path / "trial")}}).write()
-    job = {"table": "data/table_a.yaml", "record": rec, "drive": str(tmp_path / "plan" / "drive.json"),
-           "measured": {"path": str(tmp_path / "trial" / "measured.csv")}, "iteration": {"method": "model"},
-           "output": {"directory": str(tmp_path / "step")}}
+    shaketraj.emulate(
+        {
+            "table": "data/identify/true_table.yaml",
+            "drive": {"file": str(tmp_path / "plan" / "drive.json")},
+            "noise": {"fraction": 0.01, "seed": 100},
+            "output": {"directory": str(tmp_path / "trial")},
+        }
+    ).write()
+    job = {
+        "table": "data/table_a.yaml",
+        "record": rec,
+        "drive": str(tmp_path / "plan" / "drive.json"),
+        "measured": {"path": str(tmp_path / "trial" / "measured.csv")},
+        "iteration": {"method": "model"},
+        "output": {"directory": str(tmp_path / "step")},
+    }
     r = shaketraj.iterate(job)
     (tmp_path / "step.yaml").write_text(__import__("json").dumps(job))
     p = run_cli(cli, "iterate", str(tmp_path / "step.yaml"), "-o", str(tmp_path / "cli_step"), "-q")
@@ -162,8 +188,16 @@ def test_iterate_is_the_cli(cli: str, tmp_path: Path) -> None:
 
 def test_prepare_is_the_cli(cli: str, tmp_path: Path) -> None:
     r = shaketraj.prepare("data/elcentro.yaml")
-    p = run_cli(cli, "prepare", "-c", "data/elcentro.yaml", "-o", str(tmp_path / "motion.csv"), "--spectra",
-                str(tmp_path / "spectra.csv"))
+    p = run_cli(
+        cli,
+        "prepare",
+        "-c",
+        "data/elcentro.yaml",
+        "-o",
+        str(tmp_path / "motion.csv"),
+        "--spectra",
+        str(tmp_path / "spectra.csv"),
+    )
     assert p.returncode == 0, p.stderr
     assert r.report == p.stdout.split("wrote")[0]
     assert_same_columns(r.columns, tmp_path / "motion.csv")

@@ -34,8 +34,11 @@ def test_an_unknown_key_of_a_dict_is_named() -> None:
 
 def test_an_unknown_key_of_a_file_names_the_file_and_the_line(tmp_path: Path) -> None:
     text = Path("data/elcentro.yaml").read_text().replace("solver: {method: pronto", "solver: {metod: pronto")
-    (tmp_path / "job.yaml").write_text(text.replace("table_a.yaml", str(Path("data/table_a.yaml").resolve()))
-                                       .replace("records/", str(Path("data/records").resolve()) + "/"))
+    (tmp_path / "job.yaml").write_text(
+        text.replace("table_a.yaml", str(Path("data/table_a.yaml").resolve())).replace(
+            "records/", str(Path("data/records").resolve()) + "/"
+        )
+    )
     with pytest.raises(shaketraj.InputError) as e:
         shaketraj.solve(tmp_path / "job.yaml")
     line = next(i for i, l in enumerate(text.splitlines(), 1) if "metod" in l)
@@ -131,8 +134,24 @@ def test_a_numerical_failure_is_a_solve_error_with_the_result() -> None:
 
 def mutations(job: dict, rng: random.Random, count: int):
     """`count` copies of `job`, each with one value replaced by something of another kind."""
-    junk = [None, -1, 0, 1e300, float("nan"), "", "x" * 300, "\udcff", [], [1, 2], {}, {"k": 1}, True, 2**70,
-            np.array([[1.0]]), -0.0]
+    junk = [
+        None,
+        -1,
+        0,
+        1e300,
+        float("nan"),
+        "",
+        "x" * 300,
+        "\udcff",
+        [],
+        [1, 2],
+        {},
+        {"k": 1},
+        True,
+        2**70,
+        np.array([[1.0]]),
+        -0.0,
+    ]
     paths = []
 
     def walk(node, path):

@@ -16,8 +16,14 @@ from conftest import ROOT
 def test_the_example_plans_a_record_and_plots_it(tmp_path: Path) -> None:
     pytest.importorskip("matplotlib")
     env = dict(os.environ, MPLBACKEND="Agg")
-    p = subprocess.run([sys.executable, "examples/python/plan_record.py", "-o", str(tmp_path)], cwd=ROOT, env=env,
-                       capture_output=True, text=True, check=False)
+    p = subprocess.run(
+        [sys.executable, "examples/python/plan_record.py", "-o", str(tmp_path)],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert p.returncode == 0, p.stderr
     assert (tmp_path / "plan.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     summary = json.loads((tmp_path / "summary.json").read_text())
