@@ -557,151 +557,136 @@ std::string IdentificationSummary::fullReport() const {
   return o.str();
 }
 
-IdentificationResult identifyTable(const TableParams& nominal, const MeasuredTrial& trial,
-                                   const std::vector<FitUnknown>& unknowns, const IdentificationOptions& options) {
-  using Status = IdentificationSummary::Status;
-  const auto clock0 = std::chrono::steady_clock::now();
-  checkTrial(trial);
-  if (unknowns.empty()) throw std::invalid_argument("identifyTable: nothing to estimate");
-  for (const double w : options.weights)
-    if (!(w >= 0.0) || !std::isfinite(w)) throw std::invalid_argument("identifyTable: weights must be >= 0");
-  const Unknowns u = prepareUnknowns(nominal, unknowns, options);
-  Fit fit(nominal, trial, u, options);
-  const auto n = static_cast<Eigen::Index>(u.size());
+namespace {
 
-  IdentificationResult res;
-  IdentificationSummary& s = res.summary;
-  s.samples = trial.size();
-  s.substeps = substepsFor(trial.dt, options.max_step);
+using Status = IdentificationSummary::Status;
+
+// The gradient J' r with the components that push an unknown held on its bound out of the
+// box set to zero.
+Eigen::VectorXd projectedGradient(const Evaluation& e, const Eigen::VectorXd& th, const Unknowns& u) {
+  Eigen::VectorXd g = e.J.transpose() * e.r;
+  for (Eigen::Index j = 0; j < g.size(); ++j)
+    if ((th(j) <= u.lo(j) && g(j) > 0.0) || (th(j) >= u.hi(j) && g(j) < 0.0)) g(j) = 0.0;
+  return g;
+}
+
+// The bounded Levenberg-Marquardt iteration (docs/identification.md) from `theta`, whose
+// evaluation `cur` is finite: moves both to the last accepted point and sets s's status,
+// message, iterations, cost and gradient norm.
+void levenbergMarquardt(Fit& fit, const Unknowns& u, const IdentificationOptions& options, Eigen::VectorXd& theta,
+                        Evaluation& cur, IdentificationSummary& s) {
+  const auto n = static_cast<Eigen::Index>(u.size());
   auto say = [&](const std::string& line) {
     if (options.progress) options.progress(line);
   };
-
-  Eigen::VectorXd theta = Eigen::VectorXd::Zero(n);
-  Evaluation cur = fit.evaluate(theta);
-  const Evaluation first = cur;
-  auto projectedGradient = [&](const Evaluation& e, const Eigen::VectorXd& th) {
-    Eigen::VectorXd g = e.J.transpose() * e.r;
-    for (Eigen::Index j = 0; j < n; ++j)
-      if ((th(j) <= u.lo(j) && g(j) > 0.0) || (th(j) >= u.hi(j) && g(j) < 0.0)) g(j) = 0.0;
-    return g;
-  };
-
-  if (!cur.finite) {
-    s.status = Status::IntegratorFailure;
-    s.message = "the simulation at the start is not finite from sample " + std::to_string(cur.sim.failed_at) +
-                " (t = " + format("%.6g", trial.t0 + static_cast<double>(cur.sim.failed_at) * trial.dt) +
-                " s): the table left its stroke or the RK4 step is unstable (lower max_step)";
-  } else {
-    s.initial_cost = cur.cost;
-    double lambda = 0.0, nu = 2.0;
-    {
-      const Eigen::VectorXd diag = (cur.J.transpose() * cur.J).diagonal();
-      lambda = options.initial_damping * std::max(infNorm(diag), std::numeric_limits<double>::min());
-    }
-    bool done = false;
-    Eigen::VectorXd pg = projectedGradient(cur, theta);
-    if (infNorm(pg) <= options.gradient_tolerance * cur.cost) {
-      done = true;
-      s.message = "the start satisfies the gradient test";
-    }
-    int rejections = 0;
-    while (!done && s.iterations < options.max_iterations) {
-      const Eigen::MatrixXd A = cur.J.transpose() * cur.J;
-      const Eigen::VectorXd g = cur.J.transpose() * cur.r;
-      // free unknowns: not held on a bound by the gradient
-      std::vector<Eigen::Index> free;
-      for (Eigen::Index j = 0; j < n; ++j)
-        if (!((theta(j) <= u.lo(j) && g(j) > 0.0) || (theta(j) >= u.hi(j) && g(j) < 0.0))) free.push_back(j);
-      const auto nf = static_cast<Eigen::Index>(free.size());
-      if (nf == 0) {
-        done = true;
-        s.message = "every unknown is held on a bound";
-        break;
-      }
-      Eigen::MatrixXd Af(nf, nf);
-      Eigen::VectorXd gf(nf), Df(nf);
-      const double dmax = infNorm(A.diagonal());
-      for (Eigen::Index a = 0; a < nf; ++a) {
-        gf(a) = g(free[static_cast<std::size_t>(a)]);
-        for (Eigen::Index b = 0; b < nf; ++b)
-          Af(a, b) = A(free[static_cast<std::size_t>(a)], free[static_cast<std::size_t>(b)]);
-        // Marquardt scaling, floored where the data barely see an unknown
-        Df(a) = std::max(Af(a, a), options.rank_tolerance * options.rank_tolerance * dmax);
-      }
-      Eigen::VectorXd step = Eigen::VectorXd::Zero(n);
-      {
-        Eigen::MatrixXd M = Af;
-        M.diagonal() += lambda * Df;
-        const Eigen::VectorXd df = M.ldlt().solve(-gf);
-        for (Eigen::Index a = 0; a < nf; ++a) step(free[static_cast<std::size_t>(a)]) = df(a);
-      }
-      const double big = infNorm(step);
-      if (big > options.max_scaled_step) step *= options.max_scaled_step / big;
-      const Eigen::VectorXd trial_theta = (theta + step).cwiseMax(u.lo).cwiseMin(u.hi);
-      const Eigen::VectorXd d = trial_theta - theta;
-      const double predicted = -(g.dot(d) + 0.5 * d.dot(A * d));
-      if (predicted <= options.cost_tolerance * cur.cost && lambda <= options.initial_damping * dmax) {
-        // even the (nearly) undamped model of the cost promises nothing measurable
-        done = true;
-        s.message = "the predicted cost decrease is below cost_tolerance";
-        break;
-      }
-      Evaluation next = fit.evaluate(trial_theta);
-      const double actual = cur.cost - next.cost;
-      const double rho = (next.finite && predicted > 0.0) ? actual / predicted : -1.0;
-      if (next.finite && rho > options.acceptance_ratio) {
-        ++s.iterations;
-        rejections = 0;
-        const double old_cost = cur.cost;
-        theta = trial_theta;
-        cur = std::move(next);
-        lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
-        nu = 2.0;
-        pg = projectedGradient(cur, theta);
-        char b[200];
-        std::snprintf(b, sizeof b, "identify: iteration %3d  cost %.9g  |step| %.3g  |g| %.3g  lambda %.3g",
-                      s.iterations, cur.cost, infNorm(d), infNorm(pg), lambda);
-        say(b);
-        if (infNorm(d) < options.step_tolerance) {
-          done = true;
-          s.message = "the step is below step_tolerance";
-        } else if (actual < options.cost_tolerance * old_cost) {
-          done = true;
-          s.message = "the cost decrease is below cost_tolerance";
-        } else if (static_cast<double>(cur.r.size()) * actual < options.chi2_tolerance * cur.cost) {
-          done = true;
-          s.message = "the chi^2 decrease is below chi2_tolerance";
-        } else if (infNorm(pg) <= options.gradient_tolerance * cur.cost) {
-          done = true;
-          s.message = "the projected gradient is below gradient_tolerance";
-        }
-      } else {
-        ++rejections;
-        lambda *= nu;
-        nu *= 2.0;
-        if (rejections >= options.max_rejections || !std::isfinite(lambda)) {
-          s.status = Status::NoDescent;
-          s.message = "no step lowers the cost (" + std::to_string(rejections) + " rejected steps in a row)";
-          break;
-        }
-      }
-    }
-    if (done) {
-      bool any_bound = false;
-      for (Eigen::Index j = 0; j < n; ++j) any_bound = any_bound || theta(j) <= u.lo(j) || theta(j) >= u.hi(j);
-      s.status = any_bound ? Status::AtBound : Status::Converged;
-    } else if (s.status != Status::NoDescent) {
-      s.status = Status::MaxIterations;
-      s.message = "max_iterations (" + std::to_string(options.max_iterations) + ") reached";
-    }
-    s.cost = cur.cost;
-    s.gradient_norm = infNorm(pg) / std::max(cur.cost, std::numeric_limits<double>::min());
+  s.initial_cost = cur.cost;
+  double lambda = 0.0, nu = 2.0;
+  {
+    const Eigen::VectorXd diag = (cur.J.transpose() * cur.J).diagonal();
+    lambda = options.initial_damping * std::max(infNorm(diag), std::numeric_limits<double>::min());
   }
+  bool done = false;
+  Eigen::VectorXd pg = projectedGradient(cur, theta, u);
+  if (infNorm(pg) <= options.gradient_tolerance * cur.cost) {
+    done = true;
+    s.message = "the start satisfies the gradient test";
+  }
+  int rejections = 0;
+  while (!done && s.iterations < options.max_iterations) {
+    const Eigen::MatrixXd A = cur.J.transpose() * cur.J;
+    const Eigen::VectorXd g = cur.J.transpose() * cur.r;
+    // free unknowns: not held on a bound by the gradient
+    std::vector<Eigen::Index> free;
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (!((theta(j) <= u.lo(j) && g(j) > 0.0) || (theta(j) >= u.hi(j) && g(j) < 0.0))) free.push_back(j);
+    const auto nf = static_cast<Eigen::Index>(free.size());
+    if (nf == 0) {
+      done = true;
+      s.message = "every unknown is held on a bound";
+      break;
+    }
+    Eigen::MatrixXd Af(nf, nf);
+    Eigen::VectorXd gf(nf), Df(nf);
+    const double dmax = infNorm(A.diagonal());
+    for (Eigen::Index a = 0; a < nf; ++a) {
+      gf(a) = g(free[static_cast<std::size_t>(a)]);
+      for (Eigen::Index b = 0; b < nf; ++b)
+        Af(a, b) = A(free[static_cast<std::size_t>(a)], free[static_cast<std::size_t>(b)]);
+      // Marquardt scaling, floored where the data barely see an unknown
+      Df(a) = std::max(Af(a, a), options.rank_tolerance * options.rank_tolerance * dmax);
+    }
+    Eigen::VectorXd step = Eigen::VectorXd::Zero(n);
+    {
+      Eigen::MatrixXd M = Af;
+      M.diagonal() += lambda * Df;
+      const Eigen::VectorXd df = M.ldlt().solve(-gf);
+      for (Eigen::Index a = 0; a < nf; ++a) step(free[static_cast<std::size_t>(a)]) = df(a);
+    }
+    const double big = infNorm(step);
+    if (big > options.max_scaled_step) step *= options.max_scaled_step / big;
+    const Eigen::VectorXd trial_theta = (theta + step).cwiseMax(u.lo).cwiseMin(u.hi);
+    const Eigen::VectorXd d = trial_theta - theta;
+    const double predicted = -(g.dot(d) + 0.5 * d.dot(A * d));
+    if (predicted <= options.cost_tolerance * cur.cost && lambda <= options.initial_damping * dmax) {
+      // even the (nearly) undamped model of the cost promises nothing measurable
+      done = true;
+      s.message = "the predicted cost decrease is below cost_tolerance";
+      break;
+    }
+    Evaluation next = fit.evaluate(trial_theta);
+    const double actual = cur.cost - next.cost;
+    const double rho = (next.finite && predicted > 0.0) ? actual / predicted : -1.0;
+    if (next.finite && rho > options.acceptance_ratio) {
+      ++s.iterations;
+      rejections = 0;
+      const double old_cost = cur.cost;
+      theta = trial_theta;
+      cur = std::move(next);
+      lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
+      nu = 2.0;
+      pg = projectedGradient(cur, theta, u);
+      char b[200];
+      std::snprintf(b, sizeof b, "identify: iteration %3d  cost %.9g  |step| %.3g  |g| %.3g  lambda %.3g", s.iterations,
+                    cur.cost, infNorm(d), infNorm(pg), lambda);
+      say(b);
+      if (infNorm(d) < options.step_tolerance) {
+        done = true;
+        s.message = "the step is below step_tolerance";
+      } else if (actual < options.cost_tolerance * old_cost) {
+        done = true;
+        s.message = "the cost decrease is below cost_tolerance";
+      } else if (static_cast<double>(cur.r.size()) * actual < options.chi2_tolerance * cur.cost) {
+        done = true;
+        s.message = "the chi^2 decrease is below chi2_tolerance";
+      } else if (infNorm(pg) <= options.gradient_tolerance * cur.cost) {
+        done = true;
+        s.message = "the projected gradient is below gradient_tolerance";
+      }
+    } else {
+      ++rejections;
+      lambda *= nu;
+      nu *= 2.0;
+      if (rejections >= options.max_rejections || !std::isfinite(lambda)) {
+        s.status = Status::NoDescent;
+        s.message = "no step lowers the cost (" + std::to_string(rejections) + " rejected steps in a row)";
+        break;
+      }
+    }
+  }
+  if (done) {
+    bool any_bound = false;
+    for (Eigen::Index j = 0; j < n; ++j) any_bound = any_bound || theta(j) <= u.lo(j) || theta(j) >= u.hi(j);
+    s.status = any_bound ? Status::AtBound : Status::Converged;
+  } else if (s.status != Status::NoDescent) {
+    s.status = Status::MaxIterations;
+    s.message = "max_iterations (" + std::to_string(options.max_iterations) + ") reached";
+  }
+  s.cost = cur.cost;
+  s.gradient_norm = infNorm(pg) / std::max(cur.cost, std::numeric_limits<double>::min());
+}
 
-  // --- estimates, covariance, identifiability
-  res.table = fit.table(theta);
-  res.initial_state = fit.initialState(theta);
+// The estimates at `theta` (evaluation `cur`) with their bounds and the bound flags.
+void fillEstimates(const Unknowns& u, const Eigen::VectorXd& theta, const Evaluation& cur, IdentificationSummary& s) {
   s.estimates.resize(u.size());
   for (std::size_t j = 0; j < u.size(); ++j) {
     FitEstimate& e = s.estimates[j];
@@ -721,96 +706,106 @@ IdentificationResult identifyTable(const TableParams& nominal, const MeasuredTri
                format("%.6g", theta(jj) <= u.lo(jj) ? e.lower : e.upper) + ": the data want a value outside the bounds";
     }
   }
-  s.correlation = Eigen::MatrixXd::Constant(n, n, kNaN);
-  if (cur.finite) {
-    std::vector<Eigen::Index> free;
-    for (Eigen::Index j = 0; j < n; ++j)
-      if (!s.estimates[static_cast<std::size_t>(j)].at_bound) free.push_back(j);
-    const auto nf = static_cast<Eigen::Index>(free.size());
-    const auto N = static_cast<Eigen::Index>(trial.size());
-    if (nf > 0) {
-      Eigen::MatrixXd Jf(cur.J.rows(), nf);
-      for (Eigen::Index a = 0; a < nf; ++a) Jf.col(a) = cur.J.col(free[static_cast<std::size_t>(a)]);
-      Eigen::VectorXd cn = Jf.colwise().norm().transpose();
-      for (Eigen::Index a = 0; a < nf; ++a)
-        if (!(cn(a) > 0.0)) cn(a) = 1.0;
-      const Eigen::MatrixXd Jn = Jf * cn.cwiseInverse().asDiagonal();
-      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jn, Eigen::ComputeThinV);
-      const Eigen::VectorXd sv = svd.singularValues();
-      s.singular_values = sv;
-      const Eigen::MatrixXd& V = svd.matrixV();
-      const double smax = sv.size() ? sv(0) : 0.0;
-      Eigen::VectorXd inv2 = Eigen::VectorXd::Zero(sv.size());
-      std::vector<bool> undetermined(static_cast<std::size_t>(nf), false);
-      for (Eigen::Index k = 0; k < sv.size(); ++k) {
-        if (sv(k) > options.rank_tolerance * smax) {
-          inv2(k) = 1.0 / (sv(k) * sv(k));
-        } else {
-          for (Eigen::Index a = 0; a < nf; ++a)
-            if (std::abs(V(a, k)) > options.null_space_participation) undetermined[static_cast<std::size_t>(a)] = true;
+}
+
+// Gauss-Newton standard errors (a sandwich with each channel's residual variance) and
+// correlations of the unknowns not on a bound, and the identifiability flags.
+void estimateUncertainty(const Fit& fit, const Unknowns& u, const MeasuredTrial& trial,
+                         const IdentificationOptions& options, const Evaluation& cur, IdentificationSummary& s) {
+  const auto n = static_cast<Eigen::Index>(u.size());
+  std::vector<Eigen::Index> free;
+  for (Eigen::Index j = 0; j < n; ++j)
+    if (!s.estimates[static_cast<std::size_t>(j)].at_bound) free.push_back(j);
+  const auto nf = static_cast<Eigen::Index>(free.size());
+  const auto N = static_cast<Eigen::Index>(trial.size());
+  if (nf > 0) {
+    Eigen::MatrixXd Jf(cur.J.rows(), nf);
+    for (Eigen::Index a = 0; a < nf; ++a) Jf.col(a) = cur.J.col(free[static_cast<std::size_t>(a)]);
+    Eigen::VectorXd cn = Jf.colwise().norm().transpose();
+    for (Eigen::Index a = 0; a < nf; ++a)
+      if (!(cn(a) > 0.0)) cn(a) = 1.0;
+    const Eigen::MatrixXd Jn = Jf * cn.cwiseInverse().asDiagonal();
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jn, Eigen::ComputeThinV);
+    const Eigen::VectorXd sv = svd.singularValues();
+    s.singular_values = sv;
+    const Eigen::MatrixXd& V = svd.matrixV();
+    const double smax = sv.size() ? sv(0) : 0.0;
+    Eigen::VectorXd inv2 = Eigen::VectorXd::Zero(sv.size());
+    std::vector<bool> undetermined(static_cast<std::size_t>(nf), false);
+    for (Eigen::Index k = 0; k < sv.size(); ++k) {
+      if (sv(k) > options.rank_tolerance * smax) {
+        inv2(k) = 1.0 / (sv(k) * sv(k));
+      } else {
+        for (Eigen::Index a = 0; a < nf; ++a)
+          if (std::abs(V(a, k)) > options.null_space_participation) undetermined[static_cast<std::size_t>(a)] = true;
+      }
+    }
+    // (Jn' Jn)^+ and the sandwich with each channel's residual variance
+    const Eigen::MatrixXd Hinv = V * inv2.asDiagonal() * V.transpose();
+    Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(nf, nf);
+    const auto nc = static_cast<Eigen::Index>(fit.channels().size());
+    const double dof = static_cast<double>(nc * N) / std::max(1.0, static_cast<double>(nc * N - nf));
+    for (Eigen::Index i = 0; i < nc; ++i) {
+      const double var = cur.r.segment(i * N, N).squaredNorm() / static_cast<double>(N) * dof;
+      const auto Jc = Jn.middleRows(i * N, N);
+      meat.noalias() += var * (Jc.transpose() * Jc);
+    }
+    const Eigen::MatrixXd covn = Hinv * meat * Hinv;
+    const Eigen::MatrixXd cov = cn.cwiseInverse().asDiagonal() * covn * cn.cwiseInverse().asDiagonal();
+    for (Eigen::Index a = 0; a < nf; ++a) {
+      for (Eigen::Index b = 0; b < nf; ++b) {
+        const double den = std::sqrt(cov(a, a) * cov(b, b));
+        s.correlation(free[static_cast<std::size_t>(a)], free[static_cast<std::size_t>(b)]) =
+            den > 0.0 ? cov(a, b) / den : kNaN;
+      }
+    }
+    for (Eigen::Index a = 0; a < nf; ++a) {
+      const Eigen::Index j = free[static_cast<std::size_t>(a)];
+      FitEstimate& e = s.estimates[static_cast<std::size_t>(j)];
+      const FitUnknown& q = u.list[static_cast<std::size_t>(j)];
+      const double st = std::sqrt(std::max(cov(a, a), 0.0));  // std of theta_j
+      if (undetermined[static_cast<std::size_t>(a)]) {
+        e.identifiable = false;
+        e.note = "the data do not determine it (a singular value below rank_tolerance)";
+        continue;
+      }
+      if (q.kind != FitUnknown::Kind::InitialState) {
+        e.std_error = std::abs(e.value) * st;
+        e.relative_std_error = st;
+      } else {
+        e.std_error = u.state_scale(q.state) * st;
+        e.relative_std_error = st;
+      }
+      if (e.relative_std_error > options.max_relative_std_error) {
+        e.identifiable = false;
+        e.note = "relative standard error " + format("%.3g", 100.0 * e.relative_std_error) + " % above " +
+                 format("%.3g", 100.0 * options.max_relative_std_error) + " %";
+      }
+      double worst = 0.0;
+      Eigen::Index with = -1;
+      for (Eigen::Index b = 0; b < nf; ++b) {
+        if (b == a) continue;
+        const double rc = std::abs(s.correlation(j, free[static_cast<std::size_t>(b)]));
+        if (rc > worst) {
+          worst = rc;
+          with = free[static_cast<std::size_t>(b)];
         }
       }
-      // (Jn' Jn)^+ and the sandwich with each channel's residual variance
-      const Eigen::MatrixXd Hinv = V * inv2.asDiagonal() * V.transpose();
-      Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(nf, nf);
-      const auto nc = static_cast<Eigen::Index>(fit.channels().size());
-      const double dof = static_cast<double>(nc * N) / std::max(1.0, static_cast<double>(nc * N - nf));
-      for (Eigen::Index i = 0; i < nc; ++i) {
-        const double var = cur.r.segment(i * N, N).squaredNorm() / static_cast<double>(N) * dof;
-        const auto Jc = Jn.middleRows(i * N, N);
-        meat.noalias() += var * (Jc.transpose() * Jc);
-      }
-      const Eigen::MatrixXd covn = Hinv * meat * Hinv;
-      const Eigen::MatrixXd cov = cn.cwiseInverse().asDiagonal() * covn * cn.cwiseInverse().asDiagonal();
-      for (Eigen::Index a = 0; a < nf; ++a) {
-        for (Eigen::Index b = 0; b < nf; ++b) {
-          const double den = std::sqrt(cov(a, a) * cov(b, b));
-          s.correlation(free[static_cast<std::size_t>(a)], free[static_cast<std::size_t>(b)]) =
-              den > 0.0 ? cov(a, b) / den : kNaN;
-        }
-      }
-      for (Eigen::Index a = 0; a < nf; ++a) {
-        const Eigen::Index j = free[static_cast<std::size_t>(a)];
-        FitEstimate& e = s.estimates[static_cast<std::size_t>(j)];
-        const FitUnknown& q = u.list[static_cast<std::size_t>(j)];
-        const double st = std::sqrt(std::max(cov(a, a), 0.0));  // std of theta_j
-        if (undetermined[static_cast<std::size_t>(a)]) {
-          e.identifiable = false;
-          e.note = "the data do not determine it (a singular value below rank_tolerance)";
-          continue;
-        }
-        if (q.kind != FitUnknown::Kind::InitialState) {
-          e.std_error = std::abs(e.value) * st;
-          e.relative_std_error = st;
-        } else {
-          e.std_error = u.state_scale(q.state) * st;
-          e.relative_std_error = st;
-        }
-        if (e.relative_std_error > options.max_relative_std_error) {
-          e.identifiable = false;
-          e.note = "relative standard error " + format("%.3g", 100.0 * e.relative_std_error) + " % above " +
-                   format("%.3g", 100.0 * options.max_relative_std_error) + " %";
-        }
-        double worst = 0.0;
-        Eigen::Index with = -1;
-        for (Eigen::Index b = 0; b < nf; ++b) {
-          if (b == a) continue;
-          const double rc = std::abs(s.correlation(j, free[static_cast<std::size_t>(b)]));
-          if (rc > worst) {
-            worst = rc;
-            with = free[static_cast<std::size_t>(b)];
-          }
-        }
-        if (with >= 0 && worst > options.max_correlation) {
-          e.identifiable = false;
-          const std::string c = "|correlation| " + format("%.6f", worst) + " with " +
-                                s.estimates[static_cast<std::size_t>(with)].name + " above " +
-                                format("%.6g", options.max_correlation);
-          e.note = e.note.empty() ? c : e.note + "; " + c;
-        }
+      if (with >= 0 && worst > options.max_correlation) {
+        e.identifiable = false;
+        const std::string c = "|correlation| " + format("%.6f", worst) + " with " +
+                              s.estimates[static_cast<std::size_t>(with)].name + " above " +
+                              format("%.6g", options.max_correlation);
+        e.note = e.note.empty() ? c : e.note + "; " + c;
       }
     }
   }
+}
+
+// Each channel's RMS measured, at the start and of the residual, and the residual's lag-one
+// autocorrelation.
+void fillChannelFits(const Fit& fit, const MeasuredTrial& trial, const IdentificationOptions& options,
+                     const Evaluation& first, const Evaluation& cur, IdentificationSummary& s) {
   for (int c = 0; c < kTrialChannelCount; ++c) {
     ChannelFit& cf = s.channels[static_cast<std::size_t>(c)];
     cf.channel = static_cast<TrialChannel>(c);
@@ -838,6 +833,44 @@ IdentificationResult identifyTable(const TableParams& nominal, const MeasuredTri
     cf.residual_autocorrelation = r1 > 0.0 ? lag / r1 : 0.0;
     cf.residual_white = std::abs(cf.residual_autocorrelation) <= options.max_residual_autocorrelation;
   }
+}
+
+}  // namespace
+
+IdentificationResult identifyTable(const TableParams& nominal, const MeasuredTrial& trial,
+                                   const std::vector<FitUnknown>& unknowns, const IdentificationOptions& options) {
+  const auto clock0 = std::chrono::steady_clock::now();
+  checkTrial(trial);
+  if (unknowns.empty()) throw std::invalid_argument("identifyTable: nothing to estimate");
+  for (const double w : options.weights)
+    if (!(w >= 0.0) || !std::isfinite(w)) throw std::invalid_argument("identifyTable: weights must be >= 0");
+  const Unknowns u = prepareUnknowns(nominal, unknowns, options);
+  Fit fit(nominal, trial, u, options);
+  const auto n = static_cast<Eigen::Index>(u.size());
+
+  IdentificationResult res;
+  IdentificationSummary& s = res.summary;
+  s.samples = trial.size();
+  s.substeps = substepsFor(trial.dt, options.max_step);
+
+  Eigen::VectorXd theta = Eigen::VectorXd::Zero(n);
+  Evaluation cur = fit.evaluate(theta);
+  const Evaluation first = cur;
+  if (!cur.finite) {
+    s.status = Status::IntegratorFailure;
+    s.message = "the simulation at the start is not finite from sample " + std::to_string(cur.sim.failed_at) +
+                " (t = " + format("%.6g", trial.t0 + static_cast<double>(cur.sim.failed_at) * trial.dt) +
+                " s): the table left its stroke or the RK4 step is unstable (lower max_step)";
+  } else {
+    levenbergMarquardt(fit, u, options, theta, cur, s);
+  }
+
+  res.table = fit.table(theta);
+  res.initial_state = fit.initialState(theta);
+  fillEstimates(u, theta, cur, s);
+  s.correlation = Eigen::MatrixXd::Constant(n, n, kNaN);
+  if (cur.finite) estimateUncertainty(fit, u, trial, options, cur, s);
+  fillChannelFits(fit, trial, options, first, cur, s);
   res.fit = cur.sim;
   s.simulations = fit.simulations;
   s.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
