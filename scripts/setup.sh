@@ -8,6 +8,7 @@
 #                 python/requirements-dev.txt and builds the Python module in the same
 #                 build (SHAKETRAJ_PYTHON, docs/python.md).
 #   --target T    builds target T only (e.g. shaketraj_cli); default: every target.
+# CC / CXX: the compiler of a new build directory (default clang / clang++, see below).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=build
@@ -30,8 +31,13 @@ done
 PACKAGES=(build-essential cmake ninja-build pkg-config
           libeigen3-dev libsundials-dev coinor-libipopt-dev libnlopt-dev libnlopt-cxx-dev
           libyaml-cpp-dev libcli11-dev libgtest-dev libbenchmark-dev libsdp-dev zlib1g-dev nlohmann-json3-dev gnuplot-nox)
-# clang 14 (Debian 12) with libFuzzer (libclang-rt-14-dev) and OpenMP (SUNDIALS' CMake
-# package asks for it).
+# The compiler of a new build directory: clang 14 (Debian 12's), with OpenMP for it
+# (SUNDIALS' CMake package asks for it), unless CC / CXX name another. It compiles this code
+# in about a third less CPU than GCC 12, and the solves it compiles run as fast
+# (docs/performance.md#build-and-ci). A build directory keeps the compiler it was made with.
+export CC="${CC:-clang}" CXX="${CXX:-clang++}"
+[ "$CXX" = clang++ ] && PACKAGES+=(clang libomp-14-dev)
+# libFuzzer and the sanitizers' runtimes for clang.
 [ "$TEST_TOOLS" = 1 ] && PACKAGES+=(clang libclang-rt-14-dev libomp-14-dev)
 # The Python module's headers and a virtual environment for it (docs/python.md).
 [ "$PYTHON" = 1 ] && PACKAGES+=(python3-dev python3-venv python3-pip)

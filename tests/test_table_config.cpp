@@ -52,7 +52,7 @@ TEST(TableConfig, ShippedTableAIsTheReference) {
 }
 
 TEST(TableConfig, RoundTripsThroughYaml) {
-  TableConfig t{"x", referenceTableA()};
+  TableConfig t{"x", referenceTableA(), ""};
   t.params.Mt = 1234.5;
   const TableConfig back = parseTableConfig(tableConfigToYaml(t), "roundtrip");
   EXPECT_EQ(back.params.Mt, 1234.5);

@@ -84,12 +84,14 @@ int main(int argc, char** argv) {
   servo.u_max = table.params.u_max;
   FixedRateLoop<ShaketableModel<double>> loop(model, drive, servo, ShaketableModel<double>::State::Zero());
 
-  // The hook sees an allocation when there is one.
+  // The hook sees an allocation when there is one. The vector escapes through a volatile
+  // pointer: a new/delete pair the compiler can see whole it may leave out (clang does).
   g_allocations = 0;
   g_counting = true;
   {
-    std::vector<double>* v = new std::vector<double>(16, 1.0);
-    delete v;
+    static std::vector<double>* volatile escaped = nullptr;
+    escaped = new std::vector<double>(16, 1.0);
+    delete escaped;
   }
   g_counting = false;
   const long hook_check = g_allocations.load();
