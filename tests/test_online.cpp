@@ -16,6 +16,7 @@
 
 #include "shaketraj/control/fixed_rate.hpp"
 #include "shaketraj/io/record.hpp"
+#include "shaketraj/io/table_config.hpp"
 #include "shaketraj/problems/online.hpp"
 #include "shaketraj/problems/online_trial.hpp"
 #include "shaketraj/problems/seismic.hpp"
@@ -27,14 +28,10 @@ using namespace shaketraj;
 
 namespace {
 
+// The validation's true table (docs/identification.md: table A with Mt +15 %, Kl x 3, Cd -8 %,
+// kappa -20 % and a 5 ms spool lag), as shipped in data/identify/true_table.yaml.
 TableParams trueTable() {
-  TableParams p = referenceTableA();
-  p.Mt *= 1.15;
-  p.Kl *= 3.0;
-  p.orifice.Cd *= 0.92;
-  p.kappa *= 0.8;
-  p.valve_tau = 5e-3;
-  return p;
+  return loadTableConfig(std::string(SHAKETRAJ_SOURCE_DIR) + "/data/identify/true_table.yaml").params;
 }
 
 // El Centro over [w0, w1] with `lead` s of ground at rest before and `settle` after,
