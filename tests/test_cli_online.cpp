@@ -71,6 +71,8 @@ TEST_F(CliOnline, AShortTrialWritesItsFiles) {
   EXPECT_TRUE(contains(js, "\"missed_deadlines\": 0")) << js;
   EXPECT_TRUE(contains(js, "\"valve_tau\": {")) << js;
   EXPECT_TRUE(contains(out_, "online (fast): completed")) << out_;
+  EXPECT_TRUE(contains(err_, "\nonline: first plan on the nominal table: converged")) << err_;
+  EXPECT_TRUE(contains(err_, "\nonline: re-plan 0 at t = 1.5000 s: published for t = 1.7500 s; fit ")) << err_;
 }
 
 TEST_F(CliOnline, ATableThatLeavesItsStrokeAborts) {

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -308,4 +309,37 @@ TEST(Online, APlantWithASpecimenIsTheLoadedTable) {
   }
   EXPECT_LT(d_loaded, 1e-9 * peak);
   EXPECT_GT(d_bare, 0.05 * peak) << "the specimen loads the table";
+}
+
+TEST(Online, ProgressLinesComeOnTheCallingThreadAndAThrowStopsTheTrial) {
+  ElCentro e = elCentro(1.5, 3.0, 0.5, 0.5);
+  OnlineOptions o = estimating();
+  o.min_estimation_window = 0.5;
+  const std::thread::id caller = std::this_thread::get_id();
+  std::vector<std::string> lines;
+  bool elsewhere = false;
+  o.progress = [&](const std::string& line) {
+    elsewhere = elsewhere || std::this_thread::get_id() != caller;
+    lines.push_back(line);
+  };
+  const OnlineTrialResult r = runOnlineTrial(*e.motion, e.job.problem, o, truthPlant(), OnlinePace::Fast);
+  ASSERT_TRUE(r.completed()) << r.message;
+  EXPECT_FALSE(elsewhere);
+  ASSERT_EQ(lines.size(), r.plans.size() + 1) << "the first plan's line, then one per re-plan";
+  EXPECT_EQ(lines[0].rfind("online: first plan on the nominal table: converged", 0), 0u) << lines[0];
+  EXPECT_EQ(lines[1].rfind("online: re-plan 0 at t = 1.5000 s: published for t = 1.7500 s; fit ", 0), 0u) << lines[1];
+
+  // the second re-plan's line throws: the trial stops there, its threads ended, the exception rethrown
+  struct Stop {};
+  std::size_t calls = 0;
+  o.progress = [&](const std::string&) {
+    if (++calls == 3) throw Stop{};
+  };
+  std::atomic<std::size_t> published{0};
+  o.before_publish = [&] { ++published; };
+  EXPECT_THROW(runOnlineTrial(*e.motion, e.job.problem, o, truthPlant(), OnlinePace::Fast), Stop);
+  EXPECT_EQ(calls, 3u) << "no line after the throw";
+  // the planner stopped with the trial: at most a plan or two after the line that threw
+  EXPECT_LE(published.load(), 4u);
+  EXPECT_GE(r.plans.size(), 6u);
 }

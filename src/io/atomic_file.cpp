@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
+#include <system_error>
 #include <vector>
 
 namespace shaketraj {
@@ -74,6 +75,12 @@ bool produceFileAtomically(const std::string& path, const std::function<bool(con
   if (ok && std::rename(tmp.c_str(), path.c_str()) == 0) return true;
   std::remove(tmp.c_str());
   return false;
+}
+
+void createOutputDirectory(const std::string& directory) {
+  std::error_code ec;
+  std::filesystem::create_directories(directory, ec);
+  if (ec) throw std::runtime_error("cannot create the output directory '" + directory + "': " + ec.message());
 }
 
 }  // namespace shaketraj

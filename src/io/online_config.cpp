@@ -61,12 +61,9 @@ void parseOnline(const ConfigNode& n, OnlineConfig& c) {
   if (n.has("pace")) {
     const ConfigNode p = n.child("pace");
     const std::string v = p.asString();
-    if (v == "realtime")
-      c.pace = OnlinePace::Realtime;
-    else if (v == "fast")
-      c.pace = OnlinePace::Fast;
-    else
-      p.fail("unknown pace '" + v + "'; expected: realtime | fast");
+    const std::optional<OnlinePace> pace = onlinePaceFromString(v);
+    if (!pace) p.fail("unknown pace '" + v + "'; expected: realtime | fast");
+    c.pace = *pace;
   }
   if (n.has("lead_in")) {
     const ConfigNode l = n.child("lead_in");

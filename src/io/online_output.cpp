@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 
+#include "shaketraj/io/atomic_file.hpp"
 #include "shaketraj/io/plot.hpp"
 
 namespace shaketraj {
@@ -177,6 +179,21 @@ bool plotOnlineFigure(const std::string& png_path, const OnlineTrialResult& r, c
   o.xlabel = "t [s]";
   o.height = 800;
   return plotPanelsPng(png_path, {err, par}, o);
+}
+
+std::vector<std::string> writeOnlineFiles(const std::string& directory, const OnlineTrialResult& r,
+                                          const OnlineConfig& config, const PlayedPlan* floor,
+                                          const PlayedPlan* nominal, bool plot) {
+  createOutputDirectory(directory);
+  const std::filesystem::path dir(directory);
+  const std::string trial = (dir / "trial.csv").string(), plans = (dir / "plans.csv").string(),
+                    json = (dir / "summary.json").string(), png = (dir / "online.png").string();
+  writeFileAtomically(trial, onlineTrialCsv(r));
+  writeFileAtomically(plans, onlinePlansCsv(r, config.online));
+  writeFileAtomically(json, onlineSummaryJson(r, config, floor, nominal).dump());
+  std::vector<std::string> written = {trial, plans, json};
+  if (plot && plotOnlineFigure(png, r, config)) written.push_back(png);
+  return written;
 }
 
 }  // namespace shaketraj

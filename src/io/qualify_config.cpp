@@ -11,7 +11,10 @@
 #include "io/record_config.hpp"
 #include "io/solve_config_node.hpp"
 #include "io/yaml_node.hpp"
+#include "shaketraj/io/atomic_file.hpp"
+#include "shaketraj/io/drive_file.hpp"
 #include "shaketraj/io/plot.hpp"
+#include "shaketraj/io/seismic_output.hpp"
 
 namespace shaketraj {
 
@@ -501,6 +504,37 @@ std::string qualifyFigureScript(const QualificationReport& r, const QualifyConfi
 
 bool plotQualifyFigure(const std::string& png_path, const QualificationReport& r, const QualifyConfig& c) {
   return plotPanelsPng(png_path, figurePanels(r, c), figureOptions(r, c));
+}
+
+std::vector<std::string> writeQualifyFiles(const std::string& directory, const QualificationReport& rep,
+                                           const QualifyConfig& config, bool plot) {
+  createOutputDirectory(directory);
+  const std::filesystem::path dir(directory);
+  const QualificationTrial& t = rep.trial;
+  std::vector<std::string> written;
+  auto put = [&](const char* name, const std::string& content) {
+    written.push_back((dir / name).string());
+    writeFileAtomically(written.back(), content);
+  };
+  put("trs.csv", qualifyTrsCsv(rep));
+  put("trajectory.csv", seismicTrajectoryCsv(t.result, t.problem.t_begin));
+  put("report.txt", formatQualifyReport(rep, config));
+  // A drive only for a motion that qualifies: a lab sends it to the valve. A motion that does
+  // not leaves none behind, not even an earlier run's.
+  const std::string drive[3] = {(dir / "drive.csv").string(), (dir / "drive.f64").string(),
+                                (dir / "drive.json").string()};
+  if (t.verdict.pass) {
+    writeDriveFiles(seismicDrive(t.result, *config.job.drive_rate_hz, t.problem.t_begin, config.job.drive_scaling),
+                    drive[0], drive[1], drive[2]);
+    written.insert(written.end(), std::begin(drive), std::end(drive));
+  } else {
+    std::error_code ec;
+    for (const std::string& f : drive) std::filesystem::remove(f, ec);
+  }
+  const std::string png = (dir / "qualify.png").string();
+  if (plot && plotQualifyFigure(png, rep, config)) written.push_back(png);
+  put("summary.json", qualifySummaryJson(rep, config).dump());
+  return written;
 }
 
 }  // namespace shaketraj

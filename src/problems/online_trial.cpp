@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
+#include <deque>
+#include <exception>
+#include <mutex>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -26,6 +30,12 @@
 namespace shaketraj {
 
 const char* toString(OnlinePace p) { return p == OnlinePace::Realtime ? "realtime" : "fast"; }
+
+std::optional<OnlinePace> onlinePaceFromString(const std::string& name) {
+  for (const OnlinePace p : {OnlinePace::Realtime, OnlinePace::Fast})
+    if (name == toString(p)) return p;
+  return std::nullopt;
+}
 
 namespace {
 
@@ -137,6 +147,80 @@ std::string describeFault(const OnlineTrialResult& r, const OnlinePlanner& plann
   return b;
 }
 
+// The progress line of the first plan.
+std::string firstPlanLine(const SolverSummary& s) {
+  char b[200];
+  std::snprintf(b, sizeof b, "online: first plan on the nominal table: %s, %d iterations, objective %.4g, %.3f s",
+                toString(s.status), s.pronto ? s.pronto->iterations : 0, s.objective, s.time_s);
+  return b;
+}
+
+// The progress line of a re-plan as the planner left it (a plan it published last is
+// "published": the loop may not have reached its first tick yet).
+std::string planLine(const OnlinePlanRecord& p) {
+  using O = OnlinePlanRecord::Outcome;
+  char b[200];
+  const bool switching = p.outcome == O::Pending || p.outcome == O::Published || p.outcome == O::Late;
+  std::snprintf(b, sizeof b, "online: re-plan %zu at t = %.4f s: %s", p.index, p.t_replan,
+                p.outcome == O::Pending ? "published" : toString(p.outcome));
+  std::string line = b;
+  if (switching) {
+    std::snprintf(b, sizeof b, " for t = %.4f s", p.t_switch);
+    line += b;
+  }
+  if (p.fitted) {
+    std::snprintf(b, sizeof b, "; fit %s, %d iterations, %.3f s", toString(p.fit_status), p.fit_iterations,
+                  p.fit_time_s);
+    line += b;
+  }
+  if (p.fitted && p.outcome != O::FitOnly) {
+    std::snprintf(b, sizeof b, "; solve %s, %d iterations, %.3f s", toString(p.solve_status), p.solve_iterations,
+                  p.solve_time_s);
+    line += b;
+  }
+  return line;
+}
+
+// The lines the planner thread makes for the calling thread, and how many of the two threads
+// still run. The loop thread touches it only after its last tick.
+class LineQueue {
+ public:
+  void push(std::string line) {
+    {
+      const std::lock_guard<std::mutex> lock(m_);
+      lines_.push_back(std::move(line));
+    }
+    cv_.notify_one();
+  }
+  void threadEnded() {
+    {
+      const std::lock_guard<std::mutex> lock(m_);
+      --running_;
+    }
+    cv_.notify_one();
+  }
+  // Calls `take` with each line until both threads have ended and every line is taken.
+  template <class Take>
+  void drain(Take&& take) {
+    std::unique_lock<std::mutex> lock(m_);
+    for (;;) {
+      cv_.wait(lock, [&] { return !lines_.empty() || running_ == 0; });
+      if (lines_.empty()) return;
+      std::string line = std::move(lines_.front());
+      lines_.pop_front();
+      lock.unlock();
+      take(line);
+      lock.lock();
+    }
+  }
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::deque<std::string> lines_;
+  int running_ = 2;
+};
+
 }  // namespace
 
 OnlineTrialResult runOnlineTrial(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
@@ -151,6 +235,7 @@ OnlineTrialResult runOnlineTrial(const ConsistentMotion& motion, const SeismicPr
   OnlineTrialResult r;
   r.pace = pace;
   r.first_plan = planner.prepare();
+  if (options.progress) options.progress(firstPlanLine(r.first_plan));
   if (!r.first_plan.converged()) {
     r.fault = OnlineFault::PlanEnded;
     r.message =
@@ -187,25 +272,47 @@ OnlineTrialResult runOnlineTrial(const ConsistentMotion& motion, const SeismicPr
   LoopStats stats;
   std::string planner_error;
   bool planner_priority = false;
+  LineQueue lines;
+  std::exception_ptr stopped;  // what options.progress threw
   {
     std::thread planning([&] {
       if (pace == OnlinePace::Realtime) planner_priority = realtimePriority(kPlannerPriority);
+      std::size_t told = 0;
+      auto tell = [&] {
+        if (!options.progress) return;
+        const std::vector<OnlinePlanRecord>& plans = planner.plans();
+        for (; told < plans.size(); ++told) lines.push(planLine(plans[told]));
+      };
       try {
-        planner.run();
+        while (planner.plan()) tell();
+        tell();
       } catch (const std::exception& e) {
         planner_error = e.what();
         planner.abort(OnlineFault::FitDiverged);
         planner.finish();
       }
+      lines.threadEnded();
     });
     std::thread loop([&] {
       visitTableModel(plant.table,
                       [&](const auto& model) { runLoop(model, plant, planner, pace, noise, a_true, stats); });
       planner.finish();
+      lines.threadEnded();
+    });
+    // this thread hands the lines on until both threads have ended
+    lines.drain([&](const std::string& line) {
+      if (stopped) return;
+      try {
+        options.progress(line);
+      } catch (...) {
+        stopped = std::current_exception();
+        planner.abort(OnlineFault::PlantStopped);
+      }
     });
     loop.join();
     planning.join();
   }
+  if (stopped) std::rethrow_exception(stopped);
 
   // the record of the trial
   r.ticks = planner.ticksRun();

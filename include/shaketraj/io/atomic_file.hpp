@@ -18,4 +18,8 @@ void writeFileAtomically(const std::string& path, const std::string& content);
 /// returns false or leaves no file.
 bool produceFileAtomically(const std::string& path, const std::function<bool(const std::string&)>& produce);
 
+/// Creates `directory` and its parents (an output directory). Throws std::runtime_error
+/// ("cannot create the output directory ...") when it cannot.
+void createOutputDirectory(const std::string& directory);
+
 }  // namespace shaketraj

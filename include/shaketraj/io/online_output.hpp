@@ -4,6 +4,7 @@
 /// and the figure.
 
 #include <string>
+#include <vector>
 
 #include "shaketraj/io/json.hpp"
 #include "shaketraj/io/online_config.hpp"
@@ -28,5 +29,12 @@ Json onlineSummaryJson(const OnlineTrialResult& r, const OnlineConfig& config, c
 /// re-plans marked, and each estimated parameter over the re-plans relative to the truth.
 /// Returns false when gnuplot is not available.
 bool plotOnlineFigure(const std::string& png_path, const OnlineTrialResult& r, const OnlineConfig& config);
+
+/// The files of `shaketraj online` in `directory` (created if need be), each atomically:
+/// trial.csv, plans.csv, summary.json (with `floor` and `nominal` when given) and, with
+/// `plot`, online.png when gnuplot is there. Returns the paths written, in that order.
+std::vector<std::string> writeOnlineFiles(const std::string& directory, const OnlineTrialResult& r,
+                                          const OnlineConfig& config, const PlayedPlan* floor,
+                                          const PlayedPlan* nominal, bool plot);
 
 }  // namespace shaketraj

@@ -29,6 +29,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "shaketraj/io/json.hpp"
 #include "shaketraj/io/record.hpp"
@@ -72,5 +73,12 @@ std::string qualifyFigureScript(const QualificationReport& report, const Qualify
                                 const std::string& output);
 /// That figure as a PNG. False without gnuplot.
 bool plotQualifyFigure(const std::string& png_path, const QualificationReport& report, const QualifyConfig& config);
+
+/// The files of `shaketraj qualify` in `directory` (created if need be), each atomically:
+/// trs.csv, trajectory.csv, report.txt, on a pass the drive files (drive.csv, drive.f64,
+/// drive.json; a fail removes an earlier run's), with `plot` qualify.png when gnuplot is
+/// there, and summary.json last. Returns the paths written, in that order.
+std::vector<std::string> writeQualifyFiles(const std::string& directory, const QualificationReport& report,
+                                           const QualifyConfig& config, bool plot);
 
 }  // namespace shaketraj

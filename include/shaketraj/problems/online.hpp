@@ -48,6 +48,7 @@
 #include <string>
 #include <vector>
 
+#include "shaketraj/core/progress.hpp"
 #include "shaketraj/core/solution.hpp"
 #include "shaketraj/models/shaketable_valve.hpp"
 #include "shaketraj/problems/identification.hpp"
@@ -131,6 +132,12 @@ struct OnlineOptions {
   /// Called on the planner thread after each solve, before its plan is published (a lab
   /// may log there; the tests slow the planner with it). None by default.
   std::function<void()> before_publish;
+  /// The lines of runOnlineTrial (problems/online_trial.hpp): the first plan, then one per
+  /// re-plan, on the thread that called runOnlineTrial, never the loop's or the planner's.
+  /// It may throw to stop the trial: the loop ramps the command down (abort()), both threads
+  /// end, and the exception reaches runOnlineTrial's caller. OnlinePlanner does not call it.
+  /// None by default.
+  ProgressFn progress;
 
   /// The latency in effect: latency, or replan_every when it is 0 [s].
   double effectiveLatency() const { return latency > 0.0 ? latency : replan_every; }

@@ -44,6 +44,8 @@ enum class OnlinePace {
 };
 /// "realtime", "fast".
 const char* toString(OnlinePace p);
+/// The pace named `name` ("realtime" or "fast"); none for another name.
+std::optional<OnlinePace> onlinePaceFromString(const std::string& name);
 
 /// What an online trial returns.
 struct OnlineTrialResult {
@@ -112,7 +114,10 @@ PlayedPlan playPlannedTrial(const ConsistentMotion& motion, const SeismicProblem
 /// `spec` (problems/online.hpp) with `options` on `plant`. Throws std::invalid_argument for
 /// what OnlinePlanner refuses, or a plant table that is invalid or has a valve_delay. When
 /// the first plan does not converge the trial does not start: the result has no ticks and
-/// its fault is PlanEnded, first_plan says why.
+/// its fault is PlanEnded, first_plan says why. The calling thread waits for the two threads
+/// and passes options.progress their lines (the first plan's, then each re-plan's as the
+/// planner finishes it); an exception of options.progress aborts the trial (the ramp down),
+/// and is rethrown once both threads have ended.
 OnlineTrialResult runOnlineTrial(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
                                  const OnlineOptions& options, const OnlinePlant& plant, OnlinePace pace);
 
