@@ -36,8 +36,11 @@ from ._results import (
     EmulateResult,
     IdentifyResult,
     IterateResult,
+    OnlineFault,
+    OnlineResult,
     PeriodicResult,
     PrepareResult,
+    QualifyResult,
     Result,
     SolveResult,
     TableDescription,
@@ -55,6 +58,9 @@ __all__ = [
     "IdentifyResult",
     "IterateResult",
     "PeriodicResult",
+    "QualifyResult",
+    "OnlineResult",
+    "OnlineFault",
     "EmulateResult",
     "PrepareResult",
     "TableDescription",
@@ -65,6 +71,8 @@ __all__ = [
     "iterate",
     "emulate",
     "periodic",
+    "qualify",
+    "online",
     "prepare",
     "describe",
     "spectrum",
@@ -158,6 +166,36 @@ def periodic(job: JobLike, *, method: Optional[str] = None, progress: Progress =
     with core_job(job, records=False) as j:
         run = _core.periodic(j, method or "", _progress(progress))
     return _finish(PeriodicResult(run), run)
+
+
+def qualify(job: JobLike, *, level_search: bool = True, progress: Progress = None) -> QualifyResult:
+    """Can this table meet this required response spectrum? (`shaketraj qualify`,
+    docs/qualify.md): a motion synthesised to the RRS, its compatible trajectory, the verdict
+    on the TRS of the table's achieved acceleration, the limiting factor and, with
+    `level_search` (``False`` is ``--no-level-search``), the largest passing level. `from`
+    may be arrays, as a record. A failing verdict is a result (``passed`` False); SolveError
+    only when the solve at the configured level failed numerically."""
+    with core_job(job, record_key="from") as j:
+        run = _core.qualify(j, bool(level_search), _progress(progress))
+    return _finish(QualifyResult(run), run)
+
+
+def online(
+    job: JobLike, *, pace: Optional[str] = None, floor: bool = False, progress: Progress = None
+) -> OnlineResult:
+    """One trial that estimates the table and re-plans beside the controller's loop, on an
+    emulated table (`shaketraj online`, docs/online.md). `pace` overrides online.pace
+    (``"realtime"``: paced by the wall clock; ``"fast"``: as fast as the threads go, each
+    plan in force from its first tick, deterministic); `floor` (``--floor``) also plays the
+    optimum planned on the plant's table and the nominal plan (summary ``floor``,
+    ``nominal_plan``). Progress: a line for the first plan and per re-plan; Ctrl-C (or an
+    exception of `progress`) ramps the command down, stops both threads and raises. SolveError
+    when the trial was aborted (a fault: its ``result`` has what was measured)."""
+    if pace is not None and not isinstance(pace, str):
+        raise InputError(f"'pace': expected realtime or fast, got {pace!r}", key="pace")
+    with core_job(job) as j:
+        run = _core.online(j, pace or "", bool(floor), _progress(progress))
+    return _finish(OnlineResult(run), run)
 
 
 def prepare(job: JobLike) -> PrepareResult:

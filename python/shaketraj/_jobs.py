@@ -74,27 +74,27 @@ def _samples(value: Any, key: str) -> np.ndarray:
     return x
 
 
-def _array_record(record: Mapping[str, Any], directory: str) -> tuple[dict[str, Any], str]:
-    """The record block for arrays `record` and the text file that holds them."""
+def _array_record(record: Mapping[str, Any], directory: str, key: str) -> tuple[dict[str, Any], str]:
+    """The record block `key` for arrays `record` and the text file that holds them."""
     for k in record:
         if k not in ARRAY_RECORD_KEYS:
             raise _fail(
-                f"record.{k}", "unknown key; a record given as arrays has the keys: " + ", ".join(ARRAY_RECORD_KEYS)
+                f"{key}.{k}", "unknown key; a record given as arrays has the keys: " + ", ".join(ARRAY_RECORD_KEYS)
             )
-    a = _samples(record["a"], "record.a")
+    a = _samples(record["a"], f"{key}.a")
     if "units" not in record:
-        raise _fail("record.units", "missing required key: the units of record.a (g, m/s^2 or cm/s^2)")
-    block: dict[str, Any] = {k: _plain(v, f"record.{k}") for k, v in record.items() if k not in ("a", "t")}
+        raise _fail(f"{key}.units", f"missing required key: the units of {key}.a (g, m/s^2 or cm/s^2)")
+    block: dict[str, Any] = {k: _plain(v, f"{key}.{k}") for k, v in record.items() if k not in ("a", "t")}
     path = os.path.join(directory, "record.txt")
     if "t" in record:
-        t = _samples(record["t"], "record.t")
+        t = _samples(record["t"], f"{key}.t")
         if t.size != a.size:
-            raise _fail("record.t", f"{t.size} times for {a.size} samples of record.a")
+            raise _fail(f"{key}.t", f"{t.size} times for {a.size} samples of {key}.a")
         lines = (f"{ti!r} {ai!r}\n" for ti, ai in zip(t.tolist(), a.tolist()))
     elif "dt" in record:
         lines = (f"{ai!r}\n" for ai in a.tolist())
     else:
-        raise _fail("record", "give t (the sample times [s]) or dt (the step [s]) with a")
+        raise _fail(key, "give t (the sample times [s]) or dt (the step [s]) with a")
     with open(path, "w", encoding="ascii") as f:
         f.writelines(lines)
     block.update(path=path, format="column")
@@ -115,18 +115,19 @@ def _unplaced(e: InputError) -> InputError:
     return InputError(_message_problem(e) if not e.key else f"'{e.key}': {_message_problem(e)}", "", 0, e.key)
 
 
-def _from_array_record(e: InputError, record_file: str) -> InputError:
-    """An error of the record reader on the arrays' file, named by the record's keys."""
-    key = {"time": "record.t", "": "record.a"}.get(e.key, f"record.{e.key}")
+def _from_array_record(e: InputError, record_key: str) -> InputError:
+    """An error of the record reader on the arrays' file, named by the keys of the record
+    block `record_key`."""
+    key = {"time": f"{record_key}.t", "": f"{record_key}.a"}.get(e.key, f"{record_key}.{e.key}")
     at = f" (sample {e.line - 1})" if e.line > 0 else ""
     return _fail(key, _message_problem(e) + at)
 
 
 @contextlib.contextmanager
-def core_job(job: JobLike, *, records: bool = True) -> Iterator[_core.Job]:
+def core_job(job: JobLike, *, records: bool = True, record_key: str = "record") -> Iterator[_core.Job]:
     """The `_core.Job` of `job` (a path, or a dict with the YAML schema); with `records`, a
-    `record` of arrays is accepted. InputErrors of a dict name its keys (no line: a dict
-    has none); of a file, the file, the line and the key."""
+    record block `record_key` of arrays is accepted. InputErrors of a dict name its keys (no
+    line: a dict has none); of a file, the file, the line and the key."""
     j = _core.Job()
     if isinstance(job, (str, os.PathLike)):
         j.path = os.fspath(job)
@@ -142,9 +143,9 @@ def core_job(job: JobLike, *, records: bool = True) -> Iterator[_core.Job]:
     with tempfile.TemporaryDirectory(prefix="shaketraj-") as directory:
         record_file = ""
         body = dict(job)
-        record = body.get("record")
+        record = body.get(record_key)
         if records and isinstance(record, Mapping) and "a" in record:
-            body["record"], record_file = _array_record(record, directory)
+            body[record_key], record_file = _array_record(record, directory, record_key)
             j.record_label = ARRAY_RECORD
         try:
             plain = _plain(body, "")
@@ -156,7 +157,7 @@ def core_job(job: JobLike, *, records: bool = True) -> Iterator[_core.Job]:
             yield j
         except InputError as e:
             if record_file and e.file == record_file:
-                raise _from_array_record(e, record_file) from None
+                raise _from_array_record(e, record_key) from None
             if e.file == DICT_ORIGIN and e.line > 0:
                 raise _fail(e.key, _message_problem(e)) from None
             raise _unplaced(e) from None

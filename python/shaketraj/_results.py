@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import os
 from functools import cached_property
-from typing import Any, Optional, Union
+from typing import Any, NamedTuple, Optional, Union
 
 import numpy as np
 
@@ -144,6 +146,111 @@ class PeriodicResult(Result):
     @cached_property
     def sweep(self) -> dict[str, np.ndarray]:
         return dict(self._run.sweep())
+
+
+class QualifyResult(Result):
+    """`shaketraj.qualify`: the qualification of the table to a required response spectrum
+    (docs/qualify.md). ``columns``: trs.csv (``f_hz, rrs_m_s2, trs_desired_m_s2,
+    trs_achieved_m_s2, ratio`` at the check frequencies, at the configured level);
+    ``passed``: the verdict there; ``max_level``: the largest passing level (absolute; None
+    when none passed or no search ran); ``limiting_factor``; ``trials``: every level's
+    verdict in the order solved (``scale`` the level relative to the job's, ``pass``,
+    ``limiting_factor``, ...); ``trajectory``: the columns of trajectory.csv; ``report``:
+    report.txt. ``status``, ``converged`` and ``objective`` (eq. 14 [s]) are the kept solve's
+    at the configured level. A failing verdict is a result; SolveError only when that solve
+    failed numerically."""
+
+    columns_file = "trs.csv"
+
+    @property
+    def passed(self) -> bool:
+        return bool(self._run.passed)
+
+    @property
+    def max_level(self) -> Optional[float]:
+        return self.summary["max_level"]
+
+    @property
+    def limiting_factor(self) -> str:
+        return str(self.summary["limiting_factor"])
+
+    @property
+    def trials(self) -> list[dict[str, Any]]:
+        return list(self.summary["trials"])
+
+    @cached_property
+    def trajectory(self) -> dict[str, np.ndarray]:
+        return dict(self._run.trajectory())
+
+
+def _csv_table(text: str) -> dict[str, np.ndarray]:
+    """The columns of CSV text with a header row: float arrays, or arrays of str for a
+    column that holds text."""
+    rows = list(csv.reader(io.StringIO(text)))
+    table: dict[str, np.ndarray] = {}
+    for k, name in enumerate(rows[0] if rows else []):
+        values = [r[k] for r in rows[1:]]
+        try:
+            table[name] = np.array([float(v) for v in values])
+        except ValueError:
+            table[name] = np.array(values, dtype=str)
+    return table
+
+
+class OnlineFault(NamedTuple):
+    """Why an online trial stopped before its end: ``kind`` (``"none"``, ``"stroke"``,
+    ``"pressure"``, ``"measurement"``, ``"fit_diverged"``, ``"plan_ended"``,
+    ``"plant_stopped"``), ``message`` (empty for none) and ``time``, where it was raised [s,
+    record time; None for none]: summary.json's ``fault``, ``message`` and ``fault_time``."""
+
+    kind: str
+    message: str
+    time: Optional[float]
+
+
+class OnlineResult(Result):
+    """`shaketraj.online`: one trial that estimates the table and re-plans beside the loop,
+    on an emulated table (docs/online.md). ``columns``: trial.csv (``t, u, u_ff, x_ref, x, v,
+    a, dP, a_desired, a_true``, one row per tick); ``plans``: the columns of plans.csv (one
+    row per re-plan: its times, ``outcome``, the fit's and the solve's status, iterations and
+    times, ``replan_time_s``, the estimate after it); ``status``: ``"completed"`` or
+    ``"aborted"`` (``converged`` is completed); ``objective``: the RMS error of the emulated
+    table's acceleration over the record window [m/s^2] (summary ``rms_accel_error``);
+    ``fault``: the fault record (an OnlineFault: kind, message, time); ``missed_deadlines``,
+    ``replans`` (published in time and taken); ``estimate``: {parameter: value at the end [SI]};
+    ``floor``: summary ``floor`` with ``floor=True`` (else None). An aborted trial raises
+    SolveError with this result."""
+
+    columns_file = "trial.csv"
+
+    @property
+    def completed(self) -> bool:
+        return bool(self._run.converged)
+
+    @property
+    def fault(self) -> OnlineFault:
+        s = self.summary
+        return OnlineFault(str(s["fault"]), str(s["message"]), s.get("fault_time"))
+
+    @property
+    def missed_deadlines(self) -> int:
+        return int(self.summary["missed_deadlines"])
+
+    @cached_property
+    def plans(self) -> dict[str, np.ndarray]:
+        return _csv_table(str(self._run.plans_csv()))
+
+    @property
+    def replans(self) -> int:
+        return int(self.summary["replans"])
+
+    @cached_property
+    def estimate(self) -> dict[str, float]:
+        return {name: p["value"] for name, p in self.summary["estimate"].items()}
+
+    @property
+    def floor(self) -> Optional[dict[str, Any]]:
+        return self.summary.get("floor")
 
 
 class EmulateResult(Result):

@@ -165,6 +165,22 @@ nb::tuple spectrum(const nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb
                         array(std::move(s.sd)), array(std::move(s.sa)));
 }
 
+/// Binds `run(job, options..., hooks)` as `name(job, options..., progress)`, run without the
+/// GIL (released); `args` name the arguments.
+template <class... Options>
+struct RunBinding {
+  template <class R, class... Args>
+  static void def(nb::module_& m, const char* name, R (*run)(const Job&, Options..., const Hooks&),
+                  const Args&... args) {
+    m.def(
+        name,
+        [run](Job job, Options... options, nb::object progress) {
+          return released(std::move(progress), [&](const Hooks& h) { return run(job, options..., h); });
+        },
+        args...);
+  }
+};
+
 /// The class of a solving command's run (runs.hpp): what every one of them answers.
 template <class Run>
 nb::class_<Run> bindRun(nb::module_& m, const char* name) {
@@ -205,47 +221,30 @@ NB_MODULE(_core, m) {
         "samples).");
 
   bindRun<SolveRun>(m, "SolveRun");
-  m.def(
-      "solve",
-      [](Job job, nb::object progress) {
-        return released(std::move(progress), [&](const Hooks& h) { return runSolve(job, h); });
-      },
-      "job"_a, "progress"_a.none());
+  RunBinding<>::def(m, "solve", &runSolve, "job"_a, "progress"_a.none());
 
   bindRun<CheckRun>(m, "CheckRun")
       .def_prop_ro("passed", [](const CheckRun& r) { return r.feasibility.verdict.pass; })
       .def_prop_ro("max_scale", [](const CheckRun& r) { return r.feasibility.max_scale; })
       .def("spectra", [](const CheckRun& r) { return columns(r.spectraCsv()); });
-  m.def(
-      "check",
-      [](Job job, bool scale_search, nb::object progress) {
-        return released(std::move(progress), [&](const Hooks& h) { return runCheck(job, scale_search, h); });
-      },
-      "job"_a, "scale_search"_a, "progress"_a.none());
+  RunBinding<bool>::def(m, "check", &runCheck, "job"_a, "scale_search"_a, "progress"_a.none());
 
   bindRun<IdentifyRun>(m, "IdentifyRun").def("table_yaml", [](const IdentifyRun& r) { return text(r.tableYaml()); });
-  m.def(
-      "identify",
-      [](Job job, nb::object progress) {
-        return released(std::move(progress), [&](const Hooks& h) { return runIdentify(job, h); });
-      },
-      "job"_a, "progress"_a.none());
+  RunBinding<>::def(m, "identify", &runIdentify, "job"_a, "progress"_a.none());
 
   bindRun<IterateRun>(m, "IterateRun");
-  m.def(
-      "iterate",
-      [](Job job, nb::object progress) {
-        return released(std::move(progress), [&](const Hooks& h) { return runIterate(job, h); });
-      },
-      "job"_a, "progress"_a.none());
+  RunBinding<>::def(m, "iterate", &runIterate, "job"_a, "progress"_a.none());
 
   bindRun<PeriodicJobRun>(m, "PeriodicRun").def("sweep", [](const PeriodicJobRun& r) { return columns(r.sweepCsv()); });
-  m.def(
-      "periodic",
-      [](Job job, const std::string& method, nb::object progress) {
-        return released(std::move(progress), [&](const Hooks& h) { return runPeriodic(job, method, h); });
-      },
-      "job"_a, "method"_a, "progress"_a.none());
+  RunBinding<const std::string&>::def(m, "periodic", &runPeriodic, "job"_a, "method"_a, "progress"_a.none());
+
+  bindRun<QualifyRun>(m, "QualifyRun")
+      .def_prop_ro("passed", [](const QualifyRun& r) { return r.verdict().pass; })
+      .def("trajectory", [](const QualifyRun& r) { return columns(r.trajectoryCsv()); });
+  RunBinding<bool>::def(m, "qualify", &runQualify, "job"_a, "level_search"_a, "progress"_a.none());
+
+  bindRun<OnlineRun>(m, "OnlineRun").def("plans_csv", [](const OnlineRun& r) { return text(r.plansCsv()); });
+  RunBinding<const std::string&, bool>::def(m, "online", &runOnline, "job"_a, "pace"_a, "floor"_a, "progress"_a.none());
 
   nb::class_<EmulateRun>(m, "EmulateRun")
       .def_prop_ro("failure", [](const EmulateRun& r) { return text(r.failure); })

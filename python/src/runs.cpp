@@ -11,10 +11,12 @@
 #include <utility>
 
 #include "runners/periodic_sweep.hpp"
+#include "runners/qualify_job.hpp"
 #include "shaketraj/io/atomic_file.hpp"
 #include "shaketraj/io/drive_file.hpp"
 #include "shaketraj/io/identify_output.hpp"
 #include "shaketraj/io/iterate_output.hpp"
+#include "shaketraj/io/online_output.hpp"
 #include "shaketraj/io/periodic_output.hpp"
 #include "shaketraj/io/seismic_output.hpp"
 #include "shaketraj/problems/trial.hpp"
@@ -41,6 +43,17 @@ Accelerogram jobRecord(RecordSpec& spec, const Job& job, Notes& notes) {
   if (!units.empty()) notes.warnings.push_back(units);
   if (rec.size() < 2) throw InputError(rec.source, 0, "", "the record needs at least two samples");
   return rec;
+}
+
+/// The value named `name` of the keyword argument `key` (none when `name` is empty); a name
+/// `parse` does not know is an InputError naming the key and what is `expected`.
+template <class T>
+std::optional<T> keyword(const std::string& name, std::optional<T> (*parse)(const std::string&), const char* key,
+                         const char* expected) {
+  if (name.empty()) return std::nullopt;
+  const std::optional<T> value = parse(name);
+  if (!value) throw InputError("", 0, key, "unknown " + std::string(key) + " '" + name + "'; expected: " + expected);
+  return value;
 }
 
 /// Eq. 13 on the ground a solve job plays; bad weights are an InputError at `prepare`.
@@ -306,6 +319,43 @@ IterateRun runIterate(const Job& job, const Hooks& hooks) {
   return r;
 }
 
+// ---- qualify ----
+
+std::string QualifyRun::trajectoryCsv() const {
+  return seismicTrajectoryCsv(qualification.trial.result, qualification.trial.problem.t_begin);
+}
+
+std::vector<std::string> QualifyRun::write(const std::string& directory, bool plot) const {
+  return writeQualifyFiles(directory.empty() ? config.job.output_directory : directory, qualification, config, plot);
+}
+
+QualifyRun runQualify(const Job& job, bool level_search, const Hooks& hooks) {
+  QualifyRun r;
+  r.config = loadJob(job, &loadQualifyConfig, &parseQualifyConfig);
+  if (!level_search) r.config.options.level_search.enabled = false;
+  r.qualification = runQualifyJob(r.config, hooks.lines, job.record_label);
+  return r;
+}
+
+// ---- online ----
+
+std::vector<std::string> OnlineRun::write(const std::string& directory, bool plot) const {
+  return run.write(directory.empty() ? config.output_directory : directory, config, plot);
+}
+
+OnlineRun runOnline(const Job& job, const std::string& pace, bool floor, const Hooks& hooks) {
+  OnlineRun r;
+  r.config = loadJob(job, &loadOnlineConfig, &parseOnlineConfig);
+  if (const auto p = keyword(pace, &onlinePaceFromString, "pace", "realtime | fast")) r.config.pace = *p;
+  const Accelerogram rec = jobRecord(r.config.record, job, r);
+  const Accelerogram ground = windowProblem(r.config, rec);
+  r.config.online.progress = hooks.lines;
+  r.run = runOnlineJob(r.config, ground, floor);
+  r.config.online.progress = nullptr;
+  if (!r.run.no_floor.empty()) r.warnings.push_back("no floor: " + r.run.no_floor);
+  return r;
+}
+
 // ---- emulate ----
 
 std::string EmulateRun::columnsCsv() const { return failure.empty() ? measuredTrialCsv(trial) : std::string(); }
@@ -368,11 +418,8 @@ std::vector<std::string> PeriodicJobRun::write(const std::string& directory, boo
 PeriodicJobRun runPeriodic(const Job& job, const std::string& method, const Hooks& hooks) {
   PeriodicJobRun r;
   r.config = loadJob(job, &loadPeriodicConfig, &parsePeriodicConfig);
-  if (!method.empty()) {
-    const auto m = periodicMethodFromString(method);
-    if (!m) throw InputError("", 0, "method", "unknown method '" + method + "'; expected: newton, picard or optimum");
+  if (const auto m = keyword(method, &periodicMethodFromString, "method", "newton, picard or optimum"))
     r.config.method = *m;
-  }
   r.problem = std::make_unique<const HybridPeriodicProblem>(r.config.problem);
   r.config.progress = hooks.lines;
   r.config.pronto.driver.progress = hooks.poll;

@@ -10,13 +10,17 @@
 #include <string>
 #include <vector>
 
+#include "runners/online_job.hpp"
 #include "shaketraj/core/progress.hpp"
 #include "shaketraj/io/check_config.hpp"
 #include "shaketraj/io/emulate_config.hpp"
 #include "shaketraj/io/identify_config.hpp"
 #include "shaketraj/io/iterate_config.hpp"
+#include "shaketraj/io/online_config.hpp"
+#include "shaketraj/io/online_output.hpp"
 #include "shaketraj/io/periodic_config.hpp"
 #include "shaketraj/io/prepare_config.hpp"
+#include "shaketraj/io/qualify_config.hpp"
 #include "shaketraj/io/solve_config.hpp"
 #include "shaketraj/models/table_summary.hpp"
 #include "shaketraj/problems/drive_iteration.hpp"
@@ -57,8 +61,8 @@ struct Columns {
 /// Reads the CSV text a writer of io/ made (a header row, then numbers; `#` lines skipped).
 Columns csvColumns(const std::string& csv);
 
-// The runs of the solving commands (solve, check, identify, iterate, periodic) answer the
-// same questions, bound once in module.cpp:
+// The runs of the solving commands (solve, check, identify, iterate, periodic, qualify,
+// online) answer the same questions, bound once in module.cpp:
 //   status()      the solver's status name (toString of its status enum)
 //   converged()   the solver converged
 //   failed()      a numerical failure: the CLI's exit 3; failure() is its message
@@ -162,6 +166,46 @@ struct PeriodicJobRun : Notes {
   std::vector<std::string> write(const std::string& directory, bool plot) const;
 };
 PeriodicJobRun runPeriodic(const Job& job, const std::string& method, const Hooks& hooks);
+
+/// `shaketraj qualify`: trs.csv, trajectory.csv, report.txt, the drive files (a pass),
+/// qualify.png, summary.json. The solver's figures are the kept solve's at the configured level.
+struct QualifyRun : Notes {
+  QualifyConfig config;
+  QualificationReport qualification;
+
+  const Verdict& verdict() const { return qualification.trial.verdict; }
+  const char* status() const { return toString(verdict().status); }
+  bool converged() const { return qualification.trial.converged(); }
+  bool failed() const { return verdict().factor == LimitingFactor::Solver; }
+  std::string failure() const { return verdict().reason; }
+  double objective() const { return verdict().objective; }
+  std::string summaryJson() const { return qualifySummaryJson(qualification, config).dump(); }
+  std::string columnsCsv() const { return qualifyTrsCsv(qualification); }  ///< trs.csv
+  std::string trajectoryCsv() const;
+  std::string report() const { return formatQualifyReport(qualification, config); }  ///< report.txt
+  std::vector<std::string> write(const std::string& directory, bool plot) const;
+};
+QualifyRun runQualify(const Job& job, bool level_search, const Hooks& hooks);
+
+/// `shaketraj online`: trial.csv, plans.csv, summary.json, online.png. The status is the
+/// trial's (completed or aborted), the objective its RMS table-acceleration error.
+struct OnlineRun : Notes {
+  OnlineConfig config;
+  OnlineJobRun run;
+
+  const char* status() const { return run.result.completed() ? "completed" : "aborted"; }
+  bool converged() const { return run.result.completed(); }
+  bool failed() const { return !converged(); }
+  std::string failure() const { return "online: aborted: " + run.result.message; }
+  double objective() const { return run.result.rms_accel_error_true; }
+  std::string summaryJson() const { return run.summary(config).dump(); }
+  std::string columnsCsv() const { return onlineTrialCsv(run.result); }               ///< trial.csv
+  std::string plansCsv() const { return onlinePlansCsv(run.result, config.online); }  ///< plans.csv
+  std::string report() const { return run.report(); }
+  std::vector<std::string> write(const std::string& directory, bool plot) const;
+};
+/// `pace`: "realtime", "fast", or empty (online.pace); `floor`: --floor.
+OnlineRun runOnline(const Job& job, const std::string& pace, bool floor, const Hooks& hooks);
 
 /// `shaketraj emulate`.
 struct EmulateRun {

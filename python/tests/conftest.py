@@ -70,6 +70,29 @@ ELCENTRO = {
 }
 
 
+#: A short qualification to AC156 at S_DS = 0.5 g on table A (data/qualify_ac156.yaml with
+#: a 5 s strong part), its level search stopped at 2 x: a tenth of a second a level.
+QUALIFY = {
+    "table": "data/table_a.yaml",
+    "rrs": {"standard": "ac156", "sds": 0.5},
+    "duration": {"ramp_up": 1, "strong": 5, "ramp_down": 1},
+    "qualify": {"level_search": {"max_level": 2}},
+    "output": {"directory": "out/qualify_short"},
+}
+
+#: A short online trial (tests/test_cli_online.cpp's): El Centro 1.5-3.5 s planned on table
+#: A, played on the true table of data/identify/, nine re-plans; 3 s at pace realtime.
+ONLINE = {
+    "table": "data/table_a.yaml",
+    "record": {"path": "data/records/elcentro_1940_ns.csv", "units": "g", "window": [1.5, 3.5]},
+    "prepare": {"Q": [0.156, 0.395], "R": 1.0},
+    "ends": {"lead_in": 0.5, "settle": 0.5, "taper": 0.5},
+    "plant": {"table": "data/identify/true_table.yaml", "noise": {"fraction": 0.01, "seed": 3}},
+    "online": {"min_estimation_window": 0.5, "estimate": ["Mt", "Kl", "Cd", "kappa", "valve_tau"]},
+    "output": {"directory": "out/online_short"},
+}
+
+
 @pytest.fixture
 def elcentro() -> dict:
     return json.loads(json.dumps(ELCENTRO))

@@ -4,13 +4,15 @@ summary and columns (the same loaders, library calls and writers)."""
 from __future__ import annotations
 
 import csv
+import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 
 import shaketraj
-from conftest import ELCENTRO, read_json, run_cli, without_times
+from conftest import ELCENTRO, ONLINE, QUALIFY, read_json, run_cli, without_times
 
 
 def csv_columns(path: Path) -> dict[str, np.ndarray]:
@@ -224,3 +226,86 @@ def test_spectrum_is_the_cli(cli: str, tmp_path: Path) -> None:
     # at the file's periods, which it prints to 8 digits: PSA within 1e-6
     np.testing.assert_allclose(s.psa, file["psa_m_s2"], rtol=1e-6)
     np.testing.assert_allclose(s.sd, file["sd_m"], rtol=1e-6)
+
+
+def test_qualify_is_the_cli(cli: str, tmp_path: Path) -> None:
+    r = shaketraj.qualify(QUALIFY)
+    (tmp_path / "job.yaml").write_text(json.dumps(QUALIFY))
+    p = run_cli(cli, "qualify", str(tmp_path / "job.yaml"), "-o", str(tmp_path / "cli"), "--no-plot")
+    assert p.returncode == 0, p.stderr
+    cli_summary = read_json(tmp_path / "cli" / "summary.json")
+    assert r.passed and cli_summary["verdict"] == "pass"
+    assert r.max_level == cli_summary["max_level"] == 2.0  # the search's cap: both levels pass
+    assert [t["pass"] for t in r.trials] == [t["pass"] for t in cli_summary["trials"]] == [True, True]
+    assert r.objective == cli_summary["at_configured_level"]["objective"]
+    assert without_times(r.summary) == without_times(cli_summary)
+    assert_same_columns(r.columns, tmp_path / "cli" / "trs.csv")
+    assert list(r.columns) == ["f_hz", "rrs_m_s2", "trs_desired_m_s2", "trs_achieved_m_s2", "ratio"]
+    assert_same_columns(r.trajectory, tmp_path / "cli" / "trajectory.csv")
+    written = {Path(f).name for f in r.write(tmp_path / "module", plot=False)}
+    drive = {"drive.csv", "drive.f64", "drive.json"}
+    assert written == {"trs.csv", "trajectory.csv", "report.txt", "summary.json"} | drive
+    assert (tmp_path / "module" / "drive.f64").read_bytes() == (tmp_path / "cli" / "drive.f64").read_bytes()
+    untimed = [line for line in r.report.splitlines() if not line.startswith("time ")]
+    cli_report = (tmp_path / "cli" / "report.txt").read_text()
+    assert untimed == [line for line in cli_report.splitlines() if not line.startswith("time ")]
+
+
+#: The wall-clock figures of an online summary.json (the rest is deterministic at pace fast).
+ONLINE_TIMES = {"tick_mean_us", "tick_worst_us", "wake_late_worst_us", "loop_seconds", "replan_mean_s"}
+ONLINE_TIMES |= {"replan_worst_s", "fit_mean_s", "solve_mean_s", "time_s"}
+
+
+def untimed_online(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: untimed_online(v) for k, v in value.items() if k not in ONLINE_TIMES | {"job"}}
+    return value
+
+
+def test_online_is_the_cli(cli: str, tmp_path: Path) -> None:
+    """At pace fast a trial is deterministic: the same trial, plans and floor as the CLI's."""
+    r = shaketraj.online(ONLINE, pace="fast", floor=True)
+    (tmp_path / "job.yaml").write_text(json.dumps(ONLINE))
+    args = ("--pace", "fast", "--floor", "--no-plot", "-q")
+    p = run_cli(cli, "online", str(tmp_path / "job.yaml"), "-o", str(tmp_path / "cli"), *args)
+    assert p.returncode == 0, p.stderr
+    cli_summary = read_json(tmp_path / "cli" / "summary.json")
+    assert r.completed and r.status == cli_summary["status"] == "completed"
+    assert r.fault == ("none", "", None)
+    assert r.objective == cli_summary["rms_accel_error"]
+    assert r.missed_deadlines == cli_summary["missed_deadlines"] == 0
+    assert r.replans == cli_summary["replans"] == 9
+    assert r.floor is not None and r.floor["rms_accel_error"] == cli_summary["floor"]["rms_accel_error"]
+    assert untimed_online(r.summary) == untimed_online(cli_summary)
+    assert_same_columns(r.columns, tmp_path / "cli" / "trial.csv")
+    assert list(r.columns) == ["t", "u", "u_ff", "x_ref", "x", "v", "a", "dP", "a_desired", "a_true"]
+    written = {Path(f).name for f in r.write(tmp_path / "module", plot=False)}
+    assert written == {"trial.csv", "plans.csv", "summary.json"}
+    assert (tmp_path / "module" / "trial.csv").read_bytes() == (tmp_path / "cli" / "trial.csv").read_bytes()
+    with open(tmp_path / "cli" / "plans.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    assert list(r.plans) == rows[0]
+    for k, name in enumerate(rows[0]):
+        column = [row[k] for row in rows[1:]]
+        if name.endswith("time_s"):
+            continue  # wall times
+        if r.plans[name].dtype.kind == "U":
+            assert list(r.plans[name]) == column, name
+        else:
+            np.testing.assert_array_equal(r.plans[name], np.array(column, dtype=float), err_msg=name)
+    assert set(r.plans["outcome"]) == {"published"}
+    assert r.plans["replan_time_s"].dtype == np.float64 and np.all(r.plans["replan_time_s"] > 0)
+
+
+def test_qualify_from_a_record_given_as_arrays_is_from_its_file() -> None:
+    rec = csv_columns(Path("data/records/elcentro_1940_ns.csv"))
+    file = {"path": "data/records/elcentro_1940_ns.csv", "format": "csv", "units": "g"}
+    from_file = shaketraj.qualify(dict(QUALIFY, **{"from": file}), level_search=False)
+    arrays = {"t": rec["time_s"], "a": rec["accel_g"], "units": "g"}
+    from_arrays = shaketraj.qualify(dict(QUALIFY, **{"from": arrays}), level_search=False)
+    assert from_arrays.summary["from"] == "<record arrays>"
+    assert from_arrays.objective == from_file.objective
+    for name, column in from_file.columns.items():
+        np.testing.assert_array_equal(from_arrays.columns[name], column, err_msg=name)
+    # the record's phases, not the seed's
+    assert from_file.objective != shaketraj.qualify(QUALIFY, level_search=False).objective

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import shaketraj
-from conftest import ELCENTRO
+from conftest import ELCENTRO, ONLINE, QUALIFY
 
 
 def test_the_exceptions_are_a_value_error_and_a_runtime_error() -> None:
@@ -130,6 +130,45 @@ def test_a_numerical_failure_is_a_solve_error_with_the_result() -> None:
     assert isinstance(r, shaketraj.SolveResult)
     assert not r.converged and r.status == "max_iterations"
     assert r.summary["status"] == "max_iterations" and r.t.size > 0
+
+
+def test_qualify_and_online_name_their_bad_keys() -> None:
+    bad = [
+        (shaketraj.qualify, {**QUALIFY, "rrs": {**QUALIFY["rrs"], "tolerance": [1.1, 1.3]}}, "rrs.tolerance"),
+        (shaketraj.qualify, {**QUALIFY, "from": {"dt": 0.002, "a": [0.0, np.nan], "units": "g"}}, "from.a"),
+        (shaketraj.qualify, {**QUALIFY, "record": ELCENTRO["record"]}, "record"),
+        (shaketraj.online, {**ONLINE, "online": {**ONLINE["online"], "rate_hz": 0}}, "online.rate_hz"),
+        (shaketraj.online, {**ONLINE, "online": {**ONLINE["online"], "estimate": ["mass"]}}, "online.estimate[0]"),
+        (shaketraj.online, {**ONLINE, "drive": {"rate": 1000}}, "drive"),
+    ]
+    for run, job, key in bad:
+        with pytest.raises(shaketraj.InputError) as e:
+            run(job)
+        assert e.value.key == key, str(e.value)
+        assert f"'{key}'" in str(e.value)
+    with pytest.raises(shaketraj.InputError, match="^'pace': unknown pace 'slow'") as e:
+        shaketraj.online(ONLINE, pace="slow")
+    assert e.value.key == "pace"
+
+
+def test_qualify_and_online_failures_are_solve_errors_with_the_result() -> None:
+    job = copy.deepcopy(QUALIFY)
+    job["solver"] = {"max_iterations": 1}
+    with pytest.raises(shaketraj.SolveError, match="stopped without converging") as e:
+        shaketraj.qualify(job, level_search=False)
+    q = e.value.result
+    assert isinstance(q, shaketraj.QualifyResult)
+    assert not q.passed and q.limiting_factor == "solver" and q.summary["verdict"] == "fail"
+    # a table whose chambers close at 1 cm: the record's motion takes it past its pressures
+    job = copy.deepcopy(ONLINE)
+    job["plant"]["table"] = dict(shaketraj.describe("data/identify/true_table.yaml").params, x0=0.01)
+    with pytest.raises(shaketraj.SolveError, match="^online: aborted: the measured") as e:
+        shaketraj.online(job, pace="fast")
+    r = e.value.result
+    assert isinstance(r, shaketraj.OnlineResult)
+    assert not r.completed and r.status == "aborted" and r.fault.kind in ("stroke", "pressure", "plant_stopped")
+    assert r.fault.time is not None and r.t[0] < r.fault.time <= r.t[-1]
+    assert r.fault.message and r.fault.message in str(e.value)
 
 
 def mutations(job: dict, rng: random.Random, count: int):
