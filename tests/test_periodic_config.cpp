@@ -131,6 +131,11 @@ TEST(PeriodicConfig, ErrorsNameFileLineAndKey) {
            "]}\n",
        "sweep.frequencies_hz", "at most 1000"},
       {t + "excitation: {w0: 1.0e8}\n", "excitation", "half stroke"},
+      // a leakage so large that the pressure states' ARE has no stabilising solution (the
+      // config fuzz target's input that ended it)
+      {"table: {Mt: 1500, Ap: 0.01, x0: 0.25, kappa: 1.05e9, Kl: 1.5e211, Ps: 21.0e6, Pr: 0.0, Cd: 0.61, rho: 870, "
+       "nu: 4.0e-5, Rtr: 12, w: 0.05, A_leak: 1.0e-7, delta: 1.0e-5, alpha: 1.0e-4, u_max: 1.5e-3}\n",
+       "table", "give weights.P1"},
       {"building: {m1: 1000}\n", "table", "missing required key"},
   };
   for (const Case& c : cases) {

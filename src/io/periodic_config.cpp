@@ -194,7 +194,13 @@ PeriodicConfig fromNode(const ConfigNode& root) {
   if (root.has("weights")) {
     parseWeights(root.child("weights"), c);
   } else {
-    p.P1 = hybridAreTerminalWeight(p.table, p.Q, p.R);
+    try {
+      p.P1 = hybridAreTerminalWeight(p.table, p.Q, p.R);
+    } catch (const std::exception& e) {
+      root.child("table").fail(std::string("the default terminal weight P1 (the ARE of the pressure states) has no "
+                                           "solution for this table: ") +
+                               e.what() + "; give weights.P1 (docs/hybrid.md)");
+    }
   }
   if (root.has("solver")) {
     // The keys given override the period map's defaults (FixedPointOptions::defaultPronto,
