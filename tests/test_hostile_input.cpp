@@ -146,6 +146,17 @@ TEST(HostileInput, NonScalarKeysAreInputErrors) {
   EXPECT_FALSE(errorOf([&] { parseTableConfig("? {Mt: 1}\n: 2\n", "k2.yaml"); }).empty());
 }
 
+TEST(HostileInput, ASpecimenThatOverflowsTheRiccatiEquationIsAnInputError) {
+  // Found by fuzz_config: the terminal weight of a 3e166 kg mode hung in the ARE's balancing.
+  const std::string e = errorOf([&] {
+    parseSolveConfig("table: " + std::string(SHAKETRAJ_SOURCE_DIR) +
+                         "/data/table_a.yaml\nspecimen: {modes: [{mass: 3.2e166, frequency: 3.0, damping: 0.02}]}\n",
+                     "m.yaml");
+  });
+  EXPECT_TRUE(contains(e, "m.yaml:2: 'specimen': P1: are with the specimen's modes")) << e;
+  EXPECT_TRUE(contains(e, "not finite")) << e;
+}
+
 TEST(HostileInput, At2WithAnNptsBeyondAnyIntegerIsAnInputError) {
   // Found by fuzz_record: std::stoll threw out_of_range past the reader.
   const std::string text = kAt2Head + "NPTS= 99999999999999999999999, DT=   .0100 SEC,\n  .1E-01\n";

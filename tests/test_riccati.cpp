@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <limits>
+#include <stdexcept>
 
 #include "shaketraj/core/riccati.hpp"
 #include "shaketraj/models/linearization.hpp"
@@ -35,6 +37,24 @@ TEST(Riccati, TableLinearisationIsStabilised) {
   const Eigen::VectorXcd ev = (A - B * K).eigenvalues();
   for (Eigen::Index i = 0; i < ev.size(); ++i) EXPECT_LT(ev(i).real(), 0.0);
   EXPECT_GE(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(P).eigenvalues().minCoeff(), -1e-9 * P.norm());
+}
+
+TEST(Riccati, OverflowingEntriesAreAnErrorNotAHang) {
+  // Found by fuzz_config: a specimen mass of 3e166 kg overflowed the Hamiltonian, and the
+  // balancing loop (c >= 2 r with c = r = inf) never ended.
+  Eigen::MatrixXd A(2, 2), B(2, 1), Q = Eigen::MatrixXd::Identity(2, 2), R = Eigen::MatrixXd::Identity(1, 1);
+  A << 0, 1, -std::numeric_limits<double>::infinity(), 0;
+  B << 0, 1;
+  EXPECT_THROW(solveContinuousAre(A, B, Q, R), std::runtime_error);
+  // finite entries whose row sum overflows: balancing leaves that row as it is
+  Eigen::MatrixXd A3(3, 3), B3(3, 1), Q3 = Eigen::MatrixXd::Identity(3, 3);
+  A3 << 0, 1.5e308, 1.5e308, -1, 0, 0, 0, -1, 0;
+  B3 << 0, 0, 1;
+  try {
+    EXPECT_EQ(solveContinuousAre(A3, B3, Q3, R).rows(), 3);
+  } catch (const std::runtime_error&) {
+    // no stabilising solution at these magnitudes: an error, returned
+  }
 }
 
 TEST(Lyapunov, SolvesStableSystem) {

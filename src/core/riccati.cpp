@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
+#include <cmath>
 #include <stdexcept>
 #include <vector>
 
@@ -24,7 +25,7 @@ Eigen::VectorXd balance(const Eigen::MatrixXd& M) {
           c += std::abs(B(j, i));
           r += std::abs(B(i, j));
         }
-      if (c == 0 || r == 0) continue;
+      if (c == 0 || r == 0 || !std::isfinite(c + r)) continue;  // inf: c >= 2 r would never end
       double f = 1.0;
       const double s = c + r;
       while (c < r / 2) {
@@ -81,6 +82,8 @@ Eigen::MatrixXd solveContinuousAre(const Eigen::MatrixXd& A, const Eigen::Matrix
   // Hamiltonian [A -G; -Q -A']: its n stable eigenvectors [V1; V2] give P = V2 V1^-1.
   Eigen::MatrixXd H(2 * n, 2 * n);
   H << A, -G, -Q, -A.transpose();
+  if (!H.allFinite())
+    throw std::runtime_error("solveContinuousAre: the Hamiltonian is not finite (an entry of A, B, Q or R overflows)");
   const Eigen::VectorXd d = balance(H);
   const Eigen::MatrixXd Hb = d.cwiseInverse().asDiagonal() * H * d.asDiagonal();
   Eigen::EigenSolver<Eigen::MatrixXd> es(Hb);
