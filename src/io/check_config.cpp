@@ -109,6 +109,7 @@ Json verdictJson(const Verdict& v) {
       .set("reason", v.reason)
       .set("solver_status", toString(v.status))
       .set("evaluations", v.evaluations)
+      .set("iterations", v.iterations)
       .set("time_s", v.time_s);
   // A solve that did not converge leaves its last iterate, which can be far from any
   // motion of the table: its figures are not the table's, so none are reported.

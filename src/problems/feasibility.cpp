@@ -132,6 +132,7 @@ Verdict judgeTrajectory(const SeismicResult& r, const SeismicProblemSpec& spec, 
   const SolverSummary& s = r.solution.summary;
   v.status = s.status;
   v.evaluations = s.evaluations;
+  v.iterations = s.pronto ? s.pronto->iterations : (s.ipopt ? s.ipopt->iterations : 0);
   v.time_s = s.time_s;
   v.objective = s.objective;
   v.errors = r.window;
@@ -342,8 +343,8 @@ FeasibilityReport checkFeasibility(const Accelerogram& record, const SeismicJob&
     v.scale = k;
     if (progress) {
       char line[256];
-      std::snprintf(line, sizeof line, "check: scale %.4g: %s (%s), %d evaluations, %.2f s", k,
-                    v.pass ? "pass" : "FAIL", toString(v.factor), v.evaluations, v.time_s);
+      std::snprintf(line, sizeof line, "check: scale %.4g: %s (%s), %d evaluations, %d iterations, %.2f s", k,
+                    v.pass ? "pass" : "FAIL", toString(v.factor), v.evaluations, v.iterations, v.time_s);
       progress(line);
     }
     solved.push_back(std::move(s));

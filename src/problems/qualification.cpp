@@ -189,10 +189,10 @@ QualificationTrial qualifyAtLevel(const SeismicJob& job, const QualificationSpec
       }
       if (s.converged())
         std::snprintf(line, sizeof line,
-                      "qualify: level %.4g, correction %d: %s (%s), TRS/RRS %.3g to %.3g, %d evaluations, %.2f s "
-                      "(matched in %d, worst %.3g)",
+                      "qualify: level %.4g, correction %d: %s (%s), TRS/RRS %.3g to %.3g, %d evaluations, %d "
+                      "iterations, %.2f s (matched in %d, worst %.3g)",
                       level * spec.level, c, v.pass ? "pass" : "fail", toString(v.factor), q_lo, q_hi, s.evaluations,
-                      s.time_s, match.iterations, match.worst_ratio);
+                      v.iterations, s.time_s, match.iterations, match.worst_ratio);
       else
         std::snprintf(line, sizeof line,
                       "qualify: level %.4g, correction %d: fail (%s), the solve stopped (%s), %d "

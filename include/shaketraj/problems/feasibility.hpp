@@ -100,6 +100,7 @@ struct Verdict {
   double objective = 0;
   SolverStatus status = SolverStatus::InvalidProblem;
   int evaluations = 0;                   ///< the solve's objective evaluations (SolverSummary::evaluations)
+  int iterations = 0;                    ///< the solve's iterations (PRONTO's or Ipopt's; 0 for NLopt)
   double time_s = 0;                     ///< the solve's wall time [s]
   std::vector<ActiveConstraint> active;  ///< record time
 };
