@@ -11,6 +11,14 @@
 /// exact log barrier, +infinity for s <= 0: no trajectory that crosses a bound can lower
 /// the cost, and an iterate that starts strictly inside stays inside.
 ///
+/// Multiplier estimates (BarrierMultipliers): at the optimum of a stage the barrier's force on a
+/// bound, z = epsilon / s, is the bound's multiplier; a back end that keeps an estimate z of it at
+/// each point of its grid, updated along every step by the primal-dual rule, uses z / s instead of
+/// epsilon / s^2 as the barrier's Hessian there (a primal-dual interior-point step). Both have the
+/// same stationary points, so every stage ends on the same trajectory; the primal-dual model is
+/// the better one away from it: after the weight drops, and where a point lies far nearer the
+/// bound than its own optimum.
+///
 /// BarrierContinuation drives a solve to a trajectory that satisfies every bound: stages
 /// of decreasing weight epsilon; a stage that ends outside a bound is solved again with a
 /// smaller delta (the quadratic extension steepens: an exterior penalty of weight
@@ -24,6 +32,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace shaketraj {
 
@@ -60,6 +69,14 @@ struct BarrierOptions {
   /// A stage before the last weight ends when the decrement is below this fraction of the
   /// cost (the last stage stops on ProntoOptions' tolerances) [-].
   double stage_relative_tolerance = 1e-6;
+  /// Primal-dual barrier Hessian on a back end that keeps multiplier estimates (the discrete
+  /// one; see BarrierMultipliers). Off: the primal Hessian epsilon / s^2 everywhere.
+  bool primal_dual = true;
+  /// A multiplier estimate falls to no less than this fraction of its value in one step (the
+  /// primal-dual fraction to the boundary of the multipliers) [-].
+  double multiplier_floor = 0.1;
+  /// A multiplier estimate stays within this factor of the primal value epsilon / s, both ways [-].
+  double multiplier_ratio_max = 1e10;
   double active_threshold = 1e-2;  ///< a bound is reported active where its normalised slack is below this
   /// When every normalised slack of the first projected curve, or of the trajectory a stage
   /// converged to, is at least this, the barrier is a small smooth term there and the
@@ -73,6 +90,63 @@ struct BarrierOptions {
   /// at 1 % less takes 17 iterations where one from epsilon0 takes 25 (docs/algorithms.md).
   /// 0: a warm start runs the stages of a cold one.
   double warm_start_epsilon = 1e-5;
+};
+
+/// Multiplier estimates z_i of the bounds at the points i of a back end's grid (see the file
+/// comment), in the order of the slacks the back end gives: the primal-dual rule of the log
+/// barrier's complementarity z s = epsilon, linearised along the step from s_i to s_i+ taken
+/// with length gamma,
+///
+///     z_i+ = z_i + gamma (epsilon / s_i - z_i) - (z_i / s_i) (s_i+ - s_i),
+///
+/// at least multiplier_floor x z_i and within multiplier_ratio_max of epsilon / s_i+. A point in
+/// the quadratic extension (s < delta) has the exact Hessian epsilon / delta^2; its estimate is
+/// the extension's force there, epsilon |beta_delta'(s)|, and a point that enters the log region
+/// from it starts at the primal value epsilon / s. A re-projection of the same trajectory under a
+/// new barrier (gamma = 0) keeps every estimate: after the weight drops, z / s is then the last
+/// stage's Hessian, and the first step is the first-order prediction of the new stage's optimum
+/// along epsilon.
+class BarrierMultipliers {
+ public:
+  /// Forget the estimates (a new solve).
+  void reset() { z_.clear(); }
+  /// Estimates for `n` points are held.
+  bool ready(std::size_t n) const { return n > 0 && z_.size() == n; }
+  /// The estimates, in the back end's order (ready() first).
+  const double* data() const { return z_.data(); }
+  /// After the iterate moved from the slacks `before` to `after` (the same points) by a step of
+  /// length `gamma` (0: a re-projection of the same trajectory) under weight `epsilon` and
+  /// barrier `barrier`. Without estimates (the first iterate) every point gets its primal value.
+  void update(const std::vector<double>& before, const std::vector<double>& after, double gamma, double epsilon,
+              const ApproximateBarrier& barrier, const BarrierOptions& o) {
+    const bool have = z_.size() == after.size() && before.size() == after.size();
+    if (!have) z_.assign(after.size(), 0.0);
+    const double delta = barrier.delta;
+    for (std::size_t i = 0; i < after.size(); ++i) {
+      const double s = after[i];
+      double& z = z_[i];
+      if (!(s > 0.0) || s < delta) {  // the quadratic extension (or outside): its force
+        z = epsilon * std::abs(barrier.d1(s));
+        continue;
+      }
+      const double primal = epsilon / s;
+      if (!have) {
+        z = primal;
+      } else if (gamma > 0.0) {
+        const double s0 = before[i];
+        if (s0 > 0.0 && s0 >= delta_)
+          z = std::max(z + gamma * (epsilon / s0 - z) - (z / s0) * (s - s0), o.multiplier_floor * z);
+        else
+          z = primal;  // entered the log region from the extension
+      }
+      z = std::clamp(z, primal / o.multiplier_ratio_max, primal * o.multiplier_ratio_max);
+    }
+    delta_ = delta;
+  }
+
+ private:
+  std::vector<double> z_;
+  double delta_ = 0.0;  // the threshold of the last update: which points were in the log region
 };
 
 /// The stages of the barrier (see the file comment): the weight epsilon and threshold

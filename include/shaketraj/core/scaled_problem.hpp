@@ -113,10 +113,11 @@ struct ScaledProblem {
     return s;
   }
   /// Running cost (tracking + epsilon x barrier) at (x, u) with reference (xr, ur);
-  /// optionally its tracking part, the unweighted barrier sum, and the smallest slack
-  /// (lowered, not reset). +infinity when the barrier is exact and a slack is not positive.
+  /// optionally its tracking part, the unweighted barrier sum, the smallest slack (lowered,
+  /// not reset) and every constraint's slack. +infinity when the barrier is exact and a slack
+  /// is not positive.
   double cost(const State& x, const Input& u, const State& xr, const Input& ur, double* tracking = nullptr,
-              double* barrier_sum = nullptr, double* min_slack = nullptr) const {
+              double* barrier_sum = nullptr, double* min_slack = nullptr, double* slacks = nullptr) const {
     const State e = x - xr;
     const Input w = u - ur;
     const double track = 0.5 * e.dot(Q * e) + 0.5 * w.dot(R * w);
@@ -125,6 +126,7 @@ struct ScaledProblem {
     double bar = 0.0, prod = 1.0;
     for (std::size_t j = 0; j < cb.size(); ++j) {
       const double s = slack(j, x, u);
+      if (slacks) slacks[j] = s;
       if (s >= barrier.delta && s > 0.0) {
         prod *= s;
         if (!(prod > kProductMin && prod < kProductMax)) {  // keep the product representable
@@ -141,9 +143,13 @@ struct ScaledProblem {
     if (barrier_sum) *barrier_sum = bar;
     return track + epsilon * bar;
   }
-  /// Gradient (lx, lu) and, if asked, the Hessian over y = (x, u) of the running cost.
-  void costDiff(const State& x, const Input& u, const State& xr, const Input& ur, State& lx, Input& lu,
-                MatY* lyy) const {
+  /// Gradient (lx, lu) and, if asked, the Hessian over y = (x, u) of the running cost. With
+  /// `multipliers` (one estimate z_j per constraint at this point, core/barrier.hpp's
+  /// BarrierMultipliers), a constraint whose slack is in the log region contributes z_j / s_j to
+  /// the Hessian instead of epsilon / s_j^2 (the primal-dual barrier Hessian); the gradient is the
+  /// barrier's own either way.
+  void costDiff(const State& x, const Input& u, const State& xr, const Input& ur, State& lx, Input& lu, MatY* lyy,
+                const double* multipliers = nullptr) const {
     lx = Q * (x - xr);
     lu = R * (u - ur);
     if (lyy) {
@@ -153,7 +159,8 @@ struct ScaledProblem {
     }
     for (std::size_t j = 0; j < cb.size(); ++j) {
       const double s = slack(j, x, u);
-      const double g1 = epsilon * barrier.d1(s), g2 = epsilon * barrier.d2(s);
+      const double g1 = epsilon * barrier.d1(s);
+      const double g2 = multipliers && s > 0.0 && s >= barrier.delta ? multipliers[j] / s : epsilon * barrier.d2(s);
       for (const int i : nz[j]) {
         const double ai = ca[j](i);
         if (i < NX)

@@ -33,6 +33,9 @@
 ///    R, whatever the step; and an LQ input Hessian that the second-order terms
 ///    carried in from later steps make smaller than newton_blend_low x R h is raised to that
 ///    floor; a Riccati escape is a breakdown the driver answers with a first-order sweep;
+///  - the barrier's multiplier estimates at the RK4 stages (BarrierMultipliers,
+///    core/barrier.hpp), updated at every accepted step, give the sweep's barrier Hessians
+///    (primal-dual; BarrierOptions::primal_dual);
 ///  - the direction (z, v) and Dh(xi) zeta by one linear forward pass;
 ///  - the trials: the closed-loop roll-out w_k = w_k^xi + gamma v_k + K_r,k (xi_k^xi +
 ///    gamma z_k - xi_k), x_k+1 = Phi_k(x_k, u_k, w_k).
@@ -178,8 +181,11 @@ class Rk4StepMap {
   }
 
   /// x+ = Phi_k(x, u0, u1) and the step cost of step k; `min_slack` is lowered to the
-  /// smallest slack of the stages. Returns false when a stage is not finite.
-  bool advance(int k, const State& x, const Input& u0, const Input& u1, State& xn, StepCost& c, double& min_slack) {
+  /// smallest slack of the stages; `stage_slacks`, when given, receives the slack of every
+  /// constraint at every stage (stage-major: 4 x the constraint count). Returns false when a
+  /// stage is not finite.
+  bool advance(int k, const State& x, const Input& u0, const Input& u1, State& xn, StepCost& c, double& min_slack,
+               double* stage_slacks = nullptr) {
     const double h = S_.h, t = S_.h * k;
     const std::size_t j = 2 * static_cast<std::size_t>(k);
     State X = x, f;
@@ -190,7 +196,8 @@ class Rk4StepMap {
       S_.template model<0>(d_, X, u, t + kC[i] * h, f, nullptr, nullptr, nullptr);
       const std::size_t r = j + kRef[i];
       double tr = 0.0, br = 0.0;
-      const double l = S_.cost(X, u, S_.xd[r], S_.ud[r], &tr, &br, &min_slack);
+      const double l = S_.cost(X, u, S_.xd[r], S_.ud[r], &tr, &br, &min_slack,
+                               stage_slacks ? stage_slacks + static_cast<std::size_t>(i) * S_.constraints() : nullptr);
       c.cost += kW[i] * h * l;
       c.tracking += kW[i] * h * tr;
       c.barrier += kW[i] * h * br;
@@ -201,8 +208,11 @@ class Rk4StepMap {
   }
 
   /// Phi_k(x, u0, u1)'s Jacobian Phi_y and the step cost's gradient c_y. With
-  /// `second_order` the stage Hessians are kept for contract().
-  void linearize(int k, const State& x, const Input& u0, const Input& u1, bool second_order, MatXY& dPhi, RowY& dc) {
+  /// `second_order` the stage Hessians are kept for contract(). `multipliers`, when given, are
+  /// the barrier's multiplier estimates at the step's stages (as advance() orders its slacks):
+  /// the cost Hessians are then the primal-dual ones (ScaledProblem::costDiff).
+  void linearize(int k, const State& x, const Input& u0, const Input& u1, bool second_order, MatXY& dPhi, RowY& dc,
+                 const double* multipliers = nullptr) {
     const double h = S_.h, t = S_.h * k;
     const std::size_t j = 2 * static_cast<std::size_t>(k);
     second_ = second_order;
@@ -226,7 +236,8 @@ class Rk4StepMap {
       } else {
         S_.template model<1>(s.d, X, u, ti, f, &fx, &fu, nullptr);
       }
-      S_.costDiff(X, u, S_.xd[r], S_.ud[r], lx, lu, &s.lyy);
+      S_.costDiff(X, u, S_.xd[r], S_.ud[r], lx, lu, &s.lyy,
+                  multipliers ? multipliers + ii * S_.constraints() : nullptr);
       s.J.template topRows<NX>() = dX;
       s.J.template bottomRows<NU>() = du_[ii];
       s.fx = fx;
@@ -383,11 +394,13 @@ class DiscreteBackend {
   using MatY = typename StepMap::MatY;
 
   /// A trajectory of the discrete system (scaled): x_0..x_N and the inputs u_0..u_N at the
-  /// grid points (linear between them), and its cost.
+  /// grid points (linear between them), its cost, and the slack of every constraint at every
+  /// RK4 stage of every step (step-major, then stage, then constraint: what the barrier saw).
   struct Iterate {
     std::vector<State> x;
     std::vector<Input> u;
     ProntoCost c;
+    std::vector<double> slack;
   };
 
   /// The back end with the driver's options (the regulator weights, the Newton blend) and
@@ -425,15 +438,23 @@ class DiscreteBackend {
   void firstCurve(const Solution<Model>* warm_start);
   void regulate() { backward(S_, xi_, /*regulator_only=*/true, false, nullptr); }
   ProntoCost project() {
+    gamma_ = 0.0;
     rollout(S_, xi_, 0.0, false, trial_);
     return trial_.c;
   }
   ProntoDirection direction(ProntoOrder order, double second_order_weight = 1.0);
   ProntoCost tryStep(double gamma) {
+    gamma_ = gamma;
     rollout(S_, xi_, gamma, true, trial_);
     return trial_.c;
   }
-  void accept() { std::swap(xi_, trial_); }
+  /// The trial becomes the iterate; with BarrierOptions::primal_dual the multiplier estimates
+  /// follow the step that led to it (core/barrier.hpp).
+  void accept() {
+    std::swap(xi_, trial_);
+    if (po_.barrier.primal_dual && S_.constraints() > 0)
+      multipliers_.update(trial_.slack, xi_.slack, gamma_, S_.epsilon, S_.barrier, po_.barrier);
+  }
   ProntoCost& current() { return xi_.c; }
   double accuracyFloor() const { return opt_.accuracy_floor; }
   /// Deterministic costs: a line search verifies any step down to rounding.
@@ -475,12 +496,15 @@ class DiscreteBackend {
   std::vector<Aug> z_;            // z_j of xi_j-1, j = 0..N+1 (z_0 = 0: x_0 and the dummy u_-1 fixed)
   std::vector<Input> v_;          // v_j, j = 0..N
   State mx_ = State::Zero();
-  State lambda0_ = State::Zero();  // co-state of x_0 of the last full sweep
-  MatX P0_ = MatX::Zero();         // Riccati matrix of x_0 (u_0 optimised) of the last full sweep
-  long faded_ = 0;                 // steps whose second-order terms were faded in the last Newton sweep
-  long raised_ = 0;                // steps whose LQ input Hessian was raised to its floor in the last Newton sweep
-  SolverSummary* sum_ = nullptr;   // the running solve's summary (evaluations) ...
-  ProntoDetails* det_ = nullptr;   // ... and its PRONTO counters
+  State lambda0_ = State::Zero();   // co-state of x_0 of the last full sweep
+  MatX P0_ = MatX::Zero();          // Riccati matrix of x_0 (u_0 optimised) of the last full sweep
+  long faded_ = 0;                  // steps whose second-order terms were faded in the last Newton sweep
+  long raised_ = 0;                 // steps whose LQ input Hessian was raised to its floor in the last Newton sweep
+  BarrierMultipliers multipliers_;  // at the RK4 stages of the iterate (Iterate::slack's order)
+  double gamma_ = 0.0;              // the length of the last trial step (0: a projection)
+  bool primal_dual_sweep_ = false;  // the sweep of direction() uses the multiplier estimates
+  SolverSummary* sum_ = nullptr;    // the running solve's summary (evaluations) ...
+  ProntoDetails* det_ = nullptr;    // ... and its PRONTO counters
 };
 
 // ======================= implementation =======================
@@ -514,6 +538,7 @@ std::string DiscreteBackend<Model>::setup(const TrackingProblem<Model>& problem,
 template <class Model>
 void DiscreteBackend<Model>::firstCurve(const Solution<Model>* warm_start) {
   const std::size_t NN = static_cast<std::size_t>(S_.steps);
+  multipliers_.reset();
   xi_.x.resize(NN + 1);
   xi_.u.resize(NN + 1);
   for (std::size_t k = 0; k <= NN; ++k) {
@@ -548,6 +573,7 @@ bool DiscreteBackend<Model>::rollout(const Problem& S, const Iterate& xi, double
   StepMap phi(S);
   out.x.resize(NN + 1);
   out.u.resize(NN + 1);
+  out.slack.resize(4 * NN * S.constraints());
   out.x[0] = S.p->x0.cwiseQuotient(S.sx);
   out.u[0] = with_direction ? Input(xi.u[0] + gamma * v_[0]) : xi.u[0];
   out.c = ProntoCost{};
@@ -562,7 +588,8 @@ bool DiscreteBackend<Model>::rollout(const Problem& S, const Iterate& xi, double
       out.u[kk + 1] = xi.u[kk + 1] + gamma * v_[kk + 1] + s.Kr * (dev + gamma * z_[kk + 1]);
     else
       out.u[kk + 1] = xi.u[kk + 1] + s.Kr * dev;
-    ok = phi.advance(k, out.x[kk], out.u[kk], out.u[kk + 1], out.x[kk + 1], c, out.c.min_slack);
+    ok = phi.advance(k, out.x[kk], out.u[kk], out.u[kk + 1], out.x[kk + 1], c, out.c.min_slack,
+                     out.slack.data() + 4 * kk * S.constraints());
     out.c.cost += c.cost;
     out.c.tracking += c.tracking;
     out.c.barrier += c.barrier;
@@ -624,6 +651,10 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
   double curvature = 0.0;
   const double rmin = h * S.R.diagonal().minCoeff();
   const bool second = newton && !regulator_only;
+  // the primal-dual Hessians: only along the running iterate, whose multipliers these are
+  const std::size_t stage_points = 4 * static_cast<std::size_t>(N) * S.constraints();
+  const double* multipliers =
+      primal_dual_sweep_ && &xi == &xi_ && multipliers_.ready(stage_points) ? multipliers_.data() : nullptr;
   faded_ = 0;
   raised_ = 0;
   typename Model::Data dreg;  // the model workspace of the Taylor regulator
@@ -656,7 +687,8 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
       } else if (regulator_only) {
         phi.jacobian(static_cast<int>(k), xi.x[k], xi.u[k], xi.u[k + 1], dPhi);
       } else {
-        phi.linearize(static_cast<int>(k), xi.x[k], xi.u[k], xi.u[k + 1], second, dPhi, dc);
+        phi.linearize(static_cast<int>(k), xi.x[k], xi.u[k], xi.u[k + 1], second, dPhi, dc,
+                      multipliers ? multipliers + 4 * k * S.constraints() : nullptr);
         s.a = dc.template leftCols<NS>().transpose();
         s.b = dc.template rightCols<NU>().transpose();
       }
@@ -810,7 +842,9 @@ template <class Model>
 ProntoDirection DiscreteBackend<Model>::direction(ProntoOrder order, double second_order_weight) {
   ProntoDirection d;
   const bool newton = order == ProntoOrder::Newton;
+  primal_dual_sweep_ = true;
   d.ok = backward(S_, xi_, false, newton, &d.why, second_order_weight);
+  primal_dual_sweep_ = false;
   if (!d.ok) return d;
   d.dh = direction(S_);
   if (newton && faded_ > 0) d.note = "second-order terms faded on " + std::to_string(faded_) + " steps";

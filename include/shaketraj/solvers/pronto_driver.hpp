@@ -22,7 +22,8 @@
 ///     ProntoDirection direction(ProntoOrder, double w);  // backward sweep, direction zeta, Dh(xi) zeta
 ///                                                       // (Newton: second-order terms weighted by w)
 ///     ProntoCost tryStep(double gamma);                 // P(xi + gamma zeta) into the trial
-///     void accept();                                    // the trial becomes the iterate
+///     void accept();                                    // the trial becomes the iterate (a back end
+///                                                       // keeping BarrierMultipliers updates them here)
 ///     ProntoCost& current();                            // the iterate's cost figures
 ///     double accuracyFloor() const;                     // relative accuracy of its costs
 ///     double resolvableDecrement() const;               // relative decrement no step can verify
