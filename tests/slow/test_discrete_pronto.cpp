@@ -617,7 +617,7 @@ TEST(DiscretePronto, UnstableStepIsAnErrorNotASolution) {
 // extension, until delta is too small (infeasible); without constraints there is one
 // stage with no barrier.
 TEST(DiscretePronto, BarrierContinuationStagesFollowTheSlacks) {
-  BarrierOptions o;  // epsilon 1e-3 -> 1e-6 by 0.1, delta 0.1, inactive 0.25
+  BarrierOptions o;  // epsilon 1e-3 -> 1e-6 by 0.1, delta 1e-3, inactive 0.25
   double delta_old = 0.0;
   using Next = BarrierContinuation::Next;
   {
@@ -631,7 +631,7 @@ TEST(DiscretePronto, BarrierContinuationStagesFollowTheSlacks) {
     EXPECT_DOUBLE_EQ(bc.epsilon(), o.epsilon0 * o.epsilon_factor);
     EXPECT_TRUE(bc.exact());  // strictly inside: the exact barrier from here on
     EXPECT_EQ(bc.stage(), 1);
-    EXPECT_FALSE(bc.barrierUnchanged(0.05, o.delta0));  // 0.05 < old delta: barrier changed
+    EXPECT_FALSE(bc.barrierUnchanged(0.5 * o.delta0, o.delta0));  // below the old delta: barrier changed
     EXPECT_TRUE(bc.barrierUnchanged(0.2, o.delta0));
     EXPECT_EQ(bc.next(0.3, delta_old), Next::Stage);  // converged far from the bounds: the last weight
     EXPECT_DOUBLE_EQ(bc.epsilon(), o.epsilon_min);
@@ -652,6 +652,7 @@ TEST(DiscretePronto, BarrierContinuationStagesFollowTheSlacks) {
     BarrierContinuation bc(o, true);
     int resolves = 0;
     Next n;
+    EXPECT_TRUE(bc.canSteepen());
     while ((n = bc.next(-0.01, delta_old)) == Next::Stage) {
       EXPECT_DOUBLE_EQ(bc.epsilon(), o.epsilon0);
       EXPECT_DOUBLE_EQ(bc.delta(), delta_old * o.infeasible_delta_factor);
@@ -659,7 +660,8 @@ TEST(DiscretePronto, BarrierContinuationStagesFollowTheSlacks) {
       ++resolves;
     }
     EXPECT_EQ(n, Next::Infeasible);
-    EXPECT_EQ(resolves, 4);  // delta 1e-3, 1e-5, 1e-7, 1e-9; 1e-11 would be below infeasible_delta
+    EXPECT_FALSE(bc.canSteepen());
+    EXPECT_EQ(resolves, 6);  // delta 1e-4 ... 1e-9; 1e-10 would be below infeasible_delta
   }
   {
     BarrierOptions keep = o;

@@ -126,14 +126,34 @@ TEST(SeismicBounds, BothBackEndsMatchIpoptWhereTheSpoolBoundIsActive) {
 // A warm start from the optimum at a nearby scale, scaled (as check's and qualify's searches
 // start their solves): the continuation starts at BarrierOptions::warm_start_epsilon with a
 // short extension, one stage before the last, instead of at epsilon0. On El Centro x 2.5
-// (10 s, the spool bound active) it reaches the optimum of a cold solve, inside the bounds,
-// in fewer iterations (17-18 against 25-26), from 1 % above and from 1 % below; with the
-// option off the warm start runs the cold stages.
+// (10 s, the spool bound active) it reaches the optimum of a cold solve, inside the bounds, in
+// fewer iterations, from 1 % above and from 1 % below; with the option off the warm start runs
+// the cold stages. Cold or warm the continuation (primal-dual barrier Hessians, inexact stages,
+// docs/algorithms.md#bounds) takes at most kMaxIterations (measured: 12-13 cold, 11 warm) and
+// ends on the optimum of the primal continuation with exact stages (delta0 0.1,
+// infeasible_delta_factor 0.01: 25-27 iterations cold, 17-18 warm) to 1e-8.
 TEST(SeismicBounds, AWarmStartFromANearbyScaleStartsNearTheLastBarrierStage) {
+  constexpr int kMaxIterations = 14;
   const ConsistentMotion base = elCentro(2.5);
   const SeismicProblemSpec spec = window(base, 0.0, 10.0);
   const SeismicResult r0 = solveSeismic(base, spec, pronto(ProntoBackend::Discrete));
   ASSERT_TRUE(r0.solution.summary.converged()) << r0.solution.summary.fullReport();
+  EXPECT_LE(r0.solution.summary.pronto->iterations, kMaxIterations) << r0.solution.summary.fullReport();
+  {
+    SeismicSolverOptions primal = pronto(ProntoBackend::Discrete);
+    BarrierOptions& b = primal.pronto.driver.barrier;
+    b.primal_dual = false;
+    b.delta0 = 0.1;
+    b.infeasible_delta_factor = 0.01;
+    b.stage_epsilon_tolerance = 0.0;
+    const SeismicResult p = solveSeismic(base, spec, primal);
+    ASSERT_TRUE(p.solution.summary.converged()) << p.solution.summary.fullReport();
+    const double J = p.solution.summary.objective;
+    std::printf("cold: %d iterations; primal, exact stages: %d\n", r0.solution.summary.pronto->iterations,
+                p.solution.summary.pronto->iterations);
+    EXPECT_NEAR(r0.solution.summary.objective, J, 1e-8 * J);
+    EXPECT_GT(p.solution.summary.pronto->iterations, r0.solution.summary.pronto->iterations);
+  }
   for (const double k : {1.01, 0.99}) {
     SCOPED_TRACE(k);
     const ConsistentMotion motion = elCentro(2.5 * k);
@@ -155,6 +175,8 @@ TEST(SeismicBounds, AWarmStartFromANearbyScaleStartsNearTheLastBarrierStage) {
     const int cold_iterations = cold.solution.summary.pronto->iterations, warm_iterations = w.iterations;
     std::printf("scale x %.2f: cold %d iterations, warm %d\n", k, cold_iterations, warm_iterations);
     EXPECT_LT(warm_iterations, cold_iterations);
+    EXPECT_LE(cold_iterations, kMaxIterations);
+    EXPECT_LE(warm_iterations, kMaxIterations);
     SeismicSolverOptions off = o;
     off.pronto.driver.barrier.warm_start_epsilon = 0.0;
     const SeismicResult all = solveSeismic(motion, sk, off, &start);

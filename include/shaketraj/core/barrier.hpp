@@ -60,15 +60,31 @@ struct BarrierOptions {
   double epsilon0 = 1e-3;       ///< first barrier weight
   double epsilon_factor = 0.1;  ///< epsilon <- factor * epsilon between stages
   double epsilon_min = 1e-6;    ///< last barrier weight
-  double delta0 = 0.1;          ///< first quadratic-extension threshold
-  double delta_factor = 0.1;    ///< delta <- factor * delta between stages
-  double delta_min = 1e-4;      ///< smallest delta of the stages that move epsilon on
-  /// delta <- factor * delta for the re-solve of a stage that ended outside a bound
-  double infeasible_delta_factor = 0.01;
+  /// First quadratic-extension threshold. Default 1e-3: with epsilon0 the extension's
+  /// curvature epsilon0 / delta0^2 is 1e3, so the first stage's optimum already presses on the
+  /// bounds it crosses (El Centro x 2.5, 10 s: 1.5 % across the spool bound); at 0.1 it was the
+  /// unconstrained optimum again (15 % across), and a re-solve more followed
+  /// (docs/algorithms.md#bounds).
+  double delta0 = 1e-3;
+  double delta_factor = 0.1;  ///< delta <- factor * delta between stages
+  double delta_min = 1e-4;    ///< smallest delta of the stages that move epsilon on
+  /// delta <- factor * delta for the re-solve of a stage that ended outside a bound. Default
+  /// 0.1: each re-solve stiffens the extension 100-fold. At 0.01 (10^4-fold) the re-solve's
+  /// first steps, exact for the stiffer quadratic model but taken through the nonlinear
+  /// projection, missed by that stiffness times the model's error, and the line search cut
+  /// them to 0.01-0.06 (docs/algorithms.md#bounds).
+  double infeasible_delta_factor = 0.1;
   double infeasible_delta = 1e-9;  ///< a stage still outside a bound with delta below this: no feasible trajectory
   /// A stage before the last weight ends when the decrement is below this fraction of the
   /// cost (the last stage stops on ProntoOptions' tolerances) [-].
   double stage_relative_tolerance = 1e-6;
+  /// On a back end with primal-dual Hessians (primal_dual), a stage strictly inside every
+  /// bound before the last weight, or outside a bound at any weight (it is solved again with a
+  /// steeper extension), also ends when the decrement is below this times its weight epsilon
+  /// [s]: the next stage's first step moves the cost by about epsilon per second of active
+  /// bound, so solving the stage further is lost work. Default 1 s; 0: off. The primal steps
+  /// of the continuous back end need the stages solved: there it does not apply.
+  double stage_epsilon_tolerance = 1.0;
   /// Primal-dual barrier Hessian on a back end that keeps multiplier estimates (the discrete
   /// one; see BarrierMultipliers). Off: the primal Hessian epsilon / s^2 everywhere.
   bool primal_dual = true;
@@ -87,8 +103,9 @@ struct BarrierOptions {
   /// starts at this weight, with the threshold delta_min (it may cross the bounds it lies
   /// on: a scaled optimum does), the later stages as usual, the last one exact. Default
   /// 1e-5, one stage before epsilon_min: on El Centro x 2.5 (10 s), a start from the optimum
-  /// at 1 % less takes 17 iterations where one from epsilon0 takes 25 (docs/algorithms.md).
-  /// 0: a warm start runs the stages of a cold one.
+  /// at 1 % less or more takes 11 iterations, 12 through the stages of a cold start (with the
+  /// primal Hessian and exact stages 17 against 25; docs/algorithms.md#bounds). 0: a warm start
+  /// runs the stages of a cold one.
   double warm_start_epsilon = 1e-5;
 };
 
@@ -169,6 +186,11 @@ class BarrierContinuation {
   /// The current stage has the last weight (epsilon_min), or there are no constraints.
   bool lastWeight() const { return !constrained_ || epsilon_ <= o_.epsilon_min * (1 + 1e-12); }
   bool exact() const { return delta_ <= 0.0; }  ///< the current stage uses the exact log barrier
+  /// A stage that ends outside a bound can be solved again with a steeper extension (next()
+  /// would not say Infeasible).
+  bool canSteepen() const {
+    return constrained_ && !exact() && delta_ * o_.infeasible_delta_factor >= o_.infeasible_delta * (1 - 1e-9);
+  }
   /// Given the smallest normalised slack of the first projected curve: when it is at least
   /// inactive_slack, the continuation starts at its last weight (still stage 0). Returns
   /// true when the weight changed, so that the first curve's cost must be re-evaluated.
@@ -195,7 +217,7 @@ class BarrierContinuation {
     delta_old = delta_;
     if (!constrained_) return Next::Done;
     if (!(min_slack > 0.0)) {  // ended outside a bound (or on it): steepen the extension
-      if (exact() || delta_ * o_.infeasible_delta_factor < o_.infeasible_delta * (1 - 1e-9)) return Next::Infeasible;
+      if (!canSteepen()) return Next::Infeasible;
       delta_ *= o_.infeasible_delta_factor;
       ++stage_;
       return Next::Stage;

@@ -132,6 +132,8 @@ class ContinuousBackend {
   double accuracyFloor() const { return opt_.effectiveAccuracyFloor(); }
   /// A decrement below the projections' accuracy is convergence to it, without a line search.
   double resolvableDecrement() const { return opt_.effectiveAccuracyFloor(); }
+  /// The barrier's Hessian is the primal one (no multiplier estimates).
+  bool primalDual() const { return false; }
   /// The bounds are checked at the integrator's steps of the iterate and at the points of
   /// the output grid (after output()).
   std::size_t points() const { return xi_.x.size() + grid_x_.size(); }

@@ -459,6 +459,8 @@ class DiscreteBackend {
   double accuracyFloor() const { return opt_.accuracy_floor; }
   /// Deterministic costs: a line search verifies any step down to rounding.
   double resolvableDecrement() const { return 0.0; }
+  /// The barrier's Hessian is the primal-dual one (BarrierOptions::primal_dual, with bounds).
+  bool primalDual() const { return po_.barrier.primal_dual && S_.constraints() > 0; }
   /// The bounds are checked at every grid point (the input is linear between them).
   std::size_t points() const { return xi_.x.size(); }
   double pointTime(std::size_t k) const { return S_.time(static_cast<int>(k)); }

@@ -28,6 +28,8 @@
 ///     double accuracyFloor() const;                     // relative accuracy of its costs
 ///     double resolvableDecrement() const;               // relative decrement no step can verify
 ///                                                       // (integration noise; 0: any)
+///     bool primalDual() const;                          // its barrier Hessians are primal-dual
+///                                                       // (BarrierMultipliers): inexact stages
 ///     void output(Solution<Model>&);                    // the iterate on the output grid, SI
 ///     std::size_t points() const;                       // the points the bounds are checked on ...
 ///     double pointTime(std::size_t k) const;            // ... its times [s] ...
@@ -113,8 +115,11 @@ class ProntoDriver {
   /// cost0 along a direction of slope dh; with `stop` the first trial is the only one.
   LineSearch lineSearch(double dh, double cost0, bool stop, ProntoIteration& log);
   /// The stage ends after this step: the decrement -dh is below the tolerance, below the
-  /// relative tolerance or the back end's resolvable decrement of the cost cost0, or (before
-  /// the last barrier weight) below the stage's relative tolerance.
+  /// relative tolerance or the back end's resolvable decrement of the cost cost0; on a
+  /// primal-dual back end, below stage_epsilon_tolerance x epsilon on an iterate outside a bound
+  /// (the stage is solved again with a steeper extension); or, before the last barrier weight,
+  /// below the stage's relative tolerance, or (primal-dual) below stage_epsilon_tolerance x
+  /// epsilon strictly inside every bound.
   bool stoppingCriteria(double dh, double cost0, const BarrierContinuation& bc) const;
   void restage(const BarrierContinuation& bc, double delta_old);
   void say(const char* fmt, ...) const;
@@ -209,9 +214,19 @@ template <class Backend>
 bool ProntoDriver<Backend>::stoppingCriteria(double dh, double cost0, const BarrierContinuation& bc) const {
   // converged also when the decrement is below what the back end's costs resolve: no line
   // search could verify a step that small
-  return -dh < o_.tolerance || -dh < o_.relative_tolerance * std::abs(cost0) ||
-         -dh <= b_.resolvableDecrement() * std::abs(cost0) ||
-         (!bc.lastWeight() && -dh < o_.barrier.stage_relative_tolerance * std::abs(cost0));
+  if (-dh < o_.tolerance || -dh < o_.relative_tolerance * std::abs(cost0) ||
+      -dh <= b_.resolvableDecrement() * std::abs(cost0))
+    return true;
+  // Inexact stages (on a primal-dual back end, whose first step of the next stage predicts its
+  // optimum): a stage outside a bound is solved again with a steeper extension, and one strictly
+  // inside before the last weight is followed by the next weight; once the decrement is below
+  // stage_epsilon_tolerance x epsilon, the next stage's first step moves further than this
+  // one's remaining error.
+  const bool inside = b_.current().min_slack > 0.0;
+  const bool inexact = b_.primalDual() && -dh < o_.barrier.stage_epsilon_tolerance * bc.epsilon();
+  if (!inside && inexact && bc.canSteepen()) return true;
+  if (bc.lastWeight()) return false;
+  return -dh < o_.barrier.stage_relative_tolerance * std::abs(cost0) || (inside && inexact);
 }
 
 template <class Backend>
