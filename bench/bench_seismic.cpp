@@ -238,6 +238,107 @@ BENCHMARK(BM_SeismicElCentroSpecimen)
     ->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); })
     ->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
 
+// Where the spool bound is active: El Centro x 2.5, its first 10 s from the consistent motion at
+// t = 0 (SeismicBounds.AWarmStartFromANearbyScaleStartsNearTheLastBarrierStage), the discrete
+// back end at 2 ms. state.range(0): 0 the same problem with no bound in reach (u_max 1 m, stroke
+// 10 m), 1 a cold solve, 2 warm-started from the optimum at 1 % less scaled up (as check's and
+// qualify's searches start their solves: it crosses the bound), 3 from the optimum at 1 % more
+// scaled down. state.range(1): 1 the primal continuation with exact stages (BarrierOptions of
+// before the primal-dual Hessians: delta0 0.1, infeasible_delta_factor 0.01,
+// stage_epsilon_tolerance 0, primal_dual off), 0 the defaults. Five repetitions, with their
+// min, median and max CPU time (docs/performance.md).
+struct BoundActiveCase {
+  std::unique_ptr<ConsistentMotion> motion;
+  SeismicProblemSpec spec;
+};
+ConsistentMotion elCentroAt(double scale) {
+  RecordSpec rs;
+  rs.path = elCentro();
+  rs.format = RecordFormat::Csv;
+  rs.units = AccelUnits::G;
+  rs.scale = scale;
+  ConsistentMotionOptions mo;
+  mo.q_p = 0.156;
+  mo.q_v = 0.395;
+  mo.r = 1.0;
+  return ConsistentMotion(readRecord(rs), mo);
+}
+BoundActiveCase boundActiveCase(double scale) {
+  BoundActiveCase c;
+  c.motion = std::make_unique<ConsistentMotion>(elCentroAt(scale));
+  c.spec.table = referenceTableA();
+  c.spec.t_begin = 0.0;
+  c.spec.t_end = 10.0;
+  c.spec.P1 = areTerminalWeight(c.spec.table, c.spec.Q, c.spec.R);
+  const ConsistentMotion::Point q = c.motion->eval(0.0);
+  c.spec.x0 << q.x, q.v, c.spec.table.Mt / c.spec.table.Ap * q.a_c, 0.0;
+  return c;
+}
+SeismicSolverOptions boundActiveOptions(bool primal) {
+  SeismicSolverOptions o;
+  if (primal) {
+    BarrierOptions& b = o.pronto.driver.barrier;
+    b.primal_dual = false;
+    b.delta0 = 0.1;
+    b.infeasible_delta_factor = 0.01;
+    b.stage_epsilon_tolerance = 0.0;
+  }
+  return o;
+}
+void BM_SeismicBoundActive(benchmark::State& state) {
+  if (!std::filesystem::exists(elCentro())) {
+    state.SkipWithError(("El Centro record not present: " + elCentro()).c_str());
+    return;
+  }
+  const double scale = 2.5;
+  const long what = state.range(0);
+  const bool primal = state.range(1) != 0;
+  const SeismicSolverOptions o = boundActiveOptions(primal);
+  BoundActiveCase c = boundActiveCase(scale);
+  if (what == 0) {
+    c.spec.u_max = 1.0;
+    c.spec.stroke = 10.0;
+  }
+  // the warm start: the optimum at the neighbouring scale, scaled to this one
+  std::unique_ptr<Solution<ShaketableModel<double>>> warm;
+  if (what >= 2) {
+    const double k = what == 2 ? 1.0 / 1.01 : 1.01;
+    const BoundActiveCase n = boundActiveCase(scale * k);
+    const SeismicResult rn = solveSeismic(*n.motion, n.spec, o);
+    if (!rn.solution.summary.converged()) {
+      state.SkipWithError(("the neighbouring solve did not converge: " + rn.solution.summary.briefReport()).c_str());
+      return;
+    }
+    warm = std::make_unique<Solution<ShaketableModel<double>>>(rn.solution);
+    for (auto& x : warm->x) x /= k;
+    for (auto& u : warm->u) u /= k;
+  }
+  SeismicResult r;
+  for (auto _ : state) {
+    r = solveSeismic(*c.motion, c.spec, o, warm.get());
+    benchmark::DoNotOptimize(r.solution.x.data());
+  }
+  const SolverSummary& s = r.solution.summary;
+  if (!s.converged()) {
+    state.SkipWithError(("not converged: " + s.briefReport()).c_str());
+    return;
+  }
+  state.counters["iterations"] = s.pronto->iterations;
+  state.counters["sweeps"] = s.pronto->backward_sweeps;
+  state.counters["stages"] = s.pronto->stages;
+  state.counters["simulations"] = s.evaluations;
+  state.counters["objective"] = s.objective;
+  state.counters["max_u_mm"] = 1e3 * r.max_abs_u;
+}
+BENCHMARK(BM_SeismicBoundActive)
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}})
+    ->ArgNames({"case", "primal"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->Repetitions(5)
+    ->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); })
+    ->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
+
 }  // namespace
 
 BENCHMARK_MAIN();
