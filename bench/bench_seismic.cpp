@@ -13,6 +13,7 @@
 #include <string>
 
 #include "shaketraj/io/record.hpp"
+#include "shaketraj/io/solve_config.hpp"
 #include "shaketraj/problems/seismic.hpp"
 #include "shaketraj/problems/seismic_specimen.hpp"
 #include "shaketraj/problems/weights_design.hpp"
@@ -23,19 +24,18 @@ namespace {
 
 std::string elCentro() { return std::string(SHAKETRAJ_SOURCE_DIR) + "/data/records/elcentro_1940_ns.csv"; }
 
+// The whole record at `scale` with the eq. 13 weights of the shipped data/elcentro.yaml.
+ConsistentMotion elCentroAt(double scale) {
+  SolveConfig c = loadSolveConfig(std::string(SHAKETRAJ_SOURCE_DIR) + "/data/elcentro.yaml");
+  c.record.scale = scale;
+  return ConsistentMotion(readRecord(c.record), c.motion);
+}
+
 // The record and its consistent motion, read once for all cases.
 const ConsistentMotion* motion() {
   static const std::unique_ptr<ConsistentMotion> m = []() -> std::unique_ptr<ConsistentMotion> {
     if (!std::filesystem::exists(elCentro())) return nullptr;
-    RecordSpec rs;
-    rs.path = elCentro();
-    rs.format = RecordFormat::Csv;
-    rs.units = AccelUnits::G;
-    ConsistentMotionOptions mo;
-    mo.q_p = 0.156;
-    mo.q_v = 0.395;
-    mo.r = 1.0;
-    return std::make_unique<ConsistentMotion>(readRecord(rs), mo);
+    return std::make_unique<ConsistentMotion>(elCentroAt(1.0));
   }();
   return m.get();
 }
@@ -251,18 +251,6 @@ struct BoundActiveCase {
   std::unique_ptr<ConsistentMotion> motion;
   SeismicProblemSpec spec;
 };
-ConsistentMotion elCentroAt(double scale) {
-  RecordSpec rs;
-  rs.path = elCentro();
-  rs.format = RecordFormat::Csv;
-  rs.units = AccelUnits::G;
-  rs.scale = scale;
-  ConsistentMotionOptions mo;
-  mo.q_p = 0.156;
-  mo.q_v = 0.395;
-  mo.r = 1.0;
-  return ConsistentMotion(readRecord(rs), mo);
-}
 BoundActiveCase boundActiveCase(double scale) {
   BoundActiveCase c;
   c.motion = std::make_unique<ConsistentMotion>(elCentroAt(scale));

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "shaketraj/io/record.hpp"
+#include "shaketraj/io/solve_config.hpp"
 #include "shaketraj/problems/seismic.hpp"
 #include "shaketraj/problems/weights_design.hpp"
 
@@ -17,18 +18,12 @@ using namespace shaketraj;
 
 namespace {
 
-// El Centro 1940 NS prepared as data/elcentro.yaml does, at `scale`.
+// El Centro 1940 NS, the whole record at `scale`, prepared as the shipped data/elcentro.yaml
+// says (its record and eq. 13 weights).
 ConsistentMotion elCentro(double scale) {
-  RecordSpec rs;
-  rs.path = std::string(SHAKETRAJ_SOURCE_DIR) + "/data/records/elcentro_1940_ns.csv";
-  rs.format = RecordFormat::Csv;
-  rs.units = AccelUnits::G;
-  rs.scale = scale;
-  ConsistentMotionOptions mo;
-  mo.q_p = 0.156;
-  mo.q_v = 0.395;
-  mo.r = 1.0;
-  return ConsistentMotion(readRecord(rs), mo);
+  SolveConfig c = loadSolveConfig(std::string(SHAKETRAJ_SOURCE_DIR) + "/data/elcentro.yaml");
+  c.record.scale = scale;
+  return ConsistentMotion(readRecord(c.record), c.motion);
 }
 
 // Table A on [t_begin, t_end], the weights of data/elcentro.yaml, starting on the consistent
