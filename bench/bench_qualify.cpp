@@ -34,10 +34,7 @@ void print(const char* what, Times t) {
               t.cpu.front(), t.cpu[n / 2], t.cpu.back(), t.wall.front(), t.wall[n / 2], t.wall.back(), n);
 }
 
-int iterations(const QualificationReport& r) {
-  const SolverSummary& s = r.trial.result.solution.summary;
-  return s.pronto ? s.pronto->iterations : (s.ipopt ? s.ipopt->iterations : 0);
-}
+int iterations(const QualificationReport& r) { return r.trial.result.solution.summary.iterations(); }
 
 }  // namespace
 

@@ -98,7 +98,7 @@ Json onlineSummaryJson(const OnlineTrialResult& r, const OnlineConfig& c, const 
   if (nominal) j.set("nominal_plan", played(*nominal));
   Json first = Json::object();
   first.set("status", toString(r.first_plan.status))
-      .set("iterations", r.first_plan.pronto ? r.first_plan.pronto->iterations : 0)
+      .set("iterations", r.first_plan.iterations())
       .set("evaluations", r.first_plan.evaluations)
       .set("objective", number(r.first_plan.objective))
       .set("time_s", number(r.first_plan.time_s));

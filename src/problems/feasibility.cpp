@@ -132,7 +132,7 @@ Verdict judgeTrajectory(const SeismicResult& r, const SeismicProblemSpec& spec, 
   const SolverSummary& s = r.solution.summary;
   v.status = s.status;
   v.evaluations = s.evaluations;
-  v.iterations = s.pronto ? s.pronto->iterations : (s.ipopt ? s.ipopt->iterations : 0);
+  v.iterations = s.iterations();
   v.time_s = s.time_s;
   v.objective = s.objective;
   v.errors = r.window;

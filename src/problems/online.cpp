@@ -656,7 +656,7 @@ bool OnlinePlanner::plan() {
   }
   rec.solve_time_s = seconds(t_solve);
   rec.solve_status = p->summary.status;
-  rec.solve_iterations = p->summary.pronto ? p->summary.pronto->iterations : 0;
+  rec.solve_iterations = p->summary.iterations();
   rec.objective = p->summary.objective;
   rec.solve_message = p->summary.message;
   if (!p->summary.converged()) {

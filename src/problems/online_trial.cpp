@@ -151,7 +151,7 @@ std::string describeFault(const OnlineTrialResult& r, const OnlinePlanner& plann
 std::string firstPlanLine(const SolverSummary& s) {
   char b[200];
   std::snprintf(b, sizeof b, "online: first plan on the nominal table: %s, %d iterations, objective %.4g, %.3f s",
-                toString(s.status), s.pronto ? s.pronto->iterations : 0, s.objective, s.time_s);
+                toString(s.status), s.iterations(), s.objective, s.time_s);
   return b;
 }
 

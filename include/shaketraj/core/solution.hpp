@@ -151,6 +151,8 @@ struct SolverSummary {
 
   /// The status is Converged.
   bool converged() const { return status == SolverStatus::Converged; }
+  /// The method's iterations: PRONTO's or Ipopt's; 0 for NLopt, which reports none.
+  int iterations() const { return pronto ? pronto->iterations : (ipopt ? ipopt->iterations : 0); }
   /// One line: method, status, the method's iterations and the evaluations, objective, time
   /// (and the violation, if any).
   std::string briefReport() const;
