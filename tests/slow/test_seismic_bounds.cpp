@@ -124,11 +124,12 @@ TEST(SeismicBounds, BothBackEndsMatchIpoptWhereTheSpoolBoundIsActive) {
 // (10 s, the spool bound active) it reaches the optimum of a cold solve, inside the bounds, in
 // fewer iterations, from 1 % above and from 1 % below; with the option off the warm start runs
 // the cold stages. Cold or warm the continuation (primal-dual barrier Hessians, inexact stages,
-// docs/algorithms.md#bounds) takes at most kMaxIterations (measured: 12-13 cold, 11 warm) and
+// docs/algorithms.md#bounds) takes at most kMaxIterations (measured: 14-15 cold, 12-13 warm;
+// the stages outside a bound are solved, not ended at stage_epsilon_tolerance) and
 // ends on the optimum of the primal continuation with exact stages (delta0 0.1,
 // infeasible_delta_factor 0.01: 25-27 iterations cold, 17-18 warm) to 1e-8.
 TEST(SeismicBounds, AWarmStartFromANearbyScaleStartsNearTheLastBarrierStage) {
-  constexpr int kMaxIterations = 14;
+  constexpr int kMaxIterations = 15;
   const ConsistentMotion base = elCentro(2.5);
   const SeismicProblemSpec spec = window(base, 0.0, 10.0);
   const SeismicResult r0 = solveSeismic(base, spec, pronto(ProntoBackend::Discrete));

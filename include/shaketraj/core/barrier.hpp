@@ -79,11 +79,15 @@ struct BarrierOptions {
   /// cost (the last stage stops on ProntoOptions' tolerances) [-].
   double stage_relative_tolerance = 1e-6;
   /// On a back end with primal-dual Hessians (primal_dual), a stage strictly inside every
-  /// bound before the last weight, or outside a bound at any weight (it is solved again with a
-  /// steeper extension), also ends when the decrement is below this times its weight epsilon
-  /// [s]: the next stage's first step moves the cost by about epsilon per second of active
-  /// bound, so solving the stage further is lost work. Default 1 s; 0: off. The primal steps
-  /// of the continuous back end need the stages solved: there it does not apply.
+  /// bound before the last weight also ends when the decrement is below this times its weight
+  /// epsilon [s]: the next stage's first step moves the cost by about epsilon per second of
+  /// active bound, so solving the stage further is lost work. Default 1 s; 0: off. A stage
+  /// outside a bound is solved to stage_relative_tolerance: the next extension is chosen by
+  /// its optimum's slack, and one ended early crosses by more than its optimum would, so that
+  /// the chain of re-solves steepens further than needed (El Centro x 3 on 200 mm of stroke:
+  /// to delta 1e-8 instead of 1e-6, and the exact stages then start 1.8e-8 from the bound
+  /// instead of 3.9e-7 and take 58 iterations instead of 20; docs/algorithms.md#bounds). The
+  /// primal steps of the continuous back end need the stages solved: there it does not apply.
   double stage_epsilon_tolerance = 1.0;
   /// Primal-dual barrier Hessian on a back end that keeps multiplier estimates (the discrete
   /// one; see BarrierMultipliers). Off: the primal Hessian epsilon / s^2 everywhere.
@@ -103,8 +107,8 @@ struct BarrierOptions {
   /// starts at this weight, with the threshold delta_min (it may cross the bounds it lies
   /// on: a scaled optimum does), the later stages as usual, the last one exact. Default
   /// 1e-5, one stage before epsilon_min: on El Centro x 2.5 (10 s), a start from the optimum
-  /// at 1 % less or more takes 11 iterations, 12 through the stages of a cold start (with the
-  /// primal Hessian and exact stages 17 against 25; docs/algorithms.md#bounds). 0: a warm start
+  /// at 1 % less or more takes 12-13 iterations, 14-15 through the stages of a cold start (with
+  /// the primal Hessian and exact stages 17 against 25; docs/algorithms.md#bounds). 0: a warm start
   /// runs the stages of a cold one.
   double warm_start_epsilon = 1e-5;
 };

@@ -115,11 +115,9 @@ class ProntoDriver {
   /// cost0 along a direction of slope dh; with `stop` the first trial is the only one.
   LineSearch lineSearch(double dh, double cost0, bool stop, ProntoIteration& log);
   /// The stage ends after this step: the decrement -dh is below the tolerance, below the
-  /// relative tolerance or the back end's resolvable decrement of the cost cost0; on a
-  /// primal-dual back end, below stage_epsilon_tolerance x epsilon on an iterate outside a bound
-  /// (the stage is solved again with a steeper extension); or, before the last barrier weight,
-  /// below the stage's relative tolerance, or (primal-dual) below stage_epsilon_tolerance x
-  /// epsilon strictly inside every bound.
+  /// relative tolerance or the back end's resolvable decrement of the cost cost0; or, before
+  /// the last barrier weight, below the stage's relative tolerance, or (primal-dual) below
+  /// stage_epsilon_tolerance x epsilon strictly inside every bound.
   bool stoppingCriteria(double dh, double cost0, const BarrierContinuation& bc) const;
   void restage(const BarrierContinuation& bc, double delta_old);
   void say(const char* fmt, ...) const;
@@ -217,15 +215,15 @@ bool ProntoDriver<Backend>::stoppingCriteria(double dh, double cost0, const Barr
   if (-dh < o_.tolerance || -dh < o_.relative_tolerance * std::abs(cost0) ||
       -dh <= b_.resolvableDecrement() * std::abs(cost0))
     return true;
+  if (bc.lastWeight()) return false;
   // Inexact stages (on a primal-dual back end, whose first step of the next stage predicts its
-  // optimum): a stage outside a bound is solved again with a steeper extension, and one strictly
-  // inside before the last weight is followed by the next weight; once the decrement is below
-  // stage_epsilon_tolerance x epsilon, the next stage's first step moves further than this
-  // one's remaining error.
+  // optimum): one strictly inside every bound before the last weight is followed by the next
+  // weight; once the decrement is below stage_epsilon_tolerance x epsilon, that first step
+  // moves further than this stage's remaining error. A stage outside a bound is solved to the
+  // relative tolerance: whether, and how far, its extension steepens is judged on its optimum
+  // (BarrierOptions::stage_epsilon_tolerance).
   const bool inside = b_.current().min_slack > 0.0;
   const bool inexact = b_.primalDual() && -dh < o_.barrier.stage_epsilon_tolerance * bc.epsilon();
-  if (!inside && inexact && bc.canSteepen()) return true;
-  if (bc.lastWeight()) return false;
   return -dh < o_.barrier.stage_relative_tolerance * std::abs(cost0) || (inside && inexact);
 }
 
