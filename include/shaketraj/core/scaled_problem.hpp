@@ -120,7 +120,7 @@ struct ScaledProblem {
               double* barrier_sum = nullptr, double* min_slack = nullptr, double* slacks = nullptr) const {
     const State e = x - xr;
     const Input w = u - ur;
-    const double track = 0.5 * e.dot(Q * e) + 0.5 * w.dot(R * w);
+    const double track = 0.5 * e.dot(Q.lazyProduct(e)) + 0.5 * w.dot(R.lazyProduct(w));
     // sum_j beta(s_j): the -log s_j of the slacks in the log region as one -log of their
     // product (a roll-out evaluates this at every stage of every step)
     double bar = 0.0, prod = 1.0;
@@ -150,8 +150,8 @@ struct ScaledProblem {
   /// barrier's own either way.
   void costDiff(const State& x, const Input& u, const State& xr, const Input& ur, State& lx, Input& lu, MatY* lyy,
                 const double* multipliers = nullptr) const {
-    lx = Q * (x - xr);
-    lu = R * (u - ur);
+    lx.noalias() = Q.lazyProduct(x - xr);
+    lu.noalias() = R.lazyProduct(u - ur);
     if (lyy) {
       lyy->setZero();
       lyy->template topLeftCorner<NX, NX>() = Q;

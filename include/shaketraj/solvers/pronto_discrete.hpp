@@ -58,9 +58,14 @@
 ///
 /// Storage: the trajectory, gains, linearisation and direction on the grid, preallocated
 /// once per solve; the inner loops allocate nothing. The matrix products of the step map and
-/// the Riccati recursions are lazy (coefficient-based): Eigen would hand a fixed-size product
-/// of more than 20 rows, columns and depth in all (the table with a specimen's 8 to 11 states)
-/// to its blocked GEMM kernel, whose packing costs more than the product at these sizes.
+/// the Riccati recursions, and their matrix-vector products, are lazy (coefficient-based):
+/// Eigen would hand a fixed-size product of more than 20 rows, columns and depth in all (the
+/// table with a specimen's 8 to 11 states) to its blocked GEMM kernel, and a matrix-vector
+/// product of more than 8 rows and depth to its GEMV kernel, whose set-up costs more than the
+/// product at these sizes. The products use the operands' structure: the augmented step's
+/// rows of the next input are zero in A (that input is w), the step map's first stage has the
+/// identity for its state tangent, a stage's input is a fixed blend of u_k and u_k+1, and of a
+/// symmetric result (W, P, P_r) only the lower triangle is formed.
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -243,9 +248,8 @@ class Rk4StepMap {
       s.fx = fx;
       s.lx = lx;
       MatXY dk;  // dk_i / dy
-      dk.noalias() = fx.lazyProduct(dX);
-      dk.noalias() += fu * du_[ii];
-      dc.noalias() += (kW[i] * h) * (lx.transpose() * dX + lu.transpose() * du_[ii]);
+      slopeTangent(i, fx, fu, dX, dk);
+      dc.noalias() += (kW[i] * h) * (lx.transpose().lazyProduct(dX) + lu.transpose() * du_[ii]);
       dPhi += (kW[i] * h) * dk;
       if (i < 3) {
         dX.setZero();
@@ -267,11 +271,9 @@ class Rk4StepMap {
     MatX fx;
     MatXU fu;
     for (int i = 0; i < 4; ++i) {
-      const std::size_t ii = static_cast<std::size_t>(i);
       S_.template model<1>(d_, X, stageInput(i, u0, u1), t + kC[i] * h, f, &fx, &fu, nullptr);
       MatXY dk;
-      dk.noalias() = fx.lazyProduct(dX);
-      dk.noalias() += fu * du_[ii];
+      slopeTangent(i, fx, fu, dX, dk);
       dPhi += (kW[i] * h) * dk;
       if (i < 3) {
         dX.setZero();
@@ -301,25 +303,50 @@ class Rk4StepMap {
       const State rho = (kW[i] * h) * lambda + (i < 3 ? kC[i + 1] * h : 0.0) * sigma;
       const auto Ju = s.J.template rightCols<NU>();
       G[ii] = (kW[i] * h) * s.lyy;
-      Guu.noalias() += Ju.transpose() * G[ii] * Ju;
+      Guu.noalias() += Ju.transpose() * G[ii].lazyProduct(Ju);
       if (second_) {
         D[ii] = S_.scaledContraction(s.d.H, rho);
-        Duu.noalias() += Ju.transpose() * D[ii] * Ju;
+        Duu.noalias() += Ju.transpose() * D[ii].lazyProduct(Ju);
       }
-      sigma = s.fx.transpose() * rho + (kW[i] * h) * s.lx;
+      sigma.noalias() = s.fx.transpose().lazyProduct(rho);
+      sigma += (kW[i] * h) * s.lx;
     }
     const double th = second_ ? theta(Guu, Duu) : 0.0;
+    // W = sum_i J_i' M_i J_i, M_i = G_i + th D_i, with J_i = (dX_i; du_i): the first stage is
+    // the step's start, J_0 = (I, 0, 0; 0, I, 0), so its term is M_0 on (x, u0); for the others
+    // M_i J_i = M_i,x dX_i + M_i,u du_i (du_i = (0, (1 - c_i) I, c_i I)) and, W being symmetric,
+    // only its lower triangle is formed, then mirrored
     W.setZero();
-    for (std::size_t i = 0; i < 4; ++i) {
-      const MatP M = th > 0.0 ? MatP(G[i] + th * D[i]) : G[i];
-      const MatPY MJ = M.lazyProduct(st_[i].J);
-      W.noalias() += st_[i].J.transpose().lazyProduct(MJ);
+    const auto stageM = [&](std::size_t i) { return th > 0.0 ? MatP(G[i] + th * D[i]) : G[i]; };
+    {
+      const MatP M = stageM(0);
+      W.template topLeftCorner<NP, NP>() = M;
     }
+    for (std::size_t i = 1; i < 4; ++i) {
+      const MatP M = stageM(i);
+      const MatPY& J = st_[i].J;
+      MatPY MJ;
+      MJ.noalias() = M.template leftCols<NX>().lazyProduct(J.template topRows<NX>());
+      MJ.template middleCols<NU>(NX) += (1.0 - kC[i]) * M.template rightCols<NU>();
+      MJ.template rightCols<NU>() += kC[i] * M.template rightCols<NU>();
+      W.template triangularView<Eigen::Lower>() += J.transpose().lazyProduct(MJ);
+    }
+    W.template triangularView<Eigen::StrictlyUpper>() = W.transpose();
     return th;
   }
 
  private:
   static Input stageInput(int i, const Input& u0, const Input& u1) { return (1.0 - kC[i]) * u0 + kC[i] * u1; }
+  /// dk_i / dy = f_x dX_i + f_u du_i of stage i's slope; at the first stage dX_0 = (I, 0, 0).
+  void slopeTangent(int i, const MatX& fx, const MatXU& fu, const MatXY& dX, MatXY& dk) const {
+    if (i == 0) {
+      dk.setZero();
+      dk.template leftCols<NX>() = fx;
+    } else {
+      dk.noalias() = fx.lazyProduct(dX);
+    }
+    dk.noalias() += fu * du_[static_cast<std::size_t>(i)];
+  }
 
   struct Stage {
     typename Model::Data d;  // the model at the stage point, with its (unscaled) Hessians
@@ -473,7 +500,7 @@ class DiscreteBackend {
   // One step of the augmented system: xi_j+1 = A xi_j + B w (linearised), index j = k + 1
   // for the step k of the grid, j = 0 for the step that chooses u_0.
   struct StepStore {
-    MatS A;
+    MatS A;  // its rows of the next input state are zero (that state is w)
     MatSU B;
     MatUS Kr, Ko;
     Input vo;
@@ -699,13 +726,15 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
     }
     const MatS& A = s.A;
     const MatSU& B = s.B;
+    const auto Ax = A.template topRows<NX>();  // A's other rows, of the next input state w, are zero
     // discrete LQR of the regulator
-    const MatSU PrB = Pr * B;
+    const MatSU PrB = Pr.lazyProduct(B);
     const MatU Rr2 = Rr + B.transpose() * PrB;
+    const MatUS PrBA = PrB.template topRows<NX>().transpose().lazyProduct(Ax);
     if constexpr (NU == 1)
-      s.Kr = (PrB.transpose() * A) / Rr2(0, 0);
+      s.Kr = PrBA / Rr2(0, 0);
     else
-      s.Kr = Rr2.ldlt().solve(PrB.transpose() * A);
+      s.Kr = Rr2.ldlt().solve(PrBA);
     if (!regulator_only) {
       // the LQ problem on the tangent space with W = Hess(c_k + lambda_k+1' Phi_k)
       double theta = 0.0;
@@ -727,9 +756,9 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
             W);
         if (second && theta < 1.0) ++faded_;
       }
-      const MatSU PB = P * B;
+      const MatSU PB = P.lazyProduct(B);
       MatU Ruu = W.template bottomRightCorner<NU, NU>() + B.transpose() * PB;
-      const MatUS Rux = W.template bottomLeftCorner<NU, NS>() + PB.transpose() * A;
+      const MatUS Rux = W.template bottomLeftCorner<NU, NS>() + PB.template topRows<NX>().transpose().lazyProduct(Ax);
       const Input g = s.b + B.transpose() * r;
       // The LQ problem on the tangent space has a unique minimiser, a descent direction,
       // when every step's input Hessian is positive definite; where the second-order terms
@@ -773,10 +802,14 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
         ok = false;
         break;
       }
-      const MatS PA = P.lazyProduct(A);
-      P = W.template topLeftCorner<NS, NS>() + A.transpose().lazyProduct(PA) - Rux.transpose() * s.Ko;
-      P = 0.5 * (P + P.transpose()).eval();
-      r = s.a + A.transpose() * r - s.Ko.transpose() * g;
+      // P = W_xx + A' P A - Rux' Ko, symmetric: its lower triangle, mirrored
+      const MatS PA = P.template leftCols<NX>().lazyProduct(Ax);
+      P.template triangularView<Eigen::Lower>() = W.template topLeftCorner<NS, NS>() +
+                                                  Ax.transpose().lazyProduct(PA.template topRows<NX>()) -
+                                                  Rux.transpose() * s.Ko;
+      P.template triangularView<Eigen::StrictlyUpper>() = P.transpose();
+      const Aug Ar = Ax.transpose().lazyProduct(r.template head<NX>());
+      r = s.a + Ar - s.Ko.transpose() * g;
       curvature = std::max(curvature, W.norm() / h);
       if (!s.Ko.allFinite() || P.norm() > kEscape * (weights + curvature)) {
         if (why)
@@ -786,11 +819,13 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
         break;
       }
       // co-state of h o P along the closed loop
-      lambda = A.transpose() * lambda + s.a - s.Kr.transpose() * (s.b + B.transpose() * lambda);
+      const Aug Al = Ax.transpose().lazyProduct(lambda.template head<NX>());
+      lambda = Al + s.a - s.Kr.transpose() * (s.b + B.transpose() * lambda);
     }
-    const MatS PrA = Pr.lazyProduct(A);
-    Pr = Qr + A.transpose().lazyProduct(PrA) - s.Kr.transpose() * (PrB.transpose() * A);
-    Pr = 0.5 * (Pr + Pr.transpose()).eval();
+    const MatS PrA = Pr.template leftCols<NX>().lazyProduct(Ax);
+    Pr.template triangularView<Eigen::Lower>() =
+        Qr + Ax.transpose().lazyProduct(PrA.template topRows<NX>()) - s.Kr.transpose() * PrBA;
+    Pr.template triangularView<Eigen::StrictlyUpper>() = Pr.transpose();
   }
   if (ok && !regulator_only) {
     // after the step that chooses u_0: the value function of x_0 alone
@@ -817,7 +852,8 @@ double DiscreteBackend<Model>::direction(const Problem& S) {
     const StepStore& s = store_[jj];
     v_[jj] = s.vo - s.Ko * z_[jj];
     dh += s.a.dot(z_[jj]) + s.b.dot(v_[jj]);
-    z_[jj + 1] = s.A * z_[jj] + s.B * v_[jj];
+    z_[jj + 1].noalias() = s.B * v_[jj];
+    z_[jj + 1].template head<NX>() += s.A.template topRows<NX>().lazyProduct(z_[jj]);
   }
   return dh + mx_.dot(z_[static_cast<std::size_t>(N) + 1].template head<NX>());
 }
