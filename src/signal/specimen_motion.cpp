@@ -47,7 +47,7 @@ SpecimenMotion::SpecimenMotion(const ConsistentMotion& motion, const SpecimenPar
     for (std::size_t k = 0; k + 1 < n; ++k) {
       Vec8 v;
       v << motion.filterState(k), m.omega * m.y[k], m.z[k];
-      const Vec8 e = E * v;
+      const Vec8 e = E.lazyProduct(v);
       m.y[k + 1] = e(6) / m.omega;
       m.z[k + 1] = e(7);
     }
@@ -57,16 +57,17 @@ SpecimenMotion::SpecimenMotion(const ConsistentMotion& motion, const SpecimenPar
 
 SpecimenMotion::Vec8 SpecimenMotion::propagate(const Mode& m, const Vec8& v, double tau) const {
   // exp(G tau) v: the table entry at or below tau, then the Taylor series for the remainder
+  // (lazy products: Eigen's GEMV kernel costs more than these 8 x 8 products)
   const double dt = motion_->dt();
   const double h = dt / m.sub;
   const int j = std::clamp(static_cast<int>(std::floor(tau / h)), 0, m.sub);
   double rest = tau - j * h;
   if (std::abs(rest) <= 1e-12 * dt) rest = 0.0;
-  Vec8 sum = m.table[static_cast<std::size_t>(j)] * v;
+  Vec8 sum = m.table[static_cast<std::size_t>(j)].lazyProduct(v);
   if (rest == 0.0) return sum;
   Vec8 term = sum;
   for (int i = 1; i <= 40; ++i) {
-    term = (m.G * term) * (rest / i);
+    term = (m.G.lazyProduct(term) * (rest / i)).eval();
     sum += term;
     if (term.lpNorm<1>() <= kTaylorStop * sum.lpNorm<1>()) break;
   }
