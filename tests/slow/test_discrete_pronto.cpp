@@ -149,41 +149,40 @@ TEST(DiscretePronto, StepMapJacobianMatchesCentralDifferences) {
 }
 
 // Hess(lambda' Phi + c) by the second-order adjoint of the stages against central
-// differences of the gradient lambda' Phi_y + c_y.
-TEST(DiscretePronto, ContractedHessianMatchesCentralDifferences) {
-  const Model m(referenceTableA());
-  const TrackingProblem<Model> pr = makeProblem(m, 0.01, Bounds::Table);
-  Problem S(pr, 1e-3);
+// differences of the gradient lambda' Phi_y + c_y, for the problem `pr` at the scaled step
+// variables (x, u0, u1) and co-state `lambda` (step 5 of 1 ms steps, barrier weight 1e-3).
+template <class M>
+void checkContractedHessian(const TrackingProblem<M>& pr, const typename M::State& x, const typename M::Input& u0,
+                            const typename M::Input& u1, const typename M::State& lambda) {
+  using SM = Rk4StepMap<M>;
+  using Y = Eigen::Matrix<double, SM::NY, 1>;
+  DiscreteProblem<M> S(pr, 1e-3);
   S.epsilon = 1e-3;
   S.barrier.delta = 0.5;
-  StepMap phi(S);
-  Model::State x;
-  Model::Input u0, u1;
-  testPoint(x, u0);
-  u1 << -0.3;
-  const Model::State lambda(0.3, -1.2, 0.7, 0.25);
+  SM phi(S);
   const int k = 5;
-  auto gradient = [&](const VecY& y) {
-    StepMap::MatXY J;
-    StepMap::RowY c;
-    phi.linearize(k, y.head<4>(), y.segment<1>(4), y.tail<1>(), false, J, c);
-    const VecY g = J.transpose() * lambda + c.transpose();
+  auto gradient = [&](const Y& y) {
+    typename SM::MatXY J;
+    typename SM::RowY c;
+    phi.linearize(k, y.template head<M::nx>(), y.template segment<M::nu>(M::nx), y.template tail<M::nu>(), false, J, c);
+    const Y g = J.transpose() * lambda + c.transpose();
     return g;
   };
-  StepMap::MatY Hfd;
+  typename SM::MatY Hfd;
   const double eps = 1e-5;
-  const VecY y = stepVariables(x, u0, u1);
-  for (int j = 0; j < StepMap::NY; ++j) {
-    VecY yp = y, ym = y;
+  Y y;
+  y << x, u0, u1;
+  for (int j = 0; j < SM::NY; ++j) {
+    Y yp = y, ym = y;
     yp(j) += eps;
     ym(j) -= eps;
     Hfd.col(j) = (gradient(yp) - gradient(ym)) / (2 * eps);
   }
-  StepMap::MatXY J;
-  StepMap::RowY c;
+  typename SM::MatXY J;
+  typename SM::RowY c;
   phi.linearize(k, x, u0, u1, true, J, c);
-  using MatU = Eigen::Matrix<double, 1, 1>;
-  StepMap::MatY W, Wgn;
+  using MatU = Eigen::Matrix<double, M::nu, M::nu>;
+  typename SM::MatY W, Wgn;
   const auto full = [](const MatU&, const MatU&) { return 1.0; };
   const auto none = [](const MatU&, const MatU&) { return 0.0; };
   EXPECT_EQ(phi.contract(lambda, full, W), 1.0);
@@ -194,9 +193,52 @@ TEST(DiscretePronto, ContractedHessianMatchesCentralDifferences) {
   EXPECT_GT((W - Wgn).norm(), 1e-3 * Wgn.norm());
   // without the stage Hessians only the Gauss-Newton part is formed
   phi.linearize(k, x, u0, u1, false, J, c);
-  StepMap::MatY W0;
+  typename SM::MatY W0;
   EXPECT_EQ(phi.contract(lambda, full, W0), 0.0);
   EXPECT_LT(relErr(W0, Wgn), 1e-15);
+}
+
+TEST(DiscretePronto, ContractedHessianMatchesCentralDifferences) {
+  const Model m(referenceTableA());
+  const TrackingProblem<Model> pr = makeProblem(m, 0.01, Bounds::Table);
+  Model::State x;
+  Model::Input u0, u1;
+  testPoint(x, u0);
+  u1 << -0.3;
+  checkContractedHessian(pr, x, u0, u1, Model::State(0.3, -1.2, 0.7, 0.25));
+}
+
+// The same for the table with a two-mode specimen: its weight couples the modes with the
+// pressure (specimenStateWeight), its stage Hessians have only the table's rows and columns.
+TEST(DiscretePronto, ContractedHessianWithASpecimenMatchesCentralDifferences) {
+  using SM = SpecimenTableModel<Model, 2>;
+  TableParams p = referenceTableA();
+  p.specimen.modes = {{1600.0, 3.0, 0.02}, {400.0, 11.0, 0.03}};
+  const SM m(p);
+  const Model table(p);
+  const TrackingProblem<Model> bare = makeProblem(table, 0.01, Bounds::None);
+  TrackingProblem<SM> pr;
+  pr.model = &m;
+  pr.T = bare.T;
+  pr.reference = [ref = bare.reference](double t, SM::State& xd, SM::Input& ud) {
+    Model::State x4;
+    ref(t, x4, ud);
+    xd.setZero();
+    xd.head<4>() = x4;
+  };
+  pr.Q = specimenStateWeight(p, bare.Q);
+  pr.R = bare.R;
+  pr.P1 = specimenTerminalWeight(p, bare.Q, bare.R(0, 0));
+  pr.addBounds(SM::nx, -p.u_max, p.u_max, "spool u");
+  pr.addBounds(0, -0.245, 0.245, "table x");
+  Model::State x4;
+  SM::Input u0, u1;
+  testPoint(x4, u0);
+  u1 << -0.3;
+  SM::State x, lambda;
+  x << x4, 0.3, -0.2, 0.1, 0.4;
+  lambda << 0.3, -1.2, 0.7, 0.25, -0.4, 0.9, 0.2, -0.6;
+  checkContractedHessian(pr, x, u0, u1, lambda);
 }
 
 // The components the table models declare affine (hessian_nonzero, model.hpp) are affine:
