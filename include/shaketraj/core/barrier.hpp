@@ -31,6 +31,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <vector>
 
@@ -97,6 +98,11 @@ struct BarrierOptions {
   double multiplier_floor = 0.1;
   /// A multiplier estimate stays within this factor of the primal value epsilon / s, both ways [-].
   double multiplier_ratio_max = 1e10;
+  /// Estimates are kept only at the points whose normalised slack is below this; a point
+  /// further from every bound has the primal Hessian epsilon / s^2, at most epsilon / 0.01 there
+  /// with the default 0.1 (a small term beside the tracking weights). So the estimates take the
+  /// memory of the points near a bound, not of the whole grid [-].
+  double multiplier_slack = 0.1;
   double active_threshold = 1e-2;  ///< a bound is reported active where its normalised slack is below this
   /// When every normalised slack of the first projected curve, or of the trajectory a stage
   /// converged to, is at least this, the barrier is a small smooth term there and the
@@ -113,60 +119,95 @@ struct BarrierOptions {
   double warm_start_epsilon = 1e-5;
 };
 
+/// The slack `s` of one constraint at one point of a back end's grid; `index` numbers the
+/// (point, constraint) pairs in the back end's order (BarrierMultipliers).
+struct PointSlack {
+  std::size_t index;
+  double s;
+};
+
 /// Multiplier estimates z_i of the bounds at the points i of a back end's grid (see the file
-/// comment), in the order of the slacks the back end gives: the primal-dual rule of the log
-/// barrier's complementarity z s = epsilon, linearised along the step from s_i to s_i+ taken
-/// with length gamma,
+/// comment), kept at the points nearer a bound than BarrierOptions::multiplier_slack: the
+/// primal-dual rule of the log barrier's complementarity z s = epsilon, linearised along the
+/// step from s_i to s_i+ taken with length gamma,
 ///
 ///     z_i+ = z_i + gamma (epsilon / s_i - z_i) - (z_i / s_i) (s_i+ - s_i),
 ///
 /// at least multiplier_floor x z_i and within multiplier_ratio_max of epsilon / s_i+. A point in
 /// the quadratic extension (s < delta) has the exact Hessian epsilon / delta^2; its estimate is
 /// the extension's force there, epsilon |beta_delta'(s)|, and a point that enters the log region
-/// from it starts at the primal value epsilon / s. A re-projection of the same trajectory under a
-/// new barrier (gamma = 0) keeps every estimate: after the weight drops, z / s is then the last
-/// stage's Hessian, and the first step is the first-order prediction of the new stage's optimum
-/// along epsilon.
+/// from it, or comes nearer than multiplier_slack, starts at the primal value epsilon / s. A
+/// re-projection of the same trajectory under a new barrier (gamma = 0) keeps every estimate:
+/// after the weight drops, z / s is then the last stage's Hessian, and the first step is the
+/// first-order prediction of the new stage's optimum along epsilon.
 class BarrierMultipliers {
  public:
   /// Forget the estimates (a new solve).
-  void reset() { z_.clear(); }
-  /// Estimates for `n` points are held.
-  bool ready(std::size_t n) const { return n > 0 && z_.size() == n; }
-  /// The estimates, in the back end's order (ready() first).
-  const double* data() const { return z_.data(); }
-  /// After the iterate moved from the slacks `before` to `after` (the same points) by a step of
-  /// length `gamma` (0: a re-projection of the same trajectory) under weight `epsilon` and
-  /// barrier `barrier`. Without estimates (the first iterate) every point gets its primal value.
-  void update(const std::vector<double>& before, const std::vector<double>& after, double gamma, double epsilon,
-              const ApproximateBarrier& barrier, const BarrierOptions& o) {
-    const bool have = z_.size() == after.size() && before.size() == after.size();
-    if (!have) z_.assign(after.size(), 0.0);
+  void reset() {
+    e_.clear();
+    have_ = false;
+  }
+  /// Estimates have been made (update() ran since the last reset()).
+  bool ready() const { return have_; }
+  /// The number of points with an estimate.
+  std::size_t kept() const { return e_.size(); }
+  /// The estimates of the points first .. first + n - 1 into z[0 .. n-1]; NaN where none is
+  /// kept (the point is at least multiplier_slack from its bound: the primal Hessian).
+  void gather(std::size_t first, std::size_t n, double* z) const {
+    std::fill(z, z + n, std::numeric_limits<double>::quiet_NaN());
+    auto it = std::lower_bound(e_.begin(), e_.end(), first, [](const Entry& e, std::size_t i) { return e.index < i; });
+    for (; it != e_.end() && it->index < first + n; ++it) z[it->index - first] = it->z;
+  }
+  /// After the iterate moved by a step of length `gamma` (0: a re-projection of the same
+  /// trajectory) under weight `epsilon` and barrier `barrier` to a trajectory whose points
+  /// nearer a bound than multiplier_slack have the slacks `after` (in increasing index; points
+  /// further away may be included, and are dropped). The slacks before are the ones the
+  /// estimates were last updated to. Without estimates (the first iterate) every point gets its
+  /// primal value.
+  void update(const std::vector<PointSlack>& after, double gamma, double epsilon, const ApproximateBarrier& barrier,
+              const BarrierOptions& o) {
     const double delta = barrier.delta;
-    for (std::size_t i = 0; i < after.size(); ++i) {
-      const double s = after[i];
-      double& z = z_[i];
+    next_.clear();
+    auto old = e_.begin();
+    for (const PointSlack& p : after) {
+      const double s = p.s;
+      if (!(s < o.multiplier_slack)) continue;
+      while (old != e_.end() && old->index < p.index) ++old;
+      const bool kept = have_ && old != e_.end() && old->index == p.index;
+      double z;
       if (!(s > 0.0) || s < delta) {  // the quadratic extension (or outside): its force
         z = epsilon * std::abs(barrier.d1(s));
-        continue;
+      } else {
+        const double primal = epsilon / s;
+        if (!kept) {
+          z = primal;  // the first iterate, or a point that came near
+        } else if (gamma > 0.0) {
+          const double s0 = old->s;
+          z = old->z;
+          if (s0 > 0.0 && s0 >= delta_)
+            z = std::max(z + gamma * (epsilon / s0 - z) - (z / s0) * (s - s0), o.multiplier_floor * z);
+          else
+            z = primal;  // entered the log region from the extension
+        } else {
+          z = old->z;
+        }
+        z = std::clamp(z, primal / o.multiplier_ratio_max, primal * o.multiplier_ratio_max);
       }
-      const double primal = epsilon / s;
-      if (!have) {
-        z = primal;
-      } else if (gamma > 0.0) {
-        const double s0 = before[i];
-        if (s0 > 0.0 && s0 >= delta_)
-          z = std::max(z + gamma * (epsilon / s0 - z) - (z / s0) * (s - s0), o.multiplier_floor * z);
-        else
-          z = primal;  // entered the log region from the extension
-      }
-      z = std::clamp(z, primal / o.multiplier_ratio_max, primal * o.multiplier_ratio_max);
+      next_.push_back(Entry{p.index, s, z});
     }
+    std::swap(e_, next_);
+    have_ = true;
     delta_ = delta;
   }
 
  private:
-  std::vector<double> z_;
+  struct Entry {
+    std::size_t index;
+    double s;  // the slack the estimate was last updated to
+    double z;
+  };
+  std::vector<Entry> e_, next_;
+  bool have_ = false;
   double delta_ = 0.0;  // the threshold of the last update: which points were in the log region
 };
 

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -146,8 +147,8 @@ struct ScaledProblem {
   /// Gradient (lx, lu) and, if asked, the Hessian over y = (x, u) of the running cost. With
   /// `multipliers` (one estimate z_j per constraint at this point, core/barrier.hpp's
   /// BarrierMultipliers), a constraint whose slack is in the log region contributes z_j / s_j to
-  /// the Hessian instead of epsilon / s_j^2 (the primal-dual barrier Hessian); the gradient is the
-  /// barrier's own either way.
+  /// the Hessian instead of epsilon / s_j^2 (the primal-dual barrier Hessian; a NaN z_j: no
+  /// estimate, the primal one); the gradient is the barrier's own either way.
   void costDiff(const State& x, const Input& u, const State& xr, const Input& ur, State& lx, Input& lu, MatY* lyy,
                 const double* multipliers = nullptr) const {
     lx.noalias() = Q.lazyProduct(x - xr);
@@ -160,7 +161,9 @@ struct ScaledProblem {
     for (std::size_t j = 0; j < cb.size(); ++j) {
       const double s = slack(j, x, u);
       const double g1 = epsilon * barrier.d1(s);
-      const double g2 = multipliers && s > 0.0 && s >= barrier.delta ? multipliers[j] / s : epsilon * barrier.d2(s);
+      const double g2 = multipliers && s > 0.0 && s >= barrier.delta && !std::isnan(multipliers[j])
+                            ? multipliers[j] / s
+                            : epsilon * barrier.d2(s);
       for (const int i : nz[j]) {
         const double ai = ca[j](i);
         if (i < NX)

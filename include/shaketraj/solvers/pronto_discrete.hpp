@@ -57,12 +57,13 @@
 /// search rejects.
 ///
 /// Storage: the trajectory, gains, linearisation and direction on the grid, preallocated
-/// once per solve; the inner loops allocate nothing. The matrix products of the step map and
-/// the Riccati recursions, and their matrix-vector products, are lazy (coefficient-based):
-/// Eigen would hand a fixed-size product of more than 20 rows, columns and depth in all (the
-/// table with a specimen's 8 to 11 states) to its blocked GEMM kernel, and a matrix-vector
-/// product of more than 8 rows and depth to its GEMV kernel, whose set-up costs more than the
-/// product at these sizes. The products use the operands' structure: the augmented step's
+/// once per solve; the inner loops allocate nothing (the list of the stage points near a bound,
+/// Iterate::near, grows only when more points come near than ever before). The matrix
+/// products of the step map and the Riccati recursions, and their matrix-vector products, are
+/// lazy (coefficient-based): Eigen would hand a fixed-size product of more than 20 rows,
+/// columns and depth in all (the table with a specimen's 8 to 11 states) to its blocked GEMM
+/// kernel, and a matrix-vector product of more than 8 rows and depth to its GEMV kernel,
+/// whose set-up costs more than the product at these sizes. The products use the operands' structure: the augmented step's
 /// rows of the next input are zero in A (that input is w), the step map's first stage has the
 /// identity for its state tangent, a stage's input is a fixed blend of u_k and u_k+1, and of a
 /// symmetric result (W, P, P_r) only the lower triangle is formed.
@@ -421,13 +422,15 @@ class DiscreteBackend {
   using MatY = typename StepMap::MatY;
 
   /// A trajectory of the discrete system (scaled): x_0..x_N and the inputs u_0..u_N at the
-  /// grid points (linear between them), its cost, and the slack of every constraint at every
-  /// RK4 stage of every step (step-major, then stage, then constraint: what the barrier saw).
+  /// grid points (linear between them), its cost, and (with the primal-dual Hessians) the
+  /// slacks below BarrierOptions::multiplier_slack of the constraints at the RK4 stages, the
+  /// points the multiplier estimates are kept at: index (4 k + stage) x constraints +
+  /// constraint, increasing.
   struct Iterate {
     std::vector<State> x;
     std::vector<Input> u;
     ProntoCost c;
-    std::vector<double> slack;
+    std::vector<PointSlack> near;
   };
 
   /// The back end with the driver's options (the regulator weights, the Newton blend) and
@@ -480,7 +483,7 @@ class DiscreteBackend {
   void accept() {
     std::swap(xi_, trial_);
     if (po_.barrier.primal_dual && S_.constraints() > 0)
-      multipliers_.update(trial_.slack, xi_.slack, gamma_, S_.epsilon, S_.barrier, po_.barrier);
+      multipliers_.update(xi_.near, gamma_, S_.epsilon, S_.barrier, po_.barrier);
   }
   ProntoCost& current() { return xi_.c; }
   double accuracyFloor() const { return opt_.accuracy_floor; }
@@ -525,15 +528,16 @@ class DiscreteBackend {
   std::vector<Aug> z_;            // z_j of xi_j-1, j = 0..N+1 (z_0 = 0: x_0 and the dummy u_-1 fixed)
   std::vector<Input> v_;          // v_j, j = 0..N
   State mx_ = State::Zero();
-  State lambda0_ = State::Zero();   // co-state of x_0 of the last full sweep
-  MatX P0_ = MatX::Zero();          // Riccati matrix of x_0 (u_0 optimised) of the last full sweep
-  long faded_ = 0;                  // steps whose second-order terms were faded in the last Newton sweep
-  long raised_ = 0;                 // steps whose LQ input Hessian was raised to its floor in the last Newton sweep
-  BarrierMultipliers multipliers_;  // at the RK4 stages of the iterate (Iterate::slack's order)
-  double gamma_ = 0.0;              // the length of the last trial step (0: a projection)
-  bool primal_dual_sweep_ = false;  // the sweep of direction() uses the multiplier estimates
-  SolverSummary* sum_ = nullptr;    // the running solve's summary (evaluations) ...
-  ProntoDetails* det_ = nullptr;    // ... and its PRONTO counters
+  State lambda0_ = State::Zero();    // co-state of x_0 of the last full sweep
+  MatX P0_ = MatX::Zero();           // Riccati matrix of x_0 (u_0 optimised) of the last full sweep
+  long faded_ = 0;                   // steps whose second-order terms were faded in the last Newton sweep
+  long raised_ = 0;                  // steps whose LQ input Hessian was raised to its floor in the last Newton sweep
+  BarrierMultipliers multipliers_;   // at the RK4 stages of the iterate (Iterate::near's order)
+  std::vector<double> stage_slack_;  // one step's slacks (rollout) or estimates (backward): 4 x constraints
+  double gamma_ = 0.0;               // the length of the last trial step (0: a projection)
+  bool primal_dual_sweep_ = false;   // the sweep of direction() uses the multiplier estimates
+  SolverSummary* sum_ = nullptr;     // the running solve's summary (evaluations) ...
+  ProntoDetails* det_ = nullptr;     // ... and its PRONTO counters
 };
 
 // ======================= implementation =======================
@@ -602,7 +606,10 @@ bool DiscreteBackend<Model>::rollout(const Problem& S, const Iterate& xi, double
   StepMap phi(S);
   out.x.resize(NN + 1);
   out.u.resize(NN + 1);
-  out.slack.resize(4 * NN * S.constraints());
+  const std::size_t nc = S.constraints();
+  const bool keep_near = po_.barrier.primal_dual && nc > 0;
+  out.near.clear();
+  stage_slack_.resize(4 * nc);
   out.x[0] = S.p->x0.cwiseQuotient(S.sx);
   out.u[0] = with_direction ? Input(xi.u[0] + gamma * v_[0]) : xi.u[0];
   out.c = ProntoCost{};
@@ -618,7 +625,11 @@ bool DiscreteBackend<Model>::rollout(const Problem& S, const Iterate& xi, double
     else
       out.u[kk + 1] = xi.u[kk + 1] + s.Kr * dev;
     ok = phi.advance(k, out.x[kk], out.u[kk], out.u[kk + 1], out.x[kk + 1], c, out.c.min_slack,
-                     out.slack.data() + 4 * kk * S.constraints());
+                     keep_near ? stage_slack_.data() : nullptr);
+    if (keep_near)
+      for (std::size_t i = 0; i < 4 * nc; ++i)
+        if (stage_slack_[i] < po_.barrier.multiplier_slack)
+          out.near.push_back(PointSlack{4 * kk * nc + i, stage_slack_[i]});
     out.c.cost += c.cost;
     out.c.tracking += c.tracking;
     out.c.barrier += c.barrier;
@@ -681,9 +692,9 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
   const double rmin = h * S.R.diagonal().minCoeff();
   const bool second = newton && !regulator_only;
   // the primal-dual Hessians: only along the running iterate, whose multipliers these are
-  const std::size_t stage_points = 4 * static_cast<std::size_t>(N) * S.constraints();
-  const double* multipliers =
-      primal_dual_sweep_ && &xi == &xi_ && multipliers_.ready(stage_points) ? multipliers_.data() : nullptr;
+  const std::size_t nc = S.constraints();
+  const bool multipliers = primal_dual_sweep_ && &xi == &xi_ && nc > 0 && multipliers_.ready();
+  if (multipliers) stage_slack_.resize(4 * nc);
   faded_ = 0;
   raised_ = 0;
   typename Model::Data dreg;  // the model workspace of the Taylor regulator
@@ -716,8 +727,9 @@ bool DiscreteBackend<Model>::backward(const Problem& S, const Iterate& xi, bool 
       } else if (regulator_only) {
         phi.jacobian(static_cast<int>(k), xi.x[k], xi.u[k], xi.u[k + 1], dPhi);
       } else {
+        if (multipliers) multipliers_.gather(4 * k * nc, 4 * nc, stage_slack_.data());
         phi.linearize(static_cast<int>(k), xi.x[k], xi.u[k], xi.u[k + 1], second, dPhi, dc,
-                      multipliers ? multipliers + 4 * k * S.constraints() : nullptr);
+                      multipliers ? stage_slack_.data() : nullptr);
         s.a = dc.template leftCols<NS>().transpose();
         s.b = dc.template rightCols<NU>().transpose();
       }
