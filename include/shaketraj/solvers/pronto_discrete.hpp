@@ -63,10 +63,11 @@
 /// lazy (coefficient-based): Eigen would hand a fixed-size product of more than 20 rows,
 /// columns and depth in all (the table with a specimen's 8 to 11 states) to its blocked GEMM
 /// kernel, and a matrix-vector product of more than 8 rows and depth to its GEMV kernel,
-/// whose set-up costs more than the product at these sizes. The products use the operands' structure: the augmented step's
-/// rows of the next input are zero in A (that input is w), the step map's first stage has the
-/// identity for its state tangent, a stage's input is a fixed blend of u_k and u_k+1, and of a
-/// symmetric result (W, P, P_r) only the lower triangle is formed.
+/// whose set-up costs more than the product at these sizes. The products use the operands'
+/// structure: the augmented step's rows of the next input are zero in A (that input is w), the
+/// step map's first stage has the identity for its state tangent, a stage's input is a fixed
+/// blend of u_k and u_k+1, and of a symmetric result (W, P, P_r) only the lower triangle is
+/// formed.
 
 #include <Eigen/Dense>
 #include <algorithm>
