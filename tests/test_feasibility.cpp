@@ -2,7 +2,9 @@
 // the scale search.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -232,6 +234,24 @@ TEST(Feasibility, ASearchNamesTheLimitOfAPassAndPrintsEverySolve) {
   EXPECT_FALSE(r.limit.reason.empty());
   EXPECT_EQ(lines.size(), static_cast<std::size_t>(r.solves)) << "one line per solve, retries included";
   EXPECT_GE(static_cast<std::size_t>(r.solves), r.trials.size());
+  // A warm-started solve names the scale whose optimum it started from: one solved before it.
+  ASSERT_FALSE(lines.empty());
+  const std::string from = ", from the optimum at scale ";
+  EXPECT_EQ(lines.front().find(from), std::string::npos) << "the first solve starts from rest: " << lines.front();
+  std::vector<double> before;
+  int warm = 0;
+  for (const std::string& l : lines) {
+    double k = 0;
+    ASSERT_EQ(std::sscanf(l.c_str(), "check: scale %lf", &k), 1) << l;
+    if (const std::size_t at = l.find(from); at != std::string::npos) {
+      const double k0 = std::stod(l.substr(at + from.size()));
+      EXPECT_TRUE(std::any_of(before.begin(), before.end(), [&](double b) { return std::abs(b / k0 - 1) < 1e-3; }))
+          << l;
+      ++warm;
+    }
+    before.push_back(k);
+  }
+  EXPECT_GT(warm, 0) << "the search's solves start from earlier optima";
 }
 
 TEST(Feasibility, CheckConfigErrorsNameTheKey) {

@@ -324,6 +324,7 @@ FeasibilityReport checkFeasibility(const Accelerogram& record, const SeismicJob&
     }
     auto s = std::make_unique<Solved>(Solved{k, solveSeismic(motion, c.problem, c.solver, warm.get())});
     ++rep.solves;
+    bool warm_kept = warm != nullptr;
     // A scaled warm start can be a poor first curve (e.g. far outside the bounds): retry cold.
     if (warm && !s->result.solution.summary.converged()) {
       if (progress) {
@@ -337,14 +338,16 @@ FeasibilityReport checkFeasibility(const Accelerogram& record, const SeismicJob&
       }
       s = std::make_unique<Solved>(Solved{k, solveSeismic(motion, c.problem, c.solver)});
       ++rep.solves;
+      warm_kept = false;
     }
     const Accelerogram target = windowOf(r, (*c.problem.record_window)[0], (*c.problem.record_window)[1]);
     Verdict v = judgeSeismic(s->result, target, c.problem, o);
     v.scale = k;
     if (progress) {
-      char line[256];
-      std::snprintf(line, sizeof line, "check: scale %.4g: %s (%s), %d evaluations, %d iterations, %.2f s", k,
-                    v.pass ? "pass" : "FAIL", toString(v.factor), v.evaluations, v.iterations, v.time_s);
+      char line[256], from[64] = "";
+      if (warm_kept) std::snprintf(from, sizeof from, ", from the optimum at scale %.4g", near->k);
+      std::snprintf(line, sizeof line, "check: scale %.4g: %s (%s), %d evaluations, %d iterations, %.2f s%s", k,
+                    v.pass ? "pass" : "FAIL", toString(v.factor), v.evaluations, v.iterations, v.time_s, from);
       progress(line);
     }
     solved.push_back(std::move(s));

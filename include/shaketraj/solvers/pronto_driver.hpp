@@ -378,7 +378,8 @@ Solution<typename Backend::Model> ProntoDriver<Backend>::solve(const TrackingPro
       if (bc.start(min_slack) || (warm_start && bc.startWarm(min_slack))) restage(bc, delta0);
     }
     det.initial_cost = b_.current().cost;
-    say("pronto: %s, initial projection, cost %.10g", sum.solver.c_str(), det.initial_cost);
+    say("pronto: %s, initial projection, cost %.10g, smallest slack %.3g, epsilon %.3g, delta %.3g", sum.solver.c_str(),
+        det.initial_cost, b_.current().min_slack, bc.epsilon(), bc.delta());
     for (;;) {  // barrier continuation stages
       const StageEnd end = iterateStage(bc, index, sum);
       det.stages = bc.stage() + 1;
