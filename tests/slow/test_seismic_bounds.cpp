@@ -181,6 +181,41 @@ TEST(SeismicBounds, AWarmStartFromANearbyScaleStartsNearTheLastBarrierStage) {
   }
 }
 
+// A warm start from the optimum 4.4 % below, scaled up across the spool bound (as check's search
+// starts a solve above a scale that passed): with warm_outside_stage_tolerance its stages outside
+// the bound end after a step or two, and the solve reaches the optimum it reaches with those
+// stages solved to the end, in fewer iterations.
+TEST(SeismicBounds, AWarmStartEndsItsStagesOutsideABoundEarly) {
+  const double k = 2.278 / 2.181;
+  const ConsistentMotion below = elCentro(2.181);
+  const SeismicProblemSpec sb = window(below, 0.0, 10.0);
+  const SeismicSolverOptions o = pronto(ProntoBackend::Discrete);
+  const SeismicResult r0 = solveSeismic(below, sb, o);
+  ASSERT_TRUE(r0.solution.summary.converged()) << r0.solution.summary.fullReport();
+  const ConsistentMotion motion = elCentro(2.278);
+  const SeismicProblemSpec spec = window(motion, 0.0, 10.0);
+  Solution<ShaketableModel<double>> start = r0.solution;
+  for (auto& x : start.x) x *= k;
+  for (auto& u : start.u) u *= k;
+  SeismicSolverOptions solved = o;
+  solved.pronto.driver.barrier.warm_outside_stage_tolerance = 0.0;
+  const SeismicResult early = solveSeismic(motion, spec, o, &start);
+  const SeismicResult full = solveSeismic(motion, spec, solved, &start);
+  ASSERT_TRUE(early.solution.summary.converged()) << early.solution.summary.fullReport();
+  ASSERT_TRUE(full.solution.summary.converged()) << full.solution.summary.fullReport();
+  expectInside(early, spec);
+  EXPECT_GT(early.max_abs_u, 0.99 * spec.u_max) << "the spool bound is active";
+  const std::vector<ProntoIteration>& log = early.solution.summary.pronto->log;
+  EXPECT_TRUE(std::any_of(log.begin(), log.end(), [&](const ProntoIteration& it) {
+    return it.stage > 0 && it.epsilon == log.front().epsilon;
+  })) << "the first stage ends outside the bound and is solved again with a steeper extension";
+  const double J = full.solution.summary.objective;
+  EXPECT_NEAR(early.solution.summary.objective, J, 1e-8 * J);
+  const int n_early = early.solution.summary.pronto->iterations, n_full = full.solution.summary.pronto->iterations;
+  std::printf("warm start across the bound: %d iterations, %d with the outside stages solved\n", n_early, n_full);
+  EXPECT_LT(n_early, n_full);
+}
+
 // El Centro x 3 on a table with 200 mm of stroke: the record's consistent motion leaves the
 // stroke; the optimum holds it.
 TEST(SeismicBounds, ElCentroTimesThreeHoldsTheStroke) {

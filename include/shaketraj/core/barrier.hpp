@@ -117,6 +117,16 @@ struct BarrierOptions {
   /// the primal Hessian and exact stages 17 against 25; docs/algorithms.md#bounds). 0: a warm start
   /// runs the stages of a cold one.
   double warm_start_epsilon = 1e-5;
+  /// On a primal-dual back end, a stage of a warm-started solve that ends outside a bound
+  /// (before the last weight) also ends once the decrement is below this times its weight
+  /// epsilon [s]. A scaled neighbouring optimum starts each such stage next to the stage's
+  /// optimum, so a step or two decide how far the extension must steepen, and the re-solve
+  /// that follows starts from there. Default 1000 s: on the search of `check
+  /// data/elcentro.yaml` the six solves near the limit take 45 iterations against 62 (the
+  /// same optima to 1e-9), `qualify`'s level search on data/qualify_ac156.yaml 9.6 s against
+  /// 10.9 s (docs/algorithms.md#bounds, "Inexact stages"). A cold start's outside stages are
+  /// solved to stage_relative_tolerance (see stage_epsilon_tolerance). 0: off.
+  double warm_outside_stage_tolerance = 1000.0;
 };
 
 /// The slack `s` of one constraint at one point of a back end's grid; `index` numbers the

@@ -125,6 +125,7 @@ class ProntoDriver {
   const ProntoOptions& o_;
   Backend& b_;
   int first_order_left_ = 0;  // first-order iterations still to take on a cold start
+  bool warm_ = false;         // the solve started from a warm start
 };
 
 // ======================= implementation =======================
@@ -221,10 +222,13 @@ bool ProntoDriver<Backend>::stoppingCriteria(double dh, double cost0, const Barr
   // weight; once the decrement is below stage_epsilon_tolerance x epsilon, that first step
   // moves further than this stage's remaining error. A stage outside a bound is solved to the
   // relative tolerance: whether, and how far, its extension steepens is judged on its optimum
-  // (BarrierOptions::stage_epsilon_tolerance).
+  // (BarrierOptions::stage_epsilon_tolerance); a warm start's, which begins next to that
+  // optimum, to warm_outside_stage_tolerance x epsilon.
   const bool inside = b_.current().min_slack > 0.0;
   const bool inexact = b_.primalDual() && -dh < o_.barrier.stage_epsilon_tolerance * bc.epsilon();
-  return -dh < o_.barrier.stage_relative_tolerance * std::abs(cost0) || (inside && inexact);
+  const bool warm_outside =
+      !inside && warm_ && b_.primalDual() && -dh < o_.barrier.warm_outside_stage_tolerance * bc.epsilon();
+  return -dh < o_.barrier.stage_relative_tolerance * std::abs(cost0) || (inside && inexact) || warm_outside;
 }
 
 template <class Backend>
@@ -359,6 +363,7 @@ Solution<typename Backend::Model> ProntoDriver<Backend>::solve(const TrackingPro
   int index = 0;
   bool have_iterate = false;
   first_order_left_ = warm_start ? 0 : std::max(0, o_.cold_start_first_order);
+  warm_ = warm_start != nullptr;
   try {
     b_.firstCurve(warm_start);
     b_.regulate();
