@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "shaketraj/io/record.hpp"
 #include "shaketraj/io/solve_config.hpp"
@@ -124,7 +125,7 @@ TEST(SeismicBounds, BothBackEndsMatchIpoptWhereTheSpoolBoundIsActive) {
 // (10 s, the spool bound active) it reaches the optimum of a cold solve, inside the bounds, in
 // fewer iterations, from 1 % above and from 1 % below; with the option off the warm start runs
 // the cold stages. Cold or warm the continuation (primal-dual barrier Hessians, inexact stages,
-// docs/algorithms.md#bounds) takes at most kMaxIterations (measured: 14-15 cold, 12-13 warm;
+// docs/algorithms.md#bounds) takes at most kMaxIterations (measured: 14-15 cold, 8-9 warm;
 // the stages outside a bound are solved, not ended at stage_epsilon_tolerance) and
 // ends on the optimum of the primal continuation with exact stages (delta0 0.1,
 // infeasible_delta_factor 0.01: 25-27 iterations cold, 17-18 warm) to 1e-8.
@@ -214,6 +215,48 @@ TEST(SeismicBounds, AWarmStartEndsItsStagesOutsideABoundEarly) {
   const int n_early = early.solution.summary.pronto->iterations, n_full = full.solution.summary.pronto->iterations;
   std::printf("warm start across the bound: %d iterations, %d with the outside stages solved\n", n_early, n_full);
   EXPECT_LT(n_early, n_full);
+}
+
+// A stage solved again with a steeper extension (it ended outside the spool bound) starts with a
+// first-order iteration (ProntoOptions::resolve_first_order): its first curve lies in the
+// extension whose curvature has just grown 100-fold, where the Newton LQ problem breaks down and
+// is retried damped before the first-order one is taken. On El Centro x 2.5 (10 s) cold: the
+// same optimum in fewer backward sweeps than with Newton at once.
+TEST(SeismicBounds, ASteeperExtensionStartsWithAFirstOrderIteration) {
+  const ConsistentMotion motion = elCentro(2.5);
+  const SeismicProblemSpec spec = window(motion, 0.0, 10.0);
+  const SeismicSolverOptions o = pronto(ProntoBackend::Discrete);
+  SeismicSolverOptions newton = o;
+  newton.pronto.driver.resolve_first_order = 0;
+  const SeismicResult first = solveSeismic(motion, spec, o);
+  const SeismicResult at_once = solveSeismic(motion, spec, newton);
+  ASSERT_TRUE(first.solution.summary.converged()) << first.solution.summary.fullReport();
+  ASSERT_TRUE(at_once.solution.summary.converged()) << at_once.solution.summary.fullReport();
+  expectInside(first, spec);
+  // the first iteration of every stage that solves the last one again with a smaller delta
+  auto steepened = [](const std::vector<ProntoIteration>& log) {
+    std::vector<const ProntoIteration*> out;
+    for (std::size_t i = 1; i < log.size(); ++i)
+      if (log[i].stage != log[i - 1].stage && log[i].epsilon == log[i - 1].epsilon && log[i].delta > 0.0 &&
+          log[i].delta < log[i - 1].delta)
+        out.push_back(&log[i]);
+    return out;
+  };
+  const ProntoDetails& d = *first.solution.summary.pronto;
+  const std::vector<const ProntoIteration*> starts = steepened(d.log);
+  ASSERT_FALSE(starts.empty()) << "the first stage ends outside the spool bound";
+  for (const ProntoIteration* it : starts) {
+    EXPECT_FALSE(it->newton) << "iteration " << it->index;
+    EXPECT_EQ(it->fallback, "first order on the steeper extension") << "iteration " << it->index;
+  }
+  const ProntoDetails& n = *at_once.solution.summary.pronto;
+  ASSERT_EQ(steepened(n.log).size(), starts.size());
+  const double J = at_once.solution.summary.objective;
+  EXPECT_NEAR(first.solution.summary.objective, J, 1e-8 * J);
+  std::printf("backward sweeps: %d with a first-order start of each steeper stage, %d with Newton at once\n",
+              d.backward_sweeps, n.backward_sweeps);
+  EXPECT_LT(d.backward_sweeps, n.backward_sweeps);
+  EXPECT_LE(d.iterations, n.iterations);
 }
 
 // El Centro x 3 on a table with 200 mm of stroke: the record's consistent motion leaves the

@@ -238,6 +238,9 @@ class BarrierContinuation {
   double epsilon() const { return epsilon_; }  ///< barrier weight of the current stage
   double delta() const { return delta_; }      ///< quadratic-extension threshold of the current stage (0: exact)
   int stage() const { return stage_; }         ///< index of the current stage, from 0
+  /// The current stage solves the last one again with a steeper extension (that one ended
+  /// outside a bound): its first curve is the last stage's optimum, inside the extension.
+  bool steepened() const { return steepened_; }
   /// The current stage has the last weight (epsilon_min), or there are no constraints.
   bool lastWeight() const { return !constrained_ || epsilon_ <= o_.epsilon_min * (1 + 1e-12); }
   bool exact() const { return delta_ <= 0.0; }  ///< the current stage uses the exact log barrier
@@ -270,11 +273,13 @@ class BarrierContinuation {
   /// Infeasible. `delta_old` receives the threshold of the stage that ended.
   Next next(double min_slack, double& delta_old) {
     delta_old = delta_;
+    steepened_ = false;
     if (!constrained_) return Next::Done;
     if (!(min_slack > 0.0)) {  // ended outside a bound (or on it): steepen the extension
       if (!canSteepen()) return Next::Infeasible;
       delta_ *= o_.infeasible_delta_factor;
       ++stage_;
+      steepened_ = true;
       return Next::Stage;
     }
     if (lastWeight()) return Next::Done;
@@ -297,6 +302,7 @@ class BarrierContinuation {
   bool constrained_;
   double epsilon_, delta_;
   int stage_ = 0;
+  bool steepened_ = false;
 };
 
 }  // namespace shaketraj

@@ -124,8 +124,9 @@ class ProntoDriver {
 
   const ProntoOptions& o_;
   Backend& b_;
-  int first_order_left_ = 0;  // first-order iterations still to take on a cold start
-  bool warm_ = false;         // the solve started from a warm start
+  int first_order_left_ = 0;               // first-order iterations still to take ...
+  const char* first_order_why_ = nullptr;  // ... and why (a cold start, a steepened stage)
+  bool warm_ = false;                      // the solve started from a warm start
 };
 
 // ======================= implementation =======================
@@ -155,7 +156,7 @@ ProntoDirection ProntoDriver<Backend>::computeDirection(ProntoIteration& log) {
   bool newton = o_.newton && first_order_left_ == 0;
   if (first_order_left_ > 0) {
     --first_order_left_;
-    if (o_.newton) log.fallback = "first order on the cold start";
+    if (o_.newton) log.fallback = first_order_why_;
   }
   ProntoDirection d;
   if (newton) {
@@ -363,6 +364,7 @@ Solution<typename Backend::Model> ProntoDriver<Backend>::solve(const TrackingPro
   int index = 0;
   bool have_iterate = false;
   first_order_left_ = warm_start ? 0 : std::max(0, o_.cold_start_first_order);
+  first_order_why_ = "first order on the cold start";
   warm_ = warm_start != nullptr;
   try {
     b_.firstCurve(warm_start);
@@ -409,6 +411,10 @@ Solution<typename Backend::Model> ProntoDriver<Backend>::solve(const TrackingPro
       }
       say("pronto: barrier stage %d: epsilon %.3g, delta %.3g%s (the last one ended with smallest slack %.3g)",
           bc.stage(), bc.epsilon(), bc.delta(), bc.exact() ? ", exact" : "", b_.current().min_slack);
+      if (bc.steepened() && o_.newton && o_.resolve_first_order > 0) {
+        first_order_left_ = o_.resolve_first_order;
+        first_order_why_ = "first order on the steeper extension";
+      }
       restage(bc, delta_old);
     }
   } catch (const IntegrationError& e) {

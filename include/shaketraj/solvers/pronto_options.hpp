@@ -27,6 +27,19 @@ struct ProntoOptions {
   /// model does, and the first Newton step lands further from the optimum. 0: Newton from
   /// the start. Default 1.
   int cold_start_first_order = 1;
+  /// A barrier stage that solves the last one again with a steeper extension (it ended
+  /// outside a bound; BarrierContinuation::steepened) takes this many first-order iterations
+  /// first. Its first curve lies in the extension, whose curvature has just grown
+  /// 1 / infeasible_delta_factor^2-fold: the co-states carry the extension's force there, and
+  /// the Newton terms (co-state x dynamics Hessians) model the cost worse than the
+  /// Gauss-Newton model, which has the extension's curvature exactly. On El Centro x 2.5
+  /// (10 s, the spool bound active) every such Newton LQ problem broke down and was tried
+  /// twice more, damped, before the first-order one was taken: at 1, the cold start takes 15
+  /// backward sweeps instead of 18, a warm start from the optimum at 1 % less 9 instead of 14,
+  /// with the same iterations and optimum; the continuous back end on 1.5-3.5 s of it 68
+  /// projections instead of 179. El Centro x 3 on 200 mm of stroke takes 52 iterations
+  /// instead of 42 (docs/algorithms.md#bounds). 0: Newton at once.
+  int resolve_first_order = 1;
   double armijo_alpha = 0.4;            ///< sufficient-decrease fraction of Armijo's test
   double armijo_beta = 0.7;             ///< step reduction factor of the backtracking
   int armijo_max = 25;                  ///< backtracking steps at most
