@@ -65,6 +65,20 @@ endif()
 # Sources are listed by folder (src/<area>/*.cpp); a new unit is a new file there.
 file(GLOB_RECURSE SHAKETRAJ_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
 add_library(shaketraj ${SHAKETRAJ_SOURCES})
+# The parsers and writers (src/io) and the signal routines (src/signal) are small files whose
+# compile time is mostly their shared headers (yaml-cpp, nlohmann-json, Eigen): they compile
+# several to a unit (unity build). The solver and problem files are template instantiations
+# that take their time on their own, and stay one to a unit so that they build in parallel
+# (docs/performance.md, "The build").
+option(SHAKETRAJ_UNITY_IO "Compile the io and signal sources seven to a unit" ON)
+if(SHAKETRAJ_UNITY_IO)
+  set_target_properties(shaketraj PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
+  foreach(source IN LISTS SHAKETRAJ_SOURCES)
+    if(NOT source MATCHES "/src/(io|signal)/")
+      set_source_files_properties(${source} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+    endif()
+  endforeach()
+endif()
 add_library(shaketraj::shaketraj ALIAS shaketraj)
 target_compile_features(shaketraj PUBLIC cxx_std_20)
 target_compile_options(shaketraj PRIVATE ${SHAKETRAJ_WARNINGS})

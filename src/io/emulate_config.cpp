@@ -17,7 +17,7 @@ using detail::positive;
 
 using detail::ConfigNode;
 
-EmulateConfig fromRoot(const ConfigNode& root) {
+EmulateConfig emulateFromRoot(const ConfigNode& root) {
   root.requireMapWithKeys({"table", "specimen", "drive", "servo", "noise", "record_dP", "substeps", "output"});
   EmulateConfig c;
   c.source = root.file();
@@ -72,10 +72,10 @@ EmulateConfig fromRoot(const ConfigNode& root) {
 
 }  // namespace
 
-EmulateConfig loadEmulateConfig(const std::string& path) { return fromRoot(ConfigNode::loadFile(path)); }
+EmulateConfig loadEmulateConfig(const std::string& path) { return emulateFromRoot(ConfigNode::loadFile(path)); }
 
 EmulateConfig parseEmulateConfig(const std::string& yaml_text, const std::string& origin) {
-  return fromRoot(ConfigNode::loadText(yaml_text, origin));
+  return emulateFromRoot(ConfigNode::loadText(yaml_text, origin));
 }
 
 void emulateDrive(EmulateConfig& c, std::vector<double>& u_ff, std::vector<double>& x_ref) {

@@ -192,7 +192,7 @@ bool parseEstimation(const ConfigNode& root, const TableParams& table, std::vect
 
 namespace {
 
-IdentifyConfig fromRoot(const ConfigNode& root) {
+IdentifyConfig identifyFromRoot(const ConfigNode& root) {
   root.requireMapWithKeys(
       {"table", "specimen", "measured", "drive", "estimate", "initial", "bounds", "weights", "fit", "output"});
   IdentifyConfig c;
@@ -271,10 +271,10 @@ MeasuredSpec parseMeasuredBlock(const ConfigNode& n, bool dP_required, CommandHo
 
 }  // namespace detail
 
-IdentifyConfig loadIdentifyConfig(const std::string& path) { return fromRoot(ConfigNode::loadFile(path)); }
+IdentifyConfig loadIdentifyConfig(const std::string& path) { return identifyFromRoot(ConfigNode::loadFile(path)); }
 
 IdentifyConfig parseIdentifyConfig(const std::string& yaml_text, const std::string& origin) {
-  return fromRoot(ConfigNode::loadText(yaml_text, origin));
+  return identifyFromRoot(ConfigNode::loadText(yaml_text, origin));
 }
 
 MeasuredTrial parseMeasuredCsv(const std::string& text, const MeasuredSpec& spec, const DriveSignal* drive,

@@ -17,12 +17,6 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
-Json number(double v) { return Json(v); }  // non-finite -> null (json.hpp)
-
-}  // namespace
-
-namespace {
-
 // The comment block both identified files start with: the command, the fit, the estimates.
 std::string identifiedHeader(const IdentifyConfig& config, const IdentificationResult& result) {
   const IdentificationSummary& s = result.summary;
@@ -67,12 +61,12 @@ Json identifySummaryJson(const IdentifyConfig& config, const MeasuredTrial& tria
   Json params = Json::object();
   for (const FitEstimate& e : s.estimates) {
     Json p = Json::object();
-    p.set("initial", number(e.initial))
-        .set("value", number(e.value))
-        .set("std_error", number(e.std_error))
-        .set("relative_std_error", number(e.relative_std_error))
-        .set("lower", number(e.lower))
-        .set("upper", number(e.upper))
+    p.set("initial", Json(e.initial))
+        .set("value", Json(e.value))
+        .set("std_error", Json(e.std_error))
+        .set("relative_std_error", Json(e.relative_std_error))
+        .set("lower", Json(e.lower))
+        .set("upper", Json(e.upper))
         .set("unit", e.unit)
         .set("at_bound", e.at_bound)
         .set("identifiable", e.identifiable)
@@ -93,11 +87,11 @@ Json identifySummaryJson(const IdentifyConfig& config, const MeasuredTrial& tria
        autocorrelation = Json::object();
   for (const ChannelFit& c : s.channels) {
     if (!trial.has(c.channel)) continue;
-    rms.set(toString(c.channel), number(c.rms_residual));
-    rms_m.set(toString(c.channel), number(c.rms_measured));
-    rms_0.set(toString(c.channel), number(c.rms_initial));
-    weights.set(toString(c.channel), number(c.fitted ? c.weight : 0.0));
-    autocorrelation.set(toString(c.channel), number(c.residual_autocorrelation));
+    rms.set(toString(c.channel), Json(c.rms_residual));
+    rms_m.set(toString(c.channel), Json(c.rms_measured));
+    rms_0.set(toString(c.channel), Json(c.rms_initial));
+    weights.set(toString(c.channel), Json(c.fitted ? c.weight : 0.0));
+    autocorrelation.set(toString(c.channel), Json(c.residual_autocorrelation));
   }
   std::vector<double> sv(static_cast<std::size_t>(s.singular_values.size()));
   for (Eigen::Index k = 0; k < s.singular_values.size(); ++k) sv[static_cast<std::size_t>(k)] = s.singular_values(k);
@@ -116,9 +110,9 @@ Json identifySummaryJson(const IdentifyConfig& config, const MeasuredTrial& tria
       .set("residuals_white", s.residualsWhite())
       .set("iterations", s.iterations)
       .set("simulations", s.simulations)
-      .set("cost", number(s.cost))
-      .set("initial_cost", number(s.initial_cost))
-      .set("gradient_norm", number(s.gradient_norm))
+      .set("cost", Json(s.cost))
+      .set("initial_cost", Json(s.initial_cost))
+      .set("gradient_norm", Json(s.gradient_norm))
       .set("time_s", s.time_s)
       .set("samples", static_cast<unsigned long>(s.samples))
       .set("dt_s", trial.dt)

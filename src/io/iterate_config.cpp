@@ -79,7 +79,7 @@ bool parseIteration(const ConfigNode& n, const TableParams& table, DriveIteratio
   return detail::parseEstimation(id, table, o.identify, o.identification);
 }
 
-IterateConfig fromRoot(const ConfigNode& root) {
+IterateConfig iterateFromRoot(const ConfigNode& root) {
   // The solve job's blocks, read by the solve reader from a copy without this job's own keys
   // (`drive:` is the played drive here, not the solve's drive-file request).
   YAML::Node solve = YAML::Clone(root.raw());
@@ -203,10 +203,10 @@ IdentifyConfig IterateConfig::identifyJob() const {
   return j;
 }
 
-IterateConfig loadIterateConfig(const std::string& path) { return fromRoot(ConfigNode::loadFile(path)); }
+IterateConfig loadIterateConfig(const std::string& path) { return iterateFromRoot(ConfigNode::loadFile(path)); }
 
 IterateConfig parseIterateConfig(const std::string& yaml_text, const std::string& origin) {
-  return fromRoot(ConfigNode::loadText(yaml_text, origin));
+  return iterateFromRoot(ConfigNode::loadText(yaml_text, origin));
 }
 
 DriveSignal readPlayedDrive(const std::string& path, const DriveScaling& scaling) {

@@ -104,7 +104,7 @@ void parseOnline(const ConfigNode& n, OnlineConfig& c) {
   }
 }
 
-OnlineConfig fromRoot(const ConfigNode& root) {
+OnlineConfig onlineFromRoot(const ConfigNode& root) {
   OnlineConfig c;
   static_cast<SolveConfig&>(c) = detail::solveConfigFromNode(root, {"plant", "online"});
   if (!root.has("output")) c.output_directory = "out/online";
@@ -135,10 +135,10 @@ OnlineConfig fromRoot(const ConfigNode& root) {
 
 }  // namespace
 
-OnlineConfig loadOnlineConfig(const std::string& path) { return fromRoot(ConfigNode::loadFile(path)); }
+OnlineConfig loadOnlineConfig(const std::string& path) { return onlineFromRoot(ConfigNode::loadFile(path)); }
 
 OnlineConfig parseOnlineConfig(const std::string& yaml_text, const std::string& origin) {
-  return fromRoot(ConfigNode::loadText(yaml_text, origin));
+  return onlineFromRoot(ConfigNode::loadText(yaml_text, origin));
 }
 
 }  // namespace shaketraj

@@ -11,12 +11,6 @@
 
 namespace shaketraj {
 
-namespace {
-
-Json number(double v) { return Json(v); }  // non-finite -> null (json.hpp)
-
-}  // namespace
-
 std::string onlineTrialCsv(const OnlineTrialResult& r) {
   std::string out = "t,u,u_ff,x_ref,x,v,a,dP,a_desired,a_true\n";
   char b[400];
@@ -57,59 +51,59 @@ Json onlineSummaryJson(const OnlineTrialResult& r, const OnlineConfig& c, const 
   j.set("status", r.completed() ? "completed" : "aborted");
   j.set("fault", toString(r.fault));
   j.set("message", r.message);
-  if (!r.completed()) j.set("fault_time", number(r.fault_time));
+  if (!r.completed()) j.set("fault_time", Json(r.fault_time));
   j.set("pace", toString(r.pace));
   j.set("ticks", static_cast<unsigned long>(r.ticks));
-  j.set("rate_hz", number(c.online.rate_hz));
-  j.set("tick_mean_us", number(r.tick_mean_us));
-  j.set("tick_worst_us", number(r.tick_worst_us));
-  j.set("wake_late_worst_us", number(r.wake_late_worst_us));
+  j.set("rate_hz", Json(c.online.rate_hz));
+  j.set("tick_mean_us", Json(r.tick_mean_us));
+  j.set("tick_worst_us", Json(r.tick_worst_us));
+  j.set("wake_late_worst_us", Json(r.wake_late_worst_us));
   j.set("realtime_priority", r.realtime_priority);
   j.set("planner_priority", r.planner_priority);
-  j.set("loop_seconds", number(r.loop_seconds));
+  j.set("loop_seconds", Json(r.loop_seconds));
   j.set("replans", static_cast<unsigned long>(r.replans));
   j.set("plans", static_cast<unsigned long>(r.plans.size()));
-  j.set("replan_mean_s", number(r.replan_mean_s));
-  j.set("replan_worst_s", number(r.replan_worst_s));
-  j.set("fit_mean_s", number(r.fit_mean_s));
-  j.set("solve_mean_s", number(r.solve_mean_s));
+  j.set("replan_mean_s", Json(r.replan_mean_s));
+  j.set("replan_worst_s", Json(r.replan_worst_s));
+  j.set("fit_mean_s", Json(r.fit_mean_s));
+  j.set("solve_mean_s", Json(r.solve_mean_s));
   j.set("missed_deadlines", static_cast<unsigned long>(r.missed_deadlines));
   j.set("failed_plans", static_cast<unsigned long>(r.failed_plans));
   Json window = Json::object();
   const SeismicProblemSpec& s = c.problem;
-  window.set("t_begin", number(s.record_window ? (*s.record_window)[0] : s.t_begin))
-      .set("t_end", number(s.record_window ? (*s.record_window)[1] : s.t_end))
+  window.set("t_begin", Json(s.record_window ? (*s.record_window)[0] : s.t_begin))
+      .set("t_end", Json(s.record_window ? (*s.record_window)[1] : s.t_end))
       .set("samples", static_cast<unsigned long>(r.window_samples));
   j.set("window", std::move(window));
-  j.set("rms_accel_error", number(r.rms_accel_error_true));
-  j.set("max_accel_error", number(r.max_accel_error_true));
-  j.set("rms_accel_error_measured", number(r.rms_accel_error));
+  j.set("rms_accel_error", Json(r.rms_accel_error_true));
+  j.set("max_accel_error", Json(r.max_accel_error_true));
+  j.set("rms_accel_error_measured", Json(r.rms_accel_error));
   auto played = [](const PlayedPlan& p) {
     Json j = Json::object();
-    j.set("rms_accel_error", number(p.rms_accel_error))
+    j.set("rms_accel_error", Json(p.rms_accel_error))
         .set("status", toString(p.plan.status))
-        .set("time_s", number(p.plan.time_s));
+        .set("time_s", Json(p.plan.time_s));
     return j;
   };
   if (floor) {
     j.set("floor", played(*floor));
-    j.set("rms_accel_error_over_floor", number(r.rms_accel_error_true / floor->rms_accel_error));
+    j.set("rms_accel_error_over_floor", Json(r.rms_accel_error_true / floor->rms_accel_error));
   }
   if (nominal) j.set("nominal_plan", played(*nominal));
   Json first = Json::object();
   first.set("status", toString(r.first_plan.status))
       .set("iterations", r.first_plan.iterations())
       .set("evaluations", r.first_plan.evaluations)
-      .set("objective", number(r.first_plan.objective))
-      .set("time_s", number(r.first_plan.time_s));
+      .set("objective", Json(r.first_plan.objective))
+      .set("time_s", Json(r.first_plan.time_s));
   j.set("first_plan", std::move(first));
   Json est = Json::object();
   for (const FitUnknown& q : c.online.estimate) {
     Json p = Json::object();
     const std::string name = nameOf(q);
-    p.set("value", number(tableParameter(r.estimate, q.parameter)))
-        .set("nominal", number(tableParameter(c.table.params, q.parameter)))
-        .set("plant", number(tableParameter(c.plant.table, q.parameter)))
+    p.set("value", Json(tableParameter(r.estimate, q.parameter)))
+        .set("nominal", Json(tableParameter(c.table.params, q.parameter)))
+        .set("plant", Json(tableParameter(c.plant.table, q.parameter)))
         .set("unit", unitOf(q));
     double se = std::nan(""), rse = std::nan("");
     bool identifiable = false;
@@ -120,21 +114,21 @@ Json onlineSummaryJson(const OnlineTrialResult& r, const OnlineConfig& c, const 
           rse = e.relative_std_error;
           identifiable = e.identifiable;
         }
-    p.set("std_error", number(se)).set("relative_std_error", number(rse)).set("identifiable", identifiable);
+    p.set("std_error", Json(se)).set("relative_std_error", Json(rse)).set("identifiable", identifiable);
     est.set(name, std::move(p));
   }
   j.set("estimate", std::move(est));
   Json settings = Json::object();
-  settings.set("horizon", number(c.online.horizon))
-      .set("replan_every", number(c.online.replan_every))
-      .set("latency", number(c.online.effectiveLatency()))
-      .set("blend", number(c.online.blend))
-      .set("estimation_window", number(c.online.estimation_window))
-      .set("kp", number(c.online.kp))
-      .set("kv", number(c.online.kv))
-      .set("lead_in_seconds", number(c.online.lead_in.seconds))
-      .set("lead_in_level", number(c.online.lead_in.level))
-      .set("noise_fraction", number(c.plant.noise_fraction))
+  settings.set("horizon", Json(c.online.horizon))
+      .set("replan_every", Json(c.online.replan_every))
+      .set("latency", Json(c.online.effectiveLatency()))
+      .set("blend", Json(c.online.blend))
+      .set("estimation_window", Json(c.online.estimation_window))
+      .set("kp", Json(c.online.kp))
+      .set("kv", Json(c.online.kv))
+      .set("lead_in_seconds", Json(c.online.lead_in.seconds))
+      .set("lead_in_level", Json(c.online.lead_in.level))
+      .set("noise_fraction", Json(c.plant.noise_fraction))
       .set("noise_seed", static_cast<unsigned long>(c.plant.seed));
   j.set("settings", std::move(settings));
   j.set("job", c.origin);

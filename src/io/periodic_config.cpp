@@ -7,6 +7,7 @@
 
 #include "io/config_blocks.hpp"
 #include "io/yaml_node.hpp"
+#include "number_text.hpp"
 
 namespace shaketraj {
 
@@ -16,13 +17,6 @@ using detail::nonNegative;
 using detail::positive;
 
 using detail::ConfigNode;
-
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
 
 BuildingParams parseBuilding(const ConfigNode& n) {
   n.requireMapWithKeys({"m1", "m2", "k1", "k2", "c1", "c2"});
@@ -34,7 +28,7 @@ BuildingParams parseBuilding(const ConfigNode& n) {
   for (const char* k : {"c1", "c2"}) {
     if (!n.has(k)) continue;
     const double v = n.number(k);
-    if (v < 0) n.child(k).fail("must be >= 0 [N s/m], got " + num(v));
+    if (v < 0) n.child(k).fail("must be >= 0 [N s/m], got " + detail::numberText(v));
     (std::string(k) == "c1" ? b.c1 : b.c2) = v;
   }
   return b;
@@ -61,7 +55,8 @@ Eigen::Matrix2d readMatrix2(const ConfigNode& n) {
       M(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = row.at(j).asNumber();
   }
   if (std::abs(M(0, 1) - M(1, 0)) > 1e-12 * std::max(std::abs(M(0, 1)), std::abs(M(1, 0))))
-    n.fail("must be symmetric: [0][1] = " + num(M(0, 1)) + " but [1][0] = " + num(M(1, 0)));
+    n.fail("must be symmetric: [0][1] = " + detail::numberText(M(0, 1)) +
+           " but [1][0] = " + detail::numberText(M(1, 0)));
   const Eigen::Vector2d d(M(0, 0) > 0 ? std::sqrt(M(0, 0)) : 1.0, M(1, 1) > 0 ? std::sqrt(M(1, 1)) : 1.0);
   const Eigen::Matrix2d C = d.cwiseInverse().asDiagonal() * M * d.cwiseInverse().asDiagonal();
   const double lmin = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(C).eigenvalues().minCoeff();
@@ -79,7 +74,7 @@ void parseWeights(const ConfigNode& w, PeriodicConfig& c) {
     if (q.at(0).isScalar() && q.at(1).isScalar()) {
       for (std::size_t i = 0; i < 2; ++i) {
         const double v = q.at(i).asNumber();
-        if (v < 0) q.at(i).fail("must be >= 0 (Q is positive semidefinite), got " + num(v));
+        if (v < 0) q.at(i).fail("must be >= 0 (Q is positive semidefinite), got " + detail::numberText(v));
       }
       p.Q = Eigen::Vector2d(q.at(0).asNumber(), q.at(1).asNumber()).asDiagonal();
     } else {
@@ -169,7 +164,7 @@ PeriodicSweepSpec parseSweep(const ConfigNode& n) {
   return s;
 }
 
-PeriodicConfig fromNode(const ConfigNode& root) {
+PeriodicConfig periodicFromNode(const ConfigNode& root) {
   root.requireMapWithKeys(
       {"table", "building", "excitation", "weights", "bounds", "periodic", "solver", "sweep", "output"});
   PeriodicConfig c;
@@ -185,7 +180,7 @@ PeriodicConfig fromNode(const ConfigNode& root) {
     const detail::BoundsSpec b = detail::parseBoundsBlock(bn);
     if (b.u_max) {
       if (*b.u_max > p.table.u_max)
-        bn.child("u_max").fail("exceeds the table's spool limit u_max = " + num(p.table.u_max) + " m");
+        bn.child("u_max").fail("exceeds the table's spool limit u_max = " + detail::numberText(p.table.u_max) + " m");
       p.u_max = *b.u_max;
     }
     if (b.stroke) bn.child("stroke").fail("not used here: the table follows the desired floor motion exactly");
@@ -223,17 +218,17 @@ PeriodicConfig fromNode(const ConfigNode& root) {
   const HybridDesiredMotion m(p.table, p.building, p.excitation);
   if (!(std::abs(m.floor1Amplitude()) < p.table.x0))
     root.child(root.has("excitation") ? "excitation" : "table")
-        .fail("the desired floor-1 (table) amplitude " + num(std::abs(m.floor1Amplitude())) +
-              " m exceeds the table's half stroke x0 = " + num(p.table.x0) + " m");
+        .fail("the desired floor-1 (table) amplitude " + detail::numberText(std::abs(m.floor1Amplitude())) +
+              " m exceeds the table's half stroke x0 = " + detail::numberText(p.table.x0) + " m");
   return c;
 }
 
 }  // namespace
 
-PeriodicConfig loadPeriodicConfig(const std::string& path) { return fromNode(ConfigNode::loadFile(path)); }
+PeriodicConfig loadPeriodicConfig(const std::string& path) { return periodicFromNode(ConfigNode::loadFile(path)); }
 
 PeriodicConfig parsePeriodicConfig(const std::string& yaml_text, const std::string& origin) {
-  return fromNode(ConfigNode::loadText(yaml_text, origin));
+  return periodicFromNode(ConfigNode::loadText(yaml_text, origin));
 }
 
 }  // namespace shaketraj

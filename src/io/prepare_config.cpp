@@ -20,7 +20,7 @@ using detail::positive;
 constexpr const char* kSolveOnlyKeys[] = {"table",  "weights", "bounds", "initial_state", "solver",
                                           "output", "drive",   "check",  "ends"};
 
-PrepareConfig fromNode(const detail::ConfigNode& root) {
+PrepareConfig prepareFromNode(const detail::ConfigNode& root) {
   if (root.has("motion"))
     root.child("motion").fail("the eq. 13 weights are the 'prepare:' block, in every job (docs/config.md)");
   std::vector<const char*> keys = {"record", "prepare", "limits", "spectrum", "baseline", "intensity"};
@@ -93,10 +93,10 @@ PrepareConfig fromNode(const detail::ConfigNode& root) {
 
 }  // namespace
 
-PrepareConfig loadPrepareConfig(const std::string& path) { return fromNode(detail::ConfigNode::loadFile(path)); }
+PrepareConfig loadPrepareConfig(const std::string& path) { return prepareFromNode(detail::ConfigNode::loadFile(path)); }
 
 PrepareConfig parsePrepareConfig(const std::string& yaml_text, const std::string& origin) {
-  return fromNode(detail::ConfigNode::loadText(yaml_text, origin));
+  return prepareFromNode(detail::ConfigNode::loadText(yaml_text, origin));
 }
 
 }  // namespace shaketraj

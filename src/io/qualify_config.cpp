@@ -11,6 +11,7 @@
 #include "io/record_config.hpp"
 #include "io/solve_config_node.hpp"
 #include "io/yaml_node.hpp"
+#include "number_text.hpp"
 #include "shaketraj/io/atomic_file.hpp"
 #include "shaketraj/io/drive_file.hpp"
 #include "shaketraj/io/plot.hpp"
@@ -22,12 +23,6 @@ namespace {
 
 using detail::ConfigNode;
 using detail::positive;
-
-std::string num(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
 
 // The motion step: the grid the solve's trajectory is on.
 double solveStep(const SeismicSolverOptions& s, const char*& key) {
@@ -77,7 +72,7 @@ void parseRrs(const ConfigNode& r, QualifyConfig& c) {
     }
     q.rrs = ac156Spectrum(sds, z);
     q.band = {kAc156FlexibleLow, kAc156Rigid};
-    c.rrs_description = "AC156, S_DS " + num(sds) + " g, z/h " + num(z);
+    c.rrs_description = "AC156, S_DS " + detail::numberText(sds) + " g, z/h " + detail::numberText(z);
   } else {
     for (const char* k : {"sds", "z_over_h"})
       if (r.has(k)) r.child(k).fail("belongs to 'standard: ac156', not to corner points");
@@ -100,8 +95,8 @@ void parseRrs(const ConfigNode& r, QualifyConfig& c) {
       if (!(fa[0] > 0.0)) pt.at(0).fail("the frequency must be positive [Hz]");
       if (!(fa[1] > 0.0)) pt.at(1).fail("the spectral acceleration must be positive");
       if (!q.rrs.f.empty() && !(fa[0] > q.rrs.f.back()))
-        pt.at(0).fail("the frequencies must be strictly increasing (" + num(fa[0]) + " Hz after " +
-                      num(q.rrs.f.back()) + " Hz)");
+        pt.at(0).fail("the frequencies must be strictly increasing (" + detail::numberText(fa[0]) + " Hz after " +
+                      detail::numberText(q.rrs.f.back()) + " Hz)");
       q.rrs.f.push_back(fa[0]);
       q.rrs.a.push_back(fa[1] * unit);
     }
@@ -117,8 +112,9 @@ void parseRrs(const ConfigNode& r, QualifyConfig& c) {
     q.band = pairOf(b, "[f_lo, f_hi] in Hz");
     if (!(q.band[0] > 0.0 && q.band[1] > q.band[0])) b.fail("expected 0 < f_lo < f_hi [Hz]");
     if (q.band[0] < q.rrs.f.front() * (1 - 1e-9) || q.band[1] > q.rrs.f.back() * (1 + 1e-9))
-      b.fail("the band [" + num(q.band[0]) + ", " + num(q.band[1]) + "] Hz is outside the RRS's corners [" +
-             num(q.rrs.f.front()) + ", " + num(q.rrs.f.back()) + "] Hz");
+      b.fail("the band [" + detail::numberText(q.band[0]) + ", " + detail::numberText(q.band[1]) +
+             "] Hz is outside the RRS's corners [" + detail::numberText(q.rrs.f.front()) + ", " +
+             detail::numberText(q.rrs.f.back()) + "] Hz");
   }
   if (r.has("tolerance")) {
     const ConfigNode t = r.child("tolerance");
@@ -151,7 +147,8 @@ void parseDuration(const ConfigNode& d, MotionEnvelope& e) {
   if (d.has("strong")) {
     e.strong = d.number("strong");
     if (!(e.strong >= QualifyConfig::kMinimumStrong))
-      d.child("strong").fail("the strong part must be at least " + num(QualifyConfig::kMinimumStrong) + " s");
+      d.child("strong").fail("the strong part must be at least " + detail::numberText(QualifyConfig::kMinimumStrong) +
+                             " s");
   }
 }
 
@@ -194,7 +191,7 @@ void parseQualifyBlock(const ConfigNode& k, QualificationOptions& o) {
   if (k.has("points_per_period")) o.points_per_period = positive(k, "points_per_period");
 }
 
-QualifyConfig fromNode(const ConfigNode& root) {
+QualifyConfig qualifyFromNode(const ConfigNode& root) {
   if (root.has("record"))
     root.child("record").fail(
         "a qualify job synthesises its motion from the RRS; 'from:' starts it from a "
@@ -251,9 +248,9 @@ QualifyConfig fromNode(const ConfigNode& root) {
 
 }  // namespace
 
-QualifyConfig loadQualifyConfig(const std::string& path) { return fromNode(ConfigNode::loadFile(path)); }
+QualifyConfig loadQualifyConfig(const std::string& path) { return qualifyFromNode(ConfigNode::loadFile(path)); }
 QualifyConfig parseQualifyConfig(const std::string& yaml_text, const std::string& origin) {
-  return fromNode(ConfigNode::loadText(yaml_text, origin));
+  return qualifyFromNode(ConfigNode::loadText(yaml_text, origin));
 }
 
 namespace {
@@ -456,8 +453,9 @@ std::vector<PlotPanel> figurePanels(const QualificationReport& r, const QualifyC
   std::vector<double> lo = t.rrs, hi = t.rrs;
   for (double& x : lo) x *= c.spec.lower;
   for (double& x : hi) x *= c.spec.upper;
-  spectra.series = {PlotSeries{"RRS", r.f, inG(t.rrs)}, PlotSeries{"RRS x " + num(c.spec.lower), r.f, inG(lo), true},
-                    PlotSeries{"RRS x " + num(c.spec.upper), r.f, inG(hi), true},
+  spectra.series = {PlotSeries{"RRS", r.f, inG(t.rrs)},
+                    PlotSeries{"RRS x " + detail::numberText(c.spec.lower), r.f, inG(lo), true},
+                    PlotSeries{"RRS x " + detail::numberText(c.spec.upper), r.f, inG(hi), true},
                     PlotSeries{"TRS desired", r.f, inG(t.trs_desired), true}};
   PlotPanel history;
   history.ylabel = "table acceleration [g]";

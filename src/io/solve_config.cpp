@@ -11,22 +11,14 @@
 #include "io/solve_config_node.hpp"
 #include "io/weights_config.hpp"
 #include "io/yaml_node.hpp"
+#include "number_text.hpp"
 #include "shaketraj/models/table_model.hpp"
 #include "shaketraj/problems/seismic_specimen.hpp"
 #include "shaketraj/problems/seismic_valve.hpp"
 
 namespace shaketraj {
 
-namespace {
-
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
-
-}  // namespace
+namespace {}  // namespace
 
 namespace detail {
 
@@ -53,12 +45,13 @@ void tableJobFromNode(const ConfigNode& root, SolveConfig& c, bool check_specime
     const detail::BoundsSpec b = detail::parseBoundsBlock(root.child("bounds"));
     const detail::ConfigNode bn = root.child("bounds");
     if (b.u_max) {
-      if (*b.u_max > p.u_max) bn.child("u_max").fail("exceeds the table's spool limit u_max = " + num(p.u_max) + " m");
+      if (*b.u_max > p.u_max)
+        bn.child("u_max").fail("exceeds the table's spool limit u_max = " + detail::numberText(p.u_max) + " m");
       pr.u_max = *b.u_max;
     }
     if (b.stroke) {
       if (!(*b.stroke < p.x0))
-        bn.child("stroke").fail("must be below the table's half stroke x0 = " + num(p.x0) +
+        bn.child("stroke").fail("must be below the table's half stroke x0 = " + detail::numberText(p.x0) +
                                 " m (the chambers close at |x| = x0)");
       pr.stroke = *b.stroke;
     }

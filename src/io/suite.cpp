@@ -13,6 +13,7 @@
 #include "io/check_config_node.hpp"
 #include "io/record_config.hpp"
 #include "io/yaml_node.hpp"
+#include "number_text.hpp"
 #include "shaketraj/io/drive_file.hpp"
 #include "shaketraj/io/record.hpp"
 #include "shaketraj/io/seismic_output.hpp"
@@ -127,7 +128,7 @@ std::vector<ConfigNode> folderRecords(const ConfigNode& recs) {
   return out;
 }
 
-SuiteConfig fromNode(const ConfigNode& root) {
+SuiteConfig suiteFromNode(const ConfigNode& root) {
   if (!root.isMap()) root.fail("expected a mapping (a suite: a check job with records: instead of record:)");
   if (root.has("record"))
     root.child("record").fail("a suite lists its records under 'records:' (a list of record entries, or a folder)");
@@ -199,12 +200,6 @@ std::string csvField(const std::string& v) {
   return q + "\"";
 }
 
-std::string num(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
-
 }  // namespace
 
 std::string suiteRowCsv(const SuiteEntry& e, const SolveConfig& j, SuiteRowStatus status, const FeasibilityReport* rep,
@@ -213,26 +208,28 @@ std::string suiteRowCsv(const SuiteEntry& e, const SolveConfig& j, SuiteRowStatu
   f.push_back(std::to_string(e.index));
   f.push_back(e.name);
   f.push_back(j.record.path);
-  f.push_back(rep ? num(recordWindow(j.problem)[0]) : (j.window ? num((*j.window)[0]) : ""));
-  f.push_back(rep ? num(recordWindow(j.problem)[1]) : (j.window ? num((*j.window)[1]) : ""));
-  f.push_back(num(j.record.scale));
+  f.push_back(rep ? detail::numberText(recordWindow(j.problem)[0], 10)
+                  : (j.window ? detail::numberText((*j.window)[0], 10) : ""));
+  f.push_back(rep ? detail::numberText(recordWindow(j.problem)[1], 10)
+                  : (j.window ? detail::numberText((*j.window)[1], 10) : ""));
+  f.push_back(detail::numberText(j.record.scale, 10));
   f.push_back(toString(status));
   if (rep && status == SuiteRowStatus::Done) {
     const Verdict& v = rep->verdict;
     f.push_back(v.pass ? "pass" : "fail");
     f.push_back(toString(rep->limit.factor));
-    f.push_back(rep->limit.scale ? num(*rep->limit.scale * j.record.scale) : "");
-    f.push_back(rep->max_scale ? num(*rep->max_scale * j.record.scale) : "");
+    f.push_back(rep->limit.scale ? detail::numberText(*rep->limit.scale * j.record.scale, 10) : "");
+    f.push_back(rep->max_scale ? detail::numberText(*rep->max_scale * j.record.scale, 10) : "");
     f.push_back(rep->search_skipped_reason.empty() ? (rep->max_scale_bounded ? "bracketed" : "search_limit")
                                                    : "not_searched");
-    f.push_back(num(v.spectra.worst_ratio));
-    f.push_back(num(v.spectra.worst_period));
-    f.push_back(num(v.errors.rms_accel_error));
-    f.push_back(num(v.errors.max_accel_error));
-    f.push_back(num(v.end_layer.max_accel_error));
-    f.push_back(num(v.errors.rms_position_error));
-    f.push_back(num(v.max_abs_u));
-    f.push_back(num(v.max_abs_x));
+    f.push_back(detail::numberText(v.spectra.worst_ratio, 10));
+    f.push_back(detail::numberText(v.spectra.worst_period, 10));
+    f.push_back(detail::numberText(v.errors.rms_accel_error, 10));
+    f.push_back(detail::numberText(v.errors.max_accel_error, 10));
+    f.push_back(detail::numberText(v.end_layer.max_accel_error, 10));
+    f.push_back(detail::numberText(v.errors.rms_position_error, 10));
+    f.push_back(detail::numberText(v.max_abs_u, 10));
+    f.push_back(detail::numberText(v.max_abs_x, 10));
     f.push_back(toString(v.status));
     f.push_back(std::to_string(v.evaluations));
   } else {
@@ -240,7 +237,7 @@ std::string suiteRowCsv(const SuiteEntry& e, const SolveConfig& j, SuiteRowStatu
     if (rep) f[f.size() - 2] = toString(rep->verdict.status);
   }
   f.push_back(rep ? std::to_string(rep->trials.size()) : "");
-  f.push_back(rep ? num(rep->time_s) : "");
+  f.push_back(rep ? detail::numberText(rep->time_s, 10) : "");
   f.push_back(message);
   std::string line;
   for (std::size_t k = 0; k < f.size(); ++k) line += (k ? "," : "") + csvField(f[k]);
@@ -365,9 +362,9 @@ std::string SuiteRow::field(const std::string& column) const {
   return {};
 }
 
-SuiteConfig loadSuiteConfig(const std::string& path) { return fromNode(ConfigNode::loadFile(path)); }
+SuiteConfig loadSuiteConfig(const std::string& path) { return suiteFromNode(ConfigNode::loadFile(path)); }
 SuiteConfig parseSuiteConfig(const std::string& yaml_text, const std::string& origin) {
-  return fromNode(ConfigNode::loadText(yaml_text, origin));
+  return suiteFromNode(ConfigNode::loadText(yaml_text, origin));
 }
 
 }  // namespace shaketraj

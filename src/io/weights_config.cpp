@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "number_text.hpp"
 #include "shaketraj/models/table_model.hpp"
 #include "shaketraj/problems/seismic_specimen.hpp"
 #include "shaketraj/problems/seismic_valve.hpp"
@@ -15,13 +16,6 @@ namespace {
 
 constexpr int kStates = 4;
 constexpr const char* kStateNames = "x, v, dP, sP";
-
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
 
 // A 4x4 matrix given as 4 rows of 4 numbers.
 Eigen::Matrix4d readMatrix(const ConfigNode& n) {
@@ -46,12 +40,13 @@ void requireSymmetricPsd(const Eigen::Matrix4d& M, const ConfigNode& n) {
   for (int i = 0; i < kStates; ++i)
     for (int j = i + 1; j < kStates; ++j)
       if (std::abs(M(i, j) - M(j, i)) > 1e-12 * std::max(std::abs(M(i, j)), std::abs(M(j, i))))
-        n.fail("must be symmetric: [" + std::to_string(i) + "][" + std::to_string(j) + "] = " + num(M(i, j)) +
-               " but [" + std::to_string(j) + "][" + std::to_string(i) + "] = " + num(M(j, i)));
+        n.fail("must be symmetric: [" + std::to_string(i) + "][" + std::to_string(j) +
+               "] = " + detail::numberText(M(i, j)) + " but [" + std::to_string(j) + "][" + std::to_string(i) +
+               "] = " + detail::numberText(M(j, i)));
   for (int i = 0; i < kStates; ++i)
     if (M(i, i) < 0)
       n.fail("must be positive semidefinite: diagonal entry [" + std::to_string(i) + "][" + std::to_string(i) +
-             "] = " + num(M(i, i)) + " is negative");
+             "] = " + detail::numberText(M(i, i)) + " is negative");
   Eigen::Vector4d d;
   for (int i = 0; i < kStates; ++i) {
     if (M(i, i) == 0) {
@@ -68,7 +63,8 @@ void requireSymmetricPsd(const Eigen::Matrix4d& M, const ConfigNode& n) {
   const double lmin =
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(C, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
   if (lmin < -1e-12)
-    n.fail("must be positive semidefinite (a negative eigenvalue: " + num(lmin) + " after scaling the diagonal to 1)");
+    n.fail("must be positive semidefinite (a negative eigenvalue: " + detail::numberText(lmin) +
+           " after scaling the diagonal to 1)");
 }
 
 Eigen::Matrix4d readQ(const ConfigNode& n) {
@@ -86,7 +82,7 @@ Eigen::Matrix4d readQ(const ConfigNode& n) {
     for (std::size_t i = 0; i < kStates; ++i) {
       const ConfigNode e = n.at(i);
       const double v = e.asNumber();
-      if (v < 0) e.fail("must be >= 0 (Q is positive semidefinite), got " + num(v));
+      if (v < 0) e.fail("must be >= 0 (Q is positive semidefinite), got " + detail::numberText(v));
       Q(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i)) = v;
     }
     return Q;
@@ -104,13 +100,15 @@ std::vector<std::complex<double>> readPoles(const ConfigNode& n) {
     const ConfigNode e = n.at(i);
     if (e.isScalar()) {
       const double re = e.asNumber();
-      if (!(re < 0)) e.fail("a pole must be in the open left half plane (negative real part), got " + num(re));
+      if (!(re < 0))
+        e.fail("a pole must be in the open left half plane (negative real part), got " + detail::numberText(re));
       poles.emplace_back(re, 0.0);
     } else if (e.isSequence()) {
       if (e.size() != 2)
         e.fail("expected [re, im] for a conjugate pair re +- i im, got " + std::to_string(e.size()) + " values");
       const double re = e.at(0).asNumber(), im = e.at(1).asNumber();
-      if (!(re < 0)) e.fail("a pole must be in the open left half plane (negative real part), got " + num(re));
+      if (!(re < 0))
+        e.fail("a pole must be in the open left half plane (negative real part), got " + detail::numberText(re));
       if (im == 0) e.fail("[re, im] is a complex pair; write a real pole as a number");
       poles.emplace_back(re, std::abs(im));
       poles.emplace_back(re, -std::abs(im));
@@ -160,7 +158,7 @@ WeightSpec parseWeights(const ConfigNode& w) {
     if (d.has("oil_column_damping")) {
       spec.pole_options.oil_column_damping = d.number("oil_column_damping");
       const double z = spec.pole_options.oil_column_damping;
-      if (!(z > 0 && z < 1)) d.child("oil_column_damping").fail("must be in (0, 1), got " + num(z));
+      if (!(z > 0 && z < 1)) d.child("oil_column_damping").fail("must be in (0, 1), got " + detail::numberText(z));
     }
     if (d.has("oil_column_frequency_ratio")) {
       spec.pole_options.oil_column_frequency_ratio = d.number("oil_column_frequency_ratio");
@@ -174,7 +172,7 @@ WeightSpec parseWeights(const ConfigNode& w) {
     spec.at = q.location();
     const ConfigNode r = w.child("R");
     spec.R = r.asNumber();
-    if (!(spec.R > 0)) r.fail("must be > 0 (the input weight), got " + num(spec.R));
+    if (!(spec.R > 0)) r.fail("must be > 0 (the input weight), got " + detail::numberText(spec.R));
   }
   if (w.has("P1")) {
     const ConfigNode p1 = w.child("P1");

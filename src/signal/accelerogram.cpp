@@ -9,7 +9,7 @@
 namespace shaketraj {
 
 namespace {
-std::string num(double v) {
+std::string secondsText(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.10g", v);
   return b;
@@ -18,13 +18,13 @@ std::string num(double v) {
 
 Accelerogram windowOf(const Accelerogram& record, double t_begin, double t_end) {
   if (!(t_end > t_begin))
-    throw std::invalid_argument("the window end must be after its start, got [" + num(t_begin) + ", " + num(t_end) +
-                                "]");
+    throw std::invalid_argument("the window end must be after its start, got [" + secondsText(t_begin) + ", " +
+                                secondsText(t_end) + "]");
   const double eps = 1e-9 * record.dt;
   if (t_begin < record.t0 - eps || t_end > record.endTime() + eps)
-    throw std::invalid_argument("the window [" + num(t_begin) + ", " + num(t_end) +
-                                "] s is outside the record, which spans [" + num(record.t0) + ", " +
-                                num(record.endTime()) + "] s");
+    throw std::invalid_argument("the window [" + secondsText(t_begin) + ", " + secondsText(t_end) +
+                                "] s is outside the record, which spans [" + secondsText(record.t0) + ", " +
+                                secondsText(record.endTime()) + "] s");
   const auto first = static_cast<std::size_t>(std::ceil((t_begin - record.t0 - eps) / record.dt));
   const auto last = static_cast<std::size_t>(std::floor((t_end - record.t0 + eps) / record.dt));
   if (last <= first || last >= record.size()) throw std::invalid_argument("the window holds fewer than two samples");
