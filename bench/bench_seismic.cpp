@@ -327,6 +327,87 @@ BENCHMARK(BM_SeismicBoundActive)
     ->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); })
     ->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
 
+// The solves of `shaketraj check data/elcentro.yaml`'s scale search that meet the spool bound,
+// each from the warm start check gives it (the optimum at the scale named, scaled), against the
+// same problem with the bounds out of reach (|u| <= 1 m, |x| <= 10 m), from that warm start and
+// cold. state.range(0): the solve (kCheckSolves); state.range(1): 0 as check runs it, 1 without
+// the bounds from the same warm start, 2 without the bounds, cold.
+constexpr double kCheckSolves[][2] = {{2.828, 2.0},   {2.378, 2.0},   {2.181, 2.0},
+                                      {2.278, 2.181}, {2.229, 2.181}, {2.205, 2.181}};
+struct CheckSolve {
+  SolveConfig job;
+  Accelerogram record;
+};
+const CheckSolve& checkJob() {
+  static const CheckSolve c = [] {
+    CheckSolve j{loadSolveConfig(std::string(SHAKETRAJ_SOURCE_DIR) + "/data/elcentro.yaml"), {}};
+    j.record = readRecord(j.job.record);
+    return j;
+  }();
+  return c;
+}
+// The record at `k` x the job's scale, windowed as check does, and its problem.
+struct CheckProblem {
+  SeismicJob job;
+  std::unique_ptr<ConsistentMotion> motion;
+};
+CheckProblem checkProblem(double k, bool bounds) {
+  const CheckSolve& c = checkJob();
+  CheckProblem p{c.job, nullptr};
+  Accelerogram r = c.record;
+  for (double& a : r.a) a *= k;
+  if (!bounds) {
+    p.job.problem.u_max = 1.0;
+    p.job.problem.stroke = 10.0;
+  }
+  p.motion = std::make_unique<ConsistentMotion>(windowSeismic(p.job, r), c.job.motion);
+  return p;
+}
+void BM_CheckSearchSolve(benchmark::State& state) {
+  if (!std::filesystem::exists(elCentro())) {
+    state.SkipWithError(("El Centro record not present: " + elCentro()).c_str());
+    return;
+  }
+  const double k = kCheckSolves[state.range(0)][0], from = kCheckSolves[state.range(0)][1];
+  const long variant = state.range(1);
+  std::unique_ptr<Solution<SeismicResult::Model>> warm;
+  if (variant < 2) {
+    const CheckProblem n = checkProblem(from, true);
+    const SeismicResult rn = solveSeismic(*n.motion, n.job.problem, n.job.solver);
+    if (!rn.solution.summary.converged()) {
+      state.SkipWithError(("the neighbouring solve did not converge: " + rn.solution.summary.briefReport()).c_str());
+      return;
+    }
+    warm = std::make_unique<Solution<SeismicResult::Model>>(rn.solution);
+    for (auto& x : warm->x) x *= k / from;
+    for (auto& u : warm->u) u *= k / from;
+  }
+  const CheckProblem p = checkProblem(k, variant == 0);
+  SeismicResult r;
+  for (auto _ : state) {
+    r = solveSeismic(*p.motion, p.job.problem, p.job.solver, warm.get());
+    benchmark::DoNotOptimize(r.solution.x.data());
+  }
+  const SolverSummary& s = r.solution.summary;
+  if (!s.converged()) {
+    state.SkipWithError(("not converged: " + s.briefReport()).c_str());
+    return;
+  }
+  state.counters["scale"] = k;
+  state.counters["from"] = variant < 2 ? from : 0.0;
+  state.counters["iterations"] = s.pronto->iterations;
+  state.counters["sweeps"] = s.pronto->backward_sweeps;
+  state.counters["max_u_mm"] = 1e3 * r.max_abs_u;
+}
+BENCHMARK(BM_CheckSearchSolve)
+    ->ArgsProduct({{0, 1, 2, 3, 4, 5}, {0, 1, 2}})
+    ->ArgNames({"solve", "variant"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->Repetitions(5)
+    ->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); })
+    ->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
+
 }  // namespace
 
 BENCHMARK_MAIN();
