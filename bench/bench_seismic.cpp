@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "shaketraj/io/record.hpp"
 #include "shaketraj/io/solve_config.hpp"
@@ -21,6 +22,14 @@
 using namespace shaketraj;
 
 namespace {
+
+// The minimum and maximum over the repetitions, beside Google Benchmark's mean, median and
+// standard deviation.
+void minAndMax(benchmark::internal::Benchmark* b) {
+  b->ComputeStatistics("min", [](const std::vector<double>& v) {
+     return *std::min_element(v.begin(), v.end());
+   })->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
+}
 
 std::string elCentro() { return std::string(SHAKETRAJ_SOURCE_DIR) + "/data/records/elcentro_1940_ns.csv"; }
 
@@ -235,8 +244,7 @@ BENCHMARK(BM_SeismicElCentroSpecimen)
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->Repetitions(5)
-    ->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); })
-    ->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
+    ->Apply(minAndMax);
 
 // Where the spool bound is active: El Centro x 2.5, its first 10 s from the consistent motion at
 // t = 0 (SeismicBounds.AWarmStartFromANearbyScaleStartsNearTheLastBarrierStage), the discrete
@@ -324,8 +332,7 @@ BENCHMARK(BM_SeismicBoundActive)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3)
     ->Repetitions(5)
-    ->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); })
-    ->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
+    ->Apply(minAndMax);
 
 // The solves of `shaketraj check data/elcentro.yaml`'s scale search that meet the spool bound,
 // each from the warm start check gives it (the optimum at the scale named, scaled), against the
@@ -405,8 +412,7 @@ BENCHMARK(BM_CheckSearchSolve)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3)
     ->Repetitions(5)
-    ->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); })
-    ->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
+    ->Apply(minAndMax);
 
 }  // namespace
 
