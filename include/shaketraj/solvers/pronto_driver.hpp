@@ -411,8 +411,8 @@ Solution<typename Backend::Model> ProntoDriver<Backend>::solve(const TrackingPro
       }
       say("pronto: barrier stage %d: epsilon %.3g, delta %.3g%s (the last one ended with smallest slack %.3g)",
           bc.stage(), bc.epsilon(), bc.delta(), bc.exact() ? ", exact" : "", b_.current().min_slack);
-      if (bc.steepened() && o_.newton && o_.resolve_first_order > 0) {
-        first_order_left_ = o_.resolve_first_order;
+      if (bc.steepened()) {
+        first_order_left_ = std::max(0, o_.resolve_first_order);
         first_order_why_ = "first order on the steeper extension";
       }
       restage(bc, delta_old);
