@@ -217,6 +217,40 @@ TEST(SeismicBounds, AWarmStartEndsItsStagesOutsideABoundEarly) {
   EXPECT_LT(n_early, n_full);
 }
 
+// A warm start well inside every bound whose optimum lies on the spool bound (El Centro x 2.5's
+// own optimum scaled by 0.6, as `qualify` starts a level from the optimum of a higher one): the
+// continuation starts at the last weight, and each of its stages ends outside the bound. With
+// last_weight_outside_inexact those stages end as outside stages do, and the solve reaches the
+// optimum it reaches with them solved to the end, in fewer iterations.
+TEST(SeismicBounds, AStageOutsideABoundAtTheLastWeightEndsEarly) {
+  const ConsistentMotion motion = elCentro(2.5);
+  const SeismicProblemSpec spec = window(motion, 0.0, 10.0);
+  const SeismicSolverOptions o = pronto(ProntoBackend::Discrete);
+  const SeismicResult optimum = solveSeismic(motion, spec, o);
+  ASSERT_TRUE(optimum.solution.summary.converged()) << optimum.solution.summary.fullReport();
+  Solution<ShaketableModel<double>> start = optimum.solution;
+  for (auto& x : start.x) x *= 0.6;
+  for (auto& u : start.u) u *= 0.6;
+  SeismicSolverOptions solved = o;
+  solved.pronto.driver.barrier.last_weight_outside_inexact = false;
+  const SeismicResult early = solveSeismic(motion, spec, o, &start);
+  const SeismicResult full = solveSeismic(motion, spec, solved, &start);
+  ASSERT_TRUE(early.solution.summary.converged()) << early.solution.summary.fullReport();
+  ASSERT_TRUE(full.solution.summary.converged()) << full.solution.summary.fullReport();
+  expectInside(early, spec);
+  EXPECT_GT(early.max_abs_u, 0.99 * spec.u_max) << "the spool bound is active";
+  const std::vector<ProntoIteration>& log = early.solution.summary.pronto->log;
+  EXPECT_EQ(log.front().epsilon, o.pronto.driver.barrier.epsilon_min) << "the first curve is inside: the last weight";
+  EXPECT_GT(log.back().stage, 0) << "the first stage ends outside the bound";
+  const double J = full.solution.summary.objective;
+  EXPECT_NEAR(early.solution.summary.objective, J, 1e-8 * J);
+  EXPECT_NEAR(optimum.solution.summary.objective, J, 1e-8 * J);
+  const int n_early = early.solution.summary.pronto->iterations, n_full = full.solution.summary.pronto->iterations;
+  std::printf("warm start inside, optimum on the bound: %d iterations, %d with the outside stages solved\n", n_early,
+              n_full);
+  EXPECT_LT(n_early, n_full);
+}
+
 // A stage solved again with a steeper extension (it ended outside the spool bound) starts with a
 // first-order iteration (ProntoOptions::resolve_first_order): its first curve lies in the
 // extension whose curvature has just grown 100-fold, where the Newton LQ problem breaks down and

@@ -127,6 +127,17 @@ struct BarrierOptions {
   /// 10.9 s (docs/algorithms.md#bounds, "Inexact stages"). A cold start's outside stages are
   /// solved to stage_relative_tolerance (see stage_epsilon_tolerance). 0: off.
   double warm_outside_stage_tolerance = 1000.0;
+  /// A stage at the last weight (epsilon_min) whose iterate lies outside a bound, with an
+  /// extension that can still steepen, is not the last stage: a steeper one follows it. On, it
+  /// ends as the outside stages before the last weight do (stage_relative_tolerance, and
+  /// warm_outside_stage_tolerance for a warm start); off, it is solved to ProntoOptions'
+  /// tolerances. A first curve at least inactive_slack inside every bound starts at the last
+  /// weight (BarrierContinuation::start), and when the optimum lies on a bound all the same
+  /// (a warm start from the optimum of a larger motion scaled down: `qualify`'s level search
+  /// starting level 5.657 from level 8) each of its stages ends outside: El Centro x 2.5
+  /// (10 s) from its own optimum scaled by 0.6 takes 9 iterations against 19, the same optimum
+  /// to 1e-8 (docs/algorithms.md#bounds, "Inexact stages").
+  bool last_weight_outside_inexact = true;
 };
 
 /// The slack `s` of one constraint at one point of a back end's grid; `index` numbers the

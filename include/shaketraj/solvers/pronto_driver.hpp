@@ -217,7 +217,11 @@ bool ProntoDriver<Backend>::stoppingCriteria(double dh, double cost0, const Barr
   if (-dh < o_.tolerance || -dh < o_.relative_tolerance * std::abs(cost0) ||
       -dh <= b_.resolvableDecrement() * std::abs(cost0))
     return true;
-  if (bc.lastWeight()) return false;
+  const bool inside = b_.current().min_slack > 0.0;
+  // The last weight's stage is the last stage unless its iterate lies outside a bound that a
+  // steeper extension can still enforce (BarrierOptions::last_weight_outside_inexact).
+  if (bc.lastWeight() && !(o_.barrier.last_weight_outside_inexact && !inside && !bc.exact() && bc.canSteepen()))
+    return false;
   // Inexact stages (on a primal-dual back end, whose first step of the next stage predicts its
   // optimum): one strictly inside every bound before the last weight is followed by the next
   // weight; once the decrement is below stage_epsilon_tolerance x epsilon, that first step
@@ -225,7 +229,6 @@ bool ProntoDriver<Backend>::stoppingCriteria(double dh, double cost0, const Barr
   // relative tolerance: whether, and how far, its extension steepens is judged on its optimum
   // (BarrierOptions::stage_epsilon_tolerance); a warm start's, which begins next to that
   // optimum, to warm_outside_stage_tolerance x epsilon.
-  const bool inside = b_.current().min_slack > 0.0;
   const bool inexact = b_.primalDual() && -dh < o_.barrier.stage_epsilon_tolerance * bc.epsilon();
   const bool warm_outside =
       !inside && warm_ && b_.primalDual() && -dh < o_.barrier.warm_outside_stage_tolerance * bc.epsilon();
