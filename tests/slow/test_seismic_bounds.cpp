@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -77,6 +78,36 @@ void expectHonest(const SeismicResult& r, const SeismicProblemSpec& spec) {
     ASSERT_TRUE(s.violation.has_value()) << s.fullReport();
     EXPECT_LT(s.violation->slack, 0.0);
   }
+}
+
+// `s` with its states and inputs multiplied by k (a scaled neighbouring optimum as a warm start).
+Solution<ShaketableModel<double>> scaled(Solution<ShaketableModel<double>> s, double k) {
+  for (auto& x : s.x) x *= k;
+  for (auto& u : s.u) u *= k;
+  return s;
+}
+
+// A rule that ends some barrier stages early: the solve from `start` with the options `o` and
+// with `off` (the same, the rule switched off) both converge to the same optimum, whose
+// objective `J` receives; the first inside every bound, with the spool bound active, in fewer
+// iterations; `check` looks at the first's iteration log.
+void expectTheEarlyEndSavesIterations(const ConsistentMotion& motion, const SeismicProblemSpec& spec,
+                                      const SeismicSolverOptions& o, const SeismicSolverOptions& off,
+                                      const Solution<ShaketableModel<double>>& start, const char* what,
+                                      const std::function<void(const std::vector<ProntoIteration>&)>& check,
+                                      double& J) {
+  const SeismicResult early = solveSeismic(motion, spec, o, &start);
+  const SeismicResult full = solveSeismic(motion, spec, off, &start);
+  ASSERT_TRUE(early.solution.summary.converged()) << early.solution.summary.fullReport();
+  ASSERT_TRUE(full.solution.summary.converged()) << full.solution.summary.fullReport();
+  expectInside(early, spec);
+  EXPECT_GT(early.max_abs_u, 0.99 * spec.u_max) << "the spool bound is active";
+  check(early.solution.summary.pronto->log);
+  J = full.solution.summary.objective;
+  EXPECT_NEAR(early.solution.summary.objective, J, 1e-8 * J);
+  const int n_early = early.solution.summary.pronto->iterations, n_full = full.solution.summary.pronto->iterations;
+  std::printf("%s: %d iterations, %d with the outside stages solved\n", what, n_early, n_full);
+  EXPECT_LT(n_early, n_full);
 }
 
 }  // namespace
@@ -187,34 +218,22 @@ TEST(SeismicBounds, AWarmStartFromANearbyScaleStartsNearTheLastBarrierStage) {
 // the bound end after a step or two, and the solve reaches the optimum it reaches with those
 // stages solved to the end, in fewer iterations.
 TEST(SeismicBounds, AWarmStartEndsItsStagesOutsideABoundEarly) {
-  const double k = 2.278 / 2.181;
   const ConsistentMotion below = elCentro(2.181);
-  const SeismicProblemSpec sb = window(below, 0.0, 10.0);
   const SeismicSolverOptions o = pronto(ProntoBackend::Discrete);
-  const SeismicResult r0 = solveSeismic(below, sb, o);
+  const SeismicResult r0 = solveSeismic(below, window(below, 0.0, 10.0), o);
   ASSERT_TRUE(r0.solution.summary.converged()) << r0.solution.summary.fullReport();
   const ConsistentMotion motion = elCentro(2.278);
-  const SeismicProblemSpec spec = window(motion, 0.0, 10.0);
-  Solution<ShaketableModel<double>> start = r0.solution;
-  for (auto& x : start.x) x *= k;
-  for (auto& u : start.u) u *= k;
   SeismicSolverOptions solved = o;
   solved.pronto.driver.barrier.warm_outside_stage_tolerance = 0.0;
-  const SeismicResult early = solveSeismic(motion, spec, o, &start);
-  const SeismicResult full = solveSeismic(motion, spec, solved, &start);
-  ASSERT_TRUE(early.solution.summary.converged()) << early.solution.summary.fullReport();
-  ASSERT_TRUE(full.solution.summary.converged()) << full.solution.summary.fullReport();
-  expectInside(early, spec);
-  EXPECT_GT(early.max_abs_u, 0.99 * spec.u_max) << "the spool bound is active";
-  const std::vector<ProntoIteration>& log = early.solution.summary.pronto->log;
-  EXPECT_TRUE(std::any_of(log.begin(), log.end(), [&](const ProntoIteration& it) {
-    return it.stage > 0 && it.epsilon == log.front().epsilon;
-  })) << "the first stage ends outside the bound and is solved again with a steeper extension";
-  const double J = full.solution.summary.objective;
-  EXPECT_NEAR(early.solution.summary.objective, J, 1e-8 * J);
-  const int n_early = early.solution.summary.pronto->iterations, n_full = full.solution.summary.pronto->iterations;
-  std::printf("warm start across the bound: %d iterations, %d with the outside stages solved\n", n_early, n_full);
-  EXPECT_LT(n_early, n_full);
+  double J = 0.0;
+  expectTheEarlyEndSavesIterations(
+      motion, window(motion, 0.0, 10.0), o, solved, scaled(r0.solution, 2.278 / 2.181), "warm start across the bound",
+      [](const std::vector<ProntoIteration>& log) {
+        EXPECT_TRUE(std::any_of(log.begin(), log.end(), [&](const ProntoIteration& it) {
+          return it.stage > 0 && it.epsilon == log.front().epsilon;
+        })) << "the first stage ends outside the bound and is solved again with a steeper extension";
+      },
+      J);
 }
 
 // A warm start well inside every bound whose optimum lies on the spool bound (El Centro x 2.5's
@@ -228,27 +247,18 @@ TEST(SeismicBounds, AStageOutsideABoundAtTheLastWeightEndsEarly) {
   const SeismicSolverOptions o = pronto(ProntoBackend::Discrete);
   const SeismicResult optimum = solveSeismic(motion, spec, o);
   ASSERT_TRUE(optimum.solution.summary.converged()) << optimum.solution.summary.fullReport();
-  Solution<ShaketableModel<double>> start = optimum.solution;
-  for (auto& x : start.x) x *= 0.6;
-  for (auto& u : start.u) u *= 0.6;
   SeismicSolverOptions solved = o;
   solved.pronto.driver.barrier.last_weight_outside_inexact = false;
-  const SeismicResult early = solveSeismic(motion, spec, o, &start);
-  const SeismicResult full = solveSeismic(motion, spec, solved, &start);
-  ASSERT_TRUE(early.solution.summary.converged()) << early.solution.summary.fullReport();
-  ASSERT_TRUE(full.solution.summary.converged()) << full.solution.summary.fullReport();
-  expectInside(early, spec);
-  EXPECT_GT(early.max_abs_u, 0.99 * spec.u_max) << "the spool bound is active";
-  const std::vector<ProntoIteration>& log = early.solution.summary.pronto->log;
-  EXPECT_EQ(log.front().epsilon, o.pronto.driver.barrier.epsilon_min) << "the first curve is inside: the last weight";
-  EXPECT_GT(log.back().stage, 0) << "the first stage ends outside the bound";
-  const double J = full.solution.summary.objective;
-  EXPECT_NEAR(early.solution.summary.objective, J, 1e-8 * J);
+  const double epsilon_min = o.pronto.driver.barrier.epsilon_min;
+  double J = 0.0;
+  expectTheEarlyEndSavesIterations(
+      motion, spec, o, solved, scaled(optimum.solution, 0.6), "warm start inside, optimum on the bound",
+      [&](const std::vector<ProntoIteration>& log) {
+        EXPECT_EQ(log.front().epsilon, epsilon_min) << "the first curve is inside: the last weight";
+        EXPECT_GT(log.back().stage, 0) << "the first stage ends outside the bound";
+      },
+      J);
   EXPECT_NEAR(optimum.solution.summary.objective, J, 1e-8 * J);
-  const int n_early = early.solution.summary.pronto->iterations, n_full = full.solution.summary.pronto->iterations;
-  std::printf("warm start inside, optimum on the bound: %d iterations, %d with the outside stages solved\n", n_early,
-              n_full);
-  EXPECT_LT(n_early, n_full);
 }
 
 // A stage solved again with a steeper extension (it ended outside the spool bound) starts with a
