@@ -6,9 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <vector>
 
 #include "shaketraj/io/drive_file.hpp"
+#include "shaketraj/io/qualify_config.hpp"
 #include "shaketraj/models/table_params.hpp"
 #include "shaketraj/problems/qualification.hpp"
 #include "shaketraj/problems/trial.hpp"
@@ -120,4 +123,39 @@ TEST(Qualification, RefusesABandTheStepDoesNotResolve) {
   spec.band = {1.3, 33.3};
   spec.lower = 1.1;
   EXPECT_THROW(spec.validate(), std::invalid_argument) << "a tolerance that does not bracket 1";
+}
+
+// The synthesis is linear in its target, so a level's first motion (no correction) is another
+// level's first motion scaled, and that level's first trajectory scaled is the better warm start
+// of the two it has (the level search of data/qualify_ac156.yaml near its max level 7.829): from
+// it the first solve reaches the same optimum in fewer iterations than from the trajectory of
+// the other level's kept correction, whose target was corrected.
+TEST(Qualification, ALevelsFirstSolveStartsFromAnotherLevelsFirstSolve) {
+  const QualifyConfig c = loadQualifyConfig(std::string(SHAKETRAJ_SOURCE_DIR) + "/data/qualify_ac156.yaml");
+  QualificationOptions o = c.options;
+  o.level_search.enabled = false;
+  const double from = 7.661, to = 7.829;
+  const QualificationTrial near = qualifyAtLevel(c.job, c.spec, o, from);
+  ASSERT_TRUE(near.converged()) << near.result.solution.summary.fullReport();
+  ASSERT_TRUE(near.first.summary.converged());
+  ASSERT_GE(near.corrections, 1) << "the kept solve is a corrected one";
+  EXPECT_EQ(near.first.t.size(), near.result.solution.t.size());
+  o.max_corrections = 0;
+  auto scaled = [&](Solution<ShaketableModel<double>> s) {
+    for (auto& x : s.x) x *= to / from;
+    for (auto& u : s.u) u *= to / from;
+    return s;
+  };
+  const Solution<ShaketableModel<double>> from_first = scaled(near.first), from_kept = scaled(near.result.solution);
+  const QualificationTrial a = qualifyAtLevel(c.job, c.spec, o, to, &from_first);
+  const QualificationTrial b = qualifyAtLevel(c.job, c.spec, o, to, &from_kept);
+  ASSERT_TRUE(a.converged()) << a.result.solution.summary.fullReport();
+  ASSERT_TRUE(b.converged()) << b.result.solution.summary.fullReport();
+  EXPECT_GT(a.result.max_abs_u, 0.99 * c.job.problem.u_max) << "the spool bound is active";
+  const double J = b.result.solution.summary.objective;
+  EXPECT_NEAR(a.result.solution.summary.objective, J, 1e-8 * J);
+  const int na = a.result.solution.summary.pronto->iterations, nb = b.result.solution.summary.pronto->iterations;
+  std::printf("level %.4g from level %.4g's first solve: %d iterations; from its kept correction: %d\n", to, from, na,
+              nb);
+  EXPECT_LT(na, nb);
 }

@@ -167,6 +167,7 @@ QualificationTrial qualifyAtLevel(const SeismicJob& job, const QualificationSpec
     SeismicProblemSpec problem;
     auto result = std::make_unique<SeismicResult>(solveMotion(job, desired, o, warm, problem, solves));
     const SolverSummary& s = result->solution.summary;
+    if (c == 0 && s.converged()) best.first = result->solution;
     const double h = result->solution.t.size() > 1 ? result->solution.t[1] - result->solution.t[0] : o.dt;
     const std::vector<double> in_window = achievedInWindow(*result);
     std::vector<double> trs =
@@ -260,7 +261,9 @@ QualificationReport qualify(const SeismicJob& job, const QualificationSpec& spec
   quiet.solver.setProgress(nullptr);
 
   auto at = [&](double k) -> QualificationTrial {
-    // Warm start: the nearest level solved that converged, scaled (the response is nearly linear).
+    // Warm start: the first solve of the nearest level whose first solve converged, scaled: the
+    // synthesis is linear in its target, so this level's first motion is that one's scaled
+    // (and the response nearly linear).
     const Solved* near = nullptr;
     for (const Solved& s : solved)
       if (!near || std::abs(std::log(s.level / k)) < std::abs(std::log(near->level / k))) near = &s;
@@ -273,7 +276,7 @@ QualificationReport qualify(const SeismicJob& job, const QualificationSpec& spec
     }
     QualificationTrial t = qualifyAtLevel(quiet, spec, o, k, warm.get(), progress);
     rep.solves += t.solves;
-    if (t.result.solution.summary.converged()) solved.push_back({k, t.result.solution});
+    if (t.first.summary.converged()) solved.push_back({k, t.first});
     rep.trials.push_back(t.verdict);
     if (progress) {
       char line[256];

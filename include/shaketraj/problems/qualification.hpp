@@ -17,8 +17,9 @@
 ///  5. a failing verdict names its limiting factor as `check` does (judgeTrajectory,
 ///     problems/feasibility.hpp), and the largest level that passes is searched by
 ///     bracketing and bisection on the level (bracketScale), each level qualified from the
-///     start (so that the verdict at a level does not depend on the search), its solves
-///     warm-started from the nearest level solved.
+///     start (so that the verdict at a level does not depend on the search), its first solve
+///     warm-started from the first solve of the nearest level solved, scaled (the same motion
+///     scaled), its corrections from the solve before them.
 
 #include <array>
 #include <cstdint>
@@ -102,6 +103,11 @@ struct QualificationTrial {
   Accelerogram desired;       ///< the motion asked of the table (t0 = 0, at QualificationOptions::dt)
   SpectralMatchReport match;  ///< how its synthesis matched its target
   SeismicResult result;       ///< its compatible trajectory (the kept correction's)
+  /// The first solve's trajectory (no correction: the motion matched to aim x level x RRS),
+  /// when it converged; empty otherwise. The synthesis is linear in its target, so another
+  /// level's first motion is this one scaled, and this trajectory scaled is that solve's warm
+  /// start (qualify's level search).
+  Solution<ShaketableModel<double>> first;
   /// The problem solved: the job's, its span set by windowSeismic (record time: the motion
   /// from 0 to duration(), the ends around it).
   SeismicProblemSpec problem;
