@@ -306,8 +306,7 @@ void BM_SeismicBoundActive(benchmark::State& state) {
       return;
     }
     warm = std::make_unique<Solution<ShaketableModel<double>>>(rn.solution);
-    for (auto& x : warm->x) x /= k;
-    for (auto& u : warm->u) u /= k;
+    warm->scaleTrajectory(1.0 / k);
   }
   SeismicResult r;
   for (auto _ : state) {
@@ -386,8 +385,7 @@ void BM_CheckSearchSolve(benchmark::State& state) {
       return;
     }
     warm = std::make_unique<Solution<SeismicResult::Model>>(rn.solution);
-    for (auto& x : warm->x) x *= k / from;
-    for (auto& u : warm->u) u *= k / from;
+    warm->scaleTrajectory(k / from);
   }
   const CheckProblem p = checkProblem(k, variant == 0);
   SeismicResult r;

@@ -142,8 +142,7 @@ TEST(Qualification, ALevelsFirstSolveStartsFromAnotherLevelsFirstSolve) {
   EXPECT_EQ(near.first.t.size(), near.result.solution.t.size());
   o.max_corrections = 0;
   auto scaled = [&](Solution<ShaketableModel<double>> s) {
-    for (auto& x : s.x) x *= to / from;
-    for (auto& u : s.u) u *= to / from;
+    s.scaleTrajectory(to / from);
     return s;
   };
   const Solution<ShaketableModel<double>> from_first = scaled(near.first), from_kept = scaled(near.result.solution);

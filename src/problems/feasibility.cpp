@@ -318,9 +318,7 @@ FeasibilityReport checkFeasibility(const Accelerogram& record, const SeismicJob&
     std::unique_ptr<Solution<SeismicResult::Model>> warm;
     if (near) {
       warm = std::make_unique<Solution<SeismicResult::Model>>(near->result.solution);
-      const double f = k / near->k;
-      for (auto& x : warm->x) x *= f;
-      for (auto& u : warm->u) u *= f;
+      warm->scaleTrajectory(k / near->k);
     }
     auto s = std::make_unique<Solved>(Solved{k, solveSeismic(motion, c.problem, c.solver, warm.get())});
     ++rep.solves;

@@ -69,8 +69,7 @@ SeismicResult solveMotion(const SeismicJob& job, const Accelerogram& desired, co
     ++solves;
     if (rl.solution.summary.converged()) {
       Solution<ShaketableModel<double>> start = rl.solution;
-      for (auto& x : start.x) x /= k;
-      for (auto& u : start.u) u /= k;
+      start.scaleTrajectory(1.0 / k);
       SeismicResult r = solveSeismic(motion, j.problem, j.solver, &start);
       ++solves;
       return r;  // a start from rest does no better where this one stops
@@ -270,9 +269,7 @@ QualificationReport qualify(const SeismicJob& job, const QualificationSpec& spec
     std::unique_ptr<Solution<ShaketableModel<double>>> warm;
     if (near) {
       warm = std::make_unique<Solution<ShaketableModel<double>>>(near->solution);
-      const double r = k / near->level;
-      for (auto& x : warm->x) x *= r;
-      for (auto& u : warm->u) u *= r;
+      warm->scaleTrajectory(k / near->level);
     }
     QualificationTrial t = qualifyAtLevel(quiet, spec, o, k, warm.get(), progress);
     rep.solves += t.solves;

@@ -82,8 +82,7 @@ void expectHonest(const SeismicResult& r, const SeismicProblemSpec& spec) {
 
 // `s` with its states and inputs multiplied by k (a scaled neighbouring optimum as a warm start).
 Solution<ShaketableModel<double>> scaled(Solution<ShaketableModel<double>> s, double k) {
-  for (auto& x : s.x) x *= k;
-  for (auto& u : s.u) u *= k;
+  s.scaleTrajectory(k);
   return s;
 }
 
@@ -186,9 +185,7 @@ TEST(SeismicBounds, AWarmStartFromANearbyScaleStartsNearTheLastBarrierStage) {
     SCOPED_TRACE(k);
     const ConsistentMotion motion = elCentro(2.5 * k);
     const SeismicProblemSpec sk = window(motion, 0.0, 10.0);
-    Solution<ShaketableModel<double>> start = r0.solution;
-    for (auto& x : start.x) x *= k;
-    for (auto& u : start.u) u *= k;
+    const Solution<ShaketableModel<double>> start = scaled(r0.solution, k);
     const SeismicSolverOptions o = pronto(ProntoBackend::Discrete);
     const SeismicResult cold = solveSeismic(motion, sk, o);
     const SeismicResult warm = solveSeismic(motion, sk, o, &start);

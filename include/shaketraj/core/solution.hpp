@@ -191,6 +191,13 @@ struct Solution {
   SolverSummary summary;
   /// Filled by PRONTO when ProntoOptions::sensitivity asks for it.
   OptimumSensitivity<Model::nx> sensitivity;
+  /// Multiplies the states and inputs by k: a nearly linear response's optimum scaled, the
+  /// warm start of the same problem with its reference scaled by k (the searches of `check`
+  /// and `qualify`).
+  void scaleTrajectory(double k) {
+    for (State& v : x) v *= k;
+    for (Input& v : u) v *= k;
+  }
 };
 
 }  // namespace shaketraj
