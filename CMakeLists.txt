@@ -64,6 +64,42 @@ endif()
 # ---- the library ----
 # Sources are listed by folder (src/<area>/*.cpp); a new unit is a new file there.
 file(GLOB_RECURSE SHAKETRAJ_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+
+# The specimen mode counts the solvers are compiled for (docs/models.md, "The specimen"): a
+# model's state size is fixed at compile time, so each count 1 .. N is one more compilation
+# of every solver (about a minute of CPU time with clang 14: 25 s for the PRONTO of each of the
+# two table models, the rest for the transcription and shooting back ends). The limit of 8
+# modes (20 states) keeps the solvers' fixed-size workspaces small for a thread's stack: a
+# model evaluation's Hessians are nx (nx + 1)^2 doubles, 71 kB at 20 states, and a PRONTO
+# backward sweep holds seven of them.
+set(SHAKETRAJ_SPECIMEN_MODES_LIMIT 8)
+set(SHAKETRAJ_MAX_SPECIMEN_MODES 3 CACHE STRING
+    "Most specimen modes the solvers are compiled for (1 to ${SHAKETRAJ_SPECIMEN_MODES_LIMIT})")
+if(NOT SHAKETRAJ_MAX_SPECIMEN_MODES MATCHES "^[1-9][0-9]*$"
+   OR SHAKETRAJ_MAX_SPECIMEN_MODES GREATER SHAKETRAJ_SPECIMEN_MODES_LIMIT)
+  message(FATAL_ERROR "SHAKETRAJ_MAX_SPECIMEN_MODES is '${SHAKETRAJ_MAX_SPECIMEN_MODES}': expected a whole number "
+                      "from 1 to ${SHAKETRAJ_SPECIMEN_MODES_LIMIT}")
+endif()
+set(SHAKETRAJ_SPECIMEN_MODES_LIST "")
+foreach(SHAKETRAJ_SPECIMEN_N RANGE 1 ${SHAKETRAJ_MAX_SPECIMEN_MODES})
+  string(APPEND SHAKETRAJ_SPECIMEN_MODES_LIST " X(${SHAKETRAJ_SPECIMEN_N})")
+  foreach(_base IN ITEMS table valve)
+    if(_base STREQUAL "table")
+      set(SHAKETRAJ_SPECIMEN_BASE ShaketableModel)
+      set(SHAKETRAJ_SPECIMEN_BASE_TEXT "the table")
+    else()
+      set(SHAKETRAJ_SPECIMEN_BASE ShaketableValveModel)
+      set(SHAKETRAJ_SPECIMEN_BASE_TEXT "the table with a spool lag")
+    endif()
+    set(_unit ${CMAKE_CURRENT_BINARY_DIR}/generated/src/solvers/pronto_specimen_${_base}${SHAKETRAJ_SPECIMEN_N}.cpp)
+    configure_file(src/solvers/pronto_specimen.cpp.in ${_unit} @ONLY)
+    list(APPEND SHAKETRAJ_SOURCES ${_unit})
+  endforeach()
+endforeach()
+string(STRIP "${SHAKETRAJ_SPECIMEN_MODES_LIST}" SHAKETRAJ_SPECIMEN_MODES_LIST)
+set(SHAKETRAJ_GENERATED_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/generated/include)
+configure_file(cmake/specimen_modes.hpp.in ${SHAKETRAJ_GENERATED_INCLUDE}/shaketraj/models/specimen_modes.hpp @ONLY)
+
 add_library(shaketraj ${SHAKETRAJ_SOURCES})
 # The parsers and writers (src/io) and the signal routines (src/signal) are small files whose
 # compile time is mostly their shared headers (yaml-cpp, nlohmann-json, Eigen): they compile
@@ -84,6 +120,7 @@ target_compile_features(shaketraj PUBLIC cxx_std_20)
 target_compile_options(shaketraj PRIVATE ${SHAKETRAJ_WARNINGS})
 target_include_directories(shaketraj PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${SHAKETRAJ_GENERATED_INCLUDE}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(shaketraj PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(shaketraj
@@ -99,6 +136,8 @@ install(TARGETS shaketraj EXPORT shaketrajTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/shaketraj DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${SHAKETRAJ_GENERATED_INCLUDE}/shaketraj/models/specimen_modes.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shaketraj/models)
 install(EXPORT shaketrajTargets NAMESPACE shaketraj::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shaketraj)
 configure_package_config_file(cmake/shaketrajConfig.cmake.in

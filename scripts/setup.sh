@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Installs the Debian packages shaketraj needs (idempotent: quick when all are there),
 # then configures and builds in build/ (Release).
-# Usage: scripts/setup.sh [build-dir] [--test-tools] [--python] [--target T]
+# Usage: scripts/setup.sh [build-dir] [--test-tools] [--python] [--target T] [-DNAME=VALUE ...]
 #   --test-tools  also installs what only the test command needs: clang with its
 #                 sanitizer and libFuzzer runtimes (the sanitizer + fuzz build).
 #   --python      also makes <build-dir>/venv (python3 from the PATH) with
 #                 python/requirements-dev.txt and builds the Python module in the same
 #                 build (SHAKETRAJ_PYTHON, docs/python.md).
 #   --target T    builds target T only (e.g. shaketraj_cli); default: every target.
+#   -DNAME=VALUE  passed to CMake, e.g. -DSHAKETRAJ_MAX_SPECIMEN_MODES=5 (docs/models.md).
 # CC / CXX: the compiler of a new build directory (default clang / clang++, see below).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,6 +16,7 @@ BUILD_DIR=build
 TEST_TOOLS=0
 PYTHON=0
 TARGETS=()
+CMAKE_ARGS=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --test-tools) TEST_TOOLS=1 ;;
@@ -22,6 +24,7 @@ while [ $# -gt 0 ]; do
     --target)
       [ $# -ge 2 ] || { echo "setup: --target needs a target name" >&2; exit 2; }
       TARGETS+=(--target "$2"); shift ;;
+    -D?*=*) CMAKE_ARGS+=("$1") ;;
     -*) echo "setup: unknown option $1" >&2; exit 2 ;;
     *) BUILD_DIR=$1 ;;
   esac
@@ -64,5 +67,5 @@ fi
 
 # The test executables share one precompiled GoogleTest + Eigen header (this build does not
 # use ccache, which would not cache them; docs/performance.md#build-and-ci).
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSHAKETRAJ_TEST_PCH=ON "${PYTHON_ARGS[@]}"
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSHAKETRAJ_TEST_PCH=ON "${PYTHON_ARGS[@]}" "${CMAKE_ARGS[@]}"
 cmake --build "$BUILD_DIR" -j"$(nproc)" "${TARGETS[@]}"

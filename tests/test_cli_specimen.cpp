@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cli_support.hpp"
+#include "shaketraj/models/table_model.hpp"
 
 using shaketraj::testing::slurp;
 namespace fs = std::filesystem;
@@ -35,6 +36,14 @@ class CliSpecimen : public shaketraj::testing::CliTest {
     return csv.substr(0, csv.find('\n'));
   }
 };
+
+// A specimen block of kMaxSpecimenModes + 1 modes (1, 2, ... Hz).
+std::string moreModesThanCompiled() {
+  std::string b = "{modes: [";
+  for (int i = 1; i <= shaketraj::kMaxSpecimenModes + 1; ++i)
+    b += (i > 1 ? ", " : "") + std::string("{mass: 1, frequency: ") + std::to_string(i) + ", damping: 0}";
+  return b + "]}";
+}
 
 constexpr const char* kTwoModes =
     "{name: frame, modes: [{mass: 1600, frequency: 3.0, damping: 0.02}, {mass: 400, frequency: 11.0, damping: 0.03}]}";
@@ -80,9 +89,12 @@ TEST_F(CliSpecimen, BadSpecimensAreErrorsNamingTheKeyAndWriteNothing) {
       {"missing_specimen.yaml", "", "missing_specimen.yaml"},
       // 80 Hz needs 1.25 ms steps at 10 steps per period; the default step is 2 ms
       {"{modes: [{mass: 100, frequency: 80, damping: 0.02}]}", "specimen.modes[0].frequency", "at most 1.25 ms"},
-      {"{modes: [{mass: 1, frequency: 1, damping: 0}, {mass: 1, frequency: 2, damping: 0}, {mass: 1, frequency: 3, "
-       "damping: 0}, {mass: 1, frequency: 4, damping: 0}]}",
-       "specimen", "at most 3"},
+      // one mode more than the build compiles the solvers for: the message names the setting
+      {moreModesThanCompiled(), "specimen",
+       "at most " + std::to_string(shaketraj::kMaxSpecimenModes) +
+           ": configure the build with "
+           "-DSHAKETRAJ_MAX_SPECIMEN_MODES=" +
+           std::to_string(shaketraj::kMaxSpecimenModes + 1)},
   };
   for (const Case& c : cases) {
     EXPECT_EQ(run("solve " + job(c.block).string()), 2) << c.block << "\n" << out_ << err_;

@@ -110,6 +110,11 @@ TEST(SpecimenTableModel, DerivativesMatchComplexStep) {
   TableParams one = referenceTableA();
   one.specimen.modes = {{800.0, 5.0, 0.05}};
   checkAgainstComplexStep<SpecimenTableModel<ShaketableModel<double>, 1>>(one);
+  // the model is one template for every mode count, compiled solvers or not
+  TableParams six = referenceTableA();
+  six.valve_tau = 5e-3;
+  for (int i = 0; i < 6; ++i) six.specimen.modes.push_back({300.0 + 50.0 * i, 2.0 + 3.0 * i, 0.02 + 0.01 * i});
+  checkAgainstComplexStep<SpecimenTableModel<ShaketableValveModel<double>, 6>>(six);
 }
 
 TEST(SpecimenTableModel, ParameterJacobianMatchesCentralDifferences) {

@@ -583,11 +583,10 @@ template Solution<ShaketableModel<double>> solveByShooting<ShaketableModel<doubl
     const TrackingProblem<ShaketableModel<double>>&, const ShootingOptions&);
 template Solution<HybridPressureModel<double>> solveByShooting<HybridPressureModel<double>>(
     const TrackingProblem<HybridPressureModel<double>>&, const ShootingOptions&);
-template Solution<SpecimenTableModel<ShaketableModel<double>, 1>> solveByShooting(
-    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 1>>&, const ShootingOptions&);
-template Solution<SpecimenTableModel<ShaketableModel<double>, 2>> solveByShooting(
-    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 2>>&, const ShootingOptions&);
-template Solution<SpecimenTableModel<ShaketableModel<double>, 3>> solveByShooting(
-    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 3>>&, const ShootingOptions&);
+#define SHAKETRAJ_INSTANTIATE_SHOOTING_SPECIMEN(N)                                   \
+  template Solution<SpecimenTableModel<ShaketableModel<double>, N>> solveByShooting( \
+      const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, N>>&, const ShootingOptions&);
+SHAKETRAJ_FOR_EACH_SPECIMEN_MODES(SHAKETRAJ_INSTANTIATE_SHOOTING_SPECIMEN)
+#undef SHAKETRAJ_INSTANTIATE_SHOOTING_SPECIMEN
 
 }  // namespace shaketraj

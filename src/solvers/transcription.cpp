@@ -237,11 +237,10 @@ template Solution<ShaketableModel<double>> solveByTranscription<ShaketableModel<
     const TrackingProblem<ShaketableModel<double>>&, const TranscriptionOptions&);
 template Solution<HybridPressureModel<double>> solveByTranscription<HybridPressureModel<double>>(
     const TrackingProblem<HybridPressureModel<double>>&, const TranscriptionOptions&);
-template Solution<SpecimenTableModel<ShaketableModel<double>, 1>> solveByTranscription(
-    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 1>>&, const TranscriptionOptions&);
-template Solution<SpecimenTableModel<ShaketableModel<double>, 2>> solveByTranscription(
-    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 2>>&, const TranscriptionOptions&);
-template Solution<SpecimenTableModel<ShaketableModel<double>, 3>> solveByTranscription(
-    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 3>>&, const TranscriptionOptions&);
+#define SHAKETRAJ_INSTANTIATE_TRANSCRIPTION_SPECIMEN(N)                                   \
+  template Solution<SpecimenTableModel<ShaketableModel<double>, N>> solveByTranscription( \
+      const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, N>>&, const TranscriptionOptions&);
+SHAKETRAJ_FOR_EACH_SPECIMEN_MODES(SHAKETRAJ_INSTANTIATE_TRANSCRIPTION_SPECIMEN)
+#undef SHAKETRAJ_INSTANTIATE_TRANSCRIPTION_SPECIMEN
 
 }  // namespace shaketraj

@@ -1,9 +1,11 @@
-// Embeds shaketraj: loads a table, evaluates the model in a loop, prints the oil-column frequency.
+// Embeds shaketraj: loads a table, evaluates the model in a loop, prints the oil-column frequency
+// and the specimen mode counts the installed library was built for.
 #include <cstdio>
 
 #include <shaketraj/io/table_config.hpp>
 #include <shaketraj/models/linearization.hpp>
 #include <shaketraj/models/shaketable.hpp>
+#include <shaketraj/models/table_model.hpp>
 
 int main(int argc, char** argv) {
   if (argc < 2) return 2;
@@ -17,6 +19,7 @@ int main(int argc, char** argv) {
     x += 1e-5 * d.f;
   }
   const double f = shaketraj::linearizeAtMidStroke(t.params).omega / (2.0 * 3.141592653589793);
-  std::printf("oil-column frequency %.3f Hz, v after 10 ms %.4f m/s\n", f, x(1));
-  return (f > 36.0 && f < 37.5 && x(1) > 0.0) ? 0 : 1;
+  std::printf("oil-column frequency %.3f Hz, v after 10 ms %.4f m/s, specimen modes up to %d\n", f, x(1),
+              shaketraj::kMaxSpecimenModes);
+  return (f > 36.0 && f < 37.5 && x(1) > 0.0 && shaketraj::kMaxSpecimenModes >= 1) ? 0 : 1;
 }

@@ -12,16 +12,20 @@
 
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/models/shaketable_valve.hpp"
+#include "shaketraj/models/specimen_modes.hpp"
 #include "shaketraj/models/table_params.hpp"
 #include "shaketraj/models/table_specimen.hpp"
 
 namespace shaketraj {
 
-/// The most specimen modes the library's solvers are compiled for. A model's state size is
-/// fixed at compile time (4 or 5 table states and 2 per mode), and every solver is compiled
-/// once per model; a specimen with more modes is refused with this number in the message
-/// (docs/models.md, "The specimen").
-inline constexpr int kMaxSpecimenModes = 3;
+/// The most specimen modes the library's solvers are compiled for: the build's
+/// SHAKETRAJ_MAX_SPECIMEN_MODES (models/specimen_modes.hpp; default 3, at most
+/// kSpecimenModesLimit). A model's
+/// state size is fixed at compile time (4 or 5 table states and 2 per mode), and every solver
+/// is compiled once per model; a specimen with more modes is refused with this number and the
+/// build setting that raises it in the message (docs/models.md, "The specimen").
+inline constexpr int kMaxSpecimenModes = SHAKETRAJ_MAX_SPECIMEN_MODES;
+static_assert(kMaxSpecimenModes >= 1, "SHAKETRAJ_MAX_SPECIMEN_MODES is at least 1");
 
 /// The default least number of fixed steps in a period of a specimen mode, 1/f, for the
 /// methods that step the model at a fixed step (the discrete PRONTO, the transcription, the
@@ -49,27 +53,31 @@ inline std::string specimenStepProblem(const SpecimenParams& specimen, double st
 /// Whether a specimen of `modes` modes has a compiled model (0 <= modes <= kMaxSpecimenModes).
 constexpr bool specimenModesCompiled(int modes) { return modes >= 0 && modes <= kMaxSpecimenModes; }
 
+/// The most modes a build can be configured for (SHAKETRAJ_MAX_SPECIMEN_MODES at most this):
+/// it keeps the solvers' fixed-size workspaces small for a thread's stack (at 20 states a
+/// model evaluation's Hessians take 71 kB, and a PRONTO backward sweep holds seven).
+inline constexpr int kSpecimenModesLimit = SHAKETRAJ_SPECIMEN_MODES_LIMIT;
+
 /// The message for a specimen with more modes than kMaxSpecimenModes.
 inline std::string specimenModesMessage(int modes) {
-  return "the specimen has " + std::to_string(modes) + " modes; the models are compiled for at most " +
-         std::to_string(kMaxSpecimenModes) + " (kMaxSpecimenModes, models/table_model.hpp)";
+  std::string m = "the specimen has " + std::to_string(modes) + " modes; the solvers are compiled for at most " +
+                  std::to_string(kMaxSpecimenModes);
+  if (modes <= kSpecimenModesLimit)
+    return m + ": configure the build with -DSHAKETRAJ_MAX_SPECIMEN_MODES=" + std::to_string(modes) +
+           " to compile them for " + std::to_string(modes);
+  return m + ", and a build for at most " + std::to_string(kSpecimenModesLimit) +
+         " (SHAKETRAJ_MAX_SPECIMEN_MODES): keep the modes that carry most of the specimen's mass";
 }
 
 namespace detail {
-template <class Base, class F>
+/// f(SpecimenTableModel<Base, N>(p)) for the N = p.specimen.size() among N .. kMaxSpecimenModes.
+template <class Base, int N = 1, class F>
 decltype(auto) visitSpecimenModes(const TableParams& p, F&& f) {
-  switch (p.specimen.size()) {
-    case 1:
-      return f(SpecimenTableModel<Base, 1>(p));
-    case 2:
-      return f(SpecimenTableModel<Base, 2>(p));
-    case 3:
-      return f(SpecimenTableModel<Base, 3>(p));
-    default:
-      break;
-  }
-  static_assert(kMaxSpecimenModes == 3, "visitSpecimenModes lists every compiled mode count");
-  throw std::invalid_argument(specimenModesMessage(p.specimen.size()));
+  if (p.specimen.size() == N) return f(SpecimenTableModel<Base, N>(p));
+  if constexpr (N < kMaxSpecimenModes)
+    return visitSpecimenModes<Base, N + 1>(p, f);
+  else
+    throw std::invalid_argument(specimenModesMessage(p.specimen.size()));
 }
 }  // namespace detail
 

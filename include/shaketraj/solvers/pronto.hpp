@@ -17,6 +17,7 @@
 #include "shaketraj/models/hybrid_pressure.hpp"
 #include "shaketraj/models/shaketable.hpp"
 #include "shaketraj/models/shaketable_valve.hpp"
+#include "shaketraj/models/specimen_modes.hpp"
 #include "shaketraj/models/table_specimen.hpp"
 #include "shaketraj/solvers/pronto_options.hpp"
 
@@ -35,24 +36,16 @@ extern template Solution<ShaketableModel<double>> solvePronto(const TrackingProb
 extern template Solution<HybridPressureModel<double>> solvePronto(const TrackingProblem<HybridPressureModel<double>>&,
                                                                   const ProntoSolverOptions&,
                                                                   const Solution<HybridPressureModel<double>>*);
-// The table carrying a specimen (src/solvers/pronto_specimen_*.cpp, one model per file).
-extern template Solution<SpecimenTableModel<ShaketableModel<double>, 1>> solvePronto(
-    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 1>>&, const ProntoSolverOptions&,
-    const Solution<SpecimenTableModel<ShaketableModel<double>, 1>>*);
-extern template Solution<SpecimenTableModel<ShaketableModel<double>, 2>> solvePronto(
-    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 2>>&, const ProntoSolverOptions&,
-    const Solution<SpecimenTableModel<ShaketableModel<double>, 2>>*);
-extern template Solution<SpecimenTableModel<ShaketableModel<double>, 3>> solvePronto(
-    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 3>>&, const ProntoSolverOptions&,
-    const Solution<SpecimenTableModel<ShaketableModel<double>, 3>>*);
-extern template Solution<SpecimenTableModel<ShaketableValveModel<double>, 1>> solvePronto(
-    const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, 1>>&, const ProntoSolverOptions&,
-    const Solution<SpecimenTableModel<ShaketableValveModel<double>, 1>>*);
-extern template Solution<SpecimenTableModel<ShaketableValveModel<double>, 2>> solvePronto(
-    const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, 2>>&, const ProntoSolverOptions&,
-    const Solution<SpecimenTableModel<ShaketableValveModel<double>, 2>>*);
-extern template Solution<SpecimenTableModel<ShaketableValveModel<double>, 3>> solvePronto(
-    const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, 3>>&, const ProntoSolverOptions&,
-    const Solution<SpecimenTableModel<ShaketableValveModel<double>, 3>>*);
+// The table carrying a specimen of 1 to kMaxSpecimenModes modes, with and without the spool
+// lag (one model per file, written by CMake from src/solvers/pronto_specimen.cpp.in).
+#define SHAKETRAJ_EXTERN_PRONTO_SPECIMEN(N)                                                                    \
+  extern template Solution<SpecimenTableModel<ShaketableModel<double>, N>> solvePronto(                        \
+      const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, N>>&, const ProntoSolverOptions&,      \
+      const Solution<SpecimenTableModel<ShaketableModel<double>, N>>*);                                        \
+  extern template Solution<SpecimenTableModel<ShaketableValveModel<double>, N>> solvePronto(                   \
+      const TrackingProblem<SpecimenTableModel<ShaketableValveModel<double>, N>>&, const ProntoSolverOptions&, \
+      const Solution<SpecimenTableModel<ShaketableValveModel<double>, N>>*);
+SHAKETRAJ_FOR_EACH_SPECIMEN_MODES(SHAKETRAJ_EXTERN_PRONTO_SPECIMEN)
+#undef SHAKETRAJ_EXTERN_PRONTO_SPECIMEN
 
 }  // namespace shaketraj

@@ -43,6 +43,7 @@
 #include "shaketraj/core/tracking_problem.hpp"
 #include "shaketraj/models/hybrid_pressure.hpp"
 #include "shaketraj/models/shaketable.hpp"
+#include "shaketraj/models/specimen_modes.hpp"
 #include "shaketraj/models/table_specimen.hpp"
 #include "shaketraj/solvers/adjoint.hpp"
 
@@ -327,11 +328,10 @@ extern template Solution<ShaketableModel<double>> solveByShooting<ShaketableMode
 extern template Solution<HybridPressureModel<double>> solveByShooting<HybridPressureModel<double>>(
     const TrackingProblem<HybridPressureModel<double>>&, const ShootingOptions&);
 // The table carrying a specimen of 1 to kMaxSpecimenModes modes (models/table_model.hpp).
-extern template Solution<SpecimenTableModel<ShaketableModel<double>, 1>> solveByShooting(
-    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 1>>&, const ShootingOptions&);
-extern template Solution<SpecimenTableModel<ShaketableModel<double>, 2>> solveByShooting(
-    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 2>>&, const ShootingOptions&);
-extern template Solution<SpecimenTableModel<ShaketableModel<double>, 3>> solveByShooting(
-    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 3>>&, const ShootingOptions&);
+#define SHAKETRAJ_EXTERN_SHOOTING_SPECIMEN(N)                                               \
+  extern template Solution<SpecimenTableModel<ShaketableModel<double>, N>> solveByShooting( \
+      const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, N>>&, const ShootingOptions&);
+SHAKETRAJ_FOR_EACH_SPECIMEN_MODES(SHAKETRAJ_EXTERN_SHOOTING_SPECIMEN)
+#undef SHAKETRAJ_EXTERN_SHOOTING_SPECIMEN
 
 }  // namespace shaketraj

@@ -35,6 +35,7 @@
 #include "shaketraj/models/hybrid_pressure.hpp"
 #include "shaketraj/models/model.hpp"
 #include "shaketraj/models/shaketable.hpp"
+#include "shaketraj/models/specimen_modes.hpp"
 #include "shaketraj/models/table_specimen.hpp"
 
 namespace shaketraj {
@@ -386,12 +387,11 @@ extern template Solution<ShaketableModel<double>> solveByTranscription<Shaketabl
 extern template Solution<HybridPressureModel<double>> solveByTranscription<HybridPressureModel<double>>(
     const TrackingProblem<HybridPressureModel<double>>&, const TranscriptionOptions&);
 // The table carrying a specimen of 1 to kMaxSpecimenModes modes (models/table_model.hpp).
-extern template Solution<SpecimenTableModel<ShaketableModel<double>, 1>> solveByTranscription(
-    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 1>>&, const TranscriptionOptions&);
-extern template Solution<SpecimenTableModel<ShaketableModel<double>, 2>> solveByTranscription(
-    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 2>>&, const TranscriptionOptions&);
-extern template Solution<SpecimenTableModel<ShaketableModel<double>, 3>> solveByTranscription(
-    const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, 3>>&, const TranscriptionOptions&);
+#define SHAKETRAJ_EXTERN_TRANSCRIPTION_SPECIMEN(N)                                               \
+  extern template Solution<SpecimenTableModel<ShaketableModel<double>, N>> solveByTranscription( \
+      const TrackingProblem<SpecimenTableModel<ShaketableModel<double>, N>>&, const TranscriptionOptions&);
+SHAKETRAJ_FOR_EACH_SPECIMEN_MODES(SHAKETRAJ_EXTERN_TRANSCRIPTION_SPECIMEN)
+#undef SHAKETRAJ_EXTERN_TRANSCRIPTION_SPECIMEN
 
 /// The stretches where the constraints of `problem` are (nearly) active on the solution's
 /// grid (normalised slack (b - a'y)/scale below `threshold`), and the worst crossing of a
