@@ -1,7 +1,6 @@
 // Embeds shaketraj: loads a table, evaluates the model in a loop, prints the oil-column frequency
 // and the specimen mode counts the installed library was built for.
 #include <cstdio>
-
 #include <shaketraj/io/table_config.hpp>
 #include <shaketraj/models/linearization.hpp>
 #include <shaketraj/models/shaketable.hpp>
