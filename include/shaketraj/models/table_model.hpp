@@ -20,10 +20,10 @@ namespace shaketraj {
 
 /// The most specimen modes the library's solvers are compiled for: the build's
 /// SHAKETRAJ_MAX_SPECIMEN_MODES (models/specimen_modes.hpp; default 3, at most
-/// kSpecimenModesLimit). A model's
-/// state size is fixed at compile time (4 or 5 table states and 2 per mode), and every solver
-/// is compiled once per model; a specimen with more modes is refused with this number and the
-/// build setting that raises it in the message (docs/models.md, "The specimen").
+/// kSpecimenModesLimit). A model's state size is fixed at compile time (4 or 5 table states
+/// and 2 per mode), and every solver is compiled once per model; a specimen with more modes is
+/// refused with this number and the build setting that raises it in the message
+/// (docs/models.md, "The specimen").
 inline constexpr int kMaxSpecimenModes = SHAKETRAJ_MAX_SPECIMEN_MODES;
 static_assert(kMaxSpecimenModes >= 1, "SHAKETRAJ_MAX_SPECIMEN_MODES is at least 1");
 
@@ -70,7 +70,8 @@ inline std::string specimenModesMessage(int modes) {
 }
 
 namespace detail {
-/// f(SpecimenTableModel<Base, N>(p)) for the N = p.specimen.size() among N .. kMaxSpecimenModes.
+/// f(SpecimenTableModel<Base, n>(p)) for n = p.specimen.size(), tried from N to
+/// kMaxSpecimenModes (an instantiation per count); throws std::invalid_argument beyond.
 template <class Base, int N = 1, class F>
 decltype(auto) visitSpecimenModes(const TableParams& p, F&& f) {
   if (p.specimen.size() == N) return f(SpecimenTableModel<Base, N>(p));
